@@ -1,0 +1,575 @@
+//! The world a robot moves in: a rectangular room `[0, width] × [0, height]` with walls on
+//! all four sides, and obstacles (cylinders, yawed boxes, convex polygons) held as parry2d
+//! shapes.
+//!
+//! Every query reduces to one number, the signed distance from a point to the nearest
+//! obstacle or wall ([`World::signed_distance`]). A disk robot of radius r at point p is
+//! free exactly when that distance is at least r: the C-obstacle of a convex shape is its
+//! Minkowski sum with the disk (report §2.1, parry's "round shape"), and the distance to
+//! that sum is the distance to the shape minus r. So the planner (r = inflation) and the
+//! simulator's collision truth (r = footprint) share one query.
+//!
+//! [`World::first_contact`] checks a whole unicycle motion, not samples of it, by
+//! conservative advancement: at each point of the arc the clearance c says the robot can
+//! travel at least c further along it (arc length ≥ chord) before anything can be touched,
+//! so stepping by c never steps over an obstacle. It reports contact once the clearance
+//! falls below [`CONTACT_EPS`], which makes it exact to a nanometre, with few steps where
+//! the robot is far from everything.
+//!
+//! ```
+//! use geometry::{Obstacle, World};
+//! use model::{Command, Pose};
+//! let world = World::new(10.0, 10.0, vec![Obstacle::cylinder([4.0, 4.0], 0.5).unwrap()]).unwrap();
+//! assert!((world.signed_distance(1.0, 4.0) - 1.0).abs() < 1e-12); // the wall is nearest
+//! // Driving straight through the cylinder's C-obstacle is caught, wherever the samples fall.
+//! let hit = world.first_contact(Pose::new(2.0, 4.0, 0.0), Command::new(0.26, 0.0), 20.0, 0.3);
+//! assert!(hit.is_some());
+//! ```
+#![warn(missing_docs)]
+
+use model::{Command, Pose, integrate};
+use parry2d_f64::math::{Pose as Iso, Vector};
+use parry2d_f64::query::PointQuery;
+use parry2d_f64::shape::{Ball, ConvexPolygon, Cuboid};
+
+/// Clearance below which a motion counts as touching (m). Far below any physical
+/// tolerance, and far above rounding in a 10 m room.
+pub const CONTACT_EPS: f64 = 1e-9;
+
+/// Step budget of one [`World::first_contact`] query; a motion that needs more is
+/// reported as touching at the point reached, which is conservative.
+const MAX_STEPS: usize = 100_000;
+
+/// What an obstacle is, as the scenario file describes it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ObstacleKind {
+    /// A vertical cylinder.
+    Cylinder {
+        /// Centre (m).
+        center: [f64; 2],
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A rectangle of `size = [length, width]` centred at `center`, rotated by `yaw`.
+    Box {
+        /// Centre (m).
+        center: [f64; 2],
+        /// Length along the yawed x axis, width along the yawed y axis (m).
+        size: [f64; 2],
+        /// Rotation (rad).
+        yaw: f64,
+    },
+    /// A convex polygon, vertices counter-clockwise.
+    Polygon {
+        /// Vertices (m), counter-clockwise.
+        vertices: Vec<[f64; 2]>,
+    },
+}
+
+#[derive(Debug, Clone)]
+enum Shape {
+    Ball(Ball),
+    Cuboid(Cuboid),
+    Polygon(ConvexPolygon),
+}
+
+/// One obstacle: its description and the parry2d shape placed in the room.
+#[derive(Debug, Clone)]
+pub struct Obstacle {
+    kind: ObstacleKind,
+    shape: Shape,
+    pose: Iso,
+}
+
+/// A shape or room that does not describe one.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum GeometryError {
+    /// A size that must be positive and finite.
+    #[error("{what} must be a positive finite number, got {value}")]
+    NotPositive {
+        /// Which quantity (`radius`, `size`, `width`, …).
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A coordinate that must be finite.
+    #[error("{what} must be finite, got {value}")]
+    NotFinite {
+        /// Which quantity (`center`, `yaw`, `vertices`).
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A polygon that is not convex, is degenerate, or has fewer than three vertices.
+    #[error("vertices: {0}")]
+    BadPolygon(String),
+}
+
+fn positive(what: &'static str, value: f64) -> Result<f64, GeometryError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(GeometryError::NotPositive { what, value })
+    }
+}
+
+fn finite(what: &'static str, value: f64) -> Result<f64, GeometryError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(GeometryError::NotFinite { what, value })
+    }
+}
+
+impl Obstacle {
+    /// A cylinder of `radius` at `center`.
+    ///
+    /// # Errors
+    /// When the radius is not positive or a coordinate is not finite.
+    pub fn cylinder(center: [f64; 2], radius: f64) -> Result<Self, GeometryError> {
+        finite("center", center[0])?;
+        finite("center", center[1])?;
+        positive("radius", radius)?;
+        Ok(Self {
+            kind: ObstacleKind::Cylinder { center, radius },
+            shape: Shape::Ball(Ball::new(radius)),
+            pose: Iso::new(Vector::new(center[0], center[1]), 0.0),
+        })
+    }
+
+    /// A `size = [length, width]` rectangle centred at `center`, rotated by `yaw`.
+    ///
+    /// # Errors
+    /// When a side is not positive or a coordinate is not finite.
+    pub fn rectangle(center: [f64; 2], size: [f64; 2], yaw: f64) -> Result<Self, GeometryError> {
+        finite("center", center[0])?;
+        finite("center", center[1])?;
+        positive("size", size[0])?;
+        positive("size", size[1])?;
+        finite("yaw", yaw)?;
+        Ok(Self {
+            kind: ObstacleKind::Box { center, size, yaw },
+            shape: Shape::Cuboid(Cuboid::new(Vector::new(size[0] / 2.0, size[1] / 2.0))),
+            pose: Iso::new(Vector::new(center[0], center[1]), yaw),
+        })
+    }
+
+    /// A convex polygon; the vertices may come in either orientation.
+    ///
+    /// # Errors
+    /// When there are fewer than three vertices, a coordinate is not finite, or the
+    /// polygon is not convex or has no area.
+    pub fn polygon(vertices: &[[f64; 2]]) -> Result<Self, GeometryError> {
+        if vertices.len() < 3 {
+            return Err(GeometryError::BadPolygon(format!(
+                "{} vertices, need at least 3",
+                vertices.len()
+            )));
+        }
+        for v in vertices {
+            finite("vertices", v[0])?;
+            finite("vertices", v[1])?;
+        }
+        let mut ccw = vertices.to_vec();
+        if signed_area(&ccw) < 0.0 {
+            ccw.reverse();
+        }
+        check_convex(&ccw)?;
+        let points = ccw.iter().map(|v| Vector::new(v[0], v[1])).collect();
+        let poly = ConvexPolygon::from_convex_polyline(points)
+            .ok_or_else(|| GeometryError::BadPolygon("degenerate polygon".into()))?;
+        Ok(Self {
+            kind: ObstacleKind::Polygon { vertices: ccw },
+            shape: Shape::Polygon(poly),
+            pose: Iso::identity(),
+        })
+    }
+
+    /// The obstacle as described.
+    pub fn kind(&self) -> &ObstacleKind {
+        &self.kind
+    }
+
+    /// Signed distance from (x, y) to the obstacle: positive outside, negative inside.
+    pub fn signed_distance(&self, x: f64, y: f64) -> f64 {
+        let p = Vector::new(x, y);
+        let proj = match &self.shape {
+            Shape::Ball(s) => s.project_point(&self.pose, p, false),
+            Shape::Cuboid(s) => s.project_point(&self.pose, p, false),
+            Shape::Polygon(s) => s.project_point(&self.pose, p, false),
+        };
+        let d = (proj.point - p).length();
+        if proj.is_inside { -d } else { d }
+    }
+
+    /// The outline as a closed polygon, cylinders with `segments` sides, optionally grown
+    /// by `radius` (the C-obstacle's boundary: rounded corners, report fig. 2.1).
+    pub fn outline(&self, radius: f64, segments: usize) -> Vec<[f64; 2]> {
+        let segments = segments.max(8);
+        let corners: Vec<[f64; 2]> = match &self.kind {
+            ObstacleKind::Cylinder { center, radius: r } => {
+                return circle(*center, r + radius, segments);
+            }
+            ObstacleKind::Box { center, size, yaw } => {
+                let (s, c) = yaw.sin_cos();
+                [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                    .iter()
+                    .map(|(u, w)| {
+                        let (lx, ly) = (u * size[0] / 2.0, w * size[1] / 2.0);
+                        [center[0] + c * lx - s * ly, center[1] + s * lx + c * ly]
+                    })
+                    .collect()
+            }
+            ObstacleKind::Polygon { vertices } => vertices.clone(),
+        };
+        if radius <= 0.0 {
+            return corners;
+        }
+        // Minkowski sum of a convex CCW polygon with a disk: each corner becomes an arc
+        // between the outward normals of its two edges.
+        let n = corners.len();
+        let per_corner = (segments / n).max(2);
+        let mut out = Vec::with_capacity(n * (per_corner + 1));
+        for i in 0..n {
+            let prev = corners[(i + n - 1) % n];
+            let cur = corners[i];
+            let next = corners[(i + 1) % n];
+            let a0 = (cur[1] - prev[1]).atan2(cur[0] - prev[0]) - std::f64::consts::FRAC_PI_2;
+            let mut a1 = (next[1] - cur[1]).atan2(next[0] - cur[0]) - std::f64::consts::FRAC_PI_2;
+            while a1 < a0 {
+                a1 += 2.0 * std::f64::consts::PI;
+            }
+            for k in 0..=per_corner {
+                let a = a0 + (a1 - a0) * k as f64 / per_corner as f64;
+                out.push([cur[0] + radius * a.cos(), cur[1] + radius * a.sin()]);
+            }
+        }
+        out
+    }
+}
+
+fn circle(center: [f64; 2], r: f64, segments: usize) -> Vec<[f64; 2]> {
+    (0..segments)
+        .map(|k| {
+            let a = 2.0 * std::f64::consts::PI * k as f64 / segments as f64;
+            [center[0] + r * a.cos(), center[1] + r * a.sin()]
+        })
+        .collect()
+}
+
+fn signed_area(v: &[[f64; 2]]) -> f64 {
+    let n = v.len();
+    0.5 * (0..n)
+        .map(|i| v[i][0] * v[(i + 1) % n][1] - v[(i + 1) % n][0] * v[i][1])
+        .sum::<f64>()
+}
+
+/// A CCW polygon is convex when every corner turns left (or goes straight) and the turns
+/// add up to one full turn; the second condition rejects self-intersecting stars.
+fn check_convex(v: &[[f64; 2]]) -> Result<(), GeometryError> {
+    let n = v.len();
+    let area = signed_area(v);
+    let scale = v
+        .iter()
+        .map(|p| p[0].abs().max(p[1].abs()))
+        .fold(1.0, f64::max);
+    if area <= 1e-12 * scale * scale {
+        return Err(GeometryError::BadPolygon("the polygon has no area".into()));
+    }
+    let mut turning = 0.0;
+    for i in 0..n {
+        let a = v[i];
+        let b = v[(i + 1) % n];
+        let c = v[(i + 2) % n];
+        let (e1, e2) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
+        if e1 == [0.0, 0.0] {
+            return Err(GeometryError::BadPolygon(format!(
+                "vertex {} repeats vertex {}",
+                (i + 1) % n,
+                i
+            )));
+        }
+        let cross = e1[0] * e2[1] - e1[1] * e2[0];
+        let dot = e1[0] * e2[0] + e1[1] * e2[1];
+        if cross < -1e-12 * scale * scale {
+            return Err(GeometryError::BadPolygon(format!(
+                "not convex: it turns inward at vertex {}",
+                (i + 1) % n
+            )));
+        }
+        turning += cross.atan2(dot);
+    }
+    if (turning - 2.0 * std::f64::consts::PI).abs() > 1e-6 {
+        return Err(GeometryError::BadPolygon(
+            "not convex: the outline crosses itself".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// A rectangular room with walls and obstacles.
+#[derive(Debug, Clone)]
+pub struct World {
+    width: f64,
+    height: f64,
+    obstacles: Vec<Obstacle>,
+}
+
+impl World {
+    /// A room `[0, width] × [0, height]` holding `obstacles`.
+    ///
+    /// # Errors
+    /// When a side is not positive and finite.
+    pub fn new(width: f64, height: f64, obstacles: Vec<Obstacle>) -> Result<Self, GeometryError> {
+        positive("width", width)?;
+        positive("height", height)?;
+        Ok(Self {
+            width,
+            height,
+            obstacles,
+        })
+    }
+
+    /// Room width (m).
+    pub fn width(&self) -> f64 {
+        self.width
+    }
+
+    /// Room height (m).
+    pub fn height(&self) -> f64 {
+        self.height
+    }
+
+    /// The obstacles, in scenario order.
+    pub fn obstacles(&self) -> &[Obstacle] {
+        &self.obstacles
+    }
+
+    /// True when (x, y) lies in the closed room rectangle.
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        (0.0..=self.width).contains(&x) && (0.0..=self.height).contains(&y)
+    }
+
+    /// Signed distance to the nearest wall: positive inside the room.
+    pub fn wall_distance(&self, x: f64, y: f64) -> f64 {
+        x.min(self.width - x).min(y).min(self.height - y)
+    }
+
+    /// Signed distance from (x, y) to the nearest obstacle or wall, with the index of the
+    /// obstacle (`None` for a wall).
+    pub fn nearest(&self, x: f64, y: f64) -> (f64, Option<usize>) {
+        let mut best = (self.wall_distance(x, y), None);
+        for (i, o) in self.obstacles.iter().enumerate() {
+            let d = o.signed_distance(x, y);
+            if d < best.0 {
+                best = (d, Some(i));
+            }
+        }
+        best
+    }
+
+    /// Signed distance from (x, y) to the nearest obstacle or wall.
+    pub fn signed_distance(&self, x: f64, y: f64) -> f64 {
+        self.nearest(x, y).0
+    }
+
+    /// Clearance of a disk robot of `radius` centred at (x, y): how far its rim is from
+    /// the nearest obstacle or wall; negative when it overlaps one.
+    pub fn clearance(&self, x: f64, y: f64, radius: f64) -> f64 {
+        self.signed_distance(x, y) - radius
+    }
+
+    /// True when a disk of `radius` at (x, y) touches nothing (its centre is in C_free).
+    pub fn is_free(&self, x: f64, y: f64, radius: f64) -> bool {
+        self.clearance(x, y, radius) >= 0.0
+    }
+
+    /// The first time in `[0, dt]` at which a disk of `radius`, driven from `pose` by the
+    /// constant `command`, comes within [`CONTACT_EPS`] of an obstacle or wall; `None` when
+    /// the whole motion is free. Exact: see the crate documentation.
+    pub fn first_contact(&self, pose: Pose, command: Command, dt: f64, radius: f64) -> Option<f64> {
+        let speed = command.v.abs();
+        let mut tau = 0.0;
+        for _ in 0..MAX_STEPS {
+            let p = integrate(pose, command, tau);
+            let c = self.clearance(p.x, p.y, radius);
+            if !(c >= CONTACT_EPS) {
+                return Some(tau);
+            }
+            if tau >= dt || speed == 0.0 {
+                // A disk spinning in place sweeps nothing new.
+                return None;
+            }
+            tau = (tau + c / speed).min(dt);
+        }
+        Some(tau)
+    }
+
+    /// The smallest clearance of a disk of `radius` along a motion, to within
+    /// `resolution` metres of travel (the exact minimum is at most `resolution` lower).
+    /// Used for reporting; [`World::first_contact`] decides collisions.
+    pub fn min_clearance_along(
+        &self,
+        pose: Pose,
+        command: Command,
+        dt: f64,
+        radius: f64,
+        resolution: f64,
+    ) -> f64 {
+        let length = command.v.abs() * dt;
+        let steps = ((length / resolution.max(1e-6)).ceil() as usize).clamp(1, 100_000);
+        (0..=steps)
+            .map(|k| {
+                let p = integrate(pose, command, dt * k as f64 / steps as f64);
+                self.clearance(p.x, p.y, radius)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use std::f64::consts::{FRAC_PI_4, PI};
+
+    fn seed2() -> World {
+        World::new(
+            10.0,
+            10.0,
+            vec![
+                Obstacle::rectangle([5.0, 5.0], [2.5, 1.0], -FRAC_PI_4).unwrap(),
+                Obstacle::cylinder([3.0, 7.0], 0.5).unwrap(),
+                Obstacle::cylinder([7.0, 3.0], 0.5).unwrap(),
+            ],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn analytic_distances() {
+        let c = Obstacle::cylinder([4.0, 4.0], 0.5).unwrap();
+        assert!((c.signed_distance(4.0, 6.0) - 1.5).abs() < 1e-12);
+        assert!((c.signed_distance(4.0, 4.2) + 0.3).abs() < 1e-12);
+        // A box rotated by −45°: its long axis runs from upper left to lower right.
+        let b = Obstacle::rectangle([5.0, 5.0], [2.5, 1.0], -FRAC_PI_4).unwrap();
+        // Along the short axis (direction (1, 1)/√2) the face is 0.5 m from the centre.
+        let d = 2.0 / 2f64.sqrt();
+        assert!((b.signed_distance(5.0 + d, 5.0 + d) - 1.5).abs() < 1e-12);
+        // Along the long axis (1, −1)/√2 the face is 1.25 m away.
+        assert!((b.signed_distance(5.0 + d, 5.0 - d) - 0.75).abs() < 1e-12);
+        assert!((b.signed_distance(5.0, 5.0) + 0.5).abs() < 1e-12);
+        // Beyond a corner the distance is to the corner point.
+        let corner = [
+            5.0 + (1.25 + 0.5) / 2f64.sqrt(),
+            5.0 + (-1.25 + 0.5) / 2f64.sqrt(),
+        ];
+        let p = [corner[0] + 0.3, corner[1] - 0.4];
+        let expected = 0.5;
+        let got = b.signed_distance(p[0], p[1]);
+        assert!(got <= expected + 1e-12 && got > 0.0, "{got}");
+    }
+
+    #[test]
+    fn walls_count_as_obstacles() {
+        let w = World::new(10.0, 8.0, vec![]).unwrap();
+        assert_eq!(w.signed_distance(1.0, 4.0), 1.0);
+        assert_eq!(w.signed_distance(5.0, 7.5), 0.5);
+        assert!(w.signed_distance(-1.0, 4.0) < 0.0);
+        assert!(!w.is_free(0.2, 4.0, 0.3));
+        assert!(w.is_free(0.3, 4.0, 0.3));
+    }
+
+    #[test]
+    fn polygon_validation() {
+        let sq = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let p = Obstacle::polygon(&sq).unwrap();
+        assert!((p.signed_distance(0.5, 2.0) - 1.0).abs() < 1e-12);
+        assert!((p.signed_distance(0.5, 0.5) + 0.5).abs() < 1e-12);
+        // Clockwise input is accepted and stored counter-clockwise.
+        let cw: Vec<_> = sq.iter().rev().copied().collect();
+        let q = Obstacle::polygon(&cw).unwrap();
+        assert_eq!(q.kind(), p.kind());
+        assert!(Obstacle::polygon(&sq[..2]).is_err());
+        let dart = [[0.0, 0.0], [2.0, 1.0], [0.0, 2.0], [1.0, 1.0]];
+        assert!(matches!(
+            Obstacle::polygon(&dart),
+            Err(GeometryError::BadPolygon(_))
+        ));
+        let flat = [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]];
+        assert!(Obstacle::polygon(&flat).is_err());
+        let star = [[0.0, 0.0], [2.0, 0.0], [0.0, 1.0], [2.0, 1.0]];
+        assert!(Obstacle::polygon(&star).is_err());
+        assert!(Obstacle::cylinder([0.0, f64::NAN], 1.0).is_err());
+        assert!(Obstacle::cylinder([0.0, 0.0], -1.0).is_err());
+        assert!(Obstacle::rectangle([0.0, 0.0], [1.0, 0.0], 0.0).is_err());
+    }
+
+    #[test]
+    fn grown_outline_keeps_its_distance() {
+        let w = seed2();
+        for o in w.obstacles() {
+            for p in o.outline(0.3, 64) {
+                let d = o.signed_distance(p[0], p[1]);
+                assert!((d - 0.3).abs() < 1e-9, "{d}");
+            }
+        }
+    }
+
+    #[test]
+    fn contact_on_a_grazing_arc() {
+        // A straight line passing exactly 0.31 m from a cylinder's C-obstacle centre…
+        let w = World::new(
+            10.0,
+            10.0,
+            vec![Obstacle::cylinder([5.0, 5.0], 0.5).unwrap()],
+        )
+        .unwrap();
+        let miss = w.first_contact(
+            Pose::new(1.0, 5.81, 0.0),
+            Command::new(0.26, 0.0),
+            30.0,
+            0.3,
+        );
+        assert_eq!(miss, None);
+        let hit = w
+            .first_contact(
+                Pose::new(1.0, 5.79, 0.0),
+                Command::new(0.26, 0.0),
+                30.0,
+                0.3,
+            )
+            .unwrap();
+        // …and one 1 cm closer hits where the line enters the grown circle.
+        let x_entry = 5.0 - (0.8f64.powi(2) - 0.79f64.powi(2)).sqrt();
+        assert!((1.0 + 0.26 * hit - x_entry).abs() < 1e-6, "{hit}");
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(400))]
+        #[test]
+        fn swept_check_agrees_with_dense_sampling(x in 0.5..9.5f64, y in 0.5..9.5f64, th in -PI..PI,
+                                                  w in -1.82..1.82f64, dt in 0.05..3.0f64) {
+            let world = seed2();
+            let pose = Pose::new(x, y, th);
+            let cmd = Command::new(0.26, w);
+            let contact = world.first_contact(pose, cmd, dt, 0.3);
+            let n = 2000;
+            let sampled_min = (0..=n)
+                .map(|k| { let p = integrate(pose, cmd, dt * k as f64 / n as f64); world.clearance(p.x, p.y, 0.3) })
+                .fold(f64::INFINITY, f64::min);
+            match contact {
+                // Never a miss: when the samples see a collision the check saw it first.
+                None => prop_assert!(sampled_min > 0.0, "missed: {sampled_min}"),
+                // Never a false alarm: at the reported time the disk is touching.
+                Some(t) => {
+                    let p = integrate(pose, cmd, t);
+                    prop_assert!(world.clearance(p.x, p.y, 0.3) < CONTACT_EPS);
+                    let step = 0.26 * dt / n as f64;
+                    prop_assert!(sampled_min < CONTACT_EPS + step);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,27 @@
+//! The bottom of diffbot: what a differential-drive robot *is*, independent of any room,
+//! planner or controller.
+//!
+//! - [`Pose`] and [`Command`] (the unicycle's state and its inputs (v, ω), report eq. 1.3);
+//! - [`integrate`]: the exact solution of the unicycle for a constant command — an arc, or
+//!   a straight line when ω = 0 — which every other crate uses, so that the planner, the
+//!   path file and the simulator agree to rounding;
+//! - [`Robot`]: physical numbers (TurtleBot3 Waffle preset), the wheel mapping both ways
+//!   (report §1.1.1) and the wheel-speed limit of SPEC §2;
+//! - [`Path`]: a timed sequence of poses with the command that carries each sample to the
+//!   next, and its CSV file format (SPEC §7).
+//!
+//! ```
+//! use model::{integrate, Command, Pose};
+//! // A quarter circle of radius 1 m to the left.
+//! let end = integrate(Pose::new(0.0, 0.0, 0.0), Command::new(1.0, 1.0), std::f64::consts::FRAC_PI_2);
+//! assert!((end.x - 1.0).abs() < 1e-12 && (end.y - 1.0).abs() < 1e-12);
+//! ```
+#![warn(missing_docs)]
+
+mod kinematics;
+mod path;
+mod robot;
+
+pub use kinematics::{Command, Pose, integrate, wrap_angle};
+pub use path::{PATH_HEADER, Path, PathError, PathSample, Reference};
+pub use robot::{Robot, RobotError};

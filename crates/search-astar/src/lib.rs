@@ -1,0 +1,277 @@
+//! A* search (report §2.4) that knows nothing of robots: the caller gives the start node,
+//! a `successors` function yielding `(neighbour, edge cost)`, an admissible `heuristic`
+//! and a `success` test; [`astar`] returns the cheapest path and its cost.
+//!
+//! Contracts, as for any A*: edge costs are non-negative, and the heuristic never
+//! overestimates the remaining cost (admissible). Under them the returned path is
+//! optimal. With a heuristic that is also consistent no node is expanded twice; with one
+//! that is only admissible a node may be reopened, which this implementation handles.
+//!
+//! Floats are not totally ordered, so costs are any `Ord` type: integers, or a float
+//! wrapper such as `ordered_float::OrderedFloat<f64>`.
+//!
+//! ```
+//! use search_astar::astar;
+//! // Shortest way from 1 to 17 on the integers, moving ±1 or doubling, each at cost 1.
+//! let (path, cost) = astar(
+//!     &1i32,
+//!     |&n| [(n + 1, 1u32), (n - 1, 1), (n * 2, 1)],
+//!     |_| 0,
+//!     |&n| n == 17,
+//! )
+//! .unwrap();
+//! assert_eq!(cost, 5);
+//! assert_eq!(path, vec![1, 2, 4, 8, 16, 17]);
+//! ```
+#![warn(missing_docs)]
+
+use std::cmp::{Ordering, Reverse};
+use std::collections::hash_map::Entry;
+use std::collections::{BinaryHeap, HashMap};
+use std::hash::Hash;
+use std::ops::Add;
+
+/// Cost types: totally ordered, copyable, addable, with `Default` as zero.
+pub trait Cost: Copy + Ord + Add<Output = Self> + Default {}
+impl<C: Copy + Ord + Add<Output = C> + Default> Cost for C {}
+
+/// An open-list entry. Ties in f are broken towards the larger g (the node nearer the
+/// goal), then by insertion order, so the search is deterministic.
+struct Open<C> {
+    f: C,
+    g: C,
+    order: usize,
+    index: usize,
+}
+
+impl<C: Ord> PartialEq for Open<C> {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl<C: Ord> Eq for Open<C> {}
+impl<C: Ord> PartialOrd for Open<C> {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl<C: Ord> Ord for Open<C> {
+    // BinaryHeap is a max-heap: the smallest f must compare greatest.
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .f
+            .cmp(&self.f)
+            .then_with(|| self.g.cmp(&other.g))
+            .then_with(|| Reverse(self.order).cmp(&Reverse(other.order)))
+    }
+}
+
+/// Search statistics of one [`astar_with_stats`] run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Nodes taken off the open list and expanded.
+    pub expanded: usize,
+    /// Distinct nodes ever reached.
+    pub discovered: usize,
+}
+
+/// The cheapest path from `start` to a node satisfying `success`, and its cost; `None`
+/// when no such node is reachable. The path includes both ends.
+pub fn astar<N, C, FN, IN, FH, FS>(
+    start: &N,
+    successors: FN,
+    heuristic: FH,
+    success: FS,
+) -> Option<(Vec<N>, C)>
+where
+    N: Eq + Hash + Clone,
+    C: Cost,
+    FN: FnMut(&N) -> IN,
+    IN: IntoIterator<Item = (N, C)>,
+    FH: FnMut(&N) -> C,
+    FS: FnMut(&N) -> bool,
+{
+    astar_with_stats(start, successors, heuristic, success).0
+}
+
+/// [`astar`], also returning how much work the search did.
+pub fn astar_with_stats<N, C, FN, IN, FH, FS>(
+    start: &N,
+    mut successors: FN,
+    mut heuristic: FH,
+    mut success: FS,
+) -> (Option<(Vec<N>, C)>, Stats)
+where
+    N: Eq + Hash + Clone,
+    C: Cost,
+    FN: FnMut(&N) -> IN,
+    IN: IntoIterator<Item = (N, C)>,
+    FH: FnMut(&N) -> C,
+    FS: FnMut(&N) -> bool,
+{
+    // Nodes live in `nodes`; the map gives each its index. Per node: best g, parent index.
+    let mut nodes: Vec<N> = vec![start.clone()];
+    let mut best: Vec<(C, usize)> = vec![(C::default(), usize::MAX)];
+    let mut index: HashMap<N, usize> = HashMap::from([(start.clone(), 0)]);
+    let mut open = BinaryHeap::new();
+    let mut order = 0;
+    open.push(Open {
+        f: heuristic(start),
+        g: C::default(),
+        order,
+        index: 0,
+    });
+    let mut stats = Stats {
+        expanded: 0,
+        discovered: 1,
+    };
+
+    while let Some(Open { g, index: i, .. }) = open.pop() {
+        if g > best[i].0 {
+            continue; // a stale entry: this node was reached more cheaply since
+        }
+        if success(&nodes[i]) {
+            let mut path = vec![nodes[i].clone()];
+            let mut k = i;
+            while best[k].1 != usize::MAX {
+                k = best[k].1;
+                path.push(nodes[k].clone());
+            }
+            path.reverse();
+            return (Some((path, g)), stats);
+        }
+        stats.expanded += 1;
+        let here = nodes[i].clone();
+        for (next, cost) in successors(&here) {
+            let g_next = g + cost;
+            let j = match index.entry(next) {
+                Entry::Vacant(e) => {
+                    let j = nodes.len();
+                    nodes.push(e.key().clone());
+                    e.insert(j);
+                    best.push((g_next, i));
+                    stats.discovered += 1;
+                    j
+                }
+                Entry::Occupied(e) => {
+                    let j = *e.get();
+                    if g_next >= best[j].0 {
+                        continue;
+                    }
+                    best[j] = (g_next, i);
+                    j
+                }
+            };
+            order += 1;
+            let f = g_next + heuristic(&nodes[j]);
+            open.push(Open {
+                f,
+                g: g_next,
+                order,
+                index: j,
+            });
+        }
+    }
+    (None, stats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ordered_float::OrderedFloat;
+    use proptest::prelude::*;
+
+    /// Textbook Dijkstra over an adjacency list, written independently of `astar`.
+    fn dijkstra(adj: &[Vec<(usize, u64)>], s: usize, t: usize) -> Option<u64> {
+        let mut dist = vec![u64::MAX; adj.len()];
+        let mut done = vec![false; adj.len()];
+        dist[s] = 0;
+        loop {
+            let u = (0..adj.len())
+                .filter(|&u| !done[u] && dist[u] != u64::MAX)
+                .min_by_key(|&u| dist[u])?;
+            if u == t {
+                return Some(dist[u]);
+            }
+            done[u] = true;
+            for &(v, c) in &adj[u] {
+                dist[v] = dist[v].min(dist[u] + c);
+            }
+        }
+    }
+
+    fn graph() -> impl Strategy<Value = (Vec<Vec<(usize, u64)>>, usize, usize)> {
+        (2usize..30).prop_flat_map(|n| {
+            (
+                proptest::collection::vec((0..n, 0..n, 0u64..20), 0..n * 4),
+                0..n,
+                0..n,
+            )
+                .prop_map(move |(edges, s, t)| {
+                    let mut adj = vec![Vec::new(); n];
+                    for (a, b, c) in edges {
+                        adj[a].push((b, c));
+                    }
+                    (adj, s, t)
+                })
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(500))]
+        #[test]
+        fn matches_dijkstra_on_random_graphs((adj, s, t) in graph()) {
+            let got = astar(&s, |&u| adj[u].clone(), |_| 0u64, |&u| u == t);
+            let want = dijkstra(&adj, s, t);
+            prop_assert_eq!(got.as_ref().map(|(_, c)| *c), want);
+            if let Some((path, cost)) = got {
+                // The path is a real walk in the graph whose edges add up to its cost.
+                prop_assert_eq!(path[0], s);
+                prop_assert_eq!(*path.last().unwrap(), t);
+                let mut total = 0;
+                for w in path.windows(2) {
+                    total += adj[w[0]].iter().filter(|e| e.0 == w[1]).map(|e| e.1).min().unwrap();
+                }
+                prop_assert_eq!(total, cost);
+            }
+        }
+
+        #[test]
+        fn euclidean_heuristic_keeps_optimality(points in proptest::collection::vec((0.0..10.0f64, 0.0..10.0f64), 2..25),
+                                               edges in proptest::collection::vec((0usize..25, 0usize..25, 1.0..2.0f64), 0..100)) {
+            // Edge cost = stretch × straight distance ≥ distance, so Euclidean h is admissible.
+            let n = points.len();
+            let d = |a: usize, b: usize| (points[a].0 - points[b].0).hypot(points[a].1 - points[b].1);
+            let mut adj = vec![Vec::new(); n];
+            for (a, b, stretch) in edges {
+                let (a, b) = (a % n, b % n);
+                // Integer micrometres give Dijkstra exact arithmetic to compare against.
+                adj[a].push((b, (d(a, b) * stretch * 1e6).round() as u64));
+            }
+            let t = n - 1;
+            let got = astar(&0, |&u| adj[u].iter().map(|&(v, c)| (v, OrderedFloat(c as f64))).collect::<Vec<_>>(),
+                            |&u| OrderedFloat((d(u, t) * 1e6 - 1.0).max(0.0)), |&u| u == t);
+            prop_assert_eq!(got.map(|(_, c)| c.0 as u64), dijkstra(&adj, 0, t));
+        }
+    }
+
+    #[test]
+    fn unreachable_goal_is_none() {
+        let (res, stats) = astar_with_stats(
+            &0u8,
+            |&n| if n < 5 { vec![(n + 1, 1u32)] } else { vec![] },
+            |_| 0,
+            |&n| n == 9,
+        );
+        assert!(res.is_none());
+        assert_eq!(stats.discovered, 6);
+    }
+
+    #[test]
+    fn start_can_be_the_goal() {
+        assert_eq!(
+            astar(&3u8, |_| Vec::<(u8, u32)>::new(), |_| 0, |&n| n == 3),
+            Some((vec![3], 0))
+        );
+    }
+}
