@@ -1,0 +1,58 @@
+//! The planner's hot paths: nearest-node query, one full seed plan.
+use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use geometry::{Obstacle, World};
+use model::{Pose, Robot};
+use planner_rrt::{Config, KdTree, Problem, plan};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn seed1() -> World {
+    World::new(
+        10.0,
+        10.0,
+        vec![
+            Obstacle::cylinder([4.0, 4.0], 0.5).unwrap(),
+            Obstacle::cylinder([6.3, 6.6], 0.5).unwrap(),
+            Obstacle::rectangle([8.25, 7.6], [2.5, 1.0], 0.0).unwrap(),
+        ],
+    )
+    .unwrap()
+}
+
+fn bench(c: &mut Criterion) {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut tree = KdTree::new();
+    for i in 0..3000 {
+        tree.insert([rng.random::<f64>() * 10.0, rng.random::<f64>() * 10.0], i);
+    }
+    c.bench_function("kdtree/nearest_3000", |b| {
+        b.iter(|| {
+            tree.nearest(black_box([
+                rng.random::<f64>() * 10.0,
+                rng.random::<f64>() * 10.0,
+            ]))
+        })
+    });
+
+    let world = seed1();
+    let robot = Robot::TURTLEBOT3_WAFFLE;
+    let problem = Problem::new(
+        &world,
+        robot,
+        Pose::new(1.0, 1.0, 0.0),
+        Pose::new(9.0, 9.0, 0.0),
+    )
+    .unwrap();
+    let config = Config::seed(&robot);
+    let mut seed = 0u64;
+    c.bench_function("rrt_seed/plan_seed1", |b| {
+        b.iter(|| {
+            seed += 1;
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            plan(&problem, &config, &mut rng).ok()
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

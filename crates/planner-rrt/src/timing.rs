@@ -1,0 +1,132 @@
+//! From the motions A* chose to the path file: each motion is driven as fast as the wheels
+//! allow on its own curve, and sampled finely enough for a tracker.
+
+use model::{Command, Path, PathSample, Pose, Robot, integrate, wrap_angle};
+
+use crate::{Edge, TreeNode};
+
+/// One constant-command piece of the path, with its geometric duration (before timing).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    /// Command as planned.
+    pub command: Command,
+    /// Duration as planned (s).
+    pub duration: f64,
+}
+
+/// A primitive the wheels cannot drive at the planned speed, and the speed it got.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimingNote {
+    /// As planned.
+    pub planned: Command,
+    /// As timed: the same curve, at the highest drivable speed.
+    pub timed: Command,
+    /// Rim speed of the outer wheel the planned command would need (m/s).
+    pub rim_speed: f64,
+}
+
+impl std::fmt::Display for TimingNote {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "primitive v = {} m/s, omega = {} rad/s asks a wheel for {:.3} m/s, above v_max (SPEC §2 wheel limit); \
+             its arc (radius {:.4} m) is driven at v = {:.4} m/s, omega = {:.4} rad/s",
+            self.planned.v,
+            self.planned.omega,
+            self.rim_speed,
+            (self.planned.v / self.planned.omega).abs(),
+            self.timed.v,
+            self.timed.omega
+        )
+    }
+}
+
+/// Spins in place are sampled at least this often (rad), so the reference heading moves
+/// in small steps even though the position does not.
+const SPIN_STEP: f64 = 0.2;
+
+/// The constant-command segments along `path_nodes` of `tree`. The join to the goal
+/// becomes a turn in place towards the goal, at the fastest spin the wheels allow, then a
+/// straight line at v_max.
+pub fn segments_for(tree: &[TreeNode], path_nodes: &[usize], robot: &Robot) -> Vec<Segment> {
+    let mut out = Vec::with_capacity(path_nodes.len() + 1);
+    for &i in path_nodes.iter().skip(1) {
+        let node = &tree[i];
+        match node.edge {
+            Edge::Root => {}
+            Edge::Motion { command, duration } => out.push(Segment { command, duration }),
+            Edge::Join => {
+                let from = tree[node.parent.expect("a join has a parent")].pose;
+                let turn = wrap_angle(node.pose.theta - from.theta);
+                let spin = robot.omega_limit();
+                if turn != 0.0 {
+                    out.push(Segment {
+                        command: Command::new(0.0, spin.copysign(turn)),
+                        duration: turn.abs() / spin,
+                    });
+                }
+                if node.length > 0.0 {
+                    out.push(Segment {
+                        command: Command::new(robot.v_max, 0.0),
+                        duration: node.length / robot.v_max,
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Times and samples `segments` from `start`: each is slowed, if it must be, to the
+/// highest speed at which the wheels can drive its curve (v and ω scaled together, so the
+/// geometry is the planner's), then split into steps no longer than `spacing` metres. The
+/// samples are produced by integrating the timed commands, so each row's (v, ω) carries
+/// it exactly to the next.
+pub fn time_path(
+    start: Pose,
+    segments: &[Segment],
+    robot: &Robot,
+    spacing: f64,
+) -> (Path, Vec<TimingNote>) {
+    let mut notes: Vec<TimingNote> = Vec::new();
+    let mut samples = Vec::new();
+    let (mut pose, mut t) = (start, 0.0);
+    for seg in segments {
+        let scale = robot.drivable_scale(seg.command);
+        let timed = seg.command.scaled(scale);
+        if scale < 1.0 && !notes.iter().any(|n| n.planned == seg.command) {
+            notes.push(TimingNote {
+                planned: seg.command,
+                timed,
+                rim_speed: robot.rim_speed(seg.command),
+            });
+        }
+        let duration = seg.duration / scale;
+        let length = timed.v.abs() * duration;
+        let turn = timed.omega.abs() * duration;
+        let steps = if timed.v == 0.0 {
+            (turn / SPIN_STEP).ceil()
+        } else {
+            (length / spacing).ceil()
+        };
+        let steps = (steps as usize).max(1);
+        let dt = duration / steps as f64;
+        for _ in 0..steps {
+            samples.push(PathSample {
+                t,
+                pose,
+                command: timed,
+            });
+            pose = integrate(pose, timed, dt);
+            t += dt;
+        }
+    }
+    samples.push(PathSample {
+        t,
+        pose,
+        command: Command::ZERO,
+    });
+    // Times are sums of positive steps from 0 and poses are finite, so this holds.
+    let path = Path::new(samples).expect("a timed path is a valid path");
+    (path, notes)
+}

@@ -1,0 +1,212 @@
+//! Invariants of every planned path, over many seeds and both seed layouts (SPEC §3), plus
+//! randomly generated rooms.
+use std::f64::consts::FRAC_PI_4;
+
+use geometry::{Obstacle, World};
+use model::{Pose, Robot, integrate, wrap_angle};
+use planner_rrt::{Config, PlanError, PlanOutput, Problem, plan};
+use proptest::prelude::*;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+const ROBOT: Robot = Robot::TURTLEBOT3_WAFFLE;
+const START: Pose = Pose::new(1.0, 1.0, 0.0);
+const GOAL: Pose = Pose::new(9.0, 9.0, 0.0);
+
+fn seed1() -> World {
+    World::new(
+        10.0,
+        10.0,
+        vec![
+            Obstacle::cylinder([4.0, 4.0], 0.5).unwrap(),
+            Obstacle::cylinder([6.3, 6.6], 0.5).unwrap(),
+            Obstacle::rectangle([8.25, 7.6], [2.5, 1.0], 0.0).unwrap(),
+        ],
+    )
+    .unwrap()
+}
+
+fn seed2() -> World {
+    World::new(
+        10.0,
+        10.0,
+        vec![
+            Obstacle::rectangle([5.0, 5.0], [2.5, 1.0], -FRAC_PI_4).unwrap(),
+            Obstacle::cylinder([3.0, 7.0], 0.5).unwrap(),
+            Obstacle::cylinder([7.0, 3.0], 0.5).unwrap(),
+        ],
+    )
+    .unwrap()
+}
+
+/// Checks a plan against the contract of SPEC §4 and §7 with checks independent of the
+/// planner's own: dense sampling for clearance, re-integration for consistency.
+fn check(world: &World, start: Pose, goal: Pose, out: &PlanOutput, tolerance: f64) {
+    let samples = out.path.samples();
+    assert_eq!(samples[0].pose, start, "the path starts at the start pose");
+    assert_eq!(samples[0].t, 0.0);
+    assert!(
+        out.path.end().distance(&goal) <= tolerance + 1e-9,
+        "ends within the goal range"
+    );
+    for w in samples.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let dt = b.t - a.t;
+        assert!(dt > 0.0);
+        // Row k's command carries sample k to sample k + 1.
+        let p = integrate(a.pose, a.command, dt);
+        assert!(p.distance(&b.pose) < 1e-9 && wrap_angle(p.theta - b.pose.theta).abs() < 1e-9);
+        // Drivable by the base (SPEC §2 diamond), forward only.
+        assert!(ROBOT.is_drivable(a.command, 1e-12), "{:?}", a.command);
+        assert!(a.command.v >= 0.0);
+        // In C_free along the whole arc: exact check, and 2 mm sampling as a second opinion.
+        assert!(
+            world
+                .first_contact(a.pose, a.command, dt, ROBOT.inflation)
+                .is_none()
+        );
+        let n = ((a.command.v * dt / 0.002).ceil() as usize).max(1);
+        for k in 0..=n {
+            let q = integrate(a.pose, a.command, dt * k as f64 / n as f64);
+            assert!(
+                world.clearance(q.x, q.y, ROBOT.inflation) >= 0.0,
+                "sample in C-obstacle at {q:?}"
+            );
+        }
+    }
+    // The path follows the tree: it visits the extracted nodes in order.
+    assert_eq!(out.path_nodes[0], 0);
+    assert_eq!(*out.path_nodes.last().unwrap(), out.tree.len() - 1);
+    for w in out.path_nodes.windows(2) {
+        assert_eq!(out.tree[w[1]].parent, Some(w[0]));
+    }
+    let len_edges = out.path_length();
+    assert!(
+        (out.path.length() - len_edges).abs() < 1e-6,
+        "{} vs {len_edges}",
+        out.path.length()
+    );
+}
+
+#[test]
+fn seed_layouts_over_many_seeds() {
+    let config = Config::seed(&ROBOT);
+    for (name, world) in [("seed-1", seed1()), ("seed-2", seed2())] {
+        let problem = Problem::new(&world, ROBOT, START, GOAL).unwrap();
+        let mut found = 0;
+        for seed in 1..=40u64 {
+            match plan(&problem, &config, &mut ChaCha8Rng::seed_from_u64(seed)) {
+                Ok(out) => {
+                    found += 1;
+                    check(&world, START, GOAL, &out, config.goal_tolerance);
+                }
+                Err(PlanError::NoPath { .. }) => {}
+                Err(e) => panic!("{name} seed {seed}: {e}"),
+            }
+        }
+        // The report's planner is not complete in 10 000 iterations, but it is not rare.
+        assert!(found >= 30, "{name}: only {found} of 40 seeds found a path");
+    }
+}
+
+#[test]
+fn same_seed_same_tree() {
+    let world = seed2();
+    let problem = Problem::new(&world, ROBOT, START, GOAL).unwrap();
+    let config = Config::seed(&ROBOT);
+    let a = plan(&problem, &config, &mut ChaCha8Rng::seed_from_u64(11)).unwrap();
+    let b = plan(&problem, &config, &mut ChaCha8Rng::seed_from_u64(11)).unwrap();
+    assert_eq!(a.tree, b.tree);
+    assert_eq!(a.path.to_csv(), b.path.to_csv());
+    let c = plan(&problem, &config, &mut ChaCha8Rng::seed_from_u64(12)).unwrap();
+    assert_ne!(a.tree, c.tree);
+}
+
+#[test]
+fn the_seed_turn_is_slowed_to_the_wheel_limit() {
+    let world = seed1();
+    let problem = Problem::new(&world, ROBOT, START, GOAL).unwrap();
+    let out = plan(
+        &problem,
+        &Config::seed(&ROBOT),
+        &mut ChaCha8Rng::seed_from_u64(3),
+    )
+    .unwrap();
+    assert!(
+        !out.notes.is_empty(),
+        "the report's turn needs ~0.52 m/s at the outer wheel"
+    );
+    for n in &out.notes {
+        assert!((ROBOT.rim_speed(n.timed) - ROBOT.v_max).abs() < 1e-12);
+        assert!((n.timed.v / n.timed.omega - n.planned.v / n.planned.omega).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn walled_in_goal_reports_no_path() {
+    // A ring of boxes around the goal: reachable by nothing.
+    let walls = vec![
+        Obstacle::rectangle([8.0, 6.5], [4.0, 0.4], 0.0).unwrap(),
+        Obstacle::rectangle([6.5, 8.25], [0.4, 3.5], 0.0).unwrap(),
+    ];
+    let world = World::new(10.0, 10.0, walls).unwrap();
+    let problem = Problem::new(&world, ROBOT, START, GOAL).unwrap();
+    let config = Config {
+        max_iterations: 3000,
+        ..Config::seed(&ROBOT)
+    };
+    let err = plan(&problem, &config, &mut ChaCha8Rng::seed_from_u64(1)).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            PlanError::NoPath {
+                iterations: 3000,
+                ..
+            }
+        ),
+        "{err}"
+    );
+}
+
+#[test]
+fn bad_start_and_goal_are_named() {
+    let world = seed1();
+    let inside = Problem::new(&world, ROBOT, Pose::new(4.0, 4.6, 0.0), GOAL).unwrap_err();
+    assert!(
+        matches!(inside, PlanError::InCollision { which: "start", .. }),
+        "{inside}"
+    );
+    assert!(inside.to_string().contains("obstacles[0]"));
+    let wall = Problem::new(&world, ROBOT, START, Pose::new(9.9, 9.0, 0.0)).unwrap_err();
+    assert!(matches!(wall, PlanError::InCollision { which: "goal", .. }));
+    assert!(wall.to_string().contains("a wall"));
+    let out = Problem::new(&world, ROBOT, START, Pose::new(11.0, 9.0, 0.0)).unwrap_err();
+    assert!(matches!(out, PlanError::OutsideRoom { which: "goal", .. }));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+    /// Random rooms: sizes, obstacles, headings. Whatever the planner returns obeys the
+    /// same contract.
+    #[test]
+    fn random_rooms(w in 4.0..14.0f64, h in 4.0..14.0f64, seed in 0u64..1000,
+                    start_th in -3.1..3.1f64,
+                    obstacles in proptest::collection::vec((0.1..0.9f64, 0.1..0.9f64, 0.1..0.8f64, 0u8..3, -1.5..1.5f64), 0..6)) {
+        let obs: Vec<Obstacle> = obstacles.iter().map(|&(fx, fy, s, kind, yaw)| {
+            let c = [fx * w, fy * h];
+            match kind {
+                0 => Obstacle::cylinder(c, s).unwrap(),
+                1 => Obstacle::rectangle(c, [2.0 * s, s], yaw).unwrap(),
+                _ => Obstacle::polygon(&[[c[0] - s, c[1] - s], [c[0] + s, c[1] - s], [c[0], c[1] + s]]).unwrap(),
+            }
+        }).collect();
+        let world = World::new(w, h, obs).unwrap();
+        let start = Pose::new(0.6, 0.6, start_th);
+        let goal = Pose::new(w - 0.6, h - 0.6, 0.0);
+        let Ok(problem) = Problem::new(&world, ROBOT, start, goal) else { return Ok(()); };
+        let config = Config { max_iterations: 4000, ..Config::seed(&ROBOT) };
+        if let Ok(out) = plan(&problem, &config, &mut ChaCha8Rng::seed_from_u64(seed)) {
+            check(&world, start, goal, &out, config.goal_tolerance);
+        }
+    }
+}
