@@ -1,0 +1,336 @@
+//! Feedback controllers for the unicycle, from the report's chapter 3. They see poses,
+//! references and the path — never obstacles: keeping clear is the planner's job, and the
+//! inflation margin is what the controller is allowed to use.
+//!
+//! - [`IoLinearization`] (report §3.1): tracks point B at distance b ahead of the axle,
+//!   y = (x + b cos θ, y + b sin θ), with u = ẏ_d + K (y_d − y) and [v, ω] = T(θ)⁻¹ u
+//!   (eqs. 3.1–3.4). The desired point is point B of the reference pose, which on the
+//!   report's straight samples is exactly its "next sample".
+//! - [`PostureRegulator`] (report §3.2, eq. 3.6) in polar coordinates, expressed in the
+//!   goal's frame so any goal heading works.
+//! - [`Tracker`]: the two in sequence with the rule that picks b, as the seed profile runs
+//!   them.
+//!
+//! ```
+//! use control::{GoalTolerance, PostureRegulator};
+//! use model::{integrate, Pose};
+//! let goal = Pose::new(2.0, 1.0, 2.5);
+//! let reg = PostureRegulator::SEED;
+//! let mut pose = Pose::new(1.0, 1.5, -0.4);
+//! for _ in 0..6000 {
+//!     pose = integrate(pose, reg.command(pose, goal), 0.01);
+//! }
+//! assert!(GoalTolerance::SEED.reached(pose, goal));
+//! ```
+#![warn(missing_docs)]
+
+use model::{Command, Path, Pose, Reference, wrap_angle};
+
+/// Input/output feedback linearization about point B (report §3.1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IoLinearization {
+    /// Gain on the x error of point B (1/s), k1 > 0.
+    pub k1: f64,
+    /// Gain on the y error of point B (1/s), k2 > 0.
+    pub k2: f64,
+}
+
+impl IoLinearization {
+    /// The report's gains: k1 = 2.5, k2 = 1 (§4.1).
+    pub const SEED: Self = Self { k1: 2.5, k2: 1.0 };
+
+    /// The command that drives point B (at distance `b` ahead of the axle) onto point B of
+    /// the reference pose with the reference's feed-forward velocity (eqs. 3.2–3.4).
+    /// `b` must not be 0 (T(θ) is singular there); [`PointB`] keeps it away from 0.
+    pub fn command(&self, pose: Pose, reference: &Reference, b: f64) -> Command {
+        let (s, c) = pose.theta.sin_cos();
+        let (y1, y2) = pose.point_ahead(b);
+        let r = reference.pose;
+        let (sr, cr) = r.theta.sin_cos();
+        let (yd1, yd2) = r.point_ahead(b);
+        let Command { v: vr, omega: wr } = reference.command;
+        let yd1_dot = vr * cr - wr * b * sr;
+        let yd2_dot = vr * sr + wr * b * cr;
+        let u1 = yd1_dot + self.k1 * (yd1 - y1);
+        let u2 = yd2_dot + self.k2 * (yd2 - y2);
+        // T(θ)⁻¹ (eq. 3.3).
+        Command::new(u1 * c + u2 * s, (-u1 * s + u2 * c) / b)
+    }
+}
+
+/// How the tracker chooses b, the distance of point B ahead of the axle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PointB {
+    /// The report's choice: the distance between the two path samples around the current
+    /// time, but never less than `min` (a turn in place has samples 0 m apart).
+    SampleSpacing {
+        /// Lower bound on b (m).
+        min: f64,
+    },
+    /// A fixed distance (m).
+    Fixed(f64),
+}
+
+impl PointB {
+    /// The seed rule: the sample spacing, at least 2 cm.
+    pub const SEED: Self = Self::SampleSpacing { min: 0.02 };
+
+    /// The b to use on the path segment that starts at sample `segment`.
+    pub fn at(&self, path: &Path, segment: usize) -> f64 {
+        match *self {
+            Self::Fixed(b) => b,
+            Self::SampleSpacing { min } => {
+                let s = path.samples();
+                let k = segment.min(s.len() - 2);
+                s[k].pose.distance(&s[k + 1].pose).max(min)
+            }
+        }
+    }
+}
+
+/// Posture regulation in polar coordinates (report §3.2, eq. 3.6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PostureRegulator {
+    /// Gain on ρ (1/s), k1 > 0.
+    pub k1: f64,
+    /// Gain on γ (1/s), k2 > 0.
+    pub k2: f64,
+    /// Weight of δ in ω.
+    pub k3: f64,
+}
+
+impl PostureRegulator {
+    /// The report's gains: k1 = 2, k2 = 1, k3 = 3 (§4.1).
+    pub const SEED: Self = Self {
+        k1: 2.0,
+        k2: 1.0,
+        k3: 3.0,
+    };
+
+    /// The command towards `goal` from `pose`.
+    ///
+    /// The report's eq. 3.5 assumes the goal at the origin with heading 0; here the pose is
+    /// first expressed in the goal's frame, so any goal heading works. With (x, y, θ) the
+    /// robot's pose in that frame: ρ = |(x, y)|, γ = atan2(y, x) − θ + π, δ = γ + θ, both
+    /// wrapped to (−π, π], and sin γ cos γ / γ takes its limit 1 at γ = 0. Exactly at the
+    /// goal position, where γ is undefined, it turns in place: v = 0, ω = −k2 θ.
+    pub fn command(&self, pose: Pose, goal: Pose) -> Command {
+        let (s, c) = goal.theta.sin_cos();
+        let (dx, dy) = (pose.x - goal.x, pose.y - goal.y);
+        let (x, y) = (c * dx + s * dy, -s * dx + c * dy);
+        let theta = wrap_angle(pose.theta - goal.theta);
+        let rho = x.hypot(y);
+        if rho < 1e-12 {
+            // At the goal position the polar angles are undefined (atan2(0, 0)); only the
+            // heading is left to correct, so turn in place towards it.
+            return Command::new(0.0, -self.k2 * theta);
+        }
+        let gamma = wrap_angle(y.atan2(x) - theta + std::f64::consts::PI);
+        let delta = wrap_angle(gamma + theta);
+        let sc_over_g = if gamma.abs() < 1e-9 {
+            1.0
+        } else {
+            gamma.sin() * gamma.cos() / gamma
+        };
+        Command::new(
+            self.k1 * rho * gamma.cos(),
+            self.k2 * gamma + self.k1 * sc_over_g * (gamma + self.k3 * delta),
+        )
+    }
+}
+
+/// When the posture regulator stops.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GoalTolerance {
+    /// Largest position error (m).
+    pub position: f64,
+    /// Largest |heading error| (rad).
+    pub heading: f64,
+}
+
+impl GoalTolerance {
+    /// The report's stop rule: 0.05 m and 0.15 rad (fig. 3.3).
+    pub const SEED: Self = Self {
+        position: 0.05,
+        heading: 0.15,
+    };
+
+    /// True when `pose` is within tolerance of `goal`.
+    pub fn reached(&self, pose: Pose, goal: Pose) -> bool {
+        pose.distance(&goal) <= self.position
+            && wrap_angle(goal.theta - pose.theta).abs() <= self.heading
+    }
+}
+
+/// A controller configuration that cannot work.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ControlError {
+    /// A gain or distance that must be positive and finite is not.
+    #[error("{field} must be a positive finite number, got {value}")]
+    NotPositive {
+        /// Field name, as in the scenario file.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+}
+
+/// The seed pipeline's controller: input/output linearization along the path, then posture
+/// regulation at its end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tracker {
+    /// Path tracking.
+    pub io: IoLinearization,
+    /// Rule for b.
+    pub b: PointB,
+    /// Goal regulation.
+    pub posture: PostureRegulator,
+    /// Stop rule.
+    pub tolerance: GoalTolerance,
+}
+
+impl Tracker {
+    /// The report's controller and gains (SPEC §4).
+    pub const SEED: Self = Self {
+        io: IoLinearization::SEED,
+        b: PointB::SEED,
+        posture: PostureRegulator::SEED,
+        tolerance: GoalTolerance::SEED,
+    };
+
+    /// Checks every gain, distance and tolerance. k3 may be any finite number.
+    ///
+    /// # Errors
+    /// [`ControlError::NotPositive`] naming the field.
+    pub fn validate(self) -> Result<Self, ControlError> {
+        let b = match self.b {
+            PointB::Fixed(b) => ("b", b),
+            PointB::SampleSpacing { min } => ("b_min", min),
+        };
+        for (field, value) in [
+            ("io_k1", self.io.k1),
+            ("io_k2", self.io.k2),
+            b,
+            ("posture_k1", self.posture.k1),
+            ("posture_k2", self.posture.k2),
+            ("position_tolerance", self.tolerance.position),
+            ("heading_tolerance", self.tolerance.heading),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ControlError::NotPositive { field, value });
+            }
+        }
+        if !self.posture.k3.is_finite() {
+            return Err(ControlError::NotPositive {
+                field: "posture_k3",
+                value: self.posture.k3,
+            });
+        }
+        Ok(self)
+    }
+
+    /// The tracking command at time `t` from `pose`: the reference there, the b used, and
+    /// the (unsaturated) command.
+    pub fn track(&self, pose: Pose, path: &Path, t: f64) -> (Reference, f64, Command) {
+        let reference = path.reference_at(t);
+        let b = self.b.at(path, reference.segment);
+        (reference, b, self.io.command(pose, &reference, b))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use model::integrate;
+
+    #[test]
+    fn on_the_reference_the_command_is_the_feed_forward() {
+        let r = Reference {
+            pose: Pose::new(1.0, 2.0, 0.7),
+            command: Command::new(0.2, 0.5),
+            segment: 0,
+        };
+        let c = IoLinearization::SEED.command(r.pose, &r, 0.05);
+        assert!(
+            (c.v - 0.2).abs() < 1e-12 && (c.omega - 0.5).abs() < 1e-12,
+            "{c:?}"
+        );
+    }
+
+    #[test]
+    fn point_b_error_decays_at_the_gains() {
+        // Without saturation the I/O-linearized loop is ẽ = −K ẽ exactly: after 1 s the
+        // x error of point B is e^{−k1} of what it was, the y error e^{−k2}.
+        let io = IoLinearization::SEED;
+        let b = 0.1;
+        let reference = |t: f64| Reference {
+            pose: integrate(Pose::new(0.0, 0.0, 0.0), Command::new(0.2, 0.0), t),
+            command: Command::new(0.2, 0.0),
+            segment: 0,
+        };
+        let mut pose = Pose::new(-0.02, 0.01, 0.0);
+        let e0 = {
+            let (px, py) = pose.point_ahead(b);
+            let (rx, ry) = reference(0.0).pose.point_ahead(b);
+            (rx - px, ry - py)
+        };
+        let dt = 1e-4;
+        for k in 0..10_000 {
+            let c = io.command(pose, &reference(k as f64 * dt), b);
+            pose = integrate(pose, c, dt);
+        }
+        let (px, py) = pose.point_ahead(b);
+        let (rx, ry) = reference(1.0).pose.point_ahead(b);
+        assert!(((rx - px) / e0.0 - (-2.5f64).exp()).abs() < 1e-3);
+        assert!(((ry - py) / e0.1 - (-1.0f64).exp()).abs() < 1e-3);
+    }
+
+    #[test]
+    fn posture_command_at_the_goal_is_zero_for_any_heading() {
+        for k in 0..12 {
+            let goal = Pose::new(3.0, -1.0, -3.0 + 0.5 * k as f64);
+            let c = PostureRegulator::SEED.command(goal, goal);
+            assert!(c.v.abs() < 1e-12 && c.omega.abs() < 1e-12, "{c:?}");
+        }
+    }
+
+    #[test]
+    fn posture_is_invariant_under_rigid_motions() {
+        // Moving robot and goal together by the same rotation and translation leaves the
+        // command unchanged: the law lives in the goal's frame.
+        let reg = PostureRegulator::SEED;
+        let (pose, goal) = (Pose::new(0.3, -0.2, 1.0), Pose::new(0.0, 0.0, 0.0));
+        let base = reg.command(pose, goal);
+        let (a, tx, ty) = (2.2f64, 4.0, 7.0);
+        let (s, c) = a.sin_cos();
+        let moved =
+            |p: Pose| Pose::new(tx + c * p.x - s * p.y, ty + s * p.x + c * p.y, p.theta + a);
+        let other = reg.command(moved(pose), moved(goal));
+        assert!((base.v - other.v).abs() < 1e-12 && (base.omega - other.omega).abs() < 1e-12);
+    }
+
+    #[test]
+    fn validation_names_the_field() {
+        let bad = Tracker {
+            io: IoLinearization { k1: -1.0, k2: 1.0 },
+            ..Tracker::SEED
+        };
+        assert_eq!(
+            bad.validate(),
+            Err(ControlError::NotPositive {
+                field: "io_k1",
+                value: -1.0
+            })
+        );
+        let bad_b = Tracker {
+            b: PointB::Fixed(0.0),
+            ..Tracker::SEED
+        };
+        assert!(matches!(
+            bad_b.validate(),
+            Err(ControlError::NotPositive { field: "b", .. })
+        ));
+        assert!(Tracker::SEED.validate().is_ok());
+    }
+}

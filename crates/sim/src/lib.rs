@@ -1,0 +1,402 @@
+//! diffbot's own simulator, in place of the report's Gazebo run: a fixed-rate closed loop
+//! in which the controller reads the robot's pose (perfect odometry), its command is
+//! saturated as the base saturates it ([`model::Robot::saturate`]), and the unicycle is
+//! integrated exactly over the control period.
+//!
+//! Every step checks the true footprint (a disk of `footprint_radius`) against the real
+//! obstacles and walls along the whole arc driven in that period
+//! ([`geometry::World::first_contact`]), so a collision between two control instants is
+//! not missed. The result is a [`Run`]: one [`Row`] per control instant (the SPEC §7 track
+//! log) and a [`Summary`] of it.
+//!
+//! ```no_run
+//! # fn demo(world: &geometry::World, path: &model::Path, goal: model::Pose) {
+//! let run = sim::simulate(world, &model::Robot::TURTLEBOT3_WAFFLE, path, goal,
+//!                         &control::Tracker::SEED, &sim::SimConfig::SEED);
+//! println!("reached: {}, peak error {:.3} m", run.summary.reached, run.summary.peak_position_error);
+//! # }
+//! ```
+#![warn(missing_docs)]
+
+use std::fmt::Write as _;
+
+use control::Tracker;
+use geometry::World;
+use model::{Command, Path, Pose, Robot, integrate, wrap_angle};
+use serde::Serialize;
+
+/// Simulator settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimConfig {
+    /// Control rate (Hz): the controller runs, and the command is held, once per period.
+    pub rate_hz: f64,
+    /// How long the posture regulator may take after the path ends before the run is
+    /// declared not to have reached the goal (s).
+    pub posture_timeout: f64,
+}
+
+impl SimConfig {
+    /// 20 Hz control, 60 s for the posture phase.
+    pub const SEED: Self = Self {
+        rate_hz: 20.0,
+        posture_timeout: 60.0,
+    };
+
+    /// Checks that the rate and timeout are positive and finite.
+    ///
+    /// # Errors
+    /// [`SimError::NotPositive`] naming the field.
+    pub fn validate(self) -> Result<Self, SimError> {
+        for (field, value) in [
+            ("rate_hz", self.rate_hz),
+            ("posture_timeout", self.posture_timeout),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(SimError::NotPositive { field, value });
+            }
+        }
+        Ok(self)
+    }
+}
+
+/// A simulator setting that cannot work.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A setting that must be positive and finite.
+    #[error("{field} must be a positive finite number, got {value}")]
+    NotPositive {
+        /// Field name, as in the scenario file.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+}
+
+/// Which controller produced a row's command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Phase {
+    /// Following the path.
+    Tracking,
+    /// Regulating to the goal pose.
+    Posture,
+}
+
+impl Phase {
+    /// The track log's spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Phase::Tracking => "tracking",
+            Phase::Posture => "posture",
+        }
+    }
+}
+
+/// One control instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Row {
+    /// Time (s).
+    pub t: f64,
+    /// True pose.
+    pub pose: Pose,
+    /// Reference pose (the goal during the posture phase).
+    pub reference: Pose,
+    /// Command applied from `t` to the next row (after saturation).
+    pub command: Command,
+    /// Command the controller asked for.
+    pub requested: Command,
+    /// Which controller ran.
+    pub phase: Phase,
+    /// Distance of point B ahead of the axle (0 during posture).
+    pub b: f64,
+    /// Pose the controller was given (odometry).
+    pub odometry: Pose,
+    /// Clearance of the footprint to the nearest obstacle or wall (m).
+    pub clearance: f64,
+}
+
+impl Row {
+    /// |(x, y) − (x_ref, y_ref)| (SPEC §7).
+    pub fn position_error(&self) -> f64 {
+        self.pose.distance(&self.reference)
+    }
+
+    /// wrap(θ_ref − θ) (SPEC §7).
+    pub fn heading_error(&self) -> f64 {
+        wrap_angle(self.reference.theta - self.pose.theta)
+    }
+}
+
+/// The figures of a run (SPEC §7 summary, plus context).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// The posture regulator's stop rule held at the end.
+    pub reached: bool,
+    /// The footprint touched an obstacle or wall at some point.
+    pub collided: bool,
+    /// Distance from the final position to the goal (m).
+    pub final_position_error: f64,
+    /// wrap(θ_goal − θ_final) (rad).
+    pub final_heading_error: f64,
+    /// Mean of the logged position error over all rows (m).
+    pub mean_position_error: f64,
+    /// Largest logged position error (m).
+    pub peak_position_error: f64,
+    /// Root mean square of the logged position error (m).
+    pub rms_position_error: f64,
+    /// Smallest footprint clearance at the logged instants (m).
+    pub min_clearance: f64,
+    /// Time of the last row (s).
+    pub duration: f64,
+    /// Time the posture phase began (s); the path's duration.
+    pub tracking_duration: f64,
+    /// Time of the first contact, if any (s).
+    pub first_contact_time: Option<f64>,
+    /// Length driven (m).
+    pub distance_travelled: f64,
+    /// Number of rows in the log.
+    pub rows: usize,
+    /// Control rate (Hz).
+    pub rate_hz: f64,
+}
+
+/// A finished simulation.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// One row per control instant.
+    pub rows: Vec<Row>,
+    /// Figures of the run.
+    pub summary: Summary,
+}
+
+/// The track log's leading columns (SPEC §7); diffbot's own follow.
+pub const TRACK_HEADER: &str = "t,x,y,theta,x_ref,y_ref,theta_ref,v,omega,position_error,heading_error,phase,\
+v_requested,omega_requested,b,point_b_x,point_b_y,odom_x,odom_y,odom_theta,clearance";
+
+/// Simulates `tracker` following `path` and then regulating to `goal`.
+///
+/// Time advances in whole control periods (t = k / rate, not a running sum, so a long run
+/// does not drift). The run ends when the stop rule holds during the posture phase, or
+/// `posture_timeout` after the path ends.
+pub fn simulate(
+    world: &World,
+    robot: &Robot,
+    path: &Path,
+    goal: Pose,
+    tracker: &Tracker,
+    config: &SimConfig,
+) -> Run {
+    let dt = 1.0 / config.rate_hz;
+    let end_of_path = path.duration();
+    let deadline = end_of_path + config.posture_timeout;
+    let mut rows = Vec::with_capacity((deadline / dt) as usize + 2);
+    let mut pose = path.start();
+    let mut first_contact = None;
+    let mut travelled = 0.0;
+    let mut reached = false;
+    for k in 0usize.. {
+        let t = k as f64 * dt;
+        let odometry = pose;
+        let (phase, reference, b, requested) = if t < end_of_path {
+            let (r, b, c) = tracker.track(odometry, path, t);
+            (Phase::Tracking, r.pose, b, c)
+        } else {
+            (
+                Phase::Posture,
+                goal,
+                0.0,
+                tracker.posture.command(odometry, goal),
+            )
+        };
+        let stop =
+            phase == Phase::Posture && (tracker.tolerance.reached(odometry, goal) || t >= deadline);
+        let (requested, command) = if stop {
+            (Command::ZERO, Command::ZERO)
+        } else {
+            (requested, robot.saturate(requested))
+        };
+        let clearance = world.clearance(pose.x, pose.y, robot.footprint_radius);
+        if clearance < 0.0 && first_contact.is_none() {
+            first_contact = Some(t);
+        }
+        rows.push(Row {
+            t,
+            pose,
+            reference,
+            command,
+            requested,
+            phase,
+            b,
+            odometry,
+            clearance,
+        });
+        if stop {
+            reached = tracker.tolerance.reached(pose, goal);
+            break;
+        }
+        if first_contact.is_none() {
+            if let Some(tc) = world.first_contact(pose, command, dt, robot.footprint_radius) {
+                first_contact = Some(t + tc);
+            }
+        }
+        travelled += command.v.abs() * dt;
+        pose = integrate(pose, command, dt);
+    }
+    let summary = summarize(
+        &rows,
+        goal,
+        reached,
+        first_contact,
+        travelled,
+        end_of_path,
+        config.rate_hz,
+    );
+    Run { rows, summary }
+}
+
+fn summarize(
+    rows: &[Row],
+    goal: Pose,
+    reached: bool,
+    first_contact: Option<f64>,
+    travelled: f64,
+    tracking_duration: f64,
+    rate_hz: f64,
+) -> Summary {
+    let last = rows.last().expect("a run logs at least one row");
+    let n = rows.len() as f64;
+    let errors = rows.iter().map(Row::position_error);
+    Summary {
+        reached,
+        collided: first_contact.is_some(),
+        final_position_error: last.pose.distance(&goal),
+        final_heading_error: wrap_angle(goal.theta - last.pose.theta),
+        mean_position_error: errors.clone().sum::<f64>() / n,
+        peak_position_error: errors.clone().fold(0.0, f64::max),
+        rms_position_error: (errors.map(|e| e * e).sum::<f64>() / n).sqrt(),
+        min_clearance: rows
+            .iter()
+            .map(|r| r.clearance)
+            .fold(f64::INFINITY, f64::min),
+        duration: last.t,
+        tracking_duration,
+        first_contact_time: first_contact,
+        distance_travelled: travelled,
+        rows: rows.len(),
+        rate_hz,
+    }
+}
+
+impl Run {
+    /// The track log (SPEC §7): [`TRACK_HEADER`], then one line per row, numbers in
+    /// shortest round-trip form.
+    pub fn to_csv(&self) -> String {
+        let mut out = String::with_capacity(200 * (self.rows.len() + 1));
+        out.push_str(TRACK_HEADER);
+        out.push('\n');
+        for r in &self.rows {
+            let (bx, by) = if r.phase == Phase::Tracking {
+                r.odometry.point_ahead(r.b)
+            } else {
+                (r.pose.x, r.pose.y)
+            };
+            let _ = writeln!(
+                out,
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                r.t,
+                r.pose.x,
+                r.pose.y,
+                r.pose.theta,
+                r.reference.x,
+                r.reference.y,
+                r.reference.theta,
+                r.command.v,
+                r.command.omega,
+                r.position_error(),
+                r.heading_error(),
+                r.phase.as_str(),
+                r.requested.v,
+                r.requested.omega,
+                r.b,
+                bx,
+                by,
+                r.odometry.x,
+                r.odometry.y,
+                r.odometry.theta,
+                r.clearance
+            );
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use model::PathSample;
+
+    fn straight(len: f64) -> Path {
+        let v = 0.2;
+        let a = PathSample {
+            t: 0.0,
+            pose: Pose::new(1.0, 1.0, 0.0),
+            command: Command::new(v, 0.0),
+        };
+        let b = PathSample {
+            t: len / v,
+            pose: Pose::new(1.0 + len, 1.0, 0.0),
+            command: Command::ZERO,
+        };
+        Path::new(vec![a, b]).unwrap()
+    }
+
+    #[test]
+    fn a_clean_straight_run_reaches_the_goal() {
+        let world = World::new(10.0, 10.0, vec![]).unwrap();
+        let path = straight(3.0);
+        let tracker = Tracker {
+            b: control::PointB::Fixed(0.1),
+            ..Tracker::SEED
+        };
+        let run = simulate(
+            &world,
+            &Robot::TURTLEBOT3_WAFFLE,
+            &path,
+            path.end(),
+            &tracker,
+            &SimConfig::SEED,
+        );
+        let s = &run.summary;
+        assert!(s.reached && !s.collided, "{s:?}");
+        // Starting on the reference, exact feed-forward keeps the error at rounding level.
+        assert!(s.peak_position_error < 1e-9, "{s:?}");
+        assert!((s.min_clearance - (1.0 - 0.22)).abs() < 1e-12);
+        let csv = run.to_csv();
+        assert!(csv.starts_with(
+            "t,x,y,theta,x_ref,y_ref,theta_ref,v,omega,position_error,heading_error,phase,"
+        ));
+        assert_eq!(csv.lines().count(), run.rows.len() + 1);
+    }
+
+    #[test]
+    fn driving_into_a_wall_is_a_collision() {
+        let world = World::new(2.0, 10.0, vec![]).unwrap();
+        let path = straight(3.0); // runs from x = 1 to x = 4, through the wall at x = 2
+        let run = simulate(
+            &world,
+            &Robot::TURTLEBOT3_WAFFLE,
+            &path,
+            path.end(),
+            &Tracker::SEED,
+            &SimConfig::SEED,
+        );
+        // The kinematic simulator has no contact forces: the robot drives on through the
+        // wall, and the run is judged by `collided`, not by `reached`.
+        assert!(run.summary.collided);
+        assert!(run.summary.min_clearance < 0.0);
+        // Contact when the rim (0.22 m ahead of the centre) meets the wall at x = 2.
+        let tc = run.summary.first_contact_time.unwrap();
+        assert!((1.0 + 0.2 * tc - 1.78).abs() < 1e-6, "{tc}");
+    }
+}
