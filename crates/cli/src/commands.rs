@@ -1,0 +1,241 @@
+//! The three commands. Each loads and checks its inputs completely before it writes
+//! anything, so bad input never leaves a file behind.
+
+use std::fmt::Write as _;
+use std::path::{Path as FsPath, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::Context as _;
+use planner_rrt::{Edge, PlanError, PlanOutput, plan as rrt_plan};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+use crate::files::{read_path, write_atomic};
+use crate::scenario::{self, Scenario};
+
+const FAILED: u8 = 1;
+
+fn load(file: &FsPath) -> anyhow::Result<Scenario> {
+    Ok(scenario::load(file)?)
+}
+
+/// Planning figures, as written next to the path (deterministic: no wall time).
+#[derive(Debug, Serialize)]
+struct PlanFigures<'a> {
+    scenario: &'a str,
+    planner: &'static str,
+    seed: u64,
+    iterations: usize,
+    tree_nodes: usize,
+    path_nodes: usize,
+    path_length: f64,
+    path_duration: f64,
+    path_samples: usize,
+    astar_expanded: usize,
+    notes: Vec<String>,
+}
+
+fn figures<'a>(s: &'a Scenario, seed: u64, out: &PlanOutput) -> PlanFigures<'a> {
+    PlanFigures {
+        scenario: &s.name,
+        planner: "rrt-seed",
+        seed,
+        iterations: out.iterations,
+        tree_nodes: out.tree.len(),
+        path_nodes: out.path_nodes.len(),
+        path_length: out.path.length(),
+        path_duration: out.path.duration(),
+        path_samples: out.path.samples().len(),
+        astar_expanded: out.astar_expanded,
+        notes: out.notes.iter().map(ToString::to_string).collect(),
+    }
+}
+
+/// Plans; on success returns the output and the wall time in seconds.
+fn plan_scenario(s: &Scenario, seed: u64) -> Result<(PlanOutput, f64), PlanError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let started = Instant::now();
+    let out = rrt_plan(&s.problem(), &s.planner, &mut rng)?;
+    let elapsed = started.elapsed().as_secs_f64();
+    for note in &out.notes {
+        eprintln!("note: {note}");
+    }
+    Ok((out, elapsed))
+}
+
+fn tree_csv(out: &PlanOutput) -> String {
+    let mut text = String::from("index,parent,x,y,theta,edge,v,omega,duration,length,on_path\n");
+    let mut on_path = vec![false; out.tree.len()];
+    for &i in &out.path_nodes {
+        on_path[i] = true;
+    }
+    for (i, n) in out.tree.iter().enumerate() {
+        let parent = n.parent.map_or(-1, |p| p as i64);
+        let (edge, v, w, d) = match n.edge {
+            Edge::Root => ("root", 0.0, 0.0, 0.0),
+            Edge::Motion { command, duration } => ("motion", command.v, command.omega, duration),
+            Edge::Join => ("join", 0.0, 0.0, 0.0),
+        };
+        let _ = writeln!(
+            text,
+            "{i},{parent},{},{},{},{edge},{v},{w},{d},{},{}",
+            n.pose.x,
+            n.pose.y,
+            n.pose.theta,
+            n.length,
+            u8::from(on_path[i])
+        );
+    }
+    text
+}
+
+fn no_path(s: &Scenario, e: &PlanError) -> ExitCode {
+    eprintln!("diffbot: {}: {e}", s.name);
+    ExitCode::from(FAILED)
+}
+
+/// `diffbot plan`.
+pub fn plan(
+    file: &FsPath,
+    output: &FsPath,
+    seed: Option<u64>,
+    tree: Option<&FsPath>,
+    stats: bool,
+) -> anyhow::Result<ExitCode> {
+    let s = load(file)?;
+    let seed = seed.unwrap_or(s.seed);
+    let (out, elapsed) = match plan_scenario(&s, seed) {
+        Ok(r) => r,
+        Err(e @ PlanError::NoPath { .. }) => return Ok(no_path(&s, &e)),
+        Err(e) => return Err(e).with_context(|| format!("{}", file.display())),
+    };
+    write_atomic(output, out.path.to_csv().as_bytes())?;
+    if let Some(tree) = tree {
+        write_atomic(tree, tree_csv(&out).as_bytes())?;
+    }
+    let fig = figures(&s, seed, &out);
+    if stats {
+        let mut value = serde_json::to_value(&fig)?;
+        value["planning_time_s"] = serde_json::json!(elapsed);
+        println!("{value}");
+    } else {
+        println!(
+            "{}: path of {:.2} m ({} samples, {:.1} s) from a tree of {} nodes in {} iterations, {:.1} ms -> {}",
+            s.name,
+            fig.path_length,
+            fig.path_samples,
+            fig.path_duration,
+            fig.tree_nodes,
+            fig.iterations,
+            elapsed * 1e3,
+            output.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+#[derive(Debug, Serialize)]
+struct TrackReport<'a> {
+    scenario: &'a str,
+    controller: &'static str,
+    goal: [f64; 3],
+    #[serde(flatten)]
+    summary: &'a sim::Summary,
+}
+
+fn simulate_and_write(
+    s: &Scenario,
+    path: &model::Path,
+    track: &FsPath,
+    summary: &FsPath,
+) -> anyhow::Result<ExitCode> {
+    let run = sim::simulate(&s.world, &s.robot, path, s.goal, &s.tracker, &s.sim);
+    let report = TrackReport {
+        scenario: &s.name,
+        controller: "io-linearization+posture (seed)",
+        goal: [s.goal.x, s.goal.y, s.goal.theta],
+        summary: &run.summary,
+    };
+    let mut json = serde_json::to_string_pretty(&report)?;
+    json.push('\n');
+    write_atomic(track, run.to_csv().as_bytes())?;
+    write_atomic(summary, json.as_bytes())?;
+    let r = &run.summary;
+    println!(
+        "{}: {} in {:.1} s; position error peak {:.3} m, mean {:.3} m, final {:.4} m; final heading error {:.3} rad; min clearance {:.3} m{}",
+        s.name,
+        if r.reached {
+            "reached the goal"
+        } else {
+            "did NOT reach the goal"
+        },
+        r.duration,
+        r.peak_position_error,
+        r.mean_position_error,
+        r.final_position_error,
+        r.final_heading_error,
+        r.min_clearance,
+        if r.collided { "; COLLIDED" } else { "" }
+    );
+    Ok(if r.reached && !r.collided {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(FAILED)
+    })
+}
+
+/// `diffbot track`.
+pub fn track(
+    file: &FsPath,
+    path_file: &FsPath,
+    output: &FsPath,
+    summary: &FsPath,
+) -> anyhow::Result<ExitCode> {
+    let s = load(file)?;
+    let path = read_path(path_file, &s)?;
+    simulate_and_write(&s, &path, output, summary)
+}
+
+/// A file name made from a scenario name: letters, digits, `.`, `-` and `_` kept.
+fn file_stem(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "._-".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// `diffbot run`.
+pub fn run(file: &FsPath, out: &FsPath, seed: Option<u64>) -> anyhow::Result<ExitCode> {
+    let s = load(file)?;
+    let seed = seed.unwrap_or(s.seed);
+    let (planned, elapsed) = match plan_scenario(&s, seed) {
+        Ok(r) => r,
+        Err(e @ PlanError::NoPath { .. }) => return Ok(no_path(&s, &e)),
+        Err(e) => return Err(e).with_context(|| format!("{}", file.display())),
+    };
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("{}: cannot create the output folder", out.display()))?;
+    let stem = file_stem(&s.name);
+    let at = |ext: &str| -> PathBuf { out.join(format!("{stem}.{ext}")) };
+    write_atomic(&at("path.csv"), planned.path.to_csv().as_bytes())?;
+    write_atomic(&at("tree.csv"), tree_csv(&planned).as_bytes())?;
+    let mut fig = serde_json::to_string_pretty(&figures(&s, seed, &planned))?;
+    fig.push('\n');
+    write_atomic(&at("plan.json"), fig.as_bytes())?;
+    println!(
+        "{}: planned {:.2} m through {} tree nodes ({} iterations) in {:.1} ms",
+        s.name,
+        planned.path.length(),
+        planned.tree.len(),
+        planned.iterations,
+        elapsed * 1e3
+    );
+    simulate_and_write(&s, &planned.path, &at("track.csv"), &at("summary.json"))
+}

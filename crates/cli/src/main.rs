@@ -1,0 +1,112 @@
+//! `diffbot`: the command line over the libraries. It parses arguments, loads and checks
+//! files, calls the planner and simulator, writes results atomically and maps outcomes to
+//! the exit codes of SPEC §6:
+//!
+//! | code | meaning |
+//! |---|---|
+//! | 0 | path found / goal reached |
+//! | 1 | no path found / goal not reached, or the robot collided |
+//! | 2 | bad input (scenario, path file, arguments) or an output that could not be written |
+mod commands;
+mod files;
+mod scenario;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Motion planning and tracking for differential-drive robots.
+#[derive(Debug, Parser)]
+#[command(name = "diffbot", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Plan a path (RRT with motion primitives, then A*) and write the path file.
+    Plan {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Path file to write (CSV).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Planner seed; overrides the scenario's `[planner] seed`.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Also write the RRT (one row per node) to this CSV file.
+        #[arg(long)]
+        tree: Option<PathBuf>,
+        /// Print the planning figures as one JSON object on stdout (includes wall time).
+        #[arg(long)]
+        stats: bool,
+    },
+    /// Simulate tracking a path file; write the track log and summary.
+    Track {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Path file (CSV) from `diffbot plan`.
+        path: PathBuf,
+        /// Track log to write (CSV).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Summary to write (JSON).
+        #[arg(long)]
+        summary: PathBuf,
+    },
+    /// Plan, then track, writing every file into a folder.
+    Run {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Planner seed; overrides the scenario's `[planner] seed`.
+        #[arg(long)]
+        seed: Option<u64>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // Help and version go to stdout with 0; usage errors are bad input.
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match run(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("diffbot: error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Plan {
+            scenario,
+            output,
+            seed,
+            tree,
+            stats,
+        } => commands::plan(&scenario, &output, seed, tree.as_deref(), stats),
+        Command::Track {
+            scenario,
+            path,
+            output,
+            summary,
+        } => commands::track(&scenario, &path, &output, &summary),
+        Command::Run {
+            scenario,
+            out,
+            seed,
+        } => commands::run(&scenario, &out, seed),
+    }
+}

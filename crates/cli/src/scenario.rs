@@ -1,0 +1,492 @@
+//! Scenario files (SPEC §7): TOML read into a table, every field checked by name, then
+//! turned into the validated types the libraries take. Errors name the file, the field
+//! (as a dotted path such as `obstacles[2].radius`) and what is wrong.
+
+use std::path::{Path as FsPath, PathBuf};
+
+use control::{GoalTolerance, IoLinearization, PointB, PostureRegulator, Tracker};
+use geometry::{GeometryError, Obstacle, World};
+use model::{Pose, Robot};
+use planner_rrt::{Config, PlanError, Problem};
+use sim::SimConfig;
+use toml::{Table, Value};
+
+/// A scenario that cannot be used, located to the field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}: {field}: {problem}", file.display())]
+pub struct ScenarioError {
+    /// The scenario file.
+    pub file: PathBuf,
+    /// Dotted path of the field (`(file)` for the whole file).
+    pub field: String,
+    /// What is wrong.
+    pub problem: String,
+}
+
+/// A checked scenario: everything the planner, controller and simulator need.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// Name (the `name` field, or the file stem).
+    pub name: String,
+    /// The room.
+    pub world: World,
+    /// The robot.
+    pub robot: Robot,
+    /// Start pose.
+    pub start: Pose,
+    /// Goal pose.
+    pub goal: Pose,
+    /// Planner parameters.
+    pub planner: Config,
+    /// Planner seed (`[planner] seed`, default 1).
+    pub seed: u64,
+    /// Controller.
+    pub tracker: Tracker,
+    /// Simulator.
+    pub sim: SimConfig,
+}
+
+impl Scenario {
+    /// The planning problem this scenario poses. Start and goal were checked on load.
+    pub fn problem(&self) -> Problem<'_> {
+        Problem::new(&self.world, self.robot, self.start, self.goal)
+            .expect("checked when the scenario was loaded")
+    }
+}
+
+/// Reads and checks a scenario file.
+///
+/// # Errors
+/// [`ScenarioError`] for an unreadable file, bad TOML, a missing, unknown or out-of-range
+/// field, or a start or goal outside the room or inside a C-obstacle.
+pub fn load(file: &FsPath) -> Result<Scenario, ScenarioError> {
+    let err = |field: &str, problem: String| ScenarioError {
+        file: file.to_path_buf(),
+        field: field.to_string(),
+        problem,
+    };
+    let text =
+        std::fs::read_to_string(file).map_err(|e| err("(file)", format!("cannot read: {e}")))?;
+    let table: Table = text.parse().map_err(|e: toml::de::Error| {
+        err("(file)", format!("not valid TOML: {}", e.message().trim()))
+    })?;
+    parse(file, &table)
+}
+
+/// A table being read, with its dotted location for messages.
+struct Fields<'a> {
+    file: &'a FsPath,
+    at: String,
+    table: &'a Table,
+}
+
+impl<'a> Fields<'a> {
+    fn path(&self, key: &str) -> String {
+        if self.at.is_empty() {
+            key.to_string()
+        } else {
+            format!("{}.{key}", self.at)
+        }
+    }
+
+    fn error(&self, key: &str, problem: impl Into<String>) -> ScenarioError {
+        ScenarioError {
+            file: self.file.to_path_buf(),
+            field: self.path(key),
+            problem: problem.into(),
+        }
+    }
+
+    fn only(&self, allowed: &[&str]) -> Result<(), ScenarioError> {
+        match self.table.keys().find(|k| !allowed.contains(&k.as_str())) {
+            Some(k) => Err(self.error(
+                k,
+                format!("unknown field (expected one of: {})", allowed.join(", ")),
+            )),
+            None => Ok(()),
+        }
+    }
+
+    fn sub(&self, key: &str) -> Result<Option<Fields<'a>>, ScenarioError> {
+        match self.table.get(key) {
+            None => Ok(None),
+            Some(Value::Table(t)) => Ok(Some(Fields {
+                file: self.file,
+                at: self.path(key),
+                table: t,
+            })),
+            Some(v) => Err(self.error(key, format!("expected a table, got {}", v.type_str()))),
+        }
+    }
+
+    fn required_sub(&self, key: &str) -> Result<Fields<'a>, ScenarioError> {
+        self.sub(key)?
+            .ok_or_else(|| self.error(key, "missing (a required table)"))
+    }
+
+    fn number(&self, key: &str) -> Result<Option<f64>, ScenarioError> {
+        let value = match self.table.get(key) {
+            None => return Ok(None),
+            Some(Value::Float(f)) => *f,
+            Some(Value::Integer(i)) => *i as f64,
+            Some(v) => {
+                return Err(self.error(key, format!("expected a number, got {}", v.type_str())));
+            }
+        };
+        if !value.is_finite() {
+            return Err(self.error(key, format!("must be a finite number, got {value}")));
+        }
+        Ok(Some(value))
+    }
+
+    fn required(&self, key: &str) -> Result<f64, ScenarioError> {
+        self.number(key)?
+            .ok_or_else(|| self.error(key, "missing (a required number)"))
+    }
+
+    fn positive(&self, key: &str, default: Option<f64>) -> Result<f64, ScenarioError> {
+        let v = match default {
+            Some(d) => self.number(key)?.unwrap_or(d),
+            None => self.required(key)?,
+        };
+        if v <= 0.0 {
+            return Err(self.error(key, format!("must be positive, got {v}")));
+        }
+        Ok(v)
+    }
+
+    fn integer(&self, key: &str, default: u64, min: u64) -> Result<u64, ScenarioError> {
+        match self.table.get(key) {
+            None => Ok(default),
+            Some(Value::Integer(i)) if *i >= min as i64 => Ok(*i as u64),
+            Some(Value::Integer(i)) => {
+                Err(self.error(key, format!("must be at least {min}, got {i}")))
+            }
+            Some(v) => Err(self.error(key, format!("expected an integer, got {}", v.type_str()))),
+        }
+    }
+
+    fn string(&self, key: &str) -> Result<Option<&'a str>, ScenarioError> {
+        match self.table.get(key) {
+            None => Ok(None),
+            Some(Value::String(s)) => Ok(Some(s)),
+            Some(v) => Err(self.error(key, format!("expected a string, got {}", v.type_str()))),
+        }
+    }
+
+    fn point(&self, key: &str, value: &Value) -> Result<[f64; 2], ScenarioError> {
+        let bad = || {
+            self.error(
+                key,
+                format!("expected [x, y], two finite numbers, got {value}"),
+            )
+        };
+        let Value::Array(a) = value else {
+            return Err(bad());
+        };
+        let num = |v: &Value| match v {
+            Value::Float(f) if f.is_finite() => Some(*f),
+            Value::Integer(i) => Some(*i as f64),
+            _ => None,
+        };
+        match a.as_slice() {
+            [x, y] => Ok([num(x).ok_or_else(bad)?, num(y).ok_or_else(bad)?]),
+            _ => Err(bad()),
+        }
+    }
+
+    fn required_point(&self, key: &str) -> Result<[f64; 2], ScenarioError> {
+        let v = self
+            .table
+            .get(key)
+            .ok_or_else(|| self.error(key, "missing (expected [x, y])"))?;
+        self.point(key, v)
+    }
+}
+
+fn parse(file: &FsPath, root: &Table) -> Result<Scenario, ScenarioError> {
+    let top = Fields {
+        file,
+        at: String::new(),
+        table: root,
+    };
+    top.only(&[
+        "name",
+        "room",
+        "robot",
+        "start",
+        "goal",
+        "obstacles",
+        "planner",
+        "controller",
+        "sim",
+    ])?;
+    let name = match top.string("name")? {
+        Some(n) if !n.trim().is_empty() => n.to_string(),
+        Some(_) => return Err(top.error("name", "must not be empty")),
+        None => file.file_stem().map_or_else(
+            || "scenario".to_string(),
+            |s| s.to_string_lossy().into_owned(),
+        ),
+    };
+
+    let room = top.required_sub("room")?;
+    room.only(&["width", "height"])?;
+    let (width, height) = (
+        room.positive("width", None)?,
+        room.positive("height", None)?,
+    );
+
+    let robot = parse_robot(&top)?;
+
+    let start = top.required_sub("start")?;
+    start.only(&["x", "y", "theta"])?;
+    let start_pose = Pose::new(
+        start.required("x")?,
+        start.required("y")?,
+        start.number("theta")?.unwrap_or(0.0),
+    );
+    let goal = top.required_sub("goal")?;
+    goal.only(&["x", "y", "theta", "tolerance"])?;
+    let goal_pose = Pose::new(
+        goal.required("x")?,
+        goal.required("y")?,
+        goal.number("theta")?.unwrap_or(0.0),
+    );
+    let tolerance = goal.positive("tolerance", Some(0.1))?;
+
+    let obstacles = parse_obstacles(&top)?;
+    let world =
+        World::new(width, height, obstacles).map_err(|e| room.error("width", e.to_string()))?;
+    if 2.0 * robot.inflation >= width.min(height) {
+        return Err(top.error(
+            "robot.inflation",
+            format!(
+                "{} m leaves no free space in a {width} × {height} m room",
+                robot.inflation
+            ),
+        ));
+    }
+
+    let mut planner = Config {
+        goal_tolerance: tolerance,
+        ..Config::seed(&robot)
+    };
+    let mut seed = 1;
+    if let Some(p) = top.sub("planner")? {
+        p.only(&["max_iterations", "seed", "sample_spacing", "p_forward"])?;
+        planner.max_iterations =
+            p.integer("max_iterations", planner.max_iterations as u64, 1)? as usize;
+        seed = p.integer("seed", seed, 0)?;
+        planner.sample_spacing = p.positive("sample_spacing", Some(planner.sample_spacing))?;
+        planner.p_forward = p.number("p_forward")?.unwrap_or(planner.p_forward);
+        if !(0.0..=1.0).contains(&planner.p_forward) {
+            return Err(p.error(
+                "p_forward",
+                format!("must lie in [0, 1], got {}", planner.p_forward),
+            ));
+        }
+    }
+
+    let tracker = parse_controller(&top)?;
+    let mut sim = SimConfig::SEED;
+    if let Some(s) = top.sub("sim")? {
+        s.only(&["rate_hz", "posture_timeout"])?;
+        sim.rate_hz = s.positive("rate_hz", Some(sim.rate_hz))?;
+        sim.posture_timeout = s.positive("posture_timeout", Some(sim.posture_timeout))?;
+    }
+
+    if let Err(e) = Problem::new(&world, robot, start_pose, goal_pose) {
+        let field = match &e {
+            PlanError::OutsideRoom { which, .. } | PlanError::InCollision { which, .. } => *which,
+            _ => "(file)",
+        };
+        return Err(top.error(field, e.to_string()));
+    }
+    Ok(Scenario {
+        name,
+        world,
+        robot,
+        start: start_pose,
+        goal: goal_pose,
+        planner,
+        seed,
+        tracker,
+        sim,
+    })
+}
+
+fn parse_robot(top: &Fields<'_>) -> Result<Robot, ScenarioError> {
+    let Some(r) = top.sub("robot")? else {
+        return Ok(Robot::TURTLEBOT3_WAFFLE);
+    };
+    r.only(&[
+        "preset",
+        "inflation",
+        "footprint_radius",
+        "v_max",
+        "omega_max",
+        "wheel_radius",
+        "wheel_separation",
+    ])?;
+    let base = match r.string("preset")? {
+        None | Some("turtlebot3-waffle") => Robot::TURTLEBOT3_WAFFLE,
+        Some(other) => {
+            return Err(r.error(
+                "preset",
+                format!("unknown preset {other:?} (known: turtlebot3-waffle)"),
+            ));
+        }
+    };
+    let robot = Robot {
+        inflation: r.positive("inflation", Some(base.inflation))?,
+        footprint_radius: r.positive("footprint_radius", Some(base.footprint_radius))?,
+        v_max: r.positive("v_max", Some(base.v_max))?,
+        omega_max: r.positive("omega_max", Some(base.omega_max))?,
+        wheel_radius: r.positive("wheel_radius", Some(base.wheel_radius))?,
+        wheel_separation: r.positive("wheel_separation", Some(base.wheel_separation))?,
+    };
+    robot.validate().map_err(|e| match e {
+        model::RobotError::InflationBelowFootprint { .. } => r.error("inflation", e.to_string()),
+        model::RobotError::NotPositive { field, .. } => r.error(field, e.to_string()),
+        _ => r.error("(robot)", e.to_string()),
+    })
+}
+
+fn parse_obstacles(top: &Fields<'_>) -> Result<Vec<Obstacle>, ScenarioError> {
+    let list = match top.table.get("obstacles") {
+        None => return Ok(Vec::new()),
+        Some(Value::Array(a)) => a,
+        Some(v) => {
+            return Err(top.error(
+                "obstacles",
+                format!(
+                    "expected an array of tables [[obstacles]], got {}",
+                    v.type_str()
+                ),
+            ));
+        }
+    };
+    let mut out = Vec::with_capacity(list.len());
+    for (i, item) in list.iter().enumerate() {
+        let at = format!("obstacles[{i}]");
+        let Value::Table(t) = item else {
+            return Err(top.error(&at, format!("expected a table, got {}", item.type_str())));
+        };
+        let o = Fields {
+            file: top.file,
+            at,
+            table: t,
+        };
+        let kind = o
+            .string("kind")?
+            .ok_or_else(|| o.error("kind", "missing (cylinder, box or polygon)"))?;
+        if t.contains_key("height") {
+            o.positive("height", None)?;
+        }
+        let geometry_error = |e: GeometryError| match &e {
+            GeometryError::NotPositive { what, .. } | GeometryError::NotFinite { what, .. } => {
+                o.error(what, e.to_string())
+            }
+            GeometryError::BadPolygon(p) => o.error("vertices", p.clone()),
+            _ => o.error("kind", e.to_string()),
+        };
+        let obstacle = match kind {
+            "cylinder" => {
+                o.only(&["kind", "center", "radius", "height"])?;
+                Obstacle::cylinder(o.required_point("center")?, o.positive("radius", None)?)
+                    .map_err(geometry_error)?
+            }
+            "box" => {
+                o.only(&["kind", "center", "size", "yaw", "height"])?;
+                let size = o.required_point("size")?;
+                if size[0] <= 0.0 || size[1] <= 0.0 {
+                    return Err(o.error(
+                        "size",
+                        format!(
+                            "both sides must be positive, got [{}, {}]",
+                            size[0], size[1]
+                        ),
+                    ));
+                }
+                let yaw = o.number("yaw")?.unwrap_or(0.0);
+                Obstacle::rectangle(o.required_point("center")?, size, yaw)
+                    .map_err(geometry_error)?
+            }
+            "polygon" => {
+                o.only(&["kind", "vertices", "height"])?;
+                let vs = match t.get("vertices") {
+                    Some(Value::Array(a)) => a,
+                    Some(v) => {
+                        return Err(o.error(
+                            "vertices",
+                            format!("expected an array of [x, y], got {}", v.type_str()),
+                        ));
+                    }
+                    None => {
+                        return Err(o.error("vertices", "missing (expected an array of [x, y])"));
+                    }
+                };
+                let points = vs
+                    .iter()
+                    .enumerate()
+                    .map(|(j, v)| o.point(&format!("vertices[{j}]"), v))
+                    .collect::<Result<Vec<_>, _>>()?;
+                Obstacle::polygon(&points).map_err(geometry_error)?
+            }
+            other => {
+                return Err(o.error(
+                    "kind",
+                    format!("unknown obstacle kind {other:?} (cylinder, box or polygon)"),
+                ));
+            }
+        };
+        out.push(obstacle);
+    }
+    Ok(out)
+}
+
+fn parse_controller(top: &Fields<'_>) -> Result<Tracker, ScenarioError> {
+    let mut t = Tracker::SEED;
+    let Some(c) = top.sub("controller")? else {
+        return Ok(t);
+    };
+    c.only(&[
+        "io_k1",
+        "io_k2",
+        "b",
+        "b_min",
+        "posture_k1",
+        "posture_k2",
+        "posture_k3",
+        "position_tolerance",
+        "heading_tolerance",
+    ])?;
+    t.io = IoLinearization {
+        k1: c.positive("io_k1", Some(t.io.k1))?,
+        k2: c.positive("io_k2", Some(t.io.k2))?,
+    };
+    t.b = match (c.number("b")?, c.number("b_min")?) {
+        (Some(_), Some(_)) => {
+            return Err(c.error(
+                "b",
+                "give either b (fixed) or b_min (sample spacing, bounded), not both",
+            ));
+        }
+        (Some(_), None) => PointB::Fixed(c.positive("b", None)?),
+        (None, Some(_)) => PointB::SampleSpacing {
+            min: c.positive("b_min", None)?,
+        },
+        (None, None) => t.b,
+    };
+    t.posture = PostureRegulator {
+        k1: c.positive("posture_k1", Some(t.posture.k1))?,
+        k2: c.positive("posture_k2", Some(t.posture.k2))?,
+        k3: c.number("posture_k3")?.unwrap_or(t.posture.k3),
+    };
+    t.tolerance = GoalTolerance {
+        position: c.positive("position_tolerance", Some(t.tolerance.position))?,
+        heading: c.positive("heading_tolerance", Some(t.tolerance.heading))?,
+    };
+    Ok(t)
+}

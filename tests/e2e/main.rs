@@ -1,0 +1,10 @@
+//! End-to-end tests: the real `diffbot` binary on real files, each test in a fresh
+//! temporary folder.
+//!
+//! - `seed`: both seed scenarios through `run`, and `plan` + `track` as separate steps;
+//! - `bad_input`: broken scenarios and path files — exit code 2, a message naming file and
+//!   field, and no output file left behind.
+
+mod bad_input;
+mod seed;
+mod util;

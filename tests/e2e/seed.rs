@@ -1,0 +1,202 @@
+use crate::assert_code;
+use crate::util::{Dir, diffbot, scenario};
+
+fn csv(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    (
+        header,
+        lines
+            .map(|l| l.split(',').map(str::to_string).collect())
+            .collect(),
+    )
+}
+
+fn num(s: &str) -> f64 {
+    s.parse().unwrap()
+}
+
+/// Checks the three files of one run against SPEC §7 and the robot's limits.
+fn check_run(dir: &Dir, name: &str) -> serde_json::Value {
+    let path = std::fs::read_to_string(dir.path(&format!("{name}.path.csv"))).unwrap();
+    let (header, rows) = csv(&path);
+    assert_eq!(header.join(","), "t,x,y,theta,v,omega");
+    assert!(rows.len() > 10);
+    assert_eq!(
+        &rows[0][..4],
+        ["0", "1", "1", "0"],
+        "the path starts at the start pose"
+    );
+    let last = rows.last().unwrap();
+    assert!(
+        (num(&last[1]) - 9.0).hypot(num(&last[2]) - 9.0) <= 0.1 + 1e-9,
+        "ends within the goal range"
+    );
+    let mut prev = -1.0;
+    for r in &rows {
+        let (t, v, w) = (num(&r[0]), num(&r[4]), num(&r[5]));
+        assert!(t > prev, "time strictly increasing");
+        prev = t;
+        assert!(
+            v.abs() + w.abs() * 0.287 / 2.0 <= 0.26 + 1e-9,
+            "wheel limit: v = {v}, omega = {w}"
+        );
+    }
+
+    let track = std::fs::read_to_string(dir.path(&format!("{name}.track.csv"))).unwrap();
+    let (header, rows) = csv(&track);
+    assert_eq!(
+        header[..12].join(","),
+        "t,x,y,theta,x_ref,y_ref,theta_ref,v,omega,position_error,heading_error,phase"
+    );
+    let mut seen_posture = false;
+    for r in &rows {
+        let e = (num(&r[1]) - num(&r[4])).hypot(num(&r[2]) - num(&r[5]));
+        assert!((e - num(&r[9])).abs() < 1e-12, "position_error column");
+        assert!(
+            num(&r[7]).abs() <= 0.26 && num(&r[8]).abs() <= 1.82,
+            "commands within limits"
+        );
+        match r[11].as_str() {
+            "tracking" => assert!(!seen_posture, "posture only at the end"),
+            "posture" => seen_posture = true,
+            other => panic!("phase {other}"),
+        }
+    }
+    assert!(seen_posture);
+
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path(&format!("{name}.summary.json"))).unwrap(),
+    )
+    .unwrap();
+    for key in [
+        "reached",
+        "collided",
+        "final_position_error",
+        "final_heading_error",
+        "mean_position_error",
+        "peak_position_error",
+        "min_clearance",
+        "duration",
+    ] {
+        assert!(summary.get(key).is_some(), "summary lacks {key}");
+    }
+    let last = rows.last().unwrap();
+    let fpe = (num(&last[1]) - 9.0).hypot(num(&last[2]) - 9.0);
+    assert!((summary["final_position_error"].as_f64().unwrap() - fpe).abs() < 1e-12);
+    assert!((summary["duration"].as_f64().unwrap() - num(&last[0])).abs() < 1e-12);
+    summary
+}
+
+#[test]
+fn run_reaches_the_goal_on_both_seed_scenarios() {
+    for (name, seed) in [("seed-1", "2"), ("seed-2", "1")] {
+        let dir = Dir::new();
+        let r = diffbot(
+            &dir,
+            &[
+                &"run",
+                &scenario(name),
+                &"--out",
+                &dir.0.path(),
+                &"--seed",
+                &seed,
+            ],
+        );
+        assert_code!(r, 0);
+        let s = check_run(&dir, name);
+        assert_eq!(s["reached"], true);
+        assert_eq!(s["collided"], false);
+        assert!(s["min_clearance"].as_f64().unwrap() > 0.0);
+        assert!(s["final_position_error"].as_f64().unwrap() <= 0.05);
+        assert!(s["final_heading_error"].as_f64().unwrap().abs() <= 0.15);
+        // The report's peak error was 0.33 m; the time-indexed reference does far better.
+        assert!(s["peak_position_error"].as_f64().unwrap() < 0.08, "{s}");
+        assert_eq!(
+            dir.files(),
+            [
+                format!("{name}.path.csv"),
+                format!("{name}.plan.json"),
+                format!("{name}.summary.json"),
+                format!("{name}.track.csv"),
+                format!("{name}.tree.csv")
+            ]
+        );
+    }
+}
+
+#[test]
+fn plan_then_track_as_separate_steps_is_reproducible() {
+    let dir = Dir::new();
+    let s = scenario("seed-2");
+    assert_code!(
+        diffbot(&dir, &[&"plan", &s, &"-o", &"a.path.csv", &"--seed", &"5"]),
+        0
+    );
+    assert_code!(
+        diffbot(&dir, &[&"plan", &s, &"-o", &"b.path.csv", &"--seed", &"5"]),
+        0
+    );
+    assert_code!(
+        diffbot(&dir, &[&"plan", &s, &"-o", &"c.path.csv", &"--seed", &"6"]),
+        0
+    );
+    let read = |n: &str| std::fs::read(dir.path(n)).unwrap();
+    assert_eq!(
+        read("a.path.csv"),
+        read("b.path.csv"),
+        "same seed, same bytes"
+    );
+    assert_ne!(read("a.path.csv"), read("c.path.csv"));
+    let r = diffbot(
+        &dir,
+        &[
+            &"track",
+            &s,
+            &"a.path.csv",
+            &"-o",
+            &"a.track.csv",
+            &"--summary",
+            &"a.summary.json",
+        ],
+    );
+    assert_code!(r, 0);
+    let r2 = diffbot(
+        &dir,
+        &[
+            &"track",
+            &s,
+            &"b.path.csv",
+            &"-o",
+            &"b.track.csv",
+            &"--summary",
+            &"b.summary.json",
+        ],
+    );
+    assert_code!(r2, 0);
+    assert_eq!(read("a.track.csv"), read("b.track.csv"));
+    assert_eq!(read("a.summary.json"), read("b.summary.json"));
+}
+
+#[test]
+fn the_wheel_limit_is_reported() {
+    let dir = Dir::new();
+    let r = diffbot(
+        &dir,
+        &[
+            &"plan",
+            &scenario("seed-1"),
+            &"-o",
+            &"p.csv",
+            &"--seed",
+            &"2",
+        ],
+    );
+    assert_code!(r, 0);
+    assert!(r.stderr.contains("wheel limit"), "{}", r.stderr);
+}

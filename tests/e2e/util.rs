@@ -1,0 +1,77 @@
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The repository root (scenarios live there).
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .canonicalize()
+        .unwrap()
+}
+
+pub fn scenario(name: &str) -> PathBuf {
+    root().join("scenarios").join(format!("{name}.toml"))
+}
+
+/// A fresh folder for one test, removed when dropped.
+pub struct Dir(pub tempfile::TempDir);
+
+impl Dir {
+    pub fn new() -> Self {
+        Dir(tempfile::tempdir().unwrap())
+    }
+
+    pub fn path(&self, name: &str) -> PathBuf {
+        self.0.path().join(name)
+    }
+
+    /// Writes a file into the folder and returns its path.
+    pub fn write(&self, name: &str, text: &str) -> PathBuf {
+        let p = self.path(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    /// Names of the files in the folder, sorted.
+    pub fn files(&self) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(self.0.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+}
+
+pub struct Run {
+    pub code: i32,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+/// Runs `diffbot` with `args` in `dir`.
+pub fn diffbot(dir: &Dir, args: &[&dyn AsRef<std::ffi::OsStr>]) -> Run {
+    let out: Output = Command::new(env!("CARGO_BIN_EXE_diffbot"))
+        .current_dir(dir.0.path())
+        .args(args.iter().map(|a| a.as_ref()))
+        .output()
+        .unwrap();
+    Run {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// Asserts a run's exit code, printing its output when it differs.
+#[macro_export]
+macro_rules! assert_code {
+    ($run:expr, $code:expr) => {{
+        let r = &$run;
+        assert_eq!(
+            r.code, $code,
+            "expected exit {}, got {}\n--- stdout\n{}\n--- stderr\n{}",
+            $code, r.code, r.stdout, r.stderr
+        );
+    }};
+}
