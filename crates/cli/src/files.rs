@@ -93,12 +93,13 @@ pub fn read_path(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Path> {
             p.pose.y
         );
     }
-    if let Some((dp, dh, line)) = path.worst_kinematic_gap() {
-        if dp > KINEMATIC_POSITION_TOLERANCE || dh > KINEMATIC_HEADING_TOLERANCE {
-            anyhow::bail!(
-                "{name}: line {line}: its (v, omega) does not carry it to the next row ({dp:.4} m, {dh:.4} rad off); not a unicycle path"
-            );
-        }
+    if let Some((dp, dh, line)) = path
+        .kinematic_gaps()
+        .find(|&(dp, dh, _)| dp > KINEMATIC_POSITION_TOLERANCE || dh > KINEMATIC_HEADING_TOLERANCE)
+    {
+        anyhow::bail!(
+            "{name}: line {line}: its (v, omega) does not carry it to the next row ({dp:.4} m, {dh:.4} rad off); not a unicycle path"
+        );
     }
     Ok(path)
 }

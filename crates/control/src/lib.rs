@@ -4,8 +4,8 @@
 //!
 //! - [`IoLinearization`] (report §3.1): tracks point B at distance b ahead of the axle,
 //!   y = (x + b cos θ, y + b sin θ), with u = ẏ_d + K (y_d − y) and [v, ω] = T(θ)⁻¹ u
-//!   (eqs. 3.1–3.4). The desired point is point B of the reference pose, which on the
-//!   report's straight samples is exactly its "next sample".
+//!   (eqs. 3.1–3.4). The desired point is either the report's "next sample"
+//!   ([`Target::NextSample`], the seed) or point B of the exact reference pose.
 //! - [`PostureRegulator`] (report §3.2, eq. 3.6) in polar coordinates, expressed in the
 //!   goal's frame so any goal heading works.
 //! - [`Tracker`]: the two in sequence with the rule that picks b, as the seed profile runs
@@ -43,19 +43,46 @@ impl IoLinearization {
     /// the reference pose with the reference's feed-forward velocity (eqs. 3.2–3.4).
     /// `b` must not be 0 (T(θ) is singular there); [`PointB`] keeps it away from 0.
     pub fn command(&self, pose: Pose, reference: &Reference, b: f64) -> Command {
+        let r = reference.pose;
+        self.command_to(
+            pose,
+            r.point_ahead(b),
+            point_b_velocity(r.theta, reference.command, b),
+            b,
+        )
+    }
+
+    /// The command that drives point B towards the desired point `yd` moving at `yd_dot`:
+    /// u = ẏ_d + K (y_d − y), [v, ω] = T(θ)⁻¹ u (eqs. 3.3–3.4).
+    pub fn command_to(&self, pose: Pose, yd: (f64, f64), yd_dot: (f64, f64), b: f64) -> Command {
         let (s, c) = pose.theta.sin_cos();
         let (y1, y2) = pose.point_ahead(b);
-        let r = reference.pose;
-        let (sr, cr) = r.theta.sin_cos();
-        let (yd1, yd2) = r.point_ahead(b);
-        let Command { v: vr, omega: wr } = reference.command;
-        let yd1_dot = vr * cr - wr * b * sr;
-        let yd2_dot = vr * sr + wr * b * cr;
-        let u1 = yd1_dot + self.k1 * (yd1 - y1);
-        let u2 = yd2_dot + self.k2 * (yd2 - y2);
-        // T(θ)⁻¹ (eq. 3.3).
+        let u1 = yd_dot.0 + self.k1 * (yd.0 - y1);
+        let u2 = yd_dot.1 + self.k2 * (yd.1 - y2);
         Command::new(u1 * c + u2 * s, (-u1 * s + u2 * c) / b)
     }
+}
+
+/// Velocity of point B for a unicycle at heading `theta` driven by `command`: T(θ)[v, ω]
+/// (eq. 3.2).
+pub fn point_b_velocity(theta: f64, command: Command, b: f64) -> (f64, f64) {
+    let (s, c) = theta.sin_cos();
+    (
+        command.v * c - command.omega * b * s,
+        command.v * s + command.omega * b * c,
+    )
+}
+
+/// Where the desired point B comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Target {
+    /// The report's code (fig. 3.1): y_d is the position of the *next* path sample, held
+    /// for the whole segment, and ẏ_d is computed from the current sample's (v, ω, θ).
+    /// On a straight segment with b equal to the sample spacing this is point B of the
+    /// segment's first sample.
+    NextSample,
+    /// Point B of the exact reference pose at the current time, moving with it.
+    ReferencePose,
 }
 
 /// How the tracker chooses b, the distance of point B ahead of the axle.
@@ -184,6 +211,8 @@ pub struct Tracker {
     pub io: IoLinearization,
     /// Rule for b.
     pub b: PointB,
+    /// Where the desired point B comes from.
+    pub target: Target,
     /// Goal regulation.
     pub posture: PostureRegulator,
     /// Stop rule.
@@ -195,6 +224,7 @@ impl Tracker {
     pub const SEED: Self = Self {
         io: IoLinearization::SEED,
         b: PointB::SEED,
+        target: Target::NextSample,
         posture: PostureRegulator::SEED,
         tolerance: GoalTolerance::SEED,
     };
@@ -232,10 +262,31 @@ impl Tracker {
 
     /// The tracking command at time `t` from `pose`: the reference there, the b used, and
     /// the (unsaturated) command.
+    ///
+    /// The segment is chosen by time (the path file is timed); the report's loop advanced
+    /// one sample per control tick, which is the same thing when samples are one control
+    /// period apart.
     pub fn track(&self, pose: Pose, path: &Path, t: f64) -> (Reference, f64, Command) {
         let reference = path.reference_at(t);
         let b = self.b.at(path, reference.segment);
-        (reference, b, self.io.command(pose, &reference, b))
+        let command = match self.target {
+            Target::ReferencePose => self.io.command(pose, &reference, b),
+            Target::NextSample => {
+                let samples = path.samples();
+                let k = reference.segment.min(samples.len() - 2);
+                let (here, next) = (samples[k], samples[k + 1]);
+                // Past the end of the path the reference is at rest.
+                let feed = if reference.command == Command::ZERO {
+                    Command::ZERO
+                } else {
+                    here.command
+                };
+                let yd_dot = point_b_velocity(here.pose.theta, feed, b);
+                self.io
+                    .command_to(pose, (next.pose.x, next.pose.y), yd_dot, b)
+            }
+        };
+        (reference, b, command)
     }
 }
 

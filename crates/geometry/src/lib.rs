@@ -394,7 +394,8 @@ impl World {
         for _ in 0..MAX_STEPS {
             let p = integrate(pose, command, tau);
             let c = self.clearance(p.x, p.y, radius);
-            if !(c >= CONTACT_EPS) {
+            // NaN (a pose that is not finite) counts as contact.
+            if c.is_nan() || c < CONTACT_EPS {
                 return Some(tau);
             }
             if tau >= dt || speed == 0.0 {

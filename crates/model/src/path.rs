@@ -263,21 +263,18 @@ impl Path {
         }
     }
 
-    /// The largest gap between where sample k's command carries it and sample k+1, as
-    /// (position in m, heading in rad, line of the row that does not arrive), or `None`
-    /// when every row arrives within rounding (1e-9).
-    pub fn worst_kinematic_gap(&self) -> Option<(f64, f64, usize)> {
-        let mut worst: Option<(f64, f64, usize)> = None;
-        for (k, w) in self.samples.windows(2).enumerate() {
+    /// For each row but the last: how far its command, held until the next row's time,
+    /// lands from the next row, as (position gap in m, heading gap in rad, line of the row
+    /// in the file).
+    pub fn kinematic_gaps(&self) -> impl Iterator<Item = (f64, f64, usize)> + '_ {
+        self.samples.windows(2).enumerate().map(|(k, w)| {
             let p = integrate(w[0].pose, w[0].command, w[1].t - w[0].t);
-            let dp = p.distance(&w[1].pose);
-            let dh = wrap_angle(p.theta - w[1].pose.theta).abs();
-            let score = dp.max(dh);
-            if score > 1e-9 && worst.is_none_or(|(a, b, _)| score > a.max(b)) {
-                worst = Some((dp, dh, k + 2));
-            }
-        }
-        worst
+            (
+                p.distance(&w[1].pose),
+                wrap_angle(p.theta - w[1].pose.theta).abs(),
+                k + 2,
+            )
+        })
     }
 }
 
@@ -316,7 +313,10 @@ mod tests {
         let text = p.to_csv();
         assert!(text.starts_with("t,x,y,theta,v,omega\n0,1,1,0,0.2,0\n"));
         assert_eq!(Path::from_csv(&text).unwrap(), p);
-        assert_eq!(p.worst_kinematic_gap(), None);
+        assert!(
+            p.kinematic_gaps()
+                .all(|(dp, dh, _)| dp < 1e-12 && dh < 1e-12)
+        );
         assert!((p.length() - 0.27).abs() < 1e-12);
     }
 
@@ -392,8 +392,9 @@ mod tests {
         let mut samples = square_path().samples().to_vec();
         samples[2].pose.x += 0.05;
         let p = Path::new(samples).unwrap();
-        let (dp, _, line) = p.worst_kinematic_gap().unwrap();
-        assert!((dp - 0.05).abs() < 0.02, "{dp}");
-        assert!(line == 3 || line == 4);
+        let gaps: Vec<_> = p.kinematic_gaps().filter(|g| g.0 > 1e-9).collect();
+        // Row 3 now starts 5 cm off, so row 3 misses row 4 and row 2 misses row 3.
+        assert_eq!(gaps.iter().map(|g| g.2).collect::<Vec<_>>(), [3, 4]);
+        assert!(gaps.iter().all(|g| (g.0 - 0.05).abs() < 0.02), "{gaps:?}");
     }
 }

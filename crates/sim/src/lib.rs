@@ -235,10 +235,10 @@ pub fn simulate(
             reached = tracker.tolerance.reached(pose, goal);
             break;
         }
-        if first_contact.is_none() {
-            if let Some(tc) = world.first_contact(pose, command, dt, robot.footprint_radius) {
-                first_contact = Some(t + tc);
-            }
+        if first_contact.is_none()
+            && let Some(tc) = world.first_contact(pose, command, dt, robot.footprint_radius)
+        {
+            first_contact = Some(t + tc);
         }
         travelled += command.v.abs() * dt;
         pose = integrate(pose, command, dt);

@@ -1,0 +1,400 @@
+//! `cargo xtask`: runs the real `diffbot` binary over the scenarios in `scenarios/`, the
+//! way the report's Matlab and ROS halves met only through files. It never links the
+//! libraries; everything it knows it reads from the files diffbot writes.
+//!
+//! - `cargo xtask plan [--seed N]`: plan every scenario into `out/NAME/`;
+//! - `cargo xtask track`: track every planned path in `out/NAME/`;
+//! - `cargo xtask demo [--seed N]`: both halves for every `seed-*` scenario, one line each
+//!   with the SPEC §5 figures beside the report's;
+//! - `cargo xtask stats [--seeds A..B] [--track-seeds A..B]`: planner success rate, median
+//!   planning time, tree size and path length over many seeds, and tracking figures.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use anyhow::{Context, bail};
+use serde_json::Value;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+        .to_path_buf()
+}
+
+/// Builds the release binary once and returns its path.
+fn diffbot() -> anyhow::Result<PathBuf> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = Command::new(cargo)
+        .current_dir(root())
+        .args([
+            "build",
+            "--quiet",
+            "--release",
+            "--locked",
+            "--package",
+            "cli",
+            "--bin",
+            "diffbot",
+        ])
+        .status()
+        .context("running cargo build")?;
+    if !status.success() {
+        bail!("building diffbot failed");
+    }
+    Ok(root().join("target/release/diffbot"))
+}
+
+fn scenarios(prefix: &str) -> anyhow::Result<Vec<(String, PathBuf)>> {
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir(root().join("scenarios"))? {
+        let p = entry?.path();
+        let stem = p
+            .file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
+        if p.extension().is_some_and(|e| e == "toml") && stem.starts_with(prefix) {
+            out.push((stem, p));
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+struct Step {
+    code: i32,
+    stdout: String,
+    stderr: String,
+}
+
+fn step(bin: &Path, args: &[&str]) -> anyhow::Result<Step> {
+    let out = Command::new(bin)
+        .args(args)
+        .output()
+        .with_context(|| format!("running diffbot {}", args.join(" ")))?;
+    Ok(Step {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    })
+}
+
+fn arg_value(args: &[String], flag: &str) -> Option<String> {
+    args.iter()
+        .position(|a| a == flag)
+        .and_then(|i| args.get(i + 1))
+        .cloned()
+}
+
+fn range(text: &str) -> anyhow::Result<std::ops::RangeInclusive<u64>> {
+    let (a, b) = text
+        .split_once("..")
+        .with_context(|| format!("{text}: expected A..B"))?;
+    Ok(a.parse()?..=b.parse()?)
+}
+
+/// How many further seeds `demo` tries when the report's planner exhausts its budget. The
+/// planner is incomplete at 10 000 iterations (about 9 % of seeds find nothing, see
+/// `cargo xtask stats`); restarting with the next seed is what its users do by hand.
+const DEMO_RESTARTS: u64 = 5;
+
+fn plan_one(
+    bin: &Path,
+    scenario: &Path,
+    dir: &Path,
+    name: &str,
+    seed: Option<u64>,
+) -> anyhow::Result<Step> {
+    std::fs::create_dir_all(dir)?;
+    let path = dir.join(format!("{name}.path.csv"));
+    let tree = dir.join(format!("{name}.tree.csv"));
+    let mut args = vec![
+        "plan".to_string(),
+        scenario.display().to_string(),
+        "-o".into(),
+        path.display().to_string(),
+    ];
+    args.extend(["--tree".into(), tree.display().to_string()]);
+    if let Some(s) = seed {
+        args.extend(["--seed".into(), s.to_string()]);
+    }
+    step(bin, &args.iter().map(String::as_str).collect::<Vec<_>>())
+}
+
+fn track_one(bin: &Path, scenario: &Path, dir: &Path, name: &str) -> anyhow::Result<Step> {
+    let file = |ext: &str| dir.join(format!("{name}.{ext}")).display().to_string();
+    step(
+        bin,
+        &[
+            "track",
+            &scenario.display().to_string(),
+            &file("path.csv"),
+            "-o",
+            &file("track.csv"),
+            "--summary",
+            &file("summary.json"),
+        ],
+    )
+}
+
+fn report(name: &str) -> Option<(&'static str, &'static str, &'static str, &'static str)> {
+    // SPEC §5: peak, mean, final position error, final heading error.
+    match name {
+        "seed-1" => Some(("0.33", "0.07", "< 0.01", "≈ 0.15")),
+        "seed-2" => Some(("< 0.30", "0.077", "< 0.01", "≈ 0.15")),
+        _ => None,
+    }
+}
+
+fn demo(args: &[String]) -> anyhow::Result<bool> {
+    let bin = diffbot()?;
+    let first: Option<u64> = arg_value(args, "--seed").map(|s| s.parse()).transpose()?;
+    let mut all_ok = true;
+    println!(
+        "{:<8} {:>5} {:>8} {:>13} {:>13} {:>13} {:>15} {:>9} {:>8}",
+        "scenario",
+        "seed",
+        "path m",
+        "peak err m",
+        "mean err m",
+        "final err m",
+        "final head rad",
+        "clear m",
+        "result"
+    );
+    for (name, file) in scenarios("seed-")? {
+        let dir = root().join("out").join(&name);
+        let mut seed = first;
+        let mut planned = plan_one(&bin, &file, &dir, &name, seed)?;
+        let base = seed.unwrap_or(1);
+        let mut tries = 0;
+        while planned.code == 1 && tries < DEMO_RESTARTS {
+            eprint!(
+                "{}",
+                planned
+                    .stderr
+                    .lines()
+                    .filter(|l| !l.starts_with("note:"))
+                    .map(|l| format!("{l}\n"))
+                    .collect::<String>()
+            );
+            tries += 1;
+            seed = Some(base + tries);
+            eprintln!("{name}: restarting the planner with seed {}", base + tries);
+            planned = plan_one(&bin, &file, &dir, &name, seed)?;
+        }
+        if planned.code != 0 {
+            all_ok = false;
+            println!("{name:<8} planning failed:\n{}", planned.stderr);
+            continue;
+        }
+        let tracked = track_one(&bin, &file, &dir, &name)?;
+        if tracked.code == 2 {
+            bail!("{name}: track: {}", tracked.stderr);
+        }
+        let s: Value = serde_json::from_str(&std::fs::read_to_string(
+            dir.join(format!("{name}.summary.json")),
+        )?)?;
+        let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
+        let length = planned
+            .stdout
+            .split("path of ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .unwrap_or("?")
+            .to_string();
+        let ok = tracked.code == 0;
+        all_ok &= ok;
+        println!(
+            "{name:<8} {:>5} {:>8} {:>13.3} {:>13.3} {:>13.4} {:>15.3} {:>9.3} {:>8}",
+            seed.unwrap_or(1),
+            length,
+            f("peak_position_error"),
+            f("mean_position_error"),
+            f("final_position_error"),
+            f("final_heading_error").abs(),
+            f("min_clearance"),
+            if ok {
+                "reached"
+            } else if s["collided"] == true {
+                "COLLIDED"
+            } else {
+                "MISSED"
+            }
+        );
+        if let Some((p, m, fe, h)) = report(&name) {
+            println!(
+                "{:<8} {:>5} {:>8} {p:>13} {m:>13} {fe:>13} {h:>15}",
+                "  report", "", ""
+            );
+        }
+    }
+    println!("files in {}", root().join("out").display());
+    Ok(all_ok)
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn stats(args: &[String]) -> anyhow::Result<bool> {
+    let bin = diffbot()?;
+    let seeds = range(&arg_value(args, "--seeds").unwrap_or_else(|| "1..100".into()))?;
+    let track_seeds = range(&arg_value(args, "--track-seeds").unwrap_or_else(|| "1..20".into()))?;
+    let tmp = root().join("out/stats");
+    std::fs::create_dir_all(&tmp)?;
+    for (name, file) in scenarios("seed-")? {
+        let (mut time, mut tree, mut length, mut iters) = (vec![], vec![], vec![], vec![]);
+        let mut found = 0;
+        let total = seeds.clone().count();
+        for seed in seeds.clone() {
+            let path = tmp.join(format!("{name}-{seed}.path.csv"));
+            let r = step(
+                &bin,
+                &[
+                    "plan",
+                    &file.display().to_string(),
+                    "-o",
+                    &path.display().to_string(),
+                    "--seed",
+                    &seed.to_string(),
+                    "--stats",
+                ],
+            )?;
+            match r.code {
+                0 => {
+                    found += 1;
+                    let v: Value = serde_json::from_str(r.stdout.trim())?;
+                    time.push(v["planning_time_s"].as_f64().unwrap_or(f64::NAN) * 1e3);
+                    tree.push(v["tree_nodes"].as_f64().unwrap_or(f64::NAN));
+                    length.push(v["path_length"].as_f64().unwrap_or(f64::NAN));
+                    iters.push(v["iterations"].as_f64().unwrap_or(f64::NAN));
+                }
+                1 => {}
+                _ => bail!("{name} seed {seed}: {}", r.stderr),
+            }
+        }
+        println!(
+            "{name}: planner success {found}/{total}; median over successes: time {:.2} ms, tree {:.0} nodes, {:.0} iterations, path {:.2} m",
+            median(&mut time),
+            median(&mut tree),
+            median(&mut iters),
+            median(&mut length)
+        );
+        let (mut peak, mut mean, mut fin, mut head, mut clear) =
+            (vec![], vec![], vec![], vec![], vec![]);
+        let (mut reached, mut tried) = (0, 0);
+        for seed in track_seeds.clone() {
+            let dir = tmp.join(format!("{name}-run-{seed}"));
+            let r = step(
+                &bin,
+                &[
+                    "run",
+                    &file.display().to_string(),
+                    "--out",
+                    &dir.display().to_string(),
+                    "--seed",
+                    &seed.to_string(),
+                ],
+            )?;
+            if r.code == 2 {
+                bail!("{name} seed {seed}: {}", r.stderr);
+            }
+            let summary = dir.join(format!("{name}.summary.json"));
+            if !summary.exists() {
+                continue; // no path for this seed
+            }
+            tried += 1;
+            reached += usize::from(r.code == 0);
+            let s: Value = serde_json::from_str(&std::fs::read_to_string(summary)?)?;
+            let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
+            peak.push(f("peak_position_error"));
+            mean.push(f("mean_position_error"));
+            fin.push(f("final_position_error"));
+            head.push(f("final_heading_error").abs());
+            clear.push(f("min_clearance"));
+        }
+        let max = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
+        let min = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::min);
+        println!(
+            "{name}: tracking seeds {}..{}: {reached}/{tried} planned runs reached without contact; peak error median {:.3} (max {:.3}) m, mean error median {:.3} m, final error median {:.4} m, |final heading| median {:.3} rad, min clearance {:.3} m",
+            track_seeds.start(),
+            track_seeds.end(),
+            median(&mut peak.clone()),
+            max(&peak),
+            median(&mut mean),
+            median(&mut fin),
+            median(&mut head),
+            min(&clear)
+        );
+    }
+    Ok(true)
+}
+
+fn plan_all(args: &[String]) -> anyhow::Result<bool> {
+    let bin = diffbot()?;
+    let seed: Option<u64> = arg_value(args, "--seed").map(|s| s.parse()).transpose()?;
+    let mut ok = true;
+    for (name, file) in scenarios("")? {
+        let r = plan_one(&bin, &file, &root().join("out").join(&name), &name, seed)?;
+        print!("{}", r.stdout);
+        eprint!("{}", r.stderr);
+        ok &= r.code == 0;
+    }
+    Ok(ok)
+}
+
+fn track_all() -> anyhow::Result<bool> {
+    let bin = diffbot()?;
+    let mut ok = true;
+    for (name, file) in scenarios("")? {
+        let dir = root().join("out").join(&name);
+        if !dir.join(format!("{name}.path.csv")).exists() {
+            eprintln!(
+                "{name}: no path file in {} (run cargo xtask plan first)",
+                dir.display()
+            );
+            ok = false;
+            continue;
+        }
+        let r = track_one(&bin, &file, &dir, &name)?;
+        print!("{}", r.stdout);
+        eprint!("{}", r.stderr);
+        ok &= r.code == 0;
+    }
+    Ok(ok)
+}
+
+fn main() -> std::process::ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        Some("plan") => plan_all(&args),
+        Some("track") => track_all(),
+        Some("demo") => demo(&args),
+        Some("stats") => stats(&args),
+        _ => {
+            eprintln!(
+                "usage: cargo xtask <plan [--seed N] | track | demo [--seed N] | stats [--seeds A..B] [--track-seeds A..B]>"
+            );
+            return std::process::ExitCode::from(2);
+        }
+    };
+    match result {
+        Ok(true) => std::process::ExitCode::SUCCESS,
+        Ok(false) => std::process::ExitCode::from(1),
+        Err(e) => {
+            eprintln!("xtask: error: {e:#}");
+            std::process::ExitCode::from(2)
+        }
+    }
+}
