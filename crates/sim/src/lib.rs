@@ -357,6 +357,7 @@ mod tests {
         let path = straight(3.0);
         let tracker = Tracker {
             b: control::PointB::Fixed(0.1),
+            target: control::Target::ReferencePose,
             ..Tracker::SEED
         };
         let run = simulate(
@@ -380,6 +381,42 @@ mod tests {
     }
 
     #[test]
+    fn the_seed_target_leads_by_at_most_a_sample() {
+        // The report's next-sample target on a path sampled every 4 cm: the robot runs
+        // ahead of the time-exact reference by a fraction of the spacing, never more.
+        let spacing = 0.04;
+        let v = 0.2;
+        let samples: Vec<PathSample> = (0..=75)
+            .map(|k| PathSample {
+                t: k as f64 * spacing / v,
+                pose: Pose::new(1.0 + k as f64 * spacing, 1.0, 0.0),
+                command: if k < 75 {
+                    Command::new(v, 0.0)
+                } else {
+                    Command::ZERO
+                },
+            })
+            .collect();
+        let path = Path::new(samples).unwrap();
+        let world = World::new(10.0, 10.0, vec![]).unwrap();
+        let run = simulate(
+            &world,
+            &Robot::TURTLEBOT3_WAFFLE,
+            &path,
+            path.end(),
+            &Tracker::SEED,
+            &SimConfig::SEED,
+        );
+        let s = &run.summary;
+        assert!(s.reached && !s.collided, "{s:?}");
+        assert!(s.peak_position_error <= spacing, "{s:?}");
+        assert!(
+            s.peak_position_error > 0.1 * spacing,
+            "the lead is real: {s:?}"
+        );
+    }
+
+    #[test]
     fn driving_into_a_wall_is_a_collision() {
         let world = World::new(2.0, 10.0, vec![]).unwrap();
         let path = straight(3.0); // runs from x = 1 to x = 4, through the wall at x = 2
@@ -388,7 +425,10 @@ mod tests {
             &Robot::TURTLEBOT3_WAFFLE,
             &path,
             path.end(),
-            &Tracker::SEED,
+            &Tracker {
+                target: control::Target::ReferencePose,
+                ..Tracker::SEED
+            },
             &SimConfig::SEED,
         );
         // The kinematic simulator has no contact forces: the robot drives on through the
