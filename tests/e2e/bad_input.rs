@@ -233,3 +233,38 @@ fn missing_files_and_bad_arguments() {
     assert_code!(r, 2);
     assert_eq!(dir.files(), Vec::<String>::new());
 }
+
+#[test]
+fn bad_controller_and_simulator_settings() {
+    let base = seed1_text();
+    rejects(
+        &format!("{base}\n[controller]\nio_k1 = 0.0\n"),
+        "controller.io_k1",
+        "positive",
+    );
+    rejects(
+        &format!("{base}\n[controller]\nb = 0.1\nb_min = 0.02\n"),
+        "controller.b",
+        "not both",
+    );
+    rejects(
+        &format!("{base}\n[sim]\nrate_hz = 1e9\n"),
+        "sim.rate_hz",
+        "at most",
+    );
+    rejects(
+        &format!("{base}\n[sim]\nwarp = 9\n"),
+        "sim.warp",
+        "unknown field",
+    );
+    rejects(
+        &base.replace("inflation = 0.3", "inflation = 0.1"),
+        "robot.inflation",
+        "smaller than the footprint",
+    );
+    rejects(
+        &base.replace("preset = \"turtlebot3-waffle\"", "preset = \"roomba\""),
+        "robot.preset",
+        "unknown preset",
+    );
+}

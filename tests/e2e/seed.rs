@@ -202,3 +202,62 @@ fn the_wheel_limit_is_reported() {
     assert_code!(r, 0);
     assert!(r.stderr.contains("wheel limit"), "{}", r.stderr);
 }
+
+#[test]
+fn any_start_and_goal_heading() {
+    let text = std::fs::read_to_string(scenario("seed-2"))
+        .unwrap()
+        .replacen("theta = 0.0", "theta = -1.2", 1)
+        .replacen("theta = 0.0", "theta = 2.5", 1);
+    let dir = Dir::new();
+    dir.write("headings.toml", &text);
+    let r = diffbot(
+        &dir,
+        &[&"run", &"headings.toml", &"--out", &".", &"--seed", &"2"],
+    );
+    assert_code!(r, 0);
+    let path = std::fs::read_to_string(dir.path("seed-2.path.csv")).unwrap();
+    assert!(path.lines().nth(1).unwrap().starts_with("0,1,1,-1.2,"));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path("seed-2.summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(s["reached"], true);
+    assert!(s["final_heading_error"].as_f64().unwrap().abs() <= 0.15);
+}
+
+#[test]
+fn a_path_through_an_obstacle_is_tracked_with_a_warning() {
+    // Straight from the start towards the goal of a room with a cylinder in the way.
+    let dir = Dir::new();
+    dir.write(
+        "line.toml",
+        "[room]\nwidth = 10\nheight = 4\n[start]\nx = 1\ny = 2\n[goal]\nx = 9\ny = 2\n\
+         [[obstacles]]\nkind = \"cylinder\"\ncenter = [5.0, 2.0]\nradius = 0.3\n",
+    );
+    dir.write(
+        "line.path.csv",
+        "t,x,y,theta,v,omega\n0,1,2,0,0.2,0\n40,9,2,0,0,0\n",
+    );
+    let r = diffbot(
+        &dir,
+        &[
+            &"track",
+            &"line.toml",
+            &"line.path.csv",
+            &"-o",
+            &"t.csv",
+            &"--summary",
+            &"s.json",
+        ],
+    );
+    assert_code!(r, 1);
+    assert!(
+        r.stderr.contains("line 2") && r.stderr.contains("inflation radius"),
+        "{}",
+        r.stderr
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path("s.json")).unwrap()).unwrap();
+    assert_eq!(s["collided"], true);
+    assert!(s["min_clearance"].as_f64().unwrap() < 0.0);
+}

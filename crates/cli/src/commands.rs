@@ -17,6 +17,9 @@ use crate::scenario::{self, Scenario};
 
 const FAILED: u8 = 1;
 
+/// Longest simulation accepted, in control steps (a few GB of log at most).
+const MAX_ROWS: f64 = 2e7;
+
 fn load(file: &FsPath) -> anyhow::Result<Scenario> {
     Ok(scenario::load(file)?)
 }
@@ -195,6 +198,30 @@ pub fn track(
 ) -> anyhow::Result<ExitCode> {
     let s = load(file)?;
     let path = read_path(path_file, &s)?;
+    let rows = (path.duration() + s.sim.posture_timeout) * s.sim.rate_hz;
+    if rows > MAX_ROWS {
+        anyhow::bail!(
+            "{}: the path lasts {:.0} s; at {} Hz that is {rows:.0} control steps, more than the {MAX_ROWS:.0} diffbot simulates",
+            path_file.display(),
+            path.duration(),
+            s.sim.rate_hz
+        );
+    }
+    // A path that enters the inflated obstacles is the planner's fault, not the
+    // tracker's: say so, then simulate anyway.
+    let robot = &s.robot;
+    if let Some(line) = path.samples().windows(2).position(|w| {
+        s.world
+            .first_contact(w[0].pose, w[0].command, w[1].t - w[0].t, robot.inflation)
+            .is_some()
+    }) {
+        eprintln!(
+            "warning: {}: line {}: the path comes closer than the inflation radius ({} m) to an obstacle or wall",
+            path_file.display(),
+            line + 2,
+            robot.inflation
+        );
+    }
     simulate_and_write(&s, &path, output, summary)
 }
 

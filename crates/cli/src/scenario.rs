@@ -294,6 +294,10 @@ fn parse(file: &FsPath, root: &Table) -> Result<Scenario, ScenarioError> {
         s.only(&["rate_hz", "posture_timeout"])?;
         sim.rate_hz = s.positive("rate_hz", Some(sim.rate_hz))?;
         sim.posture_timeout = s.positive("posture_timeout", Some(sim.posture_timeout))?;
+        sim = sim.validate().map_err(|e| match e {
+            sim::SimError::NotPositive { field, .. } => s.error(field, e.to_string()),
+            _ => s.error("rate_hz", e.to_string()),
+        })?;
     }
 
     if let Err(e) = Problem::new(&world, robot, start_pose, goal_pose) {
@@ -488,5 +492,8 @@ fn parse_controller(top: &Fields<'_>) -> Result<Tracker, ScenarioError> {
         position: c.positive("position_tolerance", Some(t.tolerance.position))?,
         heading: c.positive("heading_tolerance", Some(t.tolerance.heading))?,
     };
-    Ok(t)
+    t.validate().map_err(|e| match e {
+        control::ControlError::NotPositive { field, .. } => c.error(field, e.to_string()),
+        _ => c.error("(controller)", e.to_string()),
+    })
 }

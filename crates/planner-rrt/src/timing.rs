@@ -45,6 +45,9 @@ impl std::fmt::Display for TimingNote {
 /// in small steps even though the position does not.
 const SPIN_STEP: f64 = 0.2;
 
+/// Duration of the path when there is nothing to drive (s).
+const HOLD: f64 = 0.1;
+
 /// The constant-command segments along `path_nodes` of `tree`. The join to the goal
 /// becomes a turn in place towards the goal, at the fastest spin the wheels allow, then a
 /// straight line at v_max.
@@ -91,6 +94,17 @@ pub fn time_path(
     let mut notes: Vec<TimingNote> = Vec::new();
     let mut samples = Vec::new();
     let (mut pose, mut t) = (start, 0.0);
+    // A start already within the goal range has nothing to drive: the path holds still
+    // for a moment, so it still has the two samples a path needs.
+    let hold = [Segment {
+        command: Command::ZERO,
+        duration: HOLD,
+    }];
+    let segments = if segments.is_empty() {
+        &hold[..]
+    } else {
+        segments
+    };
     for seg in segments {
         let scale = robot.drivable_scale(seg.command);
         let timed = seg.command.scaled(scale);

@@ -210,3 +210,20 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn start_inside_the_goal_range_gives_a_path_that_holds_still() {
+    let world = seed1();
+    for goal in [START, Pose::new(1.05, 1.0, 1.0)] {
+        let problem = Problem::new(&world, ROBOT, START, goal).unwrap();
+        let out = plan(
+            &problem,
+            &Config::seed(&ROBOT),
+            &mut ChaCha8Rng::seed_from_u64(1),
+        )
+        .unwrap();
+        check(&world, START, goal, &out, 0.1);
+        assert!(out.path.samples().len() >= 2);
+        assert!(out.path.end().distance(&goal) < 1e-9);
+    }
+}

@@ -42,10 +42,15 @@ impl SimConfig {
         posture_timeout: 60.0,
     };
 
-    /// Checks that the rate and timeout are positive and finite.
+    /// Highest control rate accepted (Hz): far above any real base's, low enough that a
+    /// long run's log still fits in memory.
+    pub const MAX_RATE_HZ: f64 = 10_000.0;
+
+    /// Checks that the rate and timeout are positive and finite, and the rate at most
+    /// [`SimConfig::MAX_RATE_HZ`].
     ///
     /// # Errors
-    /// [`SimError::NotPositive`] naming the field.
+    /// [`SimError::NotPositive`] naming the field, or [`SimError::RateTooHigh`].
     pub fn validate(self) -> Result<Self, SimError> {
         for (field, value) in [
             ("rate_hz", self.rate_hz),
@@ -54,6 +59,11 @@ impl SimConfig {
             if !(value.is_finite() && value > 0.0) {
                 return Err(SimError::NotPositive { field, value });
             }
+        }
+        if self.rate_hz > Self::MAX_RATE_HZ {
+            return Err(SimError::RateTooHigh {
+                value: self.rate_hz,
+            });
         }
         Ok(self)
     }
@@ -69,6 +79,12 @@ pub enum SimError {
         /// Field name, as in the scenario file.
         field: &'static str,
         /// Its value.
+        value: f64,
+    },
+    /// A control rate above [`SimConfig::MAX_RATE_HZ`].
+    #[error("rate_hz must be at most {max} Hz, got {value}", max = SimConfig::MAX_RATE_HZ)]
+    RateTooHigh {
+        /// The rate asked for.
         value: f64,
     },
 }
