@@ -497,3 +497,50 @@ fn parse_controller(top: &Fields<'_>) -> Result<Tracker, ScenarioError> {
         _ => c.error("(controller)", e.to_string()),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn repo(file: &str) -> PathBuf {
+        FsPath::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../..")
+            .join(file)
+    }
+
+    #[test]
+    fn seed_files_are_the_seed_layouts() {
+        for (file, world) in [
+            ("scenarios/seed-1.toml", geometry::layouts::seed1()),
+            ("scenarios/seed-2.toml", geometry::layouts::seed2()),
+        ] {
+            let s = load(&repo(file)).unwrap();
+            let kinds = |w: &World| {
+                w.obstacles()
+                    .iter()
+                    .map(|o| o.kind().clone())
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(kinds(&s.world), kinds(&world), "{file}");
+            assert_eq!((s.world.width(), s.world.height()), (10.0, 10.0));
+            assert_eq!(s.start, Pose::new(1.0, 1.0, 0.0));
+            assert_eq!(s.goal, Pose::new(9.0, 9.0, 0.0));
+            assert_eq!(s.robot, Robot::TURTLEBOT3_WAFFLE);
+            assert_eq!(s.planner, Config::seed(&s.robot));
+            assert_eq!(s.tracker, Tracker::SEED);
+            assert_eq!(s.seed, 1);
+        }
+    }
+
+    #[test]
+    fn optional_sections_take_their_defaults() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("tiny.toml");
+        std::fs::write(&f, "[room]\nwidth = 3\nheight = 2\n[start]\nx = 0.5\ny = 0.5\n[goal]\nx = 2.5\ny = 1.5\ntheta = 1\n").unwrap();
+        let s = load(&f).unwrap();
+        assert_eq!(s.name, "tiny");
+        assert_eq!(s.goal, Pose::new(2.5, 1.5, 1.0));
+        assert_eq!(s.planner.goal_tolerance, 0.1);
+        assert!(s.world.obstacles().is_empty());
+    }
+}

@@ -1,20 +1,7 @@
 //! Swept-arc collision check: the planner runs it once per candidate extension.
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
-use geometry::{Obstacle, World};
+use geometry::layouts::seed1;
 use model::{Command, Pose};
-
-fn seed1() -> World {
-    World::new(
-        10.0,
-        10.0,
-        vec![
-            Obstacle::cylinder([4.0, 4.0], 0.5).unwrap(),
-            Obstacle::cylinder([6.3, 6.6], 0.5).unwrap(),
-            Obstacle::rectangle([8.25, 7.6], [2.5, 1.0], 0.0).unwrap(),
-        ],
-    )
-    .unwrap()
-}
 
 fn bench(c: &mut Criterion) {
     let world = seed1();

@@ -27,6 +27,8 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod layouts;
+
 use model::{Command, Pose, integrate};
 use parry2d_f64::math::{Pose as Iso, Vector};
 use parry2d_f64::query::PointQuery;
@@ -435,18 +437,7 @@ mod tests {
     use proptest::prelude::*;
     use std::f64::consts::{FRAC_PI_4, PI};
 
-    fn seed2() -> World {
-        World::new(
-            10.0,
-            10.0,
-            vec![
-                Obstacle::rectangle([5.0, 5.0], [2.5, 1.0], -FRAC_PI_4).unwrap(),
-                Obstacle::cylinder([3.0, 7.0], 0.5).unwrap(),
-                Obstacle::cylinder([7.0, 3.0], 0.5).unwrap(),
-            ],
-        )
-        .unwrap()
-    }
+    use crate::layouts::seed2;
 
     #[test]
     fn analytic_distances() {

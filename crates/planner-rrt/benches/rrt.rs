@@ -1,23 +1,10 @@
 //! The planner's hot paths: nearest-node query, one full seed plan.
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
-use geometry::{Obstacle, World};
+use geometry::layouts::seed1;
 use model::{Pose, Robot};
 use planner_rrt::{Config, KdTree, Problem, plan};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-fn seed1() -> World {
-    World::new(
-        10.0,
-        10.0,
-        vec![
-            Obstacle::cylinder([4.0, 4.0], 0.5).unwrap(),
-            Obstacle::cylinder([6.3, 6.6], 0.5).unwrap(),
-            Obstacle::rectangle([8.25, 7.6], [2.5, 1.0], 0.0).unwrap(),
-        ],
-    )
-    .unwrap()
-}
 
 fn bench(c: &mut Criterion) {
     let mut rng = ChaCha8Rng::seed_from_u64(7);

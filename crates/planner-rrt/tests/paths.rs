@@ -1,7 +1,6 @@
 //! Invariants of every planned path, over many seeds and both seed layouts (SPEC §3), plus
 //! randomly generated rooms.
-use std::f64::consts::FRAC_PI_4;
-
+use geometry::layouts::{seed1, seed2};
 use geometry::{Obstacle, World};
 use model::{Pose, Robot, integrate, wrap_angle};
 use planner_rrt::{Config, PlanError, PlanOutput, Problem, plan};
@@ -12,32 +11,6 @@ use rand_chacha::ChaCha8Rng;
 const ROBOT: Robot = Robot::TURTLEBOT3_WAFFLE;
 const START: Pose = Pose::new(1.0, 1.0, 0.0);
 const GOAL: Pose = Pose::new(9.0, 9.0, 0.0);
-
-fn seed1() -> World {
-    World::new(
-        10.0,
-        10.0,
-        vec![
-            Obstacle::cylinder([4.0, 4.0], 0.5).unwrap(),
-            Obstacle::cylinder([6.3, 6.6], 0.5).unwrap(),
-            Obstacle::rectangle([8.25, 7.6], [2.5, 1.0], 0.0).unwrap(),
-        ],
-    )
-    .unwrap()
-}
-
-fn seed2() -> World {
-    World::new(
-        10.0,
-        10.0,
-        vec![
-            Obstacle::rectangle([5.0, 5.0], [2.5, 1.0], -FRAC_PI_4).unwrap(),
-            Obstacle::cylinder([3.0, 7.0], 0.5).unwrap(),
-            Obstacle::cylinder([7.0, 3.0], 0.5).unwrap(),
-        ],
-    )
-    .unwrap()
-}
 
 /// Checks a plan against the contract of SPEC §4 and §7 with checks independent of the
 /// planner's own: dense sampling for clearance, re-integration for consistency.
