@@ -119,15 +119,21 @@ fn run_reaches_the_goal_on_both_seed_scenarios() {
         // its next-sample target leads the robot by up to a sample.
         assert!(s["peak_position_error"].as_f64().unwrap() < 0.33, "{s}");
         assert!(s["mean_position_error"].as_f64().unwrap() < 0.1, "{s}");
+        let data: Vec<String> = dir
+            .files()
+            .into_iter()
+            .filter(|f| !f.ends_with(".png") && !f.ends_with(".svg"))
+            .collect();
         assert_eq!(
-            dir.files(),
+            data,
             [
-                format!("{name}.path.csv"),
-                format!("{name}.plan.json"),
-                format!("{name}.summary.json"),
-                format!("{name}.track.csv"),
-                format!("{name}.tree.csv")
+                "path.csv",
+                "plan.json",
+                "summary.json",
+                "track.csv",
+                "tree.csv"
             ]
+            .map(|e| format!("{name}.{e}"))
         );
     }
 }
@@ -260,4 +266,62 @@ fn a_path_through_an_obstacle_is_tracked_with_a_warning() {
         serde_json::from_str(&std::fs::read_to_string(dir.path("s.json")).unwrap()).unwrap();
     assert_eq!(s["collided"], true);
     assert!(s["min_clearance"].as_f64().unwrap() < 0.0);
+}
+
+#[test]
+fn run_draws_the_figures_and_plot_redraws_them_identically() {
+    let dir = Dir::new();
+    assert_code!(
+        diffbot(
+            &dir,
+            &[&"run", &scenario("seed-2"), &"--out", &".", &"--seed", &"3"]
+        ),
+        0
+    );
+    let figures: Vec<String> = dir
+        .files()
+        .into_iter()
+        .filter(|f| f.ends_with(".png") || f.ends_with(".svg"))
+        .collect();
+    let names = [
+        "1-scenario",
+        "2-tree",
+        "3-path",
+        "4-trajectory",
+        "5-position-error",
+        "6-heading-error",
+        "7-driving-velocity",
+        "8-steering-velocity",
+    ];
+    assert_eq!(figures.len(), 2 * names.len(), "{figures:?}");
+    for n in names {
+        let png = std::fs::read(dir.path(&format!("seed-2.{n}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{n} is a PNG");
+        let svg = std::fs::read_to_string(dir.path(&format!("seed-2.{n}.svg"))).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.contains("seed-2"),
+            "{n} is an SVG with its title"
+        );
+    }
+    let before: Vec<Vec<u8>> = names
+        .iter()
+        .map(|n| std::fs::read(dir.path(&format!("seed-2.{n}.png"))).unwrap())
+        .collect();
+    for n in names {
+        std::fs::remove_file(dir.path(&format!("seed-2.{n}.png"))).unwrap();
+    }
+    let r = diffbot(&dir, &[&"plot", &scenario("seed-2"), &"."]);
+    assert_code!(r, 0);
+    let after: Vec<Vec<u8>> = names
+        .iter()
+        .map(|n| std::fs::read(dir.path(&format!("seed-2.{n}.png"))).unwrap())
+        .collect();
+    assert!(
+        before == after,
+        "plot redraws the same pictures from the files"
+    );
+    assert!(
+        !dir.files().iter().any(|f| f.ends_with(".tmp")),
+        "no temporary files left"
+    );
 }

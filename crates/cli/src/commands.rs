@@ -264,5 +264,66 @@ pub fn run(file: &FsPath, out: &FsPath, seed: Option<u64>) -> anyhow::Result<Exi
         planned.iterations,
         elapsed * 1e3
     );
-    simulate_and_write(&s, &planned.path, &at("track.csv"), &at("summary.json"))
+    let code = simulate_and_write(&s, &planned.path, &at("track.csv"), &at("summary.json"))?;
+    let written = draw(&s, out, &stem)?;
+    println!("{}: {} figures in {}", s.name, written.len(), out.display());
+    Ok(code)
+}
+
+/// Draws every figure whose data is in `dir` (`STEM.path.csv`, `STEM.tree.csv`,
+/// `STEM.track.csv`), into `dir`.
+fn draw(s: &Scenario, dir: &FsPath, stem: &str) -> anyhow::Result<Vec<PathBuf>> {
+    let at = |ext: &str| dir.join(format!("{stem}.{ext}"));
+    let read = |p: PathBuf| -> anyhow::Result<Option<String>> {
+        match std::fs::read_to_string(&p) {
+            Ok(t) => Ok(Some(t)),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(e) => Err(e).with_context(|| format!("{}: cannot read", p.display())),
+        }
+    };
+    let path = if at("path.csv").exists() {
+        Some(read_path(&at("path.csv"), s)?)
+    } else {
+        None
+    };
+    let tree = read(at("tree.csv"))?
+        .map(|t| plot::Tree::from_csv(&t))
+        .transpose()
+        .with_context(|| format!("{}: not a tree file", at("tree.csv").display()))?;
+    let track = read(at("track.csv"))?
+        .map(|t| plot::Track::from_csv(&t))
+        .transpose()
+        .with_context(|| format!("{}: not a track log", at("track.csv").display()))?;
+    let figures = plot::Figures {
+        scene: plot::Scene {
+            name: &s.name,
+            world: &s.world,
+            inflation: s.robot.inflation,
+            footprint: s.robot.footprint_radius,
+            start: s.start,
+            goal: s.goal,
+            goal_tolerance: s.planner.goal_tolerance,
+        },
+        limits: plot::Limits {
+            v_max: s.robot.v_max,
+            omega_max: s.robot.omega_max,
+        },
+        tree: tree.as_ref(),
+        path: path.as_ref(),
+        track: track.as_ref(),
+    };
+    Ok(figures.write(dir, stem)?)
+}
+
+/// `diffbot plot`.
+pub fn plot(file: &FsPath, dir: &FsPath) -> anyhow::Result<ExitCode> {
+    let s = load(file)?;
+    if !dir.is_dir() {
+        anyhow::bail!("{}: not a folder", dir.display());
+    }
+    let written = draw(&s, dir, &file_stem(&s.name))?;
+    for w in &written {
+        println!("{}", w.display());
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -56,7 +56,15 @@ enum Command {
         #[arg(long)]
         summary: PathBuf,
     },
-    /// Plan, then track, writing every file into a folder.
+    /// Draw the figures of an earlier run from the files in its folder.
+    Plot {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Folder holding NAME.path.csv, NAME.tree.csv and NAME.track.csv (any of them);
+        /// the figures are written there.
+        dir: PathBuf,
+    },
+    /// Plan, then track, writing every file and figure into a folder.
     Run {
         /// Scenario file (TOML).
         scenario: PathBuf,
@@ -103,6 +111,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             output,
             summary,
         } => commands::track(&scenario, &path, &output, &summary),
+        Command::Plot { scenario, dir } => commands::plot(&scenario, &dir),
         Command::Run {
             scenario,
             out,

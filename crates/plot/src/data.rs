@@ -1,0 +1,252 @@
+use model::{Command, Pose};
+
+use crate::PlotError;
+
+/// Index of each wanted column in a CSV header, by name.
+fn columns<const N: usize>(header: &str, names: [&str; N]) -> Result<[usize; N], PlotError> {
+    let fields: Vec<&str> = header.split(',').map(str::trim).collect();
+    let mut out = [0; N];
+    for (slot, name) in out.iter_mut().zip(names) {
+        *slot = fields
+            .iter()
+            .position(|f| *f == name)
+            .ok_or_else(|| PlotError::Csv {
+                line: 1,
+                problem: format!("no column {name:?} in the header"),
+            })?;
+    }
+    Ok(out)
+}
+
+fn number(fields: &[&str], i: usize, line: usize, name: &str) -> Result<f64, PlotError> {
+    let raw = fields.get(i).ok_or_else(|| PlotError::Csv {
+        line,
+        problem: format!("no value for {name:?}"),
+    })?;
+    raw.trim().parse().map_err(|_| PlotError::Csv {
+        line,
+        problem: format!("{name}: {raw:?} is not a number"),
+    })
+}
+
+/// One edge of the RRT: the motion from a parent's pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TreeEdge {
+    /// Parent pose.
+    pub from: Pose,
+    /// Child pose.
+    pub to: Pose,
+    /// The motion's command and duration, or `None` for the straight join to the goal.
+    pub motion: Option<(Command, f64)>,
+    /// Both ends lie on the extracted path.
+    pub on_path: bool,
+}
+
+/// The RRT as written by `diffbot` (`*.tree.csv`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Tree {
+    /// Every edge, in growth order.
+    pub edges: Vec<TreeEdge>,
+    /// Every node's pose.
+    pub nodes: Vec<Pose>,
+}
+
+impl Tree {
+    /// Parses a tree file: columns `index,parent,x,y,theta,edge,v,omega,duration,...,on_path`.
+    ///
+    /// # Errors
+    /// [`PlotError::Csv`] naming the line.
+    pub fn from_csv(text: &str) -> Result<Self, PlotError> {
+        let mut lines = text.lines();
+        let header = lines.next().ok_or(PlotError::Csv {
+            line: 1,
+            problem: "empty file".into(),
+        })?;
+        let [ip, ix, iy, it, ie, iv, iw, id, io] = columns(
+            header,
+            [
+                "parent", "x", "y", "theta", "edge", "v", "omega", "duration", "on_path",
+            ],
+        )?;
+        let mut nodes = Vec::new();
+        let mut raw = Vec::new();
+        for (k, l) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+            let line = k + 2;
+            let f: Vec<&str> = l.split(',').collect();
+            let pose = Pose::new(
+                number(&f, ix, line, "x")?,
+                number(&f, iy, line, "y")?,
+                number(&f, it, line, "theta")?,
+            );
+            let parent = number(&f, ip, line, "parent")?;
+            let edge = f.get(ie).copied().unwrap_or("").trim().to_string();
+            let motion = (edge == "motion")
+                .then(|| {
+                    Ok::<_, PlotError>((
+                        Command::new(number(&f, iv, line, "v")?, number(&f, iw, line, "omega")?),
+                        number(&f, id, line, "duration")?,
+                    ))
+                })
+                .transpose()?;
+            let on_path = number(&f, io, line, "on_path")? != 0.0;
+            nodes.push(pose);
+            raw.push((parent, motion, on_path, line));
+        }
+        let mut edges = Vec::new();
+        for (i, &(parent, motion, on_path, line)) in raw.iter().enumerate() {
+            if parent < 0.0 {
+                continue;
+            }
+            let p = parent as usize;
+            if p >= nodes.len() || p as f64 != parent {
+                return Err(PlotError::Csv {
+                    line,
+                    problem: format!("parent {parent} is not a node"),
+                });
+            }
+            edges.push(TreeEdge {
+                from: nodes[p],
+                to: nodes[i],
+                motion,
+                on_path: on_path && raw[p].2,
+            });
+        }
+        Ok(Self { edges, nodes })
+    }
+}
+
+/// The series of a track log (`*.track.csv`) that the figures use.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Track {
+    /// Time (s).
+    pub t: Vec<f64>,
+    /// True position x (m).
+    pub x: Vec<f64>,
+    /// True position y (m).
+    pub y: Vec<f64>,
+    /// True heading (rad).
+    pub theta: Vec<f64>,
+    /// Applied driving velocity (m/s).
+    pub v: Vec<f64>,
+    /// Applied steering velocity (rad/s).
+    pub omega: Vec<f64>,
+    /// Logged position error (m).
+    pub position_error: Vec<f64>,
+    /// Logged heading error (rad).
+    pub heading_error: Vec<f64>,
+    /// Row is in the posture phase.
+    pub posture: Vec<bool>,
+    /// Odometry position, when the log has it.
+    pub odometry: Option<(Vec<f64>, Vec<f64>)>,
+    /// Footprint clearance, when the log has it.
+    pub clearance: Option<Vec<f64>>,
+}
+
+impl Track {
+    /// Parses a track log by column name (SPEC §7 columns, plus `odom_x`, `odom_y` and
+    /// `clearance` when present).
+    ///
+    /// # Errors
+    /// [`PlotError::Csv`] naming the line.
+    pub fn from_csv(text: &str) -> Result<Self, PlotError> {
+        let mut lines = text.lines();
+        let header = lines.next().ok_or(PlotError::Csv {
+            line: 1,
+            problem: "empty file".into(),
+        })?;
+        let [it, ix, iy, ith, iv, iw, ipe, ihe, iph] = columns(
+            header,
+            [
+                "t",
+                "x",
+                "y",
+                "theta",
+                "v",
+                "omega",
+                "position_error",
+                "heading_error",
+                "phase",
+            ],
+        )?;
+        let odom = columns(header, ["odom_x", "odom_y"]).ok();
+        let clear = columns(header, ["clearance"]).ok();
+        let mut tr = Track {
+            odometry: odom.map(|_| (Vec::new(), Vec::new())),
+            clearance: clear.map(|_| Vec::new()),
+            ..Track::default()
+        };
+        for (k, l) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+            let line = k + 2;
+            let f: Vec<&str> = l.split(',').collect();
+            tr.t.push(number(&f, it, line, "t")?);
+            tr.x.push(number(&f, ix, line, "x")?);
+            tr.y.push(number(&f, iy, line, "y")?);
+            tr.theta.push(number(&f, ith, line, "theta")?);
+            tr.v.push(number(&f, iv, line, "v")?);
+            tr.omega.push(number(&f, iw, line, "omega")?);
+            tr.position_error
+                .push(number(&f, ipe, line, "position_error")?);
+            tr.heading_error
+                .push(number(&f, ihe, line, "heading_error")?);
+            tr.posture
+                .push(f.get(iph).is_some_and(|p| p.trim() == "posture"));
+            if let (Some([ox, oy]), Some((xs, ys))) = (odom, tr.odometry.as_mut()) {
+                xs.push(number(&f, ox, line, "odom_x")?);
+                ys.push(number(&f, oy, line, "odom_y")?);
+            }
+            if let (Some([c]), Some(cs)) = (clear, tr.clearance.as_mut()) {
+                cs.push(number(&f, c, line, "clearance")?);
+            }
+        }
+        if tr.t.is_empty() {
+            return Err(PlotError::Csv {
+                line: 2,
+                problem: "no rows".into(),
+            });
+        }
+        Ok(tr)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tree_round_trip_shape() {
+        let text = "index,parent,x,y,theta,edge,v,omega,duration,length,on_path\n\
+                    0,-1,1,1,0,root,0,0,0,0,1\n\
+                    1,0,1.26,1,0,motion,0.26,0,1,0.26,1\n\
+                    2,0,1.1,1.05,0.8,motion,0.26,1.82,0.44,0.11,0\n\
+                    3,1,1.3,1.0,0,join,0,0,0,0.04,1\n";
+        let t = Tree::from_csv(text).unwrap();
+        assert_eq!(t.nodes.len(), 4);
+        assert_eq!(t.edges.len(), 3);
+        assert!(t.edges[0].on_path && !t.edges[1].on_path && t.edges[2].on_path);
+        assert_eq!(t.edges[2].motion, None);
+        assert!(Tree::from_csv("index,parent\n").is_err());
+        let bad = text.replace("1,0,1.26", "1,9,1.26");
+        assert!(matches!(
+            Tree::from_csv(&bad),
+            Err(PlotError::Csv { line: 3, .. })
+        ));
+    }
+
+    #[test]
+    fn track_columns_by_name() {
+        let text = "t,x,y,theta,x_ref,y_ref,theta_ref,v,omega,position_error,heading_error,phase,odom_x,odom_y,clearance\n\
+                    0,1,1,0,1,1,0,0.2,0,0,0,tracking,1,1,0.5\n\
+                    0.05,1.01,1,0,1.01,1,0,0,0,0,0,posture,1.01,1,0.5\n";
+        let tr = Track::from_csv(text).unwrap();
+        assert_eq!(tr.t, [0.0, 0.05]);
+        assert_eq!(tr.posture, [false, true]);
+        assert_eq!(tr.odometry.as_ref().unwrap().0, [1.0, 1.01]);
+        let no_odom =
+            "t,x,y,theta,v,omega,position_error,heading_error,phase\n0,1,1,0,0,0,0,0,tracking\n";
+        assert!(Track::from_csv(no_odom).unwrap().odometry.is_none());
+        assert!(matches!(
+            Track::from_csv("t,x\n1,2\n"),
+            Err(PlotError::Csv { line: 1, .. })
+        ));
+    }
+}

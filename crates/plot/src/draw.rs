@@ -1,0 +1,595 @@
+use std::path::{Path as FsPath, PathBuf};
+use std::sync::Once;
+
+use geometry::World;
+use model::{Path, Pose, integrate};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::{PlotError, Track, Tree};
+
+/// What every map figure shows: the room, its obstacles, start and goal.
+#[derive(Debug, Clone, Copy)]
+pub struct Scene<'a> {
+    /// Scenario name, for titles.
+    pub name: &'a str,
+    /// The room.
+    pub world: &'a World,
+    /// Planner's inflation radius (m): the C-obstacles.
+    pub inflation: f64,
+    /// Robot footprint radius (m).
+    pub footprint: f64,
+    /// Start pose.
+    pub start: Pose,
+    /// Goal pose.
+    pub goal: Pose,
+    /// Goal range (m).
+    pub goal_tolerance: f64,
+}
+
+/// The robot's limits, drawn on the velocity plots.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Largest driving velocity (m/s).
+    pub v_max: f64,
+    /// Largest steering velocity (rad/s).
+    pub omega_max: f64,
+}
+
+/// The data of one run; each figure is drawn when its data is present.
+#[derive(Debug, Clone, Copy)]
+pub struct Figures<'a> {
+    /// Room and poses.
+    pub scene: Scene<'a>,
+    /// Velocity limits.
+    pub limits: Limits,
+    /// The RRT (figures 2, 3).
+    pub tree: Option<&'a Tree>,
+    /// The planned path (figures 3, 4).
+    pub path: Option<&'a Path>,
+    /// The track log (figures 4–8).
+    pub track: Option<&'a Track>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Scenario,
+    Tree,
+    Path,
+    Trajectory,
+    PositionError,
+    HeadingError,
+    DrivingVelocity,
+    SteeringVelocity,
+}
+
+impl Kind {
+    const ALL: [Kind; 8] = [
+        Kind::Scenario,
+        Kind::Tree,
+        Kind::Path,
+        Kind::Trajectory,
+        Kind::PositionError,
+        Kind::HeadingError,
+        Kind::DrivingVelocity,
+        Kind::SteeringVelocity,
+    ];
+
+    fn file(self) -> &'static str {
+        match self {
+            Kind::Scenario => "1-scenario",
+            Kind::Tree => "2-tree",
+            Kind::Path => "3-path",
+            Kind::Trajectory => "4-trajectory",
+            Kind::PositionError => "5-position-error",
+            Kind::HeadingError => "6-heading-error",
+            Kind::DrivingVelocity => "7-driving-velocity",
+            Kind::SteeringVelocity => "8-steering-velocity",
+        }
+    }
+}
+
+static FONT: Once = Once::new();
+
+/// DejaVu Sans for PNG text, registered once; SVG text needs no font file.
+fn register_font() {
+    FONT.call_once(|| {
+        static DEJAVU: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+        // The font is compiled in and known to parse; a failure would only lose PNG text.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, DEJAVU);
+    });
+}
+
+const OBSTACLE: RGBColor = RGBColor(80, 80, 80);
+const C_OBSTACLE: RGBColor = RGBColor(245, 190, 140);
+const TREE: RGBColor = RGBColor(150, 175, 225);
+const PATH: RGBColor = RGBColor(215, 40, 40);
+const TRUTH: RGBColor = RGBColor(30, 90, 200);
+const ODOM: RGBColor = RGBColor(40, 160, 70);
+const START: RGBColor = RGBColor(20, 150, 60);
+const GOAL: RGBColor = RGBColor(200, 30, 30);
+
+type Area<DB> = DrawingArea<DB, Shift>;
+
+fn draw_err(figure: Kind) -> impl Fn(String) -> PlotError {
+    move |message| PlotError::Draw {
+        figure: figure.file().to_string(),
+        message,
+    }
+}
+
+macro_rules! tri {
+    ($e:expr) => {
+        $e.map_err(|e| format!("{e:?}"))?
+    };
+}
+
+impl Figures<'_> {
+    fn available(&self, kind: Kind) -> bool {
+        match kind {
+            Kind::Scenario => true,
+            Kind::Tree => self.tree.is_some(),
+            Kind::Path => self.path.is_some(),
+            Kind::Trajectory
+            | Kind::PositionError
+            | Kind::HeadingError
+            | Kind::DrivingVelocity
+            | Kind::SteeringVelocity => self.track.is_some(),
+        }
+    }
+
+    fn is_map(kind: Kind) -> bool {
+        matches!(
+            kind,
+            Kind::Scenario | Kind::Tree | Kind::Path | Kind::Trajectory
+        )
+    }
+
+    /// Pixel size of a figure: maps keep the room's aspect ratio.
+    fn size(&self, kind: Kind) -> (u32, u32) {
+        if Self::is_map(kind) {
+            let (w, h) = (self.scene.world.width(), self.scene.world.height());
+            let plot = 820.0;
+            let (pw, ph) = if w >= h {
+                (plot, plot * h / w)
+            } else {
+                (plot * w / h, plot)
+            };
+            (pw.round() as u32 + 110, ph.round() as u32 + 115)
+        } else {
+            (1000, 480)
+        }
+    }
+
+    /// Writes every figure whose data is present as `DIR/STEM.N-name.svg` and `.png`,
+    /// each atomically; returns the files written.
+    ///
+    /// # Errors
+    /// [`PlotError::Draw`] or [`PlotError::Io`].
+    pub fn write(&self, dir: &FsPath, stem: &str) -> Result<Vec<PathBuf>, PlotError> {
+        register_font();
+        let mut written = Vec::new();
+        for kind in Kind::ALL.into_iter().filter(|k| self.available(*k)) {
+            let size = self.size(kind);
+            let svg_path = dir.join(format!("{stem}.{}.svg", kind.file()));
+            let mut svg = String::new();
+            {
+                let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+                self.draw(kind, &root).map_err(draw_err(kind))?;
+                tri_present(&root).map_err(draw_err(kind))?;
+            }
+            write_atomic(&svg_path, svg.as_bytes())?;
+            written.push(svg_path);
+
+            let png_path = dir.join(format!("{stem}.{}.png", kind.file()));
+            let tmp = tempfile::Builder::new()
+                .prefix(".diffbot-")
+                .suffix(".png")
+                .tempfile_in(dir)
+                .map_err(|source| PlotError::Io {
+                    path: png_path.display().to_string(),
+                    source,
+                })?;
+            {
+                let root = BitMapBackend::new(tmp.path(), size).into_drawing_area();
+                self.draw(kind, &root).map_err(draw_err(kind))?;
+                tri_present(&root).map_err(draw_err(kind))?;
+            }
+            tmp.persist(&png_path).map_err(|e| PlotError::Io {
+                path: png_path.display().to_string(),
+                source: e.error,
+            })?;
+            written.push(png_path);
+        }
+        Ok(written)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, kind: Kind, root: &Area<DB>) -> Result<(), String> {
+        tri!(root.fill(&WHITE));
+        if Self::is_map(kind) {
+            self.draw_map(kind, root)
+        } else {
+            self.draw_series(kind, root)
+        }
+    }
+
+    fn draw_map<DB: DrawingBackend>(&self, kind: Kind, root: &Area<DB>) -> Result<(), String> {
+        let s = &self.scene;
+        let (w, h) = (s.world.width(), s.world.height());
+        let title = match kind {
+            Kind::Scenario => format!(
+                "{}: obstacles and C-obstacles (inflation {} m)",
+                s.name, s.inflation
+            ),
+            Kind::Tree => format!(
+                "{}: RRT with motion primitives ({} nodes)",
+                s.name,
+                self.tree.map_or(0, |t| t.nodes.len())
+            ),
+            Kind::Path => format!(
+                "{}: A* path over the tree ({:.2} m)",
+                s.name,
+                self.path.map_or(0.0, Path::length)
+            ),
+            _ => format!("{}: driven trajectory over the planned path", s.name),
+        };
+        let mut chart = tri!(
+            ChartBuilder::on(root)
+                .caption(title, ("sans-serif", 20))
+                .margin(15)
+                .x_label_area_size(40)
+                .y_label_area_size(50)
+                .build_cartesian_2d(0.0..w, 0.0..h)
+        );
+        tri!(
+            chart
+                .configure_mesh()
+                .x_desc("x (m)")
+                .y_desc("y (m)")
+                .light_line_style(RGBColor(235, 235, 235))
+                .draw()
+        );
+
+        // The wall band: the centre must stay `inflation` from every wall.
+        let i = s.inflation;
+        let band = [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)];
+        tri!(chart.draw_series(std::iter::once(Polygon::new(
+            band.to_vec(),
+            C_OBSTACLE.mix(0.6).filled()
+        ))));
+        tri!(chart.draw_series(std::iter::once(Rectangle::new(
+            [(i, i), (w - i, h - i)],
+            WHITE.filled()
+        ))));
+        for o in s.world.obstacles() {
+            let grown: Vec<(f64, f64)> = o.outline(i, 96).iter().map(|p| (p[0], p[1])).collect();
+            tri!(chart.draw_series(std::iter::once(Polygon::new(grown, C_OBSTACLE.filled()))));
+        }
+        for o in s.world.obstacles() {
+            let real: Vec<(f64, f64)> = o.outline(0.0, 96).iter().map(|p| (p[0], p[1])).collect();
+            tri!(chart.draw_series(std::iter::once(Polygon::new(real, OBSTACLE.filled()))));
+        }
+        tri!(chart.draw_series(std::iter::once(PathElement::new(
+            vec![(0.0, 0.0), (w, 0.0), (w, h), (0.0, h), (0.0, 0.0)],
+            BLACK.stroke_width(2)
+        ))));
+
+        if matches!(kind, Kind::Tree | Kind::Path)
+            && let Some(tree) = self.tree
+        {
+            let style = if kind == Kind::Tree {
+                TREE.stroke_width(1)
+            } else {
+                TREE.mix(0.5).stroke_width(1)
+            };
+            tri!(
+                chart.draw_series(
+                    tree.edges
+                        .iter()
+                        .map(|e| PathElement::new(edge_points(e), style))
+                )
+            );
+            if kind == Kind::Tree {
+                tri!(chart.draw_series(tree.nodes.iter().map(|p| Circle::new(
+                    (p.x, p.y),
+                    1,
+                    TREE.filled()
+                ))));
+            }
+        }
+        if matches!(kind, Kind::Path | Kind::Trajectory)
+            && let Some(path) = self.path
+        {
+            let style = if kind == Kind::Path {
+                PATH.stroke_width(3)
+            } else {
+                PATH.mix(0.8).stroke_width(2)
+            };
+            tri!(chart.draw_series(std::iter::once(PathElement::new(path_points(path), style))))
+                .label("planned path")
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], PATH.stroke_width(3))
+                });
+        }
+        if kind == Kind::Trajectory
+            && let Some(track) = self.track
+        {
+            let truth: Vec<(f64, f64)> = track
+                .x
+                .iter()
+                .copied()
+                .zip(track.y.iter().copied())
+                .collect();
+            tri!(chart.draw_series(std::iter::once(PathElement::new(
+                truth,
+                TRUTH.stroke_width(2)
+            ))))
+            .label("driven (ground truth)")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], TRUTH.stroke_width(2)));
+            if let Some((ox, oy)) = &track.odometry {
+                let odom: Vec<(f64, f64)> = ox.iter().copied().zip(oy.iter().copied()).collect();
+                tri!(chart.draw_series(std::iter::once(PathElement::new(
+                    odom,
+                    ODOM.stroke_width(1)
+                ))))
+                .label("odometry")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], ODOM.stroke_width(1)));
+            }
+            if let Some(k) = min_clearance_row(track) {
+                let c = (track.x[k], track.y[k]);
+                let ring: Vec<(f64, f64)> = (0..=64)
+                    .map(|j| {
+                        let a = j as f64 / 64.0 * std::f64::consts::TAU;
+                        (c.0 + s.footprint * a.cos(), c.1 + s.footprint * a.sin())
+                    })
+                    .collect();
+                let clearance = track.clearance.as_ref().map_or(f64::NAN, |cs| cs[k]);
+                tri!(chart.draw_series(std::iter::once(PathElement::new(
+                    ring,
+                    TRUTH.stroke_width(2)
+                ))))
+                .label(format!(
+                    "footprint at least clearance ({clearance:.3} m, t = {:.1} s)",
+                    track.t[k]
+                ))
+                .legend(|(x, y)| Circle::new((x + 10, y), 5, TRUTH.stroke_width(2)));
+            }
+        }
+        // Start and goal as arrows along their headings, the goal range as a circle.
+        let arrow = 0.04 * w.max(h);
+        for (pose, color) in [(s.start, START), (s.goal, GOAL)] {
+            tri!(
+                chart.draw_series(
+                    arrow_lines(pose, arrow)
+                        .into_iter()
+                        .map(|l| PathElement::new(l, color.stroke_width(3)))
+                )
+            );
+            tri!(chart.draw_series(std::iter::once(Circle::new(
+                (pose.x, pose.y),
+                4,
+                color.filled()
+            ))));
+        }
+        let range: Vec<(f64, f64)> = (0..=48)
+            .map(|j| {
+                let a = j as f64 / 48.0 * std::f64::consts::TAU;
+                (
+                    s.goal.x + s.goal_tolerance * a.cos(),
+                    s.goal.y + s.goal_tolerance * a.sin(),
+                )
+            })
+            .collect();
+        tri!(chart.draw_series(std::iter::once(PathElement::new(
+            range,
+            GOAL.stroke_width(1)
+        ))));
+        if matches!(kind, Kind::Path | Kind::Trajectory) {
+            tri!(
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .position(SeriesLabelPosition::LowerRight)
+                    .draw()
+            );
+        }
+        Ok(())
+    }
+
+    fn draw_series<DB: DrawingBackend>(&self, kind: Kind, root: &Area<DB>) -> Result<(), String> {
+        let Some(track) = self.track else {
+            return Ok(());
+        };
+        let s = &self.scene;
+        let (values, title, unit, limit): (&[f64], String, &str, Option<f64>) = match kind {
+            Kind::PositionError => (
+                &track.position_error,
+                format!("{}: position error", s.name),
+                "position error (m)",
+                None,
+            ),
+            Kind::HeadingError => (
+                &track.heading_error,
+                format!("{}: heading error", s.name),
+                "heading error (rad)",
+                None,
+            ),
+            Kind::DrivingVelocity => (
+                &track.v,
+                format!("{}: driving velocity v", s.name),
+                "v (m/s)",
+                Some(self.limits.v_max),
+            ),
+            _ => (
+                &track.omega,
+                format!("{}: steering velocity ω", s.name),
+                "ω (rad/s)",
+                Some(self.limits.omega_max),
+            ),
+        };
+        let t_end = track.t.last().copied().unwrap_or(1.0).max(1e-3);
+        let (lo, hi) = values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        let (mut lo, mut hi) = match limit {
+            Some(l) => (lo.min(-l), hi.max(l)),
+            None => (lo.min(0.0), hi.max(0.0)),
+        };
+        let pad = 0.08 * (hi - lo).max(1e-6);
+        lo -= pad;
+        hi += pad;
+        let mut chart = tri!(
+            ChartBuilder::on(root)
+                .caption(title, ("sans-serif", 20))
+                .margin(15)
+                .x_label_area_size(40)
+                .y_label_area_size(60)
+                .build_cartesian_2d(0.0..t_end, lo..hi)
+        );
+        tri!(
+            chart
+                .configure_mesh()
+                .x_desc("t (s)")
+                .y_desc(unit)
+                .light_line_style(RGBColor(235, 235, 235))
+                .draw()
+        );
+        // Where the posture regulator takes over.
+        if let Some(k) = track.posture.iter().position(|&p| p) {
+            let tp = track.t[k];
+            tri!(chart.draw_series(std::iter::once(PathElement::new(
+                vec![(tp, lo), (tp, hi)],
+                BLACK.mix(0.4).stroke_width(1)
+            ))))
+            .label(format!("posture regulation from t = {tp:.1} s"))
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.4)));
+        }
+        let series: Vec<(f64, f64)> = track
+            .t
+            .iter()
+            .copied()
+            .zip(values.iter().copied())
+            .collect();
+        let label = match kind {
+            Kind::PositionError => "|(x, y) − (x_ref, y_ref)|",
+            Kind::HeadingError => "wrap(θ_ref − θ)",
+            Kind::DrivingVelocity => "v",
+            _ => "ω",
+        };
+        tri!(chart.draw_series(LineSeries::new(series, TRUTH.stroke_width(2))))
+            .label(label)
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], TRUTH.stroke_width(2)));
+        if kind == Kind::PositionError {
+            let mean = values.iter().sum::<f64>() / values.len() as f64;
+            tri!(chart.draw_series(std::iter::once(PathElement::new(
+                vec![(0.0, mean), (t_end, mean)],
+                PATH.stroke_width(2)
+            ))))
+            .label(format!("mean {mean:.3} m"))
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PATH.stroke_width(2)));
+        }
+        if let Some(l) = limit {
+            for bound in [l, -l] {
+                tri!(chart.draw_series(std::iter::once(PathElement::new(
+                    vec![(0.0, bound), (t_end, bound)],
+                    PATH.stroke_width(1)
+                ))));
+            }
+            tri!(chart.draw_series(std::iter::once(PathElement::new(
+                vec![(0.0, l), (0.0, l)],
+                PATH.stroke_width(1)
+            ))))
+            .label(format!("limits ±{l}"))
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PATH.stroke_width(1)));
+        }
+        tri!(
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+        );
+        Ok(())
+    }
+}
+
+fn tri_present<DB: DrawingBackend>(root: &Area<DB>) -> Result<(), String> {
+    root.present().map_err(|e| format!("{e:?}"))
+}
+
+fn write_atomic(dest: &FsPath, bytes: &[u8]) -> Result<(), PlotError> {
+    let io = |source| PlotError::Io {
+        path: dest.display().to_string(),
+        source,
+    };
+    let dir = dest
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(FsPath::new("."));
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".diffbot-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(io)?;
+    std::io::Write::write_all(&mut tmp, bytes).map_err(io)?;
+    tmp.persist(dest).map_err(|e| io(e.error))?;
+    Ok(())
+}
+
+/// Points along one tree edge: the primitive's arc, or the straight join.
+fn edge_points(e: &crate::TreeEdge) -> Vec<(f64, f64)> {
+    match e.motion {
+        Some((c, d)) => {
+            let n = ((c.v.abs() * d / 0.02).ceil() as usize).clamp(2, 200);
+            (0..=n)
+                .map(|k| {
+                    let p = integrate(e.from, c, d * k as f64 / n as f64);
+                    (p.x, p.y)
+                })
+                .collect()
+        }
+        None => vec![(e.from.x, e.from.y), (e.to.x, e.to.y)],
+    }
+}
+
+/// The planned path as drawn: every segment's exact arc, 2 cm apart.
+fn path_points(path: &Path) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for w in path.samples().windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let dt = b.t - a.t;
+        let n = ((a.command.v.abs() * dt / 0.02).ceil() as usize).clamp(1, 200);
+        for k in 0..n {
+            let p = integrate(a.pose, a.command, dt * k as f64 / n as f64);
+            out.push((p.x, p.y));
+        }
+    }
+    let end = path.end();
+    out.push((end.x, end.y));
+    out
+}
+
+/// A shaft along the heading and two barbs.
+fn arrow_lines(p: Pose, length: f64) -> Vec<Vec<(f64, f64)>> {
+    let tip = (p.x + length * p.theta.cos(), p.y + length * p.theta.sin());
+    let barb = |a: f64| {
+        (
+            tip.0 + 0.35 * length * (p.theta + a).cos(),
+            tip.1 + 0.35 * length * (p.theta + a).sin(),
+        )
+    };
+    vec![
+        vec![(p.x, p.y), tip],
+        vec![tip, barb(2.6)],
+        vec![tip, barb(-2.6)],
+    ]
+}
+
+fn min_clearance_row(track: &Track) -> Option<usize> {
+    let cs = track.clearance.as_ref()?;
+    (0..cs.len()).min_by(|&a, &b| cs[a].total_cmp(&cs[b]))
+}

@@ -1,0 +1,55 @@
+//! The report's figures (figs. 2.4–2.5, 2.9–2.10, 2.13–2.14, 4.5–4.8, 4.12–4.15), drawn
+//! from diffbot's own files so that `diffbot plot` can redraw any earlier run:
+//!
+//! 1. the scenario, real obstacles over their C-obstacles;
+//! 2. the RRT over them;
+//! 3. the A* path over the tree, start and goal poses as arrows;
+//! 4. the driven trajectory (ground truth and odometry) over the planned path, with the
+//!    footprint where clearance was smallest;
+//! 5. position error against time, with its mean;
+//! 6. heading error against time;
+//! 7. driving and 8. steering velocity against time, with their limits.
+//!
+//! Each figure is written as SVG and PNG. PNG text is rendered with DejaVu Sans, embedded
+//! in the binary (`assets/`, Bitstream Vera licence), so a machine without fonts draws the
+//! same pictures.
+//!
+//! The tree file and track log are parsed here by column name ([`Tree::from_csv`],
+//! [`Track::from_csv`]); the planner and simulator write them.
+#![warn(missing_docs)]
+
+mod data;
+mod draw;
+
+pub use data::{Track, Tree, TreeEdge};
+pub use draw::{Figures, Limits, Scene};
+
+/// Why a figure could not be made.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlotError {
+    /// An input file is not in the expected format.
+    #[error("line {line}: {problem}")]
+    Csv {
+        /// Line number (the header is line 1).
+        line: usize,
+        /// What is wrong.
+        problem: String,
+    },
+    /// The plotting library failed.
+    #[error("drawing {figure}: {message}")]
+    Draw {
+        /// Which figure.
+        figure: String,
+        /// The library's message.
+        message: String,
+    },
+    /// A figure could not be written.
+    #[error("{path}: {source}")]
+    Io {
+        /// File being written.
+        path: String,
+        /// The error.
+        source: std::io::Error,
+    },
+}
