@@ -151,10 +151,11 @@ struct TrackReport<'a> {
 fn simulate_and_write(
     s: &Scenario,
     path: &model::Path,
+    seed: u64,
     track: &FsPath,
     summary: &FsPath,
 ) -> anyhow::Result<ExitCode> {
-    let run = sim::simulate(&s.world, &s.robot, path, s.goal, &s.tracker, &s.sim);
+    let run = sim::simulate(&s.world, &s.robot, path, s.goal, &s.tracker, &s.sim, seed);
     let report = TrackReport {
         scenario: &s.name,
         controller: "io-linearization+posture (seed)",
@@ -195,6 +196,7 @@ pub fn track(
     path_file: &FsPath,
     output: &FsPath,
     summary: &FsPath,
+    seed: Option<u64>,
 ) -> anyhow::Result<ExitCode> {
     let s = load(file)?;
     let path = read_path(path_file, &s)?;
@@ -222,7 +224,8 @@ pub fn track(
             robot.inflation
         );
     }
-    simulate_and_write(&s, &path, output, summary)
+    let seed = seed.unwrap_or(s.seed);
+    simulate_and_write(&s, &path, seed, output, summary)
 }
 
 /// A file name made from a scenario name: letters, digits, `.`, `-` and `_` kept.
@@ -264,7 +267,13 @@ pub fn run(file: &FsPath, out: &FsPath, seed: Option<u64>) -> anyhow::Result<Exi
         planned.iterations,
         elapsed * 1e3
     );
-    let code = simulate_and_write(&s, &planned.path, &at("track.csv"), &at("summary.json"))?;
+    let code = simulate_and_write(
+        &s,
+        &planned.path,
+        seed,
+        &at("track.csv"),
+        &at("summary.json"),
+    )?;
     let written = draw(&s, out, &stem)?;
     println!("{}: {} figures in {}", s.name, written.len(), out.display());
     Ok(code)

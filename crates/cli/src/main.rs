@@ -55,6 +55,9 @@ enum Command {
         /// Summary to write (JSON).
         #[arg(long)]
         summary: PathBuf,
+        /// Seed of the simulator's noise (encoders, slip); default the scenario's seed.
+        #[arg(long)]
+        seed: Option<u64>,
     },
     /// Draw the figures of an earlier run from the files in its folder.
     Plot {
@@ -110,7 +113,8 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             path,
             output,
             summary,
-        } => commands::track(&scenario, &path, &output, &summary),
+            seed,
+        } => commands::track(&scenario, &path, &output, &summary, seed),
         Command::Plot { scenario, dir } => commands::plot(&scenario, &dir),
         Command::Run {
             scenario,

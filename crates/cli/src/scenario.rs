@@ -289,16 +289,7 @@ fn parse(file: &FsPath, root: &Table) -> Result<Scenario, ScenarioError> {
     }
 
     let tracker = parse_controller(&top)?;
-    let mut sim = SimConfig::SEED;
-    if let Some(s) = top.sub("sim")? {
-        s.only(&["rate_hz", "posture_timeout"])?;
-        sim.rate_hz = s.positive("rate_hz", Some(sim.rate_hz))?;
-        sim.posture_timeout = s.positive("posture_timeout", Some(sim.posture_timeout))?;
-        sim = sim.validate().map_err(|e| match e {
-            sim::SimError::NotPositive { field, .. } => s.error(field, e.to_string()),
-            _ => s.error("rate_hz", e.to_string()),
-        })?;
-    }
+    let sim = parse_sim(&top)?;
 
     if let Err(e) = Problem::new(&world, robot, start_pose, goal_pose) {
         let field = match &e {
@@ -448,6 +439,60 @@ fn parse_obstacles(top: &Fields<'_>) -> Result<Vec<Obstacle>, ScenarioError> {
         out.push(obstacle);
     }
     Ok(out)
+}
+
+/// The `[sim]` table: the backend, then every setting defaulting to that backend's.
+fn parse_sim(top: &Fields<'_>) -> Result<SimConfig, ScenarioError> {
+    let Some(s) = top.sub("sim")? else {
+        return Ok(SimConfig::KINEMATIC);
+    };
+    s.only(&[
+        "backend",
+        "rate_hz",
+        "physics_hz",
+        "posture_timeout",
+        "motor_time_constant",
+        "wheel_acceleration",
+        "latency_periods",
+        "encoder_ticks_per_rev",
+        "encoder_noise",
+        "slip",
+    ])?;
+    let mut sim = match s.string("backend")? {
+        None | Some("kinematic") => SimConfig::KINEMATIC,
+        Some(other) => {
+            return Err(s.error("backend", format!("unknown backend {other:?} (kinematic)")));
+        }
+    };
+    sim.rate_hz = s.positive("rate_hz", Some(sim.rate_hz))?;
+    sim.physics_hz = s.positive("physics_hz", Some(sim.physics_hz))?;
+    sim.posture_timeout = s.positive("posture_timeout", Some(sim.posture_timeout))?;
+    sim.motor.time_constant = s
+        .number("motor_time_constant")?
+        .unwrap_or(sim.motor.time_constant);
+    if let Some(a) = s.number("wheel_acceleration")? {
+        // 0 means "no limit", as a TOML file cannot spell infinity portably.
+        sim.motor.wheel_acceleration = if a == 0.0 { f64::INFINITY } else { a };
+    }
+    sim.motor.latency_periods =
+        u32::try_from(s.integer("latency_periods", u64::from(sim.motor.latency_periods), 0)?)
+            .map_err(|_| s.error("latency_periods", "too large"))?;
+    sim.odometry.ticks_per_rev = u32::try_from(s.integer(
+        "encoder_ticks_per_rev",
+        u64::from(sim.odometry.ticks_per_rev),
+        0,
+    )?)
+    .map_err(|_| s.error("encoder_ticks_per_rev", "too large"))?;
+    sim.odometry.encoder_noise = s
+        .number("encoder_noise")?
+        .unwrap_or(sim.odometry.encoder_noise);
+    sim.odometry.slip = s.number("slip")?.unwrap_or(sim.odometry.slip);
+    sim.validate().map_err(|e| match e {
+        sim::SimError::NotPositive { field, .. }
+        | sim::SimError::Negative { field, .. }
+        | sim::SimError::TooHigh { field, .. } => s.error(field, e.to_string()),
+        _ => s.error("(sim)", e.to_string()),
+    })
 }
 
 fn parse_controller(top: &Fields<'_>) -> Result<Tracker, ScenarioError> {

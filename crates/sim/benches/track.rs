@@ -30,18 +30,24 @@ fn bench(c: &mut Criterion) {
     let world = World::new(20.0, 10.0, vec![]).unwrap();
     let path = winding_path();
     let goal = path.end();
-    c.bench_function("simulate/seed_tracker_50s_path", |b| {
-        b.iter(|| {
-            simulate(
-                &world,
-                &Robot::TURTLEBOT3_WAFFLE,
-                &path,
-                goal,
-                &Tracker::SEED,
-                &SimConfig::SEED,
-            )
-        })
-    });
+    for (name, config) in [
+        ("ideal", SimConfig::IDEAL),
+        ("kinematic", SimConfig::KINEMATIC),
+    ] {
+        c.bench_function(&format!("simulate/{name}/seed_tracker_50s_path"), |b| {
+            b.iter(|| {
+                simulate(
+                    &world,
+                    &Robot::TURTLEBOT3_WAFFLE,
+                    &path,
+                    goal,
+                    &Tracker::SEED,
+                    &config,
+                    1,
+                )
+            })
+        });
+    }
 }
 
 criterion_group!(benches, bench);

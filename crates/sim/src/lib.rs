@@ -1,59 +1,140 @@
 //! diffbot's own simulator, in place of the report's Gazebo run: a fixed-rate closed loop
-//! in which the controller reads the robot's pose (perfect odometry), its command is
-//! saturated as the base saturates it ([`model::Robot::saturate`]), and the unicycle is
-//! integrated exactly over the control period.
+//! in which the controller reads *odometry*, its command goes through the base (velocity
+//! limits and wheel clipping, [`model::Robot::saturate`]), then through the motors
+//! (latency, lag, acceleration limit, [`MotorConfig`]), and a backend moves the robot:
 //!
-//! Every step checks the true footprint (a disk of `footprint_radius`) against the real
-//! obstacles and walls along the whole arc driven in that period
-//! ([`geometry::World::first_contact`]), so a collision between two control instants is
-//! not missed. The result is a [`Run`]: one [`Row`] per control instant (the SPEC §7 track
-//! log) and a [`Summary`] of it.
+//! - `kinematic` ([`Backend::Kinematic`]): the exact unicycle, sub-stepped at `physics_hz`
+//!   while the wheel speeds change, with seeded ground slip. With [`SimConfig::IDEAL`]
+//!   (instant motors, no latency, perfect odometry) it is issue 2's exact loop: one exact
+//!   arc per period.
+//!
+//! Odometry integrates encoder ticks ([`OdometryConfig`]); the metrics use ground truth.
+//! Every period checks the true footprint (a disk of `footprint_radius`) against the real
+//! obstacles and walls along the whole motion ([`geometry::World::first_contact`]), so a
+//! collision between two control instants is not missed. The result is a [`Run`]: one
+//! [`Row`] per control instant (the SPEC §7 track log) and a [`Summary`]. All randomness
+//! comes from the seed passed in.
 //!
 //! ```no_run
 //! # fn demo(world: &geometry::World, path: &model::Path, goal: model::Pose) {
 //! let run = sim::simulate(world, &model::Robot::TURTLEBOT3_WAFFLE, path, goal,
-//!                         &control::Tracker::SEED, &sim::SimConfig::SEED);
+//!                         &control::Tracker::SEED, &sim::SimConfig::KINEMATIC, 1);
 //! println!("reached: {}, peak error {:.3} m", run.summary.reached, run.summary.peak_position_error);
 //! # }
 //! ```
 #![warn(missing_docs)]
 
+mod actuator;
+mod kinematic;
+mod odometry;
+
 use std::fmt::Write as _;
 
+pub use actuator::MotorConfig;
 use control::Tracker;
 use geometry::World;
-use model::{Command, Path, Pose, Robot, integrate, wrap_angle};
+use model::{Command, Path, Pose, Robot, wrap_angle};
+pub use odometry::OdometryConfig;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
+
+/// Which model moves the robot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Backend {
+    /// The exact unicycle behind the motor model.
+    Kinematic,
+}
+
+impl Backend {
+    /// The scenario file's spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Backend::Kinematic => "kinematic",
+        }
+    }
+}
+
+/// What a backend reports of one control period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct StepOutcome {
+    /// Time into the period of the footprint's first contact, if any.
+    pub contact: Option<f64>,
+}
+
+/// A model of the robot's body: takes a command per control period, moves.
+pub(crate) trait Plant {
+    /// True pose.
+    fn pose(&self) -> Pose;
+    /// True cumulative wheel rotation (right, left), rad.
+    fn wheel_angles(&self) -> (f64, f64);
+    /// The body velocity the wheels produce now.
+    fn velocity(&self) -> Command;
+    /// Sends `command` to the motors and advances `dt`.
+    fn step(
+        &mut self,
+        command: Command,
+        dt: f64,
+        world: &World,
+        rng: &mut ChaCha8Rng,
+    ) -> StepOutcome;
+}
 
 /// Simulator settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimConfig {
+    /// The model that moves the robot.
+    pub backend: Backend,
     /// Control rate (Hz): the controller runs, and the command is held, once per period.
     pub rate_hz: f64,
+    /// Sub-step rate of the backend while wheel speeds change (Hz).
+    pub physics_hz: f64,
     /// How long the posture regulator may take after the path ends before the run is
     /// declared not to have reached the goal (s).
     pub posture_timeout: f64,
+    /// Latency, lag and acceleration limit of the drive.
+    pub motor: MotorConfig,
+    /// Encoders, their noise, and ground slip.
+    pub odometry: OdometryConfig,
 }
 
 impl SimConfig {
-    /// 20 Hz control, 60 s for the posture phase.
-    pub const SEED: Self = Self {
+    /// Issue 2's exact loop: 20 Hz, instant motors, perfect odometry.
+    pub const IDEAL: Self = Self {
+        backend: Backend::Kinematic,
         rate_hz: 20.0,
+        physics_hz: 1000.0,
         posture_timeout: 60.0,
+        motor: MotorConfig::IDEAL,
+        odometry: OdometryConfig::PERFECT,
+    };
+
+    /// The default: the kinematic backend with the Waffle's motors and encoders.
+    pub const KINEMATIC: Self = Self {
+        backend: Backend::Kinematic,
+        rate_hz: 20.0,
+        physics_hz: 1000.0,
+        posture_timeout: 60.0,
+        motor: MotorConfig::WAFFLE,
+        odometry: OdometryConfig::WAFFLE,
     };
 
     /// Highest control rate accepted (Hz): far above any real base's, low enough that a
     /// long run's log still fits in memory.
     pub const MAX_RATE_HZ: f64 = 10_000.0;
 
-    /// Checks that the rate and timeout are positive and finite, and the rate at most
-    /// [`SimConfig::MAX_RATE_HZ`].
+    /// Highest sub-step rate accepted (Hz).
+    pub const MAX_PHYSICS_HZ: f64 = 100_000.0;
+
+    /// Checks every setting.
     ///
     /// # Errors
-    /// [`SimError::NotPositive`] naming the field, or [`SimError::RateTooHigh`].
+    /// [`SimError`] naming the field.
     pub fn validate(self) -> Result<Self, SimError> {
         for (field, value) in [
             ("rate_hz", self.rate_hz),
+            ("physics_hz", self.physics_hz),
             ("posture_timeout", self.posture_timeout),
         ] {
             if !(value.is_finite() && value > 0.0) {
@@ -61,11 +142,40 @@ impl SimConfig {
             }
         }
         if self.rate_hz > Self::MAX_RATE_HZ {
-            return Err(SimError::RateTooHigh {
+            return Err(SimError::TooHigh {
+                field: "rate_hz",
                 value: self.rate_hz,
+                max: Self::MAX_RATE_HZ,
+            });
+        }
+        if self.physics_hz > Self::MAX_PHYSICS_HZ {
+            return Err(SimError::TooHigh {
+                field: "physics_hz",
+                value: self.physics_hz,
+                max: Self::MAX_PHYSICS_HZ,
+            });
+        }
+        for (field, value) in [
+            ("motor_time_constant", self.motor.time_constant),
+            ("encoder_noise", self.odometry.encoder_noise),
+            ("slip", self.odometry.slip),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(SimError::Negative { field, value });
+            }
+        }
+        if self.motor.wheel_acceleration.is_nan() || self.motor.wheel_acceleration <= 0.0 {
+            return Err(SimError::NotPositive {
+                field: "wheel_acceleration",
+                value: self.motor.wheel_acceleration,
             });
         }
         Ok(self)
+    }
+
+    /// Sub-steps per control period.
+    fn substeps(&self) -> usize {
+        (self.physics_hz / self.rate_hz).ceil().max(1.0) as usize
     }
 }
 
@@ -81,11 +191,23 @@ pub enum SimError {
         /// Its value.
         value: f64,
     },
-    /// A control rate above [`SimConfig::MAX_RATE_HZ`].
-    #[error("rate_hz must be at most {max} Hz, got {value}", max = SimConfig::MAX_RATE_HZ)]
-    RateTooHigh {
+    /// A setting that must be zero or more, and finite.
+    #[error("{field} must be a finite number of at least 0, got {value}")]
+    Negative {
+        /// Field name, as in the scenario file.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A rate above what diffbot simulates.
+    #[error("{field} must be at most {max} Hz, got {value}")]
+    TooHigh {
+        /// Field name, as in the scenario file.
+        field: &'static str,
         /// The rate asked for.
         value: f64,
+        /// The largest accepted.
+        max: f64,
     },
 }
 
@@ -122,6 +244,8 @@ pub struct Row {
     pub command: Command,
     /// Command the controller asked for.
     pub requested: Command,
+    /// Body velocity the wheels produced at `t`.
+    pub actual: Command,
     /// Which controller ran.
     pub phase: Phase,
     /// Distance of point B ahead of the axle (0 during posture).
@@ -175,6 +299,14 @@ pub struct Summary {
     pub rows: usize,
     /// Control rate (Hz).
     pub rate_hz: f64,
+    /// Backend that moved the robot.
+    pub backend: Backend,
+    /// Seed of the simulator's noise.
+    pub seed: u64,
+    /// Distance between odometry and ground truth at the end (m).
+    pub final_odometry_drift: f64,
+    /// Largest distance between odometry and ground truth (m).
+    pub peak_odometry_drift: f64,
 }
 
 /// A finished simulation.
@@ -188,13 +320,15 @@ pub struct Run {
 
 /// The track log's leading columns (SPEC §7); diffbot's own follow.
 pub const TRACK_HEADER: &str = "t,x,y,theta,x_ref,y_ref,theta_ref,v,omega,position_error,heading_error,phase,\
-v_requested,omega_requested,b,point_b_x,point_b_y,odom_x,odom_y,odom_theta,clearance";
+v_requested,omega_requested,v_actual,omega_actual,b,point_b_x,point_b_y,odom_x,odom_y,odom_theta,clearance";
 
-/// Simulates `tracker` following `path` and then regulating to `goal`.
+/// Simulates `tracker` following `path` and then regulating to `goal`; `seed` drives the
+/// simulator's noise (encoders, slip).
 ///
 /// Time advances in whole control periods (t = k / rate, not a running sum, so a long run
-/// does not drift). The run ends when the stop rule holds during the posture phase, or
-/// `posture_timeout` after the path ends.
+/// does not drift). The run ends when the stop rule holds on odometry during the posture
+/// phase, or `posture_timeout` after the path ends; `reached` is then judged on the true
+/// pose.
 pub fn simulate(
     world: &World,
     robot: &Robot,
@@ -202,31 +336,47 @@ pub fn simulate(
     goal: Pose,
     tracker: &Tracker,
     config: &SimConfig,
+    seed: u64,
 ) -> Run {
     let dt = 1.0 / config.rate_hz;
+    let start = path.start();
+    let mut plant: Box<dyn Plant> = match config.backend {
+        Backend::Kinematic => Box::new(kinematic::Kinematic::new(
+            *robot,
+            start,
+            config.motor,
+            config.odometry.slip,
+            config.substeps(),
+        )),
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut odometry =
+        odometry::Odometry::new(config.odometry, *robot, start, plant.wheel_angles());
+    let perfect = config.odometry.is_perfect();
     let end_of_path = path.duration();
     let deadline = end_of_path + config.posture_timeout;
     let mut rows = Vec::with_capacity((deadline / dt) as usize + 2);
-    let mut pose = path.start();
     let mut first_contact = None;
     let mut travelled = 0.0;
     let mut reached = false;
+    let mut odom_pose = start;
     for k in 0usize.. {
         let t = k as f64 * dt;
-        let odometry = pose;
+        let pose = plant.pose();
+        let odom = if perfect { pose } else { odom_pose };
         let (phase, reference, b, requested) = if t < end_of_path {
-            let (r, b, c) = tracker.track(odometry, path, t);
+            let (r, b, c) = tracker.track(odom, path, t);
             (Phase::Tracking, r.pose, b, c)
         } else {
             (
                 Phase::Posture,
                 goal,
                 0.0,
-                tracker.posture.command(odometry, goal),
+                tracker.posture.command(odom, goal),
             )
         };
         let stop =
-            phase == Phase::Posture && (tracker.tolerance.reached(odometry, goal) || t >= deadline);
+            phase == Phase::Posture && (tracker.tolerance.reached(odom, goal) || t >= deadline);
         let (requested, command) = if stop {
             (Command::ZERO, Command::ZERO)
         } else {
@@ -236,30 +386,32 @@ pub fn simulate(
         if clearance < 0.0 && first_contact.is_none() {
             first_contact = Some(t);
         }
+        let actual = plant.velocity();
         rows.push(Row {
             t,
             pose,
             reference,
             command,
             requested,
+            actual,
             phase,
             b,
-            odometry,
+            odometry: odom,
             clearance,
         });
         if stop {
             reached = tracker.tolerance.reached(pose, goal);
             break;
         }
-        if first_contact.is_none()
-            && let Some(tc) = world.first_contact(pose, command, dt, robot.footprint_radius)
-        {
-            first_contact = Some(t + tc);
+        let before = plant.pose();
+        let outcome = plant.step(command, dt, world, &mut rng);
+        if first_contact.is_none() {
+            first_contact = outcome.contact.map(|tc| t + tc);
         }
-        travelled += command.v.abs() * dt;
-        pose = integrate(pose, command, dt);
+        travelled += before.distance(&plant.pose());
+        odom_pose = odometry.update(plant.wheel_angles(), dt, &mut rng);
     }
-    let summary = summarize(
+    let mut summary = summarize(
         &rows,
         goal,
         reached,
@@ -268,6 +420,8 @@ pub fn simulate(
         end_of_path,
         config.rate_hz,
     );
+    summary.backend = config.backend;
+    summary.seed = seed;
     Run { rows, summary }
 }
 
@@ -283,6 +437,7 @@ fn summarize(
     let last = rows.last().expect("a run logs at least one row");
     let n = rows.len() as f64;
     let errors = rows.iter().map(Row::position_error);
+    let drift = rows.iter().map(|r| r.pose.distance(&r.odometry));
     Summary {
         reached,
         collided: first_contact.is_some(),
@@ -301,6 +456,10 @@ fn summarize(
         distance_travelled: travelled,
         rows: rows.len(),
         rate_hz,
+        backend: Backend::Kinematic,
+        seed: 0,
+        final_odometry_drift: last.pose.distance(&last.odometry),
+        peak_odometry_drift: drift.fold(0.0, f64::max),
     }
 }
 
@@ -319,7 +478,7 @@ impl Run {
             };
             let _ = writeln!(
                 out,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 r.t,
                 r.pose.x,
                 r.pose.y,
@@ -334,6 +493,8 @@ impl Run {
                 r.phase.as_str(),
                 r.requested.v,
                 r.requested.omega,
+                r.actual.v,
+                r.actual.omega,
                 r.b,
                 bx,
                 by,
@@ -382,7 +543,8 @@ mod tests {
             &path,
             path.end(),
             &tracker,
-            &SimConfig::SEED,
+            &SimConfig::IDEAL,
+            1,
         );
         let s = &run.summary;
         assert!(s.reached && !s.collided, "{s:?}");
@@ -421,7 +583,8 @@ mod tests {
             &path,
             path.end(),
             &Tracker::SEED,
-            &SimConfig::SEED,
+            &SimConfig::IDEAL,
+            1,
         );
         let s = &run.summary;
         assert!(s.reached && !s.collided, "{s:?}");
@@ -445,7 +608,8 @@ mod tests {
                 target: control::Target::ReferencePose,
                 ..Tracker::SEED
             },
-            &SimConfig::SEED,
+            &SimConfig::IDEAL,
+            1,
         );
         // The kinematic simulator has no contact forces: the robot drives on through the
         // wall, and the run is judged by `collided`, not by `reached`.
@@ -454,5 +618,70 @@ mod tests {
         // Contact when the rim (0.22 m ahead of the centre) meets the wall at x = 2.
         let tc = run.summary.first_contact_time.unwrap();
         assert!((1.0 + 0.2 * tc - 1.78).abs() < 1e-6, "{tc}");
+    }
+
+    fn winding() -> Path {
+        let mut samples = Vec::new();
+        let (mut pose, mut t) = (Pose::new(2.0, 5.0, 0.0), 0.0);
+        for k in 0..40 {
+            let c = Command::new(0.13, if k % 8 < 4 { 0.5 } else { -0.5 });
+            samples.push(PathSample {
+                t,
+                pose,
+                command: c,
+            });
+            pose = model::integrate(pose, c, 0.5);
+            t += 0.5;
+        }
+        samples.push(PathSample {
+            t,
+            pose,
+            command: Command::ZERO,
+        });
+        Path::new(samples).unwrap()
+    }
+
+    #[test]
+    fn the_actuator_model_costs_accuracy_and_slip_makes_odometry_drift() {
+        let world = World::new(20.0, 10.0, vec![]).unwrap();
+        let path = winding();
+        let tracker = Tracker {
+            target: control::Target::ReferencePose,
+            b: control::PointB::Fixed(0.1),
+            ..Tracker::SEED
+        };
+        let robot = Robot::TURTLEBOT3_WAFFLE;
+        let run = |config: SimConfig, seed| {
+            simulate(&world, &robot, &path, path.end(), &tracker, &config, seed)
+        };
+        let ideal = run(SimConfig::IDEAL, 1).summary;
+        let real = run(SimConfig::KINEMATIC, 1).summary;
+        assert!(ideal.peak_position_error < 1e-9, "{ideal:?}");
+        assert!(
+            real.peak_position_error > 1e-3,
+            "lag and latency show: {real:?}"
+        );
+        assert_eq!(ideal.peak_odometry_drift, 0.0);
+        assert!(
+            real.peak_odometry_drift < 5e-3,
+            "4096-tick quantization only: {real:?}"
+        );
+        let slippery = SimConfig {
+            odometry: OdometryConfig {
+                slip: 0.02,
+                ..OdometryConfig::WAFFLE
+            },
+            ..SimConfig::KINEMATIC
+        };
+        let a = run(slippery, 7);
+        let b = run(slippery, 7);
+        let c = run(slippery, 8);
+        assert_eq!(a.to_csv(), b.to_csv(), "same seed, same bytes");
+        assert_ne!(a.to_csv(), c.to_csv());
+        assert!(
+            a.summary.peak_odometry_drift > 10.0 * real.peak_odometry_drift,
+            "{:?}",
+            a.summary
+        );
     }
 }
