@@ -24,6 +24,10 @@ fn load(file: &FsPath) -> anyhow::Result<Scenario> {
     Ok(scenario::load(file)?)
 }
 
+fn load_with(file: &FsPath, backend: Option<sim::Backend>) -> anyhow::Result<Scenario> {
+    Ok(scenario::load_with(file, backend)?)
+}
+
 /// Planning figures, as written next to the path (deterministic: no wall time).
 #[derive(Debug, Serialize)]
 struct PlanFigures<'a> {
@@ -197,8 +201,9 @@ pub fn track(
     output: &FsPath,
     summary: &FsPath,
     seed: Option<u64>,
+    backend: Option<sim::Backend>,
 ) -> anyhow::Result<ExitCode> {
-    let s = load(file)?;
+    let s = load_with(file, backend)?;
     let path = read_path(path_file, &s)?;
     let rows = (path.duration() + s.sim.posture_timeout) * s.sim.rate_hz;
     if rows > MAX_ROWS {
@@ -242,8 +247,13 @@ fn file_stem(name: &str) -> String {
 }
 
 /// `diffbot run`.
-pub fn run(file: &FsPath, out: &FsPath, seed: Option<u64>) -> anyhow::Result<ExitCode> {
-    let s = load(file)?;
+pub fn run(
+    file: &FsPath,
+    out: &FsPath,
+    seed: Option<u64>,
+    backend: Option<sim::Backend>,
+) -> anyhow::Result<ExitCode> {
+    let s = load_with(file, backend)?;
     let seed = seed.unwrap_or(s.seed);
     let (planned, elapsed) = match plan_scenario(&s, seed) {
         Ok(r) => r,

@@ -58,6 +58,9 @@ enum Command {
         /// Seed of the simulator's noise (encoders, slip); default the scenario's seed.
         #[arg(long)]
         seed: Option<u64>,
+        /// Simulator backend, overriding the scenario's `[sim] backend`.
+        #[arg(long, value_enum)]
+        sim: Option<SimBackend>,
     },
     /// Draw the figures of an earlier run from the files in its folder.
     Plot {
@@ -74,10 +77,31 @@ enum Command {
         /// Output folder (created if missing).
         #[arg(long)]
         out: PathBuf,
-        /// Planner seed; overrides the scenario's `[planner] seed`.
+        /// Planner and simulator seed; overrides the scenario's `[planner] seed`.
         #[arg(long)]
         seed: Option<u64>,
+        /// Simulator backend, overriding the scenario's `[sim] backend`.
+        #[arg(long, value_enum)]
+        sim: Option<SimBackend>,
     },
+}
+
+/// The `--sim` values.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum SimBackend {
+    /// Exact unicycle behind the motor model.
+    Kinematic,
+    /// Rigid body on rapier2d with slipping tyres.
+    Dynamic,
+}
+
+impl From<SimBackend> for sim::Backend {
+    fn from(b: SimBackend) -> Self {
+        match b {
+            SimBackend::Kinematic => sim::Backend::Kinematic,
+            SimBackend::Dynamic => sim::Backend::Dynamic,
+        }
+    }
 }
 
 fn main() -> ExitCode {
@@ -114,12 +138,21 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             output,
             summary,
             seed,
-        } => commands::track(&scenario, &path, &output, &summary, seed),
+            sim,
+        } => commands::track(
+            &scenario,
+            &path,
+            &output,
+            &summary,
+            seed,
+            sim.map(Into::into),
+        ),
         Command::Plot { scenario, dir } => commands::plot(&scenario, &dir),
         Command::Run {
             scenario,
             out,
             seed,
-        } => commands::run(&scenario, &out, seed),
+            sim,
+        } => commands::run(&scenario, &out, seed, sim.map(Into::into)),
     }
 }

@@ -8,7 +8,7 @@ use control::{GoalTolerance, IoLinearization, PointB, PostureRegulator, Tracker}
 use geometry::{GeometryError, Obstacle, World};
 use model::{Pose, Robot};
 use planner_rrt::{Config, PlanError, Problem};
-use sim::SimConfig;
+use sim::{Backend, SimConfig};
 use toml::{Table, Value};
 
 /// A scenario that cannot be used, located to the field.
@@ -60,6 +60,15 @@ impl Scenario {
 /// [`ScenarioError`] for an unreadable file, bad TOML, a missing, unknown or out-of-range
 /// field, or a start or goal outside the room or inside a C-obstacle.
 pub fn load(file: &FsPath) -> Result<Scenario, ScenarioError> {
+    load_with(file, None)
+}
+
+/// [`load`], with the simulator backend forced to `backend` (the `--sim` flag): the
+/// backend's defaults apply, then whatever the `[sim]` table sets.
+///
+/// # Errors
+/// As [`load`].
+pub fn load_with(file: &FsPath, backend: Option<Backend>) -> Result<Scenario, ScenarioError> {
     let err = |field: &str, problem: String| ScenarioError {
         file: file.to_path_buf(),
         field: field.to_string(),
@@ -70,7 +79,7 @@ pub fn load(file: &FsPath) -> Result<Scenario, ScenarioError> {
     let table: Table = text.parse().map_err(|e: toml::de::Error| {
         err("(file)", format!("not valid TOML: {}", e.message().trim()))
     })?;
-    parse(file, &table)
+    parse(file, &table, backend)
 }
 
 /// A table being read, with its dotted location for messages.
@@ -204,7 +213,7 @@ impl<'a> Fields<'a> {
     }
 }
 
-fn parse(file: &FsPath, root: &Table) -> Result<Scenario, ScenarioError> {
+fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenario, ScenarioError> {
     let top = Fields {
         file,
         at: String::new(),
@@ -289,7 +298,7 @@ fn parse(file: &FsPath, root: &Table) -> Result<Scenario, ScenarioError> {
     }
 
     let tracker = parse_controller(&top)?;
-    let sim = parse_sim(&top)?;
+    let sim = parse_sim(&top, backend)?;
 
     if let Err(e) = Problem::new(&world, robot, start_pose, goal_pose) {
         let field = match &e {
@@ -442,9 +451,13 @@ fn parse_obstacles(top: &Fields<'_>) -> Result<Vec<Obstacle>, ScenarioError> {
 }
 
 /// The `[sim]` table: the backend, then every setting defaulting to that backend's.
-fn parse_sim(top: &Fields<'_>) -> Result<SimConfig, ScenarioError> {
+fn parse_sim(top: &Fields<'_>, forced: Option<Backend>) -> Result<SimConfig, ScenarioError> {
+    let preset = |b: Backend| match b {
+        Backend::Kinematic => SimConfig::KINEMATIC,
+        Backend::Dynamic => SimConfig::DYNAMIC,
+    };
     let Some(s) = top.sub("sim")? else {
-        return Ok(SimConfig::KINEMATIC);
+        return Ok(preset(forced.unwrap_or(Backend::Kinematic)));
     };
     s.only(&[
         "backend",
@@ -457,13 +470,27 @@ fn parse_sim(top: &Fields<'_>) -> Result<SimConfig, ScenarioError> {
         "encoder_ticks_per_rev",
         "encoder_noise",
         "slip",
+        "mass",
+        "inertia",
+        "wheel_inertia",
+        "torque_limit",
+        "friction",
+        "longitudinal_stiffness",
+        "lateral_stiffness",
+        "drive_load",
+        "tyre_radius_error",
     ])?;
-    let mut sim = match s.string("backend")? {
-        None | Some("kinematic") => SimConfig::KINEMATIC,
+    let named = match s.string("backend")? {
+        None | Some("kinematic") => Backend::Kinematic,
+        Some("dynamic") => Backend::Dynamic,
         Some(other) => {
-            return Err(s.error("backend", format!("unknown backend {other:?} (kinematic)")));
+            return Err(s.error(
+                "backend",
+                format!("unknown backend {other:?} (kinematic or dynamic)"),
+            ));
         }
     };
+    let mut sim = preset(forced.unwrap_or(named));
     sim.rate_hz = s.positive("rate_hz", Some(sim.rate_hz))?;
     sim.physics_hz = s.positive("physics_hz", Some(sim.physics_hz))?;
     sim.posture_timeout = s.positive("posture_timeout", Some(sim.posture_timeout))?;
@@ -487,6 +514,32 @@ fn parse_sim(top: &Fields<'_>) -> Result<SimConfig, ScenarioError> {
         .number("encoder_noise")?
         .unwrap_or(sim.odometry.encoder_noise);
     sim.odometry.slip = s.number("slip")?.unwrap_or(sim.odometry.slip);
+    let d = &mut sim.dynamic;
+    d.mass = s.positive("mass", Some(d.mass))?;
+    d.inertia = s.positive("inertia", Some(d.inertia))?;
+    d.wheel_inertia = s.positive("wheel_inertia", Some(d.wheel_inertia))?;
+    d.torque_limit = s.positive("torque_limit", Some(d.torque_limit))?;
+    d.friction = s.positive("friction", Some(d.friction))?;
+    d.longitudinal_stiffness =
+        s.positive("longitudinal_stiffness", Some(d.longitudinal_stiffness))?;
+    d.lateral_stiffness = s.positive("lateral_stiffness", Some(d.lateral_stiffness))?;
+    d.drive_load = s.positive("drive_load", Some(d.drive_load))?;
+    if d.drive_load > 1.0 {
+        return Err(s.error(
+            "drive_load",
+            format!("is a share of the weight, at most 1, got {}", d.drive_load),
+        ));
+    }
+    if let Some(v) = s.table.get("tyre_radius_error") {
+        let [r, l] = s.point("tyre_radius_error", v)?;
+        if r.abs() >= 0.5 || l.abs() >= 0.5 {
+            return Err(s.error(
+                "tyre_radius_error",
+                format!("relative errors must lie within ±0.5, got [{r}, {l}]"),
+            ));
+        }
+        d.tyre_radius_error = (r, l);
+    }
     sim.validate().map_err(|e| match e {
         sim::SimError::NotPositive { field, .. }
         | sim::SimError::Negative { field, .. }

@@ -19,6 +19,8 @@ pub(crate) struct Kinematic {
     slip: f64,
     /// Scratch: the constant-command pieces of the last period, for the contact check.
     pieces: Vec<(Pose, Command, f64)>,
+    /// Largest |ground − rim| speed of either wheel (m/s).
+    peak_slip: f64,
 }
 
 impl Kinematic {
@@ -37,6 +39,7 @@ impl Kinematic {
             substeps,
             slip,
             pieces: Vec::new(),
+            peak_slip: 0.0,
         }
     }
 }
@@ -48,6 +51,10 @@ impl Plant for Kinematic {
 
     fn wheel_angles(&self) -> (f64, f64) {
         self.angles
+    }
+
+    fn peak_slip(&self) -> (f64, f64) {
+        (self.peak_slip, 0.0)
     }
 
     fn velocity(&self) -> Command {
@@ -75,6 +82,11 @@ impl Plant for Kinematic {
         for _ in 0..self.substeps {
             self.motors.advance(h);
             let (wr, wl) = self.motors.speeds;
+            let r = self.robot.wheel_radius;
+            self.peak_slip = self
+                .peak_slip
+                .max((er * wr * r).abs())
+                .max((el * wl * r).abs());
             self.angles.0 += wr * h;
             self.angles.1 += wl * h;
             // The ground moves (1 + ε) times as far as the wheel's rim.

@@ -8,6 +8,10 @@
 //!   (instant motors, no latency, perfect odometry) it is issue 2's exact loop: one exact
 //!   arc per period.
 //!
+//! - `dynamic` ([`Backend::Dynamic`]): a rigid body on rapier2d with the Waffle's mass and
+//!   inertia, moved by two tyres with a motor torque limit and a friction circle, so the
+//!   wheels can slip; walls and obstacles are static colliders ([`DynamicConfig`]).
+//!
 //! Odometry integrates encoder ticks ([`OdometryConfig`]); the metrics use ground truth.
 //! Every period checks the true footprint (a disk of `footprint_radius`) against the real
 //! obstacles and walls along the whole motion ([`geometry::World::first_contact`]), so a
@@ -25,6 +29,7 @@
 #![warn(missing_docs)]
 
 mod actuator;
+mod dynamic;
 mod kinematic;
 mod odometry;
 
@@ -32,6 +37,7 @@ use std::fmt::Write as _;
 
 pub use actuator::MotorConfig;
 use control::Tracker;
+pub use dynamic::DynamicConfig;
 use geometry::World;
 use model::{Command, Path, Pose, Robot, wrap_angle};
 pub use odometry::OdometryConfig;
@@ -45,6 +51,8 @@ use serde::Serialize;
 pub enum Backend {
     /// The exact unicycle behind the motor model.
     Kinematic,
+    /// A rigid body on rapier2d pushed by two slipping tyres.
+    Dynamic,
 }
 
 impl Backend {
@@ -52,6 +60,7 @@ impl Backend {
     pub fn as_str(self) -> &'static str {
         match self {
             Backend::Kinematic => "kinematic",
+            Backend::Dynamic => "dynamic",
         }
     }
 }
@@ -71,6 +80,8 @@ pub(crate) trait Plant {
     fn wheel_angles(&self) -> (f64, f64);
     /// The body velocity the wheels produce now.
     fn velocity(&self) -> Command;
+    /// Largest longitudinal slip and sideways skid speeds of the tyres so far (m/s).
+    fn peak_slip(&self) -> (f64, f64);
     /// Sends `command` to the motors and advances `dt`.
     fn step(
         &mut self,
@@ -97,6 +108,8 @@ pub struct SimConfig {
     pub motor: MotorConfig,
     /// Encoders, their noise, and ground slip.
     pub odometry: OdometryConfig,
+    /// Body, drive and tyres of the dynamic backend.
+    pub dynamic: DynamicConfig,
 }
 
 impl SimConfig {
@@ -108,6 +121,7 @@ impl SimConfig {
         posture_timeout: 60.0,
         motor: MotorConfig::IDEAL,
         odometry: OdometryConfig::PERFECT,
+        dynamic: DynamicConfig::WAFFLE,
     };
 
     /// The default: the kinematic backend with the Waffle's motors and encoders.
@@ -118,6 +132,19 @@ impl SimConfig {
         posture_timeout: 60.0,
         motor: MotorConfig::WAFFLE,
         odometry: OdometryConfig::WAFFLE,
+        dynamic: DynamicConfig::WAFFLE,
+    };
+
+    /// The dynamic backend with the Waffle's body, motors, tyres and noisy encoders; 500 Hz
+    /// physics.
+    pub const DYNAMIC: Self = Self {
+        backend: Backend::Dynamic,
+        rate_hz: 20.0,
+        physics_hz: 500.0,
+        posture_timeout: 60.0,
+        motor: MotorConfig::WAFFLE,
+        odometry: OdometryConfig::WAFFLE_NOISY,
+        dynamic: DynamicConfig::WAFFLE,
     };
 
     /// Highest control rate accepted (Hz): far above any real base's, low enough that a
@@ -307,6 +334,10 @@ pub struct Summary {
     pub final_odometry_drift: f64,
     /// Largest distance between odometry and ground truth (m).
     pub peak_odometry_drift: f64,
+    /// Largest speed at which a tyre slipped along its rolling direction (m/s).
+    pub peak_slip_speed: f64,
+    /// Largest speed at which a tyre skidded sideways (m/s).
+    pub peak_skid_speed: f64,
 }
 
 /// A finished simulation.
@@ -341,6 +372,14 @@ pub fn simulate(
     let dt = 1.0 / config.rate_hz;
     let start = path.start();
     let mut plant: Box<dyn Plant> = match config.backend {
+        Backend::Dynamic => Box::new(dynamic::Dynamic::new(
+            *robot,
+            start,
+            config.motor,
+            config.dynamic,
+            world,
+            config.substeps(),
+        )),
         Backend::Kinematic => Box::new(kinematic::Kinematic::new(
             *robot,
             start,
@@ -422,6 +461,7 @@ pub fn simulate(
     );
     summary.backend = config.backend;
     summary.seed = seed;
+    (summary.peak_slip_speed, summary.peak_skid_speed) = plant.peak_slip();
     Run { rows, summary }
 }
 
@@ -460,6 +500,8 @@ fn summarize(
         seed: 0,
         final_odometry_drift: last.pose.distance(&last.odometry),
         peak_odometry_drift: drift.fold(0.0, f64::max),
+        peak_slip_speed: 0.0,
+        peak_skid_speed: 0.0,
     }
 }
 
@@ -683,5 +725,105 @@ mod tests {
             "{:?}",
             a.summary
         );
+    }
+
+    #[test]
+    fn dynamic_robot_stops_at_a_wall_and_reports_the_contact() {
+        // Straight at the wall x = 2: the footprint's rim meets it at x = 1.78; a rigid
+        // body cannot pass, so the robot ends near there, not at the goal beyond.
+        let world = World::new(2.0, 10.0, vec![]).unwrap();
+        let path = straight(3.0);
+        let tracker = Tracker {
+            target: control::Target::ReferencePose,
+            ..Tracker::SEED
+        };
+        let run = simulate(
+            &world,
+            &Robot::TURTLEBOT3_WAFFLE,
+            &path,
+            path.end(),
+            &tracker,
+            &SimConfig::DYNAMIC,
+            1,
+        );
+        assert!(run.summary.collided, "{:?}", run.summary);
+        assert!(!run.summary.reached);
+        let last = run.rows.last().unwrap().pose;
+        assert!(last.x < 1.79 && last.x > 1.7, "{last:?}");
+        let tc = run.summary.first_contact_time.unwrap();
+        assert!(
+            (1.0 + 0.2 * tc - 1.78).abs() < 0.03,
+            "contact near where the kinematics say: {tc}"
+        );
+    }
+
+    #[test]
+    fn dynamic_backend_tracks_like_the_kinematic_one_but_slips() {
+        let world = World::new(20.0, 10.0, vec![]).unwrap();
+        let path = winding();
+        let tracker = Tracker {
+            target: control::Target::ReferencePose,
+            b: control::PointB::Fixed(0.1),
+            ..Tracker::SEED
+        };
+        let robot = Robot::TURTLEBOT3_WAFFLE;
+        let kin = simulate(
+            &world,
+            &robot,
+            &path,
+            path.end(),
+            &tracker,
+            &SimConfig::KINEMATIC,
+            1,
+        )
+        .summary;
+        let dynamic = simulate(
+            &world,
+            &robot,
+            &path,
+            path.end(),
+            &tracker,
+            &SimConfig::DYNAMIC,
+            1,
+        );
+        let d = &dynamic.summary;
+        assert!(d.reached && !d.collided, "{d:?}");
+        assert!(d.peak_position_error < 0.05, "{d:?}");
+        // Odometry counts wheel rotation; tyres that slip and roll on other radii move the
+        // body elsewhere: the drift is far above the kinematic backend's quantization.
+        assert!(
+            d.final_odometry_drift > kin.final_odometry_drift,
+            "{d:?} vs {kin:?}"
+        );
+        assert!(
+            d.peak_slip_speed > 1e-3 && d.peak_skid_speed > 1e-4,
+            "{d:?}"
+        );
+        assert_eq!((kin.peak_slip_speed, kin.peak_skid_speed), (0.0, 0.0));
+        // A 0.3 % / −0.2 % tyre radius error, typical of worn tyres, drifts by centimetres
+        // within a few metres, and the robot stops where odometry, not the truth, says.
+        let worn = SimConfig {
+            dynamic: DynamicConfig {
+                tyre_radius_error: (0.003, -0.002),
+                ..DynamicConfig::WAFFLE
+            },
+            ..SimConfig::DYNAMIC
+        };
+        let w = simulate(&world, &robot, &path, path.end(), &tracker, &worn, 1).summary;
+        assert!(
+            w.final_odometry_drift > 0.02 && w.final_odometry_drift > 10.0 * d.final_odometry_drift,
+            "{w:?}"
+        );
+        // Same seed, same bytes.
+        let again = simulate(
+            &world,
+            &robot,
+            &path,
+            path.end(),
+            &tracker,
+            &SimConfig::DYNAMIC,
+            1,
+        );
+        assert_eq!(dynamic.to_csv(), again.to_csv());
     }
 }
