@@ -325,3 +325,61 @@ fn run_draws_the_figures_and_plot_redraws_them_identically() {
         "no temporary files left"
     );
 }
+
+#[test]
+fn both_backends_reach_the_goal_and_are_reproducible() {
+    for sim in ["kinematic", "dynamic"] {
+        let dir = Dir::new();
+        let r = diffbot(
+            &dir,
+            &[
+                &"run",
+                &scenario("seed-2"),
+                &"--out",
+                &"a",
+                &"--seed",
+                &"4",
+                &"--sim",
+                &sim,
+            ],
+        );
+        assert_code!(r, 0);
+        let r = diffbot(
+            &dir,
+            &[
+                &"run",
+                &scenario("seed-2"),
+                &"--out",
+                &"b",
+                &"--seed",
+                &"4",
+                &"--sim",
+                &sim,
+            ],
+        );
+        assert_code!(r, 0);
+        let read = |p: &str| std::fs::read(dir.path(p)).unwrap();
+        assert_eq!(
+            read("a/seed-2.track.csv"),
+            read("b/seed-2.track.csv"),
+            "{sim}: same seed, same bytes"
+        );
+        let s: serde_json::Value = serde_json::from_slice(&read("a/seed-2.summary.json")).unwrap();
+        assert_eq!(s["backend"], sim);
+        assert_eq!(s["collided"], false);
+        assert!(s["min_clearance"].as_f64().unwrap() > 0.0);
+        // Odometry is what the controller saw; it is logged beside the truth.
+        let track = String::from_utf8(read("a/seed-2.track.csv")).unwrap();
+        assert!(
+            track
+                .lines()
+                .next()
+                .unwrap()
+                .contains("odom_x,odom_y,odom_theta")
+        );
+        assert!(
+            s["final_odometry_drift"].as_f64().unwrap() > 0.0,
+            "{sim}: 4096-tick encoders are not exact"
+        );
+    }
+}

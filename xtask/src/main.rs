@@ -7,7 +7,9 @@
 //! - `cargo xtask demo [--seed N]`: both halves for every `seed-*` scenario, one line each
 //!   with the SPEC §5 figures beside the report's;
 //! - `cargo xtask stats [--seeds A..B] [--track-seeds A..B]`: planner success rate, median
-//!   planning time, tree size and path length over many seeds, and tracking figures.
+//!   planning time, tree size and path length over many seeds, and tracking figures;
+//! - `cargo xtask report`: both seed scenarios on both simulator backends, written to
+//!   `docs/results.md` with their figures in `docs/results/`.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -341,6 +343,234 @@ fn stats(args: &[String]) -> anyhow::Result<bool> {
     Ok(true)
 }
 
+const BACKENDS: [&str; 2] = ["kinematic", "dynamic"];
+
+/// The runs of the results page: label, file key, backend, and the `[sim]` table that
+/// makes the variant (empty: the backend's defaults).
+const VARIANTS: [(&str, &str, &str, &str); 4] = [
+    (
+        "ideal loop",
+        "ideal",
+        "kinematic",
+        "motor_time_constant = 0\nwheel_acceleration = 0\nlatency_periods = 0\nencoder_ticks_per_rev = 0\n",
+    ),
+    ("kinematic", "kinematic", "kinematic", ""),
+    ("dynamic", "dynamic", "dynamic", ""),
+    (
+        "dynamic, worn tyres (+0.3 % / −0.2 % radius)",
+        "worn",
+        "dynamic",
+        "backend = \"dynamic\"\ntyre_radius_error = [0.003, -0.002]\n",
+    ),
+];
+
+const VARIANT_NOTES: &str = "\n*ideal loop*: instant motors, no latency, exact odometry (issue 2's loop). \
+*kinematic*: the default, with a 30 ms motor lag, 30 rad/s² wheel acceleration limit, one period of \
+latency and 4096-tick encoders. *dynamic*: rapier2d rigid body with slipping tyres and noisy \
+encoders. *worn tyres*: the dynamic backend with tyre radii 0.3 % over and 0.2 % under the \
+nominal radius odometry uses; the controller stops where odometry says the goal is, and the \
+truth is elsewhere.\n\n";
+
+fn summary_of(dir: &Path, name: &str) -> anyhow::Result<Value> {
+    let file = dir.join(format!("{name}.summary.json"));
+    Ok(serde_json::from_str(
+        &std::fs::read_to_string(&file).with_context(|| format!("reading {}", file.display()))?,
+    )?)
+}
+
+/// `cargo xtask report`: runs both seed scenarios on both backends and writes
+/// `docs/results.md`. The page is committed, so it is written deterministically: the
+/// same code gives the same bytes.
+fn report_page() -> anyhow::Result<bool> {
+    let bin = diffbot()?;
+    let docs = root().join("docs");
+    let figures = docs.join("results");
+    std::fs::create_dir_all(&figures)?;
+    let work = root().join("out/report");
+    let mut page = String::from(
+        "# Results\n\nWritten by `cargo xtask report` from `diffbot run` on the seed scenarios \
+         (SPEC §3) with the seed profile (the report's planner and controller), on both \
+         simulator backends. Errors and clearances are measured on the true pose; the \
+         controller sees odometry.\n\n",
+    );
+    let mut ok = true;
+    for (name, file) in scenarios("seed-")? {
+        // The scenario's seed, or the next ones when the report's planner finds nothing.
+        let mut seed = 1;
+        while seed <= 1 + DEMO_RESTARTS {
+            let probe = plan_one(&bin, &file, &work.join("probe"), &name, Some(seed))?;
+            if probe.code == 0 {
+                break;
+            }
+            seed += 1;
+        }
+        page.push_str(&format!(
+            "## {name} (planner seed {seed})
+
+"
+        ));
+        page.push_str("| run | peak position error | mean position error | final position error | final heading error | min clearance | odometry drift (final) | peak tyre slip | reached |
+|---|---|---|---|---|---|---|---|---|
+");
+        if let Some((p, m, f, h)) = report(&name) {
+            page.push_str(&format!(
+                "| report (Gazebo) | {p} m | {m} m | {f} m | {h} rad | | | | yes |
+"
+            ));
+        }
+        let base = std::fs::read_to_string(&file)?;
+        for (label, key, backend, sim_table) in VARIANTS {
+            // A variant is the scenario with a [sim] table of its own.
+            let scenario = if sim_table.is_empty() {
+                file.clone()
+            } else {
+                let f = work.join(format!("{name}-{key}.toml"));
+                std::fs::create_dir_all(&work)?;
+                std::fs::write(&f, format!("{base}\n[sim]\n{sim_table}"))?;
+                f
+            };
+            let dir = work.join(format!("{name}-{key}"));
+            let r = step(
+                &bin,
+                &[
+                    "run",
+                    &scenario.display().to_string(),
+                    "--out",
+                    &dir.display().to_string(),
+                    "--seed",
+                    &seed.to_string(),
+                    "--sim",
+                    backend,
+                ],
+            )?;
+            if r.code == 2 {
+                bail!("{name} {label}: {}", r.stderr);
+            }
+            ok &= r.code == 0 || !sim_table.is_empty();
+            let s = summary_of(&dir, &name)?;
+            let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
+            page.push_str(&format!(
+                "| diffbot, {label} | {:.3} m | {:.3} m | {:.4} m | {:.3} rad | {:.3} m | {:.4} m | {:.4} m/s | {} |\n",
+                f("peak_position_error"),
+                f("mean_position_error"),
+                f("final_position_error"),
+                f("final_heading_error").abs(),
+                f("min_clearance"),
+                f("final_odometry_drift"),
+                f("peak_slip_speed"),
+                if s["reached"] == true && s["collided"] == false { "yes" } else { "**no**" }
+            ));
+            if !sim_table.is_empty() {
+                if key == "worn" {
+                    std::fs::copy(
+                        dir.join(format!("{name}.4-trajectory.png")),
+                        figures.join(format!("{name}-worn.4-trajectory.png")),
+                    )?;
+                }
+                continue;
+            }
+            for entry in std::fs::read_dir(&dir)? {
+                let p = entry?.path();
+                let fname = p
+                    .file_name()
+                    .unwrap_or_default()
+                    .to_string_lossy()
+                    .into_owned();
+                let planning = ["1-scenario", "2-tree", "3-path"]
+                    .iter()
+                    .any(|k| fname.contains(k));
+                if fname.ends_with(".png") && (backend == "kinematic" || !planning) {
+                    let dest = if planning {
+                        fname.clone()
+                    } else {
+                        fname.replacen(&format!("{name}."), &format!("{name}-{backend}."), 1)
+                    };
+                    std::fs::copy(&p, figures.join(dest))?;
+                }
+            }
+        }
+        page.push_str(VARIANT_NOTES);
+        page.push('\n');
+        // Seeds 1..20: how the figures spread.
+        page.push_str("Over planner seeds 1–20 (seeds whose plan fails are left out):\n\n| backend | runs | reached without contact | peak error median (max) | mean error median | final error median | abs. final heading median | min clearance (min) | final odometry drift median (max) |\n|---|---|---|---|---|---|---|---|---|\n");
+        for backend in BACKENDS {
+            let mut cols: [Vec<f64>; 6] = Default::default();
+            let (mut runs, mut good) = (0, 0);
+            for s in 1..=20u64 {
+                let dir = work.join(format!("sweep/{name}-{backend}-{s}"));
+                let r = step(
+                    &bin,
+                    &[
+                        "run",
+                        &file.display().to_string(),
+                        "--out",
+                        &dir.display().to_string(),
+                        "--seed",
+                        &s.to_string(),
+                        "--sim",
+                        backend,
+                    ],
+                )?;
+                if r.code == 2 {
+                    bail!("{name} {backend} seed {s}: {}", r.stderr);
+                }
+                if !dir.join(format!("{name}.summary.json")).exists() {
+                    continue;
+                }
+                runs += 1;
+                good += usize::from(r.code == 0);
+                let v = summary_of(&dir, &name)?;
+                let f = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+                for (c, x) in cols.iter_mut().zip([
+                    f("peak_position_error"),
+                    f("mean_position_error"),
+                    f("final_position_error"),
+                    f("final_heading_error").abs(),
+                    f("min_clearance"),
+                    f("final_odometry_drift"),
+                ]) {
+                    c.push(x);
+                }
+            }
+            let max = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
+            let min = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::min);
+            let [peak, mean, fin, head, clear, drift] = &mut cols;
+            page.push_str(&format!(
+                "| {backend} | {runs} | {good} | {:.3} ({:.3}) m | {:.3} m | {:.4} m | {:.3} rad | {:.3} ({:.3}) m | {:.4} ({:.4}) m |\n",
+                median(&mut peak.clone()),
+                max(peak),
+                median(mean),
+                median(fin),
+                median(head),
+                median(&mut clear.clone()),
+                min(clear),
+                median(&mut drift.clone()),
+                max(drift)
+            ));
+        }
+        page.push_str(&format!(
+            "\n### Odometry drift with worn tyres (dynamic backend)\n\n![worn tyres](results/{name}-worn.4-trajectory.png)\n"
+        ));
+        page.push_str(&format!("\n### Planning\n\n![scenario](results/{name}.1-scenario.png)\n![tree](results/{name}.2-tree.png)\n![path](results/{name}.3-path.png)\n"));
+        for backend in BACKENDS {
+            page.push_str(&format!("\n### Tracking, {backend} backend\n\n"));
+            for fig in [
+                "4-trajectory",
+                "5-position-error",
+                "6-heading-error",
+                "7-driving-velocity",
+                "8-steering-velocity",
+            ] {
+                page.push_str(&format!("![{fig}](results/{name}-{backend}.{fig}.png)\n"));
+            }
+        }
+        page.push('\n');
+    }
+    std::fs::write(docs.join("results.md"), page)?;
+    println!("wrote {}", docs.join("results.md").display());
+    Ok(ok)
+}
+
 fn plan_all(args: &[String]) -> anyhow::Result<bool> {
     let bin = diffbot()?;
     let seed: Option<u64> = arg_value(args, "--seed").map(|s| s.parse()).transpose()?;
@@ -382,9 +612,10 @@ fn main() -> std::process::ExitCode {
         Some("track") => track_all(),
         Some("demo") => demo(&args),
         Some("stats") => stats(&args),
+        Some("report") => report_page(),
         _ => {
             eprintln!(
-                "usage: cargo xtask <plan [--seed N] | track | demo [--seed N] | stats [--seeds A..B] [--track-seeds A..B]>"
+                "usage: cargo xtask <plan [--seed N] | track | demo [--seed N] | stats [--seeds A..B] [--track-seeds A..B] | report>"
             );
             return std::process::ExitCode::from(2);
         }

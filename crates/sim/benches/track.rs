@@ -1,53 +1,33 @@
-//! A full tracking run of a long winding path: the simulator's speed against real time.
+//! A full seed-1 tracking run on each backend, against real time. The path is a seed-1
+//! plan (`diffbot plan scenarios/seed-1.toml --seed 2`), checked in so the benchmark needs
+//! no planner.
 use control::Tracker;
 use criterion::{Criterion, criterion_group, criterion_main};
-use geometry::World;
-use model::{Command, Path, PathSample, Pose, Robot, integrate};
+use geometry::layouts::seed1;
+use model::{Path, Pose, Robot};
 use sim::{SimConfig, simulate};
 
-fn winding_path() -> Path {
-    let mut samples = Vec::new();
-    let (mut pose, mut t) = (Pose::new(1.0, 5.0, 0.0), 0.0);
-    for k in 0..200 {
-        let c = Command::new(0.13, if k % 4 < 2 { 0.6 } else { -0.6 });
-        samples.push(PathSample {
-            t,
-            pose,
-            command: c,
-        });
-        pose = integrate(pose, c, 0.25);
-        t += 0.25;
-    }
-    samples.push(PathSample {
-        t,
-        pose,
-        command: Command::ZERO,
-    });
-    Path::new(samples).unwrap()
-}
-
 fn bench(c: &mut Criterion) {
-    let world = World::new(20.0, 10.0, vec![]).unwrap();
-    let path = winding_path();
-    let goal = path.end();
+    let world = seed1();
+    let path = Path::from_csv(include_str!("seed-1.path.csv")).expect("the fixture is a path file");
+    let goal = Pose::new(9.0, 9.0, 0.0);
+    let robot = Robot::TURTLEBOT3_WAFFLE;
+    let mut group = c.benchmark_group("simulate_seed1");
+    group.sample_size(20);
     for (name, config) in [
         ("ideal", SimConfig::IDEAL),
         ("kinematic", SimConfig::KINEMATIC),
+        ("dynamic", SimConfig::DYNAMIC),
     ] {
-        c.bench_function(&format!("simulate/{name}/seed_tracker_50s_path"), |b| {
-            b.iter(|| {
-                simulate(
-                    &world,
-                    &Robot::TURTLEBOT3_WAFFLE,
-                    &path,
-                    goal,
-                    &Tracker::SEED,
-                    &config,
-                    1,
-                )
-            })
+        let simulated = simulate(&world, &robot, &path, goal, &Tracker::SEED, &config, 1)
+            .summary
+            .duration;
+        println!("simulate_seed1/{name}: {simulated:.1} s of simulated time per run");
+        group.bench_function(name, |b| {
+            b.iter(|| simulate(&world, &robot, &path, goal, &Tracker::SEED, &config, 1))
         });
     }
+    group.finish();
 }
 
 criterion_group!(benches, bench);
