@@ -467,21 +467,34 @@ impl Figures<'_> {
             .label(format!("posture regulation from t = {tp:.1} s"))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.4)));
         }
-        let series: Vec<(f64, f64)> = track
-            .t
-            .iter()
-            .copied()
-            .zip(values.iter().copied())
-            .collect();
+        // A wrapped angle jumps by 2π when it crosses ±π: break the line there rather
+        // than draw the jump. Thin lines, because plotters' thick polylines grow mitre
+        // spikes at the sharp reversals of a chattering signal.
+        let mut pieces: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+        for (i, (&t, &v)) in track.t.iter().zip(values).enumerate() {
+            if kind == Kind::HeadingError
+                && i > 0
+                && (v - values[i - 1]).abs() > std::f64::consts::PI
+            {
+                pieces.push(Vec::new());
+            }
+            pieces.last_mut().expect("never empty").push((t, v));
+        }
         let label = match kind {
             Kind::PositionError => "|(x, y) − (x_ref, y_ref)|",
             Kind::HeadingError => "wrap(θ_ref − θ)",
             Kind::DrivingVelocity => "v",
             _ => "ω",
         };
-        tri!(chart.draw_series(LineSeries::new(series, TRUTH.stroke_width(2))))
-            .label(label)
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], TRUTH.stroke_width(2)));
+        tri!(
+            chart.draw_series(
+                pieces
+                    .into_iter()
+                    .map(|p| PathElement::new(p, TRUTH.stroke_width(1)))
+            )
+        )
+        .label(label)
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], TRUTH.stroke_width(2)));
         if kind == Kind::PositionError {
             let mean = values.iter().sum::<f64>() / values.len() as f64;
             tri!(chart.draw_series(std::iter::once(PathElement::new(
