@@ -7,6 +7,7 @@
 //!   path file and the simulator agree to rounding;
 //! - [`Robot`]: physical numbers (TurtleBot3 Waffle preset), the wheel mapping both ways
 //!   (report §1.1.1) and the wheel-speed limit of SPEC §2;
+//! - [`Dubins`]: shortest forward paths between poses for a given turning radius;
 //! - [`Path`]: a timed sequence of poses with the command that carries each sample to the
 //!   next, and its CSV file format (SPEC §7).
 //!
@@ -18,10 +19,12 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod dubins;
 mod kinematics;
 mod path;
 mod robot;
 
+pub use dubins::Dubins;
 pub use kinematics::{Command, Pose, integrate, wrap_angle};
 pub use path::{PATH_HEADER, Path, PathError, PathSample, Reference};
 pub use robot::{Robot, RobotError};
