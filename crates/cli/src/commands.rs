@@ -1,13 +1,12 @@
 //! The three commands. Each loads and checks its inputs completely before it writes
 //! anything, so bad input never leaves a file behind.
 
-use std::fmt::Write as _;
 use std::path::{Path as FsPath, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use planner_rrt::{Edge, PlanError, PlanOutput, plan as rrt_plan};
+use planner_rrt::{Algorithm, PlanError, PlanOutput, plan_with};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -33,6 +32,7 @@ fn load_with(file: &FsPath, backend: Option<sim::Backend>) -> anyhow::Result<Sce
 struct PlanFigures<'a> {
     scenario: &'a str,
     planner: &'static str,
+    smoothed: bool,
     seed: u64,
     iterations: usize,
     tree_nodes: usize,
@@ -47,7 +47,8 @@ struct PlanFigures<'a> {
 fn figures<'a>(s: &'a Scenario, seed: u64, out: &PlanOutput) -> PlanFigures<'a> {
     PlanFigures {
         scenario: &s.name,
-        planner: "rrt-seed",
+        planner: s.algorithm.name(),
+        smoothed: s.planner.smooth,
         seed,
         iterations: out.iterations,
         tree_nodes: out.tree.len(),
@@ -64,38 +65,12 @@ fn figures<'a>(s: &'a Scenario, seed: u64, out: &PlanOutput) -> PlanFigures<'a> 
 fn plan_scenario(s: &Scenario, seed: u64) -> Result<(PlanOutput, f64), PlanError> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let started = Instant::now();
-    let out = rrt_plan(&s.problem(), &s.planner, &mut rng)?;
+    let out = plan_with(s.algorithm, &s.problem(), &s.planner, &mut rng)?;
     let elapsed = started.elapsed().as_secs_f64();
     for note in &out.notes {
         eprintln!("note: {note}");
     }
     Ok((out, elapsed))
-}
-
-fn tree_csv(out: &PlanOutput) -> String {
-    let mut text = String::from("index,parent,x,y,theta,edge,v,omega,duration,length,on_path\n");
-    let mut on_path = vec![false; out.tree.len()];
-    for &i in &out.path_nodes {
-        on_path[i] = true;
-    }
-    for (i, n) in out.tree.iter().enumerate() {
-        let parent = n.parent.map_or(-1, |p| p as i64);
-        let (edge, v, w, d) = match n.edge {
-            Edge::Root => ("root", 0.0, 0.0, 0.0),
-            Edge::Motion { command, duration } => ("motion", command.v, command.omega, duration),
-            Edge::Join => ("join", 0.0, 0.0, 0.0),
-        };
-        let _ = writeln!(
-            text,
-            "{i},{parent},{},{},{},{edge},{v},{w},{d},{},{}",
-            n.pose.x,
-            n.pose.y,
-            n.pose.theta,
-            n.length,
-            u8::from(on_path[i])
-        );
-    }
-    text
 }
 
 fn no_path(s: &Scenario, e: &PlanError) -> ExitCode {
@@ -110,8 +85,12 @@ pub fn plan(
     seed: Option<u64>,
     tree: Option<&FsPath>,
     stats: bool,
+    planner: Option<Algorithm>,
 ) -> anyhow::Result<ExitCode> {
-    let s = load(file)?;
+    let mut s = load(file)?;
+    if let Some(a) = planner {
+        s = s.with_algorithm(a);
+    }
     let seed = seed.unwrap_or(s.seed);
     let (out, elapsed) = match plan_scenario(&s, seed) {
         Ok(r) => r,
@@ -120,7 +99,7 @@ pub fn plan(
     };
     write_atomic(output, out.path.to_csv().as_bytes())?;
     if let Some(tree) = tree {
-        write_atomic(tree, tree_csv(&out).as_bytes())?;
+        write_atomic(tree, out.tree_csv().as_bytes())?;
     }
     let fig = figures(&s, seed, &out);
     if stats {
@@ -252,8 +231,12 @@ pub fn run(
     out: &FsPath,
     seed: Option<u64>,
     backend: Option<sim::Backend>,
+    planner: Option<Algorithm>,
 ) -> anyhow::Result<ExitCode> {
-    let s = load_with(file, backend)?;
+    let mut s = load_with(file, backend)?;
+    if let Some(a) = planner {
+        s = s.with_algorithm(a);
+    }
     let seed = seed.unwrap_or(s.seed);
     let (planned, elapsed) = match plan_scenario(&s, seed) {
         Ok(r) => r,
@@ -265,7 +248,7 @@ pub fn run(
     let stem = file_stem(&s.name);
     let at = |ext: &str| -> PathBuf { out.join(format!("{stem}.{ext}")) };
     write_atomic(&at("path.csv"), planned.path.to_csv().as_bytes())?;
-    write_atomic(&at("tree.csv"), tree_csv(&planned).as_bytes())?;
+    write_atomic(&at("tree.csv"), planned.tree_csv().as_bytes())?;
     let mut fig = serde_json::to_string_pretty(&figures(&s, seed, &planned))?;
     fig.push('\n');
     write_atomic(&at("plan.json"), fig.as_bytes())?;

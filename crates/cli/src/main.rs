@@ -42,6 +42,9 @@ enum Command {
         /// Print the planning figures as one JSON object on stdout (includes wall time).
         #[arg(long)]
         stats: bool,
+        /// Planner, overriding the scenario's `[planner] algorithm`.
+        #[arg(long, value_parser = parse_planner)]
+        planner: Option<planner_rrt::Algorithm>,
     },
     /// Simulate tracking a path file; write the track log and summary.
     Track {
@@ -83,7 +86,20 @@ enum Command {
         /// Simulator backend, overriding the scenario's `[sim] backend`.
         #[arg(long, value_enum)]
         sim: Option<SimBackend>,
+        /// Planner, overriding the scenario's `[planner] algorithm`.
+        #[arg(long, value_parser = parse_planner)]
+        planner: Option<planner_rrt::Algorithm>,
     },
+}
+
+fn parse_planner(name: &str) -> Result<planner_rrt::Algorithm, String> {
+    planner_rrt::Algorithm::from_name(name).ok_or_else(|| {
+        let known: Vec<&str> = planner_rrt::Algorithm::ALL
+            .iter()
+            .map(|a| a.name())
+            .collect();
+        format!("unknown planner {name:?} (known: {})", known.join(", "))
+    })
 }
 
 /// The `--sim` values.
@@ -131,7 +147,8 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             seed,
             tree,
             stats,
-        } => commands::plan(&scenario, &output, seed, tree.as_deref(), stats),
+            planner,
+        } => commands::plan(&scenario, &output, seed, tree.as_deref(), stats, planner),
         Command::Track {
             scenario,
             path,
@@ -153,6 +170,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             out,
             seed,
             sim,
-        } => commands::run(&scenario, &out, seed, sim.map(Into::into)),
+            planner,
+        } => commands::run(&scenario, &out, seed, sim.map(Into::into), planner),
     }
 }

@@ -7,7 +7,7 @@ use std::path::{Path as FsPath, PathBuf};
 use control::{GoalTolerance, IoLinearization, PointB, PostureRegulator, Tracker};
 use geometry::{GeometryError, Obstacle, World};
 use model::{Pose, Robot};
-use planner_rrt::{Config, PlanError, Problem};
+use planner_rrt::{Algorithm, Config, PlanError, Problem};
 use sim::{Backend, SimConfig};
 use toml::{Table, Value};
 
@@ -40,6 +40,10 @@ pub struct Scenario {
     pub planner: Config,
     /// Planner seed (`[planner] seed`, default 1).
     pub seed: u64,
+    /// Planner (`[planner] algorithm`, default the report's `rrt-seed`).
+    pub algorithm: Algorithm,
+    /// `[planner] smooth` as written, if it was.
+    pub smooth_setting: Option<bool>,
     /// Controller.
     pub tracker: Tracker,
     /// Simulator.
@@ -47,6 +51,16 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// The scenario planned with `algorithm` instead (the `--planner` flag); smoothing
+    /// follows the new planner unless the file sets it.
+    pub fn with_algorithm(mut self, algorithm: Algorithm) -> Self {
+        self.algorithm = algorithm;
+        self.planner.smooth = self
+            .smooth_setting
+            .unwrap_or(algorithm != Algorithm::RrtSeed);
+        self
+    }
+
     /// The planning problem this scenario poses. Start and goal were checked on load.
     pub fn problem(&self) -> Problem<'_> {
         Problem::new(&self.world, self.robot, self.start, self.goal)
@@ -282,8 +296,30 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
         ..Config::seed(&robot)
     };
     let mut seed = 1;
+    let mut algorithm = Algorithm::RrtSeed;
+    let mut smooth = None;
     if let Some(p) = top.sub("planner")? {
-        p.only(&["max_iterations", "seed", "sample_spacing", "p_forward"])?;
+        p.only(&[
+            "algorithm",
+            "max_iterations",
+            "seed",
+            "sample_spacing",
+            "p_forward",
+            "smooth",
+            "rho",
+            "goal_bias",
+            "extend",
+            "star_iterations",
+        ])?;
+        if let Some(name) = p.string("algorithm")? {
+            algorithm = Algorithm::from_name(name).ok_or_else(|| {
+                let known: Vec<&str> = Algorithm::ALL.iter().map(|a| a.name()).collect();
+                p.error(
+                    "algorithm",
+                    format!("unknown planner {name:?} (known: {})", known.join(", ")),
+                )
+            })?;
+        }
         planner.max_iterations =
             p.integer("max_iterations", planner.max_iterations as u64, 1)? as usize;
         seed = p.integer("seed", seed, 0)?;
@@ -295,7 +331,30 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
                 format!("must lie in [0, 1], got {}", planner.p_forward),
             ));
         }
+        smooth = match p.table.get("smooth") {
+            None => None,
+            Some(Value::Boolean(b)) => Some(*b),
+            Some(v) => {
+                return Err(p.error(
+                    "smooth",
+                    format!("expected true or false, got {}", v.type_str()),
+                ));
+            }
+        };
+        planner.rho = p.positive("rho", Some(planner.rho))?;
+        planner.goal_bias = p.number("goal_bias")?.unwrap_or(planner.goal_bias);
+        if !(0.0..1.0).contains(&planner.goal_bias) {
+            return Err(p.error(
+                "goal_bias",
+                format!("must lie in [0, 1), got {}", planner.goal_bias),
+            ));
+        }
+        planner.extend = p.positive("extend", Some(planner.extend))?;
+        planner.star_iterations =
+            p.integer("star_iterations", planner.star_iterations as u64, 1)? as usize;
     }
+    // The report's planner runs as the report did; the others are smoothed unless told not.
+    planner.smooth = smooth.unwrap_or(algorithm != Algorithm::RrtSeed);
 
     let tracker = parse_controller(&top)?;
     let sim = parse_sim(&top, backend)?;
@@ -315,6 +374,8 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
         goal: goal_pose,
         planner,
         seed,
+        algorithm,
+        smooth_setting: smooth,
         tracker,
         sim,
     })

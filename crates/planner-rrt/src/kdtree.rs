@@ -94,6 +94,34 @@ impl KdTree {
     }
 }
 
+impl KdTree {
+    /// Items within squared distance `r2` of `query`, in increasing item order.
+    pub fn within(&self, query: [f64; 2], r2: f64) -> Vec<usize> {
+        let mut out = Vec::new();
+        if self.nodes.is_empty() {
+            return out;
+        }
+        let mut stack: Vec<(u32, usize)> = vec![(0, 0)];
+        while let Some((at, axis)) = stack.pop() {
+            let node = &self.nodes[at as usize];
+            let (dx, dy) = (node.point[0] - query[0], node.point[1] - query[1]);
+            if dx * dx + dy * dy <= r2 {
+                out.push(node.item);
+            }
+            let diff = query[axis] - node.point[axis];
+            let (near, far) = if diff >= 0.0 { (1, 0) } else { (0, 1) };
+            if node.children[near] != NONE {
+                stack.push((node.children[near], axis ^ 1));
+            }
+            if node.children[far] != NONE && diff * diff <= r2 {
+                stack.push((node.children[far], axis ^ 1));
+            }
+        }
+        out.sort_unstable();
+        out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -116,6 +144,10 @@ mod tests {
                     .map(|(i, p)| ((p[0] - qx).powi(2) + (p[1] - qy).powi(2), i))
                     .fold((f64::INFINITY, usize::MAX), |a, b| if b.0 < a.0 || (b.0 == a.0 && b.1 < a.1) { b } else { a });
                 prop_assert_eq!((item, d2), (brute.1, brute.0));
+                let r2 = 2.0;
+                let want: Vec<usize> = pts.iter().enumerate()
+                    .filter(|(_, p)| (p[0] - qx).powi(2) + (p[1] - qy).powi(2) <= r2).map(|(i, _)| i).collect();
+                prop_assert_eq!(tree.within([qx, qy], r2), want);
             }
         }
     }

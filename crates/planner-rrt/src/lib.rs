@@ -30,6 +30,8 @@
 #![warn(missing_docs)]
 
 mod kdtree;
+pub mod smooth;
+mod steered;
 mod timing;
 
 pub use kdtree::KdTree;
@@ -69,6 +71,18 @@ pub struct Config {
     pub duplicate_distance: f64,
     /// Largest spacing of the path file's samples along the path (m).
     pub sample_spacing: f64,
+    /// Turning radius of the Dubins planners and the smoother (m).
+    pub rho: f64,
+    /// Probability of sampling the goal pose (steered planners).
+    pub goal_bias: f64,
+    /// Longest extension of a steered planner (m).
+    pub extend: f64,
+    /// Iteration budget of `rrt-star`.
+    pub star_iterations: usize,
+    /// Wall-clock budget of `rrt-star`; `None` for iterations only (deterministic).
+    pub time_budget: Option<std::time::Duration>,
+    /// Shorten the path with Dubins shortcuts ([`smooth::shortcut`]) before timing it.
+    pub smooth: bool,
 }
 
 impl Config {
@@ -91,6 +105,13 @@ impl Config {
             p_forward: 0.5,
             duplicate_distance: 1e-3,
             sample_spacing: 0.05,
+            // The report's turning primitive's radius, v_max / ω_max.
+            rho: robot.v_max / robot.omega_max,
+            goal_bias: 0.1,
+            extend: 1.5,
+            star_iterations: 1500,
+            time_budget: None,
+            smooth: false,
         }
     }
 
@@ -122,6 +143,15 @@ impl Config {
         }
         if !(self.sample_spacing.is_finite() && self.sample_spacing > 0.0) {
             return bad("sample_spacing must be a positive finite number");
+        }
+        if !(self.rho.is_finite() && self.rho > 0.0) {
+            return bad("rho must be a positive finite number");
+        }
+        if !(0.0..1.0).contains(&self.goal_bias) {
+            return bad("goal_bias must lie in [0, 1)");
+        }
+        if !(self.extend.is_finite() && self.extend > 0.0) {
+            return bad("extend must be a positive finite number");
         }
         Ok(())
     }
@@ -247,7 +277,7 @@ impl<'w> Problem<'w> {
 }
 
 /// How a tree node was reached from its parent.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Edge {
     /// The root has no edge.
     Root,
@@ -260,6 +290,12 @@ pub enum Edge {
     },
     /// The straight join from the cut point to the goal.
     Join,
+    /// A sequence of constant-command pieces (a Dubins curve or part of one), each at the
+    /// planner's speed; drivable whenever each piece's curvature is at most 1/ρ.
+    Curve {
+        /// The pieces, in driving order.
+        segments: Vec<Segment>,
+    },
 }
 
 /// A node of the RRT.
@@ -298,6 +334,165 @@ impl PlanOutput {
     /// Length of the extracted path along the tree's edges (m).
     pub fn path_length(&self) -> f64 {
         self.path_nodes.iter().map(|&i| self.tree[i].length).sum()
+    }
+
+    /// The tree file: `index,parent,x,y,theta,edge,v,omega,duration,length,on_path,segments`,
+    /// one row per node (parent −1 for the root). `edge` is `root`, `motion`, `join` or
+    /// `curve`; `v,omega,duration` give a motion's command (a curve's first piece), and
+    /// `segments` every piece of the edge as `v:omega:duration`, `;`-separated.
+    pub fn tree_csv(&self) -> String {
+        use std::fmt::Write as _;
+        let mut text =
+            String::from("index,parent,x,y,theta,edge,v,omega,duration,length,on_path,segments\n");
+        let mut on_path = vec![false; self.tree.len()];
+        for &i in &self.path_nodes {
+            on_path[i] = true;
+        }
+        for (i, n) in self.tree.iter().enumerate() {
+            let parent = n.parent.map_or(-1, |p| p as i64);
+            let pieces: Vec<Segment> = match &n.edge {
+                Edge::Root | Edge::Join => Vec::new(),
+                &Edge::Motion { command, duration } => vec![Segment { command, duration }],
+                Edge::Curve { segments } => segments.clone(),
+            };
+            let kind = match n.edge {
+                Edge::Root => "root",
+                Edge::Motion { .. } => "motion",
+                Edge::Join => "join",
+                Edge::Curve { .. } => "curve",
+            };
+            let first = pieces.first().map_or((0.0, 0.0, 0.0), |s| {
+                (s.command.v, s.command.omega, s.duration)
+            });
+            let list: Vec<String> = pieces
+                .iter()
+                .map(|s| format!("{}:{}:{}", s.command.v, s.command.omega, s.duration))
+                .collect();
+            let _ = writeln!(
+                text,
+                "{i},{parent},{},{},{},{kind},{},{},{},{},{},{}",
+                n.pose.x,
+                n.pose.y,
+                n.pose.theta,
+                first.0,
+                first.1,
+                first.2,
+                n.length,
+                u8::from(on_path[i]),
+                list.join(";")
+            );
+        }
+        text
+    }
+}
+
+/// The planners, by the names the scenario file and `--planner` use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Algorithm {
+    /// The report's RRT with motion primitives ([`plan`]).
+    RrtSeed,
+    /// Steered RRT on Dubins curves with goal bias and an exact goal connection.
+    Rrt,
+    /// RRT* on Dubins curves: rewiring, anytime within its budget.
+    RrtStar,
+}
+
+impl Algorithm {
+    /// Every planner.
+    pub const ALL: [Algorithm; 3] = [Algorithm::RrtSeed, Algorithm::Rrt, Algorithm::RrtStar];
+
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::RrtSeed => "rrt-seed",
+            Algorithm::Rrt => "rrt",
+            Algorithm::RrtStar => "rrt-star",
+        }
+    }
+
+    /// The planner called `name`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|a| a.name() == name)
+    }
+}
+
+/// Plans with `algorithm`.
+///
+/// # Errors
+/// As [`plan`].
+pub fn plan_with<R: Rng + ?Sized>(
+    algorithm: Algorithm,
+    problem: &Problem<'_>,
+    config: &Config,
+    rng: &mut R,
+) -> Result<PlanOutput, PlanError> {
+    config.validate()?;
+    let grown = match algorithm {
+        Algorithm::RrtSeed => return plan(problem, config, rng),
+        Algorithm::Rrt => steered::rrt(problem, config, rng)?,
+        Algorithm::RrtStar => steered::rrt_star(problem, config, rng)?,
+    };
+    if !grown.reached {
+        return Err(PlanError::NoPath {
+            iterations: grown.iterations,
+            tree_size: grown.tree.len(),
+        });
+    }
+    Ok(finish(problem, config, grown.tree, grown.iterations))
+}
+
+/// Extracts the path from a tree whose last node is the goal with A*, optionally smooths
+/// it, and times it.
+fn finish(
+    problem: &Problem<'_>,
+    config: &Config,
+    tree: Vec<TreeNode>,
+    iterations: usize,
+) -> PlanOutput {
+    let goal_index = tree.len() - 1;
+    let goal = tree[goal_index].pose;
+    let mut children = vec![Vec::new(); tree.len()];
+    for (i, n) in tree.iter().enumerate() {
+        if let Some(p) = n.parent {
+            children[p].push(i);
+        }
+    }
+    let (found, stats) = search_astar::astar_with_stats(
+        &0usize,
+        |&i| {
+            children[i]
+                .iter()
+                .map(|&c| (c, OrderedFloat(tree[c].length)))
+                .collect::<Vec<_>>()
+        },
+        |&i| OrderedFloat(tree[i].pose.distance(&goal)),
+        |&i| i == goal_index,
+    );
+    let (path_nodes, _) = found.expect("the goal node hangs from the root, so A* reaches it");
+    let mut segments = segments_for(&tree, &path_nodes, &problem.robot);
+    if config.smooth {
+        segments = smooth::shortcut(
+            problem.world,
+            problem.robot.inflation,
+            config.rho,
+            problem.start,
+            &segments,
+        );
+    }
+    let (path, notes) = time_path(
+        problem.start,
+        &segments,
+        &problem.robot,
+        config.sample_spacing,
+    );
+    PlanOutput {
+        tree,
+        children,
+        path_nodes,
+        path,
+        iterations,
+        astar_expanded: stats.expanded,
+        notes,
     }
 }
 
@@ -404,42 +599,7 @@ pub fn plan<R: Rng + ?Sized>(
         });
     }
 
-    // The graph the report hands to A*: parent → child edges weighted by length.
-    let goal_index = tree.len() - 1;
-    let mut children = vec![Vec::new(); tree.len()];
-    for (i, n) in tree.iter().enumerate() {
-        if let Some(p) = n.parent {
-            children[p].push(i);
-        }
-    }
-    let (found, stats) = search_astar::astar_with_stats(
-        &0usize,
-        |&i| {
-            children[i]
-                .iter()
-                .map(|&c| (c, OrderedFloat(tree[c].length)))
-                .collect::<Vec<_>>()
-        },
-        |&i| OrderedFloat(tree[i].pose.distance(&goal)),
-        |&i| i == goal_index,
-    );
-    let (path_nodes, _) = found.expect("the goal node hangs from the root, so A* reaches it");
-    let segments = segments_for(&tree, &path_nodes, &problem.robot);
-    let (path, notes) = time_path(
-        problem.start,
-        &segments,
-        &problem.robot,
-        config.sample_spacing,
-    );
-    Ok(PlanOutput {
-        tree,
-        children,
-        path_nodes,
-        path,
-        iterations,
-        astar_expanded: stats.expanded,
-        notes,
-    })
+    Ok(finish(problem, config, tree, iterations))
 }
 
 fn push(

@@ -55,9 +55,10 @@ pub fn segments_for(tree: &[TreeNode], path_nodes: &[usize], robot: &Robot) -> V
     let mut out = Vec::with_capacity(path_nodes.len() + 1);
     for &i in path_nodes.iter().skip(1) {
         let node = &tree[i];
-        match node.edge {
+        match &node.edge {
             Edge::Root => {}
-            Edge::Motion { command, duration } => out.push(Segment { command, duration }),
+            &Edge::Motion { command, duration } => out.push(Segment { command, duration }),
+            Edge::Curve { segments } => out.extend_from_slice(segments),
             Edge::Join => {
                 let from = tree[node.parent.expect("a join has a parent")].pose;
                 let turn = wrap_angle(node.pose.theta - from.theta);
@@ -106,6 +107,13 @@ pub fn time_path(
         segments
     };
     for seg in segments {
+        // A piece shorter than a nanometre and a nanoradian (Dubins words often carry
+        // one) would give two samples the same time; dropping it moves nothing.
+        if seg.duration * seg.command.v.abs().max(seg.command.omega.abs()) < 1e-9
+            && !samples.is_empty()
+        {
+            continue;
+        }
         let scale = robot.drivable_scale(seg.command);
         let timed = seg.command.scaled(scale);
         if scale < 1.0 && !notes.iter().any(|n| n.planned == seg.command) {

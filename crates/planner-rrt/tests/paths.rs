@@ -3,7 +3,7 @@
 use geometry::layouts::{seed1, seed2};
 use geometry::{Obstacle, World};
 use model::{Pose, Robot, integrate, wrap_angle};
-use planner_rrt::{Config, PlanError, PlanOutput, Problem, plan};
+use planner_rrt::{Algorithm, Config, PlanError, PlanOutput, Problem, plan, plan_with};
 use proptest::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -14,7 +14,7 @@ const GOAL: Pose = Pose::new(9.0, 9.0, 0.0);
 
 /// Checks a plan against the contract of SPEC §4 and §7 with checks independent of the
 /// planner's own: dense sampling for clearance, re-integration for consistency.
-fn check(world: &World, start: Pose, goal: Pose, out: &PlanOutput, tolerance: f64) {
+fn check(world: &World, start: Pose, goal: Pose, out: &PlanOutput, tolerance: f64, smoothed: bool) {
     let samples = out.path.samples();
     assert_eq!(samples[0].pose, start, "the path starts at the start pose");
     assert_eq!(samples[0].t, 0.0);
@@ -54,11 +54,19 @@ fn check(world: &World, start: Pose, goal: Pose, out: &PlanOutput, tolerance: f6
         assert_eq!(out.tree[w[1]].parent, Some(w[0]));
     }
     let len_edges = out.path_length();
-    assert!(
-        (out.path.length() - len_edges).abs() < 1e-6,
-        "{} vs {len_edges}",
-        out.path.length()
-    );
+    if smoothed {
+        assert!(
+            out.path.length() <= len_edges + 1e-6,
+            "smoothing never lengthens: {} vs {len_edges}",
+            out.path.length()
+        );
+    } else {
+        assert!(
+            (out.path.length() - len_edges).abs() < 1e-6,
+            "{} vs {len_edges}",
+            out.path.length()
+        );
+    }
 }
 
 #[test]
@@ -71,7 +79,7 @@ fn seed_layouts_over_many_seeds() {
             match plan(&problem, &config, &mut ChaCha8Rng::seed_from_u64(seed)) {
                 Ok(out) => {
                     found += 1;
-                    check(&world, START, GOAL, &out, config.goal_tolerance);
+                    check(&world, START, GOAL, &out, config.goal_tolerance, false);
                 }
                 Err(PlanError::NoPath { .. }) => {}
                 Err(e) => panic!("{name} seed {seed}: {e}"),
@@ -179,7 +187,7 @@ proptest! {
         let Ok(problem) = Problem::new(&world, ROBOT, start, goal) else { return Ok(()); };
         let config = Config { max_iterations: 4000, ..Config::seed(&ROBOT) };
         if let Ok(out) = plan(&problem, &config, &mut ChaCha8Rng::seed_from_u64(seed)) {
-            check(&world, start, goal, &out, config.goal_tolerance);
+            check(&world, start, goal, &out, config.goal_tolerance, false);
         }
     }
 }
@@ -195,8 +203,77 @@ fn start_inside_the_goal_range_gives_a_path_that_holds_still() {
             &mut ChaCha8Rng::seed_from_u64(1),
         )
         .unwrap();
-        check(&world, START, goal, &out, 0.1);
+        check(&world, START, goal, &out, 0.1, false);
         assert!(out.path.samples().len() >= 2);
         assert!(out.path.end().distance(&goal) < 1e-9);
+    }
+}
+
+#[test]
+fn steered_planners_always_succeed_and_end_on_the_goal_pose() {
+    for algorithm in [Algorithm::Rrt, Algorithm::RrtStar] {
+        for smooth in [false, true] {
+            let config = Config {
+                smooth,
+                star_iterations: 300,
+                ..Config::seed(&ROBOT)
+            };
+            for (name, world) in [("seed-1", seed1()), ("seed-2", seed2())] {
+                let goal = Pose::new(9.0, 9.0, 2.0);
+                let problem = Problem::new(&world, ROBOT, START, goal).unwrap();
+                for seed in 1..=15u64 {
+                    let out = plan_with(
+                        algorithm,
+                        &problem,
+                        &config,
+                        &mut ChaCha8Rng::seed_from_u64(seed),
+                    )
+                    .unwrap_or_else(|e| panic!("{} {name} seed {seed}: {e}", algorithm.name()));
+                    check(&world, START, goal, &out, 1e-9, smooth);
+                    let end = out.path.end();
+                    assert!(
+                        wrap_angle(end.theta - goal.theta).abs() < 1e-9,
+                        "goal heading reached exactly"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn smoothing_never_collides_nor_kinks_and_never_lengthens() {
+    // Smooth the report's jagged paths: the hardest input, full of primitive corners.
+    for (name, world) in [("seed-1", seed1()), ("seed-2", seed2())] {
+        let problem = Problem::new(&world, ROBOT, START, GOAL).unwrap();
+        for seed in 2..=12u64 {
+            let raw = Config::seed(&ROBOT);
+            let Ok(a) = plan(&problem, &raw, &mut ChaCha8Rng::seed_from_u64(seed)) else {
+                continue;
+            };
+            let b = plan(
+                &problem,
+                &Config {
+                    smooth: true,
+                    ..raw
+                },
+                &mut ChaCha8Rng::seed_from_u64(seed),
+            )
+            .unwrap();
+            check(&world, START, GOAL, &b, raw.goal_tolerance, true);
+            assert!(b.path.length() <= a.path.length() + 1e-9, "{name} {seed}");
+            assert!(
+                b.path.length() < 0.95 * a.path.length(),
+                "{name} {seed}: {} vs {}",
+                b.path.length(),
+                a.path.length()
+            );
+            // Curvature never above 1/ρ: every moving row turns at most ω = v / ρ.
+            for s in b.path.samples() {
+                if s.command.v > 0.0 {
+                    assert!(s.command.omega.abs() <= s.command.v / raw.rho * (1.0 + 1e-9));
+                }
+            }
+        }
     }
 }

@@ -30,14 +30,15 @@ fn number(fields: &[&str], i: usize, line: usize, name: &str) -> Result<f64, Plo
 }
 
 /// One edge of the RRT: the motion from a parent's pose.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct TreeEdge {
     /// Parent pose.
     pub from: Pose,
     /// Child pose.
     pub to: Pose,
-    /// The motion's command and duration, or `None` for the straight join to the goal.
-    pub motion: Option<(Command, f64)>,
+    /// The edge's constant-command pieces (command, duration); empty for the straight
+    /// join to the goal.
+    pub motions: Vec<(Command, f64)>,
     /// Both ends lie on the extracted path.
     pub on_path: bool,
 }
@@ -62,6 +63,7 @@ impl Tree {
             line: 1,
             problem: "empty file".into(),
         })?;
+        let isegs = columns(header, ["segments"]).ok().map(|[k]| k);
         let [ip, ix, iy, it, ie, iv, iw, id, io] = columns(
             header,
             [
@@ -80,20 +82,40 @@ impl Tree {
             );
             let parent = number(&f, ip, line, "parent")?;
             let edge = f.get(ie).copied().unwrap_or("").trim().to_string();
-            let motion = (edge == "motion")
-                .then(|| {
-                    Ok::<_, PlotError>((
-                        Command::new(number(&f, iv, line, "v")?, number(&f, iw, line, "omega")?),
-                        number(&f, id, line, "duration")?,
-                    ))
-                })
-                .transpose()?;
+            let listed = isegs
+                .and_then(|k| f.get(k))
+                .map(|t| t.trim())
+                .filter(|t| !t.is_empty());
+            let motions = match (edge.as_str(), listed) {
+                (_, Some(list)) => list
+                    .split(';')
+                    .map(|piece| {
+                        let v: Vec<&str> = piece.split(':').collect();
+                        if v.len() != 3 {
+                            return Err(PlotError::Csv {
+                                line,
+                                problem: format!("segment {piece:?} is not v:omega:duration"),
+                            });
+                        }
+                        Ok((
+                            Command::new(number(&v, 0, line, "v")?, number(&v, 1, line, "omega")?),
+                            number(&v, 2, line, "duration")?,
+                        ))
+                    })
+                    .collect::<Result<Vec<_>, _>>()?,
+                ("motion", None) => vec![(
+                    Command::new(number(&f, iv, line, "v")?, number(&f, iw, line, "omega")?),
+                    number(&f, id, line, "duration")?,
+                )],
+                _ => Vec::new(),
+            };
             let on_path = number(&f, io, line, "on_path")? != 0.0;
             nodes.push(pose);
-            raw.push((parent, motion, on_path, line));
+            raw.push((parent, motions, on_path, line));
         }
         let mut edges = Vec::new();
-        for (i, &(parent, motion, on_path, line)) in raw.iter().enumerate() {
+        for (i, (parent, motions, on_path, line)) in raw.iter().enumerate() {
+            let (parent, on_path, line) = (*parent, *on_path, *line);
             if parent < 0.0 {
                 continue;
             }
@@ -107,7 +129,7 @@ impl Tree {
             edges.push(TreeEdge {
                 from: nodes[p],
                 to: nodes[i],
-                motion,
+                motions: motions.clone(),
                 on_path: on_path && raw[p].2,
             });
         }
@@ -223,7 +245,15 @@ mod tests {
         assert_eq!(t.nodes.len(), 4);
         assert_eq!(t.edges.len(), 3);
         assert!(t.edges[0].on_path && !t.edges[1].on_path && t.edges[2].on_path);
-        assert_eq!(t.edges[2].motion, None);
+        assert!(t.edges[2].motions.is_empty());
+        let curve = "index,parent,x,y,theta,edge,v,omega,duration,length,on_path,segments\n\
+                     0,-1,1,1,0,root,0,0,0,0,1,\n\
+                     1,0,2,1,0,curve,1,2,0.5,1.5,1,1:2:0.5;1:0:1\n";
+        let c = Tree::from_csv(curve).unwrap();
+        assert_eq!(
+            c.edges[0].motions,
+            vec![(Command::new(1.0, 2.0), 0.5), (Command::new(1.0, 0.0), 1.0)]
+        );
         assert!(Tree::from_csv("index,parent\n").is_err());
         let bad = text.replace("1,0,1.26", "1,9,1.26");
         assert!(matches!(

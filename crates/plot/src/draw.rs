@@ -555,18 +555,20 @@ fn write_atomic(dest: &FsPath, bytes: &[u8]) -> Result<(), PlotError> {
 
 /// Points along one tree edge: the primitive's arc, or the straight join.
 fn edge_points(e: &crate::TreeEdge) -> Vec<(f64, f64)> {
-    match e.motion {
-        Some((c, d)) => {
-            let n = ((c.v.abs() * d / 0.02).ceil() as usize).clamp(2, 200);
-            (0..=n)
-                .map(|k| {
-                    let p = integrate(e.from, c, d * k as f64 / n as f64);
-                    (p.x, p.y)
-                })
-                .collect()
-        }
-        None => vec![(e.from.x, e.from.y), (e.to.x, e.to.y)],
+    if e.motions.is_empty() {
+        return vec![(e.from.x, e.from.y), (e.to.x, e.to.y)];
     }
+    let mut pose = e.from;
+    let mut out = vec![(pose.x, pose.y)];
+    for &(c, d) in &e.motions {
+        let n = ((c.v.abs() * d / 0.02).ceil() as usize).clamp(1, 200);
+        for k in 1..=n {
+            let p = integrate(pose, c, d * k as f64 / n as f64);
+            out.push((p.x, p.y));
+        }
+        pose = integrate(pose, c, d);
+    }
+    out
 }
 
 /// The planned path as drawn: every segment's exact arc, 2 cm apart.

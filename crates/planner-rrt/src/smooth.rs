@@ -1,0 +1,206 @@
+//! Shortening a path without breaking it: greedy shortcuts by exact Dubins curves.
+//!
+//! The path is sampled into waypoints every `step` metres. From each waypoint the
+//! farthest later waypoint that a *shorter*, collision-free Dubins curve reaches replaces
+//! the stretch between them; when none does, the original stretch is kept. So the result
+//! is never longer, is collision-free (every curve is checked with the exact swept test,
+//! every kept stretch was free already), keeps both end poses, and its curvature never
+//! exceeds 1/ρ (Dubins arcs have radius ρ) — the two usual failures of smoothers, a
+//! shortcut through a corner and a kink the wheels cannot drive, cannot happen.
+//!
+//! Turns in place (v = 0) cannot be shortcut by a forward curve; they split the path into
+//! forward stretches that are smoothed one by one.
+
+use geometry::World;
+use model::{Command, Dubins, Pose, integrate};
+
+use crate::Segment;
+
+/// How far apart waypoints are (m).
+const STEP: f64 = 0.1;
+/// Passes over the path; each is greedy from the start.
+const PASSES: usize = 4;
+
+/// The end pose of `segments` from `start` if the disk of `radius` touches nothing on the
+/// way, else `None`.
+pub fn segments_free(
+    world: &World,
+    radius: f64,
+    start: Pose,
+    segments: &[Segment],
+) -> Option<Pose> {
+    let mut p = start;
+    for s in segments {
+        if world
+            .first_contact(p, s.command, s.duration, radius)
+            .is_some()
+        {
+            return None;
+        }
+        p = integrate(p, s.command, s.duration);
+    }
+    Some(p)
+}
+
+/// A Dubins curve as unit-speed segments.
+pub fn dubins_segments(d: &Dubins) -> Vec<Segment> {
+    d.segments()
+        .map(|(command, duration)| Segment { command, duration })
+        .collect()
+}
+
+/// Length of the driven curve (m).
+pub fn length(segments: &[Segment]) -> f64 {
+    segments
+        .iter()
+        .map(|s| s.command.v.abs() * s.duration)
+        .sum()
+}
+
+/// The stretch of `segments` between arc lengths `a` and `b` (forward segments only).
+fn slice(segments: &[Segment], a: f64, b: f64) -> Vec<Segment> {
+    let mut out = Vec::new();
+    let mut s0 = 0.0;
+    for seg in segments {
+        let len = seg.command.v * seg.duration;
+        let s1 = s0 + len;
+        let (lo, hi) = (a.max(s0), b.min(s1));
+        if hi > lo {
+            out.push(Segment {
+                command: seg.command,
+                duration: (hi - lo) / seg.command.v,
+            });
+        }
+        s0 = s1;
+    }
+    out
+}
+
+fn shortcut_forward(
+    world: &World,
+    radius: f64,
+    rho: f64,
+    start: Pose,
+    segments: &[Segment],
+) -> Vec<Segment> {
+    // Waypoints: (arc length, pose), every STEP metres and at the end.
+    let total = length(segments);
+    let mut points = vec![(0.0, start)];
+    let mut p = start;
+    let mut s0 = 0.0;
+    for seg in segments {
+        let len = seg.command.v * seg.duration;
+        let n = (len / STEP).ceil().max(1.0) as usize;
+        for k in 1..=n {
+            let s = len * k as f64 / n as f64;
+            points.push((s0 + s, integrate(p, seg.command, s / seg.command.v)));
+        }
+        p = integrate(p, seg.command, seg.duration);
+        s0 += len;
+    }
+    let n = points.len() - 1;
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < n {
+        let mut jumped = false;
+        // Candidates from the far end inwards, geometrically closer.
+        let mut gap = (n - i) as f64;
+        let mut last = usize::MAX;
+        while gap >= 1.0 {
+            let j = i + gap.ceil() as usize;
+            gap *= 0.8;
+            if j == last || j > n {
+                continue;
+            }
+            last = j;
+            let (si, pi) = points[i];
+            let (sj, pj) = points[j];
+            let Some(d) = Dubins::shortest(pi, pj, rho) else {
+                continue;
+            };
+            if d.length() >= sj - si - 1e-9 {
+                continue;
+            }
+            let segs = dubins_segments(&d);
+            if segments_free(world, radius, pi, &segs).is_some() {
+                out.extend(segs);
+                i = j;
+                jumped = true;
+                break;
+            }
+        }
+        if !jumped {
+            out.extend(slice(segments, points[i].0, points[i + 1].0));
+            i += 1;
+        }
+    }
+    debug_assert!(length(&out) <= total + 1e-6);
+    out
+}
+
+/// Shortens `segments` (driven from `start`) by Dubins shortcuts of radius `rho`, keeping
+/// the disk of `radius` clear of everything. See the module documentation for what is
+/// guaranteed.
+pub fn shortcut(
+    world: &World,
+    radius: f64,
+    rho: f64,
+    start: Pose,
+    segments: &[Segment],
+) -> Vec<Segment> {
+    let mut current: Vec<Segment> = segments
+        .iter()
+        .copied()
+        .filter(|s| s.duration > 0.0)
+        .collect();
+    for _ in 0..PASSES {
+        let before = length(&current);
+        let mut next = Vec::with_capacity(current.len());
+        let mut p = start;
+        let mut run: Vec<Segment> = Vec::new();
+        let mut run_start = p;
+        for seg in &current {
+            if seg.command.v > 0.0 {
+                if run.is_empty() {
+                    run_start = p;
+                }
+                run.push(*seg);
+            } else {
+                if !run.is_empty() {
+                    next.extend(shortcut_forward(world, radius, rho, run_start, &run));
+                    run.clear();
+                }
+                next.push(*seg);
+            }
+            p = integrate(p, seg.command, seg.duration);
+        }
+        if !run.is_empty() {
+            next.extend(shortcut_forward(world, radius, rho, run_start, &run));
+        }
+        let after = length(&next);
+        current = next;
+        if after > before - 1e-6 {
+            break;
+        }
+    }
+    current
+}
+
+/// The same segments with `Command`s scaled to unit speed where they move, so arc lengths
+/// equal durations (how the planners store curves).
+pub fn unit_speed(segments: &[Segment]) -> Vec<Segment> {
+    segments
+        .iter()
+        .map(|s| {
+            if s.command.v == 0.0 {
+                *s
+            } else {
+                let k = s.command.v.abs();
+                Segment {
+                    command: Command::new(s.command.v / k, s.command.omega / k),
+                    duration: s.duration * k,
+                }
+            }
+        })
+        .collect()
+}
