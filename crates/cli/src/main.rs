@@ -7,6 +7,7 @@
 //! | 0 | path found / goal reached |
 //! | 1 | no path found / goal not reached, or the robot collided |
 //! | 2 | bad input (scenario, path file, arguments) or an output that could not be written |
+mod bench;
 mod commands;
 mod files;
 mod scenario;
@@ -64,6 +65,27 @@ enum Command {
         /// Simulator backend, overriding the scenario's `[sim] backend`.
         #[arg(long, value_enum)]
         sim: Option<SimBackend>,
+    },
+    /// Benchmark planners over scenarios and seeds (in parallel): runs CSV, table, OMPL logs.
+    Bench {
+        /// Scenario files (TOML).
+        #[arg(required = true)]
+        scenarios: Vec<PathBuf>,
+        /// Planners to run, comma-separated.
+        #[arg(long, value_delimiter = ',', value_parser = parse_planner, default_value = "rrt-seed,rrt,rrt-star")]
+        planners: Vec<planner_rrt::Algorithm>,
+        /// Seeds, as A..B (inclusive) or one number.
+        #[arg(long, value_parser = bench::parse_seeds, default_value = "1..100")]
+        seeds: std::ops::RangeInclusive<u64>,
+        /// Time budget of the anytime planners per run, in milliseconds.
+        #[arg(long, default_value_t = 50.0)]
+        budget_ms: f64,
+        /// Output folder.
+        #[arg(long, default_value = "out/bench")]
+        out: PathBuf,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
     },
     /// Draw the figures of an earlier run from the files in its folder.
     Plot {
@@ -165,6 +187,28 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             sim.map(Into::into),
         ),
         Command::Plot { scenario, dir } => commands::plot(&scenario, &dir),
+        Command::Bench {
+            scenarios,
+            planners,
+            seeds,
+            budget_ms,
+            out,
+            jobs,
+        } => {
+            if !(budget_ms.is_finite() && budget_ms > 0.0) {
+                anyhow::bail!(
+                    "--budget-ms must be a positive number of milliseconds, got {budget_ms}"
+                );
+            }
+            bench::bench(
+                &scenarios,
+                &planners,
+                seeds,
+                std::time::Duration::from_secs_f64(budget_ms / 1e3),
+                &out,
+                jobs,
+            )
+        }
         Command::Run {
             scenario,
             out,

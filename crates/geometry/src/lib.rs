@@ -28,6 +28,7 @@
 #![warn(missing_docs)]
 
 pub mod layouts;
+pub mod visibility;
 
 use model::{Command, Pose, integrate};
 use parry2d_f64::math::{Pose as Iso, Vector};

@@ -328,6 +328,9 @@ pub struct PlanOutput {
     pub astar_expanded: usize,
     /// Where the timing had to slow a primitive down to respect the wheel limit.
     pub notes: Vec<TimingNote>,
+    /// Wall time from the start of planning until a path to the goal first existed (s);
+    /// for information only, never written to deterministic outputs.
+    pub first_solution_time: f64,
 }
 
 impl PlanOutput {
@@ -438,7 +441,13 @@ pub fn plan_with<R: Rng + ?Sized>(
             tree_size: grown.tree.len(),
         });
     }
-    Ok(finish(problem, config, grown.tree, grown.iterations))
+    Ok(finish(
+        problem,
+        config,
+        grown.tree,
+        grown.iterations,
+        grown.first_solution,
+    ))
 }
 
 /// Extracts the path from a tree whose last node is the goal with A*, optionally smooths
@@ -448,6 +457,7 @@ fn finish(
     config: &Config,
     tree: Vec<TreeNode>,
     iterations: usize,
+    first_solution_time: f64,
 ) -> PlanOutput {
     let goal_index = tree.len() - 1;
     let goal = tree[goal_index].pose;
@@ -493,6 +503,7 @@ fn finish(
         iterations,
         astar_expanded: stats.expanded,
         notes,
+        first_solution_time,
     }
 }
 
@@ -507,6 +518,7 @@ pub fn plan<R: Rng + ?Sized>(
     config: &Config,
     rng: &mut R,
 ) -> Result<PlanOutput, PlanError> {
+    let started = std::time::Instant::now();
     config.validate()?;
     let world = problem.world;
     let radius = problem.robot.inflation;
@@ -599,7 +611,13 @@ pub fn plan<R: Rng + ?Sized>(
         });
     }
 
-    Ok(finish(problem, config, tree, iterations))
+    Ok(finish(
+        problem,
+        config,
+        tree,
+        iterations,
+        started.elapsed().as_secs_f64(),
+    ))
 }
 
 fn push(

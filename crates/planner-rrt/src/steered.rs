@@ -26,6 +26,8 @@ pub(crate) struct Grown {
     pub iterations: usize,
     /// Whether the goal node is present (last).
     pub reached: bool,
+    /// Seconds from the start until the first path to the goal existed.
+    pub first_solution: f64,
 }
 
 /// The longest collision-free prefix of `segments` from `start`, backed off `margin`
@@ -108,6 +110,7 @@ pub(crate) fn rrt<R: Rng + ?Sized>(
     config: &Config,
     rng: &mut R,
 ) -> Result<Grown, PlanError> {
+    let started = Instant::now();
     let world = problem.world();
     let radius = problem.robot().inflation;
     let (start, goal) = (problem.start(), problem.goal());
@@ -132,6 +135,7 @@ pub(crate) fn rrt<R: Rng + ?Sized>(
             tree,
             iterations: 0,
             reached: true,
+            first_solution: started.elapsed().as_secs_f64(),
         });
     }
     let dup2 = config.duplicate_distance * config.duplicate_distance;
@@ -179,6 +183,7 @@ pub(crate) fn rrt<R: Rng + ?Sized>(
                 tree,
                 iterations: it,
                 reached: true,
+                first_solution: started.elapsed().as_secs_f64(),
             });
         }
     }
@@ -186,6 +191,7 @@ pub(crate) fn rrt<R: Rng + ?Sized>(
         tree,
         iterations: config.max_iterations,
         reached: false,
+        first_solution: f64::NAN,
     })
 }
 
@@ -214,9 +220,11 @@ pub(crate) fn rrt_star<R: Rng + ?Sized>(
     // Candidate final edges: (node, curve to the goal, its length); the best is chosen
     // by the node's cost at the end, after all rewiring.
     let mut goal_edges: Vec<(usize, Vec<Segment>, f64)> = Vec::new();
+    let mut first_solution = f64::NAN;
     if let Some(segs) = connect(world, radius, rho, start, goal) {
         let l = length(&segs);
         goal_edges.push((0, segs, l));
+        first_solution = started.elapsed().as_secs_f64();
     }
     let dup2 = config.duplicate_distance * config.duplicate_distance;
     let mut iterations = 0;
@@ -317,6 +325,9 @@ pub(crate) fn rrt_star<R: Rng + ?Sized>(
         if let Some(s) = connect(world, radius, rho, end, goal) {
             let l = length(&s);
             goal_edges.push((new, s, l));
+            if first_solution.is_nan() {
+                first_solution = started.elapsed().as_secs_f64();
+            }
         }
     }
     let Some((node, segs, l)) = goal_edges.into_iter().min_by(|a, b| {
@@ -328,6 +339,7 @@ pub(crate) fn rrt_star<R: Rng + ?Sized>(
             tree,
             iterations,
             reached: false,
+            first_solution,
         });
     };
     tree.push(TreeNode {
@@ -340,5 +352,6 @@ pub(crate) fn rrt_star<R: Rng + ?Sized>(
         tree,
         iterations,
         reached: true,
+        first_solution,
     })
 }

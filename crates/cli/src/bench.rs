@@ -1,0 +1,349 @@
+//! `diffbot bench`: every planner on every scenario and seed, in parallel, against the
+//! lower bound of [`geometry::visibility::shortest_point_path`]. Writes the runs as CSV, a
+//! summary table (Markdown, also printed), and one OMPL benchmark log per scenario so the
+//! results load into Planner Arena beside OMPL's planners.
+//!
+//! Timings are wall-clock and depend on the machine and on what else runs; everything
+//! else is deterministic except `rrt-star`, whose work is bounded by the time budget.
+
+use std::fmt::Write as _;
+use std::ops::RangeInclusive;
+use std::path::{Path as FsPath, PathBuf};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use anyhow::Context as _;
+use indicatif::{ProgressBar, ProgressStyle};
+use planner_rrt::{Algorithm, plan_with};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use crate::files::write_atomic;
+use crate::scenario::{self, Scenario};
+
+/// One planner run.
+#[derive(Debug, Clone)]
+struct RunRecord {
+    scenario: usize,
+    planner: Algorithm,
+    seed: u64,
+    solved: bool,
+    first_solution_ms: f64,
+    total_ms: f64,
+    length: f64,
+    tree_nodes: usize,
+    iterations: usize,
+}
+
+/// Parses `A..B` (inclusive) or a single seed.
+pub fn parse_seeds(text: &str) -> Result<RangeInclusive<u64>, String> {
+    let parse = |t: &str| {
+        t.trim()
+            .parse::<u64>()
+            .map_err(|_| format!("{t:?} is not a seed"))
+    };
+    match text.split_once("..") {
+        Some((a, b)) => {
+            let (a, b) = (parse(a)?, parse(b.trim_start_matches('='))?);
+            if a > b {
+                return Err(format!("{text}: the range is empty"));
+            }
+            Ok(a..=b)
+        }
+        None => parse(text).map(|s| s..=s),
+    }
+}
+
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    // Nearest rank, so p95 of 100 runs is the 95th smallest.
+    let rank = ((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
+    sorted[rank - 1]
+}
+
+fn sorted(v: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut v: Vec<f64> = v.filter(|x| x.is_finite()).collect();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+/// Runs the benchmark; see the module documentation.
+pub fn bench(
+    files: &[PathBuf],
+    planners: &[Algorithm],
+    seeds: RangeInclusive<u64>,
+    budget: Duration,
+    out: &FsPath,
+    jobs: Option<usize>,
+) -> anyhow::Result<ExitCode> {
+    let scenarios: Vec<Scenario> = files
+        .iter()
+        .map(|f| scenario::load(f))
+        .collect::<Result<_, _>>()?;
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("{}: cannot create the output folder", out.display()))?;
+    let bounds: Vec<Option<f64>> = scenarios
+        .iter()
+        .map(|s| {
+            geometry::visibility::shortest_point_path(
+                &s.world,
+                s.robot.inflation,
+                [s.start.x, s.start.y],
+                [s.goal.x, s.goal.y],
+            )
+        })
+        .collect();
+    let mut work: Vec<(usize, Algorithm, u64)> = Vec::new();
+    for i in 0..scenarios.len() {
+        for &a in planners {
+            work.extend(seeds.clone().map(|s| (i, a, s)));
+        }
+    }
+    let bar = ProgressBar::new(work.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, {eta} left")
+            .expect("a valid template"),
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .context("starting the worker threads")?;
+    let started = Instant::now();
+    let runs: Vec<RunRecord> = pool.install(|| {
+        work.par_iter()
+            .map(|&(i, planner, seed)| {
+                let s = scenarios[i].clone().with_algorithm(planner);
+                let mut config = s.planner;
+                if planner == Algorithm::RrtStar {
+                    config.time_budget = Some(budget);
+                    config.star_iterations = usize::MAX;
+                }
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                let t0 = Instant::now();
+                let result = plan_with(planner, &s.problem(), &config, &mut rng);
+                let total_ms = t0.elapsed().as_secs_f64() * 1e3;
+                bar.inc(1);
+                match result {
+                    Ok(o) => RunRecord {
+                        scenario: i,
+                        planner,
+                        seed,
+                        solved: true,
+                        first_solution_ms: o.first_solution_time * 1e3,
+                        total_ms,
+                        length: o.path.length(),
+                        tree_nodes: o.tree.len(),
+                        iterations: o.iterations,
+                    },
+                    Err(_) => RunRecord {
+                        scenario: i,
+                        planner,
+                        seed,
+                        solved: false,
+                        first_solution_ms: f64::NAN,
+                        total_ms,
+                        length: f64::NAN,
+                        tree_nodes: 0,
+                        iterations: 0,
+                    },
+                }
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let total_s = started.elapsed().as_secs_f64();
+
+    // Runs, one line each.
+    let mut csv = String::from(
+        "scenario,planner,seed,solved,first_solution_ms,total_ms,length,lower_bound,gap,tree_nodes,iterations\n",
+    );
+    for r in &runs {
+        let lb = bounds[r.scenario].unwrap_or(f64::NAN);
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{},{},{},{},{},{}",
+            scenarios[r.scenario].name,
+            r.planner.name(),
+            r.seed,
+            r.solved,
+            r.first_solution_ms,
+            r.total_ms,
+            r.length,
+            lb,
+            r.length / lb,
+            r.tree_nodes,
+            r.iterations
+        );
+    }
+    write_atomic(&out.join("bench-runs.csv"), csv.as_bytes())?;
+
+    // The table.
+    let mut table = format!(
+        "| scenario | planner | success | first solution median (p95) | total time median | path length median | gap median (max) | tree nodes median |\n\
+         |---|---|---|---|---|---|---|---|\n"
+    );
+    for (i, s) in scenarios.iter().enumerate() {
+        for &p in planners {
+            let these: Vec<&RunRecord> = runs
+                .iter()
+                .filter(|r| r.scenario == i && r.planner == p)
+                .collect();
+            let ok: Vec<&&RunRecord> = these.iter().filter(|r| r.solved).collect();
+            let first = sorted(ok.iter().map(|r| r.first_solution_ms));
+            let total = sorted(ok.iter().map(|r| r.total_ms));
+            let length = sorted(ok.iter().map(|r| r.length));
+            let lb = bounds[i].unwrap_or(f64::NAN);
+            let gap = sorted(ok.iter().map(|r| r.length / lb));
+            let nodes = sorted(ok.iter().map(|r| r.tree_nodes as f64));
+            let _ = writeln!(
+                table,
+                "| {} | {} | {:.0} % ({}/{}) | {:.3} ({:.3}) ms | {:.2} ms | {:.3} m | {:.4} ({:.4}) | {:.0} |",
+                s.name,
+                p.name(),
+                100.0 * ok.len() as f64 / these.len().max(1) as f64,
+                ok.len(),
+                these.len(),
+                quantile(&first, 0.5),
+                quantile(&first, 0.95),
+                quantile(&total, 0.5),
+                quantile(&length, 0.5),
+                quantile(&gap, 0.5),
+                gap.last().copied().unwrap_or(f64::NAN),
+                quantile(&nodes, 0.5),
+            );
+        }
+    }
+    let mut md = String::from("# diffbot bench\n\n");
+    for (s, lb) in scenarios.iter().zip(&bounds) {
+        let _ = writeln!(
+            md,
+            "- {}: lower bound (shortest point path in C_free) {:.4} m",
+            s.name,
+            lb.unwrap_or(f64::NAN)
+        );
+    }
+    let _ = writeln!(
+        md,
+        "- seeds {}..{}, rrt-star budget {} ms, {} runs in {:.1} s on {} threads\n",
+        seeds.start(),
+        seeds.end(),
+        budget.as_millis(),
+        runs.len(),
+        total_s,
+        pool.current_num_threads()
+    );
+    md.push_str(&table);
+    write_atomic(&out.join("bench.md"), md.as_bytes())?;
+    print!("{md}");
+
+    // OMPL benchmark logs, one experiment per scenario.
+    for (i, s) in scenarios.iter().enumerate() {
+        let log = ompl_log(s, i, &runs, planners, &seeds, budget, bounds[i]);
+        write_atomic(&out.join(format!("bench-{}.log", s.name)), log.as_bytes())?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The OMPL benchmark log format (OMPL's documentation, "The benchmark logfile format").
+fn ompl_log(
+    s: &Scenario,
+    i: usize,
+    runs: &[RunRecord],
+    planners: &[Algorithm],
+    seeds: &RangeInclusive<u64>,
+    budget: Duration,
+    bound: Option<f64>,
+) -> String {
+    let mut log = String::new();
+    let _ = writeln!(log, "diffbot version {}", env!("CARGO_PKG_VERSION"));
+    let _ = writeln!(
+        log,
+        "Experiment {}",
+        s.name.replace(char::is_whitespace, "_")
+    );
+    let _ = writeln!(log, "1 experiment properties");
+    let _ = writeln!(log, "lower_bound REAL={}", bound.unwrap_or(f64::NAN));
+    let _ = writeln!(log, "Running on localhost");
+    let _ = writeln!(log, "Starting at unknown");
+    let _ = writeln!(
+        log,
+        "<<<|\nDubins/unicycle planning for a disk robot of radius {} m; room {} x {} m; {} obstacles\n|>>>",
+        s.robot.inflation,
+        s.world.width(),
+        s.world.height(),
+        s.world.obstacles().len()
+    );
+    let _ = writeln!(log, "{} is the random seed", seeds.start());
+    let _ = writeln!(log, "{} seconds per run", budget.as_secs_f64());
+    let _ = writeln!(log, "0 MB per run");
+    let _ = writeln!(log, "{} runs per planner", seeds.clone().count());
+    let total: f64 = runs
+        .iter()
+        .filter(|r| r.scenario == i)
+        .map(|r| r.total_ms / 1e3)
+        .sum();
+    let _ = writeln!(log, "{total} seconds spent to collect the data");
+    let _ = writeln!(log, "{} planners", planners.len());
+    for &p in planners {
+        let _ = writeln!(log, "diffbot_{}", p.name().replace('-', "_"));
+        let _ = writeln!(log, "0 common properties");
+        let props = [
+            "time REAL",
+            "solved BOOLEAN",
+            "solution length REAL",
+            "graph states INTEGER",
+            "iterations INTEGER",
+            "first solution time REAL",
+        ];
+        let _ = writeln!(log, "{} properties for each run", props.len());
+        for prop in props {
+            let _ = writeln!(log, "{prop}");
+        }
+        let these: Vec<&RunRecord> = runs
+            .iter()
+            .filter(|r| r.scenario == i && r.planner == p)
+            .collect();
+        let _ = writeln!(log, "{} runs", these.len());
+        for r in these {
+            let opt = |x: f64| {
+                if x.is_finite() {
+                    x.to_string()
+                } else {
+                    String::new()
+                }
+            };
+            let _ = writeln!(
+                log,
+                "{}; {}; {}; {}; {}; {}; ",
+                r.total_ms / 1e3,
+                u8::from(r.solved),
+                opt(r.length),
+                r.tree_nodes,
+                r.iterations,
+                opt(r.first_solution_ms / 1e3)
+            );
+        }
+        let _ = writeln!(log, ".");
+    }
+    log
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seeds_and_quantiles() {
+        assert_eq!(parse_seeds("1..100"), Ok(1..=100));
+        assert_eq!(parse_seeds("1..=3"), Ok(1..=3));
+        assert_eq!(parse_seeds("7"), Ok(7..=7));
+        assert!(parse_seeds("5..1").is_err());
+        assert!(parse_seeds("a..b").is_err());
+        let v: Vec<f64> = (1..=100).map(f64::from).collect();
+        assert_eq!(quantile(&v, 0.5), 50.0);
+        assert_eq!(quantile(&v, 0.95), 95.0);
+    }
+}
