@@ -181,7 +181,7 @@ pub fn bench(
     write_atomic(&out.join("bench-runs.csv"), csv.as_bytes())?;
 
     // The table.
-    let mut table = format!(
+    let mut table = String::from(
         "| scenario | planner | success | first solution median (p95) | total time median | path length median | gap median (max) | tree nodes median |\n\
          |---|---|---|---|---|---|---|---|\n"
     );
