@@ -183,7 +183,7 @@ pub fn bench(
     // The table.
     let mut table = String::from(
         "| scenario | planner | success | first solution median (p95) | total time median | path length median | gap median (max) | tree nodes median |\n\
-         |---|---|---|---|---|---|---|---|\n"
+         |---|---|---|---|---|---|---|---|\n",
     );
     for (i, s) in scenarios.iter().enumerate() {
         for &p in planners {

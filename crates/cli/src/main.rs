@@ -72,7 +72,7 @@ enum Command {
         #[arg(required = true)]
         scenarios: Vec<PathBuf>,
         /// Planners to run, comma-separated.
-        #[arg(long, value_delimiter = ',', value_parser = parse_planner, default_value = "rrt-seed,rrt,rrt-star")]
+        #[arg(long, value_delimiter = ',', value_parser = parse_planner, default_value = "rrt-seed,rrt,rrt-star,lattice")]
         planners: Vec<planner_rrt::Algorithm>,
         /// Seeds, as A..B (inclusive) or one number.
         #[arg(long, value_parser = bench::parse_seeds, default_value = "1..100")]

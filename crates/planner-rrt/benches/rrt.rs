@@ -2,7 +2,7 @@
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use geometry::layouts::seed1;
 use model::{Pose, Robot};
-use planner_rrt::{Config, KdTree, Problem, plan};
+use planner_rrt::{Algorithm, Config, KdTree, Problem, plan, plan_with};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -41,5 +41,47 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+fn planners(c: &mut Criterion) {
+    let robot = Robot::TURTLEBOT3_WAFFLE;
+    for (name, world) in [("seed1", seed1()), ("seed2", geometry::layouts::seed2())] {
+        let problem = Problem::new(
+            &world,
+            robot,
+            Pose::new(1.0, 1.0, 0.0),
+            Pose::new(9.0, 9.0, 0.0),
+        )
+        .unwrap();
+        // Time to the first solution: no smoothing.
+        let raw = Config {
+            smooth: false,
+            ..Config::seed(&robot)
+        };
+        let mut seed = 0u64;
+        c.bench_function(&format!("rrt/first_solution_{name}"), |b| {
+            b.iter(|| {
+                seed += 1;
+                plan_with(
+                    Algorithm::Rrt,
+                    &problem,
+                    &raw,
+                    &mut ChaCha8Rng::seed_from_u64(seed),
+                )
+                .ok()
+            })
+        });
+        c.bench_function(&format!("lattice/plan_{name}"), |b| {
+            b.iter(|| {
+                plan_with(
+                    Algorithm::Lattice,
+                    &problem,
+                    &raw,
+                    &mut ChaCha8Rng::seed_from_u64(1),
+                )
+                .ok()
+            })
+        });
+    }
+}
+
+criterion_group!(benches, bench, planners);
 criterion_main!(benches);

@@ -30,11 +30,13 @@
 #![warn(missing_docs)]
 
 mod kdtree;
+mod lattice;
 pub mod smooth;
 mod steered;
 mod timing;
 
 pub use kdtree::KdTree;
+pub use lattice::LatticeConfig;
 pub use timing::{Segment, TimingNote, segments_for, time_path};
 
 use geometry::World;
@@ -83,6 +85,8 @@ pub struct Config {
     pub time_budget: Option<std::time::Duration>,
     /// Shorten the path with Dubins shortcuts ([`smooth::shortcut`]) before timing it.
     pub smooth: bool,
+    /// Resolution of the `lattice` planner.
+    pub lattice: LatticeConfig,
 }
 
 impl Config {
@@ -112,6 +116,7 @@ impl Config {
             star_iterations: 1500,
             time_budget: None,
             smooth: false,
+            lattice: LatticeConfig::DEFAULT,
         }
     }
 
@@ -398,11 +403,18 @@ pub enum Algorithm {
     Rrt,
     /// RRT* on Dubins curves: rewiring, anytime within its budget.
     RrtStar,
+    /// A* over a state lattice of Dubins primitives, with an analytic goal expansion.
+    Lattice,
 }
 
 impl Algorithm {
     /// Every planner.
-    pub const ALL: [Algorithm; 3] = [Algorithm::RrtSeed, Algorithm::Rrt, Algorithm::RrtStar];
+    pub const ALL: [Algorithm; 4] = [
+        Algorithm::RrtSeed,
+        Algorithm::Rrt,
+        Algorithm::RrtStar,
+        Algorithm::Lattice,
+    ];
 
     /// Its name.
     pub fn name(self) -> &'static str {
@@ -410,6 +422,7 @@ impl Algorithm {
             Algorithm::RrtSeed => "rrt-seed",
             Algorithm::Rrt => "rrt",
             Algorithm::RrtStar => "rrt-star",
+            Algorithm::Lattice => "lattice",
         }
     }
 
@@ -434,6 +447,10 @@ pub fn plan_with<R: Rng + ?Sized>(
         Algorithm::RrtSeed => return plan(problem, config, rng),
         Algorithm::Rrt => steered::rrt(problem, config, rng)?,
         Algorithm::RrtStar => steered::rrt_star(problem, config, rng)?,
+        Algorithm::Lattice => {
+            let (tree, expansions, first) = lattice::plan(problem, config)?;
+            return Ok(finish(problem, config, tree, expansions, first));
+        }
     };
     if !grown.reached {
         return Err(PlanError::NoPath {

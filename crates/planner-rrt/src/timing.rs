@@ -116,7 +116,12 @@ pub fn time_path(
         }
         let scale = robot.drivable_scale(seg.command);
         let timed = seg.command.scaled(scale);
-        if scale < 1.0 && !notes.iter().any(|n| n.planned == seg.command) {
+        // Only a command the planner meant as a speed — within v_max and ω_max, outside
+        // the wheel diamond, like the report's turn — is worth a note; unit-speed curves
+        // are geometry, and are timed without comment.
+        let meant =
+            seg.command.v.abs() <= robot.v_max && seg.command.omega.abs() <= robot.omega_max;
+        if scale < 1.0 && meant && !notes.iter().any(|n| n.planned == seg.command) {
             notes.push(TimingNote {
                 planned: seg.command,
                 timed,

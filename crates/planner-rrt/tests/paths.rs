@@ -277,3 +277,71 @@ fn smoothing_never_collides_nor_kinks_and_never_lengthens() {
         }
     }
 }
+
+#[test]
+fn lattice_is_deterministic_and_reaches_the_goal_pose() {
+    for smooth in [false, true] {
+        let config = Config {
+            smooth,
+            ..Config::seed(&ROBOT)
+        };
+        for world in [seed1(), seed2()] {
+            for goal in [Pose::new(9.0, 9.0, 0.0), Pose::new(8.5, 2.0, -2.5)] {
+                let problem = Problem::new(&world, ROBOT, START, goal).unwrap();
+                let a = plan_with(
+                    Algorithm::Lattice,
+                    &problem,
+                    &config,
+                    &mut ChaCha8Rng::seed_from_u64(1),
+                )
+                .unwrap();
+                let b = plan_with(
+                    Algorithm::Lattice,
+                    &problem,
+                    &config,
+                    &mut ChaCha8Rng::seed_from_u64(99),
+                )
+                .unwrap();
+                assert_eq!(a.path.to_csv(), b.path.to_csv(), "no randomness");
+                check(&world, START, goal, &a, 1e-9, smooth);
+                assert!(wrap_angle(a.path.end().theta - goal.theta).abs() < 1e-9);
+            }
+        }
+    }
+}
+
+#[test]
+fn planners_stay_within_the_lower_bound_ratio() {
+    // Every path is at least the point-robot lower bound; the optimizing planners are close.
+    for world in [seed1(), seed2()] {
+        let lb = geometry::visibility::shortest_point_path(
+            &world,
+            ROBOT.inflation,
+            [1.0, 1.0],
+            [9.0, 9.0],
+        )
+        .unwrap();
+        let problem = Problem::new(&world, ROBOT, START, GOAL).unwrap();
+        for algorithm in [Algorithm::Rrt, Algorithm::RrtStar, Algorithm::Lattice] {
+            let config = Config {
+                smooth: true,
+                star_iterations: 600,
+                ..Config::seed(&ROBOT)
+            };
+            let out = plan_with(
+                algorithm,
+                &problem,
+                &config,
+                &mut ChaCha8Rng::seed_from_u64(3),
+            )
+            .unwrap();
+            let ratio = out.path.length() / lb;
+            assert!(
+                ratio >= 1.0 - 1e-9,
+                "{}: below the lower bound: {ratio}",
+                algorithm.name()
+            );
+            assert!(ratio < 1.15, "{}: {ratio}", algorithm.name());
+        }
+    }
+}

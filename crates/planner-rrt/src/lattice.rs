@@ -1,0 +1,396 @@
+//! `lattice`: A* ([`search_astar`]) over a state lattice — positions on a square grid,
+//! headings in equal steps — whose edges are motion primitives that join lattice states
+//! exactly (the Hybrid-A* / state-lattice idea behind Nav2's Smac planners).
+//!
+//! - **Primitives**: for every start heading, the exact Dubins curves (radius ρ) to the
+//!   lattice states a few cells ahead whose heading differs by at most one step, kept when
+//!   they are at most 25 % longer than the straight line. They are computed once per
+//!   problem and translated; their curvature never exceeds 1/ρ, so every path is drivable.
+//! - **Start and goal** lie off the lattice: the start joins nearby lattice states by
+//!   exact Dubins curves, and every expansion near the goal tries the exact Dubins curve
+//!   to the goal pose (the analytic expansion), heading included.
+//! - **Heuristic**: the larger of the obstacle-free Dubins distance to the goal and a
+//!   grid distance through C_free (Dijkstra from the goal on the lattice's cells, a cell
+//!   blocked only when it lies wholly inside a C-obstacle, 16-connected) divided by 1.0275
+//!   — the most such a grid path overstates a curve's length — less two cell diagonals. Both are
+//!   lower bounds on the remaining length of any lattice path, so the heuristic is
+//!   admissible.
+//!
+//! Deterministic: no randomness at all.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+use std::f64::consts::TAU;
+use std::time::Instant;
+
+use geometry::World;
+use model::{Dubins, Pose};
+use ordered_float::OrderedFloat;
+
+use crate::smooth::{dubins_segments, length, segments_free};
+use crate::{Config, Edge, PlanError, Problem, Segment, TreeNode};
+
+/// Lattice resolution.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LatticeConfig {
+    /// Grid spacing (m).
+    pub cell: f64,
+    /// Number of heading steps in a full turn.
+    pub headings: usize,
+    /// Farthest primitive end, in cells.
+    pub reach: i32,
+    /// Expansion budget.
+    pub max_expansions: usize,
+}
+
+impl LatticeConfig {
+    /// 25 cm cells, 8 headings (45°), primitives up to 2 cells away: the fastest of the
+    /// resolutions measured on the seed layouts (the smoother then removes the lattice's
+    /// corners).
+    pub const DEFAULT: Self = Self {
+        cell: 0.25,
+        headings: 8,
+        reach: 2,
+        max_expansions: 200_000,
+    };
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum Node {
+    Start,
+    State(i32, i32, u16),
+    Goal,
+}
+
+struct Primitive {
+    dx: i32,
+    dy: i32,
+    heading: u16,
+    length: f64,
+    segments: Vec<Segment>,
+}
+
+struct Lattice<'a> {
+    world: &'a World,
+    radius: f64,
+    rho: f64,
+    cfg: LatticeConfig,
+    start: Pose,
+    goal: Pose,
+    /// primitives[h]: from heading h.
+    primitives: Vec<Vec<Primitive>>,
+    /// Grid distance to the goal per cell (m), for the heuristic.
+    grid: Vec<f64>,
+
+    nx: i32,
+    ny: i32,
+}
+
+impl Lattice<'_> {
+    fn heading(&self, h: u16) -> f64 {
+        h as f64 * TAU / self.cfg.headings as f64
+    }
+
+    fn pose(&self, node: Node) -> Pose {
+        match node {
+            Node::Start => self.start,
+            Node::Goal => self.goal,
+            Node::State(i, j, h) => Pose::new(
+                i as f64 * self.cfg.cell,
+                j as f64 * self.cfg.cell,
+                self.heading(h),
+            ),
+        }
+    }
+
+    fn cell_index(&self, x: f64, y: f64) -> Option<usize> {
+        let (i, j) = (
+            (x / self.cfg.cell).round() as i32,
+            (y / self.cfg.cell).round() as i32,
+        );
+        (i >= 0 && j >= 0 && i < self.nx && j < self.ny).then(|| (j * self.nx + i) as usize)
+    }
+
+    fn heuristic(&self, node: Node) -> f64 {
+        let p = self.pose(node);
+        if node == Node::Goal {
+            return 0.0;
+        }
+        // Near the goal the turning radius dominates; far away the grid does, and the
+        // Dubins distance (six closed forms) is not worth its cost.
+        let near = p.distance(&self.goal) < 4.0 * self.rho + 2.0 * self.cfg.cell;
+        let dubins = if near {
+            Dubins::shortest(p, self.goal, self.rho).map_or(0.0, |d| d.length())
+        } else {
+            p.distance(&self.goal)
+        };
+        let grid = self.cell_index(p.x, p.y).map_or(0.0, |k| self.grid[k]);
+        let grid_bound = grid / GRID_STRETCH - 2.0 * std::f64::consts::SQRT_2 * self.cfg.cell;
+        dubins.max(grid_bound).max(0.0)
+    }
+}
+
+/// Builds the primitives for every start heading.
+fn primitives(cfg: &LatticeConfig, rho: f64) -> Vec<Vec<Primitive>> {
+    let n = cfg.headings as i32;
+    (0..n)
+        .map(|h0| {
+            let theta0 = h0 as f64 * TAU / n as f64;
+            let mut out = Vec::new();
+            for dx in -cfg.reach..=cfg.reach {
+                for dy in -cfg.reach..=cfg.reach {
+                    if dx == 0 && dy == 0 {
+                        continue;
+                    }
+                    for dh in -1..=1 {
+                        let h1 = (h0 + dh).rem_euclid(n) as u16;
+                        let goal = Pose::new(
+                            dx as f64 * cfg.cell,
+                            dy as f64 * cfg.cell,
+                            h1 as f64 * TAU / n as f64,
+                        );
+                        let Some(d) = Dubins::shortest(Pose::new(0.0, 0.0, theta0), goal, rho)
+                        else {
+                            continue;
+                        };
+                        let straight = (goal.x).hypot(goal.y);
+                        if d.length() <= 1.25 * straight {
+                            out.push(Primitive {
+                                dx,
+                                dy,
+                                heading: h1,
+                                length: d.length(),
+                                segments: dubins_segments(&d),
+                            });
+                        }
+                    }
+                }
+            }
+            out
+        })
+        .collect()
+}
+
+/// The 16 moves of the grid heuristic: king's and knight's moves. Their directions are at
+/// most atan(1/2) = 26.57° apart, so a grid path overstates a curve by at most
+/// 1 / cos(13.28°) = 1.0275.
+const MOVES: [(i32, i32); 16] = [
+    (1, 0),
+    (-1, 0),
+    (0, 1),
+    (0, -1),
+    (1, 1),
+    (1, -1),
+    (-1, 1),
+    (-1, -1),
+    (2, 1),
+    (2, -1),
+    (-2, 1),
+    (-2, -1),
+    (1, 2),
+    (1, -2),
+    (-1, 2),
+    (-1, -2),
+];
+const GRID_STRETCH: f64 = 1.0275;
+
+/// Dijkstra from the goal over 16-connected cells; a cell is blocked only when even its
+/// farthest corner is inside a C-obstacle, so every free point's cell is open.
+fn grid_distances(world: &World, radius: f64, cell: f64, goal: Pose, nx: i32, ny: i32) -> Vec<f64> {
+    let half_diag = cell * std::f64::consts::SQRT_2 / 2.0;
+    let open: Vec<bool> = (0..ny)
+        .flat_map(|j| (0..nx).map(move |i| (i, j)))
+        .map(|(i, j)| world.clearance(i as f64 * cell, j as f64 * cell, radius) > -half_diag)
+        .collect();
+    let mut dist = vec![f64::INFINITY; (nx * ny) as usize];
+    let gi = ((goal.x / cell).round() as i32).clamp(0, nx - 1);
+    let gj = ((goal.y / cell).round() as i32).clamp(0, ny - 1);
+    let g = (gj * nx + gi) as usize;
+    dist[g] = 0.0;
+    let mut heap = BinaryHeap::from([(Reverse(OrderedFloat(0.0)), g)]);
+    while let Some((Reverse(OrderedFloat(d)), k)) = heap.pop() {
+        if d > dist[k] {
+            continue;
+        }
+        let (i, j) = (k as i32 % nx, k as i32 / nx);
+        for (di, dj) in MOVES {
+            let (a, b) = (i + di, j + dj);
+            if a < 0 || b < 0 || a >= nx || b >= ny {
+                continue;
+            }
+            let m = (b * nx + a) as usize;
+            if !open[m] {
+                continue;
+            }
+            // A knight's move crosses two cells between its ends; both must be open.
+            if di.abs() + dj.abs() == 3 {
+                let (mi, mj) = (i + di / 2, j + dj / 2);
+                let (ni, nj) = (i + di - di / 2, j + dj - dj / 2);
+                let (c1, c2) = ((mj * nx + mi) as usize, (nj * nx + ni) as usize);
+                if !open[c1] || !open[c2] {
+                    continue;
+                }
+            }
+            let step = cell * f64::from(di * di + dj * dj).sqrt();
+            if d + step < dist[m] {
+                dist[m] = d + step;
+                heap.push((Reverse(OrderedFloat(d + step)), m));
+            }
+        }
+    }
+    // The goal's own cell may be unreachable from blocked neighbours; treat unknown as 0
+    // (no information) rather than infinity, which would not be a lower bound.
+    dist.iter()
+        .map(|&d| if d.is_finite() { d } else { 0.0 })
+        .collect()
+}
+
+/// The lattice planner. `problem`'s goal heading is reached exactly.
+pub(crate) fn plan(
+    problem: &Problem<'_>,
+    config: &Config,
+) -> Result<(Vec<TreeNode>, usize, f64), PlanError> {
+    let started = Instant::now();
+    let cfg = config.lattice;
+    let world = problem.world();
+    let nx = (world.width() / cfg.cell).floor() as i32 + 1;
+    let ny = (world.height() / cfg.cell).floor() as i32 + 1;
+    let lattice = Lattice {
+        world,
+        radius: problem.robot().inflation,
+        rho: config.rho,
+        cfg,
+        start: problem.start(),
+        goal: problem.goal(),
+        primitives: primitives(&cfg, config.rho),
+        grid: grid_distances(
+            world,
+            problem.robot().inflation,
+            cfg.cell,
+            problem.goal(),
+            nx,
+            ny,
+        ),
+        nx,
+        ny,
+    };
+    let edge = |from: Node, to: Node| -> Option<Vec<Segment>> {
+        let (a, b) = (lattice.pose(from), lattice.pose(to));
+        let d = Dubins::shortest(a, b, lattice.rho)?;
+        let segs = dubins_segments(&d);
+        segments_free(lattice.world, lattice.radius, a, &segs).map(|_| segs)
+    };
+    let mut expansions = 0usize;
+    let successors = |node: &Node| -> Vec<(Node, OrderedFloat<f64>)> {
+        expansions += 1;
+        let mut out = Vec::new();
+        if expansions > cfg.max_expansions {
+            return out;
+        }
+        let here = lattice.pose(*node);
+        // The analytic expansion: near the goal, or every 8th expansion.
+        if *node != Node::Goal
+            && (here.distance(&lattice.goal) < 2.0 || expansions % 8 == 1)
+            && let Some(segs) = edge(*node, Node::Goal)
+        {
+            out.push((Node::Goal, OrderedFloat(length(&segs))));
+        }
+        match *node {
+            Node::Goal => {}
+            Node::Start => {
+                // Join the lattice: every state within reach, every heading.
+                let (ci, cj) = (
+                    (here.x / cfg.cell).round() as i32,
+                    (here.y / cfg.cell).round() as i32,
+                );
+                for i in (ci - cfg.reach)..=(ci + cfg.reach) {
+                    for j in (cj - cfg.reach)..=(cj + cfg.reach) {
+                        for h in 0..cfg.headings as u16 {
+                            let to = Node::State(i, j, h);
+                            let p = lattice.pose(to);
+                            if p.distance(&here) < 0.5 * cfg.cell {
+                                continue;
+                            }
+                            let Some(d) = Dubins::shortest(here, p, lattice.rho) else {
+                                continue;
+                            };
+                            if d.length() > 1.5 * p.distance(&here) + lattice.rho {
+                                continue;
+                            }
+                            let segs = dubins_segments(&d);
+                            if segments_free(lattice.world, lattice.radius, here, &segs).is_some() {
+                                out.push((to, OrderedFloat(length(&segs))));
+                            }
+                        }
+                    }
+                }
+            }
+            Node::State(i, j, h) => {
+                // A primitive shorter than the clearance here cannot reach anything.
+                let clearance =
+                    world.clearance(here.x, here.y, lattice.radius) - geometry::CONTACT_EPS;
+                for prim in &lattice.primitives[h as usize] {
+                    let to = Node::State(i + prim.dx, j + prim.dy, prim.heading);
+                    let p = lattice.pose(to);
+                    if !world.contains(p.x, p.y) {
+                        continue;
+                    }
+                    if prim.length < clearance
+                        || segments_free(lattice.world, lattice.radius, here, &prim.segments)
+                            .is_some()
+                    {
+                        out.push((to, OrderedFloat(prim.length)));
+                    }
+                }
+            }
+        }
+        out
+    };
+    let (found, _) = search_astar::astar_with_stats(
+        &Node::Start,
+        successors,
+        |n| OrderedFloat(lattice.heuristic(*n)),
+        |n| *n == Node::Goal,
+    );
+    let Some((nodes, _)) = found else {
+        return Err(PlanError::NoPath {
+            iterations: expansions,
+            tree_size: expansions,
+        });
+    };
+    let first_solution = started.elapsed().as_secs_f64();
+    // The path as a chain of tree nodes, each edge the exact curve A* used.
+    let mut tree = vec![TreeNode {
+        pose: lattice.start,
+        parent: None,
+        edge: Edge::Root,
+        length: 0.0,
+    }];
+    for w in nodes.windows(2) {
+        let segs = match w[0] {
+            Node::State(_, _, h) if w[1] != Node::Goal => {
+                let Node::State(i1, j1, h1) = w[1] else {
+                    unreachable!("states follow states")
+                };
+                let Node::State(i0, j0, _) = w[0] else {
+                    unreachable!()
+                };
+                lattice.primitives[h as usize]
+                    .iter()
+                    .find(|p| p.dx == i1 - i0 && p.dy == j1 - j0 && p.heading == h1)
+                    .map(|p| p.segments.clone())
+                    .expect("the edge came from this primitive")
+            }
+            _ => edge(w[0], w[1]).expect("the edge was checked when it was generated"),
+        };
+        let l = length(&segs);
+        let parent = tree.len() - 1;
+        tree.push(TreeNode {
+            pose: lattice.pose(w[1]),
+            parent: Some(parent),
+            edge: Edge::Curve { segments: segs },
+            length: l,
+        });
+    }
+    Ok((tree, expansions, first_solution))
+}
