@@ -383,3 +383,88 @@ fn both_backends_reach_the_goal_and_are_reproducible() {
         );
     }
 }
+
+#[test]
+fn planners_by_name_and_the_benchmark() {
+    let dir = Dir::new();
+    for planner in ["rrt", "rrt-star", "lattice"] {
+        let out = format!("{planner}.path.csv");
+        let r = diffbot(
+            &dir,
+            &[
+                &"plan",
+                &scenario("seed-2"),
+                &"-o",
+                &out,
+                &"--planner",
+                &planner,
+                &"--stats",
+            ],
+        );
+        assert_code!(r, 0);
+        let v: serde_json::Value = serde_json::from_str(r.stdout.trim()).unwrap();
+        assert_eq!(v["planner"], planner);
+        // Every planner but the report's ends on the goal pose, heading included.
+        let path = std::fs::read_to_string(dir.path(&out)).unwrap();
+        let last: Vec<f64> = path
+            .lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .map(|f| f.parse().unwrap())
+            .collect();
+        assert!(
+            (last[1] - 9.0).abs() < 1e-6 && (last[2] - 9.0).abs() < 1e-6 && last[3].abs() < 1e-6,
+            "{last:?}"
+        );
+    }
+    let r = diffbot(
+        &dir,
+        &[
+            &"plan",
+            &scenario("seed-2"),
+            &"-o",
+            &"x.csv",
+            &"--planner",
+            &"prm",
+        ],
+    );
+    assert_code!(r, 2);
+    assert!(r.stderr.contains("unknown planner"), "{}", r.stderr);
+
+    let r = diffbot(
+        &dir,
+        &[
+            &"bench",
+            &scenario("seed-2"),
+            &"--planners",
+            &"rrt,lattice",
+            &"--seeds",
+            &"1..3",
+            &"--out",
+            &"b",
+        ],
+    );
+    assert_code!(r, 0);
+    let runs = std::fs::read_to_string(dir.path("b/bench-runs.csv")).unwrap();
+    assert_eq!(runs.lines().count(), 1 + 2 * 3);
+    assert!(
+        runs.lines()
+            .skip(1)
+            .all(|l| l.split(',').nth(3) == Some("true")),
+        "{runs}"
+    );
+    let log = std::fs::read_to_string(dir.path("b/bench-seed-2.log")).unwrap();
+    assert!(
+        log.contains("Experiment seed-2\n")
+            && log.contains("2 planners\n")
+            && log.contains("3 runs\n"),
+        "{log}"
+    );
+    assert!(dir.path("b/bench-seed-2.9-planners.png").exists());
+    assert!(
+        r.stdout.contains("| seed-2 | lattice | 100 % (3/3)"),
+        "{}",
+        r.stdout
+    );
+}

@@ -378,9 +378,9 @@ fn summary_of(dir: &Path, name: &str) -> anyhow::Result<Value> {
     )?)
 }
 
-/// `cargo xtask report`: runs both seed scenarios on both backends and writes
-/// `docs/results.md`. The page is committed, so it is written deterministically: the
-/// same code gives the same bytes.
+/// `cargo xtask report`: runs both seed scenarios on both backends and the planner
+/// benchmark, and writes `docs/results.md`. Everything on the page but the benchmark's
+/// wall-clock times is deterministic.
 fn report_page() -> anyhow::Result<bool> {
     let bin = diffbot()?;
     let docs = root().join("docs");
@@ -565,6 +565,38 @@ fn report_page() -> anyhow::Result<bool> {
             }
         }
         page.push('\n');
+    }
+    // Planners (issue 4): the benchmark table and the paths of every planner.
+    let bench_dir = work.join("bench");
+    let mut args: Vec<String> = vec!["bench".into()];
+    args.extend(
+        scenarios("seed-")?
+            .into_iter()
+            .map(|(_, f)| f.display().to_string()),
+    );
+    args.extend([
+        "--seeds".into(),
+        "1..100".into(),
+        "--out".into(),
+        bench_dir.display().to_string(),
+    ]);
+    let r = step(&bin, &args.iter().map(String::as_str).collect::<Vec<_>>())?;
+    if r.code != 0 {
+        bail!("bench: {}", r.stderr);
+    }
+    page.push_str("## Planners\n\n`diffbot bench scenarios/seed-1.toml scenarios/seed-2.toml --seeds 1..100` \
+        (release build, 2 worker threads on this 2-core machine; times are wall clock and vary between runs, \
+        so only the ratios in one run mean much). The gap is the path length over the lower bound, the \
+        shortest path of a point through C_free (visibility graph over inscribed C-obstacles).\n\n");
+    let md = std::fs::read_to_string(bench_dir.join("bench.md"))?;
+    page.push_str(md.trim_start_matches("# diffbot bench\n\n"));
+    page.push('\n');
+    for (name, _) in scenarios("seed-")? {
+        let fig = format!("bench-{name}.9-planners.png");
+        std::fs::copy(bench_dir.join(&fig), figures.join(&fig))?;
+        page.push_str(&format!(
+            "![{name}: every planner's path, seed 1](results/{fig})\n"
+        ));
     }
     std::fs::write(docs.join("results.md"), page)?;
     println!("wrote {}", docs.join("results.md").display());

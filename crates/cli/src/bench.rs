@@ -239,6 +239,53 @@ pub fn bench(
     write_atomic(&out.join("bench.md"), md.as_bytes())?;
     print!("{md}");
 
+    // One figure per scenario: every planner's path for the first seed.
+    for s in &scenarios {
+        let seed = *seeds.start();
+        let mut paths = Vec::new();
+        for &p in planners {
+            let sc = s.clone().with_algorithm(p);
+            let mut config = sc.planner;
+            if p == Algorithm::RrtStar {
+                config.time_budget = Some(budget);
+                config.star_iterations = usize::MAX;
+            }
+            if let Ok(o) = plan_with(
+                p,
+                &sc.problem(),
+                &config,
+                &mut ChaCha8Rng::seed_from_u64(seed),
+            ) {
+                paths.push((format!("{} (seed {seed})", p.name()), o.path));
+            }
+        }
+        let figures = plot::Figures {
+            scene: plot::Scene {
+                name: &s.name,
+                world: &s.world,
+                inflation: s.robot.inflation,
+                footprint: s.robot.footprint_radius,
+                start: s.start,
+                goal: s.goal,
+                goal_tolerance: s.planner.goal_tolerance,
+            },
+            limits: plot::Limits {
+                v_max: s.robot.v_max,
+                omega_max: s.robot.omega_max,
+            },
+            tree: None,
+            path: None,
+            track: None,
+            comparison: &paths,
+        };
+        // Only the comparison figure: the scenario figure is left to `diffbot run`.
+        for f in figures.write(out, &format!("bench-{}", s.name))? {
+            if !f.to_string_lossy().contains("9-planners") {
+                let _ = std::fs::remove_file(f);
+            }
+        }
+    }
+
     // OMPL benchmark logs, one experiment per scenario.
     for (i, s) in scenarios.iter().enumerate() {
         let log = ompl_log(s, i, &runs, planners, &seeds, budget, bounds[i]);

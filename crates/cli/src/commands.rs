@@ -313,6 +313,7 @@ fn draw(s: &Scenario, dir: &FsPath, stem: &str) -> anyhow::Result<Vec<PathBuf>> 
         tree: tree.as_ref(),
         path: path.as_ref(),
         track: track.as_ref(),
+        comparison: &[],
     };
     Ok(figures.write(dir, stem)?)
 }

@@ -49,6 +49,8 @@ pub struct Figures<'a> {
     pub path: Option<&'a Path>,
     /// The track log (figures 4–8).
     pub track: Option<&'a Track>,
+    /// Paths of several planners to draw together (figure 9, `N.9-planners`).
+    pub comparison: &'a [(String, Path)],
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -61,10 +63,11 @@ enum Kind {
     HeadingError,
     DrivingVelocity,
     SteeringVelocity,
+    Comparison,
 }
 
 impl Kind {
-    const ALL: [Kind; 8] = [
+    const ALL: [Kind; 9] = [
         Kind::Scenario,
         Kind::Tree,
         Kind::Path,
@@ -73,6 +76,7 @@ impl Kind {
         Kind::HeadingError,
         Kind::DrivingVelocity,
         Kind::SteeringVelocity,
+        Kind::Comparison,
     ];
 
     fn file(self) -> &'static str {
@@ -85,6 +89,7 @@ impl Kind {
             Kind::HeadingError => "6-heading-error",
             Kind::DrivingVelocity => "7-driving-velocity",
             Kind::SteeringVelocity => "8-steering-velocity",
+            Kind::Comparison => "9-planners",
         }
     }
 }
@@ -130,6 +135,7 @@ impl Figures<'_> {
             Kind::Scenario => true,
             Kind::Tree => self.tree.is_some(),
             Kind::Path => self.path.is_some(),
+            Kind::Comparison => !self.comparison.is_empty(),
             Kind::Trajectory
             | Kind::PositionError
             | Kind::HeadingError
@@ -141,7 +147,7 @@ impl Figures<'_> {
     fn is_map(kind: Kind) -> bool {
         matches!(
             kind,
-            Kind::Scenario | Kind::Tree | Kind::Path | Kind::Trajectory
+            Kind::Scenario | Kind::Tree | Kind::Path | Kind::Trajectory | Kind::Comparison
         )
     }
 
@@ -231,6 +237,7 @@ impl Figures<'_> {
                 s.name,
                 self.path.map_or(0.0, Path::length)
             ),
+            Kind::Comparison => format!("{}: the planners' paths", s.name),
             _ => format!("{}: driven trajectory over the planned path", s.name),
         };
         let mut chart = tri!(
@@ -355,6 +362,27 @@ impl Figures<'_> {
                 .legend(|(x, y)| Circle::new((x + 10, y), 5, TRUTH.stroke_width(2)));
             }
         }
+        if kind == Kind::Comparison {
+            const COLOURS: [RGBColor; 6] = [
+                PATH,
+                TRUTH,
+                ODOM,
+                RGBColor(150, 60, 180),
+                RGBColor(230, 140, 20),
+                RGBColor(20, 160, 170),
+            ];
+            for (k, (name, path)) in self.comparison.iter().enumerate() {
+                let colour = COLOURS[k % COLOURS.len()];
+                tri!(chart.draw_series(std::iter::once(PathElement::new(
+                    path_points(path),
+                    colour.stroke_width(2)
+                ))))
+                .label(format!("{name} ({:.2} m)", path.length()))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
+            }
+        }
         // Start and goal as arrows along their headings, the goal range as a circle.
         let arrow = 0.04 * w.max(h);
         for (pose, color) in [(s.start, START), (s.goal, GOAL)] {
@@ -384,7 +412,7 @@ impl Figures<'_> {
             range,
             GOAL.stroke_width(1)
         ))));
-        if matches!(kind, Kind::Path | Kind::Trajectory) {
+        if matches!(kind, Kind::Path | Kind::Trajectory | Kind::Comparison) {
             tri!(
                 chart
                     .configure_series_labels()
