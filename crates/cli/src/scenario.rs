@@ -44,6 +44,8 @@ pub struct Scenario {
     pub algorithm: Algorithm,
     /// `[planner] smooth` as written, if it was.
     pub smooth_setting: Option<bool>,
+    /// The file has a `[controller]` table.
+    pub controller_setting: bool,
     /// Controller.
     pub tracker: Tracker,
     /// Simulator.
@@ -51,13 +53,16 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// The scenario planned with `algorithm` instead (the `--planner` flag); smoothing
-    /// follows the new planner unless the file sets it.
+    /// The scenario planned with `algorithm` instead (the `--planner` flag); smoothing and
+    /// the controller follow the new planner unless the file sets them.
     pub fn with_algorithm(mut self, algorithm: Algorithm) -> Self {
         self.algorithm = algorithm;
         self.planner.smooth = self
             .smooth_setting
             .unwrap_or(algorithm != Algorithm::RrtSeed);
+        if !self.controller_setting {
+            self.tracker = default_tracker(algorithm);
+        }
         self
     }
 
@@ -376,7 +381,12 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
         seed,
         algorithm,
         smooth_setting: smooth,
-        tracker,
+        controller_setting: top.table.contains_key("controller"),
+        tracker: if top.table.contains_key("controller") {
+            tracker
+        } else {
+            default_tracker(algorithm)
+        },
         sim,
     })
 }
@@ -609,12 +619,34 @@ fn parse_sim(top: &Fields<'_>, forced: Option<Backend>) -> Result<SimConfig, Sce
     })
 }
 
+/// The controller when the file names none: the report's planner runs with the report's
+/// controller (the seed profile); the other planners' paths run along the C-obstacles'
+/// edges, where the seed controller's 0.2 m errors would touch, so they get the corrected
+/// I/O linearization.
+fn default_tracker(algorithm: Algorithm) -> Tracker {
+    if algorithm == Algorithm::RrtSeed {
+        Tracker::SEED
+    } else {
+        Tracker::CORRECTED
+    }
+}
+
 fn parse_controller(top: &Fields<'_>) -> Result<Tracker, ScenarioError> {
-    let mut t = Tracker::SEED;
     let Some(c) = top.sub("controller")? else {
-        return Ok(t);
+        return Ok(Tracker::SEED);
+    };
+    let mut t = match c.string("kind")? {
+        None | Some("io-linearization-seed") => Tracker::SEED,
+        Some("io-linearization") => Tracker::CORRECTED,
+        Some(other) => {
+            return Err(c.error(
+                "kind",
+                format!("unknown controller {other:?} (io-linearization-seed, io-linearization)"),
+            ));
+        }
     };
     c.only(&[
+        "kind",
         "io_k1",
         "io_k2",
         "b",

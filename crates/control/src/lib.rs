@@ -189,6 +189,27 @@ impl GoalTolerance {
     }
 }
 
+/// How commands beyond the limits are treated before they reach the base.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Saturation {
+    /// Leave it to the base, which clips v and ω separately and then each wheel (the
+    /// report's behaviour): the robot leaves the curve it was asked to drive.
+    Clip,
+    /// Scale v and ω together into the wheel diamond, so the commanded curvature v/ω is
+    /// kept and only the speed drops.
+    Scale,
+}
+
+impl Saturation {
+    /// The command to send for `command`.
+    pub fn apply(self, robot: &model::Robot, command: Command) -> Command {
+        match self {
+            Saturation::Clip => command,
+            Saturation::Scale => command.scaled(robot.drivable_scale(command)),
+        }
+    }
+}
+
 /// A controller configuration that cannot work.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -213,6 +234,8 @@ pub struct Tracker {
     pub b: PointB,
     /// Where the desired point B comes from.
     pub target: Target,
+    /// How a command beyond the robot's limits is brought back within them.
+    pub saturation: Saturation,
     /// Goal regulation.
     pub posture: PostureRegulator,
     /// Stop rule.
@@ -225,6 +248,21 @@ impl Tracker {
         io: IoLinearization::SEED,
         b: PointB::SEED,
         target: Target::NextSample,
+        saturation: Saturation::Clip,
+        posture: PostureRegulator::SEED,
+        tolerance: GoalTolerance::SEED,
+    };
+
+    /// The corrected I/O linearization: point B of the exact reference pose moving with
+    /// it (so the feed-forward is exact), b = 0.1 m — about half the footprint radius,
+    /// far enough ahead for ω to stay moderate, near enough for the axle to follow — and
+    /// saturation that keeps the curve. Gains k1 = k2 = 2 (a 0.5 s error time constant on
+    /// both axes), posture regulation as the seed.
+    pub const CORRECTED: Self = Self {
+        io: IoLinearization { k1: 2.0, k2: 2.0 },
+        b: PointB::Fixed(0.1),
+        target: Target::ReferencePose,
+        saturation: Saturation::Scale,
         posture: PostureRegulator::SEED,
         tolerance: GoalTolerance::SEED,
     };

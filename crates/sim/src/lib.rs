@@ -419,7 +419,10 @@ pub fn simulate(
         let (requested, command) = if stop {
             (Command::ZERO, Command::ZERO)
         } else {
-            (requested, robot.saturate(requested))
+            (
+                requested,
+                robot.saturate(tracker.saturation.apply(robot, requested)),
+            )
         };
         let clearance = world.clearance(pose.x, pose.y, robot.footprint_radius);
         if clearance < 0.0 && first_contact.is_none() {
