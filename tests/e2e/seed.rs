@@ -468,3 +468,62 @@ fn planners_by_name_and_the_benchmark() {
         r.stdout
     );
 }
+
+#[test]
+fn new_planners_run_end_to_end_with_the_corrected_controller() {
+    for planner in ["rrt", "lattice"] {
+        let dir = Dir::new();
+        let r = diffbot(
+            &dir,
+            &[
+                &"run",
+                &scenario("seed-1"),
+                &"--out",
+                &".",
+                &"--planner",
+                &planner,
+                &"--seed",
+                &"1",
+            ],
+        );
+        assert_code!(r, 0);
+        let s: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.path("seed-1.summary.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(s["controller"], "io-linearization", "{planner}");
+        assert_eq!(s["collided"], false);
+        assert!(
+            s["min_clearance"].as_f64().unwrap() > 0.03,
+            "{planner}: {s}"
+        );
+        let plan: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.path("seed-1.plan.json")).unwrap())
+                .unwrap();
+        assert_eq!(plan["planner"], planner);
+        assert_eq!(plan["smoothed"], true);
+    }
+    // A [controller] table is the user's choice and is kept whatever the planner.
+    let text = std::fs::read_to_string(scenario("seed-2")).unwrap()
+        + "\n[controller]\nkind = \"io-linearization-seed\"\n";
+    let dir = Dir::new();
+    dir.write("mine.toml", &text);
+    let r = diffbot(
+        &dir,
+        &[
+            &"run",
+            &"mine.toml",
+            &"--out",
+            &".",
+            &"--planner",
+            &"rrt",
+            &"--seed",
+            &"2",
+        ],
+    );
+    assert!(r.code == 0 || r.code == 1, "{}", r.stderr);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path("seed-2.summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(s["controller"], "io-linearization-seed");
+}
