@@ -3,8 +3,8 @@
 //! exactly (the Hybrid-A* / state-lattice idea behind Nav2's Smac planners).
 //!
 //! - **Primitives**: for every start heading, the exact Dubins curves (radius ρ) to the
-//!   lattice states a few cells ahead whose heading differs by at most one step, kept when
-//!   they are at most 25 % longer than the straight line. They are computed once per
+//!   lattice states a few cells ahead (within 30° of straight on) whose heading differs by
+//!   at most one step, kept when they are at most 25 % longer than the straight line. They are computed once per
 //!   problem and translated; their curvature never exceeds 1/ρ, so every path is drivable.
 //! - **Start and goal** lie off the lattice: the start joins nearby lattice states by
 //!   exact Dubins curves, and every expansion near the goal tries the exact Dubins curve
@@ -154,7 +154,11 @@ fn primitives(cfg: &LatticeConfig, rho: f64) -> Vec<Vec<Primitive>> {
                             continue;
                         };
                         let straight = (goal.x).hypot(goal.y);
-                        if d.length() <= 1.25 * straight {
+                        // Ends within 30° of straight ahead: the sideways S-curves are
+                        // compositions of these, and each primitive costs a collision check.
+                        let ahead = model::wrap_angle(goal.y.atan2(goal.x) - theta0).abs()
+                            <= std::f64::consts::FRAC_PI_6 + 1e-9;
+                        if ahead && d.length() <= 1.25 * straight {
                             out.push(Primitive {
                                 dx,
                                 dy,
