@@ -260,19 +260,8 @@ pub fn bench(
             }
         }
         let figures = plot::Figures {
-            scene: plot::Scene {
-                name: &s.name,
-                world: &s.world,
-                inflation: s.robot.inflation,
-                footprint: s.robot.footprint_radius,
-                start: s.start,
-                goal: s.goal,
-                goal_tolerance: s.planner.goal_tolerance,
-            },
-            limits: plot::Limits {
-                v_max: s.robot.v_max,
-                omega_max: s.robot.omega_max,
-            },
+            scene: crate::commands::scene(s),
+            limits: crate::commands::limits(s),
             tree: None,
             path: None,
             track: None,

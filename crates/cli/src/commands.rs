@@ -304,25 +304,35 @@ fn draw(s: &Scenario, dir: &FsPath, stem: &str) -> anyhow::Result<Vec<PathBuf>> 
         .transpose()
         .with_context(|| format!("{}: not a track log", at("track.csv").display()))?;
     let figures = plot::Figures {
-        scene: plot::Scene {
-            name: &s.name,
-            world: &s.world,
-            inflation: s.robot.inflation,
-            footprint: s.robot.footprint_radius,
-            start: s.start,
-            goal: s.goal,
-            goal_tolerance: s.planner.goal_tolerance,
-        },
-        limits: plot::Limits {
-            v_max: s.robot.v_max,
-            omega_max: s.robot.omega_max,
-        },
+        scene: scene(s),
+        limits: limits(s),
         tree: tree.as_ref(),
         path: path.as_ref(),
         track: track.as_ref(),
         comparison: &[],
     };
     Ok(figures.write(dir, stem)?)
+}
+
+/// What every map figure of `s` shows.
+pub fn scene(s: &Scenario) -> plot::Scene<'_> {
+    plot::Scene {
+        name: &s.name,
+        world: &s.world,
+        inflation: s.robot.inflation,
+        footprint: s.robot.footprint_radius,
+        start: s.start,
+        goal: s.goal,
+        goal_tolerance: s.planner.goal_tolerance,
+    }
+}
+
+/// The velocity limits drawn on the figures of `s`.
+pub fn limits(s: &Scenario) -> plot::Limits {
+    plot::Limits {
+        v_max: s.robot.v_max,
+        omega_max: s.robot.omega_max,
+    }
 }
 
 /// `diffbot plot`.

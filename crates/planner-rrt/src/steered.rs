@@ -99,6 +99,56 @@ fn connect(world: &World, radius: f64, rho: f64, from: Pose, to: Pose) -> Option
     segments_free(world, radius, from, &segs).map(|_| segs)
 }
 
+/// One accepted extension of a steered tree.
+struct Extension {
+    near: usize,
+    segs: Vec<Segment>,
+    length: f64,
+    end: Pose,
+}
+
+/// Samples (with goal bias), steers the nearest node towards the sample by the shortest
+/// Dubins curve for at most `extend` metres, backs off from any contact, and rejects
+/// extensions that are too short or end on an existing node.
+fn extend<R: Rng + ?Sized>(
+    problem: &Problem<'_>,
+    config: &Config,
+    tree: &[TreeNode],
+    index: &KdTree,
+    rng: &mut R,
+) -> Option<Extension> {
+    let world = problem.world();
+    let radius = problem.robot().inflation;
+    let q = sample(rng, world, radius, problem.goal(), config.goal_bias);
+    let (near, _) = index.nearest([q.x, q.y]).expect("the tree holds its root");
+    let from = tree[near].pose;
+    let d = Dubins::shortest(from, q, config.rho)?;
+    let wanted: Vec<Segment> = d
+        .truncated(config.extend)
+        .into_iter()
+        .map(|(command, duration)| Segment { command, duration })
+        .collect();
+    let segs = free_prefix(world, radius, from, &wanted, MARGIN);
+    let l = length(&segs);
+    if l < MIN_EXTENSION {
+        return None;
+    }
+    let end = end_of(from, &segs);
+    let dup2 = config.duplicate_distance * config.duplicate_distance;
+    if index
+        .nearest([end.x, end.y])
+        .is_some_and(|(_, d2)| d2 < dup2)
+    {
+        return None;
+    }
+    Some(Extension {
+        near,
+        segs,
+        length: l,
+        end,
+    })
+}
+
 /// Backing-off distance from a contact when an extension is cut short (m).
 const MARGIN: f64 = 0.02;
 /// Extensions shorter than this are not worth a node (m).
@@ -138,31 +188,16 @@ pub(crate) fn rrt<R: Rng + ?Sized>(
             first_solution: started.elapsed().as_secs_f64(),
         });
     }
-    let dup2 = config.duplicate_distance * config.duplicate_distance;
     for it in 1..=config.max_iterations {
-        let q = sample(rng, world, radius, goal, config.goal_bias);
-        let (near, _) = index.nearest([q.x, q.y]).expect("root");
-        let from = tree[near].pose;
-        let Some(d) = Dubins::shortest(from, q, rho) else {
+        let Some(Extension {
+            near,
+            segs,
+            length: l,
+            end,
+        }) = extend(problem, config, &tree, &index, rng)
+        else {
             continue;
         };
-        let wanted: Vec<Segment> = d
-            .truncated(config.extend)
-            .into_iter()
-            .map(|(command, duration)| Segment { command, duration })
-            .collect();
-        let segs = free_prefix(world, radius, from, &wanted, MARGIN);
-        let l = length(&segs);
-        if l < MIN_EXTENSION {
-            continue;
-        }
-        let end = end_of(from, &segs);
-        if index
-            .nearest([end.x, end.y])
-            .is_some_and(|(_, d2)| d2 < dup2)
-        {
-            continue;
-        }
         let new = tree.len();
         tree.push(TreeNode {
             pose: end,
@@ -226,7 +261,6 @@ pub(crate) fn rrt_star<R: Rng + ?Sized>(
         goal_edges.push((0, segs, l));
         first_solution = started.elapsed().as_secs_f64();
     }
-    let dup2 = config.duplicate_distance * config.duplicate_distance;
     let mut iterations = 0;
     let gamma = 2.5 * (world.width() * world.height() / std::f64::consts::PI).sqrt();
     while iterations < config.star_iterations {
@@ -234,29 +268,15 @@ pub(crate) fn rrt_star<R: Rng + ?Sized>(
             break;
         }
         iterations += 1;
-        let q = sample(rng, world, radius, goal, config.goal_bias);
-        let (near, _) = index.nearest([q.x, q.y]).expect("root");
-        let from = tree[near].pose;
-        let Some(d) = Dubins::shortest(from, q, rho) else {
+        let Some(Extension {
+            near,
+            segs,
+            length: l,
+            end,
+        }) = extend(problem, config, &tree, &index, rng)
+        else {
             continue;
         };
-        let wanted: Vec<Segment> = d
-            .truncated(config.extend)
-            .into_iter()
-            .map(|(command, duration)| Segment { command, duration })
-            .collect();
-        let segs = free_prefix(world, radius, from, &wanted, MARGIN);
-        let l = length(&segs);
-        if l < MIN_EXTENSION {
-            continue;
-        }
-        let end = end_of(from, &segs);
-        if index
-            .nearest([end.x, end.y])
-            .is_some_and(|(_, d2)| d2 < dup2)
-        {
-            continue;
-        }
         // Neighbours within the shrinking RRT* radius (in the plane; Dubins cost ≥ it).
         let n = tree.len() as f64;
         let r = (gamma * (n.ln().max(1.0) / n).sqrt()).min(3.0 * config.extend);
