@@ -470,7 +470,7 @@ fn planners_by_name_and_the_benchmark() {
 }
 
 #[test]
-fn new_planners_run_end_to_end_with_the_corrected_controller() {
+fn new_planners_run_end_to_end_with_the_accurate_controller() {
     for planner in ["rrt", "lattice"] {
         let dir = Dir::new();
         let r = diffbot(

@@ -131,13 +131,6 @@ struct TrackReport<'a> {
     summary: &'a sim::Summary,
 }
 
-fn controller_name(t: &control::Tracker) -> &'static str {
-    match t.target {
-        control::Target::NextSample => "io-linearization-seed",
-        control::Target::ReferencePose => "io-linearization",
-    }
-}
-
 fn simulate_and_write(
     s: &Scenario,
     path: &model::Path,
@@ -148,7 +141,7 @@ fn simulate_and_write(
     let run = sim::simulate(&s.world, &s.robot, path, s.goal, &s.tracker, &s.sim, seed);
     let report = TrackReport {
         scenario: &s.name,
-        controller: controller_name(&s.tracker),
+        controller: s.tracker.name(),
         goal: [s.goal.x, s.goal.y, s.goal.theta],
         summary: &run.summary,
     };

@@ -4,10 +4,10 @@
 
 use std::path::{Path as FsPath, PathBuf};
 
-use control::{GoalTolerance, IoLinearization, PointB, PostureRegulator, Tracker};
+use control::{GoalTolerance, IoLinearization, Kanayama, Law, PointB, PostureRegulator, Tracker};
 use geometry::{GeometryError, Obstacle, World};
 use model::{Pose, Robot};
-use planner_rrt::{Algorithm, Config, PlanError, Problem};
+use planner_rrt::{Algorithm, Config, PlanError, Problem, Profile};
 use sim::{Backend, SimConfig};
 use toml::{Table, Value};
 
@@ -44,6 +44,8 @@ pub struct Scenario {
     pub algorithm: Algorithm,
     /// `[planner] smooth` as written, if it was.
     pub smooth_setting: Option<bool>,
+    /// A velocity profile the file asks for, if it does.
+    pub profile_setting: Option<Profile>,
     /// The file has a `[controller]` table.
     pub controller_setting: bool,
     /// Controller.
@@ -63,6 +65,7 @@ impl Scenario {
         if !self.controller_setting {
             self.tracker = default_tracker(algorithm);
         }
+        self.planner.profile = self.profile_setting.or_else(|| default_profile(algorithm));
         self
     }
 
@@ -303,6 +306,7 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
     let mut seed = 1;
     let mut algorithm = Algorithm::RrtSeed;
     let mut smooth = None;
+    let mut profile_setting = None;
     if let Some(p) = top.sub("planner")? {
         p.only(&[
             "algorithm",
@@ -315,6 +319,9 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
             "goal_bias",
             "extend",
             "star_iterations",
+            "speed_factor",
+            "acceleration",
+            "angular_acceleration",
         ])?;
         if let Some(name) = p.string("algorithm")? {
             algorithm = Algorithm::from_name(name).ok_or_else(|| {
@@ -357,9 +364,27 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
         planner.extend = p.positive("extend", Some(planner.extend))?;
         planner.star_iterations =
             p.integer("star_iterations", planner.star_iterations as u64, 1)? as usize;
+        let d = Profile::DEFAULT;
+        let given = ["speed_factor", "acceleration", "angular_acceleration"]
+            .iter()
+            .any(|k| p.table.contains_key(*k));
+        let speed_factor = p.positive("speed_factor", Some(d.speed_factor))?;
+        if speed_factor > 1.0 {
+            return Err(p.error(
+                "speed_factor",
+                format!("is a share of the drivable speed, at most 1, got {speed_factor}"),
+            ));
+        }
+        profile_setting = given.then_some(Profile {
+            speed_factor,
+            acceleration: p.positive("acceleration", Some(d.acceleration))?,
+            angular_acceleration: p
+                .positive("angular_acceleration", Some(d.angular_acceleration))?,
+        });
     }
     // The report's planner runs as the report did; the others are smoothed unless told not.
     planner.smooth = smooth.unwrap_or(algorithm != Algorithm::RrtSeed);
+    planner.profile = profile_setting.or_else(|| default_profile(algorithm));
 
     let tracker = parse_controller(&top)?;
     let sim = parse_sim(&top, backend)?;
@@ -381,6 +406,7 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
         seed,
         algorithm,
         smooth_setting: smooth,
+        profile_setting,
         controller_setting: top.table.contains_key("controller"),
         tracker: if top.table.contains_key("controller") {
             tracker
@@ -623,6 +649,12 @@ fn parse_sim(top: &Fields<'_>, forced: Option<Backend>) -> Result<SimConfig, Sce
 /// controller (the seed profile); the other planners' paths run along the C-obstacles'
 /// edges, where the seed controller's 0.2 m errors would touch, so they get the corrected
 /// I/O linearization.
+/// The report's planner drives every motion flat out, as the report did; the others plan
+/// a velocity profile from rest to rest with room to spare for the controller.
+fn default_profile(algorithm: Algorithm) -> Option<Profile> {
+    (algorithm != Algorithm::RrtSeed).then_some(Profile::DEFAULT)
+}
+
 fn default_tracker(algorithm: Algorithm) -> Tracker {
     if algorithm == Algorithm::RrtSeed {
         Tracker::SEED
@@ -638,10 +670,11 @@ fn parse_controller(top: &Fields<'_>) -> Result<Tracker, ScenarioError> {
     let mut t = match c.string("kind")? {
         None | Some("io-linearization-seed") => Tracker::SEED,
         Some("io-linearization") => Tracker::CORRECTED,
+        Some("kanayama") => Tracker::KANAYAMA,
         Some(other) => {
             return Err(c.error(
                 "kind",
-                format!("unknown controller {other:?} (io-linearization-seed, io-linearization)"),
+                format!("unknown controller {other:?} (io-linearization-seed, io-linearization, kanayama)"),
             ));
         }
     };
@@ -649,6 +682,9 @@ fn parse_controller(top: &Fields<'_>) -> Result<Tracker, ScenarioError> {
         "kind",
         "io_k1",
         "io_k2",
+        "kx",
+        "ky",
+        "ktheta",
         "b",
         "b_min",
         "posture_k1",
@@ -657,9 +693,30 @@ fn parse_controller(top: &Fields<'_>) -> Result<Tracker, ScenarioError> {
         "position_tolerance",
         "heading_tolerance",
     ])?;
-    t.io = IoLinearization {
-        k1: c.positive("io_k1", Some(t.io.k1))?,
-        k2: c.positive("io_k2", Some(t.io.k2))?,
+    t.law = match t.law {
+        Law::IoLinearization(io) => {
+            for k in ["kx", "ky", "ktheta"] {
+                if c.table.contains_key(k) {
+                    return Err(c.error(k, "is a gain of kind = \"kanayama\""));
+                }
+            }
+            Law::IoLinearization(IoLinearization {
+                k1: c.positive("io_k1", Some(io.k1))?,
+                k2: c.positive("io_k2", Some(io.k2))?,
+            })
+        }
+        Law::Kanayama(k) => {
+            for key in ["io_k1", "io_k2", "b", "b_min"] {
+                if c.table.contains_key(key) {
+                    return Err(c.error(key, "is a setting of the io-linearization controllers"));
+                }
+            }
+            Law::Kanayama(Kanayama {
+                kx: c.positive("kx", Some(k.kx))?,
+                ky: c.positive("ky", Some(k.ky))?,
+                ktheta: c.positive("ktheta", Some(k.ktheta))?,
+            })
+        }
     };
     t.b = match (c.number("b")?, c.number("b_min")?) {
         (Some(_), Some(_)) => {

@@ -85,6 +85,60 @@ pub enum Target {
     ReferencePose,
 }
 
+/// Kanayama's tracking law (Kanayama et al., "A stable tracking control method for an
+/// autonomous mobile robot", ICRA 1990): with the error (e_x, e_y, e_θ) of the reference
+/// pose in the robot's frame,
+///
+/// v = v_r cos e_θ + k_x e_x,  ω = ω_r + v_r (k_y e_y + k_θ sin e_θ).
+///
+/// For k_x, k_y, k_θ > 0 and a reference moving forward (v_r > 0) the error converges to
+/// zero: V = e_x² + e_y² + 2 (1 − cos e_θ) / k_y is a Lyapunov function with
+/// V̇ = −2 k_x e_x² − 2 v_r k_θ sin² e_θ / k_y ≤ 0. Unlike point-B linearization it
+/// corrects the heading too, so the robot arrives aligned with the path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Kanayama {
+    /// Along-track gain (1/s).
+    pub kx: f64,
+    /// Cross-track gain (1/m²).
+    pub ky: f64,
+    /// Heading gain (1/m).
+    pub ktheta: f64,
+}
+
+impl Kanayama {
+    /// Gains for the Waffle at up to 0.26 m/s: k_x = 3 /s; k_y = 40 /m² and k_θ = 8 /m,
+    /// which at 0.2 m/s put the cross-track dynamics at ω_n = √(v k_y) ≈ 2.8 rad/s with
+    /// damping k_θ / (2√k_y) ≈ 0.63.
+    pub const DEFAULT: Self = Self {
+        kx: 3.0,
+        ky: 40.0,
+        ktheta: 8.0,
+    };
+
+    /// The command that brings `pose` onto `reference`.
+    pub fn command(&self, pose: Pose, reference: &Reference) -> Command {
+        let r = reference.pose;
+        let (s, c) = pose.theta.sin_cos();
+        let (dx, dy) = (r.x - pose.x, r.y - pose.y);
+        let (ex, ey) = (c * dx + s * dy, -s * dx + c * dy);
+        let et = wrap_angle(r.theta - pose.theta);
+        let Command { v: vr, omega: wr } = reference.command;
+        Command::new(
+            vr * et.cos() + self.kx * ex,
+            wr + vr * (self.ky * ey + self.ktheta * et.sin()),
+        )
+    }
+}
+
+/// The path-tracking law of a [`Tracker`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Law {
+    /// Input/output linearization about point B (with [`Tracker::b`], [`Tracker::target`]).
+    IoLinearization(IoLinearization),
+    /// Kanayama's nonlinear tracking law.
+    Kanayama(Kanayama),
+}
+
 /// How the tracker chooses b, the distance of point B ahead of the axle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PointB {
@@ -182,6 +236,13 @@ impl GoalTolerance {
         heading: 0.15,
     };
 
+    /// Tighter than the report's: 5 mm and 0.02 rad, what the profiled trajectories and
+    /// the corrected controllers reach.
+    pub const FINE: Self = Self {
+        position: 0.005,
+        heading: 0.02,
+    };
+
     /// True when `pose` is within tolerance of `goal`.
     pub fn reached(&self, pose: Pose, goal: Pose) -> bool {
         pose.distance(&goal) <= self.position
@@ -229,13 +290,17 @@ pub enum ControlError {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tracker {
     /// Path tracking.
-    pub io: IoLinearization,
+    pub law: Law,
     /// Rule for b.
     pub b: PointB,
     /// Where the desired point B comes from.
     pub target: Target,
     /// How a command beyond the robot's limits is brought back within them.
     pub saturation: Saturation,
+    /// Once inside the position tolerance, turn in place to the goal heading instead of
+    /// running the polar law, which is singular at ρ = 0 and, asked for a fine heading
+    /// there, spins without end (the report's regulator does not do this).
+    pub align_in_place: bool,
     /// Goal regulation.
     pub posture: PostureRegulator,
     /// Stop rule.
@@ -245,10 +310,11 @@ pub struct Tracker {
 impl Tracker {
     /// The report's controller and gains (SPEC §4).
     pub const SEED: Self = Self {
-        io: IoLinearization::SEED,
+        law: Law::IoLinearization(IoLinearization::SEED),
         b: PointB::SEED,
         target: Target::NextSample,
         saturation: Saturation::Clip,
+        align_in_place: false,
         posture: PostureRegulator::SEED,
         tolerance: GoalTolerance::SEED,
     };
@@ -259,13 +325,42 @@ impl Tracker {
     /// saturation that keeps the curve. Gains k1 = k2 = 2 (a 0.5 s error time constant on
     /// both axes), posture regulation as the seed.
     pub const CORRECTED: Self = Self {
-        io: IoLinearization { k1: 2.0, k2: 2.0 },
+        law: Law::IoLinearization(IoLinearization { k1: 2.0, k2: 2.0 }),
         b: PointB::Fixed(0.1),
         target: Target::ReferencePose,
         saturation: Saturation::Scale,
+        align_in_place: true,
         posture: PostureRegulator::SEED,
-        tolerance: GoalTolerance::SEED,
+        tolerance: GoalTolerance::FINE,
     };
+
+    /// Kanayama's law with curve-keeping saturation and the seed posture regulator.
+    pub const KANAYAMA: Self = Self {
+        law: Law::Kanayama(Kanayama::DEFAULT),
+        b: PointB::Fixed(0.1),
+        target: Target::ReferencePose,
+        saturation: Saturation::Scale,
+        align_in_place: true,
+        posture: PostureRegulator::SEED,
+        tolerance: GoalTolerance::FINE,
+    };
+
+    /// The posture-phase command from `pose` towards `goal`.
+    pub fn regulate(&self, pose: Pose, goal: Pose) -> Command {
+        if self.align_in_place && pose.distance(&goal) <= self.tolerance.position {
+            return Command::new(0.0, self.posture.k2 * wrap_angle(goal.theta - pose.theta));
+        }
+        self.posture.command(pose, goal)
+    }
+
+    /// The law's name, as the scenario file spells it.
+    pub fn name(&self) -> &'static str {
+        match (self.law, self.target) {
+            (Law::Kanayama(_), _) => "kanayama",
+            (Law::IoLinearization(_), Target::NextSample) => "io-linearization-seed",
+            (Law::IoLinearization(_), Target::ReferencePose) => "io-linearization",
+        }
+    }
 
     /// Checks every gain, distance and tolerance. k3 may be any finite number.
     ///
@@ -276,9 +371,14 @@ impl Tracker {
             PointB::Fixed(b) => ("b", b),
             PointB::SampleSpacing { min } => ("b_min", min),
         };
+        let (g1, g2, g3) = match self.law {
+            Law::IoLinearization(io) => (("io_k1", io.k1), ("io_k2", io.k2), ("io_k2", io.k2)),
+            Law::Kanayama(k) => (("kx", k.kx), ("ky", k.ky), ("ktheta", k.ktheta)),
+        };
         for (field, value) in [
-            ("io_k1", self.io.k1),
-            ("io_k2", self.io.k2),
+            g1,
+            g2,
+            g3,
             b,
             ("posture_k1", self.posture.k1),
             ("posture_k2", self.posture.k2),
@@ -307,8 +407,12 @@ impl Tracker {
     pub fn track(&self, pose: Pose, path: &Path, t: f64) -> (Reference, f64, Command) {
         let reference = path.reference_at(t);
         let b = self.b.at(path, reference.segment);
+        let io = match self.law {
+            Law::Kanayama(k) => return (reference, 0.0, k.command(pose, &reference)),
+            Law::IoLinearization(io) => io,
+        };
         let command = match self.target {
-            Target::ReferencePose => self.io.command(pose, &reference, b),
+            Target::ReferencePose => io.command(pose, &reference, b),
             Target::NextSample => {
                 let samples = path.samples();
                 let k = reference.segment.min(samples.len() - 2);
@@ -320,8 +424,7 @@ impl Tracker {
                     here.command
                 };
                 let yd_dot = point_b_velocity(here.pose.theta, feed, b);
-                self.io
-                    .command_to(pose, (next.pose.x, next.pose.y), yd_dot, b)
+                io.command_to(pose, (next.pose.x, next.pose.y), yd_dot, b)
             }
         };
         (reference, b, command)
@@ -402,7 +505,7 @@ mod tests {
     #[test]
     fn validation_names_the_field() {
         let bad = Tracker {
-            io: IoLinearization { k1: -1.0, k2: 1.0 },
+            law: Law::IoLinearization(IoLinearization { k1: -1.0, k2: 1.0 }),
             ..Tracker::SEED
         };
         assert_eq!(

@@ -37,7 +37,7 @@ mod timing;
 
 pub use kdtree::KdTree;
 pub use lattice::LatticeConfig;
-pub use timing::{Segment, TimingNote, segments_for, time_path};
+pub use timing::{Profile, Segment, TimingNote, segments_for, time_path, time_profiled};
 
 use geometry::World;
 use model::{Command, Pose, Robot, integrate};
@@ -87,6 +87,9 @@ pub struct Config {
     pub smooth: bool,
     /// Resolution of the `lattice` planner.
     pub lattice: LatticeConfig,
+    /// Velocity profile of the path file; `None` drives every motion at the highest
+    /// drivable speed, as the report did.
+    pub profile: Option<Profile>,
 }
 
 impl Config {
@@ -117,6 +120,7 @@ impl Config {
             time_budget: None,
             smooth: false,
             lattice: LatticeConfig::DEFAULT,
+            profile: None,
         }
     }
 
@@ -506,12 +510,24 @@ fn finish(
             &segments,
         );
     }
-    let (path, notes) = time_path(
-        problem.start,
-        &segments,
-        &problem.robot,
-        config.sample_spacing,
-    );
+    let (path, notes) = match &config.profile {
+        None => time_path(
+            problem.start,
+            &segments,
+            &problem.robot,
+            config.sample_spacing,
+        ),
+        Some(profile) => (
+            time_profiled(
+                problem.start,
+                &segments,
+                &problem.robot,
+                config.sample_spacing,
+                profile,
+            ),
+            Vec::new(),
+        ),
+    };
     PlanOutput {
         tree,
         children,

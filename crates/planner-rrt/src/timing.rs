@@ -157,3 +157,158 @@ pub fn time_path(
     let path = Path::new(samples).expect("a timed path is a valid path");
     (path, notes)
 }
+
+/// A velocity profile for a planned path: the trajectory a tracker can follow in time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Profile {
+    /// Share of the drivable speed to plan for (≤ 1), leaving the controller room to
+    /// catch up (a reference at the limit cannot be caught once the robot lags).
+    pub speed_factor: f64,
+    /// Largest linear acceleration (m/s²).
+    pub acceleration: f64,
+    /// Largest angular acceleration (rad/s²).
+    pub angular_acceleration: f64,
+}
+
+impl Profile {
+    /// 85 % of the drivable speed, 0.5 m/s² and 3 rad/s²: well inside the Waffle's
+    /// motors (about 1 m/s²) so that lag and latency cost little.
+    pub const DEFAULT: Self = Self {
+        speed_factor: 0.85,
+        acceleration: 0.5,
+        angular_acceleration: 3.0,
+    };
+}
+
+/// Times `segments` as a trajectory that starts and ends at rest: every piece no longer
+/// than `spacing` gets a constant speed no higher than `speed_factor` times the drivable
+/// speed of its curvature (v ≤ v_max / (1 + |κ| d/2), |κ| v ≤ ω_max), speeds change by at
+/// most the acceleration limit between pieces (forward and backward passes), and where
+/// the curvature jumps the speed is low enough for ω to change within the angular
+/// acceleration limit over one piece. Each row still carries the exact (v, ω) to the
+/// next. Turns in place (v = 0) are timed at `speed_factor` of the fastest spin.
+pub fn time_profiled(
+    start: Pose,
+    segments: &[Segment],
+    robot: &Robot,
+    spacing: f64,
+    profile: &Profile,
+) -> Path {
+    // Pieces: (curvature or None for a spin, length in m or angle in rad, direction).
+    struct Piece {
+        kappa: Option<f64>,
+        amount: f64,
+        sign: f64,
+    }
+    let mut pieces = Vec::new();
+    for seg in segments {
+        if seg.duration <= 0.0 {
+            continue;
+        }
+        if seg.command.v == 0.0 {
+            let turn = seg.command.omega * seg.duration;
+            if turn.abs() > 1e-12 {
+                pieces.push(Piece {
+                    kappa: None,
+                    amount: turn.abs(),
+                    sign: turn.signum(),
+                });
+            }
+            continue;
+        }
+        let length = seg.command.v.abs() * seg.duration;
+        if length < 1e-12 {
+            continue;
+        }
+        let kappa = seg.command.omega / seg.command.v;
+        let n = (length / spacing).ceil().max(1.0) as usize;
+        for _ in 0..n {
+            pieces.push(Piece {
+                kappa: Some(kappa),
+                amount: length / n as f64,
+                sign: seg.command.v.signum(),
+            });
+        }
+    }
+    let cap = |k: f64| {
+        let v = robot.v_max / (1.0 + k.abs() * robot.wheel_separation / 2.0);
+        let v = if k != 0.0 {
+            v.min(robot.omega_max / k.abs())
+        } else {
+            v
+        };
+        profile.speed_factor * v
+    };
+    // Boundary speeds u[0..=n]: at rest at both ends and around every spin.
+    let n = pieces.len();
+    let mut u = vec![f64::INFINITY; n + 1];
+    u[0] = 0.0;
+    u[n] = 0.0;
+    for k in 0..n {
+        match pieces[k].kappa {
+            None => {
+                u[k] = 0.0;
+                u[k + 1] = 0.0;
+            }
+            Some(kappa) => {
+                let c = cap(kappa);
+                u[k] = u[k].min(c);
+                u[k + 1] = u[k + 1].min(c);
+                if k > 0
+                    && let Some(prev) = pieces[k - 1].kappa
+                {
+                    let jump = (kappa - prev).abs();
+                    if jump > 1e-9 {
+                        let shorter = pieces[k].amount.min(pieces[k - 1].amount);
+                        u[k] = u[k].min((profile.angular_acceleration * shorter / jump).sqrt());
+                    }
+                }
+            }
+        }
+    }
+    for k in 0..n {
+        if pieces[k].kappa.is_some() {
+            u[k + 1] =
+                u[k + 1].min((u[k] * u[k] + 2.0 * profile.acceleration * pieces[k].amount).sqrt());
+        }
+    }
+    for k in (0..n).rev() {
+        if pieces[k].kappa.is_some() {
+            u[k] = u[k]
+                .min((u[k + 1] * u[k + 1] + 2.0 * profile.acceleration * pieces[k].amount).sqrt());
+        }
+    }
+    let spin = profile.speed_factor * robot.omega_limit();
+    let mut samples = Vec::with_capacity(n + 1);
+    let (mut pose, mut t) = (start, 0.0);
+    for (k, p) in pieces.iter().enumerate() {
+        let command = match p.kappa {
+            None => Command::new(0.0, p.sign * spin),
+            Some(kappa) => {
+                // The mean of the boundary speeds; never zero inside a run of pieces.
+                let v = (0.5 * (u[k] + u[k + 1])).max(1e-3);
+                Command::new(p.sign * v, p.sign * v * kappa)
+            }
+        };
+        let duration = match p.kappa {
+            None => p.amount / spin,
+            Some(_) => p.amount / command.v.abs(),
+        };
+        samples.push(PathSample { t, pose, command });
+        pose = integrate(pose, command, duration);
+        t += duration;
+    }
+    samples.push(PathSample {
+        t,
+        pose,
+        command: Command::ZERO,
+    });
+    if samples.len() < 2 {
+        samples.push(PathSample {
+            t: 0.1,
+            pose,
+            command: Command::ZERO,
+        });
+    }
+    Path::new(samples).expect("a profiled path is a valid path")
+}

@@ -345,3 +345,45 @@ fn planners_stay_within_the_lower_bound_ratio() {
         }
     }
 }
+
+#[test]
+fn profiled_paths_start_and_end_at_rest_within_the_limits() {
+    use planner_rrt::Profile;
+    let world = seed1();
+    let problem = Problem::new(&world, ROBOT, START, GOAL).unwrap();
+    let profile = Profile::DEFAULT;
+    for algorithm in [Algorithm::Rrt, Algorithm::Lattice] {
+        let config = Config {
+            smooth: true,
+            profile: Some(profile),
+            ..Config::seed(&ROBOT)
+        };
+        let out = plan_with(
+            algorithm,
+            &problem,
+            &config,
+            &mut ChaCha8Rng::seed_from_u64(4),
+        )
+        .unwrap();
+        check(&world, START, GOAL, &out, 1e-9, true);
+        let s = out.path.samples();
+        // From rest: the first row's speed is what the acceleration allows over its piece.
+        let first_len = s[0].command.v * (s[1].t - s[0].t);
+        assert!(s[0].command.v <= (2.0 * profile.acceleration * first_len).sqrt() + 1e-9);
+        assert_eq!(s.last().unwrap().command, model::Command::ZERO);
+        for w in s.windows(2) {
+            let (a, b) = (w[0].command, w[1].command);
+            // Within the profile's share of the drivable speed, and the wheel diamond.
+            assert!(a.v <= profile.speed_factor * ROBOT.v_max + 1e-9);
+            assert!(ROBOT.is_drivable(a, 1e-12));
+            // Speed changes no faster than the acceleration limit allows over a row.
+            if b.v > 0.0 {
+                let len = a.v * (w[1].t - w[0].t);
+                assert!(
+                    b.v * b.v <= a.v * a.v + 2.0 * profile.acceleration * (len + 0.1) + 1e-9,
+                    "{a:?} -> {b:?}"
+                );
+            }
+        }
+    }
+}

@@ -338,6 +338,9 @@ pub struct Summary {
     pub peak_slip_speed: f64,
     /// Largest speed at which a tyre skidded sideways (m/s).
     pub peak_skid_speed: f64,
+    /// Oscillation: total variation of the commanded ω, Σ |ω_{k+1} − ω_k|, per metre
+    /// driven (rad/m).
+    pub omega_variation_per_metre: f64,
 }
 
 /// A finished simulation.
@@ -359,7 +362,7 @@ v_requested,omega_requested,v_actual,omega_actual,b,point_b_x,point_b_y,odom_x,o
 /// Time advances in whole control periods (t = k / rate, not a running sum, so a long run
 /// does not drift). The run ends when the stop rule holds on odometry during the posture
 /// phase, or `posture_timeout` after the path ends; `reached` is then judged on the true
-/// pose.
+/// pose, by the controller's stop rule relaxed to SPEC §4's where it is finer.
 pub fn simulate(
     world: &World,
     robot: &Robot,
@@ -407,12 +410,7 @@ pub fn simulate(
             let (r, b, c) = tracker.track(odom, path, t);
             (Phase::Tracking, r.pose, b, c)
         } else {
-            (
-                Phase::Posture,
-                goal,
-                0.0,
-                tracker.posture.command(odom, goal),
-            )
+            (Phase::Posture, goal, 0.0, tracker.regulate(odom, goal))
         };
         let stop =
             phase == Phase::Posture && (tracker.tolerance.reached(odom, goal) || t >= deadline);
@@ -442,7 +440,20 @@ pub fn simulate(
             clearance,
         });
         if stop {
-            reached = tracker.tolerance.reached(pose, goal);
+            // Judged on the truth, by the controller's stop rule but never stricter than
+            // SPEC §4's (0.05 m, 0.15 rad): a controller that aims finer than that is not
+            // failed by odometry noise below it.
+            let judge = control::GoalTolerance {
+                position: tracker
+                    .tolerance
+                    .position
+                    .max(control::GoalTolerance::SEED.position),
+                heading: tracker
+                    .tolerance
+                    .heading
+                    .max(control::GoalTolerance::SEED.heading),
+            };
+            reached = judge.reached(pose, goal);
             break;
         }
         let before = plant.pose();
@@ -505,6 +516,11 @@ fn summarize(
         peak_odometry_drift: drift.fold(0.0, f64::max),
         peak_slip_speed: 0.0,
         peak_skid_speed: 0.0,
+        omega_variation_per_metre: rows
+            .windows(2)
+            .map(|w| (w[1].command.omega - w[0].command.omega).abs())
+            .sum::<f64>()
+            / travelled.max(1e-9),
     }
 }
 
