@@ -8,6 +8,8 @@
 //!   with the SPEC §5 figures beside the report's;
 //! - `cargo xtask stats [--seeds A..B] [--track-seeds A..B]`: planner success rate, median
 //!   planning time, tree size and path length over many seeds, and tracking figures;
+//! - `cargo xtask controllers [--seeds A..B]`: every controller on both seed scenarios and
+//!   both backends, seeds 1–20, one table side by side;
 //! - `cargo xtask report`: both seed scenarios on both simulator backends, written to
 //!   `docs/results.md` with their figures in `docs/results/`.
 
@@ -566,6 +568,13 @@ fn report_page() -> anyhow::Result<bool> {
         }
         page.push('\n');
     }
+    // Controllers (issue 5).
+    page.push_str("## Controllers\n\n`cargo xtask controllers`: seeds 1–20 of both seed scenarios on both backends. \
+        Errors are against the time-indexed reference on the true pose; the controller sees odometry. \
+        Every row but the first plans with `rrt` and its velocity profile.\n\n");
+    page.push_str(&controllers(&["--seeds".into(), "1..20".into()])?);
+    page.push('\n');
+
     // Planners (issue 4): the benchmark table and the paths of every planner.
     let bench_dir = work.join("bench");
     let mut args: Vec<String> = vec!["bench".into()];
@@ -601,6 +610,104 @@ fn report_page() -> anyhow::Result<bool> {
     std::fs::write(docs.join("results.md"), page)?;
     println!("wrote {}", docs.join("results.md").display());
     Ok(ok)
+}
+
+/// Controllers compared (issue 5): (label, planner, `[controller]` table).
+const CONTROLLERS: [(&str, &str, &str); 4] = [
+    (
+        "seed profile (rrt-seed, report's controller)",
+        "rrt-seed",
+        "",
+    ),
+    (
+        "io-linearization-seed on a profiled rrt path",
+        "rrt",
+        "kind = \"io-linearization-seed\"\n",
+    ),
+    (
+        "io-linearization (corrected)",
+        "rrt",
+        "kind = \"io-linearization\"\n",
+    ),
+    ("kanayama", "rrt", "kind = \"kanayama\"\n"),
+];
+
+/// `cargo xtask controllers`: the markdown table of every controller, side by side.
+fn controllers(args: &[String]) -> anyhow::Result<String> {
+    let bin = diffbot()?;
+    let seeds = range(&arg_value(args, "--seeds").unwrap_or_else(|| "1..20".into()))?;
+    let work = root().join("out/controllers");
+    std::fs::create_dir_all(&work)?;
+    let mut table = String::from(
+        "| scenario | backend | controller | runs reached | peak error max | mean error median | final error max | abs. final heading max | ω variation per m, median | min clearance |\n|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for (name, file) in scenarios("seed-")? {
+        let base = std::fs::read_to_string(&file)?;
+        for backend in BACKENDS {
+            for (k, (label, planner, controller)) in CONTROLLERS.iter().enumerate() {
+                let scenario = work.join(format!("{name}-{k}.toml"));
+                let text = if controller.is_empty() {
+                    base.clone()
+                } else {
+                    format!("{base}\n[controller]\n{controller}")
+                };
+                std::fs::write(&scenario, text)?;
+                let mut cols: [Vec<f64>; 6] = Default::default();
+                let (mut runs, mut good) = (0, 0);
+                for seed in seeds.clone() {
+                    let dir = work.join(format!("{name}-{backend}-{k}-{seed}"));
+                    let r = step(
+                        &bin,
+                        &[
+                            "run",
+                            &scenario.display().to_string(),
+                            "--out",
+                            &dir.display().to_string(),
+                            "--seed",
+                            &seed.to_string(),
+                            "--sim",
+                            backend,
+                            "--planner",
+                            planner,
+                        ],
+                    )?;
+                    if r.code == 2 {
+                        bail!("{name} {label}: {}", r.stderr);
+                    }
+                    if !dir.join(format!("{name}.summary.json")).exists() {
+                        continue; // no path for this seed
+                    }
+                    runs += 1;
+                    good += usize::from(r.code == 0);
+                    let v = summary_of(&dir, &name)?;
+                    let f = |key: &str| v[key].as_f64().unwrap_or(f64::NAN);
+                    for (c, x) in cols.iter_mut().zip([
+                        f("peak_position_error"),
+                        f("mean_position_error"),
+                        f("final_position_error"),
+                        f("final_heading_error").abs(),
+                        f("omega_variation_per_metre"),
+                        f("min_clearance"),
+                    ]) {
+                        c.push(x);
+                    }
+                }
+                let max = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
+                let min = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::min);
+                let [peak, mean, fin, head, tv, clear] = &mut cols;
+                table.push_str(&format!(
+                    "| {name} | {backend} | {label} | {good}/{runs} | {:.3} m | {:.4} m | {:.4} m | {:.3} rad | {:.2} rad/m | {:.3} m |\n",
+                    max(peak),
+                    median(mean),
+                    max(fin),
+                    max(head),
+                    median(tv),
+                    min(clear)
+                ));
+            }
+        }
+    }
+    Ok(table)
 }
 
 fn plan_all(args: &[String]) -> anyhow::Result<bool> {
@@ -645,9 +752,13 @@ fn main() -> std::process::ExitCode {
         Some("demo") => demo(&args),
         Some("stats") => stats(&args),
         Some("report") => report_page(),
+        Some("controllers") => controllers(&args).map(|t| {
+            print!("{t}");
+            true
+        }),
         _ => {
             eprintln!(
-                "usage: cargo xtask <plan [--seed N] | track | demo [--seed N] | stats [--seeds A..B] [--track-seeds A..B] | report>"
+                "usage: cargo xtask <plan [--seed N] | track | demo [--seed N] | stats [--seeds A..B] [--track-seeds A..B] | report | controllers [--seeds A..B]>"
             );
             return std::process::ExitCode::from(2);
         }
