@@ -613,7 +613,7 @@ fn report_page() -> anyhow::Result<bool> {
 }
 
 /// Controllers compared (issue 5): (label, planner, `[controller]` table).
-const CONTROLLERS: [(&str, &str, &str); 4] = [
+const CONTROLLERS: [(&str, &str, &str); 5] = [
     (
         "seed profile (rrt-seed, report's controller)",
         "rrt-seed",
@@ -630,6 +630,7 @@ const CONTROLLERS: [(&str, &str, &str); 4] = [
         "kind = \"io-linearization\"\n",
     ),
     ("kanayama", "rrt", "kind = \"kanayama\"\n"),
+    ("regulated pure pursuit", "rrt", "kind = \"pure-pursuit\"\n"),
 ];
 
 /// `cargo xtask controllers`: the markdown table of every controller, side by side.

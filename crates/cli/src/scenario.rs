@@ -671,10 +671,11 @@ fn parse_controller(top: &Fields<'_>) -> Result<Tracker, ScenarioError> {
         None | Some("io-linearization-seed") => Tracker::SEED,
         Some("io-linearization") => Tracker::CORRECTED,
         Some("kanayama") => Tracker::KANAYAMA,
+        Some("pure-pursuit") => Tracker::PURE_PURSUIT,
         Some(other) => {
             return Err(c.error(
                 "kind",
-                format!("unknown controller {other:?} (io-linearization-seed, io-linearization, kanayama)"),
+                format!("unknown controller {other:?} (io-linearization-seed, io-linearization, kanayama, pure-pursuit)"),
             ));
         }
     };
@@ -704,6 +705,14 @@ fn parse_controller(top: &Fields<'_>) -> Result<Tracker, ScenarioError> {
                 k1: c.positive("io_k1", Some(io.k1))?,
                 k2: c.positive("io_k2", Some(io.k2))?,
             })
+        }
+        Law::PurePursuit(p) => {
+            for key in ["io_k1", "io_k2", "b", "b_min", "kx", "ky", "ktheta"] {
+                if c.table.contains_key(key) {
+                    return Err(c.error(key, "is not a setting of kind = \"pure-pursuit\""));
+                }
+            }
+            Law::PurePursuit(p)
         }
         Law::Kanayama(k) => {
             for key in ["io_k1", "io_k2", "b", "b_min"] {

@@ -130,6 +130,66 @@ impl Kanayama {
     }
 }
 
+/// Regulated pure pursuit (Macenski et al., "Regulated pure pursuit for robot path
+/// tracking", Autonomous Robots 2023 — Nav2's controller on TurtleBots), adapted to a
+/// timed reference: the carrot is the reference pose `lookahead_time` seconds ahead
+/// (but at least `min_lookahead` metres), the curvature to reach it is κ = 2 y / ℓ² with
+/// (x, y) the carrot in the robot's frame and ℓ its distance, and the speed is the
+/// reference's plus `kx` times the along-track error (to stay on schedule), *regulated*
+/// down on tight curves (radius below `min_radius`). ω = κ v.
+///
+/// It follows the path's shape rather than its timing, so it lags a time-indexed
+/// reference more than the tracking laws; it never needs the reference heading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PurePursuit {
+    /// How far ahead in time the carrot is (s).
+    pub lookahead_time: f64,
+    /// Shortest carrot distance (m).
+    pub min_lookahead: f64,
+    /// Along-track gain (1/s).
+    pub kx: f64,
+    /// Curvature radius below which the speed is scaled down (m).
+    pub min_radius: f64,
+}
+
+impl PurePursuit {
+    /// 0.6 s ahead (16 cm at full speed), at least 12 cm; k_x = 1.5 /s; slowing below 0.3 m
+    /// radius, Nav2's default regulation radius for small robots.
+    pub const DEFAULT: Self = Self {
+        lookahead_time: 0.6,
+        min_lookahead: 0.12,
+        kx: 1.5,
+        min_radius: 0.3,
+    };
+
+    /// The command at time `t` from `pose` along `path`.
+    pub fn command(&self, pose: Pose, path: &Path, t: f64) -> Command {
+        let now = path.reference_at(t);
+        let mut ahead = self.lookahead_time;
+        let mut carrot = path.reference_at(t + ahead).pose;
+        // Push the carrot out to the minimum distance (or the end of the path).
+        while carrot.distance(&pose) < self.min_lookahead && t + ahead < path.duration() {
+            ahead += 0.1;
+            carrot = path.reference_at(t + ahead).pose;
+        }
+        let (s, c) = pose.theta.sin_cos();
+        let (dx, dy) = (carrot.x - pose.x, carrot.y - pose.y);
+        let (x, y) = (c * dx + s * dy, -s * dx + c * dy);
+        let l2 = x * x + y * y;
+        if l2 < 1e-12 {
+            return Command::ZERO;
+        }
+        let kappa = 2.0 * y / l2;
+        let r = now.pose;
+        let ex = c * (r.x - pose.x) + s * (r.y - pose.y);
+        let mut v = (now.command.v + self.kx * ex).max(0.0);
+        if kappa.abs() * self.min_radius > 1.0 {
+            v /= kappa.abs() * self.min_radius;
+        }
+        Command::new(v, kappa * v)
+    }
+}
+
 /// The path-tracking law of a [`Tracker`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Law {
@@ -137,6 +197,8 @@ pub enum Law {
     IoLinearization(IoLinearization),
     /// Kanayama's nonlinear tracking law.
     Kanayama(Kanayama),
+    /// Regulated pure pursuit.
+    PurePursuit(PurePursuit),
 }
 
 /// How the tracker chooses b, the distance of point B ahead of the axle.
@@ -345,6 +407,17 @@ impl Tracker {
         tolerance: GoalTolerance::FINE,
     };
 
+    /// Regulated pure pursuit with curve-keeping saturation and the fine stop rule.
+    pub const PURE_PURSUIT: Self = Self {
+        law: Law::PurePursuit(PurePursuit::DEFAULT),
+        b: PointB::Fixed(0.1),
+        target: Target::ReferencePose,
+        saturation: Saturation::Scale,
+        align_in_place: true,
+        posture: PostureRegulator::SEED,
+        tolerance: GoalTolerance::FINE,
+    };
+
     /// The posture-phase command from `pose` towards `goal`.
     pub fn regulate(&self, pose: Pose, goal: Pose) -> Command {
         if self.align_in_place && pose.distance(&goal) <= self.tolerance.position {
@@ -357,6 +430,7 @@ impl Tracker {
     pub fn name(&self) -> &'static str {
         match (self.law, self.target) {
             (Law::Kanayama(_), _) => "kanayama",
+            (Law::PurePursuit(_), _) => "pure-pursuit",
             (Law::IoLinearization(_), Target::NextSample) => "io-linearization-seed",
             (Law::IoLinearization(_), Target::ReferencePose) => "io-linearization",
         }
@@ -374,6 +448,11 @@ impl Tracker {
         let (g1, g2, g3) = match self.law {
             Law::IoLinearization(io) => (("io_k1", io.k1), ("io_k2", io.k2), ("io_k2", io.k2)),
             Law::Kanayama(k) => (("kx", k.kx), ("ky", k.ky), ("ktheta", k.ktheta)),
+            Law::PurePursuit(p) => (
+                ("lookahead_time", p.lookahead_time),
+                ("min_lookahead", p.min_lookahead),
+                ("min_radius", p.min_radius),
+            ),
         };
         for (field, value) in [
             g1,
@@ -409,6 +488,7 @@ impl Tracker {
         let b = self.b.at(path, reference.segment);
         let io = match self.law {
             Law::Kanayama(k) => return (reference, 0.0, k.command(pose, &reference)),
+            Law::PurePursuit(p) => return (reference, 0.0, p.command(pose, path, t)),
             Law::IoLinearization(io) => io,
         };
         let command = match self.target {

@@ -52,6 +52,7 @@ fn trackers() -> Vec<(&'static str, Tracker)> {
     vec![
         ("kanayama", Tracker::KANAYAMA),
         ("io-linearization", Tracker::CORRECTED),
+        ("pure-pursuit", Tracker::PURE_PURSUIT),
     ]
 }
 
@@ -91,6 +92,16 @@ fn straight_line_circle_and_figure_eight() {
             }
         }
     }
+}
+
+#[test]
+fn the_reports_controller_does_not_converge_this_far() {
+    // The comparison that keeps the test above honest: the seed controller, with b the
+    // 1.5 cm sample spacing and a next-sample target, ends centimetres off the same line.
+    let start = Pose::new(2.0, 2.0, 0.3);
+    let line = reference(start, 30.0, |_| Command::new(0.15, 0.0));
+    let e = late_error(&Tracker::SEED, &line, Pose::new(2.1, 1.9, 0.6));
+    assert!(e > 5e-3, "{e}");
 }
 
 #[test]
