@@ -527,3 +527,51 @@ fn new_planners_run_end_to_end_with_the_accurate_controller() {
             .unwrap();
     assert_eq!(s["controller"], "io-linearization-seed");
 }
+
+#[test]
+fn compare_draws_one_line_per_controller() {
+    let dir = Dir::new();
+    let mut tracks = Vec::new();
+    for kind in ["io-linearization-seed", "kanayama", "pure-pursuit"] {
+        let text = std::fs::read_to_string(scenario("seed-2")).unwrap()
+            + &format!("\n[controller]\nkind = \"{kind}\"\n");
+        dir.write(&format!("{kind}.toml"), &text);
+        let r = diffbot(
+            &dir,
+            &[
+                &"run",
+                &format!("{kind}.toml"),
+                &"--out",
+                &kind,
+                &"--planner",
+                &"rrt",
+                &"--seed",
+                &"2",
+            ],
+        );
+        assert_code!(r, 0);
+        tracks.push(format!("{kind}={kind}/seed-2.track.csv"));
+    }
+    let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![&"compare", &"kanayama.toml"];
+    for t in &tracks {
+        args.push(t);
+    }
+    args.extend([&"--out" as &dyn AsRef<std::ffi::OsStr>, &"cmp"]);
+    let r = diffbot(&dir, &args);
+    assert_code!(r, 0);
+    let svg = std::fs::read_to_string(dir.path("cmp/seed-2.10-controllers.svg")).unwrap();
+    for kind in ["io-linearization-seed", "kanayama", "pure-pursuit"] {
+        assert!(svg.contains(kind), "the legend names {kind}");
+    }
+    let r = diffbot(
+        &dir,
+        &[
+            &"compare",
+            &"kanayama.toml",
+            &"no-equals-sign",
+            &"--out",
+            &"cmp2",
+        ],
+    );
+    assert_code!(r, 2);
+}

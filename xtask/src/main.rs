@@ -574,6 +574,32 @@ fn report_page() -> anyhow::Result<bool> {
         Every row but the first plans with `rrt` and its velocity profile.\n\n");
     page.push_str(&controllers(&["--seeds".into(), "1..20".into()])?);
     page.push('\n');
+    // The comparison figure: seed 1 of each scenario, kinematic backend, every controller.
+    for (name, _) in scenarios("seed-")? {
+        let cwork = root().join("out/controllers");
+        let mut args = vec![
+            "compare".to_string(),
+            root()
+                .join("scenarios")
+                .join(format!("{name}.toml"))
+                .display()
+                .to_string(),
+        ];
+        for (k, (label, _, _)) in CONTROLLERS.iter().enumerate() {
+            let track = cwork.join(format!("{name}-kinematic-{k}-2/{name}.track.csv"));
+            if track.exists() {
+                args.push(format!("{label}={}", track.display()));
+            }
+        }
+        args.extend(["--out".into(), figures.display().to_string()]);
+        let r = step(&bin, &args.iter().map(String::as_str).collect::<Vec<_>>())?;
+        if r.code != 0 {
+            bail!("compare: {}", r.stderr);
+        }
+        let _ = std::fs::remove_file(figures.join(format!("{name}.10-controllers.svg")));
+        page.push_str(&format!("![{name}: position error by controller, planner seed 2, kinematic backend](results/{name}.10-controllers.png)\n"));
+    }
+    page.push('\n');
 
     // Planners (issue 4): the benchmark table and the paths of every planner.
     let bench_dir = work.join("bench");

@@ -266,6 +266,7 @@ pub fn bench(
             path: None,
             track: None,
             comparison: &paths,
+            controllers: &[],
         };
         // Only the comparison figure: the scenario figure is left to `diffbot run`.
         for f in figures.write(out, &format!("bench-{}", s.name))? {

@@ -303,6 +303,7 @@ fn draw(s: &Scenario, dir: &FsPath, stem: &str) -> anyhow::Result<Vec<PathBuf>> 
         path: path.as_ref(),
         track: track.as_ref(),
         comparison: &[],
+        controllers: &[],
     };
     Ok(figures.write(dir, stem)?)
 }
@@ -326,6 +327,41 @@ pub fn limits(s: &Scenario) -> plot::Limits {
         v_max: s.robot.v_max,
         omega_max: s.robot.omega_max,
     }
+}
+
+/// `diffbot compare`.
+pub fn compare(file: &FsPath, tracks: &[String], out: &FsPath) -> anyhow::Result<ExitCode> {
+    let s = load(file)?;
+    let mut logs = Vec::with_capacity(tracks.len());
+    for spec in tracks {
+        let (label, path) = spec
+            .split_once('=')
+            .with_context(|| format!("{spec}: expected LABEL=TRACK.csv"))?;
+        let text = std::fs::read_to_string(path).with_context(|| format!("{path}: cannot read"))?;
+        let track =
+            plot::Track::from_csv(&text).with_context(|| format!("{path}: not a track log"))?;
+        logs.push((label.to_string(), track));
+    }
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("{}: cannot create the output folder", out.display()))?;
+    let figures = plot::Figures {
+        scene: scene(&s),
+        limits: limits(&s),
+        tree: None,
+        path: None,
+        track: None,
+        comparison: &[],
+        controllers: &logs,
+    };
+    for f in figures.write(out, &file_stem(&s.name))? {
+        if f.to_string_lossy().contains("10-controllers") {
+            println!("{}", f.display());
+        } else {
+            // Only the comparison was asked for.
+            let _ = std::fs::remove_file(f);
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 /// `diffbot plot`.

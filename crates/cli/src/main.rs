@@ -87,6 +87,17 @@ enum Command {
         #[arg(long)]
         jobs: Option<usize>,
     },
+    /// Draw the position errors of several track logs (one per controller) in one figure.
+    Compare {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Track logs as LABEL=FILE.
+        #[arg(required = true)]
+        tracks: Vec<String>,
+        /// Output folder for NAME.10-controllers.svg/.png.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Draw the figures of an earlier run from the files in its folder.
     Plot {
         /// Scenario file (TOML).
@@ -187,6 +198,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             sim.map(Into::into),
         ),
         Command::Plot { scenario, dir } => commands::plot(&scenario, &dir),
+        Command::Compare {
+            scenario,
+            tracks,
+            out,
+        } => commands::compare(&scenario, &tracks, &out),
         Command::Bench {
             scenarios,
             planners,

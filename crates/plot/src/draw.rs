@@ -51,6 +51,9 @@ pub struct Figures<'a> {
     pub track: Option<&'a Track>,
     /// Paths of several planners to draw together (figure 9, `N.9-planners`).
     pub comparison: &'a [(String, Path)],
+    /// Track logs of several controllers whose position errors are drawn together
+    /// (figure 10, `N.10-controllers`).
+    pub controllers: &'a [(String, Track)],
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -64,10 +67,11 @@ enum Kind {
     DrivingVelocity,
     SteeringVelocity,
     Comparison,
+    Controllers,
 }
 
 impl Kind {
-    const ALL: [Kind; 9] = [
+    const ALL: [Kind; 10] = [
         Kind::Scenario,
         Kind::Tree,
         Kind::Path,
@@ -77,6 +81,7 @@ impl Kind {
         Kind::DrivingVelocity,
         Kind::SteeringVelocity,
         Kind::Comparison,
+        Kind::Controllers,
     ];
 
     fn file(self) -> &'static str {
@@ -90,6 +95,7 @@ impl Kind {
             Kind::DrivingVelocity => "7-driving-velocity",
             Kind::SteeringVelocity => "8-steering-velocity",
             Kind::Comparison => "9-planners",
+            Kind::Controllers => "10-controllers",
         }
     }
 }
@@ -136,6 +142,7 @@ impl Figures<'_> {
             Kind::Tree => self.tree.is_some(),
             Kind::Path => self.path.is_some(),
             Kind::Comparison => !self.comparison.is_empty(),
+            Kind::Controllers => !self.controllers.is_empty(),
             Kind::Trajectory
             | Kind::PositionError
             | Kind::HeadingError
@@ -426,6 +433,9 @@ impl Figures<'_> {
     }
 
     fn draw_series<DB: DrawingBackend>(&self, kind: Kind, root: &Area<DB>) -> Result<(), String> {
+        if kind == Kind::Controllers {
+            return self.draw_controllers(root);
+        }
         let Some(track) = self.track else {
             return Ok(());
         };
@@ -545,6 +555,79 @@ impl Figures<'_> {
             ))))
             .label(format!("limits ±{l}"))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PATH.stroke_width(1)));
+        }
+        tri!(
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+        );
+        Ok(())
+    }
+}
+
+impl Figures<'_> {
+    /// Position error against time, one line per controller (log scale would hide the
+    /// seed controller's size; a linear axis up to the largest error shows both).
+    fn draw_controllers<DB: DrawingBackend>(&self, root: &Area<DB>) -> Result<(), String> {
+        const COLOURS: [RGBColor; 6] = [
+            PATH,
+            TRUTH,
+            ODOM,
+            RGBColor(150, 60, 180),
+            RGBColor(230, 140, 20),
+            RGBColor(20, 160, 170),
+        ];
+        let t_end = self
+            .controllers
+            .iter()
+            .filter_map(|(_, t)| t.t.last().copied())
+            .fold(1e-3, f64::max);
+        let hi = self
+            .controllers
+            .iter()
+            .flat_map(|(_, t)| t.position_error.iter().copied())
+            .fold(1e-6, f64::max)
+            * 1.08;
+        let mut chart = tri!(
+            ChartBuilder::on(root)
+                .caption(
+                    format!("{}: position error by controller", self.scene.name),
+                    ("sans-serif", 20)
+                )
+                .margin(15)
+                .x_label_area_size(40)
+                .y_label_area_size(60)
+                .build_cartesian_2d(0.0..t_end, 0.0..hi)
+        );
+        tri!(
+            chart
+                .configure_mesh()
+                .x_desc("t (s)")
+                .y_desc("position error (m)")
+                .light_line_style(RGBColor(235, 235, 235))
+                .draw()
+        );
+        for (k, (name, track)) in self.controllers.iter().enumerate() {
+            let colour = COLOURS[k % COLOURS.len()];
+            let mean =
+                track.position_error.iter().sum::<f64>() / track.position_error.len().max(1) as f64;
+            let points: Vec<(f64, f64)> = track
+                .t
+                .iter()
+                .copied()
+                .zip(track.position_error.iter().copied())
+                .collect();
+            tri!(chart.draw_series(std::iter::once(PathElement::new(
+                points,
+                colour.stroke_width(1)
+            ))))
+            .label(format!("{name} (mean {mean:.4} m)"))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+            });
         }
         tri!(
             chart
