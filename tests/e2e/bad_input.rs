@@ -201,7 +201,19 @@ fn broken_path_files() {
         .collect();
     rejects_path(&dir, &shifted, "scenario's start");
     // Rows whose (v, ω) do not carry them to the next row.
-    let fast = good.replacen(",0.26,0\n", ",0.13,0\n", 1);
+    // Halve one row's speed: it no longer reaches the next row.
+    let fast: String = good
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i != 10 {
+                return format!("{l}\n");
+            }
+            let mut f: Vec<String> = l.split(',').map(str::to_string).collect();
+            f[4] = (f[4].parse::<f64>().unwrap() / 2.0).to_string();
+            format!("{}\n", f.join(","))
+        })
+        .collect();
     assert_ne!(fast, good);
     rejects_path(&dir, &fast, "not a unicycle path");
 }

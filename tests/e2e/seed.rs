@@ -201,6 +201,8 @@ fn the_wheel_limit_is_reported() {
             &scenario("seed-1"),
             &"-o",
             &"p.csv",
+            &"--planner",
+            &"rrt-seed",
             &"--seed",
             &"2",
         ],
@@ -491,7 +493,14 @@ fn new_planners_run_end_to_end_with_the_accurate_controller() {
             &std::fs::read_to_string(dir.path("seed-1.summary.json")).unwrap(),
         )
         .unwrap();
-        assert_eq!(s["controller"], "io-linearization", "{planner}");
+        assert_eq!(s["controller"], "kanayama", "{planner}");
+        // Issue 5's targets on the default kinematic backend: profiled trajectory, Kanayama
+        // tracking, fine stop rule.
+        let f = |k: &str| s[k].as_f64().unwrap();
+        assert!(f("peak_position_error") <= 0.05, "{planner}: {s}");
+        assert!(f("mean_position_error") <= 0.01, "{planner}: {s}");
+        assert!(f("final_position_error") <= 0.005, "{planner}: {s}");
+        assert!(f("final_heading_error").abs() <= 0.021, "{planner}: {s}");
         assert_eq!(s["collided"], false);
         assert!(
             s["min_clearance"].as_f64().unwrap() > 0.03,

@@ -98,7 +98,8 @@ fn range(text: &str) -> anyhow::Result<std::ops::RangeInclusive<u64>> {
     Ok(a.parse()?..=b.parse()?)
 }
 
-/// How many further seeds `demo` tries when the report's planner exhausts its budget. The
+/// How many further seeds `demo` and `report` try when the report's planner exhausts its
+/// budget (the default planner, `rrt`, does not; the report's does at 9 % of seeds). The
 /// planner is incomplete at 10 000 iterations (about 9 % of seeds find nothing, see
 /// `cargo xtask stats`); restarting with the next seed is what its users do by hand.
 const DEMO_RESTARTS: u64 = 5;
@@ -109,6 +110,7 @@ fn plan_one(
     dir: &Path,
     name: &str,
     seed: Option<u64>,
+    planner: Option<&str>,
 ) -> anyhow::Result<Step> {
     std::fs::create_dir_all(dir)?;
     let path = dir.join(format!("{name}.path.csv"));
@@ -122,6 +124,9 @@ fn plan_one(
     args.extend(["--tree".into(), tree.display().to_string()]);
     if let Some(s) = seed {
         args.extend(["--seed".into(), s.to_string()]);
+    }
+    if let Some(p) = planner {
+        args.extend(["--planner".into(), p.to_string()]);
     }
     step(bin, &args.iter().map(String::as_str).collect::<Vec<_>>())
 }
@@ -170,7 +175,7 @@ fn demo(args: &[String]) -> anyhow::Result<bool> {
     for (name, file) in scenarios("seed-")? {
         let dir = root().join("out").join(&name);
         let mut seed = first;
-        let mut planned = plan_one(&bin, &file, &dir, &name, seed)?;
+        let mut planned = plan_one(&bin, &file, &dir, &name, seed, None)?;
         let base = seed.unwrap_or(1);
         let mut tries = 0;
         while planned.code == 1 && tries < DEMO_RESTARTS {
@@ -186,7 +191,7 @@ fn demo(args: &[String]) -> anyhow::Result<bool> {
             tries += 1;
             seed = Some(base + tries);
             eprintln!("{name}: restarting the planner with seed {}", base + tries);
-            planned = plan_one(&bin, &file, &dir, &name, seed)?;
+            planned = plan_one(&bin, &file, &dir, &name, seed, None)?;
         }
         if planned.code != 0 {
             all_ok = false;
@@ -272,6 +277,8 @@ fn stats(args: &[String]) -> anyhow::Result<bool> {
                     &path.display().to_string(),
                     "--seed",
                     &seed.to_string(),
+                    "--planner",
+                    "rrt-seed",
                     "--stats",
                 ],
             )?;
@@ -309,6 +316,8 @@ fn stats(args: &[String]) -> anyhow::Result<bool> {
                     &dir.display().to_string(),
                     "--seed",
                     &seed.to_string(),
+                    "--planner",
+                    "rrt-seed",
                 ],
             )?;
             if r.code == 2 {
@@ -400,7 +409,14 @@ fn report_page() -> anyhow::Result<bool> {
         // The scenario's seed, or the next ones when the report's planner finds nothing.
         let mut seed = 1;
         while seed <= 1 + DEMO_RESTARTS {
-            let probe = plan_one(&bin, &file, &work.join("probe"), &name, Some(seed))?;
+            let probe = plan_one(
+                &bin,
+                &file,
+                &work.join("probe"),
+                &name,
+                Some(seed),
+                Some("rrt-seed"),
+            )?;
             if probe.code == 0 {
                 break;
             }
@@ -441,6 +457,8 @@ fn report_page() -> anyhow::Result<bool> {
                     &dir.display().to_string(),
                     "--seed",
                     &seed.to_string(),
+                    "--planner",
+                    "rrt-seed",
                     "--sim",
                     backend,
                 ],
@@ -509,6 +527,8 @@ fn report_page() -> anyhow::Result<bool> {
                         &dir.display().to_string(),
                         "--seed",
                         &s.to_string(),
+                        "--planner",
+                        "rrt-seed",
                         "--sim",
                         backend,
                     ],
@@ -742,7 +762,14 @@ fn plan_all(args: &[String]) -> anyhow::Result<bool> {
     let seed: Option<u64> = arg_value(args, "--seed").map(|s| s.parse()).transpose()?;
     let mut ok = true;
     for (name, file) in scenarios("")? {
-        let r = plan_one(&bin, &file, &root().join("out").join(&name), &name, seed)?;
+        let r = plan_one(
+            &bin,
+            &file,
+            &root().join("out").join(&name),
+            &name,
+            seed,
+            None,
+        )?;
         print!("{}", r.stdout);
         eprint!("{}", r.stderr);
         ok &= r.code == 0;

@@ -40,7 +40,7 @@ pub struct Scenario {
     pub planner: Config,
     /// Planner seed (`[planner] seed`, default 1).
     pub seed: u64,
-    /// Planner (`[planner] algorithm`, default the report's `rrt-seed`).
+    /// Planner (`[planner] algorithm`, default `rrt`; `rrt-seed` is the report's).
     pub algorithm: Algorithm,
     /// `[planner] smooth` as written, if it was.
     pub smooth_setting: Option<bool>,
@@ -304,7 +304,9 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
         ..Config::seed(&robot)
     };
     let mut seed = 1;
-    let mut algorithm = Algorithm::RrtSeed;
+    // The default is the best pipeline; the report's (`rrt-seed`, with its controller and
+    // flat-out timing: the seed profile) is one setting away.
+    let mut algorithm = Algorithm::Rrt;
     let mut smooth = None;
     let mut profile_setting = None;
     if let Some(p) = top.sub("planner")? {
@@ -645,21 +647,21 @@ fn parse_sim(top: &Fields<'_>, forced: Option<Backend>) -> Result<SimConfig, Sce
     })
 }
 
-/// The controller when the file names none: the report's planner runs with the report's
-/// controller (the seed profile); the other planners' paths run along the C-obstacles'
-/// edges, where the seed controller's 0.2 m errors would touch, so they get the corrected
-/// I/O linearization.
 /// The report's planner drives every motion flat out, as the report did; the others plan
 /// a velocity profile from rest to rest with room to spare for the controller.
 fn default_profile(algorithm: Algorithm) -> Option<Profile> {
     (algorithm != Algorithm::RrtSeed).then_some(Profile::DEFAULT)
 }
 
+/// The controller when the file names none: the report's planner runs with the report's
+/// controller (the seed profile); the other planners' paths run along the C-obstacles'
+/// edges, where the seed controller's 0.2 m errors would touch, so they get the most
+/// accurate tracker measured (`cargo xtask controllers`): Kanayama's.
 fn default_tracker(algorithm: Algorithm) -> Tracker {
     if algorithm == Algorithm::RrtSeed {
         Tracker::SEED
     } else {
-        Tracker::CORRECTED
+        Tracker::KANAYAMA
     }
 }
 
@@ -783,8 +785,12 @@ mod tests {
             assert_eq!(s.start, Pose::new(1.0, 1.0, 0.0));
             assert_eq!(s.goal, Pose::new(9.0, 9.0, 0.0));
             assert_eq!(s.robot, Robot::TURTLEBOT3_WAFFLE);
-            assert_eq!(s.planner, Config::seed(&s.robot));
-            assert_eq!(s.tracker, Tracker::SEED);
+            assert_eq!(s.algorithm, Algorithm::Rrt);
+            assert_eq!(s.tracker, Tracker::KANAYAMA);
+            // The seed profile is the report's planner, controller and timing.
+            let seed = s.clone().with_algorithm(Algorithm::RrtSeed);
+            assert_eq!(seed.planner, Config::seed(&seed.robot));
+            assert_eq!(seed.tracker, Tracker::SEED);
             assert_eq!(s.seed, 1);
         }
     }
