@@ -686,7 +686,7 @@ fn controllers(args: &[String]) -> anyhow::Result<String> {
     let work = root().join("out/controllers");
     std::fs::create_dir_all(&work)?;
     let mut table = String::from(
-        "| scenario | backend | controller | runs reached | peak error max | mean error median | final error max | abs. final heading max | ω variation per m, median | min clearance |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "| scenario | backend | controller | runs reached | peak error max | mean error median | final error max | abs. final heading max | ω variation per m, median | min clearance | odometry drift max |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for (name, file) in scenarios("seed-")? {
         let base = std::fs::read_to_string(&file)?;
@@ -699,7 +699,7 @@ fn controllers(args: &[String]) -> anyhow::Result<String> {
                     format!("{base}\n[controller]\n{controller}")
                 };
                 std::fs::write(&scenario, text)?;
-                let mut cols: [Vec<f64>; 6] = Default::default();
+                let mut cols: [Vec<f64>; 7] = Default::default();
                 let (mut runs, mut good) = (0, 0);
                 for seed in seeds.clone() {
                     let dir = work.join(format!("{name}-{backend}-{k}-{seed}"));
@@ -735,21 +735,23 @@ fn controllers(args: &[String]) -> anyhow::Result<String> {
                         f("final_heading_error").abs(),
                         f("omega_variation_per_metre"),
                         f("min_clearance"),
+                        f("peak_odometry_drift"),
                     ]) {
                         c.push(x);
                     }
                 }
                 let max = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
                 let min = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::min);
-                let [peak, mean, fin, head, tv, clear] = &mut cols;
+                let [peak, mean, fin, head, tv, clear, drift] = &mut cols;
                 table.push_str(&format!(
-                    "| {name} | {backend} | {label} | {good}/{runs} | {:.3} m | {:.4} m | {:.4} m | {:.3} rad | {:.2} rad/m | {:.3} m |\n",
+                    "| {name} | {backend} | {label} | {good}/{runs} | {:.3} m | {:.4} m | {:.4} m | {:.4} rad | {:.2} rad/m | {:.3} m | {:.4} m |\n",
                     max(peak),
                     median(mean),
                     max(fin),
                     max(head),
                     median(tv),
-                    min(clear)
+                    min(clear),
+                    max(drift)
                 ));
             }
         }
