@@ -74,11 +74,8 @@ impl Motors {
         self.setpoint = self.queue.pop_front().expect("just pushed");
     }
 
-    /// The setpoint the motors are following now.
-    #[cfg_attr(
-        not(test),
-        allow(dead_code, reason = "the dynamic backend's motors read it")
-    )]
+    /// The setpoint the motors are following now (the tests check latency through it).
+    #[cfg(test)]
     pub fn setpoint(&self) -> (f64, f64) {
         self.setpoint
     }
