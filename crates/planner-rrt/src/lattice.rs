@@ -16,6 +16,9 @@
 //!   lower bounds on the remaining length of any lattice path, so the heuristic is
 //!   admissible.
 //!
+//! The search is lazy ([`search_astar::astar_lazy`]): primitives are proposed with their
+//! exact lengths and collision-checked only when A* is about to use one.
+//!
 //! Deterministic: no randomness at all.
 
 use std::cmp::Reverse;
@@ -278,13 +281,20 @@ pub(crate) fn plan(
         nx,
         ny,
     };
-    let edge = |from: Node, to: Node| -> Option<Vec<Segment>> {
-        let (a, b) = (lattice.pose(from), lattice.pose(to));
-        let d = Dubins::shortest(a, b, lattice.rho)?;
-        let segs = dubins_segments(&d);
-        segments_free(lattice.world, lattice.radius, a, &segs).map(|_| segs)
+    // The exact curve of an edge: a primitive between lattice states, else a Dubins curve.
+    let curve = |from: Node, to: Node| -> Option<Vec<Segment>> {
+        if let (Node::State(i0, j0, h0), Node::State(i1, j1, h1)) = (from, to) {
+            return lattice.primitives[h0 as usize]
+                .iter()
+                .find(|p| p.dx == i1 - i0 && p.dy == j1 - j0 && p.heading == h1)
+                .map(|p| p.segments.clone());
+        }
+        Dubins::shortest(lattice.pose(from), lattice.pose(to), lattice.rho)
+            .map(|d| dubins_segments(&d))
     };
     let mut expansions = 0usize;
+    // Edges are proposed with their exact lengths and checked for collision only when A*
+    // is about to use one (lazy A*): most proposed primitives are never used.
     let successors = |node: &Node| -> Vec<(Node, OrderedFloat<f64>)> {
         expansions += 1;
         let mut out = Vec::new();
@@ -295,9 +305,9 @@ pub(crate) fn plan(
         // The analytic expansion: near the goal, or every 8th expansion.
         if *node != Node::Goal
             && (here.distance(&lattice.goal) < 2.0 || expansions % 8 == 1)
-            && let Some(segs) = edge(*node, Node::Goal)
+            && let Some(d) = Dubins::shortest(here, lattice.goal, lattice.rho)
         {
-            out.push((Node::Goal, OrderedFloat(length(&segs))));
+            out.push((Node::Goal, OrderedFloat(d.length())));
         }
         match *node {
             Node::Goal => {}
@@ -312,37 +322,24 @@ pub(crate) fn plan(
                         for h in 0..cfg.headings as u16 {
                             let to = Node::State(i, j, h);
                             let p = lattice.pose(to);
-                            if p.distance(&here) < 0.5 * cfg.cell {
+                            if p.distance(&here) < 0.5 * cfg.cell || !world.contains(p.x, p.y) {
                                 continue;
                             }
                             let Some(d) = Dubins::shortest(here, p, lattice.rho) else {
                                 continue;
                             };
-                            if d.length() > 1.5 * p.distance(&here) + lattice.rho {
-                                continue;
-                            }
-                            let segs = dubins_segments(&d);
-                            if segments_free(lattice.world, lattice.radius, here, &segs).is_some() {
-                                out.push((to, OrderedFloat(length(&segs))));
+                            if d.length() <= 1.5 * p.distance(&here) + lattice.rho {
+                                out.push((to, OrderedFloat(d.length())));
                             }
                         }
                     }
                 }
             }
             Node::State(i, j, h) => {
-                // A primitive shorter than the clearance here cannot reach anything.
-                let clearance =
-                    world.clearance(here.x, here.y, lattice.radius) - geometry::CONTACT_EPS;
                 for prim in &lattice.primitives[h as usize] {
                     let to = Node::State(i + prim.dx, j + prim.dy, prim.heading);
                     let p = lattice.pose(to);
-                    if !world.contains(p.x, p.y) {
-                        continue;
-                    }
-                    if prim.length < clearance
-                        || segments_free(lattice.world, lattice.radius, here, &prim.segments)
-                            .is_some()
-                    {
+                    if world.contains(p.x, p.y) {
                         out.push((to, OrderedFloat(prim.length)));
                     }
                 }
@@ -350,9 +347,22 @@ pub(crate) fn plan(
         }
         out
     };
-    let (found, _) = search_astar::astar_with_stats(
+    let valid = |from: &Node, to: &Node| -> bool {
+        let a = lattice.pose(*from);
+        // A curve shorter than the clearance at its start cannot reach anything.
+        let clearance = world.clearance(a.x, a.y, lattice.radius) - geometry::CONTACT_EPS;
+        match curve(*from, *to) {
+            Some(segs) => {
+                length(&segs) < clearance
+                    || segments_free(lattice.world, lattice.radius, a, &segs).is_some()
+            }
+            None => false,
+        }
+    };
+    let (found, _) = search_astar::astar_lazy(
         &Node::Start,
         successors,
+        valid,
         |n| OrderedFloat(lattice.heuristic(*n)),
         |n| *n == Node::Goal,
     );
@@ -371,22 +381,7 @@ pub(crate) fn plan(
         length: 0.0,
     }];
     for w in nodes.windows(2) {
-        let segs = match w[0] {
-            Node::State(_, _, h) if w[1] != Node::Goal => {
-                let Node::State(i1, j1, h1) = w[1] else {
-                    unreachable!("states follow states")
-                };
-                let Node::State(i0, j0, _) = w[0] else {
-                    unreachable!()
-                };
-                lattice.primitives[h as usize]
-                    .iter()
-                    .find(|p| p.dx == i1 - i0 && p.dy == j1 - j0 && p.heading == h1)
-                    .map(|p| p.segments.clone())
-                    .expect("the edge came from this primitive")
-            }
-            _ => edge(w[0], w[1]).expect("the edge was checked when it was generated"),
-        };
+        let segs = curve(w[0], w[1]).expect("the edge was checked when A* used it");
         let l = length(&segs);
         let parent = tree.len() - 1;
         tree.push(TreeNode {

@@ -275,3 +275,160 @@ mod tests {
         );
     }
 }
+
+/// Lazy A*: like [`astar_with_stats`], but an edge's validity is checked only when the
+/// search is about to commit to it — when its target comes off the open list — by
+/// `valid(from, to)`. Successors are proposed optimistically with their exact costs.
+/// Where validity is expensive (a collision check per motion) and most proposed edges are
+/// never used, this checks far fewer of them, and the result is the same: the cheapest
+/// path made of valid edges (same contracts as [`astar`]).
+///
+/// Every proposed edge gets its own open-list entry (none is pruned when pushed), so an
+/// edge found invalid never hides a valid alternative.
+pub fn astar_lazy<N, C, FN, IN, FV, FH, FS>(
+    start: &N,
+    mut successors: FN,
+    mut valid: FV,
+    mut heuristic: FH,
+    mut success: FS,
+) -> (Option<(Vec<N>, C)>, Stats)
+where
+    N: Eq + Hash + Clone,
+    C: Cost,
+    FN: FnMut(&N) -> IN,
+    IN: IntoIterator<Item = (N, C)>,
+    FV: FnMut(&N, &N) -> bool,
+    FH: FnMut(&N) -> C,
+    FS: FnMut(&N) -> bool,
+{
+    let mut nodes: Vec<N> = vec![start.clone()];
+    let mut index: HashMap<N, usize> = HashMap::from([(start.clone(), 0)]);
+    // Per node: the g and parent it was closed with, once it is.
+    let mut closed: Vec<Option<(C, usize)>> = vec![None];
+    // Open entries carry their own parent: (f, g, order, node, parent).
+    let mut open = BinaryHeap::new();
+    let mut parents: Vec<usize> = Vec::new();
+    let mut order = 0;
+    open.push(Open {
+        f: heuristic(start),
+        g: C::default(),
+        order,
+        index: 0,
+    });
+    parents.push(usize::MAX);
+    let mut stats = Stats {
+        expanded: 0,
+        discovered: 1,
+    };
+    while let Some(Open {
+        g,
+        index: i,
+        order: o,
+        ..
+    }) = open.pop()
+    {
+        if closed[i].is_some_and(|(gc, _)| gc <= g) {
+            continue;
+        }
+        let parent = parents[o];
+        if parent != usize::MAX && !valid(&nodes[parent], &nodes[i]) {
+            continue;
+        }
+        closed[i] = Some((g, parent));
+        if success(&nodes[i]) {
+            let mut path = vec![nodes[i].clone()];
+            let mut k = i;
+            while let Some((_, p)) = closed[k] {
+                if p == usize::MAX {
+                    break;
+                }
+                path.push(nodes[p].clone());
+                k = p;
+            }
+            path.reverse();
+            return (Some((path, g)), stats);
+        }
+        stats.expanded += 1;
+        let here = nodes[i].clone();
+        for (next, cost) in successors(&here) {
+            let g_next = g + cost;
+            let j = match index.entry(next) {
+                Entry::Vacant(e) => {
+                    let j = nodes.len();
+                    nodes.push(e.key().clone());
+                    e.insert(j);
+                    closed.push(None);
+                    stats.discovered += 1;
+                    j
+                }
+                Entry::Occupied(e) => *e.get(),
+            };
+            if closed[j].is_some_and(|(gc, _)| gc <= g_next) {
+                continue;
+            }
+            order += 1;
+            parents.push(i);
+            let f = g_next + heuristic(&nodes[j]);
+            open.push(Open {
+                f,
+                g: g_next,
+                order,
+                index: j,
+            });
+        }
+    }
+    (None, stats)
+}
+
+#[cfg(test)]
+mod lazy_tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(400))]
+        /// Lazy A* with some edges invalid equals eager A* on the graph without them.
+        #[test]
+        fn lazy_equals_eager_without_the_invalid_edges(
+            n in 2usize..25,
+            edges in proptest::collection::vec((0usize..25, 0usize..25, 0u64..20, proptest::bool::weighted(0.7)), 0..100),
+        ) {
+            let mut all = vec![Vec::new(); n];
+            let mut good = vec![Vec::new(); n];
+            let mut ok = std::collections::HashSet::new();
+            for (a, b, c, v) in edges {
+                let (a, b) = (a % n, b % n);
+                all[a].push((b, c));
+                if v {
+                    good[a].push((b, c));
+                    ok.insert((a, b, c));
+                }
+            }
+            // Validity is per (from, to): an edge pair is valid if its cheapest copy is.
+            let valid_pair = |a: usize, b: usize| {
+                let cheapest = all[a].iter().filter(|e| e.0 == b).map(|e| e.1).min();
+                cheapest.is_some_and(|c| ok.contains(&(a, b, c)))
+            };
+            // The eager graph keeps, for each pair, only its cheapest copy if that is valid.
+            let eager_adj: Vec<Vec<(usize, u64)>> = (0..n).map(|a| {
+                let mut m: std::collections::BTreeMap<usize, u64> = Default::default();
+                for &(b, c) in &all[a] { let e = m.entry(b).or_insert(c); *e = (*e).min(c); }
+                m.into_iter().filter(|&(b, _)| valid_pair(a, b)).collect()
+            }).collect();
+            let lazy_adj: Vec<Vec<(usize, u64)>> = (0..n).map(|a| {
+                let mut m: std::collections::BTreeMap<usize, u64> = Default::default();
+                for &(b, c) in &all[a] { let e = m.entry(b).or_insert(c); *e = (*e).min(c); }
+                m.into_iter().collect()
+            }).collect();
+            let t = n - 1;
+            let eager = astar(&0usize, |&u| eager_adj[u].clone(), |_| 0u64, |&u| u == t).map(|(_, c)| c);
+            let (lazy, _) = astar_lazy(&0usize, |&u| lazy_adj[u].clone(), |&a, &b| valid_pair(a, b), |_| 0u64, |&u| u == t);
+            prop_assert_eq!(lazy.as_ref().map(|(_, c)| *c), eager);
+            if let Some((path, _)) = lazy {
+                for w in path.windows(2) {
+                    prop_assert!(valid_pair(w[0], w[1]), "the path uses only valid edges");
+                }
+            }
+        }
+    }
+}
