@@ -307,29 +307,12 @@ fn stats(args: &[String]) -> anyhow::Result<bool> {
         let (mut reached, mut tried) = (0, 0);
         for seed in track_seeds.clone() {
             let dir = tmp.join(format!("{name}-run-{seed}"));
-            let r = step(
-                &bin,
-                &[
-                    "run",
-                    &file.display().to_string(),
-                    "--out",
-                    &dir.display().to_string(),
-                    "--seed",
-                    &seed.to_string(),
-                    "--planner",
-                    "rrt-seed",
-                ],
-            )?;
-            if r.code == 2 {
-                bail!("{name} seed {seed}: {}", r.stderr);
-            }
-            let summary = dir.join(format!("{name}.summary.json"));
-            if !summary.exists() {
+            let Some((code, s)) = run_case(&bin, &file, &dir, &name, seed, "rrt-seed", None)?
+            else {
                 continue; // no path for this seed
-            }
+            };
             tried += 1;
-            reached += usize::from(r.code == 0);
-            let s: Value = serde_json::from_str(&std::fs::read_to_string(summary)?)?;
+            reached += usize::from(code == 0);
             let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
             peak.push(f("peak_position_error"));
             mean.push(f("mean_position_error"));
@@ -381,6 +364,47 @@ latency and 4096-tick encoders. *dynamic*: rapier2d rigid body with slipping tyr
 encoders. *worn tyres*: the dynamic backend with tyre radii 0.3 % over and 0.2 % under the \
 nominal radius odometry uses; the controller stops where odometry says the goal is, and the \
 truth is elsewhere.\n\n";
+
+/// One `diffbot run` of `scenario` into `dir` with the given seed, planner and (optional)
+/// backend: `None` when the planner found no path, else the exit code and the summary.
+/// Bad input (exit 2) is an error.
+fn run_case(
+    bin: &Path,
+    scenario: &Path,
+    dir: &Path,
+    name: &str,
+    seed: u64,
+    planner: &str,
+    backend: Option<&str>,
+) -> anyhow::Result<Option<(i32, Value)>> {
+    let (scenario, dir, seed) = (
+        scenario.display().to_string(),
+        dir.display().to_string(),
+        seed.to_string(),
+    );
+    let mut args = vec![
+        "run",
+        &scenario,
+        "--out",
+        &dir,
+        "--seed",
+        &seed,
+        "--planner",
+        planner,
+    ];
+    if let Some(b) = backend {
+        args.extend(["--sim", b]);
+    }
+    let r = step(bin, &args)?;
+    if r.code == 2 {
+        bail!("{name}, seed {seed}, {planner}: {}", r.stderr);
+    }
+    let out = Path::new(&dir);
+    if !out.join(format!("{name}.summary.json")).exists() {
+        return Ok(None);
+    }
+    Ok(Some((r.code, summary_of(out, name)?)))
+}
 
 fn summary_of(dir: &Path, name: &str) -> anyhow::Result<Value> {
     let file = dir.join(format!("{name}.summary.json"));
@@ -448,26 +472,19 @@ fn report_page() -> anyhow::Result<bool> {
                 f
             };
             let dir = work.join(format!("{name}-{key}"));
-            let r = step(
+            let Some((code, s)) = run_case(
                 &bin,
-                &[
-                    "run",
-                    &scenario.display().to_string(),
-                    "--out",
-                    &dir.display().to_string(),
-                    "--seed",
-                    &seed.to_string(),
-                    "--planner",
-                    "rrt-seed",
-                    "--sim",
-                    backend,
-                ],
-            )?;
-            if r.code == 2 {
-                bail!("{name} {label}: {}", r.stderr);
-            }
-            ok &= r.code == 0 || !sim_table.is_empty();
-            let s = summary_of(&dir, &name)?;
+                &scenario,
+                &dir,
+                &name,
+                seed,
+                "rrt-seed",
+                Some(backend),
+            )?
+            else {
+                bail!("{name} {label}: no path for planner seed {seed}");
+            };
+            ok &= code == 0 || !sim_table.is_empty();
             let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
             page.push_str(&format!(
                 "| diffbot, {label} | {:.3} m | {:.3} m | {:.4} m | {:.3} rad | {:.3} m | {:.4} m | {:.4} m/s | {} |\n",
@@ -518,30 +535,13 @@ fn report_page() -> anyhow::Result<bool> {
             let (mut runs, mut good) = (0, 0);
             for s in 1..=20u64 {
                 let dir = work.join(format!("sweep/{name}-{backend}-{s}"));
-                let r = step(
-                    &bin,
-                    &[
-                        "run",
-                        &file.display().to_string(),
-                        "--out",
-                        &dir.display().to_string(),
-                        "--seed",
-                        &s.to_string(),
-                        "--planner",
-                        "rrt-seed",
-                        "--sim",
-                        backend,
-                    ],
-                )?;
-                if r.code == 2 {
-                    bail!("{name} {backend} seed {s}: {}", r.stderr);
-                }
-                if !dir.join(format!("{name}.summary.json")).exists() {
+                let Some((code, v)) =
+                    run_case(&bin, &file, &dir, &name, s, "rrt-seed", Some(backend))?
+                else {
                     continue;
-                }
+                };
                 runs += 1;
-                good += usize::from(r.code == 0);
-                let v = summary_of(&dir, &name)?;
+                good += usize::from(code == 0);
                 let f = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
                 for (c, x) in cols.iter_mut().zip([
                     f("peak_position_error"),
@@ -703,30 +703,13 @@ fn controllers(args: &[String]) -> anyhow::Result<String> {
                 let (mut runs, mut good) = (0, 0);
                 for seed in seeds.clone() {
                     let dir = work.join(format!("{name}-{backend}-{k}-{seed}"));
-                    let r = step(
-                        &bin,
-                        &[
-                            "run",
-                            &scenario.display().to_string(),
-                            "--out",
-                            &dir.display().to_string(),
-                            "--seed",
-                            &seed.to_string(),
-                            "--sim",
-                            backend,
-                            "--planner",
-                            planner,
-                        ],
-                    )?;
-                    if r.code == 2 {
-                        bail!("{name} {label}: {}", r.stderr);
-                    }
-                    if !dir.join(format!("{name}.summary.json")).exists() {
+                    let Some((code, v)) =
+                        run_case(&bin, &scenario, &dir, &name, seed, planner, Some(backend))?
+                    else {
                         continue; // no path for this seed
-                    }
+                    };
                     runs += 1;
-                    good += usize::from(r.code == 0);
-                    let v = summary_of(&dir, &name)?;
+                    good += usize::from(code == 0);
                     let f = |key: &str| v[key].as_f64().unwrap_or(f64::NAN);
                     for (c, x) in cols.iter_mut().zip([
                         f("peak_position_error"),
