@@ -6,5 +6,6 @@
 //!   field, and no output file left behind.
 
 mod bad_input;
+mod identity;
 mod seed;
 mod util;
