@@ -256,7 +256,7 @@ fn grid_distances(world: &World, radius: f64, cell: f64, goal: Pose, nx: i32, ny
 pub(crate) fn plan(
     problem: &Problem<'_>,
     config: &Config,
-) -> Result<(Vec<TreeNode>, usize, f64), PlanError> {
+) -> Result<(Vec<TreeNode>, usize, usize, f64), PlanError> {
     let started = Instant::now();
     let cfg = config.lattice;
     let world = problem.world();
@@ -359,7 +359,7 @@ pub(crate) fn plan(
             None => false,
         }
     };
-    let (found, _) = search_astar::astar_lazy(
+    let (found, stats) = search_astar::astar_lazy(
         &Node::Start,
         successors,
         valid,
@@ -391,5 +391,5 @@ pub(crate) fn plan(
             length: l,
         });
     }
-    Ok((tree, expansions, first_solution))
+    Ok((tree, expansions, stats.expanded, first_solution))
 }

@@ -452,8 +452,11 @@ pub fn plan_with<R: Rng + ?Sized>(
         Algorithm::Rrt => steered::rrt(problem, config, rng)?,
         Algorithm::RrtStar => steered::rrt_star(problem, config, rng)?,
         Algorithm::Lattice => {
-            let (tree, expansions, first) = lattice::plan(problem, config)?;
-            return Ok(finish(problem, config, tree, expansions, first));
+            let (tree, expansions, expanded, first) = lattice::plan(problem, config)?;
+            // A* ran in the lattice; the chain it returns needs no second search.
+            let mut out = finish(problem, config, tree, expansions, first);
+            out.astar_expanded = expanded;
+            return Ok(out);
         }
     };
     if !grown.reached {
