@@ -1,5 +1,5 @@
 //! `diffbot bench`: every planner on every scenario and seed, in parallel, against the
-//! lower bound of [`geometry::visibility::shortest_point_path`]. Writes the runs as CSV, a
+//! lower bound of [`planning::shortest_point_path`]. Writes the runs as CSV, a
 //! summary table (Markdown, also printed), and one OMPL benchmark log per scenario so the
 //! results load into Planner Arena beside OMPL's planners.
 //!
@@ -13,13 +13,11 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
+use atomic_write::write_atomic;
 use indicatif::{ProgressBar, ProgressStyle};
-use planner_rrt::{Algorithm, plan_with};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
+use planning::{Algorithm, Plan, PlanError};
 use rayon::prelude::*;
 
-use crate::files::write_atomic;
 use crate::scenario::{self, Scenario};
 
 /// One planner run.
@@ -70,6 +68,18 @@ fn sorted(v: impl Iterator<Item = f64>) -> Vec<f64> {
     v
 }
 
+/// One benchmark run: the scenario with `planner`'s defaults, the anytime planner bounded
+/// by `budget` of wall time as OMPL's benchmarks bound them.
+fn bench_plan(
+    s: &Scenario,
+    planner: Algorithm,
+    seed: u64,
+    budget: Duration,
+) -> Result<Plan, PlanError> {
+    let s = s.clone().with_algorithm(planner);
+    planning::plan(&s.problem(), planner, &s.planner.anytime(budget), seed)
+}
+
 /// Runs the benchmark; see the module documentation.
 pub fn bench(
     files: &[PathBuf],
@@ -88,7 +98,7 @@ pub fn bench(
     let bounds: Vec<Option<f64>> = scenarios
         .iter()
         .map(|s| {
-            geometry::visibility::shortest_point_path(
+            planning::shortest_point_path(
                 &s.world,
                 s.robot.inflation,
                 [s.start.x, s.start.y],
@@ -115,15 +125,8 @@ pub fn bench(
     let runs: Vec<RunRecord> = pool.install(|| {
         work.par_iter()
             .map(|&(i, planner, seed)| {
-                let s = scenarios[i].clone().with_algorithm(planner);
-                let mut config = s.planner;
-                if planner == Algorithm::RrtStar {
-                    config.time_budget = Some(budget);
-                    config.star_iterations = usize::MAX;
-                }
-                let mut rng = ChaCha8Rng::seed_from_u64(seed);
                 let t0 = Instant::now();
-                let result = plan_with(planner, &s.problem(), &config, &mut rng);
+                let result = bench_plan(&scenarios[i], planner, seed, budget);
                 let total_ms = t0.elapsed().as_secs_f64() * 1e3;
                 bar.inc(1);
                 match result {
@@ -132,11 +135,11 @@ pub fn bench(
                         planner,
                         seed,
                         solved: true,
-                        first_solution_ms: o.first_solution_time * 1e3,
+                        first_solution_ms: o.planned.first_solution_time * 1e3,
                         total_ms,
                         length: o.path.length(),
-                        tree_nodes: o.tree.len(),
-                        iterations: o.iterations,
+                        tree_nodes: o.planned.tree.len(),
+                        iterations: o.planned.iterations,
                     },
                     Err(_) => RunRecord {
                         scenario: i,
@@ -244,18 +247,7 @@ pub fn bench(
         let seed = *seeds.start();
         let mut paths = Vec::new();
         for &p in planners {
-            let sc = s.clone().with_algorithm(p);
-            let mut config = sc.planner;
-            if p == Algorithm::RrtStar {
-                config.time_budget = Some(budget);
-                config.star_iterations = usize::MAX;
-            }
-            if let Ok(o) = plan_with(
-                p,
-                &sc.problem(),
-                &config,
-                &mut ChaCha8Rng::seed_from_u64(seed),
-            ) {
+            if let Ok(o) = bench_plan(s, p, seed, budget) {
                 paths.push((format!("{} (seed {seed})", p.name()), o.path));
             }
         }
@@ -269,11 +261,7 @@ pub fn bench(
             controllers: &[],
         };
         // Only the comparison figure: the scenario figure is left to `diffbot run`.
-        for f in figures.write(out, &format!("bench-{}", s.name))? {
-            if !f.to_string_lossy().contains("9-planners") {
-                let _ = std::fs::remove_file(f);
-            }
-        }
+        figures.write_only(out, &format!("bench-{}", s.name), &[plot::Kind::Comparison])?;
     }
 
     // OMPL benchmark logs, one experiment per scenario.

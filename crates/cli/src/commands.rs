@@ -6,12 +6,11 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use planner_rrt::{Algorithm, PlanError, PlanOutput, plan_with};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
+use atomic_write::write_atomic;
+use planning::{Algorithm, Plan, PlanError};
 use serde::Serialize;
 
-use crate::files::{read_path, write_atomic};
+use crate::files::read_path;
 use crate::scenario::{self, Scenario};
 
 const FAILED: u8 = 1;
@@ -44,28 +43,27 @@ struct PlanFigures<'a> {
     notes: Vec<String>,
 }
 
-fn figures<'a>(s: &'a Scenario, seed: u64, out: &PlanOutput) -> PlanFigures<'a> {
+fn figures<'a>(s: &'a Scenario, seed: u64, out: &Plan) -> PlanFigures<'a> {
     PlanFigures {
         scenario: &s.name,
         planner: s.algorithm.name(),
         smoothed: s.planner.smooth,
         seed,
-        iterations: out.iterations,
-        tree_nodes: out.tree.len(),
-        path_nodes: out.path_nodes.len(),
+        iterations: out.planned.iterations,
+        tree_nodes: out.planned.tree.len(),
+        path_nodes: out.planned.path_nodes.len(),
         path_length: out.path.length(),
         path_duration: out.path.duration(),
         path_samples: out.path.samples().len(),
-        astar_expanded: out.astar_expanded,
+        astar_expanded: out.planned.astar_expanded,
         notes: out.notes.iter().map(ToString::to_string).collect(),
     }
 }
 
 /// Plans; on success returns the output and the wall time in seconds.
-fn plan_scenario(s: &Scenario, seed: u64) -> Result<(PlanOutput, f64), PlanError> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+fn plan_scenario(s: &Scenario, seed: u64) -> Result<(Plan, f64), PlanError> {
     let started = Instant::now();
-    let out = plan_with(s.algorithm, &s.problem(), &s.planner, &mut rng)?;
+    let out = planning::plan(&s.problem(), s.algorithm, &s.planner, seed)?;
     let elapsed = started.elapsed().as_secs_f64();
     for note in &out.notes {
         eprintln!("note: {note}");
@@ -99,7 +97,7 @@ pub fn plan(
     };
     write_atomic(output, out.path.to_csv().as_bytes())?;
     if let Some(tree) = tree {
-        write_atomic(tree, out.tree_csv().as_bytes())?;
+        write_atomic(tree, out.planned.tree_csv().as_bytes())?;
     }
     let fig = figures(&s, seed, &out);
     if stats {
@@ -213,7 +211,7 @@ pub fn track(
 }
 
 /// A file name made from a scenario name: letters, digits, `.`, `-` and `_` kept.
-fn file_stem(name: &str) -> String {
+pub fn file_stem(name: &str) -> String {
     name.chars()
         .map(|c| {
             if c.is_ascii_alphanumeric() || "._-".contains(c) {
@@ -248,7 +246,7 @@ pub fn run(
     let stem = file_stem(&s.name);
     let at = |ext: &str| -> PathBuf { out.join(format!("{stem}.{ext}")) };
     write_atomic(&at("path.csv"), planned.path.to_csv().as_bytes())?;
-    write_atomic(&at("tree.csv"), planned.tree_csv().as_bytes())?;
+    write_atomic(&at("tree.csv"), planned.planned.tree_csv().as_bytes())?;
     let mut fig = serde_json::to_string_pretty(&figures(&s, seed, &planned))?;
     fig.push('\n');
     write_atomic(&at("plan.json"), fig.as_bytes())?;
@@ -256,8 +254,8 @@ pub fn run(
         "{}: planned {:.2} m through {} tree nodes ({} iterations) in {:.1} ms",
         s.name,
         planned.path.length(),
-        planned.tree.len(),
-        planned.iterations,
+        planned.planned.tree.len(),
+        planned.planned.iterations,
         elapsed * 1e3
     );
     let code = simulate_and_write(
@@ -317,7 +315,7 @@ pub fn scene(s: &Scenario) -> plot::Scene<'_> {
         footprint: s.robot.footprint_radius,
         start: s.start,
         goal: s.goal,
-        goal_tolerance: s.planner.goal_tolerance,
+        goal_tolerance: s.goal_tolerance,
     }
 }
 
@@ -353,13 +351,8 @@ pub fn compare(file: &FsPath, tracks: &[String], out: &FsPath) -> anyhow::Result
         comparison: &[],
         controllers: &logs,
     };
-    for f in figures.write(out, &file_stem(&s.name))? {
-        if f.to_string_lossy().contains("10-controllers") {
-            println!("{}", f.display());
-        } else {
-            // Only the comparison was asked for.
-            let _ = std::fs::remove_file(f);
-        }
+    for f in figures.write_only(out, &file_stem(&s.name), &[plot::Kind::Controllers])? {
+        println!("{}", f.display());
     }
     Ok(ExitCode::SUCCESS)
 }

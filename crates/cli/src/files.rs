@@ -1,40 +1,12 @@
-//! Reading inputs and writing outputs. Every output is written to a temporary file in
-//! its destination folder and renamed into place, so a reader never sees half a file and
-//! a failed run leaves no partial output behind.
+//! Reading path files with their scenario checks. (Outputs are written by the
+//! `atomic-write` crate.)
 
-use std::io::Write as _;
 use std::path::Path as FsPath;
 
 use anyhow::Context as _;
 use model::{Path, wrap_angle};
 
 use crate::scenario::Scenario;
-
-/// Writes `contents` to `dest` atomically (temporary file + rename).
-pub fn write_atomic(dest: &FsPath, contents: &[u8]) -> anyhow::Result<()> {
-    let dir = match dest.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => FsPath::new("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".diffbot-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .with_context(|| {
-            format!(
-                "{}: cannot create a file in {}",
-                dest.display(),
-                dir.display()
-            )
-        })?;
-    tmp.write_all(contents)
-        .and_then(|()| tmp.as_file().sync_all())
-        .with_context(|| format!("{}: cannot write", dest.display()))?;
-    tmp.persist(dest)
-        .map_err(|e| e.error)
-        .with_context(|| format!("{}: cannot move into place", dest.display()))?;
-    Ok(())
-}
 
 /// Largest mismatch between a path file's first row and the scenario's start.
 const START_POSITION_TOLERANCE: f64 = 1e-3;
@@ -67,7 +39,7 @@ pub fn read_path(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Path> {
             s.theta
         );
     }
-    let tolerance = scenario.planner.goal_tolerance;
+    let tolerance = scenario.goal_tolerance;
     let end = path.end();
     if end.distance(&g) > tolerance + 1e-9 {
         anyhow::bail!(

@@ -27,7 +27,7 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Plan a path (RRT with motion primitives, then A*) and write the path file.
+    /// Plan a path (with the scenario's planner, or --planner) and write the path file.
     Plan {
         /// Scenario file (TOML).
         scenario: PathBuf,
@@ -43,9 +43,10 @@ enum Command {
         /// Print the planning figures as one JSON object on stdout (includes wall time).
         #[arg(long)]
         stats: bool,
-        /// Planner, overriding the scenario's `[planner] algorithm`.
+        /// Planner, overriding the scenario's `[planner] algorithm`: rrt-seed (the
+        /// report's), rrt, rrt-star or lattice.
         #[arg(long, value_parser = parse_planner)]
-        planner: Option<planner_rrt::Algorithm>,
+        planner: Option<planning::Algorithm>,
     },
     /// Simulate tracking a path file; write the track log and summary.
     Track {
@@ -71,9 +72,9 @@ enum Command {
         /// Scenario files (TOML).
         #[arg(required = true)]
         scenarios: Vec<PathBuf>,
-        /// Planners to run, comma-separated.
+        /// Planners to run, comma-separated (rrt-seed, rrt, rrt-star, lattice).
         #[arg(long, value_delimiter = ',', value_parser = parse_planner, default_value = "rrt-seed,rrt,rrt-star,lattice")]
-        planners: Vec<planner_rrt::Algorithm>,
+        planners: Vec<planning::Algorithm>,
         /// Seeds, as A..B (inclusive) or one number.
         #[arg(long, value_parser = bench::parse_seeds, default_value = "1..100")]
         seeds: std::ops::RangeInclusive<u64>,
@@ -119,19 +120,19 @@ enum Command {
         /// Simulator backend, overriding the scenario's `[sim] backend`.
         #[arg(long, value_enum)]
         sim: Option<SimBackend>,
-        /// Planner, overriding the scenario's `[planner] algorithm`.
+        /// Planner, overriding the scenario's `[planner] algorithm`: rrt-seed (the
+        /// report's), rrt, rrt-star or lattice.
         #[arg(long, value_parser = parse_planner)]
-        planner: Option<planner_rrt::Algorithm>,
+        planner: Option<planning::Algorithm>,
     },
 }
 
-fn parse_planner(name: &str) -> Result<planner_rrt::Algorithm, String> {
-    planner_rrt::Algorithm::from_name(name).ok_or_else(|| {
-        let known: Vec<&str> = planner_rrt::Algorithm::ALL
-            .iter()
-            .map(|a| a.name())
-            .collect();
-        format!("unknown planner {name:?} (known: {})", known.join(", "))
+fn parse_planner(name: &str) -> Result<planning::Algorithm, String> {
+    planning::Algorithm::from_name(name).ok_or_else(|| {
+        format!(
+            "unknown planner {name:?} (known: {})",
+            planning::Algorithm::names()
+        )
     })
 }
 

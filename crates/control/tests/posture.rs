@@ -5,8 +5,8 @@ use model::{Pose, Robot, integrate, wrap_angle};
 
 fn converge(start: Pose, goal: Pose) -> Option<f64> {
     let robot = Robot::TURTLEBOT3_WAFFLE;
-    let reg = PostureRegulator::SEED;
-    let tol = GoalTolerance::SEED;
+    let reg = PostureRegulator::REPORT;
+    let tol = GoalTolerance::REPORT;
     let dt = 0.02;
     let mut pose = start;
     for k in 0..6000 {
@@ -46,7 +46,7 @@ fn converges_from_all_around_for_every_goal_heading() {
 fn report_goal_heading_zero_matches_the_report_formula() {
     // With the goal at the origin and heading 0 the goal frame is the world frame, so the
     // command must equal eq. 3.6 computed literally from eq. 3.5.
-    let reg = PostureRegulator::SEED;
+    let reg = PostureRegulator::REPORT;
     let pose = Pose::new(-0.4, 0.25, 0.3);
     let (x, y, th) = (pose.x, pose.y, pose.theta);
     let rho = x.hypot(y);

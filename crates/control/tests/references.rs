@@ -1,6 +1,6 @@
 //! Every tracking law converges on analytic references — a straight line, a circle and a
 //! figure eight — from perturbed starts, with the robot's limits applied.
-use control::{Target, Tracker};
+use control::{Law, Target, Tracker};
 use model::{Command, Path, PathSample, Pose, Robot, integrate, wrap_angle};
 
 /// A reference driven by `command(t)` from `start`, sampled every 0.1 s for `duration`.
@@ -96,17 +96,20 @@ fn straight_line_circle_and_figure_eight() {
 
 #[test]
 fn the_reports_controller_does_not_converge_this_far() {
-    // The comparison that keeps the test above honest: the seed controller, with b the
+    // The comparison that keeps the test above honest: the report's controller, with b the
     // 1.5 cm sample spacing and a next-sample target, ends centimetres off the same line.
     let start = Pose::new(2.0, 2.0, 0.3);
     let line = reference(start, 30.0, |_| Command::new(0.15, 0.0));
-    let e = late_error(&Tracker::SEED, &line, Pose::new(2.1, 1.9, 0.6));
+    let e = late_error(&Tracker::REPORT, &line, Pose::new(2.1, 1.9, 0.6));
     assert!(e > 5e-3, "{e}");
 }
 
 #[test]
-fn the_seed_target_is_the_reports() {
-    assert_eq!(Tracker::SEED.target, Target::NextSample);
-    assert_eq!(Tracker::SEED.name(), "io-linearization-seed");
+fn the_next_sample_target_is_the_reports() {
+    let Law::IoLinearization(io) = Tracker::REPORT.law else {
+        panic!("the report's law is the I/O linearization");
+    };
+    assert_eq!(io.target, Target::NextSample);
+    assert_eq!(Tracker::REPORT.name(), "io-linearization-seed");
     assert_eq!(Tracker::KANAYAMA.name(), "kanayama");
 }

@@ -28,9 +28,8 @@
 #![warn(missing_docs)]
 
 pub mod layouts;
-pub mod visibility;
 
-use model::{Command, Pose, integrate};
+use model::{Command, Motion, Pose, integrate};
 use parry2d_f64::math::{Pose as Iso, Vector};
 use parry2d_f64::query::PointQuery;
 use parry2d_f64::shape::{Ball, ConvexPolygon, Cuboid};
@@ -408,6 +407,22 @@ impl World {
             tau = (tau + c / speed).min(dt);
         }
         Some(tau)
+    }
+
+    /// Where `motions` driven one after another from `start` end, if a disk of `radius`
+    /// touches nothing on the way ([`World::first_contact`] on each); `None` otherwise.
+    pub fn motions_free(&self, start: Pose, motions: &[Motion], radius: f64) -> Option<Pose> {
+        let mut p = start;
+        for m in motions {
+            if self
+                .first_contact(p, m.command, m.duration, radius)
+                .is_some()
+            {
+                return None;
+            }
+            p = m.end(p);
+        }
+        Some(p)
     }
 
     /// The smallest clearance of a disk of `radius` along a motion, to within

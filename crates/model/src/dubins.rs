@@ -9,7 +9,7 @@
 
 use std::f64::consts::TAU;
 
-use crate::{Command, Pose, integrate};
+use crate::{Command, Motion, Pose, integrate};
 
 /// The six Dubins words.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -159,22 +159,26 @@ impl Dubins {
         self.lengths.iter().sum()
     }
 
-    /// The segments as (command at 1 m/s, duration in s = length in m); zero-length
-    /// segments are left out.
-    pub fn segments(&self) -> impl Iterator<Item = (Command, f64)> + '_ {
+    /// The segments as motions at 1 m/s (so each duration in s is its length in m);
+    /// zero-length segments are left out.
+    pub fn motions(&self) -> impl Iterator<Item = Motion> + '_ {
         self.word
             .turns()
             .into_iter()
             .zip(self.lengths)
             .filter(|&(_, l)| l > 0.0)
-            .map(|(turn, l)| (Command::new(1.0, turn / self.rho), l))
+            .map(|(turn, l)| Motion::new(Command::new(1.0, turn / self.rho), l))
     }
 
     /// The pose after `s` metres along the curve (clamped to its ends).
     pub fn pose_at(&self, s: f64) -> Pose {
         let mut left = s.clamp(0.0, self.length());
         let mut pose = self.start;
-        for (c, l) in self.segments() {
+        for Motion {
+            command: c,
+            duration: l,
+        } in self.motions()
+        {
             let step = left.min(l);
             pose = integrate(pose, c, step);
             left -= step;
@@ -185,16 +189,16 @@ impl Dubins {
         pose
     }
 
-    /// The first `s` metres of the curve, as segments.
-    pub fn truncated(&self, s: f64) -> Vec<(Command, f64)> {
+    /// The first `s` metres of the curve, as motions at 1 m/s.
+    pub fn truncated(&self, s: f64) -> Vec<Motion> {
         let mut left = s.max(0.0);
         let mut out = Vec::with_capacity(3);
-        for (c, l) in self.segments() {
+        for m in self.motions() {
             if left <= 0.0 {
                 break;
             }
-            out.push((c, l.min(left)));
-            left -= l;
+            out.push(Motion::new(m.command, m.duration.min(left)));
+            left -= m.duration;
         }
         out
     }
@@ -265,9 +269,9 @@ mod tests {
             let d = Dubins::shortest(Pose::new(0.0, 0.0, 0.0), Pose::new(2.0, 1.0, b), 0.3).unwrap();
             let mut p = d.start;
             let mut total = 0.0;
-            for (c, l) in d.truncated(s) {
-                p = integrate(p, c, l);
-                total += l;
+            for m in d.truncated(s) {
+                p = m.end(p);
+                total += m.duration;
             }
             prop_assert!((total - s.min(d.length())).abs() < 1e-12);
             prop_assert!(p.distance(&d.pose_at(s)) < 1e-9);

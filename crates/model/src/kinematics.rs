@@ -59,6 +59,43 @@ impl Command {
     }
 }
 
+/// A command held for a duration: the one piece every planner, smoother and timing step
+/// works in (a motion primitive, a Dubins arc or straight, a timed path row).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Motion {
+    /// The command held.
+    pub command: Command,
+    /// How long it is held (s).
+    pub duration: f64,
+}
+
+impl Motion {
+    /// `command` held for `duration` seconds.
+    pub const fn new(command: Command, duration: f64) -> Self {
+        Self { command, duration }
+    }
+
+    /// Distance driven (m); 0 for a turn in place.
+    pub fn length(&self) -> f64 {
+        self.command.v.abs() * self.duration
+    }
+
+    /// Where the motion ends when driven from `from`.
+    pub fn end(&self, from: Pose) -> Pose {
+        integrate(from, self.command, self.duration)
+    }
+}
+
+/// Distance driven along `motions` (m).
+pub fn length(motions: &[Motion]) -> f64 {
+    motions.iter().map(Motion::length).sum()
+}
+
+/// Where `motions` end when driven one after another from `start`.
+pub fn drive(start: Pose, motions: &[Motion]) -> Pose {
+    motions.iter().fold(start, |p, m| m.end(p))
+}
+
 /// Wraps an angle into (−π, π].
 pub fn wrap_angle(a: f64) -> f64 {
     let w = (a + PI).rem_euclid(2.0 * PI) - PI;

@@ -1,7 +1,8 @@
 //! The bottom of diffbot: what a differential-drive robot *is*, independent of any room,
 //! planner or controller.
 //!
-//! - [`Pose`] and [`Command`] (the unicycle's state and its inputs (v, ω), report eq. 1.3);
+//! - [`Pose`] and [`Command`] (the unicycle's state and its inputs (v, ω), report eq. 1.3),
+//!   and [`Motion`], a command held for a duration;
 //! - [`integrate`]: the exact solution of the unicycle for a constant command — an arc, or
 //!   a straight line when ω = 0 — which every other crate uses, so that the planner, the
 //!   path file and the simulator agree to rounding;
@@ -25,6 +26,6 @@ mod path;
 mod robot;
 
 pub use dubins::Dubins;
-pub use kinematics::{Command, Pose, integrate, wrap_angle};
+pub use kinematics::{Command, Motion, Pose, drive, integrate, length, wrap_angle};
 pub use path::{PATH_HEADER, Path, PathError, PathSample, Reference};
 pub use robot::{Robot, RobotError};

@@ -1,10 +1,11 @@
-//! The planner's hot paths: nearest-node query, one full seed plan.
-use criterion::{Criterion, black_box, criterion_group, criterion_main};
+//! The RRT family's hot paths: the nearest-node query, and growing the report's tree.
+use criterion::{Criterion, criterion_group, criterion_main};
 use geometry::layouts::seed1;
 use model::{Pose, Robot};
-use planner_rrt::{Algorithm, Config, KdTree, Problem, plan, plan_with};
+use planner_rrt::{KdTree, Problem, ReportConfig, report};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
@@ -30,58 +31,15 @@ fn bench(c: &mut Criterion) {
         Pose::new(9.0, 9.0, 0.0),
     )
     .unwrap();
-    let config = Config::seed(&robot);
+    let config = ReportConfig::for_robot(&robot);
     let mut seed = 0u64;
-    c.bench_function("rrt_seed/plan_seed1", |b| {
+    c.bench_function("rrt_seed/grow_seed1", |b| {
         b.iter(|| {
             seed += 1;
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            plan(&problem, &config, &mut rng).ok()
+            report(&problem, &config, &mut ChaCha8Rng::seed_from_u64(seed)).ok()
         })
     });
 }
 
-fn planners(c: &mut Criterion) {
-    let robot = Robot::TURTLEBOT3_WAFFLE;
-    for (name, world) in [("seed1", seed1()), ("seed2", geometry::layouts::seed2())] {
-        let problem = Problem::new(
-            &world,
-            robot,
-            Pose::new(1.0, 1.0, 0.0),
-            Pose::new(9.0, 9.0, 0.0),
-        )
-        .unwrap();
-        // Time to the first solution: no smoothing.
-        let raw = Config {
-            smooth: false,
-            ..Config::seed(&robot)
-        };
-        let mut seed = 0u64;
-        c.bench_function(&format!("rrt/first_solution_{name}"), |b| {
-            b.iter(|| {
-                seed += 1;
-                plan_with(
-                    Algorithm::Rrt,
-                    &problem,
-                    &raw,
-                    &mut ChaCha8Rng::seed_from_u64(seed),
-                )
-                .ok()
-            })
-        });
-        c.bench_function(&format!("lattice/plan_{name}"), |b| {
-            b.iter(|| {
-                plan_with(
-                    Algorithm::Lattice,
-                    &problem,
-                    &raw,
-                    &mut ChaCha8Rng::seed_from_u64(1),
-                )
-                .ok()
-            })
-        });
-    }
-}
-
-criterion_group!(benches, bench, planners);
+criterion_group!(benches, bench);
 criterion_main!(benches);

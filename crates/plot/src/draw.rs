@@ -56,22 +56,34 @@ pub struct Figures<'a> {
     pub controllers: &'a [(String, Track)],
 }
 
+/// One of the figures, by number: what [`Figures::write_only`] is asked to draw.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Kind {
+pub enum Kind {
+    /// 1, the scenario with C-obstacles.
     Scenario,
+    /// 2, the tree.
     Tree,
+    /// 3, the path over the tree.
     Path,
+    /// 4, the driven trajectory over the path.
     Trajectory,
+    /// 5, position error against time.
     PositionError,
+    /// 6, heading error against time.
     HeadingError,
+    /// 7, driving velocity against time.
     DrivingVelocity,
+    /// 8, steering velocity against time.
     SteeringVelocity,
+    /// 9, several planners' paths.
     Comparison,
+    /// 10, several controllers' position errors.
     Controllers,
 }
 
 impl Kind {
-    const ALL: [Kind; 10] = [
+    /// Every figure, in order.
+    pub const ALL: [Kind; 10] = [
         Kind::Scenario,
         Kind::Tree,
         Kind::Path,
@@ -84,7 +96,8 @@ impl Kind {
         Kind::Controllers,
     ];
 
-    fn file(self) -> &'static str {
+    /// The file name's part after the stem (`1-scenario` …).
+    pub fn file(self) -> &'static str {
         match self {
             Kind::Scenario => "1-scenario",
             Kind::Tree => "2-tree",
@@ -180,9 +193,22 @@ impl Figures<'_> {
     /// # Errors
     /// [`PlotError::Draw`] or [`PlotError::Io`].
     pub fn write(&self, dir: &FsPath, stem: &str) -> Result<Vec<PathBuf>, PlotError> {
+        self.write_only(dir, stem, &Kind::ALL)
+    }
+
+    /// Writes the figures of `kinds` whose data is present, as [`Figures::write`] does.
+    ///
+    /// # Errors
+    /// [`PlotError::Draw`] or [`PlotError::Io`].
+    pub fn write_only(
+        &self,
+        dir: &FsPath,
+        stem: &str,
+        kinds: &[Kind],
+    ) -> Result<Vec<PathBuf>, PlotError> {
         register_font();
         let mut written = Vec::new();
-        for kind in Kind::ALL.into_iter().filter(|k| self.available(*k)) {
+        for &kind in kinds.iter().filter(|k| self.available(**k)) {
             let size = self.size(kind);
             let svg_path = dir.join(format!("{stem}.{}.svg", kind.file()));
             let mut svg = String::new();
@@ -191,27 +217,17 @@ impl Figures<'_> {
                 self.draw(kind, &root).map_err(draw_err(kind))?;
                 tri_present(&root).map_err(draw_err(kind))?;
             }
-            write_atomic(&svg_path, svg.as_bytes())?;
+            write(&svg_path, svg.as_bytes())?;
             written.push(svg_path);
 
             let png_path = dir.join(format!("{stem}.{}.png", kind.file()));
-            let tmp = tempfile::Builder::new()
-                .prefix(".diffbot-")
-                .suffix(".png")
-                .tempfile_in(dir)
-                .map_err(|source| PlotError::Io {
-                    path: png_path.display().to_string(),
-                    source,
-                })?;
+            let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
             {
-                let root = BitMapBackend::new(tmp.path(), size).into_drawing_area();
+                let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
                 self.draw(kind, &root).map_err(draw_err(kind))?;
                 tri_present(&root).map_err(draw_err(kind))?;
             }
-            tmp.persist(&png_path).map_err(|e| PlotError::Io {
-                path: png_path.display().to_string(),
-                source: e.error,
-            })?;
+            write(&png_path, &png(&rgb, size).map_err(draw_err(kind))?)?;
             written.push(png_path);
         }
         Ok(written)
@@ -645,23 +661,21 @@ fn tri_present<DB: DrawingBackend>(root: &Area<DB>) -> Result<(), String> {
     root.present().map_err(|e| format!("{e:?}"))
 }
 
-fn write_atomic(dest: &FsPath, bytes: &[u8]) -> Result<(), PlotError> {
-    let io = |source| PlotError::Io {
+fn write(dest: &FsPath, bytes: &[u8]) -> Result<(), PlotError> {
+    atomic_write::write_atomic(dest, bytes).map_err(|e| PlotError::Io {
         path: dest.display().to_string(),
-        source,
-    };
-    let dir = dest
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(FsPath::new("."));
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".diffbot-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(io)?;
-    std::io::Write::write_all(&mut tmp, bytes).map_err(io)?;
-    tmp.persist(dest).map_err(|e| io(e.error))?;
-    Ok(())
+        source: e.source,
+    })
+}
+
+/// An RGB buffer as PNG, encoded as plotters' own bitmap backend saves it.
+fn png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
+    use image::ImageEncoder as _;
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(rgb, w, h, image::ColorType::Rgb8)
+        .map_err(|e| e.to_string())?;
+    Ok(out)
 }
 
 /// Points along one tree edge: the primitive's arc, or the straight join.

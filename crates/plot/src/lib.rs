@@ -22,7 +22,7 @@ mod data;
 mod draw;
 
 pub use data::{Track, Tree, TreeEdge};
-pub use draw::{Figures, Limits, Scene};
+pub use draw::{Figures, Kind, Limits, Scene};
 
 /// Why a figure could not be made.
 #[derive(Debug, thiserror::Error)]

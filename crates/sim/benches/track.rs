@@ -19,12 +19,12 @@ fn bench(c: &mut Criterion) {
         ("kinematic", SimConfig::KINEMATIC),
         ("dynamic", SimConfig::DYNAMIC),
     ] {
-        let simulated = simulate(&world, &robot, &path, goal, &Tracker::SEED, &config, 1)
+        let simulated = simulate(&world, &robot, &path, goal, &Tracker::REPORT, &config, 1)
             .summary
             .duration;
         println!("simulate_seed1/{name}: {simulated:.1} s of simulated time per run");
         group.bench_function(name, |b| {
-            b.iter(|| simulate(&world, &robot, &path, goal, &Tracker::SEED, &config, 1))
+            b.iter(|| simulate(&world, &robot, &path, goal, &Tracker::REPORT, &config, 1))
         });
     }
     group.finish();

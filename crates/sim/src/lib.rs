@@ -22,7 +22,7 @@
 //! ```no_run
 //! # fn demo(world: &geometry::World, path: &model::Path, goal: model::Pose) {
 //! let run = sim::simulate(world, &model::Robot::TURTLEBOT3_WAFFLE, path, goal,
-//!                         &control::Tracker::SEED, &sim::SimConfig::KINEMATIC, 1);
+//!                         &control::Tracker::REPORT, &sim::SimConfig::KINEMATIC, 1);
 //! println!("reached: {}, peak error {:.3} m", run.summary.reached, run.summary.peak_position_error);
 //! # }
 //! ```
@@ -36,7 +36,8 @@ mod odometry;
 use std::fmt::Write as _;
 
 pub use actuator::MotorConfig;
-use control::Tracker;
+pub use control::Phase;
+use control::{Controller, Tracker};
 pub use dynamic::DynamicConfig;
 use geometry::World;
 use model::{Command, Path, Pose, Robot, wrap_angle};
@@ -238,26 +239,6 @@ pub enum SimError {
     },
 }
 
-/// Which controller produced a row's command.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Phase {
-    /// Following the path.
-    Tracking,
-    /// Regulating to the goal pose.
-    Posture,
-}
-
-impl Phase {
-    /// The track log's spelling.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Phase::Tracking => "tracking",
-            Phase::Posture => "posture",
-        }
-    }
-}
-
 /// One control instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Row {
@@ -396,6 +377,7 @@ pub fn simulate(
         odometry::Odometry::new(config.odometry, *robot, start, plant.wheel_angles());
     let perfect = config.odometry.is_perfect();
     let end_of_path = path.duration();
+    let controller = Controller::new(*tracker, *robot, path, goal, config.posture_timeout);
     let deadline = end_of_path + config.posture_timeout;
     let mut rows = Vec::with_capacity((deadline / dt) as usize + 2);
     let mut first_contact = None;
@@ -406,22 +388,9 @@ pub fn simulate(
         let t = k as f64 * dt;
         let pose = plant.pose();
         let odom = if perfect { pose } else { odom_pose };
-        let (phase, reference, b, requested) = if t < end_of_path {
-            let (r, b, c) = tracker.track(odom, path, t);
-            (Phase::Tracking, r.pose, b, c)
-        } else {
-            (Phase::Posture, goal, 0.0, tracker.regulate(odom, goal))
-        };
-        let stop =
-            phase == Phase::Posture && (tracker.tolerance.reached(odom, goal) || t >= deadline);
-        let (requested, command) = if stop {
-            (Command::ZERO, Command::ZERO)
-        } else {
-            (
-                requested,
-                robot.saturate(tracker.saturation.apply(robot, requested)),
-            )
-        };
+        let step = controller.step(odom, t);
+        // The base clips what the controller sends (SPEC §2).
+        let command = robot.saturate(step.command);
         let clearance = world.clearance(pose.x, pose.y, robot.footprint_radius);
         if clearance < 0.0 && first_contact.is_none() {
             first_contact = Some(t);
@@ -430,30 +399,17 @@ pub fn simulate(
         rows.push(Row {
             t,
             pose,
-            reference,
+            reference: step.reference,
             command,
-            requested,
+            requested: step.requested,
             actual,
-            phase,
-            b,
+            phase: step.phase,
+            b: step.b,
             odometry: odom,
             clearance,
         });
-        if stop {
-            // Judged on the truth, by the controller's stop rule but never stricter than
-            // SPEC §4's (0.05 m, 0.15 rad): a controller that aims finer than that is not
-            // failed by odometry noise below it.
-            let judge = control::GoalTolerance {
-                position: tracker
-                    .tolerance
-                    .position
-                    .max(control::GoalTolerance::SEED.position),
-                heading: tracker
-                    .tolerance
-                    .heading
-                    .max(control::GoalTolerance::SEED.heading),
-            };
-            reached = judge.reached(pose, goal);
+        if step.done {
+            reached = controller.reached(pose);
             break;
         }
         let before = plant.pose();
@@ -574,6 +530,18 @@ mod tests {
     use super::*;
     use model::PathSample;
 
+    /// The report's gains with the exact reference pose as target.
+    fn report_law_on_the_reference(b: control::PointB) -> Tracker {
+        Tracker {
+            law: control::Law::IoLinearization(control::IoLinearization {
+                b,
+                target: control::Target::ReferencePose,
+                ..control::IoLinearization::REPORT
+            }),
+            ..Tracker::REPORT
+        }
+    }
+
     fn straight(len: f64) -> Path {
         let v = 0.2;
         let a = PathSample {
@@ -593,11 +561,7 @@ mod tests {
     fn a_clean_straight_run_reaches_the_goal() {
         let world = World::new(10.0, 10.0, vec![]).unwrap();
         let path = straight(3.0);
-        let tracker = Tracker {
-            b: control::PointB::Fixed(0.1),
-            target: control::Target::ReferencePose,
-            ..Tracker::SEED
-        };
+        let tracker = report_law_on_the_reference(control::PointB::Fixed(0.1));
         let run = simulate(
             &world,
             &Robot::TURTLEBOT3_WAFFLE,
@@ -643,7 +607,7 @@ mod tests {
             &Robot::TURTLEBOT3_WAFFLE,
             &path,
             path.end(),
-            &Tracker::SEED,
+            &Tracker::REPORT,
             &SimConfig::IDEAL,
             1,
         );
@@ -665,10 +629,7 @@ mod tests {
             &Robot::TURTLEBOT3_WAFFLE,
             &path,
             path.end(),
-            &Tracker {
-                target: control::Target::ReferencePose,
-                ..Tracker::SEED
-            },
+            &report_law_on_the_reference(control::PointB::REPORT),
             &SimConfig::IDEAL,
             1,
         );
@@ -706,11 +667,7 @@ mod tests {
     fn the_actuator_model_costs_accuracy_and_slip_makes_odometry_drift() {
         let world = World::new(20.0, 10.0, vec![]).unwrap();
         let path = winding();
-        let tracker = Tracker {
-            target: control::Target::ReferencePose,
-            b: control::PointB::Fixed(0.1),
-            ..Tracker::SEED
-        };
+        let tracker = report_law_on_the_reference(control::PointB::Fixed(0.1));
         let robot = Robot::TURTLEBOT3_WAFFLE;
         let run = |config: SimConfig, seed| {
             simulate(&world, &robot, &path, path.end(), &tracker, &config, seed)
@@ -752,10 +709,7 @@ mod tests {
         // body cannot pass, so the robot ends near there, not at the goal beyond.
         let world = World::new(2.0, 10.0, vec![]).unwrap();
         let path = straight(3.0);
-        let tracker = Tracker {
-            target: control::Target::ReferencePose,
-            ..Tracker::SEED
-        };
+        let tracker = report_law_on_the_reference(control::PointB::REPORT);
         let run = simulate(
             &world,
             &Robot::TURTLEBOT3_WAFFLE,
@@ -780,11 +734,7 @@ mod tests {
     fn dynamic_backend_tracks_like_the_kinematic_one_but_slips() {
         let world = World::new(20.0, 10.0, vec![]).unwrap();
         let path = winding();
-        let tracker = Tracker {
-            target: control::Target::ReferencePose,
-            b: control::PointB::Fixed(0.1),
-            ..Tracker::SEED
-        };
+        let tracker = report_law_on_the_reference(control::PointB::Fixed(0.1));
         let robot = Robot::TURTLEBOT3_WAFFLE;
         let kin = simulate(
             &world,

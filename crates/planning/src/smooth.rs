@@ -12,64 +12,23 @@
 //! forward stretches that are smoothed one by one.
 
 use geometry::World;
-use model::{Command, Dubins, Pose, integrate};
-
-use crate::Segment;
+use model::{Dubins, Motion, Pose, integrate, length};
 
 /// How far apart waypoints are (m).
 const STEP: f64 = 0.1;
 /// Passes over the path; each is greedy from the start.
 const PASSES: usize = 4;
 
-/// The end pose of `segments` from `start` if the disk of `radius` touches nothing on the
-/// way, else `None`.
-pub fn segments_free(
-    world: &World,
-    radius: f64,
-    start: Pose,
-    segments: &[Segment],
-) -> Option<Pose> {
-    let mut p = start;
-    for s in segments {
-        if world
-            .first_contact(p, s.command, s.duration, radius)
-            .is_some()
-        {
-            return None;
-        }
-        p = integrate(p, s.command, s.duration);
-    }
-    Some(p)
-}
-
-/// A Dubins curve as unit-speed segments.
-pub fn dubins_segments(d: &Dubins) -> Vec<Segment> {
-    d.segments()
-        .map(|(command, duration)| Segment { command, duration })
-        .collect()
-}
-
-/// Length of the driven curve (m).
-pub fn length(segments: &[Segment]) -> f64 {
-    segments
-        .iter()
-        .map(|s| s.command.v.abs() * s.duration)
-        .sum()
-}
-
-/// The stretch of `segments` between arc lengths `a` and `b` (forward segments only).
-fn slice(segments: &[Segment], a: f64, b: f64) -> Vec<Segment> {
+/// The stretch of `motions` between arc lengths `a` and `b` (forward segments only).
+fn slice(motions: &[Motion], a: f64, b: f64) -> Vec<Motion> {
     let mut out = Vec::new();
     let mut s0 = 0.0;
-    for seg in segments {
+    for seg in motions {
         let len = seg.command.v * seg.duration;
         let s1 = s0 + len;
         let (lo, hi) = (a.max(s0), b.min(s1));
         if hi > lo {
-            out.push(Segment {
-                command: seg.command,
-                duration: (hi - lo) / seg.command.v,
-            });
+            out.push(Motion::new(seg.command, (hi - lo) / seg.command.v));
         }
         s0 = s1;
     }
@@ -81,14 +40,14 @@ fn shortcut_forward(
     radius: f64,
     rho: f64,
     start: Pose,
-    segments: &[Segment],
-) -> Vec<Segment> {
+    motions: &[Motion],
+) -> Vec<Motion> {
     // Waypoints: (arc length, pose), every STEP metres and at the end.
-    let total = length(segments);
+    let total = length(motions);
     let mut points = vec![(0.0, start)];
     let mut p = start;
     let mut s0 = 0.0;
-    for seg in segments {
+    for seg in motions {
         let len = seg.command.v * seg.duration;
         let n = (len / STEP).ceil().max(1.0) as usize;
         for k in 1..=n {
@@ -121,8 +80,8 @@ fn shortcut_forward(
             if d.length() >= sj - si - 1e-9 {
                 continue;
             }
-            let segs = dubins_segments(&d);
-            if segments_free(world, radius, pi, &segs).is_some() {
+            let segs: Vec<Motion> = d.motions().collect();
+            if world.motions_free(pi, &segs, radius).is_some() {
                 out.extend(segs);
                 i = j;
                 jumped = true;
@@ -130,7 +89,7 @@ fn shortcut_forward(
             }
         }
         if !jumped {
-            out.extend(slice(segments, points[i].0, points[i + 1].0));
+            out.extend(slice(motions, points[i].0, points[i + 1].0));
             i += 1;
         }
     }
@@ -138,7 +97,7 @@ fn shortcut_forward(
     out
 }
 
-/// Shortens `segments` (driven from `start`) by Dubins shortcuts of radius `rho`, keeping
+/// Shortens `motions` (driven from `start`) by Dubins shortcuts of radius `rho`, keeping
 /// the disk of `radius` clear of everything. See the module documentation for what is
 /// guaranteed.
 pub fn shortcut(
@@ -146,9 +105,9 @@ pub fn shortcut(
     radius: f64,
     rho: f64,
     start: Pose,
-    segments: &[Segment],
-) -> Vec<Segment> {
-    let mut current: Vec<Segment> = segments
+    motions: &[Motion],
+) -> Vec<Motion> {
+    let mut current: Vec<Motion> = motions
         .iter()
         .copied()
         .filter(|s| s.duration > 0.0)
@@ -157,7 +116,7 @@ pub fn shortcut(
         let before = length(&current);
         let mut next = Vec::with_capacity(current.len());
         let mut p = start;
-        let mut run: Vec<Segment> = Vec::new();
+        let mut run: Vec<Motion> = Vec::new();
         let mut run_start = p;
         for seg in &current {
             if seg.command.v > 0.0 {
@@ -184,23 +143,4 @@ pub fn shortcut(
         }
     }
     current
-}
-
-/// The same segments with `Command`s scaled to unit speed where they move, so arc lengths
-/// equal durations (how the planners store curves).
-pub fn unit_speed(segments: &[Segment]) -> Vec<Segment> {
-    segments
-        .iter()
-        .map(|s| {
-            if s.command.v == 0.0 {
-                *s
-            } else {
-                let k = s.command.v.abs();
-                Segment {
-                    command: Command::new(s.command.v / k, s.command.omega / k),
-                    duration: s.duration * k,
-                }
-            }
-        })
-        .collect()
 }

@@ -1,12 +1,9 @@
 //! Invariants of every planned path, over many seeds and both seed layouts (SPEC §3), plus
 //! randomly generated rooms.
 use geometry::layouts::{seed1, seed2};
-use geometry::{Obstacle, World};
-use model::{Pose, Robot, integrate, wrap_angle};
-use planner_rrt::{Algorithm, Config, PlanError, PlanOutput, Problem, plan, plan_with};
+use model::{integrate, wrap_angle};
+use planning::{Algorithm, Config, Obstacle, Plan, PlanError, Pose, Problem, Robot, World, plan};
 use proptest::prelude::*;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 
 const ROBOT: Robot = Robot::TURTLEBOT3_WAFFLE;
 const START: Pose = Pose::new(1.0, 1.0, 0.0);
@@ -14,7 +11,7 @@ const GOAL: Pose = Pose::new(9.0, 9.0, 0.0);
 
 /// Checks a plan against the contract of SPEC §4 and §7 with checks independent of the
 /// planner's own: dense sampling for clearance, re-integration for consistency.
-fn check(world: &World, start: Pose, goal: Pose, out: &PlanOutput, tolerance: f64, smoothed: bool) {
+fn check(world: &World, start: Pose, goal: Pose, out: &Plan, tolerance: f64, smoothed: bool) {
     let samples = out.path.samples();
     assert_eq!(samples[0].pose, start, "the path starts at the start pose");
     assert_eq!(samples[0].t, 0.0);
@@ -48,12 +45,13 @@ fn check(world: &World, start: Pose, goal: Pose, out: &PlanOutput, tolerance: f6
         }
     }
     // The path follows the tree: it visits the extracted nodes in order.
-    assert_eq!(out.path_nodes[0], 0);
-    assert_eq!(*out.path_nodes.last().unwrap(), out.tree.len() - 1);
-    for w in out.path_nodes.windows(2) {
-        assert_eq!(out.tree[w[1]].parent, Some(w[0]));
+    let planned = &out.planned;
+    assert_eq!(planned.path_nodes[0], 0);
+    assert_eq!(*planned.path_nodes.last().unwrap(), planned.tree.len() - 1);
+    for w in planned.path_nodes.windows(2) {
+        assert_eq!(planned.tree[w[1]].parent, Some(w[0]));
     }
-    let len_edges = out.path_length();
+    let len_edges = planned.path_length();
     if smoothed {
         assert!(
             out.path.length() <= len_edges + 1e-6,
@@ -71,15 +69,22 @@ fn check(world: &World, start: Pose, goal: Pose, out: &PlanOutput, tolerance: f6
 
 #[test]
 fn seed_layouts_over_many_seeds() {
-    let config = Config::seed(&ROBOT);
+    let config = Config::report(&ROBOT);
     for (name, world) in [("seed-1", seed1()), ("seed-2", seed2())] {
         let problem = Problem::new(&world, ROBOT, START, GOAL).unwrap();
         let mut found = 0;
         for seed in 1..=40u64 {
-            match plan(&problem, &config, &mut ChaCha8Rng::seed_from_u64(seed)) {
+            match plan(&problem, Algorithm::ReportRrt, &config, seed) {
                 Ok(out) => {
                     found += 1;
-                    check(&world, START, GOAL, &out, config.goal_tolerance, false);
+                    check(
+                        &world,
+                        START,
+                        GOAL,
+                        &out,
+                        config.report.goal_tolerance,
+                        false,
+                    );
                 }
                 Err(PlanError::NoPath { .. }) => {}
                 Err(e) => panic!("{name} seed {seed}: {e}"),
@@ -94,25 +99,20 @@ fn seed_layouts_over_many_seeds() {
 fn same_seed_same_tree() {
     let world = seed2();
     let problem = Problem::new(&world, ROBOT, START, GOAL).unwrap();
-    let config = Config::seed(&ROBOT);
-    let a = plan(&problem, &config, &mut ChaCha8Rng::seed_from_u64(11)).unwrap();
-    let b = plan(&problem, &config, &mut ChaCha8Rng::seed_from_u64(11)).unwrap();
-    assert_eq!(a.tree, b.tree);
+    let config = Config::report(&ROBOT);
+    let a = plan(&problem, Algorithm::ReportRrt, &config, 11).unwrap();
+    let b = plan(&problem, Algorithm::ReportRrt, &config, 11).unwrap();
+    assert_eq!(a.planned.tree, b.planned.tree);
     assert_eq!(a.path.to_csv(), b.path.to_csv());
-    let c = plan(&problem, &config, &mut ChaCha8Rng::seed_from_u64(12)).unwrap();
-    assert_ne!(a.tree, c.tree);
+    let c = plan(&problem, Algorithm::ReportRrt, &config, 12).unwrap();
+    assert_ne!(a.planned.tree, c.planned.tree);
 }
 
 #[test]
 fn the_seed_turn_is_slowed_to_the_wheel_limit() {
     let world = seed1();
     let problem = Problem::new(&world, ROBOT, START, GOAL).unwrap();
-    let out = plan(
-        &problem,
-        &Config::seed(&ROBOT),
-        &mut ChaCha8Rng::seed_from_u64(3),
-    )
-    .unwrap();
+    let out = plan(&problem, Algorithm::ReportRrt, &Config::report(&ROBOT), 3).unwrap();
     assert!(
         !out.notes.is_empty(),
         "the report's turn needs ~0.52 m/s at the outer wheel"
@@ -132,11 +132,9 @@ fn walled_in_goal_reports_no_path() {
     ];
     let world = World::new(10.0, 10.0, walls).unwrap();
     let problem = Problem::new(&world, ROBOT, START, GOAL).unwrap();
-    let config = Config {
-        max_iterations: 3000,
-        ..Config::seed(&ROBOT)
-    };
-    let err = plan(&problem, &config, &mut ChaCha8Rng::seed_from_u64(1)).unwrap_err();
+    let mut config = Config::report(&ROBOT);
+    config.set_max_iterations(3000);
+    let err = plan(&problem, Algorithm::ReportRrt, &config, 1).unwrap_err();
     assert!(
         matches!(
             err,
@@ -185,9 +183,10 @@ proptest! {
         let start = Pose::new(0.6, 0.6, start_th);
         let goal = Pose::new(w - 0.6, h - 0.6, 0.0);
         let Ok(problem) = Problem::new(&world, ROBOT, start, goal) else { return Ok(()); };
-        let config = Config { max_iterations: 4000, ..Config::seed(&ROBOT) };
-        if let Ok(out) = plan(&problem, &config, &mut ChaCha8Rng::seed_from_u64(seed)) {
-            check(&world, start, goal, &out, config.goal_tolerance, false);
+        let mut config = Config::report(&ROBOT);
+        config.set_max_iterations(4000);
+        if let Ok(out) = plan(&problem, Algorithm::ReportRrt, &config, seed) {
+            check(&world, start, goal, &out, config.report.goal_tolerance, false);
         }
     }
 }
@@ -197,12 +196,7 @@ fn start_inside_the_goal_range_gives_a_path_that_holds_still() {
     let world = seed1();
     for goal in [START, Pose::new(1.05, 1.0, 1.0)] {
         let problem = Problem::new(&world, ROBOT, START, goal).unwrap();
-        let out = plan(
-            &problem,
-            &Config::seed(&ROBOT),
-            &mut ChaCha8Rng::seed_from_u64(1),
-        )
-        .unwrap();
+        let out = plan(&problem, Algorithm::ReportRrt, &Config::report(&ROBOT), 1).unwrap();
         check(&world, START, goal, &out, 0.1, false);
         assert!(out.path.samples().len() >= 2);
         assert!(out.path.end().distance(&goal) < 1e-9);
@@ -213,22 +207,17 @@ fn start_inside_the_goal_range_gives_a_path_that_holds_still() {
 fn steered_planners_always_succeed_and_end_on_the_goal_pose() {
     for algorithm in [Algorithm::Rrt, Algorithm::RrtStar] {
         for smooth in [false, true] {
-            let config = Config {
+            let mut config = Config {
                 smooth,
-                star_iterations: 300,
-                ..Config::seed(&ROBOT)
+                ..Config::report(&ROBOT)
             };
+            config.steered.star_iterations = 300;
             for (name, world) in [("seed-1", seed1()), ("seed-2", seed2())] {
                 let goal = Pose::new(9.0, 9.0, 2.0);
                 let problem = Problem::new(&world, ROBOT, START, goal).unwrap();
                 for seed in 1..=15u64 {
-                    let out = plan_with(
-                        algorithm,
-                        &problem,
-                        &config,
-                        &mut ChaCha8Rng::seed_from_u64(seed),
-                    )
-                    .unwrap_or_else(|e| panic!("{} {name} seed {seed}: {e}", algorithm.name()));
+                    let out = plan(&problem, algorithm, &config, seed)
+                        .unwrap_or_else(|e| panic!("{} {name} seed {seed}: {e}", algorithm.name()));
                     check(&world, START, goal, &out, 1e-9, smooth);
                     let end = out.path.end();
                     assert!(
@@ -247,20 +236,16 @@ fn smoothing_never_collides_nor_kinks_and_never_lengthens() {
     for (name, world) in [("seed-1", seed1()), ("seed-2", seed2())] {
         let problem = Problem::new(&world, ROBOT, START, GOAL).unwrap();
         for seed in 2..=12u64 {
-            let raw = Config::seed(&ROBOT);
-            let Ok(a) = plan(&problem, &raw, &mut ChaCha8Rng::seed_from_u64(seed)) else {
+            let raw = Config::report(&ROBOT);
+            let Ok(a) = plan(&problem, Algorithm::ReportRrt, &raw, seed) else {
                 continue;
             };
-            let b = plan(
-                &problem,
-                &Config {
-                    smooth: true,
-                    ..raw
-                },
-                &mut ChaCha8Rng::seed_from_u64(seed),
-            )
-            .unwrap();
-            check(&world, START, GOAL, &b, raw.goal_tolerance, true);
+            let smoothed = Config {
+                smooth: true,
+                ..raw
+            };
+            let b = plan(&problem, Algorithm::ReportRrt, &smoothed, seed).unwrap();
+            check(&world, START, GOAL, &b, raw.report.goal_tolerance, true);
             assert!(b.path.length() <= a.path.length() + 1e-9, "{name} {seed}");
             assert!(
                 b.path.length() < 0.95 * a.path.length(),
@@ -271,7 +256,7 @@ fn smoothing_never_collides_nor_kinks_and_never_lengthens() {
             // Curvature never above 1/ρ: every moving row turns at most ω = v / ρ.
             for s in b.path.samples() {
                 if s.command.v > 0.0 {
-                    assert!(s.command.omega.abs() <= s.command.v / raw.rho * (1.0 + 1e-9));
+                    assert!(s.command.omega.abs() <= s.command.v / raw.rho() * (1.0 + 1e-9));
                 }
             }
         }
@@ -283,25 +268,13 @@ fn lattice_is_deterministic_and_reaches_the_goal_pose() {
     for smooth in [false, true] {
         let config = Config {
             smooth,
-            ..Config::seed(&ROBOT)
+            ..Config::report(&ROBOT)
         };
         for world in [seed1(), seed2()] {
             for goal in [Pose::new(9.0, 9.0, 0.0), Pose::new(8.5, 2.0, -2.5)] {
                 let problem = Problem::new(&world, ROBOT, START, goal).unwrap();
-                let a = plan_with(
-                    Algorithm::Lattice,
-                    &problem,
-                    &config,
-                    &mut ChaCha8Rng::seed_from_u64(1),
-                )
-                .unwrap();
-                let b = plan_with(
-                    Algorithm::Lattice,
-                    &problem,
-                    &config,
-                    &mut ChaCha8Rng::seed_from_u64(99),
-                )
-                .unwrap();
+                let a = plan(&problem, Algorithm::Lattice, &config, 1).unwrap();
+                let b = plan(&problem, Algorithm::Lattice, &config, 99).unwrap();
                 assert_eq!(a.path.to_csv(), b.path.to_csv(), "no randomness");
                 check(&world, START, goal, &a, 1e-9, smooth);
                 assert!(wrap_angle(a.path.end().theta - goal.theta).abs() < 1e-9);
@@ -314,27 +287,16 @@ fn lattice_is_deterministic_and_reaches_the_goal_pose() {
 fn planners_stay_within_the_lower_bound_ratio() {
     // Every path is at least the point-robot lower bound; the optimizing planners are close.
     for world in [seed1(), seed2()] {
-        let lb = geometry::visibility::shortest_point_path(
-            &world,
-            ROBOT.inflation,
-            [1.0, 1.0],
-            [9.0, 9.0],
-        )
-        .unwrap();
+        let lb =
+            planning::shortest_point_path(&world, ROBOT.inflation, [1.0, 1.0], [9.0, 9.0]).unwrap();
         let problem = Problem::new(&world, ROBOT, START, GOAL).unwrap();
         for algorithm in [Algorithm::Rrt, Algorithm::RrtStar, Algorithm::Lattice] {
-            let config = Config {
+            let mut config = Config {
                 smooth: true,
-                star_iterations: 600,
-                ..Config::seed(&ROBOT)
+                ..Config::report(&ROBOT)
             };
-            let out = plan_with(
-                algorithm,
-                &problem,
-                &config,
-                &mut ChaCha8Rng::seed_from_u64(3),
-            )
-            .unwrap();
+            config.steered.star_iterations = 600;
+            let out = plan(&problem, algorithm, &config, 3).unwrap();
             let ratio = out.path.length() / lb;
             assert!(
                 ratio >= 1.0 - 1e-9,
@@ -348,7 +310,7 @@ fn planners_stay_within_the_lower_bound_ratio() {
 
 #[test]
 fn profiled_paths_start_and_end_at_rest_within_the_limits() {
-    use planner_rrt::Profile;
+    use planning::Profile;
     let world = seed1();
     let problem = Problem::new(&world, ROBOT, START, GOAL).unwrap();
     let profile = Profile::DEFAULT;
@@ -356,15 +318,9 @@ fn profiled_paths_start_and_end_at_rest_within_the_limits() {
         let config = Config {
             smooth: true,
             profile: Some(profile),
-            ..Config::seed(&ROBOT)
+            ..Config::report(&ROBOT)
         };
-        let out = plan_with(
-            algorithm,
-            &problem,
-            &config,
-            &mut ChaCha8Rng::seed_from_u64(4),
-        )
-        .unwrap();
+        let out = plan(&problem, algorithm, &config, 4).unwrap();
         check(&world, START, GOAL, &out, 1e-9, true);
         let s = out.path.samples();
         // From rest: the first row's speed is what the acceleration allows over its piece.

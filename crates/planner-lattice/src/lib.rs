@@ -19,7 +19,22 @@
 //! The search is lazy ([`search_astar::astar_lazy`]): primitives are proposed with their
 //! exact lengths and collision-checked only when A* is about to use one.
 //!
-//! Deterministic: no randomness at all.
+//! Deterministic: no randomness at all. It grows no tree: its [`Planned`] holds the chain
+//! of lattice states on its path.
+//!
+//! ```
+//! use geometry::World;
+//! use model::{Pose, Robot};
+//! use planner_core::Problem;
+//! use planner_lattice::{LatticeConfig, plan};
+//! let room = World::new(6.0, 4.0, vec![]).unwrap();
+//! let robot = Robot::TURTLEBOT3_WAFFLE;
+//! let goal = Pose::new(5.0, 3.0, 1.0);
+//! let problem = Problem::new(&room, robot, Pose::new(1.0, 1.0, 0.0), goal).unwrap();
+//! let planned = plan(&problem, &LatticeConfig::for_robot(&robot)).unwrap();
+//! assert_eq!(planned.tree.last().unwrap().pose, goal);
+//! ```
+#![warn(missing_docs)]
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -27,15 +42,15 @@ use std::f64::consts::TAU;
 use std::time::Instant;
 
 use geometry::World;
-use model::{Dubins, Pose};
+use model::{Dubins, Motion, Pose, Robot};
 use ordered_float::OrderedFloat;
+use planner_core::{Edge, PlanError, Planned, Problem, TreeNode, positive};
 
-use crate::smooth::{dubins_segments, length, segments_free};
-use crate::{Config, Edge, PlanError, Problem, Segment, TreeNode};
-
-/// Lattice resolution.
+/// The lattice planner's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LatticeConfig {
+    /// Turning radius of the primitives (m).
+    pub rho: f64,
     /// Grid spacing (m).
     pub cell: f64,
     /// Number of heading steps in a full turn.
@@ -47,15 +62,39 @@ pub struct LatticeConfig {
 }
 
 impl LatticeConfig {
-    /// 25 cm cells, 8 headings (45°), primitives up to 2 cells away: the fastest of the
-    /// resolutions measured on the seed layouts (the smoother then removes the lattice's
-    /// corners).
-    pub const DEFAULT: Self = Self {
-        cell: 0.25,
-        headings: 8,
-        reach: 2,
-        max_expansions: 200_000,
-    };
+    /// For `robot`: ρ = v_max / ω_max; 25 cm cells, 8 headings (45°), primitives up to 2
+    /// cells away: the fastest of the resolutions measured on the seed layouts (the
+    /// smoother then removes the lattice's corners).
+    pub fn for_robot(robot: &Robot) -> Self {
+        Self {
+            rho: robot.v_max / robot.omega_max,
+            cell: 0.25,
+            headings: 8,
+            reach: 2,
+            max_expansions: 200_000,
+        }
+    }
+
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`PlanError::BadConfig`] naming the field.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        positive("rho", self.rho)?;
+        positive("cell", self.cell)?;
+        if !(1..=u16::MAX as usize).contains(&self.headings) {
+            return Err(PlanError::bad_config("headings", "must lie in 1..=65535"));
+        }
+        if self.reach < 1 {
+            return Err(PlanError::bad_config("reach", "must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
+/// The exact Dubins curve, as motions at unit speed.
+fn curve_of(d: &Dubins) -> Vec<Motion> {
+    d.motions().collect()
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -70,7 +109,7 @@ struct Primitive {
     dy: i32,
     heading: u16,
     length: f64,
-    segments: Vec<Segment>,
+    motions: Vec<Motion>,
 }
 
 struct Lattice<'a> {
@@ -167,7 +206,7 @@ fn primitives(cfg: &LatticeConfig, rho: f64) -> Vec<Vec<Primitive>> {
                                 dy,
                                 heading: h1,
                                 length: d.length(),
-                                segments: dubins_segments(&d),
+                                motions: curve_of(&d),
                             });
                         }
                     }
@@ -252,24 +291,26 @@ fn grid_distances(world: &World, radius: f64, cell: f64, goal: Pose, nx: i32, ny
         .collect()
 }
 
-/// The lattice planner. `problem`'s goal heading is reached exactly.
-pub(crate) fn plan(
-    problem: &Problem<'_>,
-    config: &Config,
-) -> Result<(Vec<TreeNode>, usize, usize, f64), PlanError> {
+/// Plans on the lattice with lazy A*; `problem`'s goal heading is reached exactly.
+///
+/// # Errors
+/// [`PlanError::NoPath`] when the search exhausts the lattice or its expansion budget,
+/// [`PlanError::BadConfig`] for an unusable configuration.
+pub fn plan(problem: &Problem<'_>, config: &LatticeConfig) -> Result<Planned, PlanError> {
     let started = Instant::now();
-    let cfg = config.lattice;
+    config.validate()?;
+    let cfg = *config;
     let world = problem.world();
     let nx = (world.width() / cfg.cell).floor() as i32 + 1;
     let ny = (world.height() / cfg.cell).floor() as i32 + 1;
     let lattice = Lattice {
         world,
         radius: problem.robot().inflation,
-        rho: config.rho,
+        rho: cfg.rho,
         cfg,
         start: problem.start(),
         goal: problem.goal(),
-        primitives: primitives(&cfg, config.rho),
+        primitives: primitives(&cfg, cfg.rho),
         grid: grid_distances(
             world,
             problem.robot().inflation,
@@ -282,15 +323,14 @@ pub(crate) fn plan(
         ny,
     };
     // The exact curve of an edge: a primitive between lattice states, else a Dubins curve.
-    let curve = |from: Node, to: Node| -> Option<Vec<Segment>> {
+    let curve = |from: Node, to: Node| -> Option<Vec<Motion>> {
         if let (Node::State(i0, j0, h0), Node::State(i1, j1, h1)) = (from, to) {
             return lattice.primitives[h0 as usize]
                 .iter()
                 .find(|p| p.dx == i1 - i0 && p.dy == j1 - j0 && p.heading == h1)
-                .map(|p| p.segments.clone());
+                .map(|p| p.motions.clone());
         }
-        Dubins::shortest(lattice.pose(from), lattice.pose(to), lattice.rho)
-            .map(|d| dubins_segments(&d))
+        Dubins::shortest(lattice.pose(from), lattice.pose(to), lattice.rho).map(|d| curve_of(&d))
     };
     let mut expansions = 0usize;
     // Edges are proposed with their exact lengths and checked for collision only when A*
@@ -353,8 +393,11 @@ pub(crate) fn plan(
         let clearance = world.clearance(a.x, a.y, lattice.radius) - geometry::CONTACT_EPS;
         match curve(*from, *to) {
             Some(segs) => {
-                length(&segs) < clearance
-                    || segments_free(lattice.world, lattice.radius, a, &segs).is_some()
+                model::length(&segs) < clearance
+                    || lattice
+                        .world
+                        .motions_free(a, &segs, lattice.radius)
+                        .is_some()
             }
             None => false,
         }
@@ -374,22 +417,23 @@ pub(crate) fn plan(
     };
     let first_solution = started.elapsed().as_secs_f64();
     // The path as a chain of tree nodes, each edge the exact curve A* used.
-    let mut tree = vec![TreeNode {
-        pose: lattice.start,
-        parent: None,
-        edge: Edge::Root,
-        length: 0.0,
-    }];
+    let mut tree = vec![TreeNode::root(lattice.start)];
     for w in nodes.windows(2) {
         let segs = curve(w[0], w[1]).expect("the edge was checked when A* used it");
-        let l = length(&segs);
+        let l = model::length(&segs);
         let parent = tree.len() - 1;
         tree.push(TreeNode {
             pose: lattice.pose(w[1]),
             parent: Some(parent),
-            edge: Edge::Curve { segments: segs },
+            edge: Edge::Curve(segs),
             length: l,
         });
     }
-    Ok((tree, expansions, stats.expanded, first_solution))
+    Ok(Planned {
+        path_nodes: (0..tree.len()).collect(),
+        tree,
+        iterations: expansions,
+        astar_expanded: stats.expanded,
+        first_solution_time: first_solution,
+    })
 }

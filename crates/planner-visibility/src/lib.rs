@@ -10,11 +10,20 @@
 //!
 //! On the visibility graph (start, goal, polygon vertices; an edge wherever the segment
 //! enters no polygon's interior and stays in the shrunk room) A* with the Euclidean
-//! heuristic gives the shortest path.
+//! heuristic gives the shortest path. `diffbot bench` measures every planner's path
+//! against it.
+//!
+//! ```
+//! use geometry::World;
+//! let room = World::new(10.0, 10.0, vec![]).unwrap();
+//! let d = planner_visibility::shortest_point_path(&room, 0.3, [1.0, 1.0], [9.0, 9.0]).unwrap();
+//! assert!((d - 8.0 * 2f64.sqrt()).abs() < 1e-12);
+//! ```
+#![warn(missing_docs)]
 
 use ordered_float::OrderedFloat;
 
-use crate::World;
+use geometry::World;
 
 /// Vertices used for a rounded corner or a circle's full turn.
 const ARC_VERTICES: usize = 32;
@@ -138,7 +147,7 @@ fn crosses_interior(poly: &[[f64; 2]], a: [f64; 2], b: [f64; 2]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Obstacle;
+    use geometry::Obstacle;
 
     #[test]
     fn empty_room_is_the_straight_line() {

@@ -1,18 +1,34 @@
-//! From the motions A* chose to the path file: each motion is driven as fast as the wheels
-//! allow on its own curve, and sampled finely enough for a tracker.
+//! From a planned curve to the path file: timing. A planner hands over the geometry it
+//! chose as [`Motion`]s; this crate decides how fast the robot drives them and samples the
+//! result into a [`model::Path`] a tracker can follow in time. It knows nothing of rooms,
+//! obstacles or planners.
+//!
+//! - [`time_path`]: the report's timing: every motion driven as fast as the wheels allow
+//!   on its own curve (v and ω scaled together), with a [`TimingNote`] where a planned
+//!   speed had to drop;
+//! - [`time_profiled`]: a trajectory from rest to rest within speed, wheel and
+//!   acceleration limits ([`Profile`]).
+//!
+//! Both produce their samples by integrating the timed commands, so every row's (v, ω)
+//! carries it exactly to the next.
+//!
+//! ```
+//! use model::{Command, Motion, Pose, Robot};
+//! use trajectory::{Profile, time_profiled};
+//! let robot = Robot::TURTLEBOT3_WAFFLE;
+//! // Two metres straight on, then a quarter turn of radius 0.5 m to the left.
+//! let curve = [
+//!     Motion::new(Command::new(1.0, 0.0), 2.0),
+//!     Motion::new(Command::new(1.0, 2.0), std::f64::consts::FRAC_PI_4),
+//! ];
+//! let path = time_profiled(Pose::new(0.0, 0.0, 0.0), &curve, &robot, 0.05, &Profile::DEFAULT);
+//! assert_eq!(path.samples()[0].t, 0.0);
+//! assert!((path.end().x - 2.5).abs() < 1e-9 && (path.end().y - 0.5).abs() < 1e-9);
+//! assert_eq!(path.samples().last().unwrap().command, Command::ZERO);
+//! ```
+#![warn(missing_docs)]
 
-use model::{Command, Path, PathSample, Pose, Robot, integrate, wrap_angle};
-
-use crate::{Edge, TreeNode};
-
-/// One constant-command piece of the path, with its geometric duration (before timing).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Segment {
-    /// Command as planned.
-    pub command: Command,
-    /// Duration as planned (s).
-    pub duration: f64,
-}
+use model::{Command, Motion, Path, PathSample, Pose, Robot, integrate};
 
 /// A primitive the wheels cannot drive at the planned speed, and the speed it got.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,47 +64,14 @@ const SPIN_STEP: f64 = 0.2;
 /// Duration of the path when there is nothing to drive (s).
 const HOLD: f64 = 0.1;
 
-/// The constant-command segments along `path_nodes` of `tree`. The join to the goal
-/// becomes a turn in place towards the goal, at the fastest spin the wheels allow, then a
-/// straight line at v_max.
-pub fn segments_for(tree: &[TreeNode], path_nodes: &[usize], robot: &Robot) -> Vec<Segment> {
-    let mut out = Vec::with_capacity(path_nodes.len() + 1);
-    for &i in path_nodes.iter().skip(1) {
-        let node = &tree[i];
-        match &node.edge {
-            Edge::Root => {}
-            &Edge::Motion { command, duration } => out.push(Segment { command, duration }),
-            Edge::Curve { segments } => out.extend_from_slice(segments),
-            Edge::Join => {
-                let from = tree[node.parent.expect("a join has a parent")].pose;
-                let turn = wrap_angle(node.pose.theta - from.theta);
-                let spin = robot.omega_limit();
-                if turn != 0.0 {
-                    out.push(Segment {
-                        command: Command::new(0.0, spin.copysign(turn)),
-                        duration: turn.abs() / spin,
-                    });
-                }
-                if node.length > 0.0 {
-                    out.push(Segment {
-                        command: Command::new(robot.v_max, 0.0),
-                        duration: node.length / robot.v_max,
-                    });
-                }
-            }
-        }
-    }
-    out
-}
-
-/// Times and samples `segments` from `start`: each is slowed, if it must be, to the
+/// Times and samples `motions` from `start`: each is slowed, if it must be, to the
 /// highest speed at which the wheels can drive its curve (v and ω scaled together, so the
 /// geometry is the planner's), then split into steps no longer than `spacing` metres. The
 /// samples are produced by integrating the timed commands, so each row's (v, ω) carries
 /// it exactly to the next.
 pub fn time_path(
     start: Pose,
-    segments: &[Segment],
+    motions: &[Motion],
     robot: &Robot,
     spacing: f64,
 ) -> (Path, Vec<TimingNote>) {
@@ -97,16 +80,13 @@ pub fn time_path(
     let (mut pose, mut t) = (start, 0.0);
     // A start already within the goal range has nothing to drive: the path holds still
     // for a moment, so it still has the two samples a path needs.
-    let hold = [Segment {
-        command: Command::ZERO,
-        duration: HOLD,
-    }];
-    let segments = if segments.is_empty() {
+    let hold = [Motion::new(Command::ZERO, HOLD)];
+    let motions = if motions.is_empty() {
         &hold[..]
     } else {
-        segments
+        motions
     };
-    for seg in segments {
+    for seg in motions {
         // A piece shorter than a nanometre and a nanoradian (Dubins words often carry
         // one) would give two samples the same time; dropping it moves nothing.
         if seg.duration * seg.command.v.abs().max(seg.command.omega.abs()) < 1e-9
@@ -180,7 +160,7 @@ impl Profile {
     };
 }
 
-/// Times `segments` as a trajectory that starts and ends at rest: every piece no longer
+/// Times `motions` as a trajectory that starts and ends at rest: every piece no longer
 /// than `spacing` gets a constant speed no higher than `speed_factor` times the drivable
 /// speed of its curvature (v ≤ v_max / (1 + |κ| d/2), |κ| v ≤ ω_max), speeds change by at
 /// most the acceleration limit between pieces (forward and backward passes), and where
@@ -189,7 +169,7 @@ impl Profile {
 /// next. Turns in place (v = 0) are timed at `speed_factor` of the fastest spin.
 pub fn time_profiled(
     start: Pose,
-    segments: &[Segment],
+    motions: &[Motion],
     robot: &Robot,
     spacing: f64,
     profile: &Profile,
@@ -201,7 +181,7 @@ pub fn time_profiled(
         sign: f64,
     }
     let mut pieces = Vec::new();
-    for seg in segments {
+    for seg in motions {
         if seg.duration <= 0.0 {
             continue;
         }

@@ -1,0 +1,138 @@
+//! Reading one TOML table field by field, each error located by its dotted path.
+
+use std::path::Path as FsPath;
+
+use toml::{Table, Value};
+
+use super::ScenarioError;
+
+/// A table being read, with its dotted location for messages.
+pub(super) struct Fields<'a> {
+    pub file: &'a FsPath,
+    pub at: String,
+    pub table: &'a Table,
+}
+
+impl<'a> Fields<'a> {
+    fn path(&self, key: &str) -> String {
+        if self.at.is_empty() {
+            key.to_string()
+        } else {
+            format!("{}.{key}", self.at)
+        }
+    }
+
+    pub fn error(&self, key: &str, problem: impl Into<String>) -> ScenarioError {
+        ScenarioError {
+            file: self.file.to_path_buf(),
+            field: self.path(key),
+            problem: problem.into(),
+        }
+    }
+
+    pub fn only(&self, allowed: &[&str]) -> Result<(), ScenarioError> {
+        match self.table.keys().find(|k| !allowed.contains(&k.as_str())) {
+            Some(k) => Err(self.error(
+                k,
+                format!("unknown field (expected one of: {})", allowed.join(", ")),
+            )),
+            None => Ok(()),
+        }
+    }
+
+    pub fn sub(&self, key: &str) -> Result<Option<Fields<'a>>, ScenarioError> {
+        match self.table.get(key) {
+            None => Ok(None),
+            Some(Value::Table(t)) => Ok(Some(Fields {
+                file: self.file,
+                at: self.path(key),
+                table: t,
+            })),
+            Some(v) => Err(self.error(key, format!("expected a table, got {}", v.type_str()))),
+        }
+    }
+
+    pub fn required_sub(&self, key: &str) -> Result<Fields<'a>, ScenarioError> {
+        self.sub(key)?
+            .ok_or_else(|| self.error(key, "missing (a required table)"))
+    }
+
+    pub fn number(&self, key: &str) -> Result<Option<f64>, ScenarioError> {
+        let value = match self.table.get(key) {
+            None => return Ok(None),
+            Some(Value::Float(f)) => *f,
+            Some(Value::Integer(i)) => *i as f64,
+            Some(v) => {
+                return Err(self.error(key, format!("expected a number, got {}", v.type_str())));
+            }
+        };
+        if !value.is_finite() {
+            return Err(self.error(key, format!("must be a finite number, got {value}")));
+        }
+        Ok(Some(value))
+    }
+
+    pub fn required(&self, key: &str) -> Result<f64, ScenarioError> {
+        self.number(key)?
+            .ok_or_else(|| self.error(key, "missing (a required number)"))
+    }
+
+    pub fn positive(&self, key: &str, default: Option<f64>) -> Result<f64, ScenarioError> {
+        let v = match default {
+            Some(d) => self.number(key)?.unwrap_or(d),
+            None => self.required(key)?,
+        };
+        if v <= 0.0 {
+            return Err(self.error(key, format!("must be positive, got {v}")));
+        }
+        Ok(v)
+    }
+
+    pub fn integer(&self, key: &str, default: u64, min: u64) -> Result<u64, ScenarioError> {
+        match self.table.get(key) {
+            None => Ok(default),
+            Some(Value::Integer(i)) if *i >= min as i64 => Ok(*i as u64),
+            Some(Value::Integer(i)) => {
+                Err(self.error(key, format!("must be at least {min}, got {i}")))
+            }
+            Some(v) => Err(self.error(key, format!("expected an integer, got {}", v.type_str()))),
+        }
+    }
+
+    pub fn string(&self, key: &str) -> Result<Option<&'a str>, ScenarioError> {
+        match self.table.get(key) {
+            None => Ok(None),
+            Some(Value::String(s)) => Ok(Some(s)),
+            Some(v) => Err(self.error(key, format!("expected a string, got {}", v.type_str()))),
+        }
+    }
+
+    pub fn point(&self, key: &str, value: &Value) -> Result<[f64; 2], ScenarioError> {
+        let bad = || {
+            self.error(
+                key,
+                format!("expected [x, y], two finite numbers, got {value}"),
+            )
+        };
+        let Value::Array(a) = value else {
+            return Err(bad());
+        };
+        let num = |v: &Value| match v {
+            Value::Float(f) if f.is_finite() => Some(*f),
+            Value::Integer(i) => Some(*i as f64),
+            _ => None,
+        };
+        match a.as_slice() {
+            [x, y] => Ok([num(x).ok_or_else(bad)?, num(y).ok_or_else(bad)?]),
+            _ => Err(bad()),
+        }
+    }
+
+    pub fn required_point(&self, key: &str) -> Result<[f64; 2], ScenarioError> {
+        let v = self
+            .table
+            .get(key)
+            .ok_or_else(|| self.error(key, "missing (expected [x, y])"))?;
+        self.point(key, v)
+    }
+}

@@ -1,0 +1,269 @@
+//! Scenario files (SPEC §7): TOML read into a table, every field checked by name, then
+//! turned into the validated types the libraries take. Errors name the file, the field
+//! (as a dotted path such as `obstacles[2].radius`) and what is wrong.
+//!
+//! One module per part of the file: [`fields`] reads values, [`obstacles`] the robot and
+//! the obstacles, [`planner`], [`controller`] and [`sim`] their tables.
+
+mod controller;
+mod fields;
+mod obstacles;
+mod planner;
+mod sim;
+
+use std::path::{Path as FsPath, PathBuf};
+
+use ::sim::{Backend, SimConfig};
+use control::Tracker;
+use planning::{Algorithm, Config, PlanError, Pose, Problem, Robot, World};
+use toml::Table;
+
+use fields::Fields;
+pub use planner::PlannerSettings;
+
+/// A scenario that cannot be used, located to the field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}: {field}: {problem}", file.display())]
+pub struct ScenarioError {
+    /// The scenario file.
+    pub file: PathBuf,
+    /// Dotted path of the field (`(file)` for the whole file).
+    pub field: String,
+    /// What is wrong.
+    pub problem: String,
+}
+
+/// A checked scenario: everything the planner, controller and simulator need.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// Name (the `name` field, or the file stem).
+    pub name: String,
+    /// The room.
+    pub world: World,
+    /// The robot.
+    pub robot: Robot,
+    /// Start pose.
+    pub start: Pose,
+    /// Goal pose.
+    pub goal: Pose,
+    /// The goal range of the report's planner and of a path file's end (m).
+    pub goal_tolerance: f64,
+    /// Planner (`[planner] algorithm`, default `rrt`; `rrt-seed` is the report's).
+    pub algorithm: Algorithm,
+    /// Planner parameters: the algorithm's defaults with the file's settings.
+    pub planner: Config,
+    /// Planner seed (`[planner] seed`, default 1).
+    pub seed: u64,
+    /// Controller: the file's, else the algorithm's default.
+    pub tracker: Tracker,
+    /// Simulator.
+    pub sim: SimConfig,
+    /// What the file's `[planner]` table set.
+    settings: PlannerSettings,
+    /// The file's `[controller]`, if it has one.
+    controller: Option<Tracker>,
+}
+
+impl Scenario {
+    /// The scenario planned with `algorithm` instead (the `--planner` flag): that planner's
+    /// defaults, smoothing, timing and controller, under whatever the file sets.
+    pub fn with_algorithm(mut self, algorithm: Algorithm) -> Self {
+        self.algorithm = algorithm;
+        self.planner = self
+            .settings
+            .config(&self.robot, algorithm, self.goal_tolerance);
+        self.tracker = self
+            .controller
+            .unwrap_or_else(|| planning::tracker_for(algorithm));
+        self
+    }
+
+    /// The planning problem this scenario poses. Start and goal were checked on load.
+    pub fn problem(&self) -> Problem<'_> {
+        Problem::new(&self.world, self.robot, self.start, self.goal)
+            .expect("checked when the scenario was loaded")
+    }
+}
+
+/// Reads and checks a scenario file.
+///
+/// # Errors
+/// [`ScenarioError`] for an unreadable file, bad TOML, a missing, unknown or out-of-range
+/// field, or a start or goal outside the room or inside a C-obstacle.
+pub fn load(file: &FsPath) -> Result<Scenario, ScenarioError> {
+    load_with(file, None)
+}
+
+/// [`load`], with the simulator backend forced to `backend` (the `--sim` flag): the
+/// backend's defaults apply, then whatever the `[sim]` table sets.
+///
+/// # Errors
+/// As [`load`].
+pub fn load_with(file: &FsPath, backend: Option<Backend>) -> Result<Scenario, ScenarioError> {
+    let err = |field: &str, problem: String| ScenarioError {
+        file: file.to_path_buf(),
+        field: field.to_string(),
+        problem,
+    };
+    let text =
+        std::fs::read_to_string(file).map_err(|e| err("(file)", format!("cannot read: {e}")))?;
+    let table: Table = text.parse().map_err(|e: toml::de::Error| {
+        err("(file)", format!("not valid TOML: {}", e.message().trim()))
+    })?;
+    parse(file, &table, backend)
+}
+
+const TOP_LEVEL: [&str; 9] = [
+    "name",
+    "room",
+    "robot",
+    "start",
+    "goal",
+    "obstacles",
+    "planner",
+    "controller",
+    "sim",
+];
+
+fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenario, ScenarioError> {
+    let top = Fields {
+        file,
+        at: String::new(),
+        table: root,
+    };
+    top.only(&TOP_LEVEL)?;
+    let name = match top.string("name")? {
+        Some(n) if !n.trim().is_empty() => n.to_string(),
+        Some(_) => return Err(top.error("name", "must not be empty")),
+        None => file.file_stem().map_or_else(
+            || "scenario".to_string(),
+            |s| s.to_string_lossy().into_owned(),
+        ),
+    };
+    let robot = obstacles::parse_robot(&top)?;
+    let world = parse_room(&top, &robot)?;
+    let (start, goal, goal_tolerance) = parse_poses(&top)?;
+    let settings = planner::parse_planner(&top, &robot, goal_tolerance)?;
+    let controller = controller::parse_controller(&top)?;
+    let sim = sim::parse_sim(&top, backend)?;
+    if let Err(e) = Problem::new(&world, robot, start, goal) {
+        let field = match &e {
+            PlanError::OutsideRoom { which, .. } | PlanError::InCollision { which, .. } => *which,
+            _ => "(file)",
+        };
+        return Err(top.error(field, e.to_string()));
+    }
+    // The default is the best pipeline; the report's (`rrt-seed`, with its controller and
+    // flat-out timing) is one setting away.
+    let algorithm = settings.algorithm.unwrap_or(Algorithm::Rrt);
+    let scenario = Scenario {
+        name,
+        world,
+        robot,
+        start,
+        goal,
+        goal_tolerance,
+        algorithm,
+        planner: Config::report(&robot),
+        seed: settings.seed.unwrap_or(1),
+        tracker: Tracker::REPORT,
+        sim,
+        settings,
+        controller,
+    };
+    Ok(scenario.with_algorithm(algorithm))
+}
+
+/// `[room]` and `[[obstacles]]`.
+fn parse_room(top: &Fields<'_>, robot: &Robot) -> Result<World, ScenarioError> {
+    let room = top.required_sub("room")?;
+    room.only(&["width", "height"])?;
+    let (width, height) = (
+        room.positive("width", None)?,
+        room.positive("height", None)?,
+    );
+    let obstacles = obstacles::parse_obstacles(top)?;
+    let world =
+        World::new(width, height, obstacles).map_err(|e| room.error("width", e.to_string()))?;
+    if 2.0 * robot.inflation >= width.min(height) {
+        return Err(top.error(
+            "robot.inflation",
+            format!(
+                "{} m leaves no free space in a {width} × {height} m room",
+                robot.inflation
+            ),
+        ));
+    }
+    Ok(world)
+}
+
+/// `[start]` and `[goal]`: the two poses and the goal range.
+fn parse_poses(top: &Fields<'_>) -> Result<(Pose, Pose, f64), ScenarioError> {
+    let start = top.required_sub("start")?;
+    start.only(&["x", "y", "theta"])?;
+    let start_pose = Pose::new(
+        start.required("x")?,
+        start.required("y")?,
+        start.number("theta")?.unwrap_or(0.0),
+    );
+    let goal = top.required_sub("goal")?;
+    goal.only(&["x", "y", "theta", "tolerance"])?;
+    let goal_pose = Pose::new(
+        goal.required("x")?,
+        goal.required("y")?,
+        goal.number("theta")?.unwrap_or(0.0),
+    );
+    let tolerance = goal.positive("tolerance", Some(0.1))?;
+    Ok((start_pose, goal_pose, tolerance))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn repo(file: &str) -> PathBuf {
+        FsPath::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../..")
+            .join(file)
+    }
+
+    #[test]
+    fn seed_files_are_the_seed_layouts() {
+        for (file, world) in [
+            ("scenarios/seed-1.toml", geometry::layouts::seed1()),
+            ("scenarios/seed-2.toml", geometry::layouts::seed2()),
+        ] {
+            let s = load(&repo(file)).unwrap();
+            let kinds = |w: &World| {
+                w.obstacles()
+                    .iter()
+                    .map(|o| o.kind().clone())
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(kinds(&s.world), kinds(&world), "{file}");
+            assert_eq!((s.world.width(), s.world.height()), (10.0, 10.0));
+            assert_eq!(s.start, Pose::new(1.0, 1.0, 0.0));
+            assert_eq!(s.goal, Pose::new(9.0, 9.0, 0.0));
+            assert_eq!(s.robot, Robot::TURTLEBOT3_WAFFLE);
+            assert_eq!(s.algorithm, Algorithm::Rrt);
+            assert_eq!(s.tracker, Tracker::KANAYAMA);
+            // The seed profile is the report's planner, controller and timing.
+            let report = s.clone().with_algorithm(Algorithm::ReportRrt);
+            assert_eq!(report.planner, Config::report(&report.robot));
+            assert_eq!(report.tracker, Tracker::REPORT);
+            assert_eq!(s.seed, 1);
+        }
+    }
+
+    #[test]
+    fn optional_sections_take_their_defaults() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("tiny.toml");
+        std::fs::write(&f, "[room]\nwidth = 3\nheight = 2\n[start]\nx = 0.5\ny = 0.5\n[goal]\nx = 2.5\ny = 1.5\ntheta = 1\n").unwrap();
+        let s = load(&f).unwrap();
+        assert_eq!(s.name, "tiny");
+        assert_eq!(s.goal, Pose::new(2.5, 1.5, 1.0));
+        assert_eq!(s.goal_tolerance, 0.1);
+        assert!(s.world.obstacles().is_empty());
+    }
+}

@@ -1,0 +1,138 @@
+//! The `[[obstacles]]` array and the `[robot]` table.
+
+use geometry::{GeometryError, Obstacle};
+use model::Robot;
+use toml::Value;
+
+use super::ScenarioError;
+use super::fields::Fields;
+
+pub(super) fn parse_robot(top: &Fields<'_>) -> Result<Robot, ScenarioError> {
+    let Some(r) = top.sub("robot")? else {
+        return Ok(Robot::TURTLEBOT3_WAFFLE);
+    };
+    r.only(&[
+        "preset",
+        "inflation",
+        "footprint_radius",
+        "v_max",
+        "omega_max",
+        "wheel_radius",
+        "wheel_separation",
+    ])?;
+    let base = match r.string("preset")? {
+        None | Some("turtlebot3-waffle") => Robot::TURTLEBOT3_WAFFLE,
+        Some(other) => {
+            return Err(r.error(
+                "preset",
+                format!("unknown preset {other:?} (known: turtlebot3-waffle)"),
+            ));
+        }
+    };
+    let robot = Robot {
+        inflation: r.positive("inflation", Some(base.inflation))?,
+        footprint_radius: r.positive("footprint_radius", Some(base.footprint_radius))?,
+        v_max: r.positive("v_max", Some(base.v_max))?,
+        omega_max: r.positive("omega_max", Some(base.omega_max))?,
+        wheel_radius: r.positive("wheel_radius", Some(base.wheel_radius))?,
+        wheel_separation: r.positive("wheel_separation", Some(base.wheel_separation))?,
+    };
+    robot.validate().map_err(|e| match e {
+        model::RobotError::InflationBelowFootprint { .. } => r.error("inflation", e.to_string()),
+        model::RobotError::NotPositive { field, .. } => r.error(field, e.to_string()),
+        _ => r.error("(robot)", e.to_string()),
+    })
+}
+
+pub(super) fn parse_obstacles(top: &Fields<'_>) -> Result<Vec<Obstacle>, ScenarioError> {
+    let list = match top.table.get("obstacles") {
+        None => return Ok(Vec::new()),
+        Some(Value::Array(a)) => a,
+        Some(v) => {
+            return Err(top.error(
+                "obstacles",
+                format!(
+                    "expected an array of tables [[obstacles]], got {}",
+                    v.type_str()
+                ),
+            ));
+        }
+    };
+    let mut out = Vec::with_capacity(list.len());
+    for (i, item) in list.iter().enumerate() {
+        let at = format!("obstacles[{i}]");
+        let Value::Table(t) = item else {
+            return Err(top.error(&at, format!("expected a table, got {}", item.type_str())));
+        };
+        let o = Fields {
+            file: top.file,
+            at,
+            table: t,
+        };
+        let kind = o
+            .string("kind")?
+            .ok_or_else(|| o.error("kind", "missing (cylinder, box or polygon)"))?;
+        if t.contains_key("height") {
+            o.positive("height", None)?;
+        }
+        let geometry_error = |e: GeometryError| match &e {
+            GeometryError::NotPositive { what, .. } | GeometryError::NotFinite { what, .. } => {
+                o.error(what, e.to_string())
+            }
+            GeometryError::BadPolygon(p) => o.error("vertices", p.clone()),
+            _ => o.error("kind", e.to_string()),
+        };
+        let obstacle = match kind {
+            "cylinder" => {
+                o.only(&["kind", "center", "radius", "height"])?;
+                Obstacle::cylinder(o.required_point("center")?, o.positive("radius", None)?)
+                    .map_err(geometry_error)?
+            }
+            "box" => {
+                o.only(&["kind", "center", "size", "yaw", "height"])?;
+                let size = o.required_point("size")?;
+                if size[0] <= 0.0 || size[1] <= 0.0 {
+                    return Err(o.error(
+                        "size",
+                        format!(
+                            "both sides must be positive, got [{}, {}]",
+                            size[0], size[1]
+                        ),
+                    ));
+                }
+                let yaw = o.number("yaw")?.unwrap_or(0.0);
+                Obstacle::rectangle(o.required_point("center")?, size, yaw)
+                    .map_err(geometry_error)?
+            }
+            "polygon" => {
+                o.only(&["kind", "vertices", "height"])?;
+                let vs = match t.get("vertices") {
+                    Some(Value::Array(a)) => a,
+                    Some(v) => {
+                        return Err(o.error(
+                            "vertices",
+                            format!("expected an array of [x, y], got {}", v.type_str()),
+                        ));
+                    }
+                    None => {
+                        return Err(o.error("vertices", "missing (expected an array of [x, y])"));
+                    }
+                };
+                let points = vs
+                    .iter()
+                    .enumerate()
+                    .map(|(j, v)| o.point(&format!("vertices[{j}]"), v))
+                    .collect::<Result<Vec<_>, _>>()?;
+                Obstacle::polygon(&points).map_err(geometry_error)?
+            }
+            other => {
+                return Err(o.error(
+                    "kind",
+                    format!("unknown obstacle kind {other:?} (cylinder, box or polygon)"),
+                ));
+            }
+        };
+        out.push(obstacle);
+    }
+    Ok(out)
+}

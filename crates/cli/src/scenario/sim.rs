@@ -1,0 +1,107 @@
+//! The `[sim]` table.
+
+use sim::{Backend, SimConfig};
+
+use super::ScenarioError;
+use super::fields::Fields;
+
+/// The `[sim]` table: the backend, then every setting defaulting to that backend's.
+pub(super) fn parse_sim(
+    top: &Fields<'_>,
+    forced: Option<Backend>,
+) -> Result<SimConfig, ScenarioError> {
+    let preset = |b: Backend| match b {
+        Backend::Kinematic => SimConfig::KINEMATIC,
+        Backend::Dynamic => SimConfig::DYNAMIC,
+    };
+    let Some(s) = top.sub("sim")? else {
+        return Ok(preset(forced.unwrap_or(Backend::Kinematic)));
+    };
+    s.only(&[
+        "backend",
+        "rate_hz",
+        "physics_hz",
+        "posture_timeout",
+        "motor_time_constant",
+        "wheel_acceleration",
+        "latency_periods",
+        "encoder_ticks_per_rev",
+        "encoder_noise",
+        "slip",
+        "mass",
+        "inertia",
+        "wheel_inertia",
+        "torque_limit",
+        "friction",
+        "longitudinal_stiffness",
+        "lateral_stiffness",
+        "drive_load",
+        "tyre_radius_error",
+    ])?;
+    let named = match s.string("backend")? {
+        None | Some("kinematic") => Backend::Kinematic,
+        Some("dynamic") => Backend::Dynamic,
+        Some(other) => {
+            return Err(s.error(
+                "backend",
+                format!("unknown backend {other:?} (kinematic or dynamic)"),
+            ));
+        }
+    };
+    let mut sim = preset(forced.unwrap_or(named));
+    sim.rate_hz = s.positive("rate_hz", Some(sim.rate_hz))?;
+    sim.physics_hz = s.positive("physics_hz", Some(sim.physics_hz))?;
+    sim.posture_timeout = s.positive("posture_timeout", Some(sim.posture_timeout))?;
+    sim.motor.time_constant = s
+        .number("motor_time_constant")?
+        .unwrap_or(sim.motor.time_constant);
+    if let Some(a) = s.number("wheel_acceleration")? {
+        // 0 means "no limit", as a TOML file cannot spell infinity portably.
+        sim.motor.wheel_acceleration = if a == 0.0 { f64::INFINITY } else { a };
+    }
+    sim.motor.latency_periods =
+        u32::try_from(s.integer("latency_periods", u64::from(sim.motor.latency_periods), 0)?)
+            .map_err(|_| s.error("latency_periods", "too large"))?;
+    sim.odometry.ticks_per_rev = u32::try_from(s.integer(
+        "encoder_ticks_per_rev",
+        u64::from(sim.odometry.ticks_per_rev),
+        0,
+    )?)
+    .map_err(|_| s.error("encoder_ticks_per_rev", "too large"))?;
+    sim.odometry.encoder_noise = s
+        .number("encoder_noise")?
+        .unwrap_or(sim.odometry.encoder_noise);
+    sim.odometry.slip = s.number("slip")?.unwrap_or(sim.odometry.slip);
+    let d = &mut sim.dynamic;
+    d.mass = s.positive("mass", Some(d.mass))?;
+    d.inertia = s.positive("inertia", Some(d.inertia))?;
+    d.wheel_inertia = s.positive("wheel_inertia", Some(d.wheel_inertia))?;
+    d.torque_limit = s.positive("torque_limit", Some(d.torque_limit))?;
+    d.friction = s.positive("friction", Some(d.friction))?;
+    d.longitudinal_stiffness =
+        s.positive("longitudinal_stiffness", Some(d.longitudinal_stiffness))?;
+    d.lateral_stiffness = s.positive("lateral_stiffness", Some(d.lateral_stiffness))?;
+    d.drive_load = s.positive("drive_load", Some(d.drive_load))?;
+    if d.drive_load > 1.0 {
+        return Err(s.error(
+            "drive_load",
+            format!("is a share of the weight, at most 1, got {}", d.drive_load),
+        ));
+    }
+    if let Some(v) = s.table.get("tyre_radius_error") {
+        let [r, l] = s.point("tyre_radius_error", v)?;
+        if r.abs() >= 0.5 || l.abs() >= 0.5 {
+            return Err(s.error(
+                "tyre_radius_error",
+                format!("relative errors must lie within ±0.5, got [{r}, {l}]"),
+            ));
+        }
+        d.tyre_radius_error = (r, l);
+    }
+    sim.validate().map_err(|e| match e {
+        sim::SimError::NotPositive { field, .. }
+        | sim::SimError::Negative { field, .. }
+        | sim::SimError::TooHigh { field, .. } => s.error(field, e.to_string()),
+        _ => s.error("(sim)", e.to_string()),
+    })
+}

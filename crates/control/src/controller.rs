@@ -1,0 +1,138 @@
+//! The closed loop's decisions: track the path while it lasts, then regulate to the goal
+//! posture, then stop — either when the stop rule holds or when the posture phase has run
+//! out of time.
+
+use model::{Command, Path, Pose, Robot};
+
+use crate::{GoalTolerance, Tracker};
+
+/// Which controller produced a command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Following the path.
+    Tracking,
+    /// Regulating to the goal pose.
+    Posture,
+}
+
+impl Phase {
+    /// The track log's spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Phase::Tracking => "tracking",
+            Phase::Posture => "posture",
+        }
+    }
+}
+
+/// What the controller decided at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// Which controller ran.
+    pub phase: Phase,
+    /// The reference pose (the goal during the posture phase).
+    pub reference: Pose,
+    /// Distance of point B ahead of the axle (0 when the law has none, and in posture).
+    pub b: f64,
+    /// The command the law asked for (zero once stopped).
+    pub requested: Command,
+    /// The command to send to the base: `requested` after the tracker's saturation.
+    pub command: Command,
+    /// The run is over: the stop rule holds, or the posture phase ran out of time.
+    pub done: bool,
+}
+
+/// A [`Tracker`] following one path to one goal: call [`Controller::step`] once per
+/// control period with the pose the robot believes it has (odometry) and the time.
+///
+/// ```
+/// use control::{Controller, Tracker};
+/// use model::{Command, Path, PathSample, Pose, Robot, integrate};
+/// // One metre straight on at 0.2 m/s.
+/// let (a, b) = (Pose::new(0.0, 0.0, 0.0), Pose::new(1.0, 0.0, 0.0));
+/// let path = Path::new(vec![
+///     PathSample { t: 0.0, pose: a, command: Command::new(0.2, 0.0) },
+///     PathSample { t: 5.0, pose: b, command: Command::ZERO },
+/// ]).unwrap();
+/// let robot = Robot::TURTLEBOT3_WAFFLE;
+/// let controller = Controller::new(Tracker::KANAYAMA, robot, &path, b, 30.0);
+/// let (mut pose, dt) = (a, 0.05);
+/// for k in 0.. {
+///     let step = controller.step(pose, k as f64 * dt);
+///     if step.done { break; }
+///     pose = integrate(pose, robot.saturate(step.command), dt);
+/// }
+/// assert!(controller.reached(pose));
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct Controller<'p> {
+    tracker: Tracker,
+    robot: Robot,
+    path: &'p Path,
+    goal: Pose,
+    deadline: f64,
+}
+
+impl<'p> Controller<'p> {
+    /// `tracker` along `path` to `goal`; the posture phase may last `posture_timeout`
+    /// seconds after the path ends.
+    pub fn new(
+        tracker: Tracker,
+        robot: Robot,
+        path: &'p Path,
+        goal: Pose,
+        posture_timeout: f64,
+    ) -> Self {
+        Self {
+            tracker,
+            robot,
+            path,
+            goal,
+            deadline: path.duration() + posture_timeout,
+        }
+    }
+
+    /// The tracker.
+    pub fn tracker(&self) -> &Tracker {
+        &self.tracker
+    }
+
+    /// The decision at time `t` for the believed pose `odometry`.
+    pub fn step(&self, odometry: Pose, t: f64) -> Step {
+        let (phase, reference, b, requested) = if t < self.path.duration() {
+            let (r, b, c) = self.tracker.track(odometry, self.path, t);
+            (Phase::Tracking, r.pose, b, c)
+        } else {
+            let c = self.tracker.regulate(odometry, self.goal);
+            (Phase::Posture, self.goal, 0.0, c)
+        };
+        let done = phase == Phase::Posture
+            && (self.tracker.tolerance.reached(odometry, self.goal) || t >= self.deadline);
+        let (requested, command) = if done {
+            (Command::ZERO, Command::ZERO)
+        } else {
+            let sent = self.tracker.saturation.apply(&self.robot, requested);
+            (requested, sent)
+        };
+        Step {
+            phase,
+            reference,
+            b,
+            requested,
+            command,
+            done,
+        }
+    }
+
+    /// Whether the true pose `truth` counts as having reached the goal: the tracker's stop
+    /// rule, but never stricter than SPEC §4's (0.05 m, 0.15 rad), so that a controller
+    /// aiming finer is not failed by odometry noise below that.
+    pub fn reached(&self, truth: Pose) -> bool {
+        let own = self.tracker.tolerance;
+        let judge = GoalTolerance {
+            position: own.position.max(GoalTolerance::REPORT.position),
+            heading: own.heading.max(GoalTolerance::REPORT.heading),
+        };
+        judge.reached(truth, self.goal)
+    }
+}

@@ -1,0 +1,181 @@
+//! What every planner shares: the [`Problem`] it is given (a room, a robot, start and
+//! goal poses known to lie in C_free), the one result type every planner returns
+//! ([`Planned`]: the tree or lattice states it grew, the nodes of the path it chose, and
+//! the work it did), and [`PlanError`].
+//!
+//! A planner's path is a chain of [`TreeNode`]s from the root (the start) to the goal,
+//! each reached from its parent by an [`Edge`]; [`Planned::motions`] turns that chain
+//! into the [`model::Motion`]s a robot drives, and [`Planned::tree_csv`] writes the tree file.
+//!
+//! ```
+//! use geometry::World;
+//! use model::{Pose, Robot};
+//! use planner_core::{PlanError, Problem};
+//! let room = World::new(10.0, 10.0, vec![]).unwrap();
+//! let robot = Robot::TURTLEBOT3_WAFFLE;
+//! assert!(Problem::new(&room, robot, Pose::new(1.0, 1.0, 0.0), Pose::new(9.0, 9.0, 0.0)).is_ok());
+//! // 0.1 m from a wall is inside the C-obstacle of a 0.3 m inflation.
+//! let err = Problem::new(&room, robot, Pose::new(0.1, 1.0, 0.0), Pose::new(9.0, 9.0, 0.0));
+//! assert!(matches!(err, Err(PlanError::InCollision { which: "start", .. })));
+//! ```
+#![warn(missing_docs)]
+
+mod tree;
+
+pub use tree::{Edge, Planned, TreeNode};
+
+use geometry::World;
+use model::{Pose, Robot};
+
+/// A validated planning problem: the room, the robot, and start and goal poses whose
+/// positions lie in C_free (the room shrunk and the obstacles grown by the inflation).
+#[derive(Debug, Clone, Copy)]
+pub struct Problem<'w> {
+    world: &'w World,
+    robot: Robot,
+    start: Pose,
+    goal: Pose,
+}
+
+/// Why planning did not produce a path.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlanError {
+    /// The start or goal is outside the room or not finite.
+    #[error("the {which} ({x}, {y}) is outside the {width} × {height} m room")]
+    OutsideRoom {
+        /// `"start"` or `"goal"`.
+        which: &'static str,
+        /// x (m).
+        x: f64,
+        /// y (m).
+        y: f64,
+        /// Room width (m).
+        width: f64,
+        /// Room height (m).
+        height: f64,
+    },
+    /// The start or goal is inside a C-obstacle or closer to a wall than the inflation.
+    #[error(
+        "the {which} ({x}, {y}) is inside a C-obstacle: {distance:.3} m from {near}, closer than the inflation radius {inflation} m"
+    )]
+    InCollision {
+        /// `"start"` or `"goal"`.
+        which: &'static str,
+        /// x (m).
+        x: f64,
+        /// y (m).
+        y: f64,
+        /// Distance to the nearest obstacle or wall (m).
+        distance: f64,
+        /// What is nearest: `"obstacles[i]"` or `"a wall"`.
+        near: String,
+        /// Inflation radius (m).
+        inflation: f64,
+    },
+    /// A configuration field cannot be used.
+    #[error("planner configuration: {field} {problem}")]
+    BadConfig {
+        /// The field, as the scenario file's `[planner]` table names it.
+        field: &'static str,
+        /// What is wrong with it.
+        problem: String,
+    },
+    /// The budget ran out before the goal was reached.
+    #[error("no path found in {iterations} iterations (tree of {tree_size} nodes)")]
+    NoPath {
+        /// Iterations (or expansions) run.
+        iterations: usize,
+        /// Nodes grown when the budget ran out.
+        tree_size: usize,
+    },
+}
+
+impl PlanError {
+    /// A [`PlanError::BadConfig`] for `field`.
+    pub fn bad_config(field: &'static str, problem: impl Into<String>) -> Self {
+        Self::BadConfig {
+            field,
+            problem: problem.into(),
+        }
+    }
+}
+
+/// Checks that `value` is finite and positive; the error names `field`.
+///
+/// # Errors
+/// [`PlanError::BadConfig`].
+pub fn positive(field: &'static str, value: f64) -> Result<(), PlanError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(PlanError::bad_config(
+            field,
+            format!("must be a positive finite number, got {value}"),
+        ))
+    }
+}
+
+impl<'w> Problem<'w> {
+    /// Checks that start and goal are finite, inside the room and in C_free.
+    ///
+    /// # Errors
+    /// [`PlanError::OutsideRoom`] or [`PlanError::InCollision`], naming which end.
+    pub fn new(world: &'w World, robot: Robot, start: Pose, goal: Pose) -> Result<Self, PlanError> {
+        for (which, p) in [("start", start), ("goal", goal)] {
+            if !p.is_finite() || !world.contains(p.x, p.y) {
+                return Err(PlanError::OutsideRoom {
+                    which,
+                    x: p.x,
+                    y: p.y,
+                    width: world.width(),
+                    height: world.height(),
+                });
+            }
+            let (distance, nearest) = world.nearest(p.x, p.y);
+            if distance < robot.inflation {
+                let near =
+                    nearest.map_or_else(|| "a wall".to_string(), |i| format!("obstacles[{i}]"));
+                return Err(PlanError::InCollision {
+                    which,
+                    x: p.x,
+                    y: p.y,
+                    distance,
+                    near,
+                    inflation: robot.inflation,
+                });
+            }
+        }
+        Ok(Self {
+            world,
+            robot,
+            start,
+            goal,
+        })
+    }
+
+    /// The room.
+    pub fn world(&self) -> &'w World {
+        self.world
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// Start pose.
+    pub fn start(&self) -> Pose {
+        self.start
+    }
+
+    /// Goal pose.
+    pub fn goal(&self) -> Pose {
+        self.goal
+    }
+
+    /// The inflation radius: the disk that must stay clear of everything.
+    pub fn radius(&self) -> f64 {
+        self.robot.inflation
+    }
+}

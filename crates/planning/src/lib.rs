@@ -1,0 +1,253 @@
+//! diffbot's planners behind one call: pick an [`Algorithm`], take its defaults from
+//! [`Config::for_algorithm`], and [`plan`] returns a timed [`Path`] a tracker can follow,
+//! with the tree and the work behind it. This is the one crate a library user needs to
+//! plan: it re-exports the types a caller names ([`World`], [`Pose`], [`Robot`], …), and
+//! randomness is a `u64` seed.
+//!
+//! The pipeline, for every planner: grow a tree (or search a lattice) and extract the path
+//! with A* ([`planner_rrt`], [`planner_lattice`]); optionally shorten it by exact Dubins
+//! shortcuts ([`smooth::shortcut`]); time it ([`trajectory`]): flat out as the report did,
+//! or as a velocity profile from rest to rest. [`tracker_for`] names the controller each
+//! planner's trajectories are tracked with by default.
+//!
+//! ```
+//! use planning::{Algorithm, Config, Obstacle, Pose, Problem, Robot, World, plan, tracker_for};
+//! let world = World::new(10.0, 10.0, vec![Obstacle::cylinder([4.0, 4.0], 0.5).unwrap()]).unwrap();
+//! let robot = Robot::TURTLEBOT3_WAFFLE;
+//! let (start, goal) = (Pose::new(1.0, 1.0, 0.0), Pose::new(9.0, 9.0, 0.0));
+//! let problem = Problem::new(&world, robot, start, goal).unwrap();
+//! let config = Config::for_algorithm(&robot, Algorithm::Rrt);
+//! let plan = plan(&problem, Algorithm::Rrt, &config, 1).unwrap();
+//! let tracker = tracker_for(Algorithm::Rrt);
+//! let run = sim::simulate(&world, &robot, &plan.path, goal, &tracker, &sim::SimConfig::KINEMATIC, 1);
+//! assert!(run.summary.reached && !run.summary.collided);
+//! ```
+#![warn(missing_docs)]
+
+pub mod smooth;
+
+pub use control::Tracker;
+pub use geometry::{Obstacle, World};
+pub use model::{Command, Motion, Path, Pose, Robot};
+pub use planner_core::{Edge, PlanError, Planned, Problem, TreeNode};
+pub use planner_lattice::LatticeConfig;
+pub use planner_rrt::{ReportConfig, SteeredConfig};
+pub use planner_visibility::shortest_point_path;
+pub use trajectory::{Profile, TimingNote};
+
+use planner_core::positive;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// The planners, by the names the scenario file and `--planner` use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Algorithm {
+    /// The report's RRT with motion primitives ([`planner_rrt::report`]), `rrt-seed`.
+    ReportRrt,
+    /// Steered RRT on Dubins curves with goal bias and an exact goal connection.
+    Rrt,
+    /// RRT* on Dubins curves: rewiring, anytime within its budget.
+    RrtStar,
+    /// A* over a state lattice of Dubins primitives, with an analytic goal expansion.
+    Lattice,
+}
+
+impl Algorithm {
+    /// Every planner.
+    pub const ALL: [Algorithm; 4] = [
+        Algorithm::ReportRrt,
+        Algorithm::Rrt,
+        Algorithm::RrtStar,
+        Algorithm::Lattice,
+    ];
+
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::ReportRrt => "rrt-seed",
+            Algorithm::Rrt => "rrt",
+            Algorithm::RrtStar => "rrt-star",
+            Algorithm::Lattice => "lattice",
+        }
+    }
+
+    /// The planner called `name`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|a| a.name() == name)
+    }
+
+    /// Every planner's name, comma-separated (for messages and `--help`).
+    pub fn names() -> String {
+        Self::ALL.map(Algorithm::name).join(", ")
+    }
+}
+
+/// Everything a planning run is configured by: each family's settings, then smoothing
+/// and timing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Config {
+    /// The report's RRT.
+    pub report: ReportConfig,
+    /// `rrt` and `rrt-star`.
+    pub steered: SteeredConfig,
+    /// `lattice`.
+    pub lattice: LatticeConfig,
+    /// Shorten the path with Dubins shortcuts ([`smooth::shortcut`]) before timing it.
+    pub smooth: bool,
+    /// Largest spacing of the path file's samples along the path (m).
+    pub sample_spacing: f64,
+    /// Velocity profile of the path file; `None` drives every motion at the highest
+    /// drivable speed, as the report did.
+    pub profile: Option<Profile>,
+}
+
+impl Config {
+    /// The report's pipeline (SPEC §4): its RRT, no smoothing, every motion flat out.
+    pub fn report(robot: &Robot) -> Self {
+        Self {
+            report: ReportConfig::for_robot(robot),
+            steered: SteeredConfig::for_robot(robot),
+            lattice: LatticeConfig::for_robot(robot),
+            smooth: false,
+            sample_spacing: 0.05,
+            profile: None,
+        }
+    }
+
+    /// The defaults that go with `algorithm`: the report's planner runs as the report did;
+    /// every other planner's path is smoothed and timed as a velocity profile from rest to
+    /// rest ([`Profile::DEFAULT`]), leaving the controller room to catch up.
+    pub fn for_algorithm(robot: &Robot, algorithm: Algorithm) -> Self {
+        let modern = algorithm != Algorithm::ReportRrt;
+        Self {
+            smooth: modern,
+            profile: modern.then_some(Profile::DEFAULT),
+            ..Self::report(robot)
+        }
+    }
+
+    /// The turning radius of the Dubins planners and the smoother (m).
+    pub fn rho(&self) -> f64 {
+        self.steered.rho
+    }
+
+    /// Sets the turning radius of the Dubins planners and the smoother.
+    pub fn set_rho(&mut self, rho: f64) {
+        self.steered.rho = rho;
+        self.lattice.rho = rho;
+    }
+
+    /// Sets the iteration budget of the report's RRT and of `rrt`.
+    pub fn set_max_iterations(&mut self, n: usize) {
+        self.report.max_iterations = n;
+        self.steered.max_iterations = n;
+    }
+
+    /// The same, with `rrt-star` bounded by wall-clock time instead of iterations (as
+    /// OMPL benchmarks anytime planners); its result then depends on the machine.
+    pub fn anytime(mut self, budget: std::time::Duration) -> Self {
+        self.steered.time_budget = Some(budget);
+        self.steered.star_iterations = usize::MAX;
+        self
+    }
+
+    /// Checks every field of every family, smoothing and timing.
+    ///
+    /// # Errors
+    /// [`PlanError::BadConfig`] naming the field.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        self.report.validate()?;
+        self.steered.validate()?;
+        self.lattice.validate()?;
+        positive("sample_spacing", self.sample_spacing)?;
+        if let Some(p) = self.profile {
+            positive("speed_factor", p.speed_factor)?;
+            if p.speed_factor > 1.0 {
+                return Err(PlanError::bad_config(
+                    "speed_factor",
+                    format!(
+                        "is a share of the drivable speed, at most 1, got {}",
+                        p.speed_factor
+                    ),
+                ));
+            }
+            positive("acceleration", p.acceleration)?;
+            positive("angular_acceleration", p.angular_acceleration)?;
+        }
+        Ok(())
+    }
+}
+
+/// What [`plan`] found: the planner's result, the motions that were timed (after
+/// smoothing), and the timed path.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The tree, the path's nodes and the work done.
+    pub planned: Planned,
+    /// The path's geometry as driven: the tree's edges, shortened if smoothing was on.
+    pub motions: Vec<Motion>,
+    /// The timed path (the path file's content).
+    pub path: Path,
+    /// Where the timing had to slow a planned motion down to respect the wheel limit.
+    pub notes: Vec<TimingNote>,
+}
+
+/// Plans `problem` with `algorithm`; `seed` drives every random choice, so the same
+/// inputs and seed give the same plan.
+///
+/// # Errors
+/// [`PlanError::NoPath`] when the planner's budget runs out, [`PlanError::BadConfig`] for an
+/// unusable configuration.
+pub fn plan(
+    problem: &Problem<'_>,
+    algorithm: Algorithm,
+    config: &Config,
+    seed: u64,
+) -> Result<Plan, PlanError> {
+    positive("sample_spacing", config.sample_spacing)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let planned = match algorithm {
+        Algorithm::ReportRrt => planner_rrt::report(problem, &config.report, &mut rng)?,
+        Algorithm::Rrt => planner_rrt::rrt(problem, &config.steered, &mut rng)?,
+        Algorithm::RrtStar => planner_rrt::rrt_star(problem, &config.steered, &mut rng)?,
+        Algorithm::Lattice => planner_lattice::plan(problem, &config.lattice)?,
+    };
+    let robot = problem.robot();
+    let mut motions = planned.motions(robot);
+    if config.smooth {
+        motions = smooth::shortcut(
+            problem.world(),
+            problem.radius(),
+            config.rho(),
+            problem.start(),
+            &motions,
+        );
+    }
+    let start = problem.start();
+    let (path, notes) = match &config.profile {
+        None => trajectory::time_path(start, &motions, robot, config.sample_spacing),
+        Some(profile) => (
+            trajectory::time_profiled(start, &motions, robot, config.sample_spacing, profile),
+            Vec::new(),
+        ),
+    };
+    Ok(Plan {
+        planned,
+        motions,
+        path,
+        notes,
+    })
+}
+
+/// The controller `algorithm`'s trajectories are tracked with when nothing else is asked
+/// for: the report's planner with the report's controller (its flat-out timing is what
+/// that controller was tuned on); every other planner's paths run along the C-obstacles'
+/// edges, where the report controller's 0.2 m errors would touch, so they get the most
+/// accurate tracker measured (`cargo xtask controllers`), Kanayama's.
+pub fn tracker_for(algorithm: Algorithm) -> Tracker {
+    if algorithm == Algorithm::ReportRrt {
+        Tracker::REPORT
+    } else {
+        Tracker::KANAYAMA
+    }
+}
