@@ -60,6 +60,13 @@ fn figures<'a>(s: &'a Scenario, seed: u64, out: &Plan) -> PlanFigures<'a> {
     }
 }
 
+/// The plan.json file.
+fn plan_json(figures: &PlanFigures<'_>) -> anyhow::Result<String> {
+    let mut json = serde_json::to_string_pretty(figures)?;
+    json.push('\n');
+    Ok(json)
+}
+
 /// Plans; on success returns the output and the wall time in seconds.
 fn plan_scenario(s: &Scenario, seed: u64) -> Result<(Plan, f64), PlanError> {
     let started = Instant::now();
@@ -82,6 +89,7 @@ pub fn plan(
     output: &FsPath,
     seed: Option<u64>,
     tree: Option<&FsPath>,
+    summary: Option<&FsPath>,
     stats: bool,
     planner: Option<Algorithm>,
 ) -> anyhow::Result<ExitCode> {
@@ -100,6 +108,9 @@ pub fn plan(
         write_atomic(tree, out.planned.tree_csv().as_bytes())?;
     }
     let fig = figures(&s, seed, &out);
+    if let Some(summary) = summary {
+        write_atomic(summary, plan_json(&fig)?.as_bytes())?;
+    }
     if stats {
         let mut value = serde_json::to_value(&fig)?;
         value["planning_time_s"] = serde_json::json!(elapsed);
@@ -247,8 +258,7 @@ pub fn run(
     let at = |ext: &str| -> PathBuf { out.join(format!("{stem}.{ext}")) };
     write_atomic(&at("path.csv"), planned.path.to_csv().as_bytes())?;
     write_atomic(&at("tree.csv"), planned.planned.tree_csv().as_bytes())?;
-    let mut fig = serde_json::to_string_pretty(&figures(&s, seed, &planned))?;
-    fig.push('\n');
+    let fig = plan_json(&figures(&s, seed, &planned))?;
     write_atomic(&at("plan.json"), fig.as_bytes())?;
     println!(
         "{}: planned {:.2} m through {} tree nodes ({} iterations) in {:.1} ms",

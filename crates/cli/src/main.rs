@@ -40,6 +40,9 @@ enum Command {
         /// Also write the RRT (one row per node) to this CSV file.
         #[arg(long)]
         tree: Option<PathBuf>,
+        /// Also write the planning figures (`run`'s NAME.plan.json) to this JSON file.
+        #[arg(long)]
+        summary: Option<PathBuf>,
         /// Print the planning figures as one JSON object on stdout (includes wall time).
         #[arg(long)]
         stats: bool,
@@ -180,9 +183,18 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             output,
             seed,
             tree,
+            summary,
             stats,
             planner,
-        } => commands::plan(&scenario, &output, seed, tree.as_deref(), stats, planner),
+        } => commands::plan(
+            &scenario,
+            &output,
+            seed,
+            tree.as_deref(),
+            summary.as_deref(),
+            stats,
+            planner,
+        ),
         Command::Track {
             scenario,
             path,

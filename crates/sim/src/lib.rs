@@ -19,12 +19,20 @@
 //! [`Row`] per control instant (the SPEC §7 track log) and a [`Summary`]. All randomness
 //! comes from the seed passed in.
 //!
-//! ```no_run
-//! # fn demo(world: &geometry::World, path: &model::Path, goal: model::Pose) {
-//! let run = sim::simulate(world, &model::Robot::TURTLEBOT3_WAFFLE, path, goal,
-//!                         &control::Tracker::REPORT, &sim::SimConfig::KINEMATIC, 1);
-//! println!("reached: {}, peak error {:.3} m", run.summary.reached, run.summary.peak_position_error);
-//! # }
+//! The controller's phase logic (track, regulate, stop) is `control`'s
+//! [`control::Controller`]; this crate only moves plants and reads sensors.
+//!
+//! ```
+//! use planning::{Algorithm, Config, Pose, Problem, Robot, World};
+//! let world = World::new(6.0, 4.0, vec![]).unwrap();
+//! let robot = Robot::TURTLEBOT3_WAFFLE;
+//! let goal = Pose::new(5.0, 3.0, 1.5);
+//! let problem = Problem::new(&world, robot, Pose::new(1.0, 1.0, 0.0), goal).unwrap();
+//! let plan = planning::plan(&problem, Algorithm::Lattice, &Config::for_algorithm(&robot, Algorithm::Lattice), 1).unwrap();
+//! let tracker = planning::tracker_for(Algorithm::Lattice);
+//! let run = sim::simulate(&world, &robot, &plan.path, goal, &tracker, &sim::SimConfig::DYNAMIC, 7);
+//! assert!(run.summary.reached && !run.summary.collided);
+//! println!("peak error {:.3} m, odometry drift {:.4} m", run.summary.peak_position_error, run.summary.final_odometry_drift);
 //! ```
 #![warn(missing_docs)]
 
