@@ -80,6 +80,16 @@ fn bench_plan(
     planning::plan(&s.problem(), planner, &s.planner.anytime(budget), seed)
 }
 
+/// What the benchmark is asked to do.
+struct Bench<'a> {
+    scenarios: Vec<Scenario>,
+    planners: &'a [Algorithm],
+    seeds: RangeInclusive<u64>,
+    budget: Duration,
+    /// Lower bound per scenario.
+    bounds: Vec<Option<f64>>,
+}
+
 /// Runs the benchmark; see the module documentation.
 pub fn bench(
     files: &[PathBuf],
@@ -95,7 +105,7 @@ pub fn bench(
         .collect::<Result<_, _>>()?;
     std::fs::create_dir_all(out)
         .with_context(|| format!("{}: cannot create the output folder", out.display()))?;
-    let bounds: Vec<Option<f64>> = scenarios
+    let bounds = scenarios
         .iter()
         .map(|s| {
             planning::shortest_point_path(
@@ -106,10 +116,41 @@ pub fn bench(
             )
         })
         .collect();
+    let plan = Bench {
+        scenarios,
+        planners,
+        seeds,
+        budget,
+        bounds,
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .context("starting the worker threads")?;
+    let started = Instant::now();
+    let runs = pool.install(|| run_all(&plan));
+    let total_s = started.elapsed().as_secs_f64();
+    write_atomic(
+        &out.join("bench-runs.csv"),
+        runs_csv(&plan, &runs).as_bytes(),
+    )?;
+    let md = summary(&plan, &runs, total_s, pool.current_num_threads());
+    write_atomic(&out.join("bench.md"), md.as_bytes())?;
+    print!("{md}");
+    draw_paths(&plan, out)?;
+    for (i, s) in plan.scenarios.iter().enumerate() {
+        let log = ompl_log(&plan, i, &runs);
+        write_atomic(&out.join(format!("bench-{}.log", s.name)), log.as_bytes())?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Every (scenario, planner, seed), in parallel, with a progress bar.
+fn run_all(plan: &Bench<'_>) -> Vec<RunRecord> {
     let mut work: Vec<(usize, Algorithm, u64)> = Vec::new();
-    for i in 0..scenarios.len() {
-        for &a in planners {
-            work.extend(seeds.clone().map(|s| (i, a, s)));
+    for i in 0..plan.scenarios.len() {
+        for &a in plan.planners {
+            work.extend(plan.seeds.clone().map(|s| (i, a, s)));
         }
     }
     let bar = ProgressBar::new(work.len() as u64);
@@ -117,58 +158,49 @@ pub fn bench(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, {eta} left")
             .expect("a valid template"),
     );
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.unwrap_or(0))
-        .build()
-        .context("starting the worker threads")?;
-    let started = Instant::now();
-    let runs: Vec<RunRecord> = pool.install(|| {
-        work.par_iter()
-            .map(|&(i, planner, seed)| {
-                let t0 = Instant::now();
-                let result = bench_plan(&scenarios[i], planner, seed, budget);
-                let total_ms = t0.elapsed().as_secs_f64() * 1e3;
-                bar.inc(1);
-                match result {
-                    Ok(o) => RunRecord {
-                        scenario: i,
-                        planner,
-                        seed,
-                        solved: true,
-                        first_solution_ms: o.planned.first_solution_time * 1e3,
-                        total_ms,
-                        length: o.path.length(),
-                        tree_nodes: o.planned.tree.len(),
-                        iterations: o.planned.iterations,
-                    },
-                    Err(_) => RunRecord {
-                        scenario: i,
-                        planner,
-                        seed,
-                        solved: false,
-                        first_solution_ms: f64::NAN,
-                        total_ms,
-                        length: f64::NAN,
-                        tree_nodes: 0,
-                        iterations: 0,
-                    },
-                }
-            })
-            .collect()
-    });
+    let runs = work
+        .par_iter()
+        .map(|&(i, planner, seed)| {
+            let t0 = Instant::now();
+            let result = bench_plan(&plan.scenarios[i], planner, seed, plan.budget);
+            let total_ms = t0.elapsed().as_secs_f64() * 1e3;
+            bar.inc(1);
+            let mut record = RunRecord {
+                scenario: i,
+                planner,
+                seed,
+                solved: false,
+                first_solution_ms: f64::NAN,
+                total_ms,
+                length: f64::NAN,
+                tree_nodes: 0,
+                iterations: 0,
+            };
+            if let Ok(o) = result {
+                record.solved = true;
+                record.first_solution_ms = o.planned.first_solution_time * 1e3;
+                record.length = o.path.length();
+                record.tree_nodes = o.planned.tree.len();
+                record.iterations = o.planned.iterations;
+            }
+            record
+        })
+        .collect();
     bar.finish_and_clear();
-    let total_s = started.elapsed().as_secs_f64();
+    runs
+}
 
-    // Runs, one line each.
+/// `bench-runs.csv`: one line per run.
+fn runs_csv(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
     let mut csv = String::from(
         "scenario,planner,seed,solved,first_solution_ms,total_ms,length,lower_bound,gap,tree_nodes,iterations\n",
     );
-    for r in &runs {
-        let lb = bounds[r.scenario].unwrap_or(f64::NAN);
+    for r in runs {
+        let lb = plan.bounds[r.scenario].unwrap_or(f64::NAN);
         let _ = writeln!(
             csv,
             "{},{},{},{},{},{},{},{},{},{},{}",
-            scenarios[r.scenario].name,
+            plan.scenarios[r.scenario].name,
             r.planner.name(),
             r.seed,
             r.solved,
@@ -181,15 +213,41 @@ pub fn bench(
             r.iterations
         );
     }
-    write_atomic(&out.join("bench-runs.csv"), csv.as_bytes())?;
+    csv
+}
 
-    // The table.
+/// `bench.md`: the lower bounds, the run's settings and the table.
+fn summary(plan: &Bench<'_>, runs: &[RunRecord], total_s: f64, threads: usize) -> String {
+    let mut md = String::from("# diffbot bench\n\n");
+    for (s, lb) in plan.scenarios.iter().zip(&plan.bounds) {
+        let _ = writeln!(
+            md,
+            "- {}: lower bound (shortest point path in C_free) {:.4} m",
+            s.name,
+            lb.unwrap_or(f64::NAN)
+        );
+    }
+    let _ = writeln!(
+        md,
+        "- seeds {}..{}, rrt-star budget {} ms, {} runs in {:.1} s on {threads} threads\n",
+        plan.seeds.start(),
+        plan.seeds.end(),
+        plan.budget.as_millis(),
+        runs.len(),
+        total_s,
+    );
+    md.push_str(&table(plan, runs));
+    md
+}
+
+/// One row per scenario and planner: success, medians and spreads.
+fn table(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
     let mut table = String::from(
         "| scenario | planner | success | first solution median (p95) | total time median | path length median | gap median (max) | tree nodes median |\n\
          |---|---|---|---|---|---|---|---|\n",
     );
-    for (i, s) in scenarios.iter().enumerate() {
-        for &p in planners {
+    for (i, s) in plan.scenarios.iter().enumerate() {
+        for &p in plan.planners {
             let these: Vec<&RunRecord> = runs
                 .iter()
                 .filter(|r| r.scenario == i && r.planner == p)
@@ -198,7 +256,7 @@ pub fn bench(
             let first = sorted(ok.iter().map(|r| r.first_solution_ms));
             let total = sorted(ok.iter().map(|r| r.total_ms));
             let length = sorted(ok.iter().map(|r| r.length));
-            let lb = bounds[i].unwrap_or(f64::NAN);
+            let lb = plan.bounds[i].unwrap_or(f64::NAN);
             let gap = sorted(ok.iter().map(|r| r.length / lb));
             let nodes = sorted(ok.iter().map(|r| r.tree_nodes as f64));
             let _ = writeln!(
@@ -219,35 +277,16 @@ pub fn bench(
             );
         }
     }
-    let mut md = String::from("# diffbot bench\n\n");
-    for (s, lb) in scenarios.iter().zip(&bounds) {
-        let _ = writeln!(
-            md,
-            "- {}: lower bound (shortest point path in C_free) {:.4} m",
-            s.name,
-            lb.unwrap_or(f64::NAN)
-        );
-    }
-    let _ = writeln!(
-        md,
-        "- seeds {}..{}, rrt-star budget {} ms, {} runs in {:.1} s on {} threads\n",
-        seeds.start(),
-        seeds.end(),
-        budget.as_millis(),
-        runs.len(),
-        total_s,
-        pool.current_num_threads()
-    );
-    md.push_str(&table);
-    write_atomic(&out.join("bench.md"), md.as_bytes())?;
-    print!("{md}");
+    table
+}
 
-    // One figure per scenario: every planner's path for the first seed.
-    for s in &scenarios {
-        let seed = *seeds.start();
+/// One figure per scenario: every planner's path for the first seed.
+fn draw_paths(plan: &Bench<'_>, out: &FsPath) -> anyhow::Result<()> {
+    let seed = *plan.seeds.start();
+    for s in &plan.scenarios {
         let mut paths = Vec::new();
-        for &p in planners {
-            if let Ok(o) = bench_plan(s, p, seed, budget) {
+        for &p in plan.planners {
+            if let Ok(o) = bench_plan(s, p, seed, plan.budget) {
                 paths.push((format!("{} (seed {seed})", p.name()), o.path));
             }
         }
@@ -263,25 +302,54 @@ pub fn bench(
         // Only the comparison figure: the scenario figure is left to `diffbot run`.
         figures.write_only(out, &format!("bench-{}", s.name), &[plot::Kind::Comparison])?;
     }
-
-    // OMPL benchmark logs, one experiment per scenario.
-    for (i, s) in scenarios.iter().enumerate() {
-        let log = ompl_log(s, i, &runs, planners, &seeds, budget, bounds[i]);
-        write_atomic(&out.join(format!("bench-{}.log", s.name)), log.as_bytes())?;
-    }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
 
-/// The OMPL benchmark log format (OMPL's documentation, "The benchmark logfile format").
-fn ompl_log(
-    s: &Scenario,
-    i: usize,
-    runs: &[RunRecord],
-    planners: &[Algorithm],
-    seeds: &RangeInclusive<u64>,
-    budget: Duration,
-    bound: Option<f64>,
-) -> String {
+/// One planner's block of an OMPL log: its properties, then one line per run.
+fn ompl_planner<'r>(log: &mut String, p: Algorithm, runs: impl Iterator<Item = &'r RunRecord>) {
+    let _ = writeln!(log, "diffbot_{}", p.name().replace('-', "_"));
+    let _ = writeln!(log, "0 common properties");
+    let props = [
+        "time REAL",
+        "solved BOOLEAN",
+        "solution length REAL",
+        "graph states INTEGER",
+        "iterations INTEGER",
+        "first solution time REAL",
+    ];
+    let _ = writeln!(log, "{} properties for each run", props.len());
+    for prop in props {
+        let _ = writeln!(log, "{prop}");
+    }
+    let these: Vec<&RunRecord> = runs.collect();
+    let _ = writeln!(log, "{} runs", these.len());
+    let opt = |x: f64| {
+        if x.is_finite() {
+            x.to_string()
+        } else {
+            String::new()
+        }
+    };
+    for r in these {
+        let _ = writeln!(
+            log,
+            "{}; {}; {}; {}; {}; {}; ",
+            r.total_ms / 1e3,
+            u8::from(r.solved),
+            opt(r.length),
+            r.tree_nodes,
+            r.iterations,
+            opt(r.first_solution_ms / 1e3)
+        );
+    }
+    let _ = writeln!(log, ".");
+}
+
+/// The OMPL benchmark log format (OMPL's documentation, "The benchmark logfile format")
+/// for scenario `i`: its header, then one block per planner.
+fn ompl_log(plan: &Bench<'_>, i: usize, runs: &[RunRecord]) -> String {
+    let s = &plan.scenarios[i];
+    let (seeds, budget, bound) = (&plan.seeds, plan.budget, plan.bounds[i]);
     let mut log = String::new();
     let _ = writeln!(log, "diffbot version {}", env!("CARGO_PKG_VERSION"));
     let _ = writeln!(
@@ -311,47 +379,13 @@ fn ompl_log(
         .map(|r| r.total_ms / 1e3)
         .sum();
     let _ = writeln!(log, "{total} seconds spent to collect the data");
-    let _ = writeln!(log, "{} planners", planners.len());
-    for &p in planners {
-        let _ = writeln!(log, "diffbot_{}", p.name().replace('-', "_"));
-        let _ = writeln!(log, "0 common properties");
-        let props = [
-            "time REAL",
-            "solved BOOLEAN",
-            "solution length REAL",
-            "graph states INTEGER",
-            "iterations INTEGER",
-            "first solution time REAL",
-        ];
-        let _ = writeln!(log, "{} properties for each run", props.len());
-        for prop in props {
-            let _ = writeln!(log, "{prop}");
-        }
-        let these: Vec<&RunRecord> = runs
-            .iter()
-            .filter(|r| r.scenario == i && r.planner == p)
-            .collect();
-        let _ = writeln!(log, "{} runs", these.len());
-        for r in these {
-            let opt = |x: f64| {
-                if x.is_finite() {
-                    x.to_string()
-                } else {
-                    String::new()
-                }
-            };
-            let _ = writeln!(
-                log,
-                "{}; {}; {}; {}; {}; {}; ",
-                r.total_ms / 1e3,
-                u8::from(r.solved),
-                opt(r.length),
-                r.tree_nodes,
-                r.iterations,
-                opt(r.first_solution_ms / 1e3)
-            );
-        }
-        let _ = writeln!(log, ".");
+    let _ = writeln!(log, "{} planners", plan.planners.len());
+    for &p in plan.planners {
+        ompl_planner(
+            &mut log,
+            p,
+            runs.iter().filter(|r| r.scenario == i && r.planner == p),
+        );
     }
     log
 }

@@ -299,113 +299,20 @@ fn grid_distances(world: &World, radius: f64, cell: f64, goal: Pose, nx: i32, ny
 pub fn plan(problem: &Problem<'_>, config: &LatticeConfig) -> Result<Planned, PlanError> {
     let started = Instant::now();
     config.validate()?;
-    let cfg = *config;
-    let world = problem.world();
-    let nx = (world.width() / cfg.cell).floor() as i32 + 1;
-    let ny = (world.height() / cfg.cell).floor() as i32 + 1;
-    let lattice = Lattice {
-        world,
-        radius: problem.robot().inflation,
-        rho: cfg.rho,
-        cfg,
-        start: problem.start(),
-        goal: problem.goal(),
-        primitives: primitives(&cfg, cfg.rho),
-        grid: grid_distances(
-            world,
-            problem.robot().inflation,
-            cfg.cell,
-            problem.goal(),
-            nx,
-            ny,
-        ),
-        nx,
-        ny,
-    };
-    // The exact curve of an edge: a primitive between lattice states, else a Dubins curve.
-    let curve = |from: Node, to: Node| -> Option<Vec<Motion>> {
-        if let (Node::State(i0, j0, h0), Node::State(i1, j1, h1)) = (from, to) {
-            return lattice.primitives[h0 as usize]
-                .iter()
-                .find(|p| p.dx == i1 - i0 && p.dy == j1 - j0 && p.heading == h1)
-                .map(|p| p.motions.clone());
-        }
-        Dubins::shortest(lattice.pose(from), lattice.pose(to), lattice.rho).map(|d| curve_of(&d))
-    };
+    let lattice = Lattice::new(problem, *config);
     let mut expansions = 0usize;
     // Edges are proposed with their exact lengths and checked for collision only when A*
     // is about to use one (lazy A*): most proposed primitives are never used.
-    let successors = |node: &Node| -> Vec<(Node, OrderedFloat<f64>)> {
-        expansions += 1;
-        let mut out = Vec::new();
-        if expansions > cfg.max_expansions {
-            return out;
-        }
-        let here = lattice.pose(*node);
-        // The analytic expansion: near the goal, or every 8th expansion.
-        if *node != Node::Goal
-            && (here.distance(&lattice.goal) < 2.0 || expansions % 8 == 1)
-            && let Some(d) = Dubins::shortest(here, lattice.goal, lattice.rho)
-        {
-            out.push((Node::Goal, OrderedFloat(d.length())));
-        }
-        match *node {
-            Node::Goal => {}
-            Node::Start => {
-                // Join the lattice: every state within reach, every heading.
-                let (ci, cj) = (
-                    (here.x / cfg.cell).round() as i32,
-                    (here.y / cfg.cell).round() as i32,
-                );
-                for i in (ci - cfg.reach)..=(ci + cfg.reach) {
-                    for j in (cj - cfg.reach)..=(cj + cfg.reach) {
-                        for h in 0..cfg.headings as u16 {
-                            let to = Node::State(i, j, h);
-                            let p = lattice.pose(to);
-                            if p.distance(&here) < 0.5 * cfg.cell || !world.contains(p.x, p.y) {
-                                continue;
-                            }
-                            let Some(d) = Dubins::shortest(here, p, lattice.rho) else {
-                                continue;
-                            };
-                            if d.length() <= 1.5 * p.distance(&here) + lattice.rho {
-                                out.push((to, OrderedFloat(d.length())));
-                            }
-                        }
-                    }
-                }
-            }
-            Node::State(i, j, h) => {
-                for prim in &lattice.primitives[h as usize] {
-                    let to = Node::State(i + prim.dx, j + prim.dy, prim.heading);
-                    let p = lattice.pose(to);
-                    if world.contains(p.x, p.y) {
-                        out.push((to, OrderedFloat(prim.length)));
-                    }
-                }
-            }
-        }
-        out
-    };
-    let valid = |from: &Node, to: &Node| -> bool {
-        let a = lattice.pose(*from);
-        // A curve shorter than the clearance at its start cannot reach anything.
-        let clearance = world.clearance(a.x, a.y, lattice.radius) - geometry::CONTACT_EPS;
-        match curve(*from, *to) {
-            Some(segs) => {
-                model::length(&segs) < clearance
-                    || lattice
-                        .world
-                        .motions_free(a, &segs, lattice.radius)
-                        .is_some()
-            }
-            None => false,
-        }
-    };
     let (found, stats) = search_astar::astar_lazy(
         &Node::Start,
-        successors,
-        valid,
+        |node: &Node| {
+            expansions += 1;
+            if expansions > config.max_expansions {
+                return Vec::new();
+            }
+            lattice.successors(*node, expansions)
+        },
+        |from: &Node, to: &Node| lattice.valid(*from, *to),
         |n| OrderedFloat(lattice.heuristic(*n)),
         |n| *n == Node::Goal,
     );
@@ -416,19 +323,7 @@ pub fn plan(problem: &Problem<'_>, config: &LatticeConfig) -> Result<Planned, Pl
         });
     };
     let first_solution = started.elapsed().as_secs_f64();
-    // The path as a chain of tree nodes, each edge the exact curve A* used.
-    let mut tree = vec![TreeNode::root(lattice.start)];
-    for w in nodes.windows(2) {
-        let segs = curve(w[0], w[1]).expect("the edge was checked when A* used it");
-        let l = model::length(&segs);
-        let parent = tree.len() - 1;
-        tree.push(TreeNode {
-            pose: lattice.pose(w[1]),
-            parent: Some(parent),
-            edge: Edge::Curve(segs),
-            length: l,
-        });
-    }
+    let tree = lattice.chain(&nodes);
     Ok(Planned {
         path_nodes: (0..tree.len()).collect(),
         tree,
@@ -436,4 +331,122 @@ pub fn plan(problem: &Problem<'_>, config: &LatticeConfig) -> Result<Planned, Pl
         astar_expanded: stats.expanded,
         first_solution_time: first_solution,
     })
+}
+
+impl<'a> Lattice<'a> {
+    fn new(problem: &Problem<'a>, cfg: LatticeConfig) -> Self {
+        let world = problem.world();
+        let nx = (world.width() / cfg.cell).floor() as i32 + 1;
+        let ny = (world.height() / cfg.cell).floor() as i32 + 1;
+        Lattice {
+            world,
+            radius: problem.radius(),
+            rho: cfg.rho,
+            cfg,
+            start: problem.start(),
+            goal: problem.goal(),
+            primitives: primitives(&cfg, cfg.rho),
+            grid: grid_distances(world, problem.radius(), cfg.cell, problem.goal(), nx, ny),
+            nx,
+            ny,
+        }
+    }
+
+    /// The exact curve of an edge: a primitive between lattice states, else a Dubins curve.
+    fn curve(&self, from: Node, to: Node) -> Option<Vec<Motion>> {
+        if let (Node::State(i0, j0, h0), Node::State(i1, j1, h1)) = (from, to) {
+            return self.primitives[h0 as usize]
+                .iter()
+                .find(|p| p.dx == i1 - i0 && p.dy == j1 - j0 && p.heading == h1)
+                .map(|p| p.motions.clone());
+        }
+        Dubins::shortest(self.pose(from), self.pose(to), self.rho).map(|d| curve_of(&d))
+    }
+
+    /// The edges out of `node` with their exact lengths, unchecked; `expansion` counts
+    /// the expansions so far.
+    fn successors(&self, node: Node, expansion: usize) -> Vec<(Node, OrderedFloat<f64>)> {
+        let mut out = Vec::new();
+        let here = self.pose(node);
+        // The analytic expansion: near the goal, or every 8th expansion.
+        if node != Node::Goal
+            && (here.distance(&self.goal) < 2.0 || expansion % 8 == 1)
+            && let Some(d) = Dubins::shortest(here, self.goal, self.rho)
+        {
+            out.push((Node::Goal, OrderedFloat(d.length())));
+        }
+        match node {
+            Node::Goal => {}
+            Node::Start => self.join_lattice(here, &mut out),
+            Node::State(i, j, h) => {
+                for prim in &self.primitives[h as usize] {
+                    let to = Node::State(i + prim.dx, j + prim.dy, prim.heading);
+                    let p = self.pose(to);
+                    if self.world.contains(p.x, p.y) {
+                        out.push((to, OrderedFloat(prim.length)));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// From the start off the lattice: every state within reach, every heading.
+    fn join_lattice(&self, here: Pose, out: &mut Vec<(Node, OrderedFloat<f64>)>) {
+        let cfg = &self.cfg;
+        let (ci, cj) = (
+            (here.x / cfg.cell).round() as i32,
+            (here.y / cfg.cell).round() as i32,
+        );
+        for i in (ci - cfg.reach)..=(ci + cfg.reach) {
+            for j in (cj - cfg.reach)..=(cj + cfg.reach) {
+                for h in 0..cfg.headings as u16 {
+                    let to = Node::State(i, j, h);
+                    let p = self.pose(to);
+                    if p.distance(&here) < 0.5 * cfg.cell || !self.world.contains(p.x, p.y) {
+                        continue;
+                    }
+                    let Some(d) = Dubins::shortest(here, p, self.rho) else {
+                        continue;
+                    };
+                    if d.length() <= 1.5 * p.distance(&here) + self.rho {
+                        out.push((to, OrderedFloat(d.length())));
+                    }
+                }
+            }
+        }
+    }
+
+    /// Whether the edge is collision-free; a curve shorter than the clearance at its start
+    /// cannot reach anything.
+    fn valid(&self, from: Node, to: Node) -> bool {
+        let a = self.pose(from);
+        let clearance = self.world.clearance(a.x, a.y, self.radius) - geometry::CONTACT_EPS;
+        match self.curve(from, to) {
+            Some(segs) => {
+                model::length(&segs) < clearance
+                    || self.world.motions_free(a, &segs, self.radius).is_some()
+            }
+            None => false,
+        }
+    }
+
+    /// The path as a chain of tree nodes, each edge the exact curve A* used.
+    fn chain(&self, nodes: &[Node]) -> Vec<TreeNode> {
+        let mut tree = vec![TreeNode::root(self.start)];
+        for w in nodes.windows(2) {
+            let segs = self
+                .curve(w[0], w[1])
+                .expect("the edge was checked when A* used it");
+            let l = model::length(&segs);
+            let parent = tree.len() - 1;
+            tree.push(TreeNode {
+                pose: self.pose(w[1]),
+                parent: Some(parent),
+                edge: Edge::Curve(segs),
+                length: l,
+            });
+        }
+        tree
+    }
 }

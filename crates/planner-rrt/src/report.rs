@@ -70,30 +70,12 @@ pub fn report<R: Rng + ?Sized>(
             continue;
         }
         let (tau, miss) = closest_approach(from, command, duration, goal);
-        if miss <= config.goal_tolerance {
-            let cut = integrate(from, command, tau);
-            if join_is_free(world, cut, goal, radius) {
-                let mut parent = near;
-                if tau > 0.0 {
-                    parent = push(
-                        &mut tree,
-                        &mut index,
-                        cut,
-                        near,
-                        Edge::Motion(Motion::new(command, tau)),
-                        command.v.abs() * tau,
-                    );
-                }
-                let heading = (goal.y - cut.y).atan2(goal.x - cut.x);
-                let goal_pose = if miss > 0.0 {
-                    Pose::new(goal.x, goal.y, heading)
-                } else {
-                    Pose::new(goal.x, goal.y, cut.theta)
-                };
-                push(&mut tree, &mut index, goal_pose, parent, Edge::Join, miss);
-                reached = true;
-                continue;
-            }
+        if miss <= config.goal_tolerance
+            && join_is_free(world, integrate(from, command, tau), goal, radius)
+        {
+            join_goal(&mut tree, &mut index, near, command, tau, miss, goal);
+            reached = true;
+            continue;
         }
         push(
             &mut tree,
@@ -116,6 +98,38 @@ pub fn report<R: Rng + ?Sized>(
         iterations,
         started.elapsed().as_secs_f64(),
     ))
+}
+
+/// Ends the tree at the goal: the extension from `near` cut at `tau`, where it passes
+/// `miss` metres from the goal, then the straight join.
+fn join_goal(
+    tree: &mut Vec<TreeNode>,
+    index: &mut KdTree,
+    near: usize,
+    command: Command,
+    tau: f64,
+    miss: f64,
+    goal: Pose,
+) {
+    let cut = integrate(tree[near].pose, command, tau);
+    let mut parent = near;
+    if tau > 0.0 {
+        parent = push(
+            tree,
+            index,
+            cut,
+            near,
+            Edge::Motion(Motion::new(command, tau)),
+            command.v.abs() * tau,
+        );
+    }
+    let heading = (goal.y - cut.y).atan2(goal.x - cut.x);
+    let goal_pose = if miss > 0.0 {
+        Pose::new(goal.x, goal.y, heading)
+    } else {
+        Pose::new(goal.x, goal.y, cut.theta)
+    };
+    push(tree, index, goal_pose, parent, Edge::Join, miss);
 }
 
 fn push(

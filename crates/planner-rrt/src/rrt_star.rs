@@ -9,7 +9,7 @@
 
 use std::time::Instant;
 
-use model::{Dubins, Motion};
+use model::{Dubins, Motion, Pose};
 use planner_core::{Edge, PlanError, Planned, Problem, TreeNode};
 use rand::Rng;
 
@@ -30,19 +30,14 @@ pub fn rrt_star<R: Rng + ?Sized>(
     let started = Instant::now();
     config.validate()?;
     let world = problem.world();
-    let radius = problem.robot().inflation;
+    let radius = problem.radius();
     let (start, goal) = (problem.start(), problem.goal());
-    let rho = config.rho;
-    let mut tree = vec![TreeNode::root(start)];
-    let mut cost = vec![0.0];
-    let mut children: Vec<Vec<usize>> = vec![Vec::new()];
-    let mut index = KdTree::new();
-    index.insert([start.x, start.y], 0);
+    let mut star = Star::new(problem, config.rho);
     // Candidate final edges: (node, curve to the goal, its length); the best is chosen
     // by the node's cost at the end, after all rewiring.
     let mut goal_edges: Vec<(usize, Vec<Motion>, f64)> = Vec::new();
     let mut first_solution = f64::NAN;
-    if let Some(segs) = connect(world, radius, rho, start, goal) {
+    if let Some(segs) = connect(world, radius, config.rho, start, goal) {
         let l = model::length(&segs);
         goal_edges.push((0, segs, l));
         first_solution = started.elapsed().as_secs_f64();
@@ -54,81 +49,18 @@ pub fn rrt_star<R: Rng + ?Sized>(
             break;
         }
         iterations += 1;
-        let Some(Extension {
-            near,
-            segs,
-            length: l,
-            end,
-        }) = extend(problem, config, &tree, &index, rng)
-        else {
+        let Some(ext) = extend(problem, config, &star.tree, &star.index, rng) else {
             continue;
         };
         // Neighbours within the shrinking RRT* radius (in the plane; Dubins cost ≥ it).
-        let n = tree.len() as f64;
+        let n = star.tree.len() as f64;
         let r = (gamma * (n.ln().max(1.0) / n).sqrt()).min(3.0 * config.extend);
-        let neighbours = index.within([end.x, end.y], r * r);
-        // Choose the cheapest collision-free parent, by exact forward Dubins length.
-        let mut parent = (near, segs, cost[near] + l);
-        let mut candidates: Vec<(f64, usize, Dubins)> = neighbours
-            .iter()
-            .filter(|&&k| k != near)
-            .filter_map(|&k| {
-                Dubins::shortest(tree[k].pose, end, rho).map(|d| (cost[k] + d.length(), k, d))
-            })
-            .filter(|(c, _, _)| *c < parent.2)
-            .collect();
-        candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        for (c, k, d) in candidates {
-            let s = curve(&d);
-            if world.motions_free(tree[k].pose, &s, radius).is_some() {
-                parent = (k, s, c);
-                break;
-            }
-        }
-        let new = tree.len();
-        let (p, s, c) = parent;
-        let edge_len = model::length(&s);
-        tree.push(TreeNode {
-            pose: end,
-            parent: Some(p),
-            edge: Edge::Curve(s),
-            length: edge_len,
-        });
-        cost.push(c);
-        children.push(Vec::new());
-        children[p].push(new);
-        index.insert([end.x, end.y], new);
-        // Rewire: neighbours reached more cheaply through the new node.
-        for &k in &neighbours {
-            if k == 0 || k == p {
-                continue;
-            }
-            let Some(d) = Dubins::shortest(end, tree[k].pose, rho) else {
-                continue;
-            };
-            let through = c + d.length();
-            if through + 1e-9 >= cost[k] {
-                continue;
-            }
-            let s = curve(&d);
-            if world.motions_free(end, &s, radius).is_none() {
-                continue;
-            }
-            let old = tree[k].parent.expect("not the root");
-            children[old].retain(|&x| x != k);
-            children[new].push(k);
-            tree[k].parent = Some(new);
-            tree[k].length = model::length(&s);
-            tree[k].edge = Edge::Curve(s);
-            // Propagate the saving down the subtree.
-            let delta = cost[k] - through;
-            let mut stack = vec![k];
-            while let Some(x) = stack.pop() {
-                cost[x] -= delta;
-                stack.extend(children[x].iter().copied());
-            }
-        }
-        if let Some(s) = connect(world, radius, rho, end, goal) {
+        let end = ext.end;
+        let neighbours = star.index.within([end.x, end.y], r * r);
+        let (p, s, c) = star.choose_parent(ext, &neighbours);
+        let new = star.add(end, p, s, c);
+        star.rewire(new, &neighbours);
+        if let Some(s) = connect(world, radius, config.rho, end, goal) {
             let l = model::length(&s);
             goal_edges.push((new, s, l));
             if first_solution.is_nan() {
@@ -136,6 +68,7 @@ pub fn rrt_star<R: Rng + ?Sized>(
             }
         }
     }
+    let Star { mut tree, cost, .. } = star;
     let Some((node, segs, l)) = goal_edges.into_iter().min_by(|a, b| {
         (cost[a.0] + a.2)
             .total_cmp(&(cost[b.0] + b.2))
@@ -153,4 +86,113 @@ pub fn rrt_star<R: Rng + ?Sized>(
         length: l,
     });
     Ok(extract::planned(tree, iterations, first_solution))
+}
+
+/// The growing tree with each node's cost from the root and its children (for rewiring).
+struct Star<'w> {
+    world: &'w geometry::World,
+    radius: f64,
+    rho: f64,
+    tree: Vec<TreeNode>,
+    cost: Vec<f64>,
+    children: Vec<Vec<usize>>,
+    index: KdTree,
+}
+
+impl<'w> Star<'w> {
+    fn new(problem: &Problem<'w>, rho: f64) -> Self {
+        let start = problem.start();
+        let mut index = KdTree::new();
+        index.insert([start.x, start.y], 0);
+        Self {
+            world: problem.world(),
+            radius: problem.radius(),
+            rho,
+            tree: vec![TreeNode::root(start)],
+            cost: vec![0.0],
+            children: vec![Vec::new()],
+            index,
+        }
+    }
+
+    /// The cheapest collision-free parent among `neighbours` for the extension's end, by
+    /// exact forward Dubins length: (parent, curve, cost through it).
+    fn choose_parent(&self, ext: Extension, neighbours: &[usize]) -> (usize, Vec<Motion>, f64) {
+        let (near, end) = (ext.near, ext.end);
+        let mut parent = (near, ext.segs, self.cost[near] + ext.length);
+        let mut candidates: Vec<(f64, usize, Dubins)> = neighbours
+            .iter()
+            .filter(|&&k| k != near)
+            .filter_map(|&k| {
+                Dubins::shortest(self.tree[k].pose, end, self.rho)
+                    .map(|d| (self.cost[k] + d.length(), k, d))
+            })
+            .filter(|(c, _, _)| *c < parent.2)
+            .collect();
+        candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for (c, k, d) in candidates {
+            let s = curve(&d);
+            if self
+                .world
+                .motions_free(self.tree[k].pose, &s, self.radius)
+                .is_some()
+            {
+                parent = (k, s, c);
+                break;
+            }
+        }
+        parent
+    }
+
+    /// Adds a node at `end` hanging from `parent` by `curve`, at cost `cost`.
+    fn add(&mut self, end: Pose, parent: usize, curve: Vec<Motion>, cost: f64) -> usize {
+        let new = self.tree.len();
+        let edge_len = model::length(&curve);
+        self.tree.push(TreeNode {
+            pose: end,
+            parent: Some(parent),
+            edge: Edge::Curve(curve),
+            length: edge_len,
+        });
+        self.cost.push(cost);
+        self.children.push(Vec::new());
+        self.children[parent].push(new);
+        self.index.insert([end.x, end.y], new);
+        new
+    }
+
+    /// Hangs every neighbour reached more cheaply through `new` from it, and passes the
+    /// saving down its subtree.
+    fn rewire(&mut self, new: usize, neighbours: &[usize]) {
+        let (end, c) = (self.tree[new].pose, self.cost[new]);
+        let p = self.tree[new].parent.expect("a new node has a parent");
+        for &k in neighbours {
+            if k == 0 || k == p {
+                continue;
+            }
+            let Some(d) = Dubins::shortest(end, self.tree[k].pose, self.rho) else {
+                continue;
+            };
+            let through = c + d.length();
+            if through + 1e-9 >= self.cost[k] {
+                continue;
+            }
+            let s = curve(&d);
+            if self.world.motions_free(end, &s, self.radius).is_none() {
+                continue;
+            }
+            let old = self.tree[k].parent.expect("not the root");
+            self.children[old].retain(|&x| x != k);
+            self.children[new].push(k);
+            self.tree[k].parent = Some(new);
+            self.tree[k].length = model::length(&s);
+            self.tree[k].edge = Edge::Curve(s);
+            let delta = self.cost[k] - through;
+            let mut stack = vec![k];
+            while let Some(x) = stack.pop() {
+                self.cost[x] -= delta;
+                stack.extend(self.children[x].iter().copied());
+            }
+        }
+    }
 }

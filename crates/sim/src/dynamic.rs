@@ -59,6 +59,45 @@ pub struct DynamicConfig {
     pub tyre_radius_error: (f64, f64),
 }
 
+/// The walls and obstacles as fixed colliders.
+fn add_statics(physics: &mut PhysicsWorld, world: &World) {
+    // Walls: thick slabs just outside the room.
+    let (w, h, t) = (world.width(), world.height(), 1.0);
+    for (cx, cy, hx, hy) in [
+        (w / 2.0, -t / 2.0, w / 2.0 + t, t / 2.0),
+        (w / 2.0, h + t / 2.0, w / 2.0 + t, t / 2.0),
+        (-t / 2.0, h / 2.0, t / 2.0, h / 2.0 + t),
+        (w + t / 2.0, h / 2.0, t / 2.0, h / 2.0 + t),
+    ] {
+        physics.insert(
+            RigidBodyBuilder::fixed().translation(v2(cx, cy)),
+            ColliderBuilder::cuboid(hx, hy),
+        );
+    }
+    for o in world.obstacles() {
+        let (body, collider) = match o.kind() {
+            ObstacleKind::Cylinder { center, radius } => (
+                RigidBodyBuilder::fixed().translation(v2(center[0], center[1])),
+                ColliderBuilder::ball(*radius),
+            ),
+            ObstacleKind::Box { center, size, yaw } => (
+                RigidBodyBuilder::fixed()
+                    .translation(v2(center[0], center[1]))
+                    .rotation(*yaw),
+                ColliderBuilder::cuboid(size[0] / 2.0, size[1] / 2.0),
+            ),
+            ObstacleKind::Polygon { vertices } => {
+                let pts: Vec<Vector> = vertices.iter().map(|v| v2(v[0], v[1])).collect();
+                let Some(c) = ColliderBuilder::convex_polyline(pts) else {
+                    continue;
+                };
+                (RigidBodyBuilder::fixed(), c)
+            }
+        };
+        physics.insert(body, collider.friction(0.5).restitution(0.0));
+    }
+}
+
 impl DynamicConfig {
     /// TurtleBot3 Waffle on a hard floor (sources in the module documentation).
     pub const WAFFLE: Self = Self {
@@ -118,41 +157,7 @@ impl Dynamic {
         let mut physics = PhysicsWorld::new();
         physics.gravity = v2(0.0, 0.0);
         physics.integration_parameters.dt = 1.0; // set per step below
-        // Walls: thick slabs just outside the room.
-        let (w, h, t) = (world.width(), world.height(), 1.0);
-        for (cx, cy, hx, hy) in [
-            (w / 2.0, -t / 2.0, w / 2.0 + t, t / 2.0),
-            (w / 2.0, h + t / 2.0, w / 2.0 + t, t / 2.0),
-            (-t / 2.0, h / 2.0, t / 2.0, h / 2.0 + t),
-            (w + t / 2.0, h / 2.0, t / 2.0, h / 2.0 + t),
-        ] {
-            physics.insert(
-                RigidBodyBuilder::fixed().translation(v2(cx, cy)),
-                ColliderBuilder::cuboid(hx, hy),
-            );
-        }
-        for o in world.obstacles() {
-            let (body, collider) = match o.kind() {
-                ObstacleKind::Cylinder { center, radius } => (
-                    RigidBodyBuilder::fixed().translation(v2(center[0], center[1])),
-                    ColliderBuilder::ball(*radius),
-                ),
-                ObstacleKind::Box { center, size, yaw } => (
-                    RigidBodyBuilder::fixed()
-                        .translation(v2(center[0], center[1]))
-                        .rotation(*yaw),
-                    ColliderBuilder::cuboid(size[0] / 2.0, size[1] / 2.0),
-                ),
-                ObstacleKind::Polygon { vertices } => {
-                    let pts: Vec<Vector> = vertices.iter().map(|v| v2(v[0], v[1])).collect();
-                    let Some(c) = ColliderBuilder::convex_polyline(pts) else {
-                        continue;
-                    };
-                    (RigidBodyBuilder::fixed(), c)
-                }
-            };
-            physics.insert(body, collider.friction(0.5).restitution(0.0));
-        }
+        add_statics(&mut physics, world);
         let chassis = RigidBodyBuilder::dynamic()
             .translation(v2(start.x, start.y))
             .rotation(start.theta)

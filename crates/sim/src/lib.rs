@@ -345,6 +345,27 @@ pub struct Run {
 pub const TRACK_HEADER: &str = "t,x,y,theta,x_ref,y_ref,theta_ref,v,omega,position_error,heading_error,phase,\
 v_requested,omega_requested,v_actual,omega_actual,b,point_b_x,point_b_y,odom_x,odom_y,odom_theta,clearance";
 
+/// The backend's model of the robot, at rest at `start`.
+fn plant(world: &World, robot: &Robot, start: Pose, config: &SimConfig) -> Box<dyn Plant> {
+    match config.backend {
+        Backend::Dynamic => Box::new(dynamic::Dynamic::new(
+            *robot,
+            start,
+            config.motor,
+            config.dynamic,
+            world,
+            config.substeps(),
+        )),
+        Backend::Kinematic => Box::new(kinematic::Kinematic::new(
+            *robot,
+            start,
+            config.motor,
+            config.odometry.slip,
+            config.substeps(),
+        )),
+    }
+}
+
 /// Simulates `tracker` following `path` and then regulating to `goal`; `seed` drives the
 /// simulator's noise (encoders, slip).
 ///
@@ -363,23 +384,7 @@ pub fn simulate(
 ) -> Run {
     let dt = 1.0 / config.rate_hz;
     let start = path.start();
-    let mut plant: Box<dyn Plant> = match config.backend {
-        Backend::Dynamic => Box::new(dynamic::Dynamic::new(
-            *robot,
-            start,
-            config.motor,
-            config.dynamic,
-            world,
-            config.substeps(),
-        )),
-        Backend::Kinematic => Box::new(kinematic::Kinematic::new(
-            *robot,
-            start,
-            config.motor,
-            config.odometry.slip,
-            config.substeps(),
-        )),
-    };
+    let mut plant = plant(world, robot, start, config);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut odometry =
         odometry::Odometry::new(config.odometry, *robot, start, plant.wheel_angles());

@@ -174,12 +174,22 @@ pub fn time_profiled(
     spacing: f64,
     profile: &Profile,
 ) -> Path {
-    // Pieces: (curvature or None for a spin, length in m or angle in rad, direction).
-    struct Piece {
-        kappa: Option<f64>,
-        amount: f64,
-        sign: f64,
-    }
+    let pieces = pieces(motions, spacing);
+    let u = boundary_speeds(&pieces, robot, profile);
+    sample(start, &pieces, &u, robot, profile)
+}
+
+/// A stretch of constant curvature no longer than the sample spacing, or a spin.
+struct Piece {
+    /// Curvature (1/m), `None` for a turn in place.
+    kappa: Option<f64>,
+    /// Length (m), or angle for a spin (rad).
+    amount: f64,
+    /// Direction of travel or of the spin.
+    sign: f64,
+}
+
+fn pieces(motions: &[Motion], spacing: f64) -> Vec<Piece> {
     let mut pieces = Vec::new();
     for seg in motions {
         if seg.duration <= 0.0 {
@@ -210,6 +220,13 @@ pub fn time_profiled(
             });
         }
     }
+    pieces
+}
+
+/// Speeds at the pieces' boundaries, u[0..=n]: at rest at both ends and around every
+/// spin, within the curvature's speed cap, low enough where the curvature jumps, then
+/// limited by the acceleration forwards and backwards.
+fn boundary_speeds(pieces: &[Piece], robot: &Robot, profile: &Profile) -> Vec<f64> {
     let cap = |k: f64| {
         let v = robot.v_max / (1.0 + k.abs() * robot.wheel_separation / 2.0);
         let v = if k != 0.0 {
@@ -219,7 +236,6 @@ pub fn time_profiled(
         };
         profile.speed_factor * v
     };
-    // Boundary speeds u[0..=n]: at rest at both ends and around every spin.
     let n = pieces.len();
     let mut u = vec![f64::INFINITY; n + 1];
     u[0] = 0.0;
@@ -246,20 +262,24 @@ pub fn time_profiled(
             }
         }
     }
+    let a = profile.acceleration;
     for k in 0..n {
         if pieces[k].kappa.is_some() {
-            u[k + 1] =
-                u[k + 1].min((u[k] * u[k] + 2.0 * profile.acceleration * pieces[k].amount).sqrt());
+            u[k + 1] = u[k + 1].min((u[k] * u[k] + 2.0 * a * pieces[k].amount).sqrt());
         }
     }
     for k in (0..n).rev() {
         if pieces[k].kappa.is_some() {
-            u[k] = u[k]
-                .min((u[k + 1] * u[k + 1] + 2.0 * profile.acceleration * pieces[k].amount).sqrt());
+            u[k] = u[k].min((u[k + 1] * u[k + 1] + 2.0 * a * pieces[k].amount).sqrt());
         }
     }
+    u
+}
+
+/// The path: one row per piece at the mean of its boundary speeds, integrated exactly.
+fn sample(start: Pose, pieces: &[Piece], u: &[f64], robot: &Robot, profile: &Profile) -> Path {
     let spin = profile.speed_factor * robot.omega_limit();
-    let mut samples = Vec::with_capacity(n + 1);
+    let mut samples = Vec::with_capacity(pieces.len() + 1);
     let (mut pose, mut t) = (start, 0.0);
     for (k, p) in pieces.iter().enumerate() {
         let command = match p.kappa {

@@ -69,70 +69,74 @@ pub(super) fn parse_obstacles(top: &Fields<'_>) -> Result<Vec<Obstacle>, Scenari
             at,
             table: t,
         };
-        let kind = o
-            .string("kind")?
-            .ok_or_else(|| o.error("kind", "missing (cylinder, box or polygon)"))?;
-        if t.contains_key("height") {
-            o.positive("height", None)?;
-        }
-        let geometry_error = |e: GeometryError| match &e {
-            GeometryError::NotPositive { what, .. } | GeometryError::NotFinite { what, .. } => {
-                o.error(what, e.to_string())
-            }
-            GeometryError::BadPolygon(p) => o.error("vertices", p.clone()),
-            _ => o.error("kind", e.to_string()),
-        };
-        let obstacle = match kind {
-            "cylinder" => {
-                o.only(&["kind", "center", "radius", "height"])?;
-                Obstacle::cylinder(o.required_point("center")?, o.positive("radius", None)?)
-                    .map_err(geometry_error)?
-            }
-            "box" => {
-                o.only(&["kind", "center", "size", "yaw", "height"])?;
-                let size = o.required_point("size")?;
-                if size[0] <= 0.0 || size[1] <= 0.0 {
-                    return Err(o.error(
-                        "size",
-                        format!(
-                            "both sides must be positive, got [{}, {}]",
-                            size[0], size[1]
-                        ),
-                    ));
-                }
-                let yaw = o.number("yaw")?.unwrap_or(0.0);
-                Obstacle::rectangle(o.required_point("center")?, size, yaw)
-                    .map_err(geometry_error)?
-            }
-            "polygon" => {
-                o.only(&["kind", "vertices", "height"])?;
-                let vs = match t.get("vertices") {
-                    Some(Value::Array(a)) => a,
-                    Some(v) => {
-                        return Err(o.error(
-                            "vertices",
-                            format!("expected an array of [x, y], got {}", v.type_str()),
-                        ));
-                    }
-                    None => {
-                        return Err(o.error("vertices", "missing (expected an array of [x, y])"));
-                    }
-                };
-                let points = vs
-                    .iter()
-                    .enumerate()
-                    .map(|(j, v)| o.point(&format!("vertices[{j}]"), v))
-                    .collect::<Result<Vec<_>, _>>()?;
-                Obstacle::polygon(&points).map_err(geometry_error)?
-            }
-            other => {
-                return Err(o.error(
-                    "kind",
-                    format!("unknown obstacle kind {other:?} (cylinder, box or polygon)"),
-                ));
-            }
-        };
-        out.push(obstacle);
+        out.push(parse_obstacle(&o)?);
     }
     Ok(out)
+}
+
+/// One `[[obstacles]]` entry.
+fn parse_obstacle(o: &Fields<'_>) -> Result<Obstacle, ScenarioError> {
+    let kind = o
+        .string("kind")?
+        .ok_or_else(|| o.error("kind", "missing (cylinder, box or polygon)"))?;
+    if o.table.contains_key("height") {
+        o.positive("height", None)?;
+    }
+    let geometry_error = |e: GeometryError| match &e {
+        GeometryError::NotPositive { what, .. } | GeometryError::NotFinite { what, .. } => {
+            o.error(what, e.to_string())
+        }
+        GeometryError::BadPolygon(p) => o.error("vertices", p.clone()),
+        _ => o.error("kind", e.to_string()),
+    };
+    match kind {
+        "cylinder" => {
+            o.only(&["kind", "center", "radius", "height"])?;
+            Obstacle::cylinder(o.required_point("center")?, o.positive("radius", None)?)
+                .map_err(geometry_error)
+        }
+        "box" => {
+            o.only(&["kind", "center", "size", "yaw", "height"])?;
+            let size = o.required_point("size")?;
+            if size[0] <= 0.0 || size[1] <= 0.0 {
+                return Err(o.error(
+                    "size",
+                    format!(
+                        "both sides must be positive, got [{}, {}]",
+                        size[0], size[1]
+                    ),
+                ));
+            }
+            let yaw = o.number("yaw")?.unwrap_or(0.0);
+            Obstacle::rectangle(o.required_point("center")?, size, yaw).map_err(geometry_error)
+        }
+        "polygon" => {
+            o.only(&["kind", "vertices", "height"])?;
+            Obstacle::polygon(&vertices(o)?).map_err(geometry_error)
+        }
+        other => Err(o.error(
+            "kind",
+            format!("unknown obstacle kind {other:?} (cylinder, box or polygon)"),
+        )),
+    }
+}
+
+/// A polygon's `vertices`, each `[x, y]`.
+fn vertices(o: &Fields<'_>) -> Result<Vec<[f64; 2]>, ScenarioError> {
+    let vs = match o.table.get("vertices") {
+        Some(Value::Array(a)) => a,
+        Some(v) => {
+            return Err(o.error(
+                "vertices",
+                format!("expected an array of [x, y], got {}", v.type_str()),
+            ));
+        }
+        None => {
+            return Err(o.error("vertices", "missing (expected an array of [x, y])"));
+        }
+    };
+    vs.iter()
+        .enumerate()
+        .map(|(j, v)| o.point(&format!("vertices[{j}]"), v))
+        .collect()
 }

@@ -1,6 +1,6 @@
 //! The `[sim]` table.
 
-use sim::{Backend, SimConfig};
+use sim::{Backend, DynamicConfig, SimConfig};
 
 use super::ScenarioError;
 use super::fields::Fields;
@@ -72,7 +72,18 @@ pub(super) fn parse_sim(
         .number("encoder_noise")?
         .unwrap_or(sim.odometry.encoder_noise);
     sim.odometry.slip = s.number("slip")?.unwrap_or(sim.odometry.slip);
-    let d = &mut sim.dynamic;
+    sim.dynamic = parse_dynamic(&s, sim.dynamic)?;
+    sim.validate().map_err(|e| match e {
+        sim::SimError::NotPositive { field, .. }
+        | sim::SimError::Negative { field, .. }
+        | sim::SimError::TooHigh { field, .. } => s.error(field, e.to_string()),
+        _ => s.error("(sim)", e.to_string()),
+    })
+}
+
+/// The dynamic backend's body, drive and tyres.
+fn parse_dynamic(s: &Fields<'_>, base: DynamicConfig) -> Result<DynamicConfig, ScenarioError> {
+    let mut d = base;
     d.mass = s.positive("mass", Some(d.mass))?;
     d.inertia = s.positive("inertia", Some(d.inertia))?;
     d.wheel_inertia = s.positive("wheel_inertia", Some(d.wheel_inertia))?;
@@ -98,10 +109,5 @@ pub(super) fn parse_sim(
         }
         d.tyre_radius_error = (r, l);
     }
-    sim.validate().map_err(|e| match e {
-        sim::SimError::NotPositive { field, .. }
-        | sim::SimError::Negative { field, .. }
-        | sim::SimError::TooHigh { field, .. } => s.error(field, e.to_string()),
-        _ => s.error("(sim)", e.to_string()),
-    })
+    Ok(d)
 }
