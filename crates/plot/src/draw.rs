@@ -4,6 +4,7 @@ use std::sync::Once;
 use geometry::World;
 use model::{Path, Pose, integrate};
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::{PlotError, Track, Tree};
@@ -279,7 +280,43 @@ impl Figures<'_> {
                 .light_line_style(RGBColor(235, 235, 235))
                 .draw()
         );
+        self.draw_room(&mut chart)?;
+        if matches!(kind, Kind::Tree | Kind::Path)
+            && let Some(tree) = self.tree
+        {
+            draw_tree(&mut chart, tree, kind)?;
+        }
+        if matches!(kind, Kind::Path | Kind::Trajectory)
+            && let Some(path) = self.path
+        {
+            draw_planned(&mut chart, path, kind)?;
+        }
+        if kind == Kind::Trajectory
+            && let Some(track) = self.track
+        {
+            self.draw_driven(&mut chart, track)?;
+        }
+        if kind == Kind::Comparison {
+            self.draw_comparison(&mut chart)?;
+        }
+        self.draw_ends(&mut chart)?;
+        if matches!(kind, Kind::Path | Kind::Trajectory | Kind::Comparison) {
+            tri!(
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .position(SeriesLabelPosition::LowerRight)
+                    .draw()
+            );
+        }
+        Ok(())
+    }
 
+    /// The walls, the obstacles and their C-obstacles.
+    fn draw_room<DB: DrawingBackend>(&self, chart: &mut Map<'_, DB>) -> Result<(), String> {
+        let s = &self.scene;
+        let (w, h) = (s.world.width(), s.world.height());
         // The wall band: the centre must stay `inflation` from every wall.
         let i = s.inflation;
         let band = [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)];
@@ -304,109 +341,88 @@ impl Figures<'_> {
             BLACK.stroke_width(2)
         ))));
 
-        if matches!(kind, Kind::Tree | Kind::Path)
-            && let Some(tree) = self.tree
-        {
-            let style = if kind == Kind::Tree {
-                TREE.stroke_width(1)
-            } else {
-                TREE.mix(0.5).stroke_width(1)
-            };
-            tri!(
-                chart.draw_series(
-                    tree.edges
-                        .iter()
-                        .map(|e| PathElement::new(edge_points(e), style))
-                )
-            );
-            if kind == Kind::Tree {
-                tri!(chart.draw_series(tree.nodes.iter().map(|p| Circle::new(
-                    (p.x, p.y),
-                    1,
-                    TREE.filled()
-                ))));
-            }
-        }
-        if matches!(kind, Kind::Path | Kind::Trajectory)
-            && let Some(path) = self.path
-        {
-            let style = if kind == Kind::Path {
-                PATH.stroke_width(3)
-            } else {
-                PATH.mix(0.8).stroke_width(2)
-            };
-            tri!(chart.draw_series(std::iter::once(PathElement::new(path_points(path), style))))
-                .label("planned path")
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], PATH.stroke_width(3))
-                });
-        }
-        if kind == Kind::Trajectory
-            && let Some(track) = self.track
-        {
-            let truth: Vec<(f64, f64)> = track
-                .x
-                .iter()
-                .copied()
-                .zip(track.y.iter().copied())
-                .collect();
+        Ok(())
+    }
+
+    /// The driven trajectory (truth and odometry) and the footprint where clearance was
+    /// smallest.
+    fn draw_driven<DB: DrawingBackend>(
+        &self,
+        chart: &mut Map<'_, DB>,
+        track: &Track,
+    ) -> Result<(), String> {
+        let s = &self.scene;
+        let truth: Vec<(f64, f64)> = track
+            .x
+            .iter()
+            .copied()
+            .zip(track.y.iter().copied())
+            .collect();
+        tri!(chart.draw_series(std::iter::once(PathElement::new(
+            truth,
+            TRUTH.stroke_width(2)
+        ))))
+        .label("driven (ground truth)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], TRUTH.stroke_width(2)));
+        if let Some((ox, oy)) = &track.odometry {
+            let odom: Vec<(f64, f64)> = ox.iter().copied().zip(oy.iter().copied()).collect();
             tri!(chart.draw_series(std::iter::once(PathElement::new(
-                truth,
+                odom,
+                ODOM.stroke_width(1)
+            ))))
+            .label("odometry")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], ODOM.stroke_width(1)));
+        }
+        if let Some(k) = min_clearance_row(track) {
+            let c = (track.x[k], track.y[k]);
+            let ring: Vec<(f64, f64)> = (0..=64)
+                .map(|j| {
+                    let a = j as f64 / 64.0 * std::f64::consts::TAU;
+                    (c.0 + s.footprint * a.cos(), c.1 + s.footprint * a.sin())
+                })
+                .collect();
+            let clearance = track.clearance.as_ref().map_or(f64::NAN, |cs| cs[k]);
+            tri!(chart.draw_series(std::iter::once(PathElement::new(
+                ring,
                 TRUTH.stroke_width(2)
             ))))
-            .label("driven (ground truth)")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], TRUTH.stroke_width(2)));
-            if let Some((ox, oy)) = &track.odometry {
-                let odom: Vec<(f64, f64)> = ox.iter().copied().zip(oy.iter().copied()).collect();
-                tri!(chart.draw_series(std::iter::once(PathElement::new(
-                    odom,
-                    ODOM.stroke_width(1)
-                ))))
-                .label("odometry")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], ODOM.stroke_width(1)));
-            }
-            if let Some(k) = min_clearance_row(track) {
-                let c = (track.x[k], track.y[k]);
-                let ring: Vec<(f64, f64)> = (0..=64)
-                    .map(|j| {
-                        let a = j as f64 / 64.0 * std::f64::consts::TAU;
-                        (c.0 + s.footprint * a.cos(), c.1 + s.footprint * a.sin())
-                    })
-                    .collect();
-                let clearance = track.clearance.as_ref().map_or(f64::NAN, |cs| cs[k]);
-                tri!(chart.draw_series(std::iter::once(PathElement::new(
-                    ring,
-                    TRUTH.stroke_width(2)
-                ))))
-                .label(format!(
-                    "footprint at least clearance ({clearance:.3} m, t = {:.1} s)",
-                    track.t[k]
-                ))
-                .legend(|(x, y)| Circle::new((x + 10, y), 5, TRUTH.stroke_width(2)));
-            }
+            .label(format!(
+                "footprint at least clearance ({clearance:.3} m, t = {:.1} s)",
+                track.t[k]
+            ))
+            .legend(|(x, y)| Circle::new((x + 10, y), 5, TRUTH.stroke_width(2)));
         }
-        if kind == Kind::Comparison {
-            const COLOURS: [RGBColor; 6] = [
-                PATH,
-                TRUTH,
-                ODOM,
-                RGBColor(150, 60, 180),
-                RGBColor(230, 140, 20),
-                RGBColor(20, 160, 170),
-            ];
-            for (k, (name, path)) in self.comparison.iter().enumerate() {
-                let colour = COLOURS[k % COLOURS.len()];
-                tri!(chart.draw_series(std::iter::once(PathElement::new(
-                    path_points(path),
-                    colour.stroke_width(2)
-                ))))
-                .label(format!("{name} ({:.2} m)", path.length()))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                });
-            }
+        Ok(())
+    }
+
+    /// Every planner's path, each in its own colour.
+    fn draw_comparison<DB: DrawingBackend>(&self, chart: &mut Map<'_, DB>) -> Result<(), String> {
+        const COLOURS: [RGBColor; 6] = [
+            PATH,
+            TRUTH,
+            ODOM,
+            RGBColor(150, 60, 180),
+            RGBColor(230, 140, 20),
+            RGBColor(20, 160, 170),
+        ];
+        for (k, (name, path)) in self.comparison.iter().enumerate() {
+            let colour = COLOURS[k % COLOURS.len()];
+            tri!(chart.draw_series(std::iter::once(PathElement::new(
+                path_points(path),
+                colour.stroke_width(2)
+            ))))
+            .label(format!("{name} ({:.2} m)", path.length()))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+            });
         }
-        // Start and goal as arrows along their headings, the goal range as a circle.
+        Ok(())
+    }
+
+    /// Start and goal as arrows along their headings, the goal range as a circle.
+    fn draw_ends<DB: DrawingBackend>(&self, chart: &mut Map<'_, DB>) -> Result<(), String> {
+        let s = &self.scene;
+        let (w, h) = (s.world.width(), s.world.height());
         let arrow = 0.04 * w.max(h);
         for (pose, color) in [(s.start, START), (s.goal, GOAL)] {
             tri!(
@@ -435,16 +451,6 @@ impl Figures<'_> {
             range,
             GOAL.stroke_width(1)
         ))));
-        if matches!(kind, Kind::Path | Kind::Trajectory | Kind::Comparison) {
-            tri!(
-                chart
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK)
-                    .position(SeriesLabelPosition::LowerRight)
-                    .draw()
-            );
-        }
         Ok(())
     }
 
@@ -455,33 +461,7 @@ impl Figures<'_> {
         let Some(track) = self.track else {
             return Ok(());
         };
-        let s = &self.scene;
-        let (values, title, unit, limit): (&[f64], String, &str, Option<f64>) = match kind {
-            Kind::PositionError => (
-                &track.position_error,
-                format!("{}: position error", s.name),
-                "position error (m)",
-                None,
-            ),
-            Kind::HeadingError => (
-                &track.heading_error,
-                format!("{}: heading error", s.name),
-                "heading error (rad)",
-                None,
-            ),
-            Kind::DrivingVelocity => (
-                &track.v,
-                format!("{}: driving velocity v", s.name),
-                "v (m/s)",
-                Some(self.limits.v_max),
-            ),
-            _ => (
-                &track.omega,
-                format!("{}: steering velocity ω", s.name),
-                "ω (rad/s)",
-                Some(self.limits.omega_max),
-            ),
-        };
+        let (values, title, unit, limit) = self.series(kind, track);
         let t_end = track.t.last().copied().unwrap_or(1.0).max(1e-3);
         let (lo, hi) = values
             .iter()
@@ -521,57 +501,8 @@ impl Figures<'_> {
             .label(format!("posture regulation from t = {tp:.1} s"))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.4)));
         }
-        // A wrapped angle jumps by 2π when it crosses ±π: break the line there rather
-        // than draw the jump. Thin lines, because plotters' thick polylines grow mitre
-        // spikes at the sharp reversals of a chattering signal.
-        let mut pieces: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
-        for (i, (&t, &v)) in track.t.iter().zip(values).enumerate() {
-            if kind == Kind::HeadingError
-                && i > 0
-                && (v - values[i - 1]).abs() > std::f64::consts::PI
-            {
-                pieces.push(Vec::new());
-            }
-            pieces.last_mut().expect("never empty").push((t, v));
-        }
-        let label = match kind {
-            Kind::PositionError => "|(x, y) − (x_ref, y_ref)|",
-            Kind::HeadingError => "wrap(θ_ref − θ)",
-            Kind::DrivingVelocity => "v",
-            _ => "ω",
-        };
-        tri!(
-            chart.draw_series(
-                pieces
-                    .into_iter()
-                    .map(|p| PathElement::new(p, TRUTH.stroke_width(1)))
-            )
-        )
-        .label(label)
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], TRUTH.stroke_width(2)));
-        if kind == Kind::PositionError {
-            let mean = values.iter().sum::<f64>() / values.len() as f64;
-            tri!(chart.draw_series(std::iter::once(PathElement::new(
-                vec![(0.0, mean), (t_end, mean)],
-                PATH.stroke_width(2)
-            ))))
-            .label(format!("mean {mean:.3} m"))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PATH.stroke_width(2)));
-        }
-        if let Some(l) = limit {
-            for bound in [l, -l] {
-                tri!(chart.draw_series(std::iter::once(PathElement::new(
-                    vec![(0.0, bound), (t_end, bound)],
-                    PATH.stroke_width(1)
-                ))));
-            }
-            tri!(chart.draw_series(std::iter::once(PathElement::new(
-                vec![(0.0, l), (0.0, l)],
-                PATH.stroke_width(1)
-            ))))
-            .label(format!("limits ±{l}"))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PATH.stroke_width(1)));
-        }
+        draw_signal(&mut chart, kind, &track.t, values)?;
+        draw_mean_and_limits(&mut chart, kind, values, limit, t_end)?;
         tri!(
             chart
                 .configure_series_labels()
@@ -581,6 +512,41 @@ impl Figures<'_> {
                 .draw()
         );
         Ok(())
+    }
+
+    /// The values a time-series figure draws, its title, axis label and limit.
+    fn series<'t>(
+        &self,
+        kind: Kind,
+        track: &'t Track,
+    ) -> (&'t [f64], String, &'static str, Option<f64>) {
+        let s = &self.scene;
+        match kind {
+            Kind::PositionError => (
+                &track.position_error,
+                format!("{}: position error", s.name),
+                "position error (m)",
+                None,
+            ),
+            Kind::HeadingError => (
+                &track.heading_error,
+                format!("{}: heading error", s.name),
+                "heading error (rad)",
+                None,
+            ),
+            Kind::DrivingVelocity => (
+                &track.v,
+                format!("{}: driving velocity v", s.name),
+                "v (m/s)",
+                Some(self.limits.v_max),
+            ),
+            _ => (
+                &track.omega,
+                format!("{}: steering velocity ω", s.name),
+                "ω (rad/s)",
+                Some(self.limits.omega_max),
+            ),
+        }
     }
 }
 
@@ -655,6 +621,125 @@ impl Figures<'_> {
         );
         Ok(())
     }
+}
+
+/// A map figure's chart: metres on both axes.
+type Map<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The tree's edges (and, on figure 2, its nodes).
+fn draw_tree<DB: DrawingBackend>(
+    chart: &mut Map<'_, DB>,
+    tree: &Tree,
+    kind: Kind,
+) -> Result<(), String> {
+    let style = if kind == Kind::Tree {
+        TREE.stroke_width(1)
+    } else {
+        TREE.mix(0.5).stroke_width(1)
+    };
+    tri!(
+        chart.draw_series(
+            tree.edges
+                .iter()
+                .map(|e| PathElement::new(edge_points(e), style))
+        )
+    );
+    if kind == Kind::Tree {
+        tri!(
+            chart.draw_series(
+                tree.nodes
+                    .iter()
+                    .map(|p| Circle::new((p.x, p.y), 1, TREE.filled()))
+            )
+        );
+    }
+    Ok(())
+}
+
+/// The planned path, bold on figure 3 and beneath the trajectory on figure 4.
+fn draw_planned<DB: DrawingBackend>(
+    chart: &mut Map<'_, DB>,
+    path: &Path,
+    kind: Kind,
+) -> Result<(), String> {
+    let style = if kind == Kind::Path {
+        PATH.stroke_width(3)
+    } else {
+        PATH.mix(0.8).stroke_width(2)
+    };
+    tri!(chart.draw_series(std::iter::once(PathElement::new(path_points(path), style))))
+        .label("planned path")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PATH.stroke_width(3)));
+    Ok(())
+}
+
+/// The signal against time; a wrapped angle is broken where it jumps by 2π.
+fn draw_signal<DB: DrawingBackend>(
+    chart: &mut Map<'_, DB>,
+    kind: Kind,
+    t: &[f64],
+    values: &[f64],
+) -> Result<(), String> {
+    // A wrapped angle jumps by 2π when it crosses ±π: break the line there rather
+    // than draw the jump. Thin lines, because plotters' thick polylines grow mitre
+    // spikes at the sharp reversals of a chattering signal.
+    let mut pieces: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for (i, (&t, &v)) in t.iter().zip(values).enumerate() {
+        if kind == Kind::HeadingError && i > 0 && (v - values[i - 1]).abs() > std::f64::consts::PI {
+            pieces.push(Vec::new());
+        }
+        pieces.last_mut().expect("never empty").push((t, v));
+    }
+    let label = match kind {
+        Kind::PositionError => "|(x, y) − (x_ref, y_ref)|",
+        Kind::HeadingError => "wrap(θ_ref − θ)",
+        Kind::DrivingVelocity => "v",
+        _ => "ω",
+    };
+    tri!(
+        chart.draw_series(
+            pieces
+                .into_iter()
+                .map(|p| PathElement::new(p, TRUTH.stroke_width(1)))
+        )
+    )
+    .label(label)
+    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], TRUTH.stroke_width(2)));
+    Ok(())
+}
+
+/// The mean of the position error, or the ± limits of a velocity.
+fn draw_mean_and_limits<DB: DrawingBackend>(
+    chart: &mut Map<'_, DB>,
+    kind: Kind,
+    values: &[f64],
+    limit: Option<f64>,
+    t_end: f64,
+) -> Result<(), String> {
+    if kind == Kind::PositionError {
+        let mean = values.iter().sum::<f64>() / values.len() as f64;
+        tri!(chart.draw_series(std::iter::once(PathElement::new(
+            vec![(0.0, mean), (t_end, mean)],
+            PATH.stroke_width(2)
+        ))))
+        .label(format!("mean {mean:.3} m"))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PATH.stroke_width(2)));
+    }
+    if let Some(l) = limit {
+        for bound in [l, -l] {
+            tri!(chart.draw_series(std::iter::once(PathElement::new(
+                vec![(0.0, bound), (t_end, bound)],
+                PATH.stroke_width(1)
+            ))));
+        }
+        tri!(chart.draw_series(std::iter::once(PathElement::new(
+            vec![(0.0, l), (0.0, l)],
+            PATH.stroke_width(1)
+        ))))
+        .label(format!("limits ±{l}"))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PATH.stroke_width(1)));
+    }
+    Ok(())
 }
 
 fn tri_present<DB: DrawingBackend>(root: &Area<DB>) -> Result<(), String> {
