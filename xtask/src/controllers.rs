@@ -1,7 +1,20 @@
 //! `cargo xtask controllers [--seeds A..B]`: every controller on both seed scenarios and
 //! both backends, one table side by side.
 
-use crate::run::{BACKENDS, arg_value, diffbot, median, range, root, run_case, scenarios};
+use crate::run::{
+    BACKENDS, arg_value, diffbot, median, push_metrics, range, root, run_case, scenarios,
+};
+
+/// The summary figures of the table, in its order.
+const COLUMNS: [&str; 7] = [
+    "peak_position_error",
+    "mean_position_error",
+    "final_position_error",
+    "final_heading_error",
+    "omega_variation_per_metre",
+    "min_clearance",
+    "peak_odometry_drift",
+];
 
 /// Controllers compared (issue 5): (label, planner, `[controller]` table).
 pub const CONTROLLERS: [(&str, &str, &str); 5] = [
@@ -55,18 +68,7 @@ pub fn controllers(args: &[String]) -> anyhow::Result<String> {
                     };
                     runs += 1;
                     good += usize::from(code == 0);
-                    let f = |key: &str| v[key].as_f64().unwrap_or(f64::NAN);
-                    for (c, x) in cols.iter_mut().zip([
-                        f("peak_position_error"),
-                        f("mean_position_error"),
-                        f("final_position_error"),
-                        f("final_heading_error").abs(),
-                        f("omega_variation_per_metre"),
-                        f("min_clearance"),
-                        f("peak_odometry_drift"),
-                    ]) {
-                        c.push(x);
-                    }
+                    push_metrics(&mut cols, &v, COLUMNS);
                 }
                 let max = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
                 let min = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::min);

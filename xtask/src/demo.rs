@@ -4,7 +4,8 @@
 use anyhow::bail;
 
 use crate::run::{
-    DEMO_RESTARTS, arg_value, diffbot, json, plan_one, root, scenarios, summary_of, track_one,
+    DEMO_RESTARTS, arg_value, diffbot, json, metric, plan_one, root, scenarios, summary_of,
+    track_one,
 };
 
 pub fn report(name: &str) -> Option<(&'static str, &'static str, &'static str, &'static str)> {
@@ -63,7 +64,7 @@ pub fn demo(args: &[String]) -> anyhow::Result<bool> {
             bail!("{name}: track: {}", tracked.stderr);
         }
         let s = summary_of(&dir, &name)?;
-        let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
+        let f = |k: &str| metric(&s, k);
         let plan = json(&dir.join(format!("{name}.plan.json")))?;
         let length = format!("{:.2}", plan["path_length"].as_f64().unwrap_or(f64::NAN));
         let ok = tracked.code == 0;
@@ -75,7 +76,7 @@ pub fn demo(args: &[String]) -> anyhow::Result<bool> {
             f("peak_position_error"),
             f("mean_position_error"),
             f("final_position_error"),
-            f("final_heading_error").abs(),
+            f("final_heading_error"),
             f("min_clearance"),
             if ok {
                 "reached"

@@ -11,7 +11,8 @@ use anyhow::bail;
 use crate::controllers::{CONTROLLERS, controllers};
 use crate::demo::report;
 use crate::run::{
-    BACKENDS, DEMO_RESTARTS, diffbot, median, plan_one, root, run_case, scenarios, step,
+    BACKENDS, DEMO_RESTARTS, diffbot, median, metric, plan_one, push_metrics, root, run_case,
+    scenarios, step,
 };
 
 /// The runs of the results page: label, file key, backend, and the `[sim]` table that
@@ -162,13 +163,13 @@ fn variants_table(
 }
 
 fn variant_row(label: &str, s: &Value) -> String {
-    let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
+    let f = |k: &str| metric(s, k);
     format!(
         "| diffbot, {label} | {:.3} m | {:.3} m | {:.4} m | {:.3} rad | {:.3} m | {:.4} m | {:.4} m/s | {} |\n",
         f("peak_position_error"),
         f("mean_position_error"),
         f("final_position_error"),
-        f("final_heading_error").abs(),
+        f("final_heading_error"),
         f("min_clearance"),
         f("final_odometry_drift"),
         f("peak_slip_speed"),
@@ -205,6 +206,16 @@ fn copy_figures(dir: &Path, figures: &Path, name: &str, backend: &str) -> anyhow
     Ok(())
 }
 
+/// The summary figures of the sweep table, in its order.
+const SWEEP_COLUMNS: [&str; 6] = [
+    "peak_position_error",
+    "mean_position_error",
+    "final_position_error",
+    "final_heading_error",
+    "min_clearance",
+    "final_odometry_drift",
+];
+
 /// Planner seeds 1..20 per backend: how the figures spread.
 fn sweep_table(at: &Places, file: &Path, name: &str) -> anyhow::Result<String> {
     let mut table = String::from(
@@ -222,17 +233,7 @@ fn sweep_table(at: &Places, file: &Path, name: &str) -> anyhow::Result<String> {
             };
             runs += 1;
             good += usize::from(code == 0);
-            let f = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
-            for (c, x) in cols.iter_mut().zip([
-                f("peak_position_error"),
-                f("mean_position_error"),
-                f("final_position_error"),
-                f("final_heading_error").abs(),
-                f("min_clearance"),
-                f("final_odometry_drift"),
-            ]) {
-                c.push(x);
-            }
+            push_metrics(&mut cols, &v, SWEEP_COLUMNS);
         }
         let max = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
         let min = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::min);

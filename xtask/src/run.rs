@@ -212,3 +212,20 @@ pub fn json(file: &Path) -> anyhow::Result<Value> {
         std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
     serde_json::from_str(&text).with_context(|| format!("{}: not JSON", file.display()))
 }
+
+/// A summary figure by name; the final heading error by its size, as the tables compare.
+pub fn metric(v: &Value, key: &str) -> f64 {
+    let x = v[key].as_f64().unwrap_or(f64::NAN);
+    if key == "final_heading_error" {
+        x.abs()
+    } else {
+        x
+    }
+}
+
+/// Appends the figures `keys` of the summary `v` to their columns.
+pub fn push_metrics<const N: usize>(columns: &mut [Vec<f64>; N], v: &Value, keys: [&str; N]) {
+    for (c, k) in columns.iter_mut().zip(keys) {
+        c.push(metric(v, k));
+    }
+}

@@ -4,7 +4,7 @@
 use anyhow::bail;
 use serde_json::Value;
 
-use crate::run::{arg_value, diffbot, median, range, root, run_case, scenarios, step};
+use crate::run::{arg_value, diffbot, median, metric, range, root, run_case, scenarios, step};
 
 pub fn stats(args: &[String]) -> anyhow::Result<bool> {
     let bin = diffbot()?;
@@ -63,11 +63,11 @@ pub fn stats(args: &[String]) -> anyhow::Result<bool> {
             };
             tried += 1;
             reached += usize::from(code == 0);
-            let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
+            let f = |k: &str| metric(&s, k);
             peak.push(f("peak_position_error"));
             mean.push(f("mean_position_error"));
             fin.push(f("final_position_error"));
-            head.push(f("final_heading_error").abs());
+            head.push(f("final_heading_error"));
             clear.push(f("min_clearance"));
         }
         let max = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);

@@ -301,14 +301,7 @@ impl Figures<'_> {
         }
         self.draw_ends(&mut chart)?;
         if matches!(kind, Kind::Path | Kind::Trajectory | Kind::Comparison) {
-            tri!(
-                chart
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK)
-                    .position(SeriesLabelPosition::LowerRight)
-                    .draw()
-            );
+            draw_legend(&mut chart, SeriesLabelPosition::LowerRight)?;
         }
         Ok(())
     }
@@ -503,14 +496,7 @@ impl Figures<'_> {
         }
         draw_signal(&mut chart, kind, &track.t, values)?;
         draw_mean_and_limits(&mut chart, kind, values, limit, t_end)?;
-        tri!(
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-        );
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         Ok(())
     }
 
@@ -611,20 +597,29 @@ impl Figures<'_> {
                 PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
             });
         }
-        tri!(
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-        );
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         Ok(())
     }
 }
 
 /// A map figure's chart: metres on both axes.
 type Map<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The legend box, where it hides least.
+fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Map<'a, DB>,
+    position: SeriesLabelPosition,
+) -> Result<(), String> {
+    tri!(
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(position)
+            .draw()
+    );
+    Ok(())
+}
 
 /// The tree's edges (and, on figure 2, its nodes).
 fn draw_tree<DB: DrawingBackend>(
