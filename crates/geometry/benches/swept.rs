@@ -1,5 +1,6 @@
 //! Swept-arc collision check: the planner runs it once per candidate extension.
-use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
 use geometry::layouts::seed1;
 use model::{Command, Pose};
 

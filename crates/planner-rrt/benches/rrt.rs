@@ -3,7 +3,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use geometry::layouts::seed1;
 use model::{Pose, Robot};
 use planner_rrt::{KdTree, Problem, ReportConfig, report};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 

@@ -11,7 +11,7 @@
 use geometry::World;
 use model::{Command, Motion, Pose, integrate};
 use planner_core::{Edge, PlanError, Planned, Problem, TreeNode};
-use rand::Rng;
+use rand::{Rng, RngExt};
 
 use crate::{KdTree, ReportConfig, extract};
 

@@ -13,7 +13,7 @@
 use geometry::World;
 use model::{Dubins, Motion, Pose, integrate};
 use planner_core::{Problem, TreeNode};
-use rand::Rng;
+use rand::{Rng, RngExt};
 
 use crate::{KdTree, SteeredConfig};
 

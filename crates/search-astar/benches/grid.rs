@@ -1,6 +1,7 @@
 //! A* expansions on a 200 × 200 grid with a wall: the cost of one expansion is the run
 //! time divided by the expansions reported.
-use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
 use search_astar::astar_with_stats;
 
 fn bench(c: &mut Criterion) {

@@ -2,7 +2,7 @@
 //! control period, turned into a pose by integrating the unicycle.
 
 use model::{Command, Pose, Robot, integrate};
-use rand::Rng;
+use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
 /// Encoder and noise settings.
