@@ -37,12 +37,17 @@ pub fn diffbot() -> anyhow::Result<PathBuf> {
     if !out.status.success() {
         bail!("building diffbot failed");
     }
-    let text = String::from_utf8_lossy(&out.stdout);
-    text.lines()
-        .filter_map(|line| serde_json::from_str::<Value>(line).ok())
-        .filter(|m| m["reason"] == "compiler-artifact" && m["target"]["name"] == "diffbot")
-        .find_map(|m| m["executable"].as_str().map(PathBuf::from))
+    executable(&String::from_utf8_lossy(&out.stdout), "diffbot")
         .context("cargo built diffbot but did not say where")
+}
+
+/// The executable of binary `name` among cargo's JSON build messages.
+fn executable(messages: &str, name: &str) -> Option<PathBuf> {
+    messages
+        .lines()
+        .filter_map(|line| serde_json::from_str::<Value>(line).ok())
+        .filter(|m| m["reason"] == "compiler-artifact" && m["target"]["name"] == name)
+        .find_map(|m| m["executable"].as_str().map(PathBuf::from))
 }
 
 pub fn scenarios(prefix: &str) -> anyhow::Result<Vec<(String, PathBuf)>> {
@@ -227,5 +232,26 @@ pub fn metric(v: &Value, key: &str) -> f64 {
 pub fn push_metrics<const N: usize>(columns: &mut [Vec<f64>; N], v: &Value, keys: [&str; N]) {
     for (c, k) in columns.iter_mut().zip(keys) {
         c.push(metric(v, k));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_binary_is_where_cargo_says() {
+        let messages = concat!(
+            r#"{"reason":"compiler-artifact","target":{"name":"model"},"executable":null}"#,
+            "\n",
+            r#"{"reason":"compiler-artifact","target":{"name":"diffbot"},"executable":"/cache/t/release/diffbot"}"#,
+            "\n",
+            r#"{"reason":"build-finished","success":true}"#,
+        );
+        assert_eq!(
+            executable(messages, "diffbot"),
+            Some(PathBuf::from("/cache/t/release/diffbot"))
+        );
+        assert_eq!(executable(messages, "other"), None);
     }
 }
