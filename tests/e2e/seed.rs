@@ -115,7 +115,7 @@ fn run_reaches_the_goal_on_both_seed_scenarios() {
         assert!(s["min_clearance"].as_f64().unwrap() > 0.0);
         assert!(s["final_position_error"].as_f64().unwrap() <= 0.05);
         assert!(s["final_heading_error"].as_f64().unwrap().abs() <= 0.15);
-        // The seed controller reproduces the report's regime (peak 0.33 m, mean 0.07 m):
+        // The report's controller reproduces the report's regime (peak 0.33 m, mean 0.07 m):
         // its next-sample target leads the robot by up to a sample.
         assert!(s["peak_position_error"].as_f64().unwrap() < 0.33, "{s}");
         assert!(s["mean_position_error"].as_f64().unwrap() < 0.1, "{s}");

@@ -19,7 +19,7 @@ const COLUMNS: [&str; 7] = [
 /// Controllers compared (issue 5): (label, planner, `[controller]` table).
 pub const CONTROLLERS: [(&str, &str, &str); 5] = [
     (
-        "seed profile (rrt-seed, report's controller)",
+        "report profile (rrt-seed, report's controller)",
         "rrt-seed",
         "",
     ),

@@ -1,8 +1,8 @@
 //! Swept-arc collision check: the planner runs it once per candidate extension.
 use criterion::{Criterion, criterion_group, criterion_main};
-use std::hint::black_box;
 use geometry::layouts::seed1;
 use model::{Command, Pose};
+use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let world = seed1();

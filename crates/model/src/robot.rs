@@ -142,7 +142,7 @@ impl Robot {
     /// report's velocity limits, each clipped on its own as its ROS node did), then each
     /// wheel clipped to the rim-speed limit v_max / r as the motor controllers do.
     /// Clipping the wheels separately can change the curvature; that is the real base's
-    /// behaviour, which the seed controller has to live with.
+    /// behaviour, which the report's controller has to live with.
     pub fn saturate(&self, command: Command) -> Command {
         let v = command.v.clamp(-self.v_max, self.v_max);
         let omega = command.omega.clamp(-self.omega_max, self.omega_max);

@@ -538,7 +538,7 @@ impl Figures<'_> {
 
 impl Figures<'_> {
     /// Position error against time, one line per controller (log scale would hide the
-    /// seed controller's size; a linear axis up to the largest error shows both).
+    /// report controller's size; a linear axis up to the largest error shows both).
     fn draw_controllers<DB: DrawingBackend>(&self, root: &Area<DB>) -> Result<(), String> {
         const COLOURS: [RGBColor; 6] = [
             PATH,

@@ -15,7 +15,26 @@
 //! same pictures.
 //!
 //! The tree file and track log are parsed here by column name ([`Tree::from_csv`],
-//! [`Track::from_csv`]); the planner and simulator write them.
+//! [`Track::from_csv`]); the planner and simulator write them. [`Figures::write`] draws
+//! every figure whose data it has; [`Figures::write_only`] the [`Kind`]s asked for.
+//!
+//! ```
+//! use geometry::{Obstacle, World};
+//! use model::Pose;
+//! use plot::{Figures, Kind, Limits, Scene};
+//! let world = World::new(10.0, 10.0, vec![Obstacle::cylinder([4.0, 4.0], 0.5).unwrap()]).unwrap();
+//! let scene = Scene {
+//!     name: "demo", world: &world, inflation: 0.3, footprint: 0.22,
+//!     start: Pose::new(1.0, 1.0, 0.0), goal: Pose::new(9.0, 9.0, 0.0), goal_tolerance: 0.1,
+//! };
+//! let figures = Figures {
+//!     scene, limits: Limits { v_max: 0.26, omega_max: 1.82 },
+//!     tree: None, path: None, track: None, comparison: &[], controllers: &[],
+//! };
+//! let dir = tempfile::tempdir().unwrap();
+//! let written = figures.write_only(dir.path(), "demo", &[Kind::Scenario]).unwrap();
+//! assert_eq!(written.len(), 2); // demo.1-scenario.svg and .png
+//! ```
 #![warn(missing_docs)]
 
 mod data;

@@ -1,8 +1,8 @@
 //! A* expansions on a 200 × 200 grid with a wall: the cost of one expansion is the run
 //! time divided by the expansions reported.
 use criterion::{Criterion, criterion_group, criterion_main};
-use std::hint::black_box;
 use search_astar::astar_with_stats;
+use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let n = 200i32;

@@ -247,7 +247,7 @@ mod tests {
             assert_eq!(s.robot, Robot::TURTLEBOT3_WAFFLE);
             assert_eq!(s.algorithm, Algorithm::Rrt);
             assert_eq!(s.tracker, Tracker::KANAYAMA);
-            // The seed profile is the report's planner, controller and timing.
+            // The report profile is the report's planner, controller and timing.
             let report = s.clone().with_algorithm(Algorithm::ReportRrt);
             assert_eq!(report.planner, Config::report(&report.robot));
             assert_eq!(report.tracker, Tracker::REPORT);
