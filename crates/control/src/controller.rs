@@ -136,3 +136,65 @@ impl<'p> Controller<'p> {
         judge.reached(truth, self.goal)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use model::PathSample;
+
+    fn line() -> Path {
+        let (a, b) = (Pose::new(0.0, 0.0, 0.0), Pose::new(1.0, 0.0, 0.0));
+        Path::new(vec![
+            PathSample {
+                t: 0.0,
+                pose: a,
+                command: Command::new(0.2, 0.0),
+            },
+            PathSample {
+                t: 5.0,
+                pose: b,
+                command: Command::ZERO,
+            },
+        ])
+        .unwrap()
+    }
+
+    #[test]
+    fn tracks_while_the_path_lasts_then_regulates_then_times_out() {
+        let path = line();
+        let goal = path.end();
+        let c = Controller::new(
+            Tracker::KANAYAMA,
+            Robot::TURTLEBOT3_WAFFLE,
+            &path,
+            goal,
+            2.0,
+        );
+        let far = Pose::new(0.5, 0.3, 1.0);
+        let s = c.step(far, 4.99);
+        assert_eq!(s.phase, Phase::Tracking);
+        assert!(!s.done);
+        let s = c.step(far, 5.0);
+        assert_eq!((s.phase, s.reference, s.b), (Phase::Posture, goal, 0.0));
+        assert!(!s.done && s.command != Command::ZERO);
+        // Past the posture timeout the run ends, wherever the robot is, with a zero command.
+        let s = c.step(far, 7.0);
+        assert!(s.done);
+        assert_eq!((s.requested, s.command), (Command::ZERO, Command::ZERO));
+        // On the goal the stop rule ends it at once.
+        assert!(c.step(goal, 5.0).done);
+        assert!(c.reached(goal) && !c.reached(far));
+    }
+
+    #[test]
+    fn saturation_keeps_the_curve() {
+        let path = line();
+        let robot = Robot::TURTLEBOT3_WAFFLE;
+        let c = Controller::new(Tracker::KANAYAMA, robot, &path, path.end(), 2.0);
+        // Far off the path the law asks for more than the wheels give; Scale keeps v/ω.
+        let s = c.step(Pose::new(0.0, -0.5, 0.0), 1.0);
+        assert!(robot.is_drivable(s.command, 1e-12), "{s:?}");
+        let k = |c: Command| c.omega / c.v;
+        assert!((k(s.command) - k(s.requested)).abs() < 1e-9, "{s:?}");
+    }
+}

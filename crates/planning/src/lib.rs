@@ -159,6 +159,11 @@ impl Config {
         self.report.validate()?;
         self.steered.validate()?;
         self.lattice.validate()?;
+        self.validate_timing()
+    }
+
+    /// Checks the sample spacing and the profile.
+    fn validate_timing(&self) -> Result<(), PlanError> {
         positive("sample_spacing", self.sample_spacing)?;
         if let Some(p) = self.profile {
             positive("speed_factor", p.speed_factor)?;
@@ -204,7 +209,7 @@ pub fn plan(
     config: &Config,
     seed: u64,
 ) -> Result<Plan, PlanError> {
-    positive("sample_spacing", config.sample_spacing)?;
+    config.validate_timing()?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let planned = match algorithm {
         Algorithm::ReportRrt => planner_rrt::report(problem, &config.report, &mut rng)?,

@@ -343,3 +343,49 @@ fn profiled_paths_start_and_end_at_rest_within_the_limits() {
         }
     }
 }
+
+#[test]
+fn bad_configurations_are_named_not_planned() {
+    let world = seed1();
+    let problem = Problem::new(&world, ROBOT, START, GOAL).unwrap();
+    let mut bad = Config::for_algorithm(&ROBOT, Algorithm::Rrt);
+    bad.profile = Some(planning::Profile {
+        acceleration: -1.0,
+        ..planning::Profile::DEFAULT
+    });
+    let err = plan(&problem, Algorithm::Rrt, &bad, 1).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            PlanError::BadConfig {
+                field: "acceleration",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    let mut bad = Config::report(&ROBOT);
+    bad.report.p_forward = 1.5;
+    let err = plan(&problem, Algorithm::ReportRrt, &bad, 1).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            PlanError::BadConfig {
+                field: "p_forward",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    // Each planner checks only its own family: the report's p_forward does not stop rrt.
+    assert!(plan(&problem, Algorithm::Rrt, &bad, 1).is_ok());
+    let mut bad = Config::report(&ROBOT);
+    bad.set_rho(0.0);
+    for a in [Algorithm::Rrt, Algorithm::RrtStar, Algorithm::Lattice] {
+        let err = plan(&problem, a, &bad, 1).unwrap_err();
+        assert!(
+            matches!(err, PlanError::BadConfig { field: "rho", .. }),
+            "{err}"
+        );
+    }
+}
