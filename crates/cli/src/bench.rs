@@ -13,11 +13,12 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
-use atomic_write::write_atomic;
+use atomic_write::Outputs;
 use indicatif::{ProgressBar, ProgressStyle};
 use planning::{Algorithm, Plan, PlanError};
 use rayon::prelude::*;
 
+use crate::commands::{OutputFolder, file_stem, stage_figures};
 use crate::scenario::{self, Scenario};
 
 /// One planner run.
@@ -34,6 +35,23 @@ struct RunRecord {
     iterations: usize,
 }
 
+/// Most seeds one benchmark runs per planner and scenario.
+pub const MAX_SEEDS: u64 = 100_000;
+/// Most runs of one benchmark (scenarios × planners × seeds).
+pub const MAX_RUNS: usize = 1_000_000;
+/// Most worker threads.
+pub const MAX_JOBS: usize = 256;
+/// Longest time budget of an anytime run (ms): an hour.
+pub const MAX_BUDGET_MS: f64 = 3_600_000.0;
+
+/// The `--budget-ms` value as a duration, within (0, [`MAX_BUDGET_MS`]].
+pub fn budget(ms: f64) -> anyhow::Result<Duration> {
+    if !(ms.is_finite() && ms > 0.0 && ms <= MAX_BUDGET_MS) {
+        anyhow::bail!("--budget-ms must lie in (0, {MAX_BUDGET_MS}] milliseconds, got {ms}");
+    }
+    Ok(Duration::from_secs_f64(ms / 1e3))
+}
+
 /// Parses `A..B` (inclusive) or a single seed.
 pub fn parse_seeds(text: &str) -> Result<RangeInclusive<u64>, String> {
     let parse = |t: &str| {
@@ -46,6 +64,12 @@ pub fn parse_seeds(text: &str) -> Result<RangeInclusive<u64>, String> {
             let (a, b) = (parse(a)?, parse(b.trim_start_matches('='))?);
             if a > b {
                 return Err(format!("{text}: the range is empty"));
+            }
+            if b - a >= MAX_SEEDS {
+                return Err(format!(
+                    "{text}: {} seeds, more than the {MAX_SEEDS} a benchmark runs",
+                    u128::from(b - a) + 1
+                ));
             }
             Ok(a..=b)
         }
@@ -66,6 +90,49 @@ fn sorted(v: impl Iterator<Item = f64>) -> Vec<f64> {
     let mut v: Vec<f64> = v.filter(|x| x.is_finite()).collect();
     v.sort_by(f64::total_cmp);
     v
+}
+
+/// Refuses a benchmark that could not finish or would overwrite its own files: duplicate
+/// planners, two scenarios whose names make the same file name, too many runs or
+/// threads.
+fn check_work(
+    scenarios: &[Scenario],
+    planners: &[Algorithm],
+    seeds: &RangeInclusive<u64>,
+    jobs: Option<usize>,
+) -> anyhow::Result<()> {
+    for (i, p) in planners.iter().enumerate() {
+        if planners[..i].contains(p) {
+            anyhow::bail!("--planners names {} twice", p.name());
+        }
+    }
+    for (i, s) in scenarios.iter().enumerate() {
+        if let Some(t) = scenarios[..i]
+            .iter()
+            .find(|t| file_stem(&t.name) == file_stem(&s.name))
+        {
+            anyhow::bail!(
+                "two scenarios would write bench-{}.log ({} and {}); give them different names",
+                file_stem(&s.name),
+                crate::shown(&t.name),
+                crate::shown(&s.name)
+            );
+        }
+    }
+    let per =
+        usize::try_from(seeds.end() - seeds.start()).map_or(usize::MAX, |n| n.saturating_add(1));
+    let runs = per
+        .saturating_mul(planners.len())
+        .saturating_mul(scenarios.len());
+    if runs > MAX_RUNS {
+        anyhow::bail!("{runs} runs, more than the {MAX_RUNS} a benchmark makes");
+    }
+    if let Some(j) = jobs
+        && !(1..=MAX_JOBS).contains(&j)
+    {
+        anyhow::bail!("--jobs must lie in 1..={MAX_JOBS}, got {j}");
+    }
+    Ok(())
 }
 
 /// One benchmark run: the scenario with `planner`'s defaults, the anytime planner bounded
@@ -103,8 +170,16 @@ pub fn bench(
         .iter()
         .map(|f| scenario::load(f))
         .collect::<Result<_, _>>()?;
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("{}: cannot create the output folder", out.display()))?;
+    check_work(&scenarios, planners, &seeds, jobs)?;
+    let folder = OutputFolder::create(out)?;
+    let mut outputs = Outputs::new();
+    outputs.inputs(&files.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
+    let log_name = |s: &Scenario| out.join(format!("bench-{}.log", file_stem(&s.name)));
+    outputs.declare(&out.join("bench-runs.csv"))?;
+    outputs.declare(&out.join("bench.md"))?;
+    for s in &scenarios {
+        outputs.declare(&log_name(s))?;
+    }
     let bounds = scenarios
         .iter()
         .map(|s| {
@@ -130,18 +205,20 @@ pub fn bench(
     let started = Instant::now();
     let runs = pool.install(|| run_all(&plan));
     let total_s = started.elapsed().as_secs_f64();
-    write_atomic(
+    outputs.put(
         &out.join("bench-runs.csv"),
         runs_csv(&plan, &runs).as_bytes(),
     )?;
     let md = summary(&plan, &runs, total_s, pool.current_num_threads());
-    write_atomic(&out.join("bench.md"), md.as_bytes())?;
-    print!("{md}");
-    draw_paths(&plan, out)?;
+    outputs.put(&out.join("bench.md"), md.as_bytes())?;
+    draw_paths(&plan, out, &mut outputs)?;
     for (i, s) in plan.scenarios.iter().enumerate() {
         let log = ompl_log(&plan, i, &runs);
-        write_atomic(&out.join(format!("bench-{}.log", s.name)), log.as_bytes())?;
+        outputs.put(&log_name(s), log.as_bytes())?;
     }
+    outputs.commit()?;
+    folder.keep();
+    print!("{md}");
     Ok(ExitCode::SUCCESS)
 }
 
@@ -281,7 +358,7 @@ fn table(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
 }
 
 /// One figure per scenario: every planner's path for the first seed.
-fn draw_paths(plan: &Bench<'_>, out: &FsPath) -> anyhow::Result<()> {
+fn draw_paths(plan: &Bench<'_>, out: &FsPath, outputs: &mut Outputs) -> anyhow::Result<()> {
     let seed = *plan.seeds.start();
     for s in &plan.scenarios {
         let mut paths = Vec::new();
@@ -300,7 +377,8 @@ fn draw_paths(plan: &Bench<'_>, out: &FsPath) -> anyhow::Result<()> {
             controllers: &[],
         };
         // Only the comparison figure: the scenario figure is left to `diffbot run`.
-        figures.write_only(out, &format!("bench-{}", s.name), &[plot::Kind::Comparison])?;
+        let stem = format!("bench-{}", file_stem(&s.name));
+        stage_figures(&figures, out, &stem, &[plot::Kind::Comparison], outputs)?;
     }
     Ok(())
 }
@@ -372,7 +450,7 @@ fn ompl_log(plan: &Bench<'_>, i: usize, runs: &[RunRecord]) -> String {
     let _ = writeln!(log, "{} is the random seed", seeds.start());
     let _ = writeln!(log, "{} seconds per run", budget.as_secs_f64());
     let _ = writeln!(log, "0 MB per run");
-    let _ = writeln!(log, "{} runs per planner", seeds.clone().count());
+    let _ = writeln!(log, "{} runs per planner", seeds.end() - seeds.start() + 1);
     let total: f64 = runs
         .iter()
         .filter(|r| r.scenario == i)

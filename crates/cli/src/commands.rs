@@ -1,16 +1,18 @@
-//! The three commands. Each loads and checks its inputs completely before it writes
-//! anything, so bad input never leaves a file behind.
+//! The commands. Each loads and checks its inputs and declares its outputs (none may be
+//! an input or another output, each folder must take files) before any work; the outputs
+//! are staged and committed together at the end, so bad input or an interruption never
+//! leaves a file behind, and a run's files appear together or not at all.
 
 use std::path::{Path as FsPath, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use atomic_write::write_atomic;
+use atomic_write::Outputs;
 use planning::{Algorithm, Plan, PlanError};
 use serde::Serialize;
 
-use crate::files::read_path;
+use crate::files::{read_path, read_text};
 use crate::scenario::{self, Scenario};
 
 const FAILED: u8 = 1;
@@ -79,17 +81,26 @@ fn plan_scenario(s: &Scenario, seed: u64) -> Result<(Plan, f64), PlanError> {
 }
 
 fn no_path(s: &Scenario, e: &PlanError) -> ExitCode {
-    eprintln!("diffbot: {}: {e}", s.name);
+    eprintln!("diffbot: {}: {e}", crate::shown(&s.name));
     ExitCode::from(FAILED)
+}
+
+/// Where `plan` writes.
+#[derive(Debug, Clone, Copy)]
+pub struct PlanFiles<'a> {
+    /// The path file (`-`: standard output).
+    pub path: &'a FsPath,
+    /// The tree file, if asked for.
+    pub tree: Option<&'a FsPath>,
+    /// The planning figures, if asked for.
+    pub summary: Option<&'a FsPath>,
 }
 
 /// `diffbot plan`.
 pub fn plan(
     file: &FsPath,
-    output: &FsPath,
+    files: PlanFiles<'_>,
     seed: Option<u64>,
-    tree: Option<&FsPath>,
-    summary: Option<&FsPath>,
     stats: bool,
     planner: Option<Algorithm>,
 ) -> anyhow::Result<ExitCode> {
@@ -97,36 +108,58 @@ pub fn plan(
     if let Some(a) = planner {
         s = s.with_algorithm(a);
     }
+    let mut outputs = Outputs::new();
+    outputs.inputs(&[file])?;
+    let to_stdout = [Some(files.path), files.tree, files.summary]
+        .iter()
+        .flatten()
+        .any(|p| p.as_os_str() == "-");
+    if stats && to_stdout {
+        anyhow::bail!("--stats prints to standard output, which an output of - already uses");
+    }
+    for dest in [Some(files.path), files.tree, files.summary]
+        .into_iter()
+        .flatten()
+    {
+        outputs.declare(dest)?;
+    }
     let seed = seed.unwrap_or(s.seed);
     let (out, elapsed) = match plan_scenario(&s, seed) {
         Ok(r) => r,
         Err(e @ PlanError::NoPath { .. }) => return Ok(no_path(&s, &e)),
         Err(e) => return Err(e).with_context(|| format!("{}", file.display())),
     };
-    write_atomic(output, out.path.to_csv().as_bytes())?;
-    if let Some(tree) = tree {
-        write_atomic(tree, out.planned.tree_csv().as_bytes())?;
+    outputs.put(files.path, out.path.to_csv().as_bytes())?;
+    if let Some(tree) = files.tree {
+        outputs.put(tree, out.planned.tree_csv().as_bytes())?;
     }
     let fig = figures(&s, seed, &out);
-    if let Some(summary) = summary {
-        write_atomic(summary, plan_json(&fig)?.as_bytes())?;
+    if let Some(summary) = files.summary {
+        outputs.put(summary, plan_json(&fig)?.as_bytes())?;
     }
+    outputs.commit()?;
     if stats {
         let mut value = serde_json::to_value(&fig)?;
         value["planning_time_s"] = serde_json::json!(elapsed);
         println!("{value}");
     } else {
-        println!(
+        let line = format!(
             "{}: path of {:.2} m ({} samples, {:.1} s) from a tree of {} nodes in {} iterations, {:.1} ms -> {}",
-            s.name,
+            crate::shown(&s.name),
             fig.path_length,
             fig.path_samples,
             fig.path_duration,
             fig.tree_nodes,
             fig.iterations,
             elapsed * 1e3,
-            output.display()
+            files.path.display()
         );
+        // Standard output may be the path file itself.
+        if to_stdout {
+            eprintln!("{line}");
+        } else {
+            println!("{line}");
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -140,13 +173,16 @@ struct TrackReport<'a> {
     summary: &'a sim::Summary,
 }
 
-fn simulate_and_write(
+/// Simulates, stages the track log and summary, prints the outcome; the exit code
+/// follows the outcome.
+fn simulate_into(
     s: &Scenario,
     path: &model::Path,
     seed: u64,
+    outputs: &mut Outputs,
     track: &FsPath,
     summary: &FsPath,
-) -> anyhow::Result<ExitCode> {
+) -> anyhow::Result<(ExitCode, String)> {
     let run = sim::simulate(&s.world, &s.robot, path, s.goal, &s.tracker, &s.sim, seed);
     let report = TrackReport {
         scenario: &s.name,
@@ -156,12 +192,13 @@ fn simulate_and_write(
     };
     let mut json = serde_json::to_string_pretty(&report)?;
     json.push('\n');
-    write_atomic(track, run.to_csv().as_bytes())?;
-    write_atomic(summary, json.as_bytes())?;
+    let csv = run.to_csv();
+    outputs.put(track, csv.as_bytes())?;
+    outputs.put(summary, json.as_bytes())?;
     let r = &run.summary;
     println!(
         "{}: {} in {:.1} s; position error peak {:.3} m, mean {:.3} m, final {:.4} m; final heading error {:.3} rad; min clearance {:.3} m{}",
-        s.name,
+        crate::shown(&s.name),
         if r.reached {
             "reached the goal"
         } else {
@@ -175,11 +212,12 @@ fn simulate_and_write(
         r.min_clearance,
         if r.collided { "; COLLIDED" } else { "" }
     );
-    Ok(if r.reached && !r.collided {
+    let code = if r.reached && !r.collided {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(FAILED)
-    })
+    };
+    Ok((code, csv))
 }
 
 /// `diffbot track`.
@@ -192,6 +230,10 @@ pub fn track(
     backend: Option<sim::Backend>,
 ) -> anyhow::Result<ExitCode> {
     let s = load_with(file, backend)?;
+    let mut outputs = Outputs::new();
+    outputs.inputs(&[file, path_file])?;
+    outputs.declare(output)?;
+    outputs.declare(summary)?;
     let path = read_path(path_file, &s)?;
     let rows = (path.duration() + s.sim.posture_timeout) * s.sim.rate_hz;
     if rows > MAX_ROWS {
@@ -218,7 +260,9 @@ pub fn track(
         );
     }
     let seed = seed.unwrap_or(s.seed);
-    simulate_and_write(&s, &path, seed, output, summary)
+    let (code, _) = simulate_into(&s, &path, seed, &mut outputs, output, summary)?;
+    outputs.commit()?;
+    Ok(code)
 }
 
 /// A file name made from a scenario name: letters, digits, `.`, `-` and `_` kept.
@@ -246,74 +290,179 @@ pub fn run(
     if let Some(a) = planner {
         s = s.with_algorithm(a);
     }
+    let folder = OutputFolder::create(out)?;
+    let stem = file_stem(&s.name);
+    let at = |ext: &str| -> PathBuf { out.join(format!("{stem}.{ext}")) };
+    let mut outputs = Outputs::new();
+    outputs.inputs(&[file])?;
+    for ext in [
+        "path.csv",
+        "tree.csv",
+        "plan.json",
+        "track.csv",
+        "summary.json",
+    ] {
+        outputs.declare(&at(ext))?;
+    }
     let seed = seed.unwrap_or(s.seed);
     let (planned, elapsed) = match plan_scenario(&s, seed) {
         Ok(r) => r,
         Err(e @ PlanError::NoPath { .. }) => return Ok(no_path(&s, &e)),
         Err(e) => return Err(e).with_context(|| format!("{}", file.display())),
     };
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("{}: cannot create the output folder", out.display()))?;
-    let stem = file_stem(&s.name);
-    let at = |ext: &str| -> PathBuf { out.join(format!("{stem}.{ext}")) };
-    write_atomic(&at("path.csv"), planned.path.to_csv().as_bytes())?;
-    write_atomic(&at("tree.csv"), planned.planned.tree_csv().as_bytes())?;
+    outputs.put(&at("path.csv"), planned.path.to_csv().as_bytes())?;
+    let tree = planned.planned.tree_csv();
+    outputs.put(&at("tree.csv"), tree.as_bytes())?;
     let fig = plan_json(&figures(&s, seed, &planned))?;
-    write_atomic(&at("plan.json"), fig.as_bytes())?;
+    outputs.put(&at("plan.json"), fig.as_bytes())?;
     println!(
         "{}: planned {:.2} m through {} tree nodes ({} iterations) in {:.1} ms",
-        s.name,
+        crate::shown(&s.name),
         planned.path.length(),
         planned.planned.tree.len(),
         planned.planned.iterations,
         elapsed * 1e3
     );
-    let code = simulate_and_write(
+    let (code, track) = simulate_into(
         &s,
         &planned.path,
         seed,
+        &mut outputs,
         &at("track.csv"),
         &at("summary.json"),
     )?;
-    let written = draw(&s, out, &stem)?;
-    println!("{}: {} figures in {}", s.name, written.len(), out.display());
+    let data = RunData {
+        path: Some(planned.path),
+        tree: Some(tree),
+        track: Some(track),
+    };
+    let figures = draw_into(&s, &data, out, &stem, &mut outputs)?;
+    outputs.commit()?;
+    folder.keep();
+    println!(
+        "{}: {figures} figures in {}",
+        crate::shown(&s.name),
+        out.display()
+    );
     Ok(code)
 }
 
-/// Draws every figure whose data is in `dir` (`STEM.path.csv`, `STEM.tree.csv`,
-/// `STEM.track.csv`), into `dir`.
-fn draw(s: &Scenario, dir: &FsPath, stem: &str) -> anyhow::Result<Vec<PathBuf>> {
-    let at = |ext: &str| dir.join(format!("{stem}.{ext}"));
-    let read = |p: PathBuf| -> anyhow::Result<Option<String>> {
-        match std::fs::read_to_string(&p) {
-            Ok(t) => Ok(Some(t)),
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-            Err(e) => Err(e).with_context(|| format!("{}: cannot read", p.display())),
+/// An output folder made for this command: removed again (if still empty) unless the
+/// command's files were committed into it.
+pub struct OutputFolder<'a> {
+    path: &'a FsPath,
+    created: bool,
+}
+
+impl<'a> OutputFolder<'a> {
+    /// Creates `path` (and its parents) if missing.
+    pub fn create(path: &'a FsPath) -> anyhow::Result<Self> {
+        let created = !path.exists();
+        std::fs::create_dir_all(path)
+            .with_context(|| format!("{}: cannot create the output folder", path.display()))?;
+        Ok(Self { path, created })
+    }
+
+    /// The command's files are in it: keep it.
+    pub fn keep(mut self) {
+        self.created = false;
+    }
+}
+
+impl Drop for OutputFolder<'_> {
+    fn drop(&mut self) {
+        if self.created {
+            // Only an empty folder goes; anything else in it is not ours to remove.
+            let _ = std::fs::remove_dir(self.path);
         }
-    };
-    let path = if at("path.csv").exists() {
-        Some(read_path(&at("path.csv"), s)?)
-    } else {
-        None
-    };
-    let tree = read(at("tree.csv"))?
-        .map(|t| plot::Tree::from_csv(&t))
+    }
+}
+
+/// What the figures of a run are drawn from: the path, and the tree file and track log
+/// as text.
+struct RunData {
+    path: Option<model::Path>,
+    tree: Option<String>,
+    track: Option<String>,
+}
+
+impl RunData {
+    /// The files `STEM.path.csv`, `STEM.tree.csv`, `STEM.track.csv` in `dir`, those that
+    /// exist; `inputs` gets the ones read.
+    fn read(s: &Scenario, dir: &FsPath, stem: &str, outputs: &mut Outputs) -> anyhow::Result<Self> {
+        let at = |ext: &str| dir.join(format!("{stem}.{ext}"));
+        let read = |p: &FsPath| -> anyhow::Result<Option<String>> {
+            match std::fs::symlink_metadata(p) {
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+                _ => read_text(p).map(Some),
+            }
+        };
+        for ext in ["path.csv", "tree.csv", "track.csv"] {
+            if at(ext).exists() {
+                outputs.inputs(&[&at(ext)])?;
+            }
+        }
+        let path = if at("path.csv").exists() {
+            Some(read_path(&at("path.csv"), s)?)
+        } else {
+            None
+        };
+        Ok(Self {
+            path,
+            tree: read(&at("tree.csv"))?,
+            track: read(&at("track.csv"))?,
+        })
+    }
+}
+
+/// Stages every figure `data` has into `dir`; returns how many.
+fn draw_into(
+    s: &Scenario,
+    data: &RunData,
+    dir: &FsPath,
+    stem: &str,
+    outputs: &mut Outputs,
+) -> anyhow::Result<usize> {
+    let at = |ext: &str| dir.join(format!("{stem}.{ext}"));
+    let tree = data
+        .tree
+        .as_deref()
+        .map(plot::Tree::from_csv)
         .transpose()
         .with_context(|| format!("{}: not a tree file", at("tree.csv").display()))?;
-    let track = read(at("track.csv"))?
-        .map(|t| plot::Track::from_csv(&t))
+    let track = data
+        .track
+        .as_deref()
+        .map(plot::Track::from_csv)
         .transpose()
         .with_context(|| format!("{}: not a track log", at("track.csv").display()))?;
     let figures = plot::Figures {
         scene: scene(s),
         limits: limits(s),
         tree: tree.as_ref(),
-        path: path.as_ref(),
+        path: data.path.as_ref(),
         track: track.as_ref(),
         comparison: &[],
         controllers: &[],
     };
-    Ok(figures.write(dir, stem)?)
+    stage_figures(&figures, dir, stem, &plot::Kind::ALL, outputs)
+}
+
+/// Renders `kinds` and stages each file in `dir`; returns how many files.
+pub fn stage_figures(
+    figures: &plot::Figures<'_>,
+    dir: &FsPath,
+    stem: &str,
+    kinds: &[plot::Kind],
+    outputs: &mut Outputs,
+) -> anyhow::Result<usize> {
+    let rendered = figures.render(stem, kinds)?;
+    for (name, bytes) in &rendered {
+        let dest = dir.join(name);
+        outputs.declare(&dest)?;
+        outputs.put(&dest, bytes)?;
+    }
+    Ok(rendered.len())
 }
 
 /// What every map figure of `s` shows.
@@ -340,18 +489,20 @@ pub fn limits(s: &Scenario) -> plot::Limits {
 /// `diffbot compare`.
 pub fn compare(file: &FsPath, tracks: &[String], out: &FsPath) -> anyhow::Result<ExitCode> {
     let s = load(file)?;
+    let mut outputs = Outputs::new();
+    outputs.inputs(&[file])?;
     let mut logs = Vec::with_capacity(tracks.len());
     for spec in tracks {
         let (label, path) = spec
             .split_once('=')
             .with_context(|| format!("{spec}: expected LABEL=TRACK.csv"))?;
-        let text = std::fs::read_to_string(path).with_context(|| format!("{path}: cannot read"))?;
+        outputs.inputs(&[FsPath::new(path)])?;
+        let text = read_text(FsPath::new(path))?;
         let track =
             plot::Track::from_csv(&text).with_context(|| format!("{path}: not a track log"))?;
         logs.push((label.to_string(), track));
     }
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("{}: cannot create the output folder", out.display()))?;
+    let folder = OutputFolder::create(out)?;
     let figures = plot::Figures {
         scene: scene(&s),
         limits: limits(&s),
@@ -361,8 +512,21 @@ pub fn compare(file: &FsPath, tracks: &[String], out: &FsPath) -> anyhow::Result
         comparison: &[],
         controllers: &logs,
     };
-    for f in figures.write_only(out, &file_stem(&s.name), &[plot::Kind::Controllers])? {
-        println!("{}", f.display());
+    let stem = file_stem(&s.name);
+    stage_figures(
+        &figures,
+        out,
+        &stem,
+        &[plot::Kind::Controllers],
+        &mut outputs,
+    )?;
+    outputs.commit()?;
+    folder.keep();
+    for ext in ["svg", "png"] {
+        println!(
+            "{}",
+            out.join(format!("{stem}.10-controllers.{ext}")).display()
+        );
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -373,9 +537,16 @@ pub fn plot(file: &FsPath, dir: &FsPath) -> anyhow::Result<ExitCode> {
     if !dir.is_dir() {
         anyhow::bail!("{}: not a folder", dir.display());
     }
-    let written = draw(&s, dir, &file_stem(&s.name))?;
-    for w in &written {
-        println!("{}", w.display());
-    }
+    let mut outputs = Outputs::new();
+    outputs.inputs(&[file])?;
+    let stem = file_stem(&s.name);
+    let data = RunData::read(&s, dir, &stem, &mut outputs)?;
+    let n = draw_into(&s, &data, dir, &stem, &mut outputs)?;
+    outputs.commit()?;
+    println!(
+        "{}: {n} figures in {}",
+        crate::shown(&s.name),
+        dir.display()
+    );
     Ok(ExitCode::SUCCESS)
 }

@@ -1,12 +1,52 @@
-//! Reading path files with their scenario checks. (Outputs are written by the
-//! `atomic-write` crate.)
+//! Reading inputs: every file is read up to a size cap (so `/dev/zero` or a runaway
+//! file is refused, not read until memory runs out), and path files are checked against
+//! their scenario. (Outputs are written by the `atomic-write` crate.)
 
+use std::io::Read as _;
 use std::path::Path as FsPath;
 
 use anyhow::Context as _;
 use model::{Path, wrap_angle};
 
 use crate::scenario::Scenario;
+
+/// Largest input file read (bytes): far above any scenario, path file or track log a run
+/// writes (a 24-hour log at 20 Hz is about 300 MB), far below this machine's memory.
+pub const MAX_INPUT_BYTES: u64 = 512 << 20;
+
+/// The text of `file`, at most [`MAX_INPUT_BYTES`] long, valid UTF-8.
+///
+/// # Errors
+/// The file cannot be read, is larger than the cap, or is not text.
+pub fn read_text(file: &FsPath) -> anyhow::Result<String> {
+    read_capped(file, MAX_INPUT_BYTES)
+        .map_err(|problem| anyhow::anyhow!("{}: {problem}", file.display()))
+}
+
+/// The text of `file`, refused when longer than `cap` bytes; the error says what is wrong.
+pub fn read_capped(file: &FsPath, cap: u64) -> Result<String, String> {
+    let handle = std::fs::File::open(file).map_err(|e| format!("cannot read: {e}"))?;
+    if handle.metadata().is_ok_and(|m| m.is_dir()) {
+        return Err("cannot read: is a folder".into());
+    }
+    let mut bytes = Vec::new();
+    handle
+        .take(cap + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read: {e}"))?;
+    if bytes.len() as u64 > cap {
+        return Err(format!(
+            "larger than {} MiB, more than diffbot reads",
+            cap >> 20
+        ));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        format!(
+            "not text (invalid UTF-8 at byte {})",
+            e.utf8_error().valid_up_to()
+        )
+    })
+}
 
 /// Largest mismatch between a path file's first row and the scenario's start.
 const START_POSITION_TOLERANCE: f64 = 1e-3;
@@ -19,8 +59,7 @@ const KINEMATIC_HEADING_TOLERANCE: f64 = 0.02;
 /// Reads a path file and checks that it belongs to `scenario`: it starts at the start pose,
 /// ends within the goal range, stays in the room and is consistent with the unicycle.
 pub fn read_path(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Path> {
-    let text = std::fs::read_to_string(file)
-        .with_context(|| format!("{}: cannot read", file.display()))?;
+    let text = read_text(file)?;
     let path =
         Path::from_csv(&text).with_context(|| format!("{}: not a path file", file.display()))?;
     let name = file.display();

@@ -31,7 +31,7 @@ enum Command {
     Plan {
         /// Scenario file (TOML).
         scenario: PathBuf,
-        /// Path file to write (CSV).
+        /// Path file to write (CSV); `-` for standard output.
         #[arg(short, long)]
         output: PathBuf,
         /// Planner seed; overrides the scenario's `[planner] seed`.
@@ -157,7 +157,34 @@ impl From<SimBackend> for sim::Backend {
     }
 }
 
+/// A name from a file as it is safe to print: control characters (NUL, newlines,
+/// escapes) shown escaped.
+pub fn shown(name: &str) -> String {
+    if name.chars().any(char::is_control) {
+        name.escape_debug().to_string()
+    } else {
+        name.to_string()
+    }
+}
+
+/// On SIGINT or SIGTERM: remove every staged output (a commit under way finishes first)
+/// and exit 128 + the signal, as a shell reports it.
+fn exit_cleanly_on_signals() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+        return;
+    };
+    std::thread::spawn(move || {
+        if let Some(signal) = signals.forever().next() {
+            atomic_write::abandon();
+            eprintln!("diffbot: interrupted; no output written");
+            std::process::exit(128 + signal);
+        }
+    });
+}
+
 fn main() -> ExitCode {
+    exit_cleanly_on_signals();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -188,10 +215,12 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             planner,
         } => commands::plan(
             &scenario,
-            &output,
+            commands::PlanFiles {
+                path: &output,
+                tree: tree.as_deref(),
+                summary: summary.as_deref(),
+            },
             seed,
-            tree.as_deref(),
-            summary.as_deref(),
             stats,
             planner,
         ),
@@ -223,21 +252,14 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             budget_ms,
             out,
             jobs,
-        } => {
-            if !(budget_ms.is_finite() && budget_ms > 0.0) {
-                anyhow::bail!(
-                    "--budget-ms must be a positive number of milliseconds, got {budget_ms}"
-                );
-            }
-            bench::bench(
-                &scenarios,
-                &planners,
-                seeds,
-                std::time::Duration::from_secs_f64(budget_ms / 1e3),
-                &out,
-                jobs,
-            )
-        }
+        } => bench::bench(
+            &scenarios,
+            &planners,
+            seeds,
+            bench::budget(budget_ms)?,
+            &out,
+            jobs,
+        ),
         Command::Run {
             scenario,
             out,

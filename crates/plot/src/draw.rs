@@ -207,31 +207,42 @@ impl Figures<'_> {
         stem: &str,
         kinds: &[Kind],
     ) -> Result<Vec<PathBuf>, PlotError> {
-        register_font();
         let mut written = Vec::new();
+        for (name, bytes) in self.render(stem, kinds)? {
+            let path = dir.join(name);
+            write(&path, &bytes)?;
+            written.push(path);
+        }
+        Ok(written)
+    }
+
+    /// The figures of `kinds` whose data is present, as (file name, bytes):
+    /// `STEM.N-name.svg` and `.png` for each, for a caller that writes them itself.
+    ///
+    /// # Errors
+    /// [`PlotError::Draw`].
+    pub fn render(&self, stem: &str, kinds: &[Kind]) -> Result<Vec<(String, Vec<u8>)>, PlotError> {
+        register_font();
+        let mut out = Vec::new();
         for &kind in kinds.iter().filter(|k| self.available(**k)) {
             let size = self.size(kind);
-            let svg_path = dir.join(format!("{stem}.{}.svg", kind.file()));
             let mut svg = String::new();
             {
                 let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
                 self.draw(kind, &root).map_err(draw_err(kind))?;
                 tri_present(&root).map_err(draw_err(kind))?;
             }
-            write(&svg_path, svg.as_bytes())?;
-            written.push(svg_path);
-
-            let png_path = dir.join(format!("{stem}.{}.png", kind.file()));
+            out.push((format!("{stem}.{}.svg", kind.file()), svg.into_bytes()));
             let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
             {
                 let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
                 self.draw(kind, &root).map_err(draw_err(kind))?;
                 tri_present(&root).map_err(draw_err(kind))?;
             }
-            write(&png_path, &png(&rgb, size).map_err(draw_err(kind))?)?;
-            written.push(png_path);
+            let png = png(&rgb, size).map_err(draw_err(kind))?;
+            out.push((format!("{stem}.{}.png", kind.file()), png));
         }
-        Ok(written)
+        Ok(out)
     }
 
     fn draw<DB: DrawingBackend>(&self, kind: Kind, root: &Area<DB>) -> Result<(), String> {

@@ -85,6 +85,9 @@ impl Scenario {
     }
 }
 
+/// Largest scenario file read (bytes): thousands of obstacles fit in far less.
+pub const MAX_SCENARIO_BYTES: u64 = 4 << 20;
+
 /// Reads and checks a scenario file.
 ///
 /// # Errors
@@ -105,8 +108,8 @@ pub fn load_with(file: &FsPath, backend: Option<Backend>) -> Result<Scenario, Sc
         field: field.to_string(),
         problem,
     };
-    let text =
-        std::fs::read_to_string(file).map_err(|e| err("(file)", format!("cannot read: {e}")))?;
+    let text = crate::files::read_capped(file, MAX_SCENARIO_BYTES)
+        .map_err(|problem| err("(file)", problem))?;
     let table: Table = text.parse().map_err(|e: toml::de::Error| {
         err("(file)", format!("not valid TOML: {}", e.message().trim()))
     })?;
