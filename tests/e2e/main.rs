@@ -7,5 +7,6 @@
 
 mod bad_input;
 mod identity;
+mod safety;
 mod seed;
 mod util;

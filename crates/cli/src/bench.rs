@@ -277,7 +277,7 @@ fn runs_csv(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
         let _ = writeln!(
             csv,
             "{},{},{},{},{},{},{},{},{},{},{}",
-            plan.scenarios[r.scenario].name,
+            crate::shown(&plan.scenarios[r.scenario].name),
             r.planner.name(),
             r.seed,
             r.solved,
@@ -300,7 +300,7 @@ fn summary(plan: &Bench<'_>, runs: &[RunRecord], total_s: f64, threads: usize) -
         let _ = writeln!(
             md,
             "- {}: lower bound (shortest point path in C_free) {:.4} m",
-            s.name,
+            crate::shown(&s.name),
             lb.unwrap_or(f64::NAN)
         );
     }
@@ -339,7 +339,7 @@ fn table(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
             let _ = writeln!(
                 table,
                 "| {} | {} | {:.0} % ({}/{}) | {:.3} ({:.3}) ms | {:.2} ms | {:.3} m | {:.4} ({:.4}) | {:.0} |",
-                s.name,
+                crate::shown(&s.name),
                 p.name(),
                 100.0 * ok.len() as f64 / these.len().max(1) as f64,
                 ok.len(),
@@ -433,7 +433,7 @@ fn ompl_log(plan: &Bench<'_>, i: usize, runs: &[RunRecord]) -> String {
     let _ = writeln!(
         log,
         "Experiment {}",
-        s.name.replace(char::is_whitespace, "_")
+        crate::shown(&s.name).replace(char::is_whitespace, "_")
     );
     let _ = writeln!(log, "1 experiment properties");
     let _ = writeln!(log, "lower_bound REAL={}", bound.unwrap_or(f64::NAN));
