@@ -56,7 +56,7 @@ fn negative_radius() {
     rejects(
         &seed1_text().replacen("radius = 0.5", "radius = -0.5", 1),
         "obstacles[0].radius",
-        "positive",
+        "must lie in (0, ",
     );
 }
 
@@ -75,7 +75,7 @@ fn nan_and_wrong_types() {
     rejects(
         &seed1_text().replace("size = [2.5, 1.0]", "size = [2.5, -1.0]"),
         "obstacles[2].size",
-        "positive",
+        "must lie in (0, ",
     );
     rejects(
         &seed1_text().replace("kind = \"box\"", "kind = \"pyramid\""),
@@ -252,7 +252,7 @@ fn bad_controller_and_simulator_settings() {
     rejects(
         &format!("{base}\n[controller]\nio_k1 = 0.0\n"),
         "controller.io_k1",
-        "positive",
+        "must lie in (0, ",
     );
     rejects(
         &format!("{base}\n[controller]\nb = 0.1\nb_min = 0.02\n"),
@@ -262,7 +262,7 @@ fn bad_controller_and_simulator_settings() {
     rejects(
         &format!("{base}\n[sim]\nrate_hz = 1e9\n"),
         "sim.rate_hz",
-        "at most",
+        "must lie in [1, 10000]",
     );
     rejects(
         &format!("{base}\n[sim]\nwarp = 9\n"),

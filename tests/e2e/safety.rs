@@ -25,8 +25,15 @@ fn dev_null_stays_a_device_and_dash_is_stdout() {
     );
     let r = diffbot(&dir, &[&"plan", &scenario("seed-1"), &"-o", &"-"]);
     assert_code!(r, 0);
-    assert!(r.stdout.starts_with("t,x,y,theta,v,omega\n"), "{}", r.stdout);
-    assert!(r.stderr.contains("path of"), "the summary line moves to stderr");
+    assert!(
+        r.stdout.starts_with("t,x,y,theta,v,omega\n"),
+        "{}",
+        r.stdout
+    );
+    assert!(
+        r.stderr.contains("path of"),
+        "the summary line moves to stderr"
+    );
     assert!(dir.files().is_empty());
 }
 
@@ -46,7 +53,15 @@ fn an_output_that_is_an_input_or_another_output_is_refused() {
     let path = std::fs::read_to_string(dir.path("p.csv")).unwrap();
     let r = diffbot(
         &dir,
-        &[&"track", &s, &"p.csv", &"-o", &"p.csv", &"--summary", &"x.json"],
+        &[
+            &"track",
+            &s,
+            &"p.csv",
+            &"-o",
+            &"p.csv",
+            &"--summary",
+            &"x.json",
+        ],
     );
     assert_code!(r, 2);
     let r = diffbot(
@@ -100,7 +115,14 @@ fn scenario_names_never_escape_the_output_folder() {
     let r = diffbot(
         &dir,
         &[
-            &"bench", &s, &"--planners", &"rrt", &"--seeds", &"1..2", &"--out", &"a/b",
+            &"bench",
+            &s,
+            &"--planners",
+            &"rrt",
+            &"--seeds",
+            &"1..2",
+            &"--out",
+            &"a/b",
         ],
     );
     assert_code!(r, 0);
@@ -109,8 +131,14 @@ fn scenario_names_never_escape_the_output_folder() {
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    assert!(inside.iter().any(|n| n == "bench-x_.._.._escaped_line.log"), "{inside:?}");
-    assert!(!r.stdout.contains("escaped\nline"), "names are printed escaped");
+    assert!(
+        inside.iter().any(|n| n == "bench-x_.._.._escaped_line.log"),
+        "{inside:?}"
+    );
+    assert!(
+        !r.stdout.contains("escaped\nline"),
+        "names are printed escaped"
+    );
     let r = diffbot(&dir, &[&"run", &s, &"--out", &"a/run"]);
     assert!(r.code == 0 || r.code == 1, "{}", r.stderr);
     assert!(dir.path("a/run/x_.._.._escaped_line.path.csv").exists());
@@ -123,9 +151,14 @@ fn an_interrupted_run_leaves_none_of_its_files() {
     // A slow simulation: the plan is staged within a second, the tracking takes long.
     let text = seed1() + "\n[sim]\nbackend = \"dynamic\"\nphysics_hz = 100000.0\n";
     let s = dir.write("slow.toml", &text);
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_diffbot"))
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_diffbot"))
         .current_dir(dir.0.path())
-        .args(["run".as_ref(), s.as_os_str(), "--out".as_ref(), "out".as_ref()])
+        .args([
+            "run".as_ref(),
+            s.as_os_str(),
+            "--out".as_ref(),
+            "out".as_ref(),
+        ])
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -147,7 +180,12 @@ fn an_interrupted_run_leaves_none_of_its_files() {
         .unwrap();
     assert!(kill.success());
     let out = child.wait_with_output().unwrap();
-    assert_eq!(out.status.code(), Some(130), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let left: Vec<_> = std::fs::read_dir(dir.path("out"))
         .map(|d| d.map(|e| e.unwrap().file_name()).collect())
         .unwrap_or_default();

@@ -234,8 +234,9 @@ fn any_start_and_goal_heading() {
 }
 
 #[test]
-fn a_path_through_an_obstacle_is_tracked_with_a_warning() {
-    // Straight from the start towards the goal of a room with a cylinder in the way.
+fn a_path_through_an_obstacle_is_bad_input() {
+    // Straight from the start towards the goal of a room with a cylinder in the way: a
+    // path for another room, not for this one.
     let dir = Dir::new();
     dir.write(
         "line.toml",
@@ -258,16 +259,50 @@ fn a_path_through_an_obstacle_is_tracked_with_a_warning() {
             &"s.json",
         ],
     );
-    assert_code!(r, 1);
+    assert_code!(r, 2);
     assert!(
         r.stderr.contains("line 2") && r.stderr.contains("inflation radius"),
         "{}",
         r.stderr
     );
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path("s.json")).unwrap()).unwrap();
-    assert_eq!(s["collided"], true);
-    assert!(s["min_clearance"].as_f64().unwrap() < 0.0);
+    assert_eq!(dir.files(), ["line.path.csv", "line.toml"]);
+}
+
+#[test]
+fn a_path_over_the_wheel_limit_is_bad_input() {
+    // 0.26 m/s while turning at 1 rad/s asks the outer wheel for 0.40 m/s.
+    let dir = Dir::new();
+    dir.write(
+        "open.toml",
+        "[room]\nwidth = 10\nheight = 10\n[start]\nx = 5\ny = 2\n[goal]\nx = 5\ny = 2.52\ntolerance = 5\n",
+    );
+    dir.write("fast.path.csv", &model_row_path());
+    let r = diffbot(
+        &dir,
+        &[
+            &"track",
+            &"open.toml",
+            &"fast.path.csv",
+            &"-o",
+            &"t.csv",
+            &"--summary",
+            &"s.json",
+        ],
+    );
+    assert_code!(r, 2);
+    assert!(r.stderr.contains("wheel limit"), "{}", r.stderr);
+}
+
+/// One row at v = 0.26 m/s, ω = 1 rad/s for 1 s from (5, 2) heading 0, exactly integrated.
+fn model_row_path() -> String {
+    let (v, w, t) = (0.26f64, 1.0f64, 1.0f64);
+    let r = v / w;
+    let (x, y, th) = (
+        5.0 + r * (w * t).sin(),
+        2.0 + r * (1.0 - (w * t).cos()),
+        w * t,
+    );
+    format!("t,x,y,theta,v,omega\n0,5,2,0,{v},{w}\n{t},{x},{y},{th},0,0\n")
 }
 
 #[test]

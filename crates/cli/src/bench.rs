@@ -147,6 +147,20 @@ fn bench_plan(
     planning::plan(&s.problem(), planner, &s.planner.anytime(budget), seed)
 }
 
+/// How much a benchmark does: seeds per planner and scenario, the anytime planners'
+/// budget, worker threads, and each run's time limit (s).
+#[derive(Debug, Clone)]
+pub struct Limits {
+    /// Seeds, inclusive.
+    pub seeds: RangeInclusive<u64>,
+    /// Wall-clock budget of `rrt-star`.
+    pub budget: Duration,
+    /// Worker threads (`None`: one per core).
+    pub jobs: Option<usize>,
+    /// Time limit of every run (`None`: each scenario's).
+    pub time_limit: Option<f64>,
+}
+
 /// What the benchmark is asked to do.
 struct Bench<'a> {
     scenarios: Vec<Scenario>,
@@ -161,15 +175,25 @@ struct Bench<'a> {
 pub fn bench(
     files: &[PathBuf],
     planners: &[Algorithm],
-    seeds: RangeInclusive<u64>,
-    budget: Duration,
+    limits: Limits,
     out: &FsPath,
-    jobs: Option<usize>,
 ) -> anyhow::Result<ExitCode> {
+    let Limits {
+        seeds,
+        budget,
+        jobs,
+        time_limit,
+    } = limits;
     let scenarios: Vec<Scenario> = files
         .iter()
-        .map(|f| scenario::load(f))
-        .collect::<Result<_, _>>()?;
+        .map(|f| {
+            let s = scenario::load(f)?;
+            Ok(match time_limit {
+                Some(t) => s.with_time_limit(t),
+                None => s,
+            })
+        })
+        .collect::<anyhow::Result<_>>()?;
     check_work(&scenarios, planners, &seeds, jobs)?;
     let folder = OutputFolder::create(out)?;
     let mut outputs = Outputs::new();

@@ -85,6 +85,32 @@ fn no_path(s: &Scenario, e: &PlanError) -> ExitCode {
     ExitCode::from(FAILED)
 }
 
+/// The planner flags of `plan` and `run`.
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct PlannerFlags {
+    /// Planner, overriding the scenario's `[planner] algorithm`: rrt-seed (the report's),
+    /// rrt, rrt-star or lattice.
+    #[arg(long, value_parser = crate::parse_planner)]
+    pub planner: Option<Algorithm>,
+    /// Give up planning after this many seconds (default: the scenario's
+    /// `[planner] time_limit`, else 60); exit 1 when it runs out.
+    #[arg(long, value_parser = crate::parse_time_limit)]
+    pub time_limit: Option<f64>,
+}
+
+impl PlannerFlags {
+    /// `s` with the flags applied.
+    fn apply(&self, mut s: Scenario) -> Scenario {
+        if let Some(a) = self.planner {
+            s = s.with_algorithm(a);
+        }
+        if let Some(t) = self.time_limit {
+            s = s.with_time_limit(t);
+        }
+        s
+    }
+}
+
 /// Where `plan` writes.
 #[derive(Debug, Clone, Copy)]
 pub struct PlanFiles<'a> {
@@ -102,12 +128,9 @@ pub fn plan(
     files: PlanFiles<'_>,
     seed: Option<u64>,
     stats: bool,
-    planner: Option<Algorithm>,
+    flags: PlannerFlags,
 ) -> anyhow::Result<ExitCode> {
-    let mut s = load(file)?;
-    if let Some(a) = planner {
-        s = s.with_algorithm(a);
-    }
+    let s = flags.apply(load(file)?);
     let mut outputs = Outputs::new();
     outputs.inputs(&[file])?;
     let to_stdout = [Some(files.path), files.tree, files.summary]
@@ -126,7 +149,9 @@ pub fn plan(
     let seed = seed.unwrap_or(s.seed);
     let (out, elapsed) = match plan_scenario(&s, seed) {
         Ok(r) => r,
-        Err(e @ PlanError::NoPath { .. }) => return Ok(no_path(&s, &e)),
+        Err(e @ (PlanError::NoPath { .. } | PlanError::TimedOut { .. })) => {
+            return Ok(no_path(&s, &e));
+        }
         Err(e) => return Err(e).with_context(|| format!("{}", file.display())),
     };
     outputs.put(files.path, out.path.to_csv().as_bytes())?;
@@ -183,6 +208,15 @@ fn simulate_into(
     track: &FsPath,
     summary: &FsPath,
 ) -> anyhow::Result<(ExitCode, String)> {
+    let rows = (path.duration() + s.sim.posture_timeout) * s.sim.rate_hz;
+    if rows > MAX_ROWS {
+        anyhow::bail!(
+            "the path lasts {:.0} s and [sim] posture_timeout is {} s; at [sim] rate_hz = {} that is {rows:.3e} control steps, more than the {MAX_ROWS:e} diffbot simulates",
+            path.duration(),
+            s.sim.posture_timeout,
+            s.sim.rate_hz
+        );
+    }
     let run = sim::simulate(&s.world, &s.robot, path, s.goal, &s.tracker, &s.sim, seed);
     let report = TrackReport {
         scenario: &s.name,
@@ -235,25 +269,16 @@ pub fn track(
     outputs.declare(output)?;
     outputs.declare(summary)?;
     let path = read_path(path_file, &s)?;
-    let rows = (path.duration() + s.sim.posture_timeout) * s.sim.rate_hz;
-    if rows > MAX_ROWS {
-        anyhow::bail!(
-            "{}: the path lasts {:.0} s; at {} Hz that is {rows:.0} control steps, more than the {MAX_ROWS:.0} diffbot simulates",
-            path_file.display(),
-            path.duration(),
-            s.sim.rate_hz
-        );
-    }
-    // A path that enters the inflated obstacles is the planner's fault, not the
-    // tracker's: say so, then simulate anyway.
+    // A path that enters the inflated obstacles is not a path for this scenario: it was
+    // planned for another room, or by something that does not keep the margin.
     let robot = &s.robot;
     if let Some(line) = path.samples().windows(2).position(|w| {
         s.world
             .first_contact(w[0].pose, w[0].command, w[1].t - w[0].t, robot.inflation)
             .is_some()
     }) {
-        eprintln!(
-            "warning: {}: line {}: the path comes closer than the inflation radius ({} m) to an obstacle or wall",
+        anyhow::bail!(
+            "{}: line {}: the path comes closer than the inflation radius ({} m) to an obstacle or wall of this scenario",
             path_file.display(),
             line + 2,
             robot.inflation
@@ -284,12 +309,9 @@ pub fn run(
     out: &FsPath,
     seed: Option<u64>,
     backend: Option<sim::Backend>,
-    planner: Option<Algorithm>,
+    flags: PlannerFlags,
 ) -> anyhow::Result<ExitCode> {
-    let mut s = load_with(file, backend)?;
-    if let Some(a) = planner {
-        s = s.with_algorithm(a);
-    }
+    let s = flags.apply(load_with(file, backend)?);
     let folder = OutputFolder::create(out)?;
     let stem = file_stem(&s.name);
     let at = |ext: &str| -> PathBuf { out.join(format!("{stem}.{ext}")) };
@@ -307,7 +329,9 @@ pub fn run(
     let seed = seed.unwrap_or(s.seed);
     let (planned, elapsed) = match plan_scenario(&s, seed) {
         Ok(r) => r,
-        Err(e @ PlanError::NoPath { .. }) => return Ok(no_path(&s, &e)),
+        Err(e @ (PlanError::NoPath { .. } | PlanError::TimedOut { .. })) => {
+            return Ok(no_path(&s, &e));
+        }
         Err(e) => return Err(e).with_context(|| format!("{}", file.display())),
     };
     outputs.put(&at("path.csv"), planned.path.to_csv().as_bytes())?;

@@ -48,6 +48,9 @@ pub fn read_capped(file: &FsPath, cap: u64) -> Result<String, String> {
     })
 }
 
+/// How far above the wheel limit a row may ask, relative: rounding in the file, no more.
+const WHEEL_SLACK: f64 = 1e-9;
+
 /// Largest mismatch between a path file's first row and the scenario's start.
 const START_POSITION_TOLERANCE: f64 = 1e-3;
 const START_HEADING_TOLERANCE: f64 = 1e-3;
@@ -102,6 +105,22 @@ pub fn read_path(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Path> {
             i + 2,
             p.pose.x,
             p.pose.y
+        );
+    }
+    let robot = &scenario.robot;
+    if let Some((i, row)) = path
+        .samples()
+        .iter()
+        .enumerate()
+        .find(|(_, row)| !robot.is_drivable(row.command, WHEEL_SLACK))
+    {
+        anyhow::bail!(
+            "{name}: line {}: (v, omega) = ({}, {}) asks a wheel for {:.4} m/s, above v_max = {} m/s (SPEC §2 wheel limit)",
+            i + 2,
+            row.command.v,
+            row.command.omega,
+            robot.rim_speed(row.command),
+            robot.v_max
         );
     }
     if let Some((dp, dh, line)) = path

@@ -46,10 +46,8 @@ enum Command {
         /// Print the planning figures as one JSON object on stdout (includes wall time).
         #[arg(long)]
         stats: bool,
-        /// Planner, overriding the scenario's `[planner] algorithm`: rrt-seed (the
-        /// report's), rrt, rrt-star or lattice.
-        #[arg(long, value_parser = parse_planner)]
-        planner: Option<planning::Algorithm>,
+        #[command(flatten)]
+        planner: commands::PlannerFlags,
     },
     /// Simulate tracking a path file; write the track log and summary.
     Track {
@@ -90,6 +88,10 @@ enum Command {
         /// Worker threads (default: one per core).
         #[arg(long)]
         jobs: Option<usize>,
+        /// Give up a run after this many seconds (default: each scenario's
+        /// `[planner] time_limit`, else 60).
+        #[arg(long, value_parser = parse_time_limit)]
+        time_limit: Option<f64>,
     },
     /// Draw the position errors of several track logs (one per controller) in one figure.
     Compare {
@@ -123,14 +125,23 @@ enum Command {
         /// Simulator backend, overriding the scenario's `[sim] backend`.
         #[arg(long, value_enum)]
         sim: Option<SimBackend>,
-        /// Planner, overriding the scenario's `[planner] algorithm`: rrt-seed (the
-        /// report's), rrt, rrt-star or lattice.
-        #[arg(long, value_parser = parse_planner)]
-        planner: Option<planning::Algorithm>,
+        #[command(flatten)]
+        planner: commands::PlannerFlags,
     },
 }
 
-fn parse_planner(name: &str) -> Result<planning::Algorithm, String> {
+/// `--time-limit`: seconds, within the scenario field's range.
+pub fn parse_time_limit(text: &str) -> Result<f64, String> {
+    let seconds: f64 = text
+        .parse()
+        .map_err(|_| format!("{text:?} is not a number of seconds"))?;
+    scenario::ranges::of("planner.time_limit")
+        .expect("a range for the time limit")
+        .check(seconds)?;
+    Ok(seconds)
+}
+
+pub fn parse_planner(name: &str) -> Result<planning::Algorithm, String> {
     planning::Algorithm::from_name(name).ok_or_else(|| {
         format!(
             "unknown planner {name:?} (known: {})",
@@ -252,13 +263,17 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             budget_ms,
             out,
             jobs,
+            time_limit,
         } => bench::bench(
             &scenarios,
             &planners,
-            seeds,
-            bench::budget(budget_ms)?,
+            bench::Limits {
+                seeds,
+                budget: bench::budget(budget_ms)?,
+                jobs,
+                time_limit,
+            },
             &out,
-            jobs,
         ),
         Command::Run {
             scenario,

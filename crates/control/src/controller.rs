@@ -124,16 +124,12 @@ impl<'p> Controller<'p> {
         }
     }
 
-    /// Whether the true pose `truth` counts as having reached the goal: the tracker's stop
-    /// rule, but never stricter than SPEC §4's (0.05 m, 0.15 rad), so that a controller
-    /// aiming finer is not failed by odometry noise below that.
+    /// Whether the true pose `truth` counts as having reached the goal: within SPEC §4's
+    /// tolerance (0.05 m, 0.15 rad), whatever the tracker's stop rule. A controller aiming
+    /// finer is not failed by odometry noise below that; one stopping coarser is not
+    /// credited with a goal it did not reach.
     pub fn reached(&self, truth: Pose) -> bool {
-        let own = self.tracker.tolerance;
-        let judge = GoalTolerance {
-            position: own.position.max(GoalTolerance::REPORT.position),
-            heading: own.heading.max(GoalTolerance::REPORT.heading),
-        };
-        judge.reached(truth, self.goal)
+        GoalTolerance::REPORT.reached(truth, self.goal)
     }
 }
 

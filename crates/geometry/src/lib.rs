@@ -202,6 +202,12 @@ impl Obstacle {
             Shape::Polygon(s) => s.project_point(&self.pose, p, false),
         };
         let d = (proj.point - p).length();
+        if d.is_nan()
+            && let ObstacleKind::Cylinder { center, radius } = &self.kind
+        {
+            // parry's projection has no direction at the exact centre of a ball.
+            return (x - center[0]).hypot(y - center[1]) - radius;
+        }
         if proj.is_inside { -d } else { d }
     }
 
@@ -454,6 +460,15 @@ mod tests {
     use std::f64::consts::{FRAC_PI_4, PI};
 
     use crate::layouts::seed2;
+
+    #[test]
+    fn the_centre_of_a_cylinder_is_deepest_inside() {
+        let c = Obstacle::cylinder([4.0, 4.0], 0.5).unwrap();
+        assert_eq!(c.signed_distance(4.0, 4.0), -0.5);
+        let w = World::new(10.0, 10.0, vec![c]).unwrap();
+        assert_eq!(w.nearest(4.0, 4.0), (-0.5, Some(0)));
+        assert!(!w.is_free(4.0, 4.0, 0.3));
+    }
 
     #[test]
     fn analytic_distances() {

@@ -81,6 +81,14 @@ pub enum PlanError {
         /// What is wrong with it.
         problem: String,
     },
+    /// The time limit ran out before the goal was reached.
+    #[error("no path found within the time limit of {seconds} s ({iterations} iterations)")]
+    TimedOut {
+        /// The limit (s).
+        seconds: f64,
+        /// Iterations (or expansions) run.
+        iterations: usize,
+    },
     /// The budget ran out before the goal was reached.
     #[error("no path found in {iterations} iterations (tree of {tree_size} nodes)")]
     NoPath {
@@ -89,6 +97,51 @@ pub enum PlanError {
         /// Nodes grown when the budget ran out.
         tree_size: usize,
     },
+}
+
+/// The time limit every planner gets unless told otherwise: far beyond any plan of a
+/// 100 m map, finite so that no accepted input plans for ever.
+pub const DEFAULT_TIME_LIMIT: std::time::Duration = std::time::Duration::from_secs(60);
+
+/// A planner's clock: when it started and when it must give up.
+#[derive(Debug, Clone, Copy)]
+pub struct Deadline {
+    started: std::time::Instant,
+    limit: Option<std::time::Duration>,
+}
+
+impl Deadline {
+    /// Starts the clock now.
+    pub fn start(limit: Option<std::time::Duration>) -> Self {
+        Self {
+            started: std::time::Instant::now(),
+            limit,
+        }
+    }
+
+    /// Seconds since the start.
+    pub fn elapsed(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+
+    /// The instant it started.
+    pub fn started(&self) -> std::time::Instant {
+        self.started
+    }
+
+    /// [`PlanError::TimedOut`] once the limit has passed.
+    ///
+    /// # Errors
+    /// When the time is up.
+    pub fn check(&self, iterations: usize) -> Result<(), PlanError> {
+        match self.limit {
+            Some(l) if self.started.elapsed() > l => Err(PlanError::TimedOut {
+                seconds: l.as_secs_f64(),
+                iterations,
+            }),
+            _ => Ok(()),
+        }
+    }
 }
 
 impl PlanError {
@@ -133,7 +186,8 @@ impl<'w> Problem<'w> {
                 });
             }
             let (distance, nearest) = world.nearest(p.x, p.y);
-            if distance < robot.inflation {
+            // NaN (no distance to be had) counts as inside.
+            if distance.is_nan() || distance < robot.inflation {
                 let near =
                     nearest.map_or_else(|| "a wall".to_string(), |i| format!("obstacles[{i}]"));
                 return Err(PlanError::InCollision {

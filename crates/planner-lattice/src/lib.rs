@@ -39,12 +39,11 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::f64::consts::TAU;
-use std::time::Instant;
 
 use geometry::World;
 use model::{Dubins, Motion, Pose, Robot};
 use ordered_float::OrderedFloat;
-use planner_core::{Edge, PlanError, Planned, Problem, TreeNode, positive};
+use planner_core::{Deadline, Edge, PlanError, Planned, Problem, TreeNode, positive};
 
 /// The lattice planner's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -59,6 +58,8 @@ pub struct LatticeConfig {
     pub reach: i32,
     /// Expansion budget.
     pub max_expansions: usize,
+    /// Wall-clock limit; `None` for none.
+    pub time_limit: Option<std::time::Duration>,
 }
 
 impl LatticeConfig {
@@ -71,7 +72,8 @@ impl LatticeConfig {
             cell: 0.25,
             headings: 8,
             reach: 2,
-            max_expansions: 200_000,
+            max_expansions: 1_000_000,
+            time_limit: Some(planner_core::DEFAULT_TIME_LIMIT),
         }
     }
 
@@ -297,17 +299,25 @@ fn grid_distances(world: &World, radius: f64, cell: f64, goal: Pose, nx: i32, ny
 /// [`PlanError::NoPath`] when the search exhausts the lattice or its expansion budget,
 /// [`PlanError::BadConfig`] for an unusable configuration.
 pub fn plan(problem: &Problem<'_>, config: &LatticeConfig) -> Result<Planned, PlanError> {
-    let started = Instant::now();
+    let deadline = Deadline::start(config.time_limit);
     config.validate()?;
     let lattice = Lattice::new(problem, *config);
     let mut expansions = 0usize;
+    let mut timed_out = None;
     // Edges are proposed with their exact lengths and checked for collision only when A*
     // is about to use one (lazy A*): most proposed primitives are never used.
     let (found, stats) = search_astar::astar_lazy(
         &Node::Start,
         |node: &Node| {
             expansions += 1;
-            if expansions > config.max_expansions {
+            // Out of budget or time, the search drains its open list without growing it.
+            if expansions > config.max_expansions || timed_out.is_some() {
+                return Vec::new();
+            }
+            if expansions % 64 == 0
+                && let Err(e) = deadline.check(expansions)
+            {
+                timed_out = Some(e);
                 return Vec::new();
             }
             lattice.successors(*node, expansions)
@@ -316,13 +326,16 @@ pub fn plan(problem: &Problem<'_>, config: &LatticeConfig) -> Result<Planned, Pl
         |n| OrderedFloat(lattice.heuristic(*n)),
         |n| *n == Node::Goal,
     );
+    if let Some(e) = timed_out {
+        return Err(e);
+    }
     let Some((nodes, _)) = found else {
         return Err(PlanError::NoPath {
             iterations: expansions,
             tree_size: expansions,
         });
     };
-    let first_solution = started.elapsed().as_secs_f64();
+    let first_solution = deadline.elapsed();
     let tree = lattice.chain(&nodes);
     Ok(Planned {
         path_nodes: (0..tree.len()).collect(),

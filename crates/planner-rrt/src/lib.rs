@@ -55,6 +55,8 @@ pub struct ReportConfig {
     pub p_forward: f64,
     /// Extensions ending this close to an existing node are rejected (m; report: 1 mm).
     pub duplicate_distance: f64,
+    /// Wall-clock limit; `None` for none.
+    pub time_limit: Option<std::time::Duration>,
 }
 
 impl ReportConfig {
@@ -68,6 +70,7 @@ impl ReportConfig {
             turn: Motion::new(Command::new(robot.v_max, robot.omega_max), 0.44),
             p_forward: 0.5,
             duplicate_distance: 1e-3,
+            time_limit: Some(planner_core::DEFAULT_TIME_LIMIT),
         }
     }
 
@@ -96,7 +99,7 @@ impl ReportConfig {
 /// The steered planners, `rrt` and `rrt-star`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SteeredConfig {
-    /// Iteration budget of `rrt`.
+    /// Iteration budget of `rrt`, and of `rrt-star` until its first solution.
     pub max_iterations: usize,
     /// Turning radius of the Dubins curves (m).
     pub rho: f64,
@@ -106,10 +109,13 @@ pub struct SteeredConfig {
     pub extend: f64,
     /// Extensions ending this close to an existing node are rejected (m).
     pub duplicate_distance: f64,
-    /// Iteration budget of `rrt-star`.
+    /// Improvement iterations of `rrt-star`, counted from its first solution.
     pub star_iterations: usize,
-    /// Wall-clock budget of `rrt-star`; `None` for iterations only (deterministic).
+    /// Wall-clock budget of `rrt-star`'s improvement; `None` for iterations only
+    /// (deterministic).
     pub time_budget: Option<std::time::Duration>,
+    /// Wall-clock limit on finding a path; `None` for none.
+    pub time_limit: Option<std::time::Duration>,
 }
 
 impl SteeredConfig {
@@ -125,6 +131,7 @@ impl SteeredConfig {
             duplicate_distance: 1e-3,
             star_iterations: 1500,
             time_budget: None,
+            time_limit: Some(planner_core::DEFAULT_TIME_LIMIT),
         }
     }
 

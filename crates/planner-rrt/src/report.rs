@@ -10,7 +10,7 @@
 
 use geometry::World;
 use model::{Command, Motion, Pose, integrate};
-use planner_core::{Edge, PlanError, Planned, Problem, TreeNode};
+use planner_core::{Deadline, Edge, PlanError, Planned, Problem, TreeNode};
 use rand::{Rng, RngExt};
 
 use crate::{KdTree, ReportConfig, extract};
@@ -26,7 +26,7 @@ pub fn report<R: Rng + ?Sized>(
     config: &ReportConfig,
     rng: &mut R,
 ) -> Result<Planned, PlanError> {
-    let started = std::time::Instant::now();
+    let deadline = Deadline::start(config.time_limit);
     config.validate()?;
     let world = problem.world();
     let radius = problem.radius();
@@ -42,6 +42,7 @@ pub fn report<R: Rng + ?Sized>(
     let mut reached = false;
     let mut iterations = 0;
     while iterations < config.max_iterations && !reached {
+        deadline.check(iterations)?;
         iterations += 1;
         let q = [
             rng.random::<f64>() * world.width(),
@@ -93,11 +94,7 @@ pub fn report<R: Rng + ?Sized>(
         });
     }
 
-    Ok(extract::planned(
-        tree,
-        iterations,
-        started.elapsed().as_secs_f64(),
-    ))
+    Ok(extract::planned(tree, iterations, deadline.elapsed()))
 }
 
 /// Ends the tree at the goal: the extension from `near` cut at `tau`, where it passes

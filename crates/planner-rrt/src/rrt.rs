@@ -2,9 +2,7 @@
 //! node it tries the exact Dubins curve to the goal pose, heading included; the start tries
 //! it first, so an open room is solved in one curve.
 
-use std::time::Instant;
-
-use planner_core::{Edge, PlanError, Planned, Problem, TreeNode};
+use planner_core::{Deadline, Edge, PlanError, Planned, Problem, TreeNode};
 use rand::Rng;
 
 use crate::steer::{Extension, connect, extend};
@@ -20,7 +18,7 @@ pub fn rrt<R: Rng + ?Sized>(
     config: &SteeredConfig,
     rng: &mut R,
 ) -> Result<Planned, PlanError> {
-    let started = Instant::now();
+    let deadline = Deadline::start(config.time_limit);
     config.validate()?;
     let world = problem.world();
     let radius = problem.robot().inflation;
@@ -37,9 +35,10 @@ pub fn rrt<R: Rng + ?Sized>(
             edge: Edge::Curve(segs),
             length: l,
         });
-        return Ok(extract::planned(tree, 0, started.elapsed().as_secs_f64()));
+        return Ok(extract::planned(tree, 0, deadline.elapsed()));
     }
     for it in 1..=config.max_iterations {
+        deadline.check(it - 1)?;
         let Some(Extension {
             near,
             segs,
@@ -65,7 +64,7 @@ pub fn rrt<R: Rng + ?Sized>(
                 edge: Edge::Curve(segs),
                 length: l,
             });
-            return Ok(extract::planned(tree, it, started.elapsed().as_secs_f64()));
+            return Ok(extract::planned(tree, it, deadline.elapsed()));
         }
     }
     Err(PlanError::NoPath {

@@ -7,10 +7,8 @@
 //! direction the robot will drive it — parent to child when choosing a parent, new node to
 //! neighbour when rewiring — never a symmetric stand-in.
 
-use std::time::Instant;
-
 use model::{Dubins, Motion, Pose};
-use planner_core::{Edge, PlanError, Planned, Problem, TreeNode};
+use planner_core::{Deadline, Edge, PlanError, Planned, Problem, TreeNode};
 use rand::Rng;
 
 use crate::steer::{Extension, connect, curve, extend};
@@ -27,7 +25,8 @@ pub fn rrt_star<R: Rng + ?Sized>(
     config: &SteeredConfig,
     rng: &mut R,
 ) -> Result<Planned, PlanError> {
-    let started = Instant::now();
+    let deadline = Deadline::start(config.time_limit);
+    let started = deadline.started();
     config.validate()?;
     let world = problem.world();
     let radius = problem.radius();
@@ -40,15 +39,28 @@ pub fn rrt_star<R: Rng + ?Sized>(
     if let Some(segs) = connect(world, radius, config.rho, start, goal) {
         let l = model::length(&segs);
         goal_edges.push((0, segs, l));
-        first_solution = started.elapsed().as_secs_f64();
+        first_solution = deadline.elapsed();
     }
-    let mut iterations = 0;
+    let (mut iterations, mut improving) = (0, 0);
     let gamma = 2.5 * (world.width() * world.height() / std::f64::consts::PI).sqrt();
-    while iterations < config.star_iterations {
-        if config.time_budget.is_some_and(|b| started.elapsed() >= b) {
+    loop {
+        // The improvement budget counts from the first solution; until then the search is
+        // bounded as `rrt`'s is.
+        let solved = !goal_edges.is_empty();
+        if (solved && improving >= config.star_iterations)
+            || (!solved && iterations >= config.max_iterations)
+            || config.time_budget.is_some_and(|b| started.elapsed() >= b)
+        {
             break;
         }
+        if let Err(e) = deadline.check(iterations) {
+            if solved {
+                break;
+            }
+            return Err(e);
+        }
         iterations += 1;
+        improving += usize::from(solved);
         let Some(ext) = extend(problem, config, &star.tree, &star.index, rng) else {
             continue;
         };
@@ -64,7 +76,7 @@ pub fn rrt_star<R: Rng + ?Sized>(
             let l = model::length(&s);
             goal_edges.push((new, s, l));
             if first_solution.is_nan() {
-                first_solution = started.elapsed().as_secs_f64();
+                first_solution = deadline.elapsed();
             }
         }
     }

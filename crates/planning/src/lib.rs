@@ -137,10 +137,24 @@ impl Config {
         self.lattice.rho = rho;
     }
 
-    /// Sets the iteration budget of the report's RRT and of `rrt`.
+    /// Sets the iteration budget of every planner: the report's RRT, `rrt` (and `rrt-star`
+    /// until its first solution), and the lattice's expansions.
     pub fn set_max_iterations(&mut self, n: usize) {
         self.report.max_iterations = n;
         self.steered.max_iterations = n;
+        self.lattice.max_expansions = n;
+    }
+
+    /// Sets every planner's wall-clock limit (`None`: none).
+    pub fn set_time_limit(&mut self, limit: Option<std::time::Duration>) {
+        self.report.time_limit = limit;
+        self.steered.time_limit = limit;
+        self.lattice.time_limit = limit;
+    }
+
+    /// The wall-clock limit (the same for every planner unless set apart).
+    pub fn time_limit(&self) -> Option<std::time::Duration> {
+        self.steered.time_limit
     }
 
     /// The same, with `rrt-star` bounded by wall-clock time instead of iterations (as

@@ -1,4 +1,4 @@
-use model::{Command, Pose};
+use model::{Command, Motion, Pose};
 
 use crate::PlotError;
 
@@ -23,10 +23,18 @@ fn number(fields: &[&str], i: usize, line: usize, name: &str) -> Result<f64, Plo
         line,
         problem: format!("no value for {name:?}"),
     })?;
-    raw.trim().parse().map_err(|_| PlotError::Csv {
+    let value: f64 = raw.trim().parse().map_err(|_| PlotError::Csv {
         line,
         problem: format!("{name}: {raw:?} is not a number"),
-    })
+    })?;
+    // Infinities and NaN would stretch an axis without end.
+    if !value.is_finite() {
+        return Err(PlotError::Csv {
+            line,
+            problem: format!("{name}: {raw:?} is not a finite number"),
+        });
+    }
+    Ok(value)
 }
 
 /// One edge of the RRT: the motion from a parent's pose.
@@ -36,9 +44,8 @@ pub struct TreeEdge {
     pub from: Pose,
     /// Child pose.
     pub to: Pose,
-    /// The edge's constant-command pieces (command, duration); empty for the straight
-    /// join to the goal.
-    pub motions: Vec<(Command, f64)>,
+    /// The edge's motions; empty for the straight join to the goal.
+    pub motions: Vec<Motion>,
     /// Both ends lie on the extracted path.
     pub on_path: bool,
 }
@@ -97,13 +104,13 @@ impl Tree {
                                 problem: format!("segment {piece:?} is not v:omega:duration"),
                             });
                         }
-                        Ok((
+                        Ok(Motion::new(
                             Command::new(number(&v, 0, line, "v")?, number(&v, 1, line, "omega")?),
                             number(&v, 2, line, "duration")?,
                         ))
                     })
                     .collect::<Result<Vec<_>, _>>()?,
-                ("motion", None) => vec![(
+                ("motion", None) => vec![Motion::new(
                     Command::new(number(&f, iv, line, "v")?, number(&f, iw, line, "omega")?),
                     number(&f, id, line, "duration")?,
                 )],
@@ -252,7 +259,10 @@ mod tests {
         let c = Tree::from_csv(curve).unwrap();
         assert_eq!(
             c.edges[0].motions,
-            vec![(Command::new(1.0, 2.0), 0.5), (Command::new(1.0, 0.0), 1.0)]
+            vec![
+                Motion::new(Command::new(1.0, 2.0), 0.5),
+                Motion::new(Command::new(1.0, 0.0), 1.0)
+            ]
         );
         assert!(Tree::from_csv("index,parent\n").is_err());
         let bad = text.replace("1,0,1.26", "1,9,1.26");

@@ -2,7 +2,7 @@ use std::path::{Path as FsPath, PathBuf};
 use std::sync::Once;
 
 use geometry::World;
-use model::{Path, Pose, integrate};
+use model::{Motion, Path, Pose, integrate};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -776,7 +776,11 @@ fn edge_points(e: &crate::TreeEdge) -> Vec<(f64, f64)> {
     }
     let mut pose = e.from;
     let mut out = vec![(pose.x, pose.y)];
-    for &(c, d) in &e.motions {
+    for &Motion {
+        command: c,
+        duration: d,
+    } in &e.motions
+    {
         let n = ((c.v.abs() * d / 0.02).ceil() as usize).clamp(1, 200);
         for k in 1..=n {
             let p = integrate(pose, c, d * k as f64 / n as f64);

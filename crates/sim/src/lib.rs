@@ -392,7 +392,8 @@ pub fn simulate(
     let end_of_path = path.duration();
     let controller = Controller::new(*tracker, *robot, path, goal, config.posture_timeout);
     let deadline = end_of_path + config.posture_timeout;
-    let mut rows = Vec::with_capacity((deadline / dt) as usize + 2);
+    // Reserve for the expected rows, but never more than a million up front.
+    let mut rows = Vec::with_capacity(((deadline / dt) as usize).saturating_add(2).min(1 << 20));
     let mut first_contact = None;
     let mut travelled = 0.0;
     let mut reached = false;

@@ -227,15 +227,7 @@ fn pieces(motions: &[Motion], spacing: f64) -> Vec<Piece> {
 /// spin, within the curvature's speed cap, low enough where the curvature jumps, then
 /// limited by the acceleration forwards and backwards.
 fn boundary_speeds(pieces: &[Piece], robot: &Robot, profile: &Profile) -> Vec<f64> {
-    let cap = |k: f64| {
-        let v = robot.v_max / (1.0 + k.abs() * robot.wheel_separation / 2.0);
-        let v = if k != 0.0 {
-            v.min(robot.omega_max / k.abs())
-        } else {
-            v
-        };
-        profile.speed_factor * v
-    };
+    let cap = |k: f64| speed_cap(k, robot, profile);
     let n = pieces.len();
     let mut u = vec![f64::INFINITY; n + 1];
     u[0] = 0.0;
@@ -276,6 +268,18 @@ fn boundary_speeds(pieces: &[Piece], robot: &Robot, profile: &Profile) -> Vec<f6
     u
 }
 
+/// The highest speed planned on curvature `k`: the profile's share of what the wheels
+/// allow (v ≤ v_max / (1 + |k| d/2) and |k| v ≤ ω_max).
+fn speed_cap(k: f64, robot: &Robot, profile: &Profile) -> f64 {
+    let v = robot.v_max / (1.0 + k.abs() * robot.wheel_separation / 2.0);
+    let v = if k != 0.0 {
+        v.min(robot.omega_max / k.abs())
+    } else {
+        v
+    };
+    profile.speed_factor * v
+}
+
 /// The path: one row per piece at the mean of its boundary speeds, integrated exactly.
 fn sample(start: Pose, pieces: &[Piece], u: &[f64], robot: &Robot, profile: &Profile) -> Path {
     let spin = profile.speed_factor * robot.omega_limit();
@@ -285,8 +289,10 @@ fn sample(start: Pose, pieces: &[Piece], u: &[f64], robot: &Robot, profile: &Pro
         let command = match p.kappa {
             None => Command::new(0.0, p.sign * spin),
             Some(kappa) => {
-                // The mean of the boundary speeds; never zero inside a run of pieces.
-                let v = (0.5 * (u[k] + u[k + 1])).max(1e-3);
+                // The mean of the boundary speeds; never zero inside a run of pieces, and
+                // the floor never above what the curvature allows.
+                let floor = speed_cap(kappa, robot, profile).min(1e-3);
+                let v = (0.5 * (u[k] + u[k + 1])).max(floor);
                 Command::new(p.sign * v, p.sign * v * kappa)
             }
         };

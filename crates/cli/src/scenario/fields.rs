@@ -69,7 +69,18 @@ impl<'a> Fields<'a> {
         if !value.is_finite() {
             return Err(self.error(key, format!("must be a finite number, got {value}")));
         }
+        self.in_range(key, value)?;
         Ok(Some(value))
+    }
+
+    /// Checks `value` against the field's range ([`super::ranges`]).
+    fn in_range(&self, key: &str, value: f64) -> Result<(), ScenarioError> {
+        let path = self.path(key);
+        let range = super::ranges::of(&path)
+            .ok_or_else(|| self.error(key, "has no range (a diffbot bug: please report it)"))?;
+        range
+            .check(value)
+            .map_err(|problem| self.error(key, problem))
     }
 
     pub fn required(&self, key: &str) -> Result<f64, ScenarioError> {
@@ -85,13 +96,17 @@ impl<'a> Fields<'a> {
         if v <= 0.0 {
             return Err(self.error(key, format!("must be positive, got {v}")));
         }
+        self.in_range(key, v)?;
         Ok(v)
     }
 
     pub fn integer(&self, key: &str, default: u64, min: u64) -> Result<u64, ScenarioError> {
         match self.table.get(key) {
             None => Ok(default),
-            Some(Value::Integer(i)) if *i >= min as i64 => Ok(*i as u64),
+            Some(Value::Integer(i)) if *i >= min as i64 => {
+                self.in_range(key, *i as f64)?;
+                Ok(*i as u64)
+            }
             Some(Value::Integer(i)) => {
                 Err(self.error(key, format!("must be at least {min}, got {i}")))
             }
@@ -122,10 +137,14 @@ impl<'a> Fields<'a> {
             Value::Integer(i) => Some(*i as f64),
             _ => None,
         };
-        match a.as_slice() {
-            [x, y] => Ok([num(x).ok_or_else(bad)?, num(y).ok_or_else(bad)?]),
-            _ => Err(bad()),
+        let p = match a.as_slice() {
+            [x, y] => [num(x).ok_or_else(bad)?, num(y).ok_or_else(bad)?],
+            _ => return Err(bad()),
+        };
+        for v in p {
+            self.in_range(key, v)?;
         }
+        Ok(p)
     }
 
     pub fn required_point(&self, key: &str) -> Result<[f64; 2], ScenarioError> {

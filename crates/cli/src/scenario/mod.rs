@@ -9,6 +9,7 @@ mod controller;
 mod fields;
 mod obstacles;
 mod planner;
+pub mod ranges;
 mod sim;
 
 use std::path::{Path as FsPath, PathBuf};
@@ -78,6 +79,14 @@ impl Scenario {
         self
     }
 
+    /// The scenario with the planners' time limit set to `seconds` (the `--time-limit`
+    /// flag); it holds whatever planner is chosen later.
+    pub fn with_time_limit(mut self, seconds: f64) -> Self {
+        self.settings.time_limit = Some(seconds);
+        let algorithm = self.algorithm;
+        self.with_algorithm(algorithm)
+    }
+
     /// The planning problem this scenario poses. Start and goal were checked on load.
     pub fn problem(&self) -> Problem<'_> {
         Problem::new(&self.world, self.robot, self.start, self.goal)
@@ -111,7 +120,24 @@ pub fn load_with(file: &FsPath, backend: Option<Backend>) -> Result<Scenario, Sc
     let text = crate::files::read_capped(file, MAX_SCENARIO_BYTES)
         .map_err(|problem| err("(file)", problem))?;
     let table: Table = text.parse().map_err(|e: toml::de::Error| {
-        err("(file)", format!("not valid TOML: {}", e.message().trim()))
+        let at = e.span().map_or_else(String::new, |span| {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            let what = text.get(span).unwrap_or_default().trim();
+            if what.is_empty() || what.len() > 40 || what.contains('\n') {
+                format!("line {line}, column {column}: ")
+            } else {
+                format!(
+                    "line {line}, column {column}, at `{}`: ",
+                    crate::shown(what)
+                )
+            }
+        });
+        err(
+            "(file)",
+            format!("not valid TOML: {at}{}", e.message().trim()),
+        )
     })?;
     parse(file, &table, backend)
 }
@@ -204,17 +230,18 @@ fn parse_room(top: &Fields<'_>, robot: &Robot) -> Result<World, ScenarioError> {
 fn parse_poses(top: &Fields<'_>) -> Result<(Pose, Pose, f64), ScenarioError> {
     let start = top.required_sub("start")?;
     start.only(&["x", "y", "theta"])?;
+    // Headings are wrapped on input: a heading of 1e16 rad is some heading in (−π, π].
     let start_pose = Pose::new(
         start.required("x")?,
         start.required("y")?,
-        start.number("theta")?.unwrap_or(0.0),
+        model::wrap_angle(start.number("theta")?.unwrap_or(0.0)),
     );
     let goal = top.required_sub("goal")?;
     goal.only(&["x", "y", "theta", "tolerance"])?;
     let goal_pose = Pose::new(
         goal.required("x")?,
         goal.required("y")?,
-        goal.number("theta")?.unwrap_or(0.0),
+        model::wrap_angle(goal.number("theta")?.unwrap_or(0.0)),
     );
     let tolerance = goal.positive("tolerance", Some(0.1))?;
     Ok((start_pose, goal_pose, tolerance))
@@ -252,7 +279,10 @@ mod tests {
             assert_eq!(s.tracker, Tracker::KANAYAMA);
             // The report profile is the report's planner, controller and timing.
             let report = s.clone().with_algorithm(Algorithm::ReportRrt);
-            assert_eq!(report.planner, Config::report(&report.robot));
+            // The files set the report's 10 000 iterations, which bound every planner.
+            let mut expected = Config::report(&report.robot);
+            expected.set_max_iterations(10_000);
+            assert_eq!(report.planner, expected);
             assert_eq!(report.tracker, Tracker::REPORT);
             assert_eq!(s.seed, 1);
         }

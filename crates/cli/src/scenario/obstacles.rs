@@ -58,6 +58,16 @@ pub(super) fn parse_obstacles(top: &Fields<'_>) -> Result<Vec<Obstacle>, Scenari
             ));
         }
     };
+    if list.len() > super::ranges::MAX_OBSTACLES {
+        return Err(top.error(
+            "obstacles",
+            format!(
+                "{} obstacles, more than the {} a scenario may hold",
+                list.len(),
+                super::ranges::MAX_OBSTACLES
+            ),
+        ));
+    }
     let mut out = Vec::with_capacity(list.len());
     for (i, item) in list.iter().enumerate() {
         let at = format!("obstacles[{i}]");
@@ -107,7 +117,7 @@ fn parse_obstacle(o: &Fields<'_>) -> Result<Obstacle, ScenarioError> {
                     ),
                 ));
             }
-            let yaw = o.number("yaw")?.unwrap_or(0.0);
+            let yaw = model::wrap_angle(o.number("yaw")?.unwrap_or(0.0));
             Obstacle::rectangle(o.required_point("center")?, size, yaw).map_err(geometry_error)
         }
         "polygon" => {
@@ -135,6 +145,16 @@ fn vertices(o: &Fields<'_>) -> Result<Vec<[f64; 2]>, ScenarioError> {
             return Err(o.error("vertices", "missing (expected an array of [x, y])"));
         }
     };
+    if vs.len() > super::ranges::MAX_VERTICES {
+        return Err(o.error(
+            "vertices",
+            format!(
+                "{} vertices, more than the {} a polygon may have",
+                vs.len(),
+                super::ranges::MAX_VERTICES
+            ),
+        ));
+    }
     vs.iter()
         .enumerate()
         .map(|(j, v)| o.point(&format!("vertices[{j}]"), v))

@@ -24,6 +24,8 @@ pub struct PlannerSettings {
     extend: Option<f64>,
     star_iterations: Option<usize>,
     profile: Option<Profile>,
+    /// `time_limit` (s), or the `--time-limit` flag.
+    pub time_limit: Option<f64>,
 }
 
 impl PlannerSettings {
@@ -45,11 +47,15 @@ impl PlannerSettings {
         c.steered.star_iterations = self.star_iterations.unwrap_or(c.steered.star_iterations);
         c.smooth = self.smooth.unwrap_or(c.smooth);
         c.profile = self.profile.or(c.profile);
+        if let Some(seconds) = self.time_limit {
+            c.set_time_limit(Some(std::time::Duration::from_secs_f64(seconds)));
+        }
         c
     }
 }
 
-const FIELDS: [&str; 13] = [
+const FIELDS: [&str; 14] = [
+    "time_limit",
     "algorithm",
     "max_iterations",
     "seed",
@@ -110,6 +116,7 @@ pub(super) fn parse_planner(
         extend: p.number("extend")?,
         star_iterations: count("star_iterations")?,
         profile: profile(&p)?,
+        time_limit: p.number("time_limit")?,
     };
     for a in Algorithm::ALL {
         settings
