@@ -1,13 +1,13 @@
 use crate::assert_code;
 use crate::util::{Dir, diffbot, root, scenario};
 
-fn seed1_text() -> String {
+pub fn seed1_text() -> String {
     std::fs::read_to_string(scenario("seed-1")).unwrap()
 }
 
 /// Plans and runs with a broken scenario: exit 2, a message naming the file and the field,
 /// and nothing written.
-fn rejects(text: &str, field: &str, words: &str) {
+pub fn rejects(text: &str, field: &str, words: &str) {
     let dir = Dir::new();
     let file = dir.write("broken.toml", text);
     for args in [

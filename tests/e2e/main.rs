@@ -5,7 +5,8 @@
 //! - `bad_input`: broken scenarios and path files — exit code 2, a message naming file and
 //!   field, and no output file left behind.
 
-mod bad_input;
+pub mod bad_input;
+mod hostile;
 mod identity;
 mod safety;
 mod seed;

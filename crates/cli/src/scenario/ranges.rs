@@ -136,13 +136,26 @@ impl Range {
         if above && value <= self.hi {
             return Ok(());
         }
-        Err(format!("must lie in {}, got {value}", self.describe()))
+        Err(format!(
+            "must lie in {}, got {}",
+            self.describe(),
+            readable(value)
+        ))
     }
 
     /// The range as the README writes it: `(0, 10]` or `[1, 10]`.
     pub fn describe(&self) -> String {
         let lo = if self.closed { '[' } else { '(' };
         format!("{lo}{}, {}]", number(self.lo), number(self.hi))
+    }
+}
+
+/// A value as a person reads it: 1e308, not 309 digits.
+pub fn readable(x: f64) -> String {
+    if x != 0.0 && !(1e-4..1e6).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
     }
 }
 
