@@ -314,7 +314,7 @@ pub fn plan(problem: &Problem<'_>, config: &LatticeConfig) -> Result<Planned, Pl
             if expansions > config.max_expansions || timed_out.is_some() {
                 return Vec::new();
             }
-            if expansions % 64 == 0
+            if expansions.is_multiple_of(64)
                 && let Err(e) = deadline.check(expansions)
             {
                 timed_out = Some(e);
