@@ -6,6 +6,7 @@
 //!   field, and no output file left behind.
 
 pub mod bad_input;
+mod faults;
 mod hostile;
 mod identity;
 mod safety;

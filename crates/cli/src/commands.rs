@@ -230,10 +230,19 @@ fn simulate_into(
     outputs.put(track, csv.as_bytes())?;
     outputs.put(summary, json.as_bytes())?;
     let r = &run.summary;
+    if let Some(fault) = &r.fault {
+        eprintln!(
+            "diffbot: {}: stopped at t = {:.2} s: {fault}",
+            crate::shown(&s.name),
+            r.fault_time.unwrap_or(f64::NAN)
+        );
+    }
     println!(
         "{}: {} in {:.1} s; position error peak {:.3} m, mean {:.3} m, final {:.4} m; final heading error {:.3} rad; min clearance {:.3} m{}",
         crate::shown(&s.name),
-        if r.reached {
+        if r.fault.is_some() {
+            "STOPPED BY THE WATCHDOG"
+        } else if r.reached {
             "reached the goal"
         } else {
             "did NOT reach the goal"

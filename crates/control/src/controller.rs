@@ -13,6 +13,8 @@ pub enum Phase {
     Tracking,
     /// Regulating to the goal pose.
     Posture,
+    /// Stopped by the watchdog.
+    Fault,
 }
 
 impl Phase {
@@ -21,6 +23,7 @@ impl Phase {
         match self {
             Phase::Tracking => "tracking",
             Phase::Posture => "posture",
+            Phase::Fault => "fault",
         }
     }
 }

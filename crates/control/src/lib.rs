@@ -14,7 +14,8 @@
 //! goal's frame so any goal heading works, until [`GoalTolerance`] holds. A [`Tracker`]
 //! bundles one law with the regulator, the saturation and the stop rule; a [`Controller`]
 //! runs it along one path to one goal and decides, each period, which phase runs and when
-//! the run is over, so a loop needs nothing else.
+//! the run is over, so a loop needs nothing else; a [`Watchdog`] stops it when the robot
+//! does not do what it is told.
 //!
 //! ```
 //! use control::{GoalTolerance, PostureRegulator};
@@ -35,6 +36,7 @@ mod kanayama;
 mod posture;
 mod pursuit;
 mod tracker;
+mod watchdog;
 
 pub use controller::{Controller, Phase, Step};
 pub use io::{IoLinearization, PointB, Target, point_b_velocity};
@@ -42,6 +44,7 @@ pub use kanayama::Kanayama;
 pub use posture::{GoalTolerance, PostureRegulator};
 pub use pursuit::PurePursuit;
 pub use tracker::{Law, Saturation, Tracker};
+pub use watchdog::{Fault, Watchdog, WatchdogConfig};
 
 /// A controller configuration that cannot work.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

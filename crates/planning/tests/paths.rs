@@ -389,3 +389,28 @@ fn bad_configurations_are_named_not_planned() {
         );
     }
 }
+
+#[test]
+fn rrt_star_finds_a_path_wherever_rrt_does() {
+    // A 40 m room the planners were not tuned on, with a wall of cylinders to go round:
+    // rrt-star's improvement budget starts at its first solution, so it does not give up
+    // before it has one.
+    let mut obstacles: Vec<Obstacle> = (0..12)
+        .map(|k| Obstacle::cylinder([20.0, 2.0 + 2.5 * k as f64], 0.9).unwrap())
+        .collect();
+    obstacles.push(Obstacle::rectangle([10.0, 30.0], [6.0, 1.0], 0.4).unwrap());
+    obstacles.push(Obstacle::rectangle([30.0, 12.0], [1.0, 8.0], -0.3).unwrap());
+    let world = World::new(40.0, 40.0, obstacles).unwrap();
+    let (start, goal) = (Pose::new(2.0, 2.0, 0.0), Pose::new(38.0, 38.0, 1.0));
+    let problem = Problem::new(&world, ROBOT, start, goal).unwrap();
+    for seed in 1..=5u64 {
+        for a in [Algorithm::Rrt, Algorithm::RrtStar] {
+            let mut config = Config::for_algorithm(&ROBOT, a);
+            config.smooth = false;
+            config.steered.star_iterations = 200;
+            let out = plan(&problem, a, &config, seed)
+                .unwrap_or_else(|e| panic!("{} seed {seed}: {e}", a.name()));
+            check(&world, start, goal, &out, 1e-9, false);
+        }
+    }
+}

@@ -50,6 +50,8 @@ pub(crate) struct Motors {
     /// Actual wheel angular speeds (right, left), rad/s.
     pub speeds: (f64, f64),
     setpoint: (f64, f64),
+    /// Share of its setpoint each wheel follows (right, left): 1 when healthy.
+    pub factors: (f64, f64),
 }
 
 impl Motors {
@@ -61,6 +63,7 @@ impl Motors {
             queue,
             speeds: (0.0, 0.0),
             setpoint: (0.0, 0.0),
+            factors: (1.0, 1.0),
         }
     }
 
@@ -71,7 +74,8 @@ impl Motors {
         let (r, l) = self.robot.wheel_speeds(command);
         self.queue
             .push_back((r.clamp(-limit, limit), l.clamp(-limit, limit)));
-        self.setpoint = self.queue.pop_front().expect("just pushed");
+        let (r, l) = self.queue.pop_front().expect("just pushed");
+        self.setpoint = (r * self.factors.0, l * self.factors.1);
     }
 
     /// The setpoint the motors are following now (the tests check latency through it).

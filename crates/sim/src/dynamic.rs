@@ -251,6 +251,10 @@ impl Plant for Dynamic {
         self.peak_slip
     }
 
+    fn set_wheel_factors(&mut self, factors: (f64, f64)) {
+        self.motors.factors = factors;
+    }
+
     fn velocity(&self) -> Command {
         let b = &self.physics.bodies[self.body];
         let theta = b.rotation().angle();

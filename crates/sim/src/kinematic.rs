@@ -57,6 +57,10 @@ impl Plant for Kinematic {
         (self.peak_slip, 0.0)
     }
 
+    fn set_wheel_factors(&mut self, factors: (f64, f64)) {
+        self.motors.factors = factors;
+    }
+
     fn velocity(&self) -> Command {
         self.robot
             .command_from_wheels(self.motors.speeds.0, self.motors.speeds.1)

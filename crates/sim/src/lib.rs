@@ -38,6 +38,7 @@
 
 mod actuator;
 mod dynamic;
+mod faults;
 mod kinematic;
 mod odometry;
 
@@ -45,8 +46,9 @@ use std::fmt::Write as _;
 
 pub use actuator::MotorConfig;
 pub use control::Phase;
-use control::{Controller, Tracker};
+use control::{Controller, Step, Tracker, Watchdog, WatchdogConfig};
 pub use dynamic::DynamicConfig;
+pub use faults::{BASE_TIMEOUT, FaultInjection, FaultKind, Wheel};
 use geometry::World;
 use model::{Command, Path, Pose, Robot, wrap_angle};
 pub use odometry::OdometryConfig;
@@ -91,6 +93,8 @@ pub(crate) trait Plant {
     fn velocity(&self) -> Command;
     /// Largest longitudinal slip and sideways skid speeds of the tyres so far (m/s).
     fn peak_slip(&self) -> (f64, f64);
+    /// Share of its setpoint each motor follows from now on (right, left).
+    fn set_wheel_factors(&mut self, factors: (f64, f64));
     /// Sends `command` to the motors and advances `dt`.
     fn step(
         &mut self,
@@ -119,6 +123,10 @@ pub struct SimConfig {
     pub odometry: OdometryConfig,
     /// Body, drive and tyres of the dynamic backend.
     pub dynamic: DynamicConfig,
+    /// Stop the robot when it does not do what it is told ([`control::Watchdog`]).
+    pub watchdog: bool,
+    /// A fault to inject, if any.
+    pub fault: Option<FaultInjection>,
 }
 
 impl SimConfig {
@@ -131,6 +139,8 @@ impl SimConfig {
         motor: MotorConfig::IDEAL,
         odometry: OdometryConfig::PERFECT,
         dynamic: DynamicConfig::WAFFLE,
+        watchdog: true,
+        fault: None,
     };
 
     /// The default: the kinematic backend with the Waffle's motors and encoders.
@@ -142,6 +152,8 @@ impl SimConfig {
         motor: MotorConfig::WAFFLE,
         odometry: OdometryConfig::WAFFLE,
         dynamic: DynamicConfig::WAFFLE,
+        watchdog: true,
+        fault: None,
     };
 
     /// The dynamic backend with the Waffle's body, motors, tyres and noisy encoders; 500 Hz
@@ -154,6 +166,8 @@ impl SimConfig {
         motor: MotorConfig::WAFFLE,
         odometry: OdometryConfig::WAFFLE_NOISY,
         dynamic: DynamicConfig::WAFFLE,
+        watchdog: true,
+        fault: None,
     };
 
     /// Highest control rate accepted (Hz): far above any real base's, low enough that a
@@ -330,6 +344,12 @@ pub struct Summary {
     /// Oscillation: total variation of the commanded ω, Σ |ω_{k+1} − ω_k|, per metre
     /// driven (rad/m).
     pub omega_variation_per_metre: f64,
+    /// Why the watchdog stopped the robot, if it did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fault: Option<String>,
+    /// When it did (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fault_time: Option<f64>,
 }
 
 /// A finished simulation.
@@ -384,69 +404,145 @@ pub fn simulate(
 ) -> Run {
     let dt = 1.0 / config.rate_hz;
     let start = path.start();
-    let mut plant = plant(world, robot, start, config);
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut odometry =
-        odometry::Odometry::new(config.odometry, *robot, start, plant.wheel_angles());
+    let mut state = Loop {
+        plant: plant(world, robot, start, config),
+        rng: ChaCha8Rng::seed_from_u64(seed),
+        odometry: None,
+        odom_pose: start,
+        injector: faults::Injector::new(config.fault),
+        watchdog: config
+            .watchdog
+            .then(|| Watchdog::new(WatchdogConfig::for_tracker(tracker, robot))),
+        fault: None,
+        first_contact: None,
+        travelled: 0.0,
+    };
+    state.odometry = Some(odometry::Odometry::new(
+        config.odometry,
+        *robot,
+        start,
+        state.plant.wheel_angles(),
+    ));
     let perfect = config.odometry.is_perfect();
-    let end_of_path = path.duration();
     let controller = Controller::new(*tracker, *robot, path, goal, config.posture_timeout);
-    let deadline = end_of_path + config.posture_timeout;
+    let deadline = path.duration() + config.posture_timeout;
     // Reserve for the expected rows, but never more than a million up front.
     let mut rows = Vec::with_capacity(((deadline / dt) as usize).saturating_add(2).min(1 << 20));
-    let mut first_contact = None;
-    let mut travelled = 0.0;
     let mut reached = false;
-    let mut odom_pose = start;
     for k in 0usize.. {
         let t = k as f64 * dt;
-        let pose = plant.pose();
-        let odom = if perfect { pose } else { odom_pose };
-        let step = controller.step(odom, t);
+        let pose = state.plant.pose();
+        let odom = if perfect { pose } else { state.odom_pose };
+        let step = state.decide(&controller, robot, odom, t);
         // The base clips what the controller sends (SPEC §2).
         let command = robot.saturate(step.command);
         let clearance = world.clearance(pose.x, pose.y, robot.footprint_radius);
-        if clearance < 0.0 && first_contact.is_none() {
-            first_contact = Some(t);
+        if clearance < 0.0 && state.first_contact.is_none() {
+            state.first_contact = Some(t);
         }
-        let actual = plant.velocity();
         rows.push(Row {
             t,
             pose,
             reference: step.reference,
             command,
             requested: step.requested,
-            actual,
+            actual: state.plant.velocity(),
             phase: step.phase,
             b: step.b,
             odometry: odom,
             clearance,
         });
         if step.done {
-            reached = controller.reached(pose);
+            reached = state.fault.is_none() && controller.reached(pose);
             break;
         }
-        let before = plant.pose();
-        let outcome = plant.step(command, dt, world, &mut rng);
-        if first_contact.is_none() {
-            first_contact = outcome.contact.map(|tc| t + tc);
-        }
-        travelled += before.distance(&plant.pose());
-        odom_pose = odometry.update(plant.wheel_angles(), dt, &mut rng);
+        state.advance(world, command, t, dt);
     }
     let mut summary = summarize(
         &rows,
         goal,
         reached,
-        first_contact,
-        travelled,
-        end_of_path,
+        state.first_contact,
+        state.travelled,
+        path.duration(),
         config.rate_hz,
     );
     summary.backend = config.backend;
     summary.seed = seed;
-    (summary.peak_slip_speed, summary.peak_skid_speed) = plant.peak_slip();
+    (summary.peak_slip_speed, summary.peak_skid_speed) = state.plant.peak_slip();
+    if let Some((fault, at)) = state.fault {
+        summary.fault = Some(fault.to_string());
+        summary.fault_time = Some(at);
+    }
     Run { rows, summary }
+}
+
+/// How long the robot may take to come to rest after a fault (s).
+const FAULT_STOP: f64 = 5.0;
+
+/// The simulator's state between control periods.
+struct Loop {
+    plant: Box<dyn Plant>,
+    rng: ChaCha8Rng,
+    odometry: Option<odometry::Odometry>,
+    odom_pose: Pose,
+    injector: faults::Injector,
+    watchdog: Option<Watchdog>,
+    /// The watchdog's fault and when it was raised.
+    fault: Option<(control::Fault, f64)>,
+    first_contact: Option<f64>,
+    travelled: f64,
+}
+
+impl Loop {
+    /// The controller's decision at `t`, overruled by the watchdog: once it has raised a
+    /// fault, the command is zero until the robot is at rest.
+    fn decide(&mut self, controller: &Controller<'_>, robot: &Robot, odom: Pose, t: f64) -> Step {
+        let step = controller.step(odom, t);
+        if self.fault.is_none()
+            && let Some(w) = &mut self.watchdog
+            && let Some(f) = w.check(
+                t,
+                odom,
+                step.reference,
+                step.phase,
+                robot.saturate(step.command),
+            )
+        {
+            self.fault = Some((f, t));
+        }
+        let Some((_, at)) = self.fault else {
+            return step;
+        };
+        let v = self.plant.velocity();
+        let at_rest = v.v.abs() < 1e-3 && v.omega.abs() < 1e-2;
+        Step {
+            phase: control::Phase::Fault,
+            reference: step.reference,
+            b: 0.0,
+            requested: Command::ZERO,
+            command: Command::ZERO,
+            done: at_rest || t >= at + FAULT_STOP,
+        }
+    }
+
+    /// One control period: the injected fault, the plant, the odometry.
+    fn advance(&mut self, world: &World, command: Command, t: f64, dt: f64) {
+        let delivered = self.injector.deliver(t, command);
+        self.plant.set_wheel_factors(self.injector.wheel_factors(t));
+        let before = self.plant.pose();
+        let outcome = self.plant.step(delivered, dt, world, &mut self.rng);
+        if self.first_contact.is_none() {
+            self.first_contact = outcome.contact.map(|tc| t + tc);
+        }
+        self.travelled += before.distance(&self.plant.pose());
+        let angles = self.plant.wheel_angles();
+        if let Some(odometry) = &mut self.odometry
+            && self.injector.encoders_count(t)
+        {
+            self.odom_pose = odometry.update(angles, dt, &mut self.rng);
+        }
+    }
 }
 
 fn summarize(
@@ -491,6 +587,8 @@ fn summarize(
             .map(|w| (w[1].command.omega - w[0].command.omega).abs())
             .sum::<f64>()
             / travelled.max(1e-9),
+        fault: None,
+        fault_time: None,
     }
 }
 
@@ -521,7 +619,13 @@ impl Run {
                 r.command.omega,
                 r.position_error(),
                 r.heading_error(),
-                r.phase.as_str(),
+                // SPEC §7 knows two phases; after a fault the robot is brought to rest,
+                // the last phase of a run (the summary names the fault).
+                if r.phase == Phase::Fault {
+                    Phase::Posture.as_str()
+                } else {
+                    r.phase.as_str()
+                },
                 r.requested.v,
                 r.requested.omega,
                 r.actual.v,

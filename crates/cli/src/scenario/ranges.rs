@@ -105,6 +105,9 @@ pub const RANGES: &[Range] = &[
     open("sim.lateral_stiffness", 0.0, 1e6),
     open("sim.drive_load", 0.0, 1.0),
     closed("sim.tyre_radius_error", -0.49, 0.49),
+    closed("sim.fault_at", 0.0, 86_400.0),
+    open("sim.fault_duration", 0.0, 86_400.0),
+    closed("sim.fault_strength", 0.0, 100.0),
 ];
 
 /// The range of the field at dotted path `path` (indices ignored).

@@ -1,6 +1,6 @@
 //! The `[sim]` table.
 
-use sim::{Backend, DynamicConfig, SimConfig};
+use sim::{Backend, DynamicConfig, FaultInjection, FaultKind, SimConfig, Wheel};
 
 use super::ScenarioError;
 use super::fields::Fields;
@@ -37,6 +37,11 @@ pub(super) fn parse_sim(
         "lateral_stiffness",
         "drive_load",
         "tyre_radius_error",
+        "watchdog",
+        "fault",
+        "fault_at",
+        "fault_duration",
+        "fault_strength",
     ])?;
     let named = match s.string("backend")? {
         None | Some("kinematic") => Backend::Kinematic,
@@ -73,6 +78,17 @@ pub(super) fn parse_sim(
         .unwrap_or(sim.odometry.encoder_noise);
     sim.odometry.slip = s.number("slip")?.unwrap_or(sim.odometry.slip);
     sim.dynamic = parse_dynamic(&s, sim.dynamic)?;
+    sim.watchdog = match s.table.get("watchdog") {
+        None => true,
+        Some(toml::Value::Boolean(b)) => *b,
+        Some(v) => {
+            return Err(s.error(
+                "watchdog",
+                format!("expected true or false, got {}", v.type_str()),
+            ));
+        }
+    };
+    sim.fault = parse_fault(&s)?;
     sim.validate().map_err(|e| match e {
         sim::SimError::NotPositive { field, .. }
         | sim::SimError::Negative { field, .. }
@@ -110,4 +126,59 @@ fn parse_dynamic(s: &Fields<'_>, base: DynamicConfig) -> Result<DynamicConfig, S
         d.tyre_radius_error = (r, l);
     }
     Ok(d)
+}
+
+/// The fault names of `[sim] fault`.
+const FAULTS: [&str; 7] = [
+    "encoder-dropout",
+    "stuck-right-wheel",
+    "stuck-left-wheel",
+    "weak-right-wheel",
+    "weak-left-wheel",
+    "latency-burst",
+    "lost-commands",
+];
+
+/// `fault`, `fault_at`, `fault_duration`, `fault_strength`: one injected fault.
+fn parse_fault(s: &Fields<'_>) -> Result<Option<FaultInjection>, ScenarioError> {
+    let Some(name) = s.string("fault")? else {
+        for key in ["fault_at", "fault_duration", "fault_strength"] {
+            if s.table.contains_key(key) {
+                return Err(s.error(key, "goes with fault = \"...\""));
+            }
+        }
+        return Ok(None);
+    };
+    let strength = s.number("fault_strength")?;
+    let kind = match name {
+        "encoder-dropout" => FaultKind::EncoderDropout,
+        "stuck-right-wheel" | "stuck-left-wheel" | "weak-right-wheel" | "weak-left-wheel" => {
+            let wheel = if name.contains("right") {
+                Wheel::Right
+            } else {
+                Wheel::Left
+            };
+            let strength = if name.starts_with("stuck") {
+                0.0
+            } else {
+                strength.unwrap_or(0.5)
+            };
+            FaultKind::WeakWheel { wheel, strength }
+        }
+        "latency-burst" => FaultKind::LatencyBurst {
+            periods: strength.unwrap_or(10.0).round() as usize,
+        },
+        "lost-commands" => FaultKind::LostCommands,
+        other => {
+            return Err(s.error(
+                "fault",
+                format!("unknown fault {other:?} (known: {})", FAULTS.join(", ")),
+            ));
+        }
+    };
+    Ok(Some(FaultInjection {
+        kind,
+        at: s.number("fault_at")?.unwrap_or(10.0),
+        duration: s.number("fault_duration")?.unwrap_or(f64::INFINITY),
+    }))
 }
