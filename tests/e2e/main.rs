@@ -7,6 +7,7 @@
 
 pub mod bad_input;
 mod faults;
+mod fuzz;
 mod hostile;
 mod identity;
 mod safety;

@@ -18,6 +18,9 @@ fn columns<const N: usize>(header: &str, names: [&str; N]) -> Result<[usize; N],
     Ok(out)
 }
 
+/// Largest magnitude of a value in a tree file or track log.
+const MAX_VALUE: f64 = 1e9;
+
 fn number(fields: &[&str], i: usize, line: usize, name: &str) -> Result<f64, PlotError> {
     let raw = fields.get(i).ok_or_else(|| PlotError::Csv {
         line,
@@ -27,11 +30,18 @@ fn number(fields: &[&str], i: usize, line: usize, name: &str) -> Result<f64, Plo
         line,
         problem: format!("{name}: {raw:?} is not a number"),
     })?;
-    // Infinities and NaN would stretch an axis without end.
+    // Infinities and NaN would stretch an axis without end, and magnitudes beyond any
+    // room, time or speed overflow the pixel mapping.
     if !value.is_finite() {
         return Err(PlotError::Csv {
             line,
             problem: format!("{name}: {raw:?} is not a finite number"),
+        });
+    }
+    if value.abs() > MAX_VALUE {
+        return Err(PlotError::Csv {
+            line,
+            problem: format!("{name}: {raw:?} is beyond ±{MAX_VALUE:e}, no value a run writes"),
         });
     }
     Ok(value)
