@@ -133,7 +133,8 @@ fn check_scenario_case(case: u64) {
             "output on exit 2: {context}"
         ),
         0 if run => {
-            let at = |ext: &str| dir.path(&format!("o/{}.{ext}", stem(&text)));
+            let stem = written_stem(&dir.path("o"));
+            let at = |ext: &str| dir.path(&format!("o/{stem}.{ext}"));
             let result = conforms(
                 &s,
                 &at("path.csv"),
@@ -149,22 +150,13 @@ fn check_scenario_case(case: u64) {
     }
 }
 
-/// The file stem `run` gives a scenario's files.
-fn stem(text: &str) -> String {
-    let name = text
-        .lines()
-        .find_map(|l| l.strip_prefix("name = \""))
-        .and_then(|l| l.strip_suffix('"'))
-        .unwrap_or("s");
-    name.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || "._-".contains(c) {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
+/// The stem of the files `run` wrote in `dir` (the scenario name, cleaned).
+fn written_stem(dir: &Path) -> String {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .find_map(|n| n.strip_suffix(".path.csv").map(str::to_string))
+        .expect("run wrote a path file")
 }
 
 fn check_path_case(case: u64, valid: &str) {

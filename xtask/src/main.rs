@@ -11,13 +11,16 @@
 //! - `cargo xtask controllers [--seeds A..B]`: every controller on both seed scenarios and
 //!   both backends, seeds 1–20, one table side by side;
 //! - `cargo xtask report`: both seed scenarios on both simulator backends, written to
-//!   `docs/results.md` with their figures in `docs/results/`.
+//!   `docs/results.md` with their figures in `docs/results/`;
+//! - `cargo xtask soak N`: N random scenarios through every planner and both backends,
+//!   reporting panics, timeouts, collisions and checker failures.
 
 mod controllers;
 mod demo;
 mod pipeline;
 mod report;
 mod run;
+mod soak;
 mod stats;
 
 fn main() -> std::process::ExitCode {
@@ -28,13 +31,14 @@ fn main() -> std::process::ExitCode {
         Some("demo") => demo::demo(&args),
         Some("stats") => stats::stats(&args),
         Some("report") => report::report_page(),
+        Some("soak") => soak::soak(&args),
         Some("controllers") => controllers::controllers(&args).map(|t| {
             print!("{t}");
             true
         }),
         _ => {
             eprintln!(
-                "usage: cargo xtask <plan [--seed N] | track | demo [--seed N] | stats [--seeds A..B] [--track-seeds A..B] | report | controllers [--seeds A..B]>"
+                "usage: cargo xtask <plan [--seed N] | track | demo [--seed N] | stats [--seeds A..B] [--track-seeds A..B] | report | controllers [--seeds A..B] | soak N [--seed S] [--jobs J] [--time-limit T]>"
             );
             return std::process::ExitCode::from(2);
         }
