@@ -46,7 +46,7 @@ fn mutate(text: &str, rng: &mut ChaCha8Rng) -> String {
     let i = rng.random_range(0..lines.len());
     match rng.random_range(0..7) {
         // A value replaced by an edge case.
-        0 | 1 | 2 => {
+        0..=2 => {
             let edge = EDGES[rng.random_range(0..EDGES.len())];
             if let Some((key, _)) = lines[i].split_once('=') {
                 lines[i] = format!("{key}= {edge}");

@@ -5,6 +5,7 @@
 //! packages) and the slowest cases. The scenarios are in `out/soak/`, so any case can be
 //! rerun by hand. Same N and seed, same scenarios.
 
+use std::f64::consts::{PI, TAU};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -40,10 +41,10 @@ pub fn scenario(index: u64, rng: &mut ChaCha8Rng) -> String {
         "name = \"soak-{index}\"\n[room]\nwidth = {w}\nheight = {h}\n[start]\nx = {}\ny = {}\ntheta = {}\n[goal]\nx = {}\ny = {}\ntheta = {}\n",
         start[0],
         start[1],
-        rng.random_range(-3.14..3.14f64),
+        rng.random_range(-PI..PI),
         goal[0],
         goal[1],
-        rng.random_range(-3.14..3.14f64),
+        rng.random_range(-PI..PI),
     );
     let n = rng.random_range(0..=80usize);
     let scale = 0.08 * w.min(h).max(2.0);
@@ -77,13 +78,13 @@ fn obstacle(text: &mut String, rng: &mut ChaCha8Rng, c: [f64; 2], size: f64) {
                 c[1],
                 2.0 * size,
                 size * rng.random_range(0.2..1.0f64),
-                rng.random_range(-3.14..3.14f64)
+                rng.random_range(-PI..PI)
             );
         }
         _ => {
             // A convex polygon: points on a circle at increasing angles.
             let k = rng.random_range(3..8usize);
-            let mut angles: Vec<f64> = (0..k).map(|_| rng.random_range(0.0..6.28f64)).collect();
+            let mut angles: Vec<f64> = (0..k).map(|_| rng.random_range(0.0..TAU)).collect();
             angles.sort_by(f64::total_cmp);
             angles.dedup_by(|a, b| (*a - *b).abs() < 0.05);
             if angles.len() < 3 {
