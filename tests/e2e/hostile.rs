@@ -194,3 +194,36 @@ fn a_track_log_with_inf_is_refused_not_drawn_for_ever() {
     assert_code!(r, 2);
     assert!(started.elapsed() < Duration::from_secs(20));
 }
+
+#[test]
+fn a_huge_room_is_bounded_by_the_time_limit() {
+    // 1000 m square: the lattice's heuristic grid alone has 16 million cells.
+    let dir = Dir::new();
+    let s = dir.write(
+        "big.toml",
+        "[room]\nwidth = 1000\nheight = 1000\n[start]\nx = 2\ny = 2\n[goal]\nx = 990\ny = 990\n\
+         [[obstacles]]\nkind = \"cylinder\"\ncenter = [500, 500]\nradius = 20\n",
+    );
+    for planner in ["lattice", "rrt-seed"] {
+        let started = Instant::now();
+        let r = diffbot(
+            &dir,
+            &[
+                &"plan",
+                &s,
+                &"-o",
+                &"p.csv",
+                &"--planner",
+                &planner,
+                &"--time-limit",
+                &"1",
+            ],
+        );
+        assert!(r.code == 0 || r.code == 1, "{planner}: {}", r.stderr);
+        assert!(
+            started.elapsed() < Duration::from_secs(8),
+            "{planner}: {:?}",
+            started.elapsed()
+        );
+    }
+}

@@ -244,19 +244,35 @@ const GRID_STRETCH: f64 = 1.0275;
 
 /// Dijkstra from the goal over 16-connected cells; a cell is blocked only when even its
 /// farthest corner is inside a C-obstacle, so every free point's cell is open.
-fn grid_distances(world: &World, radius: f64, cell: f64, goal: Pose, nx: i32, ny: i32) -> Vec<f64> {
+fn grid_distances(
+    world: &World,
+    radius: f64,
+    cell: f64,
+    goal: Pose,
+    (nx, ny): (i32, i32),
+    deadline: &Deadline,
+) -> Result<Vec<f64>, PlanError> {
     let half_diag = cell * std::f64::consts::SQRT_2 / 2.0;
-    let open: Vec<bool> = (0..ny)
-        .flat_map(|j| (0..nx).map(move |i| (i, j)))
-        .map(|(i, j)| world.clearance(i as f64 * cell, j as f64 * cell, radius) > -half_diag)
-        .collect();
+    // A large room has millions of cells: the clock is checked row by row.
+    let mut open = Vec::with_capacity((nx * ny) as usize);
+    for j in 0..ny {
+        deadline.check(0)?;
+        open.extend(
+            (0..nx).map(|i| world.clearance(i as f64 * cell, j as f64 * cell, radius) > -half_diag),
+        );
+    }
     let mut dist = vec![f64::INFINITY; (nx * ny) as usize];
     let gi = ((goal.x / cell).round() as i32).clamp(0, nx - 1);
     let gj = ((goal.y / cell).round() as i32).clamp(0, ny - 1);
     let g = (gj * nx + gi) as usize;
     dist[g] = 0.0;
     let mut heap = BinaryHeap::from([(Reverse(OrderedFloat(0.0)), g)]);
+    let mut popped = 0usize;
     while let Some((Reverse(OrderedFloat(d)), k)) = heap.pop() {
+        popped += 1;
+        if popped.is_multiple_of(1 << 16) {
+            deadline.check(0)?;
+        }
         if d > dist[k] {
             continue;
         }
@@ -288,9 +304,10 @@ fn grid_distances(world: &World, radius: f64, cell: f64, goal: Pose, nx: i32, ny
     }
     // The goal's own cell may be unreachable from blocked neighbours; treat unknown as 0
     // (no information) rather than infinity, which would not be a lower bound.
-    dist.iter()
+    Ok(dist
+        .iter()
         .map(|&d| if d.is_finite() { d } else { 0.0 })
-        .collect()
+        .collect())
 }
 
 /// Plans on the lattice with lazy A*; `problem`'s goal heading is reached exactly.
@@ -301,9 +318,9 @@ fn grid_distances(world: &World, radius: f64, cell: f64, goal: Pose, nx: i32, ny
 pub fn plan(problem: &Problem<'_>, config: &LatticeConfig) -> Result<Planned, PlanError> {
     let deadline = Deadline::start(config.time_limit);
     config.validate()?;
-    let lattice = Lattice::new(problem, *config);
+    let lattice = Lattice::new(problem, *config, &deadline)?;
     let mut expansions = 0usize;
-    let mut timed_out = None;
+    let out_of_time = std::cell::Cell::new(false);
     // Edges are proposed with their exact lengths and checked for collision only when A*
     // is about to use one (lazy A*): most proposed primitives are never used.
     let (found, stats) = search_astar::astar_lazy(
@@ -311,23 +328,23 @@ pub fn plan(problem: &Problem<'_>, config: &LatticeConfig) -> Result<Planned, Pl
         |node: &Node| {
             expansions += 1;
             // Out of budget or time, the search drains its open list without growing it.
-            if expansions > config.max_expansions || timed_out.is_some() {
+            if expansions > config.max_expansions || out_of_time.get() {
                 return Vec::new();
             }
-            if expansions.is_multiple_of(64)
-                && let Err(e) = deadline.check(expansions)
-            {
-                timed_out = Some(e);
+            if expansions.is_multiple_of(64) && deadline.check(expansions).is_err() {
+                out_of_time.set(true);
                 return Vec::new();
             }
             lattice.successors(*node, expansions)
         },
-        |from: &Node, to: &Node| lattice.valid(*from, *to),
+        // Out of time, no edge is worth checking: the open list drains at once.
+        |from: &Node, to: &Node| !out_of_time.get() && lattice.valid(*from, *to),
         |n| OrderedFloat(lattice.heuristic(*n)),
         |n| *n == Node::Goal,
     );
-    if let Some(e) = timed_out {
-        return Err(e);
+    if out_of_time.get() {
+        // Time only goes on: the clock still says so.
+        deadline.check(expansions)?;
     }
     let Some((nodes, _)) = found else {
         return Err(PlanError::NoPath {
@@ -347,11 +364,15 @@ pub fn plan(problem: &Problem<'_>, config: &LatticeConfig) -> Result<Planned, Pl
 }
 
 impl<'a> Lattice<'a> {
-    fn new(problem: &Problem<'a>, cfg: LatticeConfig) -> Self {
+    fn new(
+        problem: &Problem<'a>,
+        cfg: LatticeConfig,
+        deadline: &Deadline,
+    ) -> Result<Self, PlanError> {
         let world = problem.world();
         let nx = (world.width() / cfg.cell).floor() as i32 + 1;
         let ny = (world.height() / cfg.cell).floor() as i32 + 1;
-        Lattice {
+        Ok(Lattice {
             world,
             radius: problem.radius(),
             rho: cfg.rho,
@@ -359,10 +380,17 @@ impl<'a> Lattice<'a> {
             start: problem.start(),
             goal: problem.goal(),
             primitives: primitives(&cfg, cfg.rho),
-            grid: grid_distances(world, problem.radius(), cfg.cell, problem.goal(), nx, ny),
+            grid: grid_distances(
+                world,
+                problem.radius(),
+                cfg.cell,
+                problem.goal(),
+                (nx, ny),
+                deadline,
+            )?,
             nx,
             ny,
-        }
+        })
     }
 
     /// The exact curve of an edge: a primitive between lattice states, else a Dubins curve.

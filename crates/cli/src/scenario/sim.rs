@@ -57,26 +57,7 @@ pub(super) fn parse_sim(
     sim.rate_hz = s.positive("rate_hz", Some(sim.rate_hz))?;
     sim.physics_hz = s.positive("physics_hz", Some(sim.physics_hz))?;
     sim.posture_timeout = s.positive("posture_timeout", Some(sim.posture_timeout))?;
-    sim.motor.time_constant = s
-        .number("motor_time_constant")?
-        .unwrap_or(sim.motor.time_constant);
-    if let Some(a) = s.number("wheel_acceleration")? {
-        // 0 means "no limit", as a TOML file cannot spell infinity portably.
-        sim.motor.wheel_acceleration = if a == 0.0 { f64::INFINITY } else { a };
-    }
-    sim.motor.latency_periods =
-        u32::try_from(s.integer("latency_periods", u64::from(sim.motor.latency_periods), 0)?)
-            .map_err(|_| s.error("latency_periods", "too large"))?;
-    sim.odometry.ticks_per_rev = u32::try_from(s.integer(
-        "encoder_ticks_per_rev",
-        u64::from(sim.odometry.ticks_per_rev),
-        0,
-    )?)
-    .map_err(|_| s.error("encoder_ticks_per_rev", "too large"))?;
-    sim.odometry.encoder_noise = s
-        .number("encoder_noise")?
-        .unwrap_or(sim.odometry.encoder_noise);
-    sim.odometry.slip = s.number("slip")?.unwrap_or(sim.odometry.slip);
+    parse_drive(&s, &mut sim)?;
     sim.dynamic = parse_dynamic(&s, sim.dynamic)?;
     sim.watchdog = match s.table.get("watchdog") {
         None => true,
@@ -181,4 +162,29 @@ fn parse_fault(s: &Fields<'_>) -> Result<Option<FaultInjection>, ScenarioError> 
         at: s.number("fault_at")?.unwrap_or(10.0),
         duration: s.number("fault_duration")?.unwrap_or(f64::INFINITY),
     }))
+}
+
+/// The motors and encoders: lag, acceleration limit, latency, ticks, noise, slip.
+fn parse_drive(s: &Fields<'_>, sim: &mut SimConfig) -> Result<(), ScenarioError> {
+    sim.motor.time_constant = s
+        .number("motor_time_constant")?
+        .unwrap_or(sim.motor.time_constant);
+    if let Some(a) = s.number("wheel_acceleration")? {
+        // 0 means "no limit", as a TOML file cannot spell infinity portably.
+        sim.motor.wheel_acceleration = if a == 0.0 { f64::INFINITY } else { a };
+    }
+    sim.motor.latency_periods =
+        u32::try_from(s.integer("latency_periods", u64::from(sim.motor.latency_periods), 0)?)
+            .map_err(|_| s.error("latency_periods", "too large"))?;
+    sim.odometry.ticks_per_rev = u32::try_from(s.integer(
+        "encoder_ticks_per_rev",
+        u64::from(sim.odometry.ticks_per_rev),
+        0,
+    )?)
+    .map_err(|_| s.error("encoder_ticks_per_rev", "too large"))?;
+    sim.odometry.encoder_noise = s
+        .number("encoder_noise")?
+        .unwrap_or(sim.odometry.encoder_noise);
+    sim.odometry.slip = s.number("slip")?.unwrap_or(sim.odometry.slip);
+    Ok(())
 }
