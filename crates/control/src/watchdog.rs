@@ -24,7 +24,8 @@ pub struct WatchdogConfig {
     pub max_tracking_error: f64,
     /// Length of the window over which measured and commanded motion are compared (s).
     pub window: f64,
-    /// How far the commands are shifted back before comparing: latency and lag (s).
+    /// How far the commands are shifted back before comparing: the control period, the
+    /// drive's latency and its lag (s); see [`WatchdogConfig::with_lag`].
     pub lag: f64,
     /// Speed difference always allowed (m/s).
     pub speed_slack: f64,
@@ -35,6 +36,11 @@ pub struct WatchdogConfig {
 }
 
 impl WatchdogConfig {
+    /// The same bounds for a drive whose odometry trails the commands by `lag` seconds.
+    pub fn with_lag(self, lag: f64) -> Self {
+        Self { lag, ..self }
+    }
+
     /// The bounds for `tracker` on `robot`: the tracking bound is the inflation margin for
     /// the accurate trackers, and 0.5 m for the report's controller, whose ordinary errors
     /// reach 0.33 m (report §4).

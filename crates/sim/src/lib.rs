@@ -410,9 +410,12 @@ pub fn simulate(
         odometry: None,
         odom_pose: start,
         injector: faults::Injector::new(config.fault),
-        watchdog: config
-            .watchdog
-            .then(|| Watchdog::new(WatchdogConfig::for_tracker(tracker, robot))),
+        watchdog: config.watchdog.then(|| {
+            // Odometry at t shows the commands sent a period, the latency and the lag ago.
+            let lag =
+                dt * (1.0 + f64::from(config.motor.latency_periods)) + config.motor.time_constant;
+            Watchdog::new(WatchdogConfig::for_tracker(tracker, robot).with_lag(lag))
+        }),
         fault: None,
         first_contact: None,
         travelled: 0.0,
