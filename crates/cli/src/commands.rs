@@ -230,6 +230,15 @@ fn simulate_into(
     outputs.put(track, csv.as_bytes())?;
     outputs.put(summary, json.as_bytes())?;
     let r = &run.summary;
+    // Standard output may be one of the files.
+    let to_stdout = [track, summary].iter().any(|p| p.as_os_str() == "-");
+    let say = |line: String| {
+        if to_stdout {
+            eprintln!("{line}");
+        } else {
+            println!("{line}");
+        }
+    };
     if let Some(fault) = &r.fault {
         eprintln!(
             "diffbot: {}: stopped at t = {:.2} s: {fault}",
@@ -237,7 +246,7 @@ fn simulate_into(
             r.fault_time.unwrap_or(f64::NAN)
         );
     }
-    println!(
+    say(format!(
         "{}: {} in {:.1} s; position error peak {:.3} m, mean {:.3} m, final {:.4} m; final heading error {:.3} rad; min clearance {:.3} m{}",
         crate::shown(&s.name),
         if r.fault.is_some() {
@@ -254,7 +263,7 @@ fn simulate_into(
         r.final_heading_error,
         r.min_clearance,
         if r.collided { "; COLLIDED" } else { "" }
-    );
+    ));
     let code = if r.reached && !r.collided {
         ExitCode::SUCCESS
     } else {
