@@ -250,6 +250,14 @@ pub fn soak(args: &[String]) -> anyhow::Result<bool> {
         .all(|c| !c.panicked && !c.collided && c.checker.is_none()))
 }
 
+/// A scenario's file as the report shows it: relative to the repository.
+fn shown(path: &Path) -> String {
+    path.strip_prefix(root())
+        .unwrap_or(path)
+        .display()
+        .to_string()
+}
+
 fn soak_report(cases: &[Case], n: u64, seconds: f64) -> String {
     let mut out = format!(
         "# diffbot soak\n\n{n} scenarios, {} runs in {seconds:.0} s (every planner; even scenarios on the kinematic backend, odd on the dynamic one)\n\n| planner | runs | reached (exit 0) | no path (exit 1) | not reached (exit 1) | bad input (exit 2) | timeouts | watchdog stops | collisions | panics | checker failures |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
@@ -284,7 +292,7 @@ fn soak_report(cases: &[Case], n: u64, seconds: f64) -> String {
             let _ = writeln!(
                 out,
                 "- {} {} {}: exit {}{}{}{}",
-                c.scenario.display(),
+                shown(&c.scenario),
                 c.planner,
                 c.backend,
                 c.code,
@@ -305,7 +313,7 @@ fn soak_report(cases: &[Case], n: u64, seconds: f64) -> String {
             out,
             "- {:.2} s: {} {} {} (exit {})",
             c.seconds,
-            c.scenario.display(),
+            shown(&c.scenario),
             c.planner,
             c.backend,
             c.code
