@@ -14,7 +14,7 @@ use std::time::Instant;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::run::{arg_value, diffbot, root, summary_of};
+use crate::run::{arg_value, diffbot, root, step, summary_of};
 
 const PLANNERS: [&str; 4] = ["rrt-seed", "rrt", "rrt-star", "lattice"];
 
@@ -128,31 +128,25 @@ fn run_case(
     limit: &str,
 ) -> Case {
     let dir = file.with_extension("").join(format!("{planner}-{backend}"));
+    let (file_arg, dir_arg) = (file.display().to_string(), dir.display().to_string());
+    let args = [
+        "run",
+        &file_arg,
+        "--out",
+        &dir_arg,
+        "--planner",
+        planner,
+        "--sim",
+        backend,
+        "--time-limit",
+        limit,
+    ];
     let started = Instant::now();
-    let out = std::process::Command::new(bin)
-        .args([
-            "run".as_ref(),
-            file.as_os_str(),
-            "--out".as_ref(),
-            dir.as_os_str(),
-        ])
-        .args([
-            "--planner",
-            planner,
-            "--sim",
-            backend,
-            "--time-limit",
-            limit,
-        ])
-        .output();
-    let seconds = started.elapsed().as_secs_f64();
-    let (code, stderr) = match out {
-        Ok(o) => (
-            o.status.code().unwrap_or(-1),
-            String::from_utf8_lossy(&o.stderr).into_owned(),
-        ),
+    let (code, stderr) = match step(bin, &args) {
+        Ok(r) => (r.code, r.stderr),
         Err(e) => (-1, e.to_string()),
     };
+    let seconds = started.elapsed().as_secs_f64();
     let stem = file
         .file_stem()
         .unwrap_or_default()

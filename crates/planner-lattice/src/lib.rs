@@ -94,11 +94,6 @@ impl LatticeConfig {
     }
 }
 
-/// The exact Dubins curve, as motions at unit speed.
-fn curve_of(d: &Dubins) -> Vec<Motion> {
-    d.motions().collect()
-}
-
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum Node {
     Start,
@@ -208,7 +203,7 @@ fn primitives(cfg: &LatticeConfig, rho: f64) -> Vec<Vec<Primitive>> {
                                 dy,
                                 heading: h1,
                                 length: d.length(),
-                                motions: curve_of(&d),
+                                motions: d.motions().collect(),
                             });
                         }
                     }
@@ -401,7 +396,7 @@ impl<'a> Lattice<'a> {
                 .find(|p| p.dx == i1 - i0 && p.dy == j1 - j0 && p.heading == h1)
                 .map(|p| p.motions.clone());
         }
-        Dubins::shortest(self.pose(from), self.pose(to), self.rho).map(|d| curve_of(&d))
+        Dubins::shortest(self.pose(from), self.pose(to), self.rho).map(|d| d.motions().collect())
     }
 
     /// The edges out of `node` with their exact lengths, unchecked; `expansion` counts

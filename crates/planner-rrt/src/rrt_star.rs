@@ -11,7 +11,7 @@ use model::{Dubins, Motion, Pose};
 use planner_core::{Deadline, Edge, PlanError, Planned, Problem, TreeNode};
 use rand::Rng;
 
-use crate::steer::{Extension, connect, curve, extend};
+use crate::steer::{Extension, connect, extend};
 use crate::{KdTree, SteeredConfig, extract};
 
 /// Grows and rewires until `star_iterations` (or the time budget) run out, then extracts
@@ -143,7 +143,7 @@ impl<'w> Star<'w> {
             .collect();
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         for (c, k, d) in candidates {
-            let s = curve(&d);
+            let s: Vec<Motion> = d.motions().collect();
             if self
                 .world
                 .motions_free(self.tree[k].pose, &s, self.radius)
@@ -189,7 +189,7 @@ impl<'w> Star<'w> {
             if through + 1e-9 >= self.cost[k] {
                 continue;
             }
-            let s = curve(&d);
+            let s: Vec<Motion> = d.motions().collect();
             if self.world.motions_free(end, &s, self.radius).is_none() {
                 continue;
             }

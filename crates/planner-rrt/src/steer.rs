@@ -17,11 +17,6 @@ use rand::{Rng, RngExt};
 
 use crate::{KdTree, SteeredConfig};
 
-/// A Dubins curve as motions at unit speed.
-pub(crate) fn curve(d: &Dubins) -> Vec<Motion> {
-    d.motions().collect()
-}
-
 /// The longest collision-free prefix of `motions` from `start`, backed off `margin`
 /// metres from the first contact.
 fn free_prefix(
@@ -84,7 +79,7 @@ pub(crate) fn connect(
     to: Pose,
 ) -> Option<Vec<Motion>> {
     let d = Dubins::shortest(from, to, rho)?;
-    let segs = curve(&d);
+    let segs: Vec<Motion> = d.motions().collect();
     world.motions_free(from, &segs, radius).map(|_| segs)
 }
 

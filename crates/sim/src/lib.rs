@@ -404,10 +404,12 @@ pub fn simulate(
 ) -> Run {
     let dt = 1.0 / config.rate_hz;
     let start = path.start();
+    let plant = plant(world, robot, start, config);
+    let odometry = odometry::Odometry::new(config.odometry, *robot, start, plant.wheel_angles());
     let mut state = Loop {
-        plant: plant(world, robot, start, config),
+        plant,
         rng: ChaCha8Rng::seed_from_u64(seed),
-        odometry: None,
+        odometry,
         odom_pose: start,
         injector: faults::Injector::new(config.fault),
         watchdog: config.watchdog.then(|| {
@@ -420,12 +422,6 @@ pub fn simulate(
         first_contact: None,
         travelled: 0.0,
     };
-    state.odometry = Some(odometry::Odometry::new(
-        config.odometry,
-        *robot,
-        start,
-        state.plant.wheel_angles(),
-    ));
     let perfect = config.odometry.is_perfect();
     let controller = Controller::new(*tracker, *robot, path, goal, config.posture_timeout);
     let deadline = path.duration() + config.posture_timeout;
@@ -487,7 +483,7 @@ const FAULT_STOP: f64 = 5.0;
 struct Loop {
     plant: Box<dyn Plant>,
     rng: ChaCha8Rng,
-    odometry: Option<odometry::Odometry>,
+    odometry: odometry::Odometry,
     odom_pose: Pose,
     injector: faults::Injector,
     watchdog: Option<Watchdog>,
@@ -540,10 +536,8 @@ impl Loop {
         }
         self.travelled += before.distance(&self.plant.pose());
         let angles = self.plant.wheel_angles();
-        if let Some(odometry) = &mut self.odometry
-            && self.injector.encoders_count(t)
-        {
-            self.odom_pose = odometry.update(angles, dt, &mut self.rng);
+        if self.injector.encoders_count(t) {
+            self.odom_pose = self.odometry.update(angles, dt, &mut self.rng);
         }
     }
 }

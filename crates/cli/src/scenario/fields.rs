@@ -93,10 +93,10 @@ impl<'a> Fields<'a> {
             Some(d) => self.number(key)?.unwrap_or(d),
             None => self.required(key)?,
         };
+        // A value from the file was range-checked by `number`; this guards the defaults.
         if v <= 0.0 {
             return Err(self.error(key, format!("must be positive, got {v}")));
         }
-        self.in_range(key, v)?;
         Ok(v)
     }
 

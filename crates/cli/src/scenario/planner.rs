@@ -71,8 +71,8 @@ const FIELDS: [&str; 14] = [
     "angular_acceleration",
 ];
 
-/// Reads `[planner]` and checks the result by building every planner's configuration
-/// from it: values are validated once, by the planners' own rules.
+/// Reads `[planner]` and checks the result by building a planner configuration from it:
+/// values are validated once, by the planners' own rules.
 pub(super) fn parse_planner(
     top: &Fields<'_>,
     robot: &Robot,
@@ -118,12 +118,13 @@ pub(super) fn parse_planner(
         profile: profile(&p)?,
         time_limit: p.number("time_limit")?,
     };
-    for a in Algorithm::ALL {
-        settings
-            .config(robot, a, goal_tolerance)
-            .validate()
-            .map_err(|e| config_error(&p, top, e))?;
-    }
+    // `Config::validate` checks every family whatever the algorithm, and the algorithms'
+    // defaults differ only in smoothing and a default profile: one configuration with a
+    // profile (the file's, else the default) covers them all.
+    settings
+        .config(robot, Algorithm::Rrt, goal_tolerance)
+        .validate()
+        .map_err(|e| config_error(&p, top, e))?;
     Ok(settings)
 }
 
