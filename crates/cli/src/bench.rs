@@ -143,8 +143,9 @@ fn bench_plan(
     seed: u64,
     budget: Duration,
 ) -> Result<Plan, PlanError> {
-    let s = s.clone().with_algorithm(planner);
-    planning::plan(&s.problem(), planner, &s.planner.anytime(budget), seed)
+    // No copy of the scenario: the timed run measures planning, not cloning the world.
+    let config = s.config_for(planner).anytime(budget);
+    planning::plan(&s.problem(), planner, &config, seed)
 }
 
 /// How much a benchmark does: seeds per planner and scenario, the anytime planners'

@@ -70,13 +70,18 @@ impl Scenario {
     /// defaults, smoothing, timing and controller, under whatever the file sets.
     pub fn with_algorithm(mut self, algorithm: Algorithm) -> Self {
         self.algorithm = algorithm;
-        self.planner = self
-            .settings
-            .config(&self.robot, algorithm, self.goal_tolerance);
+        self.planner = self.config_for(algorithm);
         self.tracker = self
             .controller
             .unwrap_or_else(|| planning::tracker_for(algorithm));
         self
+    }
+
+    /// The planner configuration `algorithm` gets here: its defaults under the file's
+    /// settings (what [`Scenario::with_algorithm`] installs, without copying the scenario).
+    pub fn config_for(&self, algorithm: Algorithm) -> Config {
+        self.settings
+            .config(&self.robot, algorithm, self.goal_tolerance)
     }
 
     /// The scenario with the planners' time limit set to `seconds` (the `--time-limit`
