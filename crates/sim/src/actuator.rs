@@ -50,8 +50,26 @@ pub(crate) struct Motors {
     /// Actual wheel angular speeds (right, left), rad/s.
     pub speeds: (f64, f64),
     setpoint: (f64, f64),
-    /// Share of its setpoint each wheel follows (right, left): 1 when healthy.
+    /// Injected faults of the drive (none when healthy).
+    pub faults: DriveFaults,
+}
+
+/// What an injected fault does to the drive: each wheel follows a share of its setpoint,
+/// and commands queue for extra periods on top of the latency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct DriveFaults {
+    /// Share of its setpoint each wheel follows (right, left).
     pub factors: (f64, f64),
+    /// Periods of latency added to the drive's own.
+    pub extra_latency: usize,
+}
+
+impl DriveFaults {
+    /// A healthy drive.
+    pub const NONE: Self = Self {
+        factors: (1.0, 1.0),
+        extra_latency: 0,
+    };
 }
 
 impl Motors {
@@ -63,19 +81,28 @@ impl Motors {
             queue,
             speeds: (0.0, 0.0),
             setpoint: (0.0, 0.0),
-            factors: (1.0, 1.0),
+            faults: DriveFaults::NONE,
         }
     }
 
-    /// Takes this period's command; the setpoint becomes the one sent `latency` periods ago,
-    /// each wheel clipped to v_max / r.
+    /// Takes this period's command; the setpoint becomes the one sent `latency` periods ago
+    /// (plus any injected extra latency), each wheel clipped to v_max / r.
     pub fn command(&mut self, command: Command) {
         let limit = self.robot.v_max / self.robot.wheel_radius;
         let (r, l) = self.robot.wheel_speeds(command);
         self.queue
             .push_back((r.clamp(-limit, limit), l.clamp(-limit, limit)));
-        let (r, l) = self.queue.pop_front().expect("just pushed");
-        self.setpoint = (r * self.factors.0, l * self.factors.1);
+        // A queue longer than the latency (a burst ending) drains to the newest due
+        // command; one shorter (a burst under way) holds the setpoint while it fills.
+        let latency = self.config.latency_periods as usize + self.faults.extra_latency;
+        let mut due = None;
+        while self.queue.len() > latency {
+            due = self.queue.pop_front();
+        }
+        if let Some((r, l)) = due {
+            let (fr, fl) = self.faults.factors;
+            self.setpoint = (r * fr, l * fl);
+        }
     }
 
     /// The setpoint the motors are following now (the tests check latency through it).

@@ -30,7 +30,7 @@ use model::{Command, Pose, Robot};
 use rand_chacha::ChaCha8Rng;
 use rapier2d_f64::prelude::*;
 
-use crate::actuator::{MotorConfig, Motors};
+use crate::actuator::{DriveFaults, MotorConfig, Motors};
 use crate::{Plant, StepOutcome};
 
 /// Physical parameters of the dynamic backend.
@@ -251,8 +251,8 @@ impl Plant for Dynamic {
         self.peak_slip
     }
 
-    fn set_wheel_factors(&mut self, factors: (f64, f64)) {
-        self.motors.factors = factors;
+    fn set_drive_faults(&mut self, faults: DriveFaults) {
+        self.motors.faults = faults;
     }
 
     fn velocity(&self) -> Command {

@@ -2,9 +2,9 @@
 //! an encoder that stops counting, a wheel that sticks or weakens, a burst of latency,
 //! commands that never arrive.
 
-use std::collections::VecDeque;
-
 use model::Command;
+
+use crate::actuator::DriveFaults;
 
 /// Which wheel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -59,12 +59,10 @@ impl FaultInjection {
     }
 }
 
-/// The fault's effect on the commands and wheels, period by period.
+/// The fault's effect on the commands and the drive, period by period.
 #[derive(Debug, Clone)]
 pub(crate) struct Injector {
     fault: Option<FaultInjection>,
-    /// Commands sent, newest last, for a latency burst.
-    sent: VecDeque<Command>,
     /// The last command delivered to the motors.
     delivered: Command,
     /// When a command last reached the base (s).
@@ -75,7 +73,6 @@ impl Injector {
     pub fn new(fault: Option<FaultInjection>) -> Self {
         Self {
             fault,
-            sent: VecDeque::new(),
             delivered: Command::ZERO,
             received: 0.0,
         }
@@ -85,22 +82,14 @@ impl Injector {
         self.fault.filter(|f| f.active(t)).map(|f| f.kind)
     }
 
-    /// The command the motors receive at `t` when `sent` was sent.
+    /// The command the base receives at `t` when `sent` was sent.
     pub fn deliver(&mut self, t: f64, sent: Command) -> Command {
         let command = match self.active(t) {
             Some(FaultKind::LostCommands) if t - self.received >= BASE_TIMEOUT - 1e-9 => {
                 Command::ZERO
             }
             Some(FaultKind::LostCommands) => self.delivered,
-            Some(FaultKind::LatencyBurst { periods }) => {
-                self.sent.push_back(sent);
-                while self.sent.len() > periods + 1 {
-                    self.sent.pop_front();
-                }
-                self.sent.front().copied().unwrap_or(sent)
-            }
             _ => {
-                self.sent.clear();
                 self.received = t;
                 sent
             }
@@ -109,18 +98,29 @@ impl Injector {
         command
     }
 
-    /// Share of the setpoint each wheel follows at `t` (right, left).
-    pub fn wheel_factors(&self, t: f64) -> (f64, f64) {
+    /// What the fault does to the drive at `t`: weak wheels and extra latency go through
+    /// the motors' own setpoint and latency queue.
+    pub fn drive_faults(&self, t: f64) -> DriveFaults {
         match self.active(t) {
             Some(FaultKind::WeakWheel {
                 wheel: Wheel::Right,
                 strength,
-            }) => (strength, 1.0),
+            }) => DriveFaults {
+                factors: (strength, 1.0),
+                ..DriveFaults::NONE
+            },
             Some(FaultKind::WeakWheel {
                 wheel: Wheel::Left,
                 strength,
-            }) => (1.0, strength),
-            _ => (1.0, 1.0),
+            }) => DriveFaults {
+                factors: (1.0, strength),
+                ..DriveFaults::NONE
+            },
+            Some(FaultKind::LatencyBurst { periods }) => DriveFaults {
+                extra_latency: periods,
+                ..DriveFaults::NONE
+            },
+            _ => DriveFaults::NONE,
         }
     }
 

@@ -5,7 +5,7 @@ use geometry::World;
 use model::{Command, Pose, Robot, integrate};
 use rand_chacha::ChaCha8Rng;
 
-use crate::actuator::{MotorConfig, Motors};
+use crate::actuator::{DriveFaults, MotorConfig, Motors};
 use crate::odometry::normal;
 use crate::{Plant, StepOutcome};
 
@@ -57,8 +57,8 @@ impl Plant for Kinematic {
         (self.peak_slip, 0.0)
     }
 
-    fn set_wheel_factors(&mut self, factors: (f64, f64)) {
-        self.motors.factors = factors;
+    fn set_drive_faults(&mut self, faults: DriveFaults) {
+        self.motors.faults = faults;
     }
 
     fn velocity(&self) -> Command {

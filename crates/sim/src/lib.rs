@@ -93,8 +93,8 @@ pub(crate) trait Plant {
     fn velocity(&self) -> Command;
     /// Largest longitudinal slip and sideways skid speeds of the tyres so far (m/s).
     fn peak_slip(&self) -> (f64, f64);
-    /// Share of its setpoint each motor follows from now on (right, left).
-    fn set_wheel_factors(&mut self, factors: (f64, f64));
+    /// The drive's injected faults from now on.
+    fn set_drive_faults(&mut self, faults: actuator::DriveFaults);
     /// Sends `command` to the motors and advances `dt`.
     fn step(
         &mut self,
@@ -528,7 +528,7 @@ impl Loop {
     /// One control period: the injected fault, the plant, the odometry.
     fn advance(&mut self, world: &World, command: Command, t: f64, dt: f64) {
         let delivered = self.injector.deliver(t, command);
-        self.plant.set_wheel_factors(self.injector.wheel_factors(t));
+        self.plant.set_drive_faults(self.injector.drive_faults(t));
         let before = self.plant.pose();
         let outcome = self.plant.step(delivered, dt, world, &mut self.rng);
         if self.first_contact.is_none() {
