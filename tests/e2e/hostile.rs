@@ -109,6 +109,23 @@ fn a_start_at_a_cylinders_centre_is_inside_it() {
     rejects(&text, "start", "inside a C-obstacle");
 }
 
+/// `diffbot plan` of `scenario` with `planner` and a one-second time limit.
+fn plan_for_a_second(dir: &Dir, scenario: &std::path::Path, planner: &str) -> crate::util::Run {
+    diffbot(
+        dir,
+        &[
+            &"plan",
+            &scenario,
+            &"-o",
+            &"p.csv",
+            &"--planner",
+            &planner,
+            &"--time-limit",
+            &"1",
+        ],
+    )
+}
+
 #[test]
 fn the_time_limit_ends_a_search_that_cannot_succeed() {
     // A goal walled in by boxes, a budget of 10^8 iterations: only the clock ends it.
@@ -119,19 +136,7 @@ fn the_time_limit_ends_a_search_that_cannot_succeed() {
     let s = dir.write("walled.toml", &text);
     for planner in ["rrt-seed", "rrt", "rrt-star", "lattice"] {
         let started = Instant::now();
-        let r = diffbot(
-            &dir,
-            &[
-                &"plan",
-                &s,
-                &"-o",
-                &"p.csv",
-                &"--planner",
-                &planner,
-                &"--time-limit",
-                &"1",
-            ],
-        );
+        let r = plan_for_a_second(&dir, &s, planner);
         assert_code!(r, 1);
         assert!(
             r.stderr.contains("time limit") || r.stderr.contains("no path"),
@@ -206,19 +211,7 @@ fn a_huge_room_is_bounded_by_the_time_limit() {
     );
     for planner in ["lattice", "rrt-seed"] {
         let started = Instant::now();
-        let r = diffbot(
-            &dir,
-            &[
-                &"plan",
-                &s,
-                &"-o",
-                &"p.csv",
-                &"--planner",
-                &planner,
-                &"--time-limit",
-                &"1",
-            ],
-        );
+        let r = plan_for_a_second(&dir, &s, planner);
         assert!(r.code == 0 || r.code == 1, "{planner}: {}", r.stderr);
         assert!(
             started.elapsed() < Duration::from_secs(8),
