@@ -27,7 +27,12 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod grid;
 pub mod layouts;
+
+use std::sync::Arc;
+
+pub use grid::{Cell, Components, GridObstacles, OccupancyGrid};
 
 use model::{Command, Motion, Pose, integrate};
 use parry2d_f64::math::{Pose as Iso, Vector};
@@ -106,6 +111,9 @@ pub enum GeometryError {
     /// A polygon that is not convex, is degenerate, or has fewer than three vertices.
     #[error("vertices: {0}")]
     BadPolygon(String),
+    /// An occupancy grid whose sizes do not fit together.
+    #[error("grid: {0}")]
+    BadGrid(String),
 }
 
 fn positive(what: &'static str, value: f64) -> Result<f64, GeometryError> {
@@ -316,12 +324,36 @@ fn check_convex(v: &[[f64; 2]]) -> Result<(), GeometryError> {
     Ok(())
 }
 
-/// A rectangular room with walls and obstacles.
+/// A rectangular room with walls and obstacles, and perhaps an occupancy grid whose
+/// extent is the room.
 #[derive(Debug, Clone)]
 pub struct World {
+    origin: [f64; 2],
     width: f64,
     height: f64,
     obstacles: Vec<Obstacle>,
+    map: Option<Arc<GridObstacles>>,
+}
+
+/// What is nearest to a point: the answer to "inside what?" in error messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Nearest {
+    /// One of the room's four walls (the map's edge on a map).
+    Wall,
+    /// A blocking cell of the map.
+    Map,
+    /// The obstacle with this index, in scenario order.
+    Obstacle(usize),
+}
+
+impl std::fmt::Display for Nearest {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Wall => f.write_str("a wall"),
+            Self::Map => f.write_str("a blocked map cell"),
+            Self::Obstacle(i) => write!(f, "obstacles[{i}]"),
+        }
+    }
 }
 
 impl World {
@@ -333,10 +365,29 @@ impl World {
         positive("width", width)?;
         positive("height", height)?;
         Ok(Self {
+            origin: [0.0, 0.0],
             width,
             height,
             obstacles,
+            map: None,
         })
+    }
+
+    /// The room a map covers, its blocking cells as obstacles, with `obstacles` on top.
+    pub fn on_map(map: GridObstacles, obstacles: Vec<Obstacle>) -> Self {
+        let g = map.grid();
+        Self {
+            origin: g.origin(),
+            width: g.cols() as f64 * g.resolution(),
+            height: g.rows() as f64 * g.resolution(),
+            obstacles,
+            map: Some(Arc::new(map)),
+        }
+    }
+
+    /// The room's lower-left corner (m): (0, 0), or a map's origin.
+    pub fn origin(&self) -> [f64; 2] {
+        self.origin
     }
 
     /// Room width (m).
@@ -354,32 +405,52 @@ impl World {
         &self.obstacles
     }
 
+    /// The occupancy grid, if the world is a map.
+    pub fn map(&self) -> Option<&GridObstacles> {
+        self.map.as_deref()
+    }
+
     /// True when (x, y) lies in the closed room rectangle.
     pub fn contains(&self, x: f64, y: f64) -> bool {
-        (0.0..=self.width).contains(&x) && (0.0..=self.height).contains(&y)
+        let [ox, oy] = self.origin;
+        (ox..=ox + self.width).contains(&x) && (oy..=oy + self.height).contains(&y)
     }
 
     /// Signed distance to the nearest wall: positive inside the room.
     pub fn wall_distance(&self, x: f64, y: f64) -> f64 {
-        x.min(self.width - x).min(y).min(self.height - y)
+        let (u, w) = (x - self.origin[0], y - self.origin[1]);
+        u.min(self.width - u).min(w).min(self.height - w)
     }
 
-    /// Signed distance from (x, y) to the nearest obstacle or wall, with the index of the
-    /// obstacle (`None` for a wall).
-    pub fn nearest(&self, x: f64, y: f64) -> (f64, Option<usize>) {
-        let mut best = (self.wall_distance(x, y), None);
+    /// Signed distance from (x, y) to the nearest obstacle, map cell or wall, and which it
+    /// is. On a map the distance is a lower bound within a cell of the truth
+    /// ([`GridObstacles::distance`]).
+    pub fn nearest(&self, x: f64, y: f64) -> (f64, Nearest) {
+        let mut best = (self.wall_distance(x, y), Nearest::Wall);
+        if let Some(m) = &self.map {
+            let d = m.distance(x, y);
+            if d < best.0 || d.is_nan() {
+                best = (d, Nearest::Map);
+            }
+        }
         for (i, o) in self.obstacles.iter().enumerate() {
             let d = o.signed_distance(x, y);
             if d < best.0 {
-                best = (d, Some(i));
+                best = (d, Nearest::Obstacle(i));
             }
         }
         best
     }
 
-    /// Signed distance from (x, y) to the nearest obstacle or wall.
+    /// Signed distance from (x, y) to the nearest obstacle, map cell or wall.
     pub fn signed_distance(&self, x: f64, y: f64) -> f64 {
-        self.nearest(x, y).0
+        let mut d = self.wall_distance(x, y);
+        if let Some(m) = &self.map {
+            d = d.min(m.distance(x, y));
+        }
+        self.obstacles
+            .iter()
+            .fold(d, |d, o| d.min(o.signed_distance(x, y)))
     }
 
     /// Clearance of a disk robot of `radius` centred at (x, y): how far its rim is from
@@ -466,7 +537,7 @@ mod tests {
         let c = Obstacle::cylinder([4.0, 4.0], 0.5).unwrap();
         assert_eq!(c.signed_distance(4.0, 4.0), -0.5);
         let w = World::new(10.0, 10.0, vec![c]).unwrap();
-        assert_eq!(w.nearest(4.0, 4.0), (-0.5, Some(0)));
+        assert_eq!(w.nearest(4.0, 4.0), (-0.5, Nearest::Obstacle(0)));
         assert!(!w.is_free(4.0, 4.0, 0.3));
     }
 

@@ -42,7 +42,10 @@ pub struct Problem<'w> {
 #[non_exhaustive]
 pub enum PlanError {
     /// The start or goal is outside the room or not finite.
-    #[error("the {which} ({x}, {y}) is outside the {width} × {height} m room")]
+    #[error(
+        "the {which} ({x}, {y}) is outside the room [{}, {}] × [{}, {}] m",
+        low[0], high[0], low[1], high[1]
+    )]
     OutsideRoom {
         /// `"start"` or `"goal"`.
         which: &'static str,
@@ -50,10 +53,10 @@ pub enum PlanError {
         x: f64,
         /// y (m).
         y: f64,
-        /// Room width (m).
-        width: f64,
-        /// Room height (m).
-        height: f64,
+        /// The room's lower-left corner (m).
+        low: [f64; 2],
+        /// The room's upper-right corner (m).
+        high: [f64; 2],
     },
     /// The start or goal is inside a C-obstacle or closer to a wall than the inflation.
     #[error(
@@ -181,15 +184,17 @@ impl<'w> Problem<'w> {
                     which,
                     x: p.x,
                     y: p.y,
-                    width: world.width(),
-                    height: world.height(),
+                    low: world.origin(),
+                    high: [
+                        world.origin()[0] + world.width(),
+                        world.origin()[1] + world.height(),
+                    ],
                 });
             }
             let (distance, nearest) = world.nearest(p.x, p.y);
             // NaN (no distance to be had) counts as inside.
             if distance.is_nan() || distance < robot.inflation {
-                let near =
-                    nearest.map_or_else(|| "a wall".to_string(), |i| format!("obstacles[{i}]"));
+                let near = nearest.to_string();
                 return Err(PlanError::InCollision {
                     which,
                     x: p.x,

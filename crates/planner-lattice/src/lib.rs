@@ -121,6 +121,8 @@ struct Lattice<'a> {
     /// Grid distance to the goal per cell (m), for the heuristic.
     grid: Vec<f64>,
 
+    /// Where lattice state (0, 0) sits: the room's corner.
+    origin: [f64; 2],
     nx: i32,
     ny: i32,
 }
@@ -135,8 +137,8 @@ impl Lattice<'_> {
             Node::Start => self.start,
             Node::Goal => self.goal,
             Node::State(i, j, h) => Pose::new(
-                i as f64 * self.cfg.cell,
-                j as f64 * self.cfg.cell,
+                self.origin[0] + i as f64 * self.cfg.cell,
+                self.origin[1] + j as f64 * self.cfg.cell,
                 self.heading(h),
             ),
         }
@@ -144,8 +146,8 @@ impl Lattice<'_> {
 
     fn cell_index(&self, x: f64, y: f64) -> Option<usize> {
         let (i, j) = (
-            (x / self.cfg.cell).round() as i32,
-            (y / self.cfg.cell).round() as i32,
+            ((x - self.origin[0]) / self.cfg.cell).round() as i32,
+            ((y - self.origin[1]) / self.cfg.cell).round() as i32,
         );
         (i >= 0 && j >= 0 && i < self.nx && j < self.ny).then(|| (j * self.nx + i) as usize)
     }
@@ -248,17 +250,21 @@ fn grid_distances(
     deadline: &Deadline,
 ) -> Result<Vec<f64>, PlanError> {
     let half_diag = cell * std::f64::consts::SQRT_2 / 2.0;
+    let [ox, oy] = world.origin();
     // A large room has millions of cells: the clock is checked row by row.
     let mut open = Vec::with_capacity((nx * ny) as usize);
     for j in 0..ny {
         deadline.check(0)?;
         open.extend(
-            (0..nx).map(|i| world.clearance(i as f64 * cell, j as f64 * cell, radius) > -half_diag),
+            (0..nx).map(|i| {
+                let (x, y) = (ox + i as f64 * cell, oy + j as f64 * cell);
+                world.clearance(x, y, radius) > -half_diag
+            }),
         );
     }
     let mut dist = vec![f64::INFINITY; (nx * ny) as usize];
-    let gi = ((goal.x / cell).round() as i32).clamp(0, nx - 1);
-    let gj = ((goal.y / cell).round() as i32).clamp(0, ny - 1);
+    let gi = (((goal.x - ox) / cell).round() as i32).clamp(0, nx - 1);
+    let gj = (((goal.y - oy) / cell).round() as i32).clamp(0, ny - 1);
     let g = (gj * nx + gi) as usize;
     dist[g] = 0.0;
     let mut heap = BinaryHeap::from([(Reverse(OrderedFloat(0.0)), g)]);
@@ -383,6 +389,7 @@ impl<'a> Lattice<'a> {
                 (nx, ny),
                 deadline,
             )?,
+            origin: world.origin(),
             nx,
             ny,
         })
@@ -431,8 +438,8 @@ impl<'a> Lattice<'a> {
     fn join_lattice(&self, here: Pose, out: &mut Vec<(Node, OrderedFloat<f64>)>) {
         let cfg = &self.cfg;
         let (ci, cj) = (
-            (here.x / cfg.cell).round() as i32,
-            (here.y / cfg.cell).round() as i32,
+            ((here.x - self.origin[0]) / cfg.cell).round() as i32,
+            ((here.y - self.origin[1]) / cfg.cell).round() as i32,
         );
         for i in (ci - cfg.reach)..=(ci + cfg.reach) {
             for j in (cj - cfg.reach)..=(cj + cfg.reach) {

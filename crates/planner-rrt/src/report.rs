@@ -45,8 +45,8 @@ pub fn report<R: Rng + ?Sized>(
         deadline.check(iterations)?;
         iterations += 1;
         let q = [
-            rng.random::<f64>() * world.width(),
-            rng.random::<f64>() * world.height(),
+            world.origin()[0] + rng.random::<f64>() * world.width(),
+            world.origin()[1] + rng.random::<f64>() * world.height(),
         ];
         let (near, _) = index.nearest(q).expect("the tree always holds its root");
         let (command, duration) = if rng.random_bool(config.p_forward) {

@@ -64,8 +64,9 @@ fn sample<R: Rng + ?Sized>(rng: &mut R, world: &World, margin: f64, goal: Pose, 
     if rng.random_bool(bias) {
         return goal;
     }
-    let x = margin + rng.random::<f64>() * (world.width() - 2.0 * margin);
-    let y = margin + rng.random::<f64>() * (world.height() - 2.0 * margin);
+    let [ox, oy] = world.origin();
+    let x = ox + margin + rng.random::<f64>() * (world.width() - 2.0 * margin);
+    let y = oy + margin + rng.random::<f64>() * (world.height() - 2.0 * margin);
     let theta = (rng.random::<f64>() * 2.0 - 1.0) * std::f64::consts::PI;
     Pose::new(x, y, theta)
 }

@@ -42,9 +42,10 @@ pub fn shortest_point_path(
     {
         return None;
     }
+    let [ox, oy] = world.origin();
     let (lo, hi) = (
-        [radius, radius],
-        [world.width() - radius, world.height() - radius],
+        [ox + radius, oy + radius],
+        [ox + world.width() - radius, oy + world.height() - radius],
     );
     // Inscribed polygons: the grown outline's vertices lie on the C-obstacle boundary and
     // the C-obstacle is convex, so their convex hull lies inside it.

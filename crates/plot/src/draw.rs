@@ -127,6 +127,7 @@ fn register_font() {
 
 const OBSTACLE: RGBColor = RGBColor(80, 80, 80);
 const C_OBSTACLE: RGBColor = RGBColor(245, 190, 140);
+const UNKNOWN: RGBColor = RGBColor(190, 190, 190);
 const TREE: RGBColor = RGBColor(150, 175, 225);
 const PATH: RGBColor = RGBColor(215, 40, 40);
 const TRUTH: RGBColor = RGBColor(30, 90, 200);
@@ -257,6 +258,7 @@ impl Figures<'_> {
     fn draw_map<DB: DrawingBackend>(&self, kind: Kind, root: &Area<DB>) -> Result<(), String> {
         let s = &self.scene;
         let (w, h) = (s.world.width(), s.world.height());
+        let [ox, oy] = s.world.origin();
         let title = match kind {
             Kind::Scenario => format!(
                 "{}: obstacles and C-obstacles (inflation {} m)",
@@ -281,7 +283,7 @@ impl Figures<'_> {
                 .margin(15)
                 .x_label_area_size(40)
                 .y_label_area_size(50)
-                .build_cartesian_2d(0.0..w, 0.0..h)
+                .build_cartesian_2d(ox..ox + w, oy..oy + h)
         );
         tri!(
             chart
@@ -317,21 +319,34 @@ impl Figures<'_> {
         Ok(())
     }
 
-    /// The walls, the obstacles and their C-obstacles.
+    /// The walls, the map, the obstacles and their C-obstacles.
     fn draw_room<DB: DrawingBackend>(&self, chart: &mut Map<'_, DB>) -> Result<(), String> {
         let s = &self.scene;
         let (w, h) = (s.world.width(), s.world.height());
+        let [ox, oy] = s.world.origin();
+        let (x1, y1) = (ox + w, oy + h);
         // The wall band: the centre must stay `inflation` from every wall.
         let i = s.inflation;
-        let band = [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)];
+        let band = [(ox, oy), (x1, oy), (x1, y1), (ox, y1)];
         tri!(chart.draw_series(std::iter::once(Polygon::new(
             band.to_vec(),
             C_OBSTACLE.mix(0.6).filled()
         ))));
         tri!(chart.draw_series(std::iter::once(Rectangle::new(
-            [(i, i), (w - i, h - i)],
+            [(ox + i, oy + i), (x1 - i, y1 - i)],
             WHITE.filled()
         ))));
+        if let Some(map) = s.world.map() {
+            let runs = crate::background::runs(map, i, 600);
+            tri!(chart.draw_series(runs.iter().map(|r| {
+                let colour = match r.tone {
+                    crate::background::Tone::Occupied => OBSTACLE,
+                    crate::background::Tone::Unknown => UNKNOWN,
+                    crate::background::Tone::Band | crate::background::Tone::Free => C_OBSTACLE,
+                };
+                Rectangle::new([(r.x[0], r.y[0]), (r.x[1], r.y[1])], colour.filled())
+            })));
+        }
         for o in s.world.obstacles() {
             let grown: Vec<(f64, f64)> = o.outline(i, 96).iter().map(|p| (p[0], p[1])).collect();
             tri!(chart.draw_series(std::iter::once(Polygon::new(grown, C_OBSTACLE.filled()))));
@@ -341,7 +356,7 @@ impl Figures<'_> {
             tri!(chart.draw_series(std::iter::once(Polygon::new(real, OBSTACLE.filled()))));
         }
         tri!(chart.draw_series(std::iter::once(PathElement::new(
-            vec![(0.0, 0.0), (w, 0.0), (w, h), (0.0, h), (0.0, 0.0)],
+            vec![(ox, oy), (x1, oy), (x1, y1), (ox, y1), (ox, oy)],
             BLACK.stroke_width(2)
         ))));
 

@@ -37,6 +37,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod background;
 mod data;
 mod draw;
 

@@ -59,10 +59,36 @@ pub struct DynamicConfig {
     pub tyre_radius_error: (f64, f64),
 }
 
-/// The walls and obstacles as fixed colliders.
+/// A map's blocking cells as one voxel collider in the map's frame. Only cells on the
+/// edge of a blocked region are kept: a body can only reach the inside through them.
+fn map_voxels(map: &geometry::GridObstacles) -> Option<ColliderBuilder> {
+    let g = map.grid();
+    let (cols, rows) = (g.cols() as i64, g.rows() as i64);
+    let blocked = |c: i64, r: i64| {
+        c < 0 || r < 0 || c >= cols || r >= rows || map.blocks(c as usize, r as usize)
+    };
+    let mut keys = Vec::new();
+    for r in 0..rows {
+        for c in 0..cols {
+            let edge = [(1, 0), (-1, 0), (0, 1), (0, -1)]
+                .iter()
+                .any(|&(dc, dr)| !blocked(c + dc, r + dr));
+            if blocked(c, r) && edge {
+                keys.push(IVector::new(c as _, r as _));
+            }
+        }
+    }
+    (!keys.is_empty()).then(|| {
+        let s = g.resolution();
+        ColliderBuilder::voxels(v2(s, s), &keys)
+    })
+}
+
+/// The walls, the map and the obstacles as fixed colliders.
 fn add_statics(physics: &mut PhysicsWorld, world: &World) {
     // Walls: thick slabs just outside the room.
     let (w, h, t) = (world.width(), world.height(), 1.0);
+    let [ox, oy] = world.origin();
     for (cx, cy, hx, hy) in [
         (w / 2.0, -t / 2.0, w / 2.0 + t, t / 2.0),
         (w / 2.0, h + t / 2.0, w / 2.0 + t, t / 2.0),
@@ -70,9 +96,17 @@ fn add_statics(physics: &mut PhysicsWorld, world: &World) {
         (w + t / 2.0, h / 2.0, t / 2.0, h / 2.0 + t),
     ] {
         physics.insert(
-            RigidBodyBuilder::fixed().translation(v2(cx, cy)),
+            RigidBodyBuilder::fixed().translation(v2(ox + cx, oy + cy)),
             ColliderBuilder::cuboid(hx, hy),
         );
+    }
+    if let Some(map) = world.map() {
+        if let Some(collider) = map_voxels(map) {
+            physics.insert(
+                RigidBodyBuilder::fixed().translation(v2(ox, oy)),
+                collider.friction(0.5).restitution(0.0),
+            );
+        }
     }
     for o in world.obstacles() {
         let (body, collider) = match o.kind() {

@@ -1,0 +1,198 @@
+//! Map images: binary (P5) and ASCII (P2) PGM, and 8- or 16-bit PNG in grey, grey with
+//! alpha, RGB or RGBA (palettes are expanded).
+
+use std::path::Path;
+
+use crate::{MAX_CELLS, MapError};
+
+/// A decoded image: each pixel's grey level as a sum of channels over `scale`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Image {
+    /// Pixels across.
+    pub width: usize,
+    /// Pixels down.
+    pub height: usize,
+    /// Per pixel, row by row from the top: the sum of its colour channels.
+    pub level: Vec<u32>,
+    /// What a white pixel's `level` is (channels × maximum value).
+    pub scale: u32,
+    /// The largest value of one channel (255 for 8-bit images).
+    pub max: u32,
+    /// Per pixel, whether it is fully opaque; `None` without an alpha channel.
+    pub opaque: Option<Vec<bool>>,
+}
+
+impl Image {
+    /// Pixel `k`'s shade in [0, 1]: 0 black, 1 white.
+    pub fn shade(&self, k: usize) -> f64 {
+        f64::from(self.level[k]) / f64::from(self.scale)
+    }
+}
+
+/// Decodes a PGM or PNG image; `file` names it in errors.
+///
+/// # Errors
+/// [`MapError`] with key `header`, `pixels` or `png`.
+pub fn decode(bytes: &[u8], file: &Path) -> Result<Image, MapError> {
+    if bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
+        png(bytes, file)
+    } else {
+        pgm(bytes, file)
+    }
+}
+
+fn check_size(width: usize, height: usize, file: &Path, key: &str) -> Result<(), MapError> {
+    if width == 0 || height == 0 {
+        return Err(MapError::new(file, key, format!("{width} × {height} pixels is empty")));
+    }
+    match width.checked_mul(height) {
+        Some(n) if n <= MAX_CELLS => Ok(()),
+        _ => Err(MapError::new(
+            file,
+            key,
+            format!("{width} × {height} pixels is more than the {MAX_CELLS} cells a map may have"),
+        )),
+    }
+}
+
+fn pgm(bytes: &[u8], file: &Path) -> Result<Image, MapError> {
+    let bad = |p: String| MapError::new(file, "header", p);
+    let mut at = 0;
+    let mut fields = [0usize; 3];
+    let magic = token(bytes, &mut at).ok_or_else(|| bad("is not a PGM (P5 or P2) or PNG image".into()))?;
+    let ascii = match magic {
+        b"P5" => false,
+        b"P2" => true,
+        _ => return Err(bad("is not a PGM (P5 or P2) or PNG image".into())),
+    };
+    for (f, name) in fields.iter_mut().zip(["width", "height", "maximum value"]) {
+        let t = token(bytes, &mut at).ok_or_else(|| bad(format!("has no {name}")))?;
+        *f = std::str::from_utf8(t)
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .ok_or_else(|| bad(format!("{name} {:?} is not a whole number", String::from_utf8_lossy(t))))?;
+    }
+    let [width, height, max] = fields;
+    check_size(width, height, file, "header")?;
+    if !(1..=65535).contains(&max) {
+        return Err(bad(format!("maximum value {max} is not in 1..=65535")));
+    }
+    let n = width * height;
+    let pixels = |p: String| MapError::new(file, "pixels", p);
+    let level: Vec<u32> = if ascii {
+        let mut out = Vec::with_capacity(n);
+        while let Some(t) = token(bytes, &mut at) {
+            let v: u32 = std::str::from_utf8(t)
+                .ok()
+                .and_then(|s| s.parse().ok())
+                .filter(|&v| v as usize <= max)
+                .ok_or_else(|| pixels(format!("value {:?} at pixel {} is not in 0..={max}", String::from_utf8_lossy(t), out.len())))?;
+            if out.len() == n {
+                return Err(pixels(format!("more than the {width} × {height} values the header gives")));
+            }
+            out.push(v);
+        }
+        out
+    } else {
+        // One whitespace byte ends the header; the samples follow, big-endian if 16-bit.
+        let start = at + 1;
+        let per = if max < 256 { 1 } else { 2 };
+        let data = bytes.get(start..).unwrap_or(&[]);
+        if data.len() != n * per {
+            return Err(pixels(format!(
+                "{} bytes of samples, but {width} × {height} pixels need {}",
+                data.len(),
+                n * per
+            )));
+        }
+        let out: Vec<u32> = if per == 1 {
+            data.iter().map(|&b| u32::from(b)).collect()
+        } else {
+            data.chunks_exact(2).map(|c| u32::from(u16::from_be_bytes([c[0], c[1]]))).collect()
+        };
+        if let Some(k) = out.iter().position(|&v| v as usize > max) {
+            return Err(pixels(format!("pixel {k} is {} , above the maximum {max}", out[k])));
+        }
+        out
+    };
+    if level.len() != n {
+        return Err(pixels(format!("{} values, but {width} × {height} pixels need {n}", level.len())));
+    }
+    Ok(Image {
+        width,
+        height,
+        level,
+        scale: max as u32,
+        max: max as u32,
+        opaque: None,
+    })
+}
+
+/// The next whitespace-separated token, skipping `#` comments to the end of their line.
+fn token<'a>(bytes: &'a [u8], at: &mut usize) -> Option<&'a [u8]> {
+    loop {
+        while *at < bytes.len() && bytes[*at].is_ascii_whitespace() {
+            *at += 1;
+        }
+        if *at < bytes.len() && bytes[*at] == b'#' {
+            while *at < bytes.len() && bytes[*at] != b'\n' && bytes[*at] != b'\r' {
+                *at += 1;
+            }
+            continue;
+        }
+        break;
+    }
+    let start = *at;
+    while *at < bytes.len() && !bytes[*at].is_ascii_whitespace() {
+        *at += 1;
+    }
+    (*at > start).then(|| &bytes[start..*at])
+}
+
+fn png(bytes: &[u8], file: &Path) -> Result<Image, MapError> {
+    let bad = |e: String| MapError::new(file, "png", e);
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    decoder.set_transformations(png::Transformations::EXPAND);
+    decoder.set_limits(png::Limits { bytes: 8 * MAX_CELLS + (1 << 20) });
+    let mut reader = decoder.read_info().map_err(|e| bad(e.to_string()))?;
+    let info = reader.info();
+    let (width, height) = (info.width as usize, info.height as usize);
+    check_size(width, height, file, "png")?;
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let frame = reader.next_frame(&mut buf).map_err(|e| bad(e.to_string()))?;
+    let (colour, depth) = (frame.color_type, frame.bit_depth);
+    let wide = depth == png::BitDepth::Sixteen;
+    let max: u32 = if wide { 65535 } else { 255 };
+    let channels = colour.samples();
+    let sample = |k: usize| -> u32 {
+        if wide {
+            u32::from(u16::from_be_bytes([buf[2 * k], buf[2 * k + 1]]))
+        } else {
+            u32::from(buf[k])
+        }
+    };
+    let colours = match colour {
+        png::ColorType::Grayscale | png::ColorType::GrayscaleAlpha => 1,
+        png::ColorType::Rgb | png::ColorType::Rgba => 3,
+        png::ColorType::Indexed => return Err(bad("palette was not expanded".into())),
+    };
+    let has_alpha = matches!(colour, png::ColorType::GrayscaleAlpha | png::ColorType::Rgba);
+    let n = width * height;
+    let mut level = Vec::with_capacity(n);
+    let mut opaque = has_alpha.then(|| Vec::with_capacity(n));
+    for p in 0..n {
+        let base = p * channels;
+        level.push((0..colours).map(|c| sample(base + c)).sum());
+        if let Some(o) = opaque.as_mut() {
+            o.push(sample(base + channels - 1) == max);
+        }
+    }
+    Ok(Image {
+        width,
+        height,
+        level,
+        scale: colours as u32 * max,
+        max,
+        opaque,
+    })
+}
