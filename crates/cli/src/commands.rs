@@ -149,7 +149,11 @@ pub fn plan(
     let seed = seed.unwrap_or(s.seed);
     let (out, elapsed) = match plan_scenario(&s, seed) {
         Ok(r) => r,
-        Err(e @ (PlanError::NoPath { .. } | PlanError::TimedOut { .. })) => {
+        Err(
+            e @ (PlanError::NoPath { .. }
+            | PlanError::TimedOut { .. }
+            | PlanError::Unreachable { .. }),
+        ) => {
             return Ok(no_path(&s, &e));
         }
         Err(e) => return Err(e).with_context(|| format!("{}", file.display())),
@@ -347,7 +351,11 @@ pub fn run(
     let seed = seed.unwrap_or(s.seed);
     let (planned, elapsed) = match plan_scenario(&s, seed) {
         Ok(r) => r,
-        Err(e @ (PlanError::NoPath { .. } | PlanError::TimedOut { .. })) => {
+        Err(
+            e @ (PlanError::NoPath { .. }
+            | PlanError::TimedOut { .. }
+            | PlanError::Unreachable { .. }),
+        ) => {
             return Ok(no_path(&s, &e));
         }
         Err(e) => return Err(e).with_context(|| format!("{}", file.display())),

@@ -141,7 +141,7 @@ impl GridObstacles {
     /// Blocks the occupied cells, and the unknown ones unless `unknown_free`, and computes
     /// the distance transform.
     pub fn new(grid: OccupancyGrid, unknown_free: bool) -> Self {
-        let d2 = vertex_transform(&grid, unknown_free);
+        let d2 = crate::transform::vertex_transform(&grid, unknown_free);
         Self {
             grid,
             unknown_free,
@@ -238,7 +238,7 @@ impl GridObstacles {
     }
 }
 
-fn blocks(cell: Cell, unknown_free: bool) -> bool {
+pub(crate) fn blocks(cell: Cell, unknown_free: bool) -> bool {
     match cell {
         Cell::Free => false,
         Cell::Occupied => true,
@@ -246,164 +246,172 @@ fn blocks(cell: Cell, unknown_free: bool) -> bool {
     }
 }
 
-/// Exact squared distances (in half-cells²) from every vertex of the half-cell lattice
-/// to the nearest blocking square; `u32::MAX` when nothing blocks.
-fn vertex_transform(grid: &OccupancyGrid, unknown_free: bool) -> Vec<u32> {
-    let (nx, ny) = (2 * grid.cols + 1, 2 * grid.rows + 1);
-    let mut seed = vec![false; nx * ny];
-    for row in 0..grid.rows {
-        for col in 0..grid.cols {
-            if blocks(grid.cell(col, row), unknown_free) {
-                for dj in 0..=2 {
-                    let base = (2 * row + dj) * nx + 2 * col;
-                    seed[base..base + 3].fill(true);
-                }
-            }
+/// Per cell, whether some point of it may be a free disk centre: its upper bound on the
+/// distance to the squares, and to the map's edge, reaches `radius`.
+fn open_cells(obstacles: &GridObstacles, radius: f64) -> Vec<bool> {
+    let g = obstacles.grid();
+    let (cols, rows, s) = (g.cols, g.rows, g.resolution);
+    let (width, height) = (cols as f64 * s, rows as f64 * s);
+    let half = s * std::f64::consts::FRAC_1_SQRT_2;
+    // In squared half-cells, so that no square root is taken per vertex: the cell's
+    // farthest of its nine lattice points, plus a quarter diagonal, must reach `radius`.
+    let need = ((radius - s * std::f64::consts::SQRT_2 / 4.0) / (0.5 * s)).max(0.0);
+    let need2 = (need * need).ceil().min(f64::from(u32::MAX)) as u32;
+    let nx = 2 * cols + 1;
+    let wall_x: Vec<f64> = (0..cols)
+        .map(|c| {
+            let cx = (c as f64 + 0.5) * s;
+            cx.min(width - cx) + half
+        })
+        .collect();
+    let mut open = vec![false; cols * rows];
+    let mut column_max = vec![0u32; nx];
+    for (r, out) in open.chunks_exact_mut(cols).enumerate() {
+        let cy = (r as f64 + 0.5) * s;
+        let wall_y = cy.min(height - cy) + half;
+        let lattice = |dj: usize| &obstacles.d2[(2 * r + dj) * nx..(2 * r + dj + 1) * nx];
+        for (((m, a), b), c) in column_max
+            .iter_mut()
+            .zip(lattice(0))
+            .zip(lattice(1))
+            .zip(lattice(2))
+        {
+            *m = (*a).max(*b).max(*c);
+        }
+        for (c, o) in out.iter_mut().enumerate() {
+            let far = column_max[2 * c]
+                .max(column_max[2 * c + 1])
+                .max(column_max[2 * c + 2]);
+            *o = far >= need2 && wall_x[c].min(wall_y) >= radius;
         }
     }
-    // Along x: the distance to the nearest seed in the row, by two sweeps.
-    let mut d2 = vec![u32::MAX; nx * ny];
-    for j in 0..ny {
-        let (seeds, out) = (&seed[j * nx..(j + 1) * nx], &mut d2[j * nx..(j + 1) * nx]);
-        let mut last: Option<usize> = None;
-        for q in 0..nx {
-            if seeds[q] {
-                last = Some(q);
-            }
-            if let Some(p) = last {
-                out[q] = ((q - p) * (q - p)) as u32;
-            }
-        }
-        last = None;
-        for q in (0..nx).rev() {
-            if seeds[q] {
-                last = Some(q);
-            }
-            if let Some(p) = last {
-                out[q] = out[q].min(((p - q) * (p - q)) as u32);
-            }
-        }
-    }
-    drop(seed);
-    // Along y: the lower envelope of parabolas through each column.
-    let mut line = Vec::with_capacity(ny);
-    let mut out = vec![0.0; ny];
-    let mut scratch = Envelope::default();
-    for i in 0..nx {
-        line.clear();
-        line.extend((0..ny).map(|j| match d2[j * nx + i] {
-            u32::MAX => INF,
-            d => f64::from(d),
-        }));
-        scratch.transform(&line, &mut out);
-        for (j, d) in out.iter().enumerate() {
-            d2[j * nx + i] = if *d >= INF { u32::MAX } else { *d as u32 };
-        }
-    }
-    d2
-}
-
-/// No seed in a line: larger than any squared distance on a grid of [`MAX_CELLS`].
-const INF: f64 = 1e30;
-
-/// Scratch space of the one-dimensional transform: the lower envelope of the parabolas
-/// `(q − p)² + f(p)`.
-#[derive(Debug, Default)]
-struct Envelope {
-    apex: Vec<usize>,
-    bound: Vec<f64>,
-}
-
-impl Envelope {
-    fn transform(&mut self, f: &[f64], out: &mut [f64]) {
-        let n = f.len();
-        let finite: Vec<usize> = (0..n).filter(|&q| f[q] < INF).collect();
-        if finite.is_empty() {
-            out.copy_from_slice(f);
-            return;
-        }
-        self.apex.clear();
-        self.bound.clear();
-        self.apex.push(finite[0]);
-        self.bound.push(f64::NEG_INFINITY);
-        for &q in &finite[1..] {
-            loop {
-                let p = *self.apex.last().expect("never emptied below one");
-                let s = ((f[q] + (q * q) as f64) - (f[p] + (p * p) as f64)) / (2.0 * (q - p) as f64);
-                if s <= *self.bound.last().expect("as apex") && self.apex.len() > 1 {
-                    self.apex.pop();
-                    self.bound.pop();
-                } else {
-                    self.apex.push(q);
-                    self.bound.push(s);
-                    break;
-                }
-            }
-        }
-        let mut k = 0;
-        for (q, o) in out.iter_mut().enumerate() {
-            while k + 1 < self.apex.len() && self.bound[k + 1] < q as f64 {
-                k += 1;
-            }
-            let p = self.apex[k];
-            let d = q as f64 - p as f64;
-            *o = d * d + f[p];
-        }
-    }
+    open
 }
 
 /// Connected components of the cells a disk may occupy, 8-connected.
 #[derive(Debug)]
 pub struct Components {
     cols: usize,
+    rows: usize,
+    resolution: f64,
+    origin: [f64; 2],
     labels: Vec<u32>,
+    /// Per label, the cells it spans: `[col_min, row_min, col_max, row_max]`.
+    boxes: Vec<[usize; 4]>,
 }
 
 /// Label of a cell no disk centre can occupy.
 const NONE: u32 = u32::MAX;
 
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        // Path halving keeps the trees flat.
+        parent[x as usize] = parent[parent[x as usize] as usize];
+        x = parent[x as usize];
+    }
+    x
+}
+
+fn union(parent: &mut [u32], a: u32, b: u32) {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    // The smaller root wins: labels then follow the scan order, whatever the merges.
+    if ra != rb {
+        let (lo, hi) = (ra.min(rb), ra.max(rb));
+        parent[hi as usize] = lo;
+    }
+}
+
 impl Components {
+    /// Labels by runs: each row's maximal runs of open cells, joined to the runs of the
+    /// row below that they touch (corners included) with a union–find; a few passes over
+    /// memory in order instead of a flood fill's random walk.
     fn label(obstacles: &GridObstacles, radius: f64) -> Self {
         let g = obstacles.grid();
         let (cols, rows) = (g.cols, g.rows);
-        let width = cols as f64 * g.resolution;
-        let height = rows as f64 * g.resolution;
-        let half = g.resolution * std::f64::consts::FRAC_1_SQRT_2;
-        let open = |c: usize, r: usize| {
-            // The walls at the map's edge bound the cell's best point too.
-            let cx = (c as f64 + 0.5) * g.resolution;
-            let cy = (r as f64 + 0.5) * g.resolution;
-            let wall = cx.min(width - cx).min(cy).min(height - cy) + half;
-            obstacles.cell_upper(c, r) >= radius && wall >= radius
-        };
-        let mut labels = vec![NONE; cols * rows];
-        let mut stack = Vec::new();
-        let mut next = 0;
-        for start in 0..cols * rows {
-            if labels[start] != NONE || !open(start % cols, start / cols) {
-                continue;
-            }
-            labels[start] = next;
-            stack.push(start);
-            while let Some(k) = stack.pop() {
-                let (c, r) = (k % cols, k / cols);
-                for dr in -1i64..=1 {
-                    for dc in -1i64..=1 {
-                        let (nc, nr) = (c as i64 + dc, r as i64 + dr);
-                        if nc < 0 || nr < 0 || nc >= cols as i64 || nr >= rows as i64 {
-                            continue;
-                        }
-                        let n = nr as usize * cols + nc as usize;
-                        if labels[n] == NONE && open(nc as usize, nr as usize) {
-                            labels[n] = next;
-                            stack.push(n);
-                        }
+        let open = open_cells(obstacles, radius);
+        // (row, first col, last col) per run; runs of a row are consecutive.
+        let mut runs: Vec<(usize, usize, usize)> = Vec::new();
+        let mut row_start = Vec::with_capacity(rows + 1);
+        for (r, line) in open.chunks_exact(cols).enumerate() {
+            row_start.push(runs.len());
+            let mut c = 0;
+            while c < cols {
+                if line[c] {
+                    let c0 = c;
+                    while c < cols && line[c] {
+                        c += 1;
                     }
+                    runs.push((r, c0, c - 1));
+                } else {
+                    c += 1;
                 }
             }
-            next += 1;
         }
-        Self { cols, labels }
+        row_start.push(runs.len());
+        let mut parent: Vec<u32> = (0..runs.len() as u32).collect();
+        for r in 1..rows {
+            let (below, here) = (
+                row_start[r - 1]..row_start[r],
+                row_start[r]..row_start[r + 1],
+            );
+            let mut k = below.start;
+            for h in here {
+                let (_, a0, a1) = runs[h];
+                // Skip runs below that end before this one (with its corner) begins.
+                while k < below.end && runs[k].2 + 1 < a0 {
+                    k += 1;
+                }
+                let mut m = k;
+                while m < below.end && runs[m].1 <= a1 + 1 {
+                    union(&mut parent, h as u32, m as u32);
+                    m += 1;
+                }
+            }
+        }
+        let mut labels = vec![NONE; cols * rows];
+        let mut label_of_root = vec![NONE; runs.len()];
+        let mut boxes: Vec<[usize; 4]> = Vec::new();
+        for (k, &(r, c0, c1)) in runs.iter().enumerate() {
+            let root = find(&mut parent, k as u32) as usize;
+            if label_of_root[root] == NONE {
+                label_of_root[root] = boxes.len() as u32;
+                boxes.push([c0, r, c1, r]);
+            }
+            let l = label_of_root[root];
+            let b = &mut boxes[l as usize];
+            *b = [b[0].min(c0), b[1].min(r), b[2].max(c1), b[3].max(r)];
+            labels[r * cols + c0..=r * cols + c1].fill(l);
+        }
+        Self {
+            cols,
+            rows,
+            resolution: g.resolution,
+            origin: g.origin,
+            labels,
+            boxes,
+        }
+    }
+
+    /// The component of the cell holding (x, y); `None` off the grid or where no disk
+    /// centre fits.
+    pub fn at(&self, x: f64, y: f64) -> Option<u32> {
+        let u = ((x - self.origin[0]) / self.resolution).floor();
+        let w = ((y - self.origin[1]) / self.resolution).floor();
+        if u >= 0.0 && w >= 0.0 && u < self.cols as f64 && w < self.rows as f64 {
+            self.of(u as usize, w as usize)
+        } else {
+            None
+        }
+    }
+
+    /// The rectangle `([x0, y0], [x1, y1])` (m) holding every cell of component `label`.
+    pub fn extent(&self, label: u32) -> ([f64; 2], [f64; 2]) {
+        let [c0, r0, c1, r1] = self.boxes[label as usize];
+        let (o, s) = (self.origin, self.resolution);
+        (
+            [o[0] + c0 as f64 * s, o[1] + r0 as f64 * s],
+            [o[0] + (c1 + 1) as f64 * s, o[1] + (r1 + 1) as f64 * s],
+        )
     }
 
     /// The component of cell (col, row); `None` when no disk centre fits in it.
@@ -469,7 +477,10 @@ mod tests {
         cells[55] = Cell::Unknown;
         let g = OccupancyGrid::new(10, 10, 0.1, [0.0, 0.0], cells).unwrap();
         assert!(GridObstacles::new(g.clone(), false).distance(0.52, 0.53) < 0.0);
-        assert_eq!(GridObstacles::new(g, true).distance(0.55, 0.55), f64::INFINITY);
+        assert_eq!(
+            GridObstacles::new(g, true).distance(0.55, 0.55),
+            f64::INFINITY
+        );
     }
 
     #[test]
@@ -525,6 +536,49 @@ mod tests {
                     prop_assert!(truth - bound < 0.05, "bound {bound}, truth {truth}");
                 } else if truth == 0.0 {
                     prop_assert!(bound <= 1e-12);
+                }
+            }
+        }
+
+        /// The run-based labels split the open cells exactly as a flood fill over their
+        /// eight neighbours does.
+        #[test]
+        fn components_match_a_flood_fill((g, _, _) in random_grid(), r in 0.0f64..0.12) {
+            let o = GridObstacles::new(g, false);
+            let c = o.components(r);
+            let (cols, rows) = (o.grid().cols(), o.grid().rows());
+            let open = open_cells(&o, r);
+            let mut flood = vec![usize::MAX; cols * rows];
+            for seed in 0..cols * rows {
+                if !open[seed] || flood[seed] != usize::MAX {
+                    continue;
+                }
+                let mut stack = vec![seed];
+                flood[seed] = seed;
+                while let Some(k) = stack.pop() {
+                    let (x, y) = ((k % cols) as i64, (k / cols) as i64);
+                    for (dx, dy) in (-1..=1).flat_map(|a| (-1..=1).map(move |b| (a, b))) {
+                        let (nx, ny) = (x + dx, y + dy);
+                        if nx < 0 || ny < 0 || nx >= cols as i64 || ny >= rows as i64 {
+                            continue;
+                        }
+                        let n = ny as usize * cols + nx as usize;
+                        if open[n] && flood[n] == usize::MAX {
+                            flood[n] = seed;
+                            stack.push(n);
+                        }
+                    }
+                }
+            }
+            for a in 0..cols * rows {
+                prop_assert_eq!(c.of(a % cols, a / cols).is_some(), open[a]);
+                for b in (a + 1..cols * rows).step_by(7) {
+                    if open[a] && open[b] {
+                        prop_assert_eq!(
+                            c.of(a % cols, a / cols) == c.of(b % cols, b / cols),
+                            flood[a] == flood[b]
+                        );
+                    }
                 }
             }
         }

@@ -24,8 +24,28 @@ mod tree;
 
 pub use tree::{Edge, Planned, TreeNode};
 
-use geometry::World;
+use std::sync::Arc;
+
+use geometry::{Components, World};
 use model::{Pose, Robot};
+
+/// The connected part of a map's free space holding the start (and the goal).
+#[derive(Debug, Clone)]
+pub struct Region {
+    components: Arc<Components>,
+    label: u32,
+    /// Lower-left corner of the rectangle that holds it (m).
+    pub low: [f64; 2],
+    /// Upper-right corner (m).
+    pub high: [f64; 2],
+}
+
+impl Region {
+    /// True when (x, y) may lie in this part of the free space (its cell does).
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        self.components.at(x, y) == Some(self.label)
+    }
+}
 
 /// A validated planning problem: the room, the robot, and start and goal poses whose
 /// positions lie in C_free (the room shrunk and the obstacles grown by the inflation).
@@ -75,6 +95,15 @@ pub enum PlanError {
         near: String,
         /// Inflation radius (m).
         inflation: f64,
+    },
+    /// On a map, start and goal lie in different connected parts of the free space.
+    #[error(
+        "no path: the start and the goal lie in different connected parts of the map's free \
+         space for a disk of radius {radius} m"
+    )]
+    Unreachable {
+        /// The disk's radius (m).
+        radius: f64,
     },
     /// A configuration field cannot be used.
     #[error("planner configuration: {field} {problem}")]
@@ -231,6 +260,34 @@ impl<'w> Problem<'w> {
     /// Goal pose.
     pub fn goal(&self) -> Pose {
         self.goal
+    }
+
+    /// On a map, the part of the free space the start lies in: where samples are worth
+    /// drawing. `None` on a world without a map.
+    ///
+    /// # Errors
+    /// [`PlanError::Unreachable`] when the goal lies in another part: a grid flood fill,
+    /// run once per map and radius, over every cell a disk centre could occupy. It only
+    /// ever over-approximates C_free, so it never refuses a solvable problem.
+    pub fn region(&self) -> Result<Option<Region>, PlanError> {
+        let Some(map) = self.world.map() else {
+            return Ok(None);
+        };
+        let radius = self.radius();
+        let components = map.components(radius);
+        let (s, g) = (self.start, self.goal);
+        match (components.at(s.x, s.y), components.at(g.x, g.y)) {
+            (Some(a), Some(b)) if a == b => {
+                let (low, high) = components.extent(a);
+                Ok(Some(Region {
+                    components,
+                    label: a,
+                    low,
+                    high,
+                }))
+            }
+            _ => Err(PlanError::Unreachable { radius }),
+        }
     }
 
     /// The inflation radius: the disk that must stay clear of everything.

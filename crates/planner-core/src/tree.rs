@@ -51,7 +51,9 @@ pub struct TreeNode {
     pub parent: Option<usize>,
     /// How the parent reached it.
     pub edge: Edge,
-    /// Length of the edge from the parent (m): the path-cost of the edge.
+    /// The edge's cost from the parent, in metres of driving time: its length, plus ρ
+    /// for every radian the steered planners turn in place (turning at ω_max = v_max / ρ
+    /// takes as long as driving ρ). For every other edge, its length (m).
     pub length: f64,
 }
 
@@ -104,9 +106,18 @@ fn join_motions(from: Pose, node: &TreeNode, robot: &Robot, out: &mut Vec<Motion
 }
 
 impl Planned {
-    /// Length of the path along the tree's edges (m).
+    /// Length of the path along the tree's edges (m); turns in place add nothing.
     pub fn path_length(&self) -> f64 {
-        self.path_nodes.iter().map(|&i| self.tree[i].length).sum()
+        self.path_nodes
+            .iter()
+            .map(|&i| {
+                let node = &self.tree[i];
+                match &node.edge {
+                    Edge::Root | Edge::Join => node.length,
+                    edge => model::length(edge.planned_motions()),
+                }
+            })
+            .sum()
     }
 
     /// The path as the motions a robot drives, from the root's pose. The join to the goal

@@ -255,12 +255,10 @@ fn grid_distances(
     let mut open = Vec::with_capacity((nx * ny) as usize);
     for j in 0..ny {
         deadline.check(0)?;
-        open.extend(
-            (0..nx).map(|i| {
-                let (x, y) = (ox + i as f64 * cell, oy + j as f64 * cell);
-                world.clearance(x, y, radius) > -half_diag
-            }),
-        );
+        open.extend((0..nx).map(|i| {
+            let (x, y) = (ox + i as f64 * cell, oy + j as f64 * cell);
+            world.clearance(x, y, radius) > -half_diag
+        }));
     }
     let mut dist = vec![f64::INFINITY; (nx * ny) as usize];
     let gi = (((goal.x - ox) / cell).round() as i32).clamp(0, nx - 1);
@@ -319,6 +317,7 @@ fn grid_distances(
 pub fn plan(problem: &Problem<'_>, config: &LatticeConfig) -> Result<Planned, PlanError> {
     let deadline = Deadline::start(config.time_limit);
     config.validate()?;
+    problem.region()?;
     let lattice = Lattice::new(problem, *config, &deadline)?;
     let mut expansions = 0usize;
     let out_of_time = std::cell::Cell::new(false);

@@ -28,6 +28,8 @@ pub fn report<R: Rng + ?Sized>(
 ) -> Result<Planned, PlanError> {
     let deadline = Deadline::start(config.time_limit);
     config.validate()?;
+    // The report samples the whole room; on a map only the connectivity check applies.
+    problem.region()?;
     let world = problem.world();
     let radius = problem.radius();
     let goal = problem.goal();

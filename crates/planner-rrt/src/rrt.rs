@@ -5,7 +5,7 @@
 use planner_core::{Deadline, Edge, PlanError, Planned, Problem, TreeNode};
 use rand::Rng;
 
-use crate::steer::{Extension, connect, extend};
+use crate::steer::{Extension, Sampler, connect, extend};
 use crate::{KdTree, SteeredConfig, extract};
 
 /// Grows the tree until a node connects to the goal pose, then extracts the path with A*.
@@ -20,6 +20,7 @@ pub fn rrt<R: Rng + ?Sized>(
 ) -> Result<Planned, PlanError> {
     let deadline = Deadline::start(config.time_limit);
     config.validate()?;
+    let sampler = Sampler::new(problem)?;
     let world = problem.world();
     let radius = problem.robot().inflation;
     let (start, goal) = (problem.start(), problem.goal());
@@ -28,7 +29,7 @@ pub fn rrt<R: Rng + ?Sized>(
     let mut index = KdTree::new();
     index.insert([start.x, start.y], 0);
     if let Some(segs) = connect(world, radius, rho, start, goal) {
-        let l = model::length(&segs);
+        let l = crate::steer::cost(&segs, config.rho);
         tree.push(TreeNode {
             pose: goal,
             parent: Some(0),
@@ -44,7 +45,7 @@ pub fn rrt<R: Rng + ?Sized>(
             segs,
             length: l,
             end,
-        }) = extend(problem, config, &tree, &index, rng)
+        }) = extend(problem, config, &tree, &index, &sampler, rng)
         else {
             continue;
         };
@@ -57,7 +58,7 @@ pub fn rrt<R: Rng + ?Sized>(
         });
         index.insert([end.x, end.y], new);
         if let Some(segs) = connect(world, radius, rho, end, goal) {
-            let l = model::length(&segs);
+            let l = crate::steer::cost(&segs, config.rho);
             tree.push(TreeNode {
                 pose: goal,
                 parent: Some(new),

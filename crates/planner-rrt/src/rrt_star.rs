@@ -11,7 +11,7 @@ use model::{Dubins, Motion, Pose};
 use planner_core::{Deadline, Edge, PlanError, Planned, Problem, TreeNode};
 use rand::Rng;
 
-use crate::steer::{Extension, connect, extend};
+use crate::steer::{Extension, Sampler, connect, extend};
 use crate::{KdTree, SteeredConfig, extract};
 
 /// Grows and rewires until `star_iterations` (or the time budget) run out, then extracts
@@ -28,6 +28,7 @@ pub fn rrt_star<R: Rng + ?Sized>(
     let deadline = Deadline::start(config.time_limit);
     let started = deadline.started();
     config.validate()?;
+    let sampler = Sampler::new(problem)?;
     let world = problem.world();
     let radius = problem.radius();
     let (start, goal) = (problem.start(), problem.goal());
@@ -37,12 +38,15 @@ pub fn rrt_star<R: Rng + ?Sized>(
     let mut goal_edges: Vec<(usize, Vec<Motion>, f64)> = Vec::new();
     let mut first_solution = f64::NAN;
     if let Some(segs) = connect(world, radius, config.rho, start, goal) {
-        let l = model::length(&segs);
+        let l = crate::steer::cost(&segs, config.rho);
         goal_edges.push((0, segs, l));
         first_solution = deadline.elapsed();
     }
     let (mut iterations, mut improving) = (0, 0);
-    let gamma = 2.5 * (world.width() * world.height() / std::f64::consts::PI).sqrt();
+    // RRT*'s radius scales with the free space's measure: the room, or on a map the
+    // rectangle of the start's region.
+    let area = sampler.area().unwrap_or(world.width() * world.height());
+    let gamma = 2.5 * (area / std::f64::consts::PI).sqrt();
     loop {
         // The improvement budget counts from the first solution; until then the search is
         // bounded as `rrt`'s is.
@@ -61,7 +65,7 @@ pub fn rrt_star<R: Rng + ?Sized>(
         }
         iterations += 1;
         improving += usize::from(solved);
-        let Some(ext) = extend(problem, config, &star.tree, &star.index, rng) else {
+        let Some(ext) = extend(problem, config, &star.tree, &star.index, &sampler, rng) else {
             continue;
         };
         // Neighbours within the shrinking RRT* radius (in the plane; Dubins cost ≥ it).
@@ -73,7 +77,7 @@ pub fn rrt_star<R: Rng + ?Sized>(
         let new = star.add(end, p, s, c);
         star.rewire(new, &neighbours);
         if let Some(s) = connect(world, radius, config.rho, end, goal) {
-            let l = model::length(&s);
+            let l = crate::steer::cost(&s, config.rho);
             goal_edges.push((new, s, l));
             if first_solution.is_nan() {
                 first_solution = deadline.elapsed();
@@ -159,7 +163,7 @@ impl<'w> Star<'w> {
     /// Adds a node at `end` hanging from `parent` by `curve`, at cost `cost`.
     fn add(&mut self, end: Pose, parent: usize, curve: Vec<Motion>, cost: f64) -> usize {
         let new = self.tree.len();
-        let edge_len = model::length(&curve);
+        let edge_len = crate::steer::cost(&curve, self.rho);
         self.tree.push(TreeNode {
             pose: end,
             parent: Some(parent),

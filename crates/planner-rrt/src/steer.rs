@@ -11,8 +11,8 @@
 //! parent, new node to neighbour when rewiring — never a symmetric stand-in.
 
 use geometry::World;
-use model::{Dubins, Motion, Pose, integrate};
-use planner_core::{Problem, TreeNode};
+use model::{Command, Dubins, Motion, Pose, integrate};
+use planner_core::{PlanError, Problem, Region, TreeNode};
 use rand::{Rng, RngExt};
 
 use crate::{KdTree, SteeredConfig};
@@ -60,18 +60,106 @@ fn free_prefix(
     out
 }
 
-fn sample<R: Rng + ?Sized>(rng: &mut R, world: &World, margin: f64, goal: Pose, bias: f64) -> Pose {
-    if rng.random_bool(bias) {
-        return goal;
-    }
-    let [ox, oy] = world.origin();
-    let x = ox + margin + rng.random::<f64>() * (world.width() - 2.0 * margin);
-    let y = oy + margin + rng.random::<f64>() * (world.height() - 2.0 * margin);
-    let theta = (rng.random::<f64>() * 2.0 - 1.0) * std::f64::consts::PI;
-    Pose::new(x, y, theta)
+/// Where [`extend`] draws its samples: the room, or on a map the rectangle of the start's
+/// part of the free space, rejecting samples outside that part.
+pub(crate) struct Sampler {
+    low: [f64; 2],
+    high: [f64; 2],
+    region: Option<Region>,
 }
 
-/// Dubins curve from `from` to `to` if it is collision-free.
+/// Draws before a map sampler settles for a sample outside the start's region.
+const REJECTIONS: usize = 64;
+
+impl Sampler {
+    pub(crate) fn new(problem: &Problem<'_>) -> Result<Self, PlanError> {
+        let world = problem.world();
+        let m = problem.radius();
+        let [ox, oy] = world.origin();
+        let (low, high) = (
+            [ox + m, oy + m],
+            [ox + world.width() - m, oy + world.height() - m],
+        );
+        Ok(match problem.region()? {
+            None => Self {
+                low,
+                high,
+                region: None,
+            },
+            Some(r) => Self {
+                low: [low[0].max(r.low[0]), low[1].max(r.low[1])],
+                high: [high[0].min(r.high[0]), high[1].min(r.high[1])],
+                region: Some(r),
+            },
+        })
+    }
+
+    /// The sampled rectangle's area on a map; `None` in a room.
+    pub(crate) fn area(&self) -> Option<f64> {
+        self.region
+            .as_ref()
+            .map(|_| (self.high[0] - self.low[0]) * (self.high[1] - self.low[1]))
+    }
+
+    fn sample<R: Rng + ?Sized>(&self, rng: &mut R, goal: Pose, bias: f64) -> Pose {
+        if rng.random_bool(bias) {
+            return goal;
+        }
+        let mut draw = || {
+            let x = self.low[0] + rng.random::<f64>() * (self.high[0] - self.low[0]);
+            let y = self.low[1] + rng.random::<f64>() * (self.high[1] - self.low[1]);
+            let theta = (rng.random::<f64>() * 2.0 - 1.0) * std::f64::consts::PI;
+            Pose::new(x, y, theta)
+        };
+        let mut q = draw();
+        if let Some(region) = &self.region {
+            for _ in 0..REJECTIONS {
+                if region.contains(q.x, q.y) {
+                    break;
+                }
+                q = draw();
+            }
+        }
+        q
+    }
+}
+
+/// The cost of `motions` in metres of driving time: their length, plus ρ for every
+/// radian turned in place (turning at ω_max = v_max / ρ takes as long as driving ρ).
+pub(crate) fn cost(motions: &[Motion], rho: f64) -> f64 {
+    motions
+        .iter()
+        .map(|m| {
+            if m.command.v == 0.0 {
+                rho * (m.command.omega * m.duration).abs()
+            } else {
+                (m.command.v * m.duration).abs()
+            }
+        })
+        .sum()
+}
+
+/// A turn in place to face `to`, then a straight drive of at most `reach` metres towards
+/// it, in the unit-speed form of Dubins curves (a turn of φ rad lasts φ s at 1 rad/s).
+pub(crate) fn turn_and_drive(from: Pose, to: [f64; 2], reach: f64) -> Vec<Motion> {
+    let (dx, dy) = (to[0] - from.x, to[1] - from.y);
+    let mut out = Vec::with_capacity(2);
+    let turn = model::wrap_angle(dy.atan2(dx) - from.theta);
+    if turn != 0.0 {
+        out.push(Motion::new(
+            Command::new(0.0, 1.0f64.copysign(turn)),
+            turn.abs(),
+        ));
+    }
+    let d = dx.hypot(dy).min(reach);
+    if d > 0.0 {
+        out.push(Motion::new(Command::new(1.0, 0.0), d));
+    }
+    out
+}
+
+/// The cheaper collision-free way from `from` to the pose `to`: the shortest Dubins
+/// curve, or turning in place to face `to`, driving straight and turning to its heading.
 pub(crate) fn connect(
     world: &World,
     radius: f64,
@@ -79,9 +167,22 @@ pub(crate) fn connect(
     from: Pose,
     to: Pose,
 ) -> Option<Vec<Motion>> {
-    let d = Dubins::shortest(from, to, rho)?;
-    let segs: Vec<Motion> = d.motions().collect();
-    world.motions_free(from, &segs, radius).map(|_| segs)
+    let dubins: Option<Vec<Motion>> =
+        Dubins::shortest(from, to, rho).map(|d| d.motions().collect());
+    let mut turning = turn_and_drive(from, [to.x, to.y], f64::INFINITY);
+    let facing = model::drive(from, &turning).theta;
+    let last = model::wrap_angle(to.theta - facing);
+    if last != 0.0 {
+        turning.push(Motion::new(
+            Command::new(0.0, 1.0f64.copysign(last)),
+            last.abs(),
+        ));
+    }
+    let mut options: Vec<Vec<Motion>> = dubins.into_iter().chain([turning]).collect();
+    options.sort_by(|a, b| cost(a, rho).total_cmp(&cost(b, rho)));
+    options
+        .into_iter()
+        .find(|segs| world.motions_free(from, segs, radius).is_some())
 }
 
 /// One accepted extension of a steered tree.
@@ -100,20 +201,25 @@ pub(crate) fn extend<R: Rng + ?Sized>(
     config: &SteeredConfig,
     tree: &[TreeNode],
     index: &KdTree,
+    sampler: &Sampler,
     rng: &mut R,
 ) -> Option<Extension> {
     let world = problem.world();
     let radius = problem.robot().inflation;
-    let q = sample(rng, world, radius, problem.goal(), config.goal_bias);
+    let q = sampler.sample(rng, problem.goal(), config.goal_bias);
     let (near, _) = index.nearest([q.x, q.y]).expect("the tree holds its root");
     let from = tree[near].pose;
-    let d = Dubins::shortest(from, q, config.rho)?;
-    let wanted = d.truncated(config.extend);
-    let segs = free_prefix(world, radius, from, &wanted, MARGIN);
-    let l = model::length(&segs);
-    if l < MIN_EXTENSION {
-        return None;
-    }
+    // The Dubins curve first, as a car would steer; when it is blocked at once (a node
+    // facing a wall, a dead end), the base turns in place towards the sample and drives.
+    let rho = config.rho;
+    let dubins = Dubins::shortest(from, q, rho).map(|d| d.truncated(config.extend));
+    let turning = turn_and_drive(from, [q.x, q.y], config.extend);
+    let segs = dubins
+        .iter()
+        .chain([&turning])
+        .map(|wanted| free_prefix(world, radius, from, wanted, MARGIN))
+        .find(|segs| model::length(segs) >= MIN_EXTENSION)?;
+    let l = cost(&segs, rho);
     let end = model::drive(from, &segs);
     let dup2 = config.duplicate_distance * config.duplicate_distance;
     if index

@@ -27,7 +27,7 @@
 pub mod smooth;
 
 pub use control::Tracker;
-pub use geometry::{Obstacle, World};
+pub use geometry::{Cell, GridObstacles, Obstacle, OccupancyGrid, World};
 pub use model::{Command, Motion, Path, Pose, Robot};
 pub use planner_core::{Edge, PlanError, Planned, Problem, TreeNode};
 pub use planner_lattice::LatticeConfig;

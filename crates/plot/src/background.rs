@@ -43,7 +43,8 @@ pub(crate) fn runs(map: &GridObstacles, inflation: f64, pixels: usize) -> Vec<Ru
                         && t != Tone::Free
                     {
                         let x1 = (ox + i as f64 * side).min(ox + g.cols() as f64 * g.resolution());
-                        let y1 = (oy + (j + 1) as f64 * side).min(oy + g.rows() as f64 * g.resolution());
+                        let y1 =
+                            (oy + (j + 1) as f64 * side).min(oy + g.rows() as f64 * g.resolution());
                         out.push(Run {
                             tone: t,
                             x: [ox + start as f64 * side, x1],
@@ -100,7 +101,10 @@ mod tests {
         assert_eq!(row0[0].tone, Tone::Unknown);
         let wall = row0.iter().find(|r| r.tone == Tone::Occupied).unwrap();
         assert!((wall.x[0] - 3.0).abs() < 1e-12 && (wall.x[1] - 3.1).abs() < 1e-12);
-        assert!(row0.iter().any(|r| r.tone == Tone::Band && (r.x[1] - 3.0).abs() < 1e-12));
+        assert!(
+            row0.iter()
+                .any(|r| r.tone == Tone::Band && (r.x[1] - 3.0).abs() < 1e-12)
+        );
         // Coarser than the grid: one block per 4 cells, the wall still shows.
         let coarse = super::runs(&m, 0.25, 10);
         assert!(coarse.iter().any(|r| r.tone == Tone::Occupied));

@@ -43,7 +43,11 @@ pub fn decode(bytes: &[u8], file: &Path) -> Result<Image, MapError> {
 
 fn check_size(width: usize, height: usize, file: &Path, key: &str) -> Result<(), MapError> {
     if width == 0 || height == 0 {
-        return Err(MapError::new(file, key, format!("{width} × {height} pixels is empty")));
+        return Err(MapError::new(
+            file,
+            key,
+            format!("{width} × {height} pixels is empty"),
+        ));
     }
     match width.checked_mul(height) {
         Some(n) if n <= MAX_CELLS => Ok(()),
@@ -59,7 +63,8 @@ fn pgm(bytes: &[u8], file: &Path) -> Result<Image, MapError> {
     let bad = |p: String| MapError::new(file, "header", p);
     let mut at = 0;
     let mut fields = [0usize; 3];
-    let magic = token(bytes, &mut at).ok_or_else(|| bad("is not a PGM (P5 or P2) or PNG image".into()))?;
+    let magic =
+        token(bytes, &mut at).ok_or_else(|| bad("is not a PGM (P5 or P2) or PNG image".into()))?;
     let ascii = match magic {
         b"P5" => false,
         b"P2" => true,
@@ -70,7 +75,12 @@ fn pgm(bytes: &[u8], file: &Path) -> Result<Image, MapError> {
         *f = std::str::from_utf8(t)
             .ok()
             .and_then(|s| s.parse().ok())
-            .ok_or_else(|| bad(format!("{name} {:?} is not a whole number", String::from_utf8_lossy(t))))?;
+            .ok_or_else(|| {
+                bad(format!(
+                    "{name} {:?} is not a whole number",
+                    String::from_utf8_lossy(t)
+                ))
+            })?;
     }
     let [width, height, max] = fields;
     check_size(width, height, file, "header")?;
@@ -86,9 +96,17 @@ fn pgm(bytes: &[u8], file: &Path) -> Result<Image, MapError> {
                 .ok()
                 .and_then(|s| s.parse().ok())
                 .filter(|&v| v as usize <= max)
-                .ok_or_else(|| pixels(format!("value {:?} at pixel {} is not in 0..={max}", String::from_utf8_lossy(t), out.len())))?;
+                .ok_or_else(|| {
+                    pixels(format!(
+                        "value {:?} at pixel {} is not in 0..={max}",
+                        String::from_utf8_lossy(t),
+                        out.len()
+                    ))
+                })?;
             if out.len() == n {
-                return Err(pixels(format!("more than the {width} × {height} values the header gives")));
+                return Err(pixels(format!(
+                    "more than the {width} × {height} values the header gives"
+                )));
             }
             out.push(v);
         }
@@ -108,15 +126,23 @@ fn pgm(bytes: &[u8], file: &Path) -> Result<Image, MapError> {
         let out: Vec<u32> = if per == 1 {
             data.iter().map(|&b| u32::from(b)).collect()
         } else {
-            data.chunks_exact(2).map(|c| u32::from(u16::from_be_bytes([c[0], c[1]]))).collect()
+            data.chunks_exact(2)
+                .map(|c| u32::from(u16::from_be_bytes([c[0], c[1]])))
+                .collect()
         };
         if let Some(k) = out.iter().position(|&v| v as usize > max) {
-            return Err(pixels(format!("pixel {k} is {} , above the maximum {max}", out[k])));
+            return Err(pixels(format!(
+                "pixel {k} is {} , above the maximum {max}",
+                out[k]
+            )));
         }
         out
     };
     if level.len() != n {
-        return Err(pixels(format!("{} values, but {width} × {height} pixels need {n}", level.len())));
+        return Err(pixels(format!(
+            "{} values, but {width} × {height} pixels need {n}",
+            level.len()
+        )));
     }
     Ok(Image {
         width,
@@ -153,13 +179,17 @@ fn png(bytes: &[u8], file: &Path) -> Result<Image, MapError> {
     let bad = |e: String| MapError::new(file, "png", e);
     let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
     decoder.set_transformations(png::Transformations::EXPAND);
-    decoder.set_limits(png::Limits { bytes: 8 * MAX_CELLS + (1 << 20) });
+    decoder.set_limits(png::Limits {
+        bytes: 8 * MAX_CELLS + (1 << 20),
+    });
     let mut reader = decoder.read_info().map_err(|e| bad(e.to_string()))?;
     let info = reader.info();
     let (width, height) = (info.width as usize, info.height as usize);
     check_size(width, height, file, "png")?;
     let mut buf = vec![0; reader.output_buffer_size()];
-    let frame = reader.next_frame(&mut buf).map_err(|e| bad(e.to_string()))?;
+    let frame = reader
+        .next_frame(&mut buf)
+        .map_err(|e| bad(e.to_string()))?;
     let (colour, depth) = (frame.color_type, frame.bit_depth);
     let wide = depth == png::BitDepth::Sixteen;
     let max: u32 = if wide { 65535 } else { 255 };
@@ -176,7 +206,10 @@ fn png(bytes: &[u8], file: &Path) -> Result<Image, MapError> {
         png::ColorType::Rgb | png::ColorType::Rgba => 3,
         png::ColorType::Indexed => return Err(bad("palette was not expanded".into())),
     };
-    let has_alpha = matches!(colour, png::ColorType::GrayscaleAlpha | png::ColorType::Rgba);
+    let has_alpha = matches!(
+        colour,
+        png::ColorType::GrayscaleAlpha | png::ColorType::Rgba
+    );
     let n = width * height;
     let mut level = Vec::with_capacity(n);
     let mut opaque = has_alpha.then(|| Vec::with_capacity(n));

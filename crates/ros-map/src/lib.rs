@@ -84,8 +84,8 @@ impl MapError {
 /// out-of-range key, thresholds out of order, an image whose header or size is wrong.
 pub fn load(yaml: &Path) -> Result<OccupancyGrid, MapError> {
     let text = read_capped(yaml, MAX_YAML_BYTES, "(file)")?;
-    let text = String::from_utf8(text)
-        .map_err(|_| MapError::new(yaml, "(file)", "is not UTF-8 text"))?;
+    let text =
+        String::from_utf8(text).map_err(|_| MapError::new(yaml, "(file)", "is not UTF-8 text"))?;
     let meta = parse_meta(&text, yaml)?;
     // Four ASCII characters a pixel is the most a P2 file needs; PNG compresses.
     let bytes = read_capped(&meta.image, 4 * MAX_CELLS as u64 + (1 << 20), "image")?;
@@ -107,8 +107,14 @@ pub fn grid(meta: &MapMeta, image: &Image) -> Result<OccupancyGrid, MapError> {
             cells.push(classify(meta, image, src + col));
         }
     }
-    OccupancyGrid::new(w, h, meta.resolution, [meta.origin[0], meta.origin[1]], cells)
-        .map_err(|e| MapError::new(&meta.image, "image", e.to_string()))
+    OccupancyGrid::new(
+        w,
+        h,
+        meta.resolution,
+        [meta.origin[0], meta.origin[1]],
+        cells,
+    )
+    .map_err(|e| MapError::new(&meta.image, "image", e.to_string()))
 }
 
 fn classify(meta: &MapMeta, image: &Image, k: usize) -> Cell {
@@ -149,7 +155,11 @@ fn read_capped(file: &Path, cap: u64, key: &str) -> Result<Vec<u8>, MapError> {
         .read_to_end(&mut out)
         .map_err(|e| MapError::new(file, key, e.to_string()))?;
     if out.len() as u64 > cap {
-        return Err(MapError::new(file, key, format!("is larger than {cap} bytes")));
+        return Err(MapError::new(
+            file,
+            key,
+            format!("is larger than {cap} bytes"),
+        ));
     }
     Ok(out)
 }
@@ -174,7 +184,10 @@ mod tests {
         let p = write_map(dir.path(), YAML, b"P2 4 1 255 89 90 205 255\n");
         let g = load(&p).unwrap();
         let cells: Vec<_> = (0..4).map(|c| g.cell(c, 0)).collect();
-        assert_eq!(cells, [Cell::Occupied, Cell::Unknown, Cell::Unknown, Cell::Free]);
+        assert_eq!(
+            cells,
+            [Cell::Occupied, Cell::Unknown, Cell::Unknown, Cell::Free]
+        );
     }
 
     #[test]
@@ -193,7 +206,10 @@ mod tests {
         let p = write_map(dir.path(), &y, b"P2 4 1 255 0 100 50 255\n");
         let g = load(&p).unwrap();
         let cells: Vec<_> = (0..4).map(|c| g.cell(c, 0)).collect();
-        assert_eq!(cells, [Cell::Free, Cell::Occupied, Cell::Unknown, Cell::Unknown]);
+        assert_eq!(
+            cells,
+            [Cell::Free, Cell::Occupied, Cell::Unknown, Cell::Unknown]
+        );
     }
 
     #[test]
@@ -201,11 +217,23 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let pgm = b"P2 2 2 255 0 0 0 0\n";
         for (yaml, key) in [
-            (YAML.replace("resolution: 0.1", "resolution: 0"), "resolution"),
-            (YAML.replace("resolution: 0.1", "resolution: .nan"), "resolution"),
+            (
+                YAML.replace("resolution: 0.1", "resolution: 0"),
+                "resolution",
+            ),
+            (
+                YAML.replace("resolution: 0.1", "resolution: .nan"),
+                "resolution",
+            ),
             (YAML.replace("resolution: 0.1\n", ""), "resolution"),
-            (YAML.replace("free_thresh: 0.196", "free_thresh: 0.7"), "free_thresh"),
-            (YAML.replace("occupied_thresh: 0.65", "occupied_thresh: 1.5"), "occupied_thresh"),
+            (
+                YAML.replace("free_thresh: 0.196", "free_thresh: 0.7"),
+                "free_thresh",
+            ),
+            (
+                YAML.replace("occupied_thresh: 0.65", "occupied_thresh: 1.5"),
+                "occupied_thresh",
+            ),
             (YAML.replace("[0, 0, 0]", "[0, 0]"), "origin"),
             (YAML.replace("[0, 0, 0]", "[0, 0, 0.3]"), "origin"),
             (YAML.replace("[0, 0, 0]", "[0, x, 0]"), "origin"),

@@ -43,10 +43,16 @@ pub struct MapMeta {
 /// or out of range, thresholds out of order, a rotated origin.
 pub fn parse_meta(text: &str, file: &Path) -> Result<MapMeta, MapError> {
     let err = |key: &str, problem: String| MapError::new(file, key, problem);
-    let docs = YamlLoader::load_from_str(text).map_err(|e| err("(file)", format!("not YAML: {e}")))?;
+    let docs =
+        YamlLoader::load_from_str(text).map_err(|e| err("(file)", format!("not YAML: {e}")))?;
     let doc = match docs.as_slice() {
         [d @ Yaml::Hash(_)] => d,
-        _ => return Err(err("(file)", "must be one YAML mapping of keys to values".into())),
+        _ => {
+            return Err(err(
+                "(file)",
+                "must be one YAML mapping of keys to values".into(),
+            ));
+        }
     };
     let get = |key: &str| match &doc[key] {
         Yaml::BadValue => Err(err(key, "is missing".into())),
@@ -59,11 +65,18 @@ pub fn parse_meta(text: &str, file: &Path) -> Result<MapMeta, MapError> {
     let folder = file.parent().unwrap_or(Path::new(""));
     let image = folder.join(image);
     if !image.is_file() {
-        return Err(err("image", format!("{} is not a readable file", image.display())));
+        return Err(err(
+            "image",
+            format!("{} is not a readable file", image.display()),
+        ));
     }
-    let resolution = number(get("resolution")?).ok_or_else(|| err("resolution", "must be a number".into()))?;
+    let resolution =
+        number(get("resolution")?).ok_or_else(|| err("resolution", "must be a number".into()))?;
     if !(resolution.is_finite() && resolution > 0.0) {
-        return Err(err("resolution", format!("must be a positive finite number, got {resolution}")));
+        return Err(err(
+            "resolution",
+            format!("must be a positive finite number, got {resolution}"),
+        ));
     }
     let origin = origin(get("origin")?).map_err(|p| err("origin", p))?;
     let negate = match get("negate")? {
@@ -93,7 +106,12 @@ pub fn parse_meta(text: &str, file: &Path) -> Result<MapMeta, MapError> {
             "trinary" => Mode::Trinary,
             "scale" => Mode::Scale,
             "raw" => Mode::Raw,
-            other => return Err(err("mode", format!("{other:?} is not trinary, scale or raw"))),
+            other => {
+                return Err(err(
+                    "mode",
+                    format!("{other:?} is not trinary, scale or raw"),
+                ));
+            }
         },
         _ => return Err(err("mode", "must be trinary, scale or raw".into())),
     };
@@ -121,7 +139,10 @@ fn origin(v: &Yaml) -> Result<[f64; 3], String> {
         return Err("must be a list [x, y, yaw]".into());
     };
     if items.len() != 3 {
-        return Err(format!("must be a list [x, y, yaw], got {} values", items.len()));
+        return Err(format!(
+            "must be a list [x, y, yaw], got {} values",
+            items.len()
+        ));
     }
     let mut out = [0.0; 3];
     for (o, item) in out.iter_mut().zip(items) {

@@ -100,13 +100,11 @@ fn add_statics(physics: &mut PhysicsWorld, world: &World) {
             ColliderBuilder::cuboid(hx, hy),
         );
     }
-    if let Some(map) = world.map() {
-        if let Some(collider) = map_voxels(map) {
-            physics.insert(
-                RigidBodyBuilder::fixed().translation(v2(ox, oy)),
-                collider.friction(0.5).restitution(0.0),
-            );
-        }
+    if let Some(collider) = world.map().and_then(map_voxels) {
+        physics.insert(
+            RigidBodyBuilder::fixed().translation(v2(ox, oy)),
+            collider.friction(0.5).restitution(0.0),
+        );
     }
     for o in world.obstacles() {
         let (body, collider) = match o.kind() {

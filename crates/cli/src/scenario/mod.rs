@@ -147,9 +147,10 @@ pub fn load_with(file: &FsPath, backend: Option<Backend>) -> Result<Scenario, Sc
     parse(file, &table, backend)
 }
 
-const TOP_LEVEL: [&str; 9] = [
+const TOP_LEVEL: [&str; 10] = [
     "name",
     "room",
+    "map",
     "robot",
     "start",
     "goal",
@@ -208,17 +209,27 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
     Ok(scenario.with_algorithm(algorithm))
 }
 
-/// `[room]` and `[[obstacles]]`.
+/// `[room]` or `[map]`, and `[[obstacles]]`.
 fn parse_room(top: &Fields<'_>, robot: &Robot) -> Result<World, ScenarioError> {
-    let room = top.required_sub("room")?;
-    room.only(&["width", "height"])?;
-    let (width, height) = (
-        room.positive("width", None)?,
-        room.positive("height", None)?,
-    );
     let obstacles = obstacles::parse_obstacles(top)?;
-    let world =
-        World::new(width, height, obstacles).map_err(|e| room.error("width", e.to_string()))?;
+    let world = if let Some(map) = top.sub("map")? {
+        if top.sub("room")?.is_some() {
+            return Err(top.error(
+                "room",
+                "a scenario with a [map] takes its room from the map's extent; remove [room]",
+            ));
+        }
+        parse_map(top.file, &map, obstacles)?
+    } else {
+        let room = top.required_sub("room")?;
+        room.only(&["width", "height"])?;
+        let (width, height) = (
+            room.positive("width", None)?,
+            room.positive("height", None)?,
+        );
+        World::new(width, height, obstacles).map_err(|e| room.error("width", e.to_string()))?
+    };
+    let (width, height) = (world.width(), world.height());
     if 2.0 * robot.inflation >= width.min(height) {
         return Err(top.error(
             "robot.inflation",
@@ -229,6 +240,39 @@ fn parse_room(top: &Fields<'_>, robot: &Robot) -> Result<World, ScenarioError> {
         ));
     }
     Ok(world)
+}
+
+/// `[map]`: a map_server YAML file (relative to the scenario) and what unknown cells are.
+fn parse_map(
+    file: &FsPath,
+    map: &Fields<'_>,
+    obstacles: Vec<planning::Obstacle>,
+) -> Result<World, ScenarioError> {
+    map.only(&["yaml", "unknown"])?;
+    let yaml = match map.string("yaml")? {
+        Some(y) if !y.is_empty() => y,
+        _ => return Err(map.error("yaml", "must name the map's YAML file")),
+    };
+    let unknown_free = match map.string("unknown")? {
+        None | Some("occupied") => false,
+        Some("free") => true,
+        Some(other) => {
+            return Err(map.error(
+                "unknown",
+                format!("{:?} is not \"occupied\" or \"free\"", crate::shown(other)),
+            ));
+        }
+    };
+    let path = file.parent().unwrap_or(FsPath::new("")).join(yaml);
+    let grid = ros_map::load(&path).map_err(|e| ScenarioError {
+        file: e.file,
+        field: e.key,
+        problem: e.problem,
+    })?;
+    Ok(World::on_map(
+        planning::GridObstacles::new(grid, unknown_free),
+        obstacles,
+    ))
 }
 
 /// `[start]` and `[goal]`: the two poses and the goal range.
