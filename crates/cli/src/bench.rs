@@ -25,6 +25,7 @@ use crate::scenario::{self, Scenario};
 #[derive(Debug, Clone)]
 struct RunRecord {
     scenario: usize,
+    case: usize,
     planner: Algorithm,
     seed: u64,
     solved: bool,
@@ -99,6 +100,7 @@ fn check_work(
     scenarios: &[Scenario],
     planners: &[Algorithm],
     seeds: &RangeInclusive<u64>,
+    pairs: usize,
     jobs: Option<usize>,
 ) -> anyhow::Result<()> {
     for (i, p) in planners.iter().enumerate() {
@@ -123,7 +125,8 @@ fn check_work(
         usize::try_from(seeds.end() - seeds.start()).map_or(usize::MAX, |n| n.saturating_add(1));
     let runs = per
         .saturating_mul(planners.len())
-        .saturating_mul(scenarios.len());
+        .saturating_mul(scenarios.len())
+        .saturating_mul(pairs.max(1));
     if runs > MAX_RUNS {
         anyhow::bail!("{runs} runs, more than the {MAX_RUNS} a benchmark makes");
     }
@@ -139,13 +142,34 @@ fn check_work(
 /// by `budget` of wall time as OMPL's benchmarks bound them.
 fn bench_plan(
     s: &Scenario,
+    case: &Case,
     planner: Algorithm,
     seed: u64,
     budget: Duration,
 ) -> Result<Plan, PlanError> {
     // No copy of the scenario: the timed run measures planning, not cloning the world.
     let config = s.config_for(planner).anytime(budget);
-    planning::plan(&s.problem(), planner, &config, seed)
+    planning::plan(&case.problem(s)?, planner, &config, seed)
+}
+
+/// One start/goal pair to plan: the scenario's own, or one drawn by `--pairs`.
+#[derive(Debug, Clone)]
+struct Case {
+    scenario: usize,
+    /// Index among the drawn pairs; `None` for the scenario's own start and goal.
+    pair: Option<usize>,
+    start: planning::Pose,
+    goal: planning::Pose,
+    /// Lower bound on the path length ([`planning::lower_bound`]).
+    bound: Option<f64>,
+    /// On a map, whether the connectivity check lets the pair through.
+    connected: bool,
+}
+
+impl Case {
+    fn problem<'s>(&self, s: &'s Scenario) -> Result<planning::Problem<'s>, PlanError> {
+        planning::Problem::new(&s.world, s.robot, self.start, self.goal)
+    }
 }
 
 /// How much a benchmark does: seeds per planner and scenario, the anytime planners'
@@ -160,7 +184,13 @@ pub struct Limits {
     pub jobs: Option<usize>,
     /// Time limit of every run (`None`: each scenario's).
     pub time_limit: Option<f64>,
+    /// `--pairs N` and `--pair-seed`: plan N drawn start/goal pairs per scenario instead
+    /// of its own.
+    pub pairs: Option<(usize, u64)>,
 }
+
+/// Most pairs `--pairs` draws per scenario.
+pub const MAX_PAIRS: usize = 100_000;
 
 /// What the benchmark is asked to do.
 struct Bench<'a> {
@@ -168,8 +198,11 @@ struct Bench<'a> {
     planners: &'a [Algorithm],
     seeds: RangeInclusive<u64>,
     budget: Duration,
-    /// Lower bound per scenario.
-    bounds: Vec<Option<f64>>,
+    /// What is planned: per scenario its own start and goal, or its drawn pairs.
+    cases: Vec<Case>,
+    /// Per scenario: loading it (parse and distance transform) and labelling its map's
+    /// components (s).
+    load_s: Vec<(f64, f64)>,
 }
 
 /// Runs the benchmark; see the module documentation.
@@ -184,18 +217,33 @@ pub fn bench(
         budget,
         jobs,
         time_limit,
+        pairs,
     } = limits;
+    let mut load_s = Vec::new();
     let scenarios: Vec<Scenario> = files
         .iter()
         .map(|f| {
+            let t0 = Instant::now();
             let s = scenario::load(f)?;
+            let loaded = t0.elapsed().as_secs_f64();
+            let t1 = Instant::now();
+            if let Some(m) = s.world.map() {
+                m.components(s.robot.inflation);
+            }
+            load_s.push((loaded, t1.elapsed().as_secs_f64()));
             Ok(match time_limit {
                 Some(t) => s.with_time_limit(t),
                 None => s,
             })
         })
         .collect::<anyhow::Result<_>>()?;
-    check_work(&scenarios, planners, &seeds, jobs)?;
+    if let Some((n, _)) = pairs
+        && !(1..=MAX_PAIRS).contains(&n)
+    {
+        anyhow::bail!("--pairs must lie in 1..={MAX_PAIRS}, got {n}");
+    }
+    check_work(&scenarios, planners, &seeds, pairs.map_or(1, |p| p.0), jobs)?;
+    let cases = cases(&scenarios, files, pairs)?;
     let folder = OutputFolder::create(out)?;
     let mut outputs = Outputs::new();
     outputs.inputs(&files.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
@@ -205,23 +253,13 @@ pub fn bench(
     for s in &scenarios {
         outputs.declare(&log_name(s))?;
     }
-    let bounds = scenarios
-        .iter()
-        .map(|s| {
-            planning::shortest_point_path(
-                &s.world,
-                s.robot.inflation,
-                [s.start.x, s.start.y],
-                [s.goal.x, s.goal.y],
-            )
-        })
-        .collect();
     let plan = Bench {
         scenarios,
         planners,
         seeds,
         budget,
-        bounds,
+        cases,
+        load_s,
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.unwrap_or(0))
@@ -247,10 +285,45 @@ pub fn bench(
     Ok(ExitCode::SUCCESS)
 }
 
-/// Every (scenario, planner, seed), in parallel, with a progress bar.
+/// What each scenario plans: its own start and goal, or `pairs` drawn in it, each with
+/// its lower bound (computed in parallel: on a 100 m map each is a grid search).
+fn cases(
+    scenarios: &[Scenario],
+    files: &[PathBuf],
+    pairs: Option<(usize, u64)>,
+) -> anyhow::Result<Vec<Case>> {
+    let mut cases = Vec::new();
+    for (i, s) in scenarios.iter().enumerate() {
+        match pairs {
+            None => cases.push((i, None, s.start, s.goal)),
+            Some((n, seed)) => {
+                let drawn = planning::pairs::draw(&s.world, s.robot.inflation, n, seed)
+                    .with_context(|| format!("{}: --pairs", files[i].display()))?;
+                cases.extend(drawn.into_iter().enumerate().map(|(k, (a, b))| (i, Some(k), a, b)));
+            }
+        }
+    }
+    Ok(cases
+        .into_par_iter()
+        .map(|(scenario, pair, start, goal)| {
+            let s = &scenarios[scenario];
+            let problem = planning::Problem::new(&s.world, s.robot, start, goal).ok();
+            Case {
+                scenario,
+                pair,
+                start,
+                goal,
+                bound: problem.as_ref().and_then(planning::lower_bound),
+                connected: problem.is_some_and(|p| p.region().is_ok()),
+            }
+        })
+        .collect())
+}
+
+/// Every (case, planner, seed), in parallel, with a progress bar.
 fn run_all(plan: &Bench<'_>) -> Vec<RunRecord> {
     let mut work: Vec<(usize, Algorithm, u64)> = Vec::new();
-    for i in 0..plan.scenarios.len() {
+    for i in 0..plan.cases.len() {
         for &a in plan.planners {
             work.extend(plan.seeds.clone().map(|s| (i, a, s)));
         }
@@ -263,12 +336,15 @@ fn run_all(plan: &Bench<'_>) -> Vec<RunRecord> {
     let runs = work
         .par_iter()
         .map(|&(i, planner, seed)| {
+            let case = &plan.cases[i];
+            let s = &plan.scenarios[case.scenario];
             let t0 = Instant::now();
-            let result = bench_plan(&plan.scenarios[i], planner, seed, plan.budget);
+            let result = bench_plan(s, case, planner, seed, plan.budget);
             let total_ms = t0.elapsed().as_secs_f64() * 1e3;
             bar.inc(1);
             let mut record = RunRecord {
-                scenario: i,
+                scenario: case.scenario,
+                case: i,
                 planner,
                 seed,
                 solved: false,
@@ -295,13 +371,15 @@ fn run_all(plan: &Bench<'_>) -> Vec<RunRecord> {
 /// `bench-runs.csv`: one line per run.
 fn runs_csv(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
     let mut csv = String::from(
-        "scenario,planner,seed,solved,first_solution_ms,total_ms,length,lower_bound,gap,tree_nodes,iterations\n",
+        "scenario,planner,seed,solved,first_solution_ms,total_ms,length,lower_bound,gap,tree_nodes,iterations,pair,start_x,start_y,start_theta,goal_x,goal_y,goal_theta\n",
     );
     for r in runs {
-        let lb = plan.bounds[r.scenario].unwrap_or(f64::NAN);
+        let case = &plan.cases[r.case];
+        let lb = case.bound.unwrap_or(f64::NAN);
+        let (a, b) = (case.start, case.goal);
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             crate::shown(&plan.scenarios[r.scenario].name),
             r.planner.name(),
             r.seed,
@@ -312,7 +390,14 @@ fn runs_csv(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
             lb,
             r.length / lb,
             r.tree_nodes,
-            r.iterations
+            r.iterations,
+            case.pair.map_or_else(String::new, |k| k.to_string()),
+            a.x,
+            a.y,
+            a.theta,
+            b.x,
+            b.y,
+            b.theta
         );
     }
     csv
@@ -321,13 +406,38 @@ fn runs_csv(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
 /// `bench.md`: the lower bounds, the run's settings and the table.
 fn summary(plan: &Bench<'_>, runs: &[RunRecord], total_s: f64, threads: usize) -> String {
     let mut md = String::from("# diffbot bench\n\n");
-    for (s, lb) in plan.scenarios.iter().zip(&plan.bounds) {
-        let _ = writeln!(
-            md,
-            "- {}: lower bound (shortest point path in C_free) {:.4} m",
-            crate::shown(&s.name),
-            lb.unwrap_or(f64::NAN)
-        );
+    for (i, s) in plan.scenarios.iter().enumerate() {
+        let cases: Vec<&Case> = plan.cases.iter().filter(|c| c.scenario == i).collect();
+        let name = crate::shown(&s.name);
+        if let [case] = cases.as_slice()
+            && case.pair.is_none()
+        {
+            let _ = writeln!(
+                md,
+                "- {name}: lower bound (shortest point path in C_free) {:.4} m",
+                case.bound.unwrap_or(f64::NAN)
+            );
+        } else {
+            let bounds = sorted(cases.iter().filter_map(|c| c.bound));
+            let cut = cases.iter().filter(|c| !c.connected).count();
+            let _ = writeln!(
+                md,
+                "- {name}: {} pairs drawn as Nav2's planner benchmark draws them, {cut} of them \
+                 unreachable by the connectivity check (left out of success); lower bounds \
+                 median {:.3} m",
+                cases.len(),
+                quantile(&bounds, 0.5)
+            );
+        }
+        if s.world.map().is_some() {
+            let (load, labels) = plan.load_s[i];
+            let _ = writeln!(
+                md,
+                "- {name}: map load {:.1} ms (parse and distance transform), connectivity labels {:.1} ms",
+                load * 1e3,
+                labels * 1e3
+            );
+        }
     }
     let _ = writeln!(
         md,
@@ -338,11 +448,23 @@ fn summary(plan: &Bench<'_>, runs: &[RunRecord], total_s: f64, threads: usize) -
         runs.len(),
         total_s,
     );
+    if let Some(mb) = peak_rss_mb() {
+        let _ = writeln!(md, "- peak resident memory {mb:.0} MB\n");
+    }
     md.push_str(&table(plan, runs));
     md
 }
 
-/// One row per scenario and planner: success, medians and spreads.
+/// The process's peak resident set (MB), where the system says (Linux's `VmHWM`).
+fn peak_rss_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+/// One row per scenario and planner: success (over the pairs the connectivity check lets
+/// through), medians and spreads.
 fn table(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
     let mut table = String::from(
         "| scenario | planner | success | first solution median (p95) | total time median | path length median | gap median (max) | tree nodes median |\n\
@@ -352,14 +474,16 @@ fn table(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
         for &p in plan.planners {
             let these: Vec<&RunRecord> = runs
                 .iter()
-                .filter(|r| r.scenario == i && r.planner == p)
+                .filter(|r| r.scenario == i && r.planner == p && plan.cases[r.case].connected)
                 .collect();
             let ok: Vec<&&RunRecord> = these.iter().filter(|r| r.solved).collect();
             let first = sorted(ok.iter().map(|r| r.first_solution_ms));
             let total = sorted(ok.iter().map(|r| r.total_ms));
             let length = sorted(ok.iter().map(|r| r.length));
-            let lb = plan.bounds[i].unwrap_or(f64::NAN);
-            let gap = sorted(ok.iter().map(|r| r.length / lb));
+            let gap = sorted(
+                ok.iter()
+                    .map(|r| r.length / plan.cases[r.case].bound.unwrap_or(f64::NAN)),
+            );
             let nodes = sorted(ok.iter().map(|r| r.tree_nodes as f64));
             let _ = writeln!(
                 table,
@@ -385,15 +509,22 @@ fn table(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
 /// One figure per scenario: every planner's path for the first seed.
 fn draw_paths(plan: &Bench<'_>, out: &FsPath, outputs: &mut Outputs) -> anyhow::Result<()> {
     let seed = *plan.seeds.start();
-    for s in &plan.scenarios {
+    for (i, s) in plan.scenarios.iter().enumerate() {
+        let case = plan
+            .cases
+            .iter()
+            .find(|c| c.scenario == i)
+            .expect("every scenario has a case");
         let mut paths = Vec::new();
         for &p in plan.planners {
-            if let Ok(o) = bench_plan(s, p, seed, plan.budget) {
+            if let Ok(o) = bench_plan(s, case, p, seed, plan.budget) {
                 paths.push((format!("{} (seed {seed})", p.name()), o.path));
             }
         }
+        let mut scene = crate::commands::scene(s);
+        (scene.start, scene.goal) = (case.start, case.goal);
         let figures = plot::Figures {
-            scene: crate::commands::scene(s),
+            scene,
             limits: crate::commands::limits(s),
             tree: None,
             path: None,
@@ -452,7 +583,12 @@ fn ompl_planner<'r>(log: &mut String, p: Algorithm, runs: impl Iterator<Item = &
 /// for scenario `i`: its header, then one block per planner.
 fn ompl_log(plan: &Bench<'_>, i: usize, runs: &[RunRecord]) -> String {
     let s = &plan.scenarios[i];
-    let (seeds, budget, bound) = (&plan.seeds, plan.budget, plan.bounds[i]);
+    let (seeds, budget) = (&plan.seeds, plan.budget);
+    // One bound per experiment: the scenario's own, or none for many drawn pairs.
+    let bound = match plan.cases.iter().filter(|c| c.scenario == i).collect::<Vec<_>>()[..] {
+        [c] if c.pair.is_none() => c.bound,
+        _ => None,
+    };
     let mut log = String::new();
     let _ = writeln!(log, "diffbot version {}", env!("CARGO_PKG_VERSION"));
     let _ = writeln!(

@@ -36,8 +36,6 @@
 //! ```
 #![warn(missing_docs)]
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 use std::f64::consts::TAU;
 
 use geometry::World;
@@ -166,7 +164,8 @@ impl Lattice<'_> {
             p.distance(&self.goal)
         };
         let grid = self.cell_index(p.x, p.y).map_or(0.0, |k| self.grid[k]);
-        let grid_bound = grid / GRID_STRETCH - 2.0 * std::f64::consts::SQRT_2 * self.cfg.cell;
+        let grid_bound =
+            grid / planner_visibility::GRID_STRETCH - 2.0 * std::f64::consts::SQRT_2 * self.cfg.cell;
         dubins.max(grid_bound).max(0.0)
     }
 }
@@ -214,99 +213,6 @@ fn primitives(cfg: &LatticeConfig, rho: f64) -> Vec<Vec<Primitive>> {
             out
         })
         .collect()
-}
-
-/// The 16 moves of the grid heuristic: king's and knight's moves. Their directions are at
-/// most atan(1/2) = 26.57° apart, so a grid path overstates a curve by at most
-/// 1 / cos(13.28°) = 1.0275.
-const MOVES: [(i32, i32); 16] = [
-    (1, 0),
-    (-1, 0),
-    (0, 1),
-    (0, -1),
-    (1, 1),
-    (1, -1),
-    (-1, 1),
-    (-1, -1),
-    (2, 1),
-    (2, -1),
-    (-2, 1),
-    (-2, -1),
-    (1, 2),
-    (1, -2),
-    (-1, 2),
-    (-1, -2),
-];
-const GRID_STRETCH: f64 = 1.0275;
-
-/// Dijkstra from the goal over 16-connected cells; a cell is blocked only when even its
-/// farthest corner is inside a C-obstacle, so every free point's cell is open.
-fn grid_distances(
-    world: &World,
-    radius: f64,
-    cell: f64,
-    goal: Pose,
-    (nx, ny): (i32, i32),
-    deadline: &Deadline,
-) -> Result<Vec<f64>, PlanError> {
-    let half_diag = cell * std::f64::consts::SQRT_2 / 2.0;
-    let [ox, oy] = world.origin();
-    // A large room has millions of cells: the clock is checked row by row.
-    let mut open = Vec::with_capacity((nx * ny) as usize);
-    for j in 0..ny {
-        deadline.check(0)?;
-        open.extend((0..nx).map(|i| {
-            let (x, y) = (ox + i as f64 * cell, oy + j as f64 * cell);
-            world.clearance(x, y, radius) > -half_diag
-        }));
-    }
-    let mut dist = vec![f64::INFINITY; (nx * ny) as usize];
-    let gi = (((goal.x - ox) / cell).round() as i32).clamp(0, nx - 1);
-    let gj = (((goal.y - oy) / cell).round() as i32).clamp(0, ny - 1);
-    let g = (gj * nx + gi) as usize;
-    dist[g] = 0.0;
-    let mut heap = BinaryHeap::from([(Reverse(OrderedFloat(0.0)), g)]);
-    let mut popped = 0usize;
-    while let Some((Reverse(OrderedFloat(d)), k)) = heap.pop() {
-        popped += 1;
-        if popped.is_multiple_of(1 << 16) {
-            deadline.check(0)?;
-        }
-        if d > dist[k] {
-            continue;
-        }
-        let (i, j) = (k as i32 % nx, k as i32 / nx);
-        for (di, dj) in MOVES {
-            let (a, b) = (i + di, j + dj);
-            if a < 0 || b < 0 || a >= nx || b >= ny {
-                continue;
-            }
-            let m = (b * nx + a) as usize;
-            if !open[m] {
-                continue;
-            }
-            // A knight's move crosses two cells between its ends; both must be open.
-            if di.abs() + dj.abs() == 3 {
-                let (mi, mj) = (i + di / 2, j + dj / 2);
-                let (ni, nj) = (i + di - di / 2, j + dj - dj / 2);
-                let (c1, c2) = ((mj * nx + mi) as usize, (nj * nx + ni) as usize);
-                if !open[c1] || !open[c2] {
-                    continue;
-                }
-            }
-            let step = cell * f64::from(di * di + dj * dj).sqrt();
-            if d + step < dist[m] {
-                dist[m] = d + step;
-                heap.push((Reverse(OrderedFloat(d + step)), m));
-            }
-        }
-    }
-    // The goal's own cell may be unreachable from blocked neighbours; treat unknown as 0
-    // (no information) rather than infinity, which would not be a lower bound.
-    Ok(dist
-        .iter()
-        .map(|&d| if d.is_finite() { d } else { 0.0 })
-        .collect())
 }
 
 /// Plans on the lattice with lazy A*; `problem`'s goal heading is reached exactly.
@@ -380,14 +286,15 @@ impl<'a> Lattice<'a> {
             start: problem.start(),
             goal: problem.goal(),
             primitives: primitives(&cfg, cfg.rho),
-            grid: grid_distances(
+            grid: planner_visibility::grid_distances(
                 world,
                 problem.radius(),
                 cfg.cell,
-                problem.goal(),
+                [problem.goal().x, problem.goal().y],
                 (nx, ny),
-                deadline,
-            )?,
+                &mut || deadline.check(0).is_ok(),
+            )
+            .ok_or_else(|| deadline.check(0).expect_err("stopped by the clock"))?,
             origin: world.origin(),
             nx,
             ny,

@@ -21,6 +21,10 @@
 //! ```
 #![warn(missing_docs)]
 
+mod grid;
+
+pub use grid::{GRID_STRETCH, MOVES, grid_distances, grid_lower_bound};
+
 use ordered_float::OrderedFloat;
 
 use geometry::World;

@@ -24,6 +24,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod pairs;
 pub mod smooth;
 
 pub use control::Tracker;
@@ -32,7 +33,7 @@ pub use model::{Command, Motion, Path, Pose, Robot};
 pub use planner_core::{Edge, PlanError, Planned, Problem, TreeNode};
 pub use planner_lattice::LatticeConfig;
 pub use planner_rrt::{ReportConfig, SteeredConfig};
-pub use planner_visibility::shortest_point_path;
+pub use planner_visibility::{grid_lower_bound, shortest_point_path};
 pub use trajectory::{Profile, TimingNote};
 
 use planner_core::positive;
@@ -256,6 +257,20 @@ pub fn plan(
         path,
         notes,
     })
+}
+
+/// A lower bound (m) on the length of any path `problem` has, for optimality gaps: the
+/// shortest path of a point around the shapes' C-obstacles ([`shortest_point_path`]), and
+/// on a map also the grid bound through its cells ([`grid_lower_bound`]); both are lower
+/// bounds, so the larger is. `None` when either finds no way at all.
+pub fn lower_bound(problem: &Problem<'_>) -> Option<f64> {
+    let (world, r) = (problem.world(), problem.radius());
+    let (s, g) = (problem.start(), problem.goal());
+    let shapes = shortest_point_path(world, r, [s.x, s.y], [g.x, g.y])?;
+    match world.map() {
+        None => Some(shapes),
+        Some(_) => grid_lower_bound(world, r, [s.x, s.y], [g.x, g.y]).map(|b| b.max(shapes)),
+    }
 }
 
 /// The controller `algorithm`'s trajectories are tracked with when nothing else is asked

@@ -59,6 +59,27 @@ pub(crate) fn runs(map: &GridObstacles, inflation: f64, pixels: usize) -> Vec<Ru
     out
 }
 
+/// The rectangle `([x0, y0], [x1, y1])` (m) holding every cell the map knows (free or
+/// occupied); `None` when it knows none.
+pub(crate) fn known_extent(map: &GridObstacles) -> Option<([f64; 2], [f64; 2])> {
+    let g = map.grid();
+    let (mut c0, mut r0, mut c1, mut r1) = (usize::MAX, usize::MAX, 0, 0);
+    for (k, cell) in g.cells().iter().enumerate() {
+        if *cell != geometry::Cell::Unknown {
+            let (c, r) = (k % g.cols(), k / g.cols());
+            (c0, r0, c1, r1) = (c0.min(c), r0.min(r), c1.max(c), r1.max(r));
+        }
+    }
+    (c0 != usize::MAX).then(|| {
+        let [ox, oy] = g.origin();
+        let s = g.resolution();
+        (
+            [ox + c0 as f64 * s, oy + r0 as f64 * s],
+            [ox + (c1 + 1) as f64 * s, oy + (r1 + 1) as f64 * s],
+        )
+    })
+}
+
 fn block_tone(map: &GridObstacles, c0: usize, r0: usize, step: usize, inflation: f64) -> Tone {
     let g = map.grid();
     let (c1, r1) = ((c0 + step).min(g.cols()), (r0 + step).min(g.rows()));

@@ -173,10 +173,32 @@ impl Figures<'_> {
         )
     }
 
+    /// The part of the room the map figures show: all of it, or on a map the cells it
+    /// knows (free or occupied), with the start and goal, and a margin.
+    fn view(&self) -> ([f64; 2], [f64; 2]) {
+        let w = &self.scene.world;
+        let [ox, oy] = w.origin();
+        let room = ([ox, oy], [ox + w.width(), oy + w.height()]);
+        let Some(known) = w.map().and_then(crate::background::known_extent) else {
+            return room;
+        };
+        let (mut lo, mut hi) = known;
+        for p in [self.scene.start, self.scene.goal] {
+            lo = [lo[0].min(p.x), lo[1].min(p.y)];
+            hi = [hi[0].max(p.x), hi[1].max(p.y)];
+        }
+        let margin = 0.05 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        (
+            [(lo[0] - margin).max(room.0[0]), (lo[1] - margin).max(room.0[1])],
+            [(hi[0] + margin).min(room.1[0]), (hi[1] + margin).min(room.1[1])],
+        )
+    }
+
     /// Pixel size of a figure: maps keep the room's aspect ratio.
     fn size(&self, kind: Kind) -> (u32, u32) {
         if Self::is_map(kind) {
-            let (w, h) = (self.scene.world.width(), self.scene.world.height());
+            let ([x0, y0], [x1, y1]) = self.view();
+            let (w, h) = (x1 - x0, y1 - y0);
             let plot = 820.0;
             let (pw, ph) = if w >= h {
                 (plot, plot * h / w)
@@ -257,8 +279,7 @@ impl Figures<'_> {
 
     fn draw_map<DB: DrawingBackend>(&self, kind: Kind, root: &Area<DB>) -> Result<(), String> {
         let s = &self.scene;
-        let (w, h) = (s.world.width(), s.world.height());
-        let [ox, oy] = s.world.origin();
+        let ([x0, y0], [x1, y1]) = self.view();
         let title = match kind {
             Kind::Scenario => format!(
                 "{}: obstacles and C-obstacles (inflation {} m)",
@@ -283,7 +304,7 @@ impl Figures<'_> {
                 .margin(15)
                 .x_label_area_size(40)
                 .y_label_area_size(50)
-                .build_cartesian_2d(ox..ox + w, oy..oy + h)
+                .build_cartesian_2d(x0..x1, y0..y1)
         );
         tri!(
             chart
