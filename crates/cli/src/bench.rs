@@ -299,7 +299,12 @@ fn cases(
             Some((n, seed)) => {
                 let drawn = planning::pairs::draw(&s.world, s.robot.inflation, n, seed)
                     .with_context(|| format!("{}: --pairs", files[i].display()))?;
-                cases.extend(drawn.into_iter().enumerate().map(|(k, (a, b))| (i, Some(k), a, b)));
+                cases.extend(
+                    drawn
+                        .into_iter()
+                        .enumerate()
+                        .map(|(k, (a, b))| (i, Some(k), a, b)),
+                );
             }
         }
     }
@@ -585,7 +590,12 @@ fn ompl_log(plan: &Bench<'_>, i: usize, runs: &[RunRecord]) -> String {
     let s = &plan.scenarios[i];
     let (seeds, budget) = (&plan.seeds, plan.budget);
     // One bound per experiment: the scenario's own, or none for many drawn pairs.
-    let bound = match plan.cases.iter().filter(|c| c.scenario == i).collect::<Vec<_>>()[..] {
+    let bound = match plan
+        .cases
+        .iter()
+        .filter(|c| c.scenario == i)
+        .collect::<Vec<_>>()[..]
+    {
         [c] if c.pair.is_none() => c.bound,
         _ => None,
     };

@@ -206,7 +206,9 @@ impl GridObstacles {
             let d = self.vertex(fi + di, fj + dj);
             let vx = g.origin[0] + (fi + di) as f64 * half;
             let vy = g.origin[1] + (fj + dj) as f64 * half;
-            best = best.max(d - (x - vx).hypot(y - vy));
+            // hypot's care with overflow is not needed at map scale, and costs.
+            let (ex, ey) = (x - vx, y - vy);
+            best = best.max(d - (ex * ex + ey * ey).sqrt());
         }
         best
     }

@@ -409,9 +409,9 @@ impl World {
     /// How far [`World::signed_distance`] may be below the true distance (m): 0 in a
     /// room of shapes (parry's distances are exact), under half a cell diagonal on a map.
     pub fn distance_slack(&self) -> f64 {
-        self.map
-            .as_ref()
-            .map_or(0.0, |m| m.grid().resolution() * std::f64::consts::FRAC_1_SQRT_2)
+        self.map.as_ref().map_or(0.0, |m| {
+            m.grid().resolution() * std::f64::consts::FRAC_1_SQRT_2
+        })
     }
 
     /// The occupancy grid, if the world is a map.

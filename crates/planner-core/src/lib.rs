@@ -22,6 +22,8 @@
 
 mod tree;
 
+pub mod turning;
+
 pub use tree::{Edge, Planned, TreeNode};
 
 use std::sync::Arc;

@@ -4,17 +4,23 @@
 //!
 //! - **Primitives**: for every start heading, the exact Dubins curves (radius ρ) to the
 //!   lattice states a few cells ahead (within 30° of straight on) whose heading differs by
-//!   at most one step, kept when they are at most 25 % longer than the straight line. They are computed once per
-//!   problem and translated; their curvature never exceeds 1/ρ, so every path is drivable.
-//! - **Start and goal** lie off the lattice: the start joins nearby lattice states by
-//!   exact Dubins curves, and every expansion near the goal tries the exact Dubins curve
-//!   to the goal pose (the analytic expansion), heading included.
-//! - **Heuristic**: the larger of the obstacle-free Dubins distance to the goal and a
-//!   grid distance through C_free (Dijkstra from the goal on the lattice's cells, a cell
-//!   blocked only when it lies wholly inside a C-obstacle, 16-connected) divided by 1.0275
-//!   — the most such a grid path overstates a curve's length — less two cell diagonals. Both are
-//!   lower bounds on the remaining length of any lattice path, so the heuristic is
-//!   admissible.
+//!   at most one step, kept when they are at most 25 % longer than the straight line; and,
+//!   since a differential drive turns in place, a turn of one heading step either way.
+//!   They are computed once per problem and translated; their curvature never exceeds
+//!   1/ρ, so every path is drivable.
+//! - **Costs** are metres of driving time: a curve's length, plus ρ per radian turned in
+//!   place (turning at ω_max = v_max / ρ takes as long as driving ρ).
+//! - **Start and goal** lie off the lattice: the start joins nearby lattice states, and
+//!   every expansion near the goal tries the goal pose itself (the analytic expansion),
+//!   heading included, each by the cheaper collision-free of the exact Dubins curve and
+//!   turning in place, driving straight and turning.
+//! - **Heuristic**: the largest of the straight-line distance to the goal, ρ times the
+//!   heading still to turn (both lower bounds on what is left), and a grid distance
+//!   through C_free (Dijkstra from the goal on the lattice's cells, a cell blocked only
+//!   when it lies wholly inside a C-obstacle, 16-connected, stopped a third beyond the
+//!   start) times [`LatticeConfig::weight`], less two cell diagonals. The grid term is
+//!   within 2.75 % of a lower bound; weighted, it makes the search weighted A*, whose
+//!   path costs at most `weight × 1.0275` times the lattice's best.
 //!
 //! The search is lazy ([`search_astar::astar_lazy`]): primitives are proposed with their
 //! exact lengths and collision-checked only when A* is about to use one.
@@ -39,9 +45,11 @@
 use std::f64::consts::TAU;
 
 use geometry::World;
-use model::{Dubins, Motion, Pose, Robot};
+use model::{Command, Dubins, Motion, Pose, Robot};
 use ordered_float::OrderedFloat;
+use planner_core::turning::{time_cost, turn_drive_turn};
 use planner_core::{Deadline, Edge, PlanError, Planned, Problem, TreeNode, positive};
+use planner_visibility::GridDistances;
 
 /// The lattice planner's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,6 +64,9 @@ pub struct LatticeConfig {
     pub reach: i32,
     /// Expansion budget.
     pub max_expansions: usize,
+    /// Weight of the grid term of the heuristic (≥ 1): weighted A*, whose paths cost at
+    /// most this many times the lattice's best (times 1.0275, the grid's own stretch).
+    pub weight: f64,
     /// Wall-clock limit; `None` for none.
     pub time_limit: Option<std::time::Duration>,
 }
@@ -71,6 +82,12 @@ impl LatticeConfig {
             headings: 8,
             reach: 2,
             max_expansions: 1_000_000,
+            // An 8-heading lattice drives most directions as a zigzag a few per cent
+            // longer than the grid's line, so an exact heuristic leaves a band of states
+            // as good to within that; 1.1 cut the median expansions on Nav2's 100 m map
+            // from 7500 to 90 with the same smoothed path lengths (`diffbot bench
+            // scenarios/maps/nav2-100by100.toml --pairs 100 --planners lattice`).
+            weight: 1.1,
             time_limit: Some(planner_core::DEFAULT_TIME_LIMIT),
         }
     }
@@ -87,6 +104,12 @@ impl LatticeConfig {
         }
         if self.reach < 1 {
             return Err(PlanError::bad_config("reach", "must be at least 1"));
+        }
+        if !(self.weight.is_finite() && self.weight >= 1.0) {
+            return Err(PlanError::bad_config(
+                "weight",
+                format!("must be a finite number of at least 1, got {}", self.weight),
+            ));
         }
         Ok(())
     }
@@ -116,13 +139,11 @@ struct Lattice<'a> {
     goal: Pose,
     /// primitives[h]: from heading h.
     primitives: Vec<Vec<Primitive>>,
-    /// Grid distance to the goal per cell (m), for the heuristic.
-    grid: Vec<f64>,
+    /// Grid distances to the goal, for the heuristic.
+    grid: GridDistances,
 
     /// Where lattice state (0, 0) sits: the room's corner.
     origin: [f64; 2],
-    nx: i32,
-    ny: i32,
 }
 
 impl Lattice<'_> {
@@ -142,30 +163,21 @@ impl Lattice<'_> {
         }
     }
 
-    fn cell_index(&self, x: f64, y: f64) -> Option<usize> {
-        let (i, j) = (
-            ((x - self.origin[0]) / self.cfg.cell).round() as i32,
-            ((y - self.origin[1]) / self.cfg.cell).round() as i32,
-        );
-        (i >= 0 && j >= 0 && i < self.nx && j < self.ny).then(|| (j * self.nx + i) as usize)
-    }
-
     fn heuristic(&self, node: Node) -> f64 {
         let p = self.pose(node);
         if node == Node::Goal {
             return 0.0;
         }
-        // Near the goal the turning radius dominates; far away the grid does, and the
-        // Dubins distance (six closed forms) is not worth its cost.
-        let near = p.distance(&self.goal) < 4.0 * self.rho + 2.0 * self.cfg.cell;
-        let dubins = if near {
-            Dubins::shortest(p, self.goal, self.rho).map_or(0.0, |d| d.length())
-        } else {
-            p.distance(&self.goal)
-        };
-        let grid = self.cell_index(p.x, p.y).map_or(0.0, |k| self.grid[k]);
-        let grid_bound =
-            grid / planner_visibility::GRID_STRETCH - 2.0 * std::f64::consts::SQRT_2 * self.cfg.cell;
+        // Every motion's cost is at least the ground it covers, and at least ρ per radian
+        // its heading turns (an arc of radius ≥ ρ turns 1/ρ per metre, a turn in place
+        // costs ρ per radian): both bound what is left.
+        let turn = self.rho * model::wrap_angle(self.goal.theta - p.theta).abs();
+        let dubins = p.distance(&self.goal).max(turn);
+        // The grid distance itself, not shrunk by the 2.75 % a grid path may overstate a
+        // curve, and weighted: A* is then ε-admissible, and spared the whole band of
+        // near-optimal states a 50 m search would otherwise expand.
+        let grid = self.grid.at(p.x, p.y);
+        let grid_bound = self.cfg.weight * grid - 2.0 * std::f64::consts::SQRT_2 * self.cfg.cell;
         dubins.max(grid_bound).max(0.0)
     }
 }
@@ -210,6 +222,17 @@ fn primitives(cfg: &LatticeConfig, rho: f64) -> Vec<Vec<Primitive>> {
                     }
                 }
             }
+            // A base turns in place: one heading step either way, priced by its time.
+            let step = TAU / n as f64;
+            for dh in [-1, 1] {
+                out.push(Primitive {
+                    dx: 0,
+                    dy: 0,
+                    heading: (h0 + dh).rem_euclid(n) as u16,
+                    length: rho * step,
+                    motions: vec![Motion::new(Command::new(0.0, f64::from(dh)), step)],
+                });
+            }
             out
         })
         .collect()
@@ -227,6 +250,7 @@ pub fn plan(problem: &Problem<'_>, config: &LatticeConfig) -> Result<Planned, Pl
     let lattice = Lattice::new(problem, *config, &deadline)?;
     let mut expansions = 0usize;
     let out_of_time = std::cell::Cell::new(false);
+    let out_of_budget = std::cell::Cell::new(false);
     // Edges are proposed with their exact lengths and checked for collision only when A*
     // is about to use one (lazy A*): most proposed primitives are never used.
     let (found, stats) = search_astar::astar_lazy(
@@ -235,6 +259,8 @@ pub fn plan(problem: &Problem<'_>, config: &LatticeConfig) -> Result<Planned, Pl
             expansions += 1;
             // Out of budget or time, the search drains its open list without growing it.
             if expansions > config.max_expansions || out_of_time.get() {
+                // The budget is spent: the rest of the open list drains unchecked.
+                out_of_budget.set(true);
                 return Vec::new();
             }
             if expansions.is_multiple_of(64) && deadline.check(expansions).is_err() {
@@ -244,7 +270,9 @@ pub fn plan(problem: &Problem<'_>, config: &LatticeConfig) -> Result<Planned, Pl
             lattice.successors(*node, expansions)
         },
         // Out of time, no edge is worth checking: the open list drains at once.
-        |from: &Node, to: &Node| !out_of_time.get() && lattice.valid(*from, *to),
+        |from: &Node, to: &Node| {
+            !out_of_time.get() && !out_of_budget.get() && lattice.valid(*from, *to)
+        },
         |n| OrderedFloat(lattice.heuristic(*n)),
         |n| *n == Node::Goal,
     );
@@ -253,9 +281,10 @@ pub fn plan(problem: &Problem<'_>, config: &LatticeConfig) -> Result<Planned, Pl
         deadline.check(expansions)?;
     }
     let Some((nodes, _)) = found else {
+        let run = expansions.min(config.max_expansions);
         return Err(PlanError::NoPath {
-            iterations: expansions,
-            tree_size: expansions,
+            iterations: run,
+            tree_size: run,
         });
     };
     let first_solution = deadline.elapsed();
@@ -276,8 +305,6 @@ impl<'a> Lattice<'a> {
         deadline: &Deadline,
     ) -> Result<Self, PlanError> {
         let world = problem.world();
-        let nx = (world.width() / cfg.cell).floor() as i32 + 1;
-        let ny = (world.height() / cfg.cell).floor() as i32 + 1;
         Ok(Lattice {
             world,
             radius: problem.radius(),
@@ -286,22 +313,23 @@ impl<'a> Lattice<'a> {
             start: problem.start(),
             goal: problem.goal(),
             primitives: primitives(&cfg, cfg.rho),
-            grid: planner_visibility::grid_distances(
+            // The search only needs the grid around the start's way to the goal: it stops
+            // a third again beyond the start, and what it never reached gets that far.
+            grid: GridDistances::from_goal(
                 world,
                 problem.radius(),
                 cfg.cell,
                 [problem.goal().x, problem.goal().y],
-                (nx, ny),
+                Some(([problem.start().x, problem.start().y], 1.3)),
                 &mut || deadline.check(0).is_ok(),
             )
             .ok_or_else(|| deadline.check(0).expect_err("stopped by the clock"))?,
             origin: world.origin(),
-            nx,
-            ny,
         })
     }
 
-    /// The exact curve of an edge: a primitive between lattice states, else a Dubins curve.
+    /// The exact curve of an edge: a primitive between lattice states, else the cheapest
+    /// collision-free connection ([`Lattice::connections`]); `None` when every one collides.
     fn curve(&self, from: Node, to: Node) -> Option<Vec<Motion>> {
         if let (Node::State(i0, j0, h0), Node::State(i1, j1, h1)) = (from, to) {
             return self.primitives[h0 as usize]
@@ -309,7 +337,28 @@ impl<'a> Lattice<'a> {
                 .find(|p| p.dx == i1 - i0 && p.dy == j1 - j0 && p.heading == h1)
                 .map(|p| p.motions.clone());
         }
-        Dubins::shortest(self.pose(from), self.pose(to), self.rho).map(|d| d.motions().collect())
+        let a = self.pose(from);
+        self.connections(a, self.pose(to))
+            .into_iter()
+            .find(|segs| self.world.motions_free(a, segs, self.radius).is_some())
+    }
+
+    /// The ways from `a` to the pose `b` off the lattice, cheapest first: the shortest
+    /// Dubins curve, and turning in place, driving straight and turning.
+    fn connections(&self, a: Pose, b: Pose) -> Vec<Vec<Motion>> {
+        let mut out: Vec<Vec<Motion>> = Dubins::shortest(a, b, self.rho)
+            .map(|d| d.motions().collect())
+            .into_iter()
+            .chain([turn_drive_turn(a, b)])
+            .collect();
+        out.sort_by(|x, y| time_cost(x, self.rho).total_cmp(&time_cost(y, self.rho)));
+        out
+    }
+
+    /// The cheapest connection's cost, unchecked: what A* is offered.
+    fn connection_cost(&self, a: Pose, b: Pose) -> f64 {
+        let turning = time_cost(&turn_drive_turn(a, b), self.rho);
+        Dubins::shortest(a, b, self.rho).map_or(turning, |d| d.length().min(turning))
     }
 
     /// The edges out of `node` with their exact lengths, unchecked; `expansion` counts
@@ -318,11 +367,11 @@ impl<'a> Lattice<'a> {
         let mut out = Vec::new();
         let here = self.pose(node);
         // The analytic expansion: near the goal, or every 8th expansion.
-        if node != Node::Goal
-            && (here.distance(&self.goal) < 2.0 || expansion % 8 == 1)
-            && let Some(d) = Dubins::shortest(here, self.goal, self.rho)
-        {
-            out.push((Node::Goal, OrderedFloat(d.length())));
+        if node != Node::Goal && (here.distance(&self.goal) < 2.0 || expansion % 8 == 1) {
+            out.push((
+                Node::Goal,
+                OrderedFloat(self.connection_cost(here, self.goal)),
+            ));
         }
         match node {
             Node::Goal => {}
@@ -355,11 +404,10 @@ impl<'a> Lattice<'a> {
                     if p.distance(&here) < 0.5 * cfg.cell || !self.world.contains(p.x, p.y) {
                         continue;
                     }
-                    let Some(d) = Dubins::shortest(here, p, self.rho) else {
-                        continue;
-                    };
-                    if d.length() <= 1.5 * p.distance(&here) + self.rho {
-                        out.push((to, OrderedFloat(d.length())));
+                    // Turning in place may cost up to 2πρ more than the straight line.
+                    let c = self.connection_cost(here, p);
+                    if c <= 1.5 * p.distance(&here) + TAU * self.rho {
+                        out.push((to, OrderedFloat(c)));
                     }
                 }
             }
@@ -387,7 +435,7 @@ impl<'a> Lattice<'a> {
             let segs = self
                 .curve(w[0], w[1])
                 .expect("the edge was checked when A* used it");
-            let l = model::length(&segs);
+            let l = time_cost(&segs, self.rho);
             let parent = tree.len() - 1;
             tree.push(TreeNode {
                 pose: self.pose(w[1]),

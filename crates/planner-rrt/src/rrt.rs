@@ -29,7 +29,7 @@ pub fn rrt<R: Rng + ?Sized>(
     let mut index = KdTree::new();
     index.insert([start.x, start.y], 0);
     if let Some(segs) = connect(world, radius, rho, start, goal) {
-        let l = crate::steer::cost(&segs, config.rho);
+        let l = planner_core::turning::time_cost(&segs, config.rho);
         tree.push(TreeNode {
             pose: goal,
             parent: Some(0),
@@ -58,7 +58,7 @@ pub fn rrt<R: Rng + ?Sized>(
         });
         index.insert([end.x, end.y], new);
         if let Some(segs) = connect(world, radius, rho, end, goal) {
-            let l = crate::steer::cost(&segs, config.rho);
+            let l = planner_core::turning::time_cost(&segs, config.rho);
             tree.push(TreeNode {
                 pose: goal,
                 parent: Some(new),

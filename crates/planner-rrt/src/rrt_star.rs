@@ -38,7 +38,7 @@ pub fn rrt_star<R: Rng + ?Sized>(
     let mut goal_edges: Vec<(usize, Vec<Motion>, f64)> = Vec::new();
     let mut first_solution = f64::NAN;
     if let Some(segs) = connect(world, radius, config.rho, start, goal) {
-        let l = crate::steer::cost(&segs, config.rho);
+        let l = planner_core::turning::time_cost(&segs, config.rho);
         goal_edges.push((0, segs, l));
         first_solution = deadline.elapsed();
     }
@@ -77,7 +77,7 @@ pub fn rrt_star<R: Rng + ?Sized>(
         let new = star.add(end, p, s, c);
         star.rewire(new, &neighbours);
         if let Some(s) = connect(world, radius, config.rho, end, goal) {
-            let l = crate::steer::cost(&s, config.rho);
+            let l = planner_core::turning::time_cost(&s, config.rho);
             goal_edges.push((new, s, l));
             if first_solution.is_nan() {
                 first_solution = deadline.elapsed();
@@ -163,7 +163,7 @@ impl<'w> Star<'w> {
     /// Adds a node at `end` hanging from `parent` by `curve`, at cost `cost`.
     fn add(&mut self, end: Pose, parent: usize, curve: Vec<Motion>, cost: f64) -> usize {
         let new = self.tree.len();
-        let edge_len = crate::steer::cost(&curve, self.rho);
+        let edge_len = planner_core::turning::time_cost(&curve, self.rho);
         self.tree.push(TreeNode {
             pose: end,
             parent: Some(parent),

@@ -11,7 +11,8 @@
 //! parent, new node to neighbour when rewiring — never a symmetric stand-in.
 
 use geometry::World;
-use model::{Command, Dubins, Motion, Pose, integrate};
+use model::{Dubins, Motion, Pose, integrate};
+use planner_core::turning::{time_cost as cost, turn_and_drive, turn_drive_turn};
 use planner_core::{PlanError, Problem, Region, TreeNode};
 use rand::{Rng, RngExt};
 
@@ -124,40 +125,6 @@ impl Sampler {
     }
 }
 
-/// The cost of `motions` in metres of driving time: their length, plus ρ for every
-/// radian turned in place (turning at ω_max = v_max / ρ takes as long as driving ρ).
-pub(crate) fn cost(motions: &[Motion], rho: f64) -> f64 {
-    motions
-        .iter()
-        .map(|m| {
-            if m.command.v == 0.0 {
-                rho * (m.command.omega * m.duration).abs()
-            } else {
-                (m.command.v * m.duration).abs()
-            }
-        })
-        .sum()
-}
-
-/// A turn in place to face `to`, then a straight drive of at most `reach` metres towards
-/// it, in the unit-speed form of Dubins curves (a turn of φ rad lasts φ s at 1 rad/s).
-pub(crate) fn turn_and_drive(from: Pose, to: [f64; 2], reach: f64) -> Vec<Motion> {
-    let (dx, dy) = (to[0] - from.x, to[1] - from.y);
-    let mut out = Vec::with_capacity(2);
-    let turn = model::wrap_angle(dy.atan2(dx) - from.theta);
-    if turn != 0.0 {
-        out.push(Motion::new(
-            Command::new(0.0, 1.0f64.copysign(turn)),
-            turn.abs(),
-        ));
-    }
-    let d = dx.hypot(dy).min(reach);
-    if d > 0.0 {
-        out.push(Motion::new(Command::new(1.0, 0.0), d));
-    }
-    out
-}
-
 /// The cheaper collision-free way from `from` to the pose `to`: the shortest Dubins
 /// curve, or turning in place to face `to`, driving straight and turning to its heading.
 pub(crate) fn connect(
@@ -169,15 +136,7 @@ pub(crate) fn connect(
 ) -> Option<Vec<Motion>> {
     let dubins: Option<Vec<Motion>> =
         Dubins::shortest(from, to, rho).map(|d| d.motions().collect());
-    let mut turning = turn_and_drive(from, [to.x, to.y], f64::INFINITY);
-    let facing = model::drive(from, &turning).theta;
-    let last = model::wrap_angle(to.theta - facing);
-    if last != 0.0 {
-        turning.push(Motion::new(
-            Command::new(0.0, 1.0f64.copysign(last)),
-            last.abs(),
-        ));
-    }
+    let turning = turn_drive_turn(from, to);
     let mut options: Vec<Vec<Motion>> = dubins.into_iter().chain([turning]).collect();
     options.sort_by(|a, b| cost(a, rho).total_cmp(&cost(b, rho)));
     options

@@ -1,11 +1,7 @@
 //! Grid distances through C_free: the lattice's heuristic and, on maps, a lower bound on
 //! the length of any path.
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
-
 use geometry::World;
-use ordered_float::OrderedFloat;
 
 /// The 16 moves of the grid heuristic: king's and knight's moves. Their directions are at
 /// most atan(1/2) = 26.57° apart, so a grid path overstates a curve by at most
@@ -31,26 +27,139 @@ pub const MOVES: [(i32, i32); 16] = [
 /// The most a 16-connected grid path overstates the length of a curve it follows.
 pub const GRID_STRETCH: f64 = 1.0275;
 
-/// Dijkstra from `goal` over the 16-connected points `origin + (i, j)·cell` of an
-/// `nx × ny` grid, each standing for the square of side `cell` around it; a square is
-/// blocked only when even its farthest corner is inside a C-obstacle of `radius`, so every
-/// free point's square is open. Distances (m) per point, row by row; 0 where the goal is
-/// unreachable (no information, which keeps it a lower bound). `None` once `keep_going`
-/// says stop (it is asked row by row and every 65 536 pops).
-pub fn grid_distances(
+/// Grid distances to a goal, from a Dijkstra search that may have stopped early.
+#[derive(Debug, Clone)]
+pub struct GridDistances {
+    origin: [f64; 2],
+    cell: f64,
+    nx: i32,
+    ny: i32,
+    /// Per point, its distance in [`UNIT`]s of a cell, or `u32::MAX` when not settled.
+    dist: Vec<u32>,
+    /// What a point not settled is given (m): the search's last key when it stopped early
+    /// (every such point is at least that far), 0 when it ran out of points.
+    beyond: f64,
+}
+
+/// Distances are counted in 1/64 of a cell, each move's length rounded down: a grid path
+/// is never longer than counted here says, so bounds built on it stay bounds.
+const UNIT: f64 = 64.0;
+
+impl GridDistances {
+    /// The distance (m) from the point nearest (x, y) to the goal: a lower bound on its
+    /// 16-connected grid distance.
+    pub fn at(&self, x: f64, y: f64) -> f64 {
+        let i = ((x - self.origin[0]) / self.cell).round() as i32;
+        let j = ((y - self.origin[1]) / self.cell).round() as i32;
+        if i < 0 || j < 0 || i >= self.nx || j >= self.ny {
+            return 0.0;
+        }
+        match self.dist[(j * self.nx + i) as usize] {
+            u32::MAX => self.beyond,
+            d => f64::from(d) * self.cell / UNIT,
+        }
+    }
+
+    /// Dijkstra from `goal` over the 16-connected points `origin + (i, j)·cell` covering
+    /// `world`, each standing for the square of side `cell` around it; a square is
+    /// blocked only when even its farthest corner is inside a C-obstacle of `radius`, so
+    /// every free point's square is open. It stops once the point nearest `stop_at` is
+    /// settled and the search has gone `margin` times as far again (`None`: search all).
+    /// `None` once `keep_going` says stop (asked row by row and every 65 536 pops).
+    pub fn from_goal(
+        world: &World,
+        radius: f64,
+        cell: f64,
+        goal: [f64; 2],
+        stop_at: Option<([f64; 2], f64)>,
+        keep_going: &mut dyn FnMut() -> bool,
+    ) -> Option<Self> {
+        let nx = (world.width() / cell).floor() as i32 + 1;
+        let ny = (world.height() / cell).floor() as i32 + 1;
+        let open = open_points(world, radius, cell, (nx, ny), keep_going)?;
+        let origin = world.origin();
+        let index = |p: [f64; 2]| {
+            let i = (((p[0] - origin[0]) / cell).round() as i32).clamp(0, nx - 1);
+            let j = (((p[1] - origin[1]) / cell).round() as i32).clamp(0, ny - 1);
+            (j * nx + i) as usize
+        };
+        let mut dist = vec![u32::MAX; (nx * ny) as usize];
+        let mut queue = Buckets::default();
+        let g = index(goal);
+        dist[g] = 0;
+        queue.push(0, g);
+        let stop = stop_at.map(|(p, margin)| (index(p), margin));
+        let mut limit = u32::MAX;
+        let mut popped = 0usize;
+        let mut beyond = 0.0;
+        let weights: Vec<u32> = MOVES
+            .iter()
+            .map(|&(di, dj)| (UNIT * f64::from(di * di + dj * dj).sqrt()).floor() as u32)
+            .collect();
+        while let Some((d, k)) = queue.pop() {
+            popped += 1;
+            if popped.is_multiple_of(1 << 16) && !keep_going() {
+                return None;
+            }
+            if d > dist[k] {
+                continue;
+            }
+            if d > limit {
+                // Everything not settled is at least this far.
+                beyond = f64::from(d) * cell / UNIT;
+                break;
+            }
+            if let Some((s, margin)) = stop
+                && k == s
+            {
+                limit = (f64::from(d) * margin + 8.0 * UNIT).min(f64::from(u32::MAX / 2)) as u32;
+            }
+            let (i, j) = (k as i32 % nx, k as i32 / nx);
+            for (&(di, dj), &w) in MOVES.iter().zip(&weights) {
+                let (a, b) = (i + di, j + dj);
+                if a < 0 || b < 0 || a >= nx || b >= ny || !open[(b * nx + a) as usize] {
+                    continue;
+                }
+                // A knight's move crosses two cells between its ends; both must be open.
+                if di.abs() + dj.abs() == 3 {
+                    let c1 = ((j + dj / 2) * nx + i + di / 2) as usize;
+                    let c2 = ((j + dj - dj / 2) * nx + i + di - di / 2) as usize;
+                    if !open[c1] || !open[c2] {
+                        continue;
+                    }
+                }
+                let m = (b * nx + a) as usize;
+                if d + w < dist[m] {
+                    dist[m] = d + w;
+                    queue.push(d + w, m);
+                }
+            }
+        }
+        Some(Self {
+            origin,
+            cell,
+            nx,
+            ny,
+            dist,
+            beyond,
+        })
+    }
+}
+
+/// Which grid points' squares may hold a free disk centre, row by row.
+fn open_points(
     world: &World,
     radius: f64,
     cell: f64,
-    goal: [f64; 2],
     (nx, ny): (i32, i32),
     keep_going: &mut dyn FnMut() -> bool,
-) -> Option<Vec<f64>> {
+) -> Option<Vec<bool>> {
     // On a map the distance is a lower bound up to `distance_slack` below the truth; a
     // square with a free point must never be called blocked.
     let half_diag = cell * std::f64::consts::SQRT_2 / 2.0 + world.distance_slack();
     let [ox, oy] = world.origin();
-    // A large room has millions of cells: the clock is checked row by row.
     let mut open = Vec::with_capacity((nx * ny) as usize);
+    // A large room has millions of points: the clock is checked row by row.
     for j in 0..ny {
         if !keep_going() {
             return None;
@@ -60,57 +169,44 @@ pub fn grid_distances(
             world.clearance(x, y, radius) > -half_diag
         }));
     }
-    let mut dist = vec![f64::INFINITY; (nx * ny) as usize];
-    let gi = (((goal[0] - ox) / cell).round() as i32).clamp(0, nx - 1);
-    let gj = (((goal[1] - oy) / cell).round() as i32).clamp(0, ny - 1);
-    let g = (gj * nx + gi) as usize;
-    dist[g] = 0.0;
-    let mut heap = BinaryHeap::from([(Reverse(OrderedFloat(0.0)), g)]);
-    let mut popped = 0usize;
-    while let Some((Reverse(OrderedFloat(d)), k)) = heap.pop() {
-        popped += 1;
-        if popped.is_multiple_of(1 << 16) {
-            if !keep_going() {
-            return None;
-        }
-        }
-        if d > dist[k] {
-            continue;
-        }
-        let (i, j) = (k as i32 % nx, k as i32 / nx);
-        for (di, dj) in MOVES {
-            let (a, b) = (i + di, j + dj);
-            if a < 0 || b < 0 || a >= nx || b >= ny {
-                continue;
-            }
-            let m = (b * nx + a) as usize;
-            if !open[m] {
-                continue;
-            }
-            // A knight's move crosses two cells between its ends; both must be open.
-            if di.abs() + dj.abs() == 3 {
-                let (mi, mj) = (i + di / 2, j + dj / 2);
-                let (ni, nj) = (i + di - di / 2, j + dj - dj / 2);
-                let (c1, c2) = ((mj * nx + mi) as usize, (nj * nx + ni) as usize);
-                if !open[c1] || !open[c2] {
-                    continue;
-                }
-            }
-            let step = cell * f64::from(di * di + dj * dj).sqrt();
-            if d + step < dist[m] {
-                dist[m] = d + step;
-                heap.push((Reverse(OrderedFloat(d + step)), m));
-            }
-        }
-    }
-    // The goal's own cell may be unreachable from blocked neighbours; treat unknown as 0
-    // (no information) rather than infinity, which would not be a lower bound.
-    Some(dist
-        .iter()
-        .map(|&d| if d.is_finite() { d } else { 0.0 })
-        .collect())
+    Some(open)
 }
 
+/// Dial's bucket queue: integer keys, and no edge longer than the ring, so a ring of
+/// buckets holds every key still to come; push and pop take constant time.
+#[derive(Debug, Default)]
+struct Buckets {
+    ring: Vec<Vec<usize>>,
+    current: u32,
+    len: usize,
+}
+
+/// Buckets in the ring: more than the longest move (a knight's, √5 · 64 = 143 units).
+const RING: u32 = 256;
+
+impl Buckets {
+    fn push(&mut self, key: u32, item: usize) {
+        if self.ring.is_empty() {
+            self.ring = vec![Vec::new(); RING as usize];
+            self.current = key;
+        }
+        self.ring[(key % RING) as usize].push(item);
+        self.len += 1;
+    }
+
+    fn pop(&mut self) -> Option<(u32, usize)> {
+        if self.len == 0 {
+            return None;
+        }
+        loop {
+            if let Some(item) = self.ring[(self.current % RING) as usize].pop() {
+                self.len -= 1;
+                return Some((self.current, item));
+            }
+            self.current += 1;
+        }
+    }
+}
 
 /// Points of the grid [`grid_lower_bound`] searches, at most: a 100 m map gets 20 cm cells.
 const BOUND_POINTS: f64 = 250_000.0;
@@ -120,18 +216,19 @@ const BOUND_POINTS: f64 = 250_000.0;
 /// shrunk by [`GRID_STRETCH`] (the most a grid path overstates a curve) and by two square
 /// diagonals (the ends are off the grid points), and never below the straight line.
 /// `None` when the grid finds no way at all.
-pub fn grid_lower_bound(world: &World, radius: f64, start: [f64; 2], goal: [f64; 2]) -> Option<f64> {
+pub fn grid_lower_bound(
+    world: &World,
+    radius: f64,
+    start: [f64; 2],
+    goal: [f64; 2],
+) -> Option<f64> {
     let area = world.width() * world.height();
     let fine = world.map().map_or(0.05, |m| m.grid().resolution());
     let cell = fine.max((area / BOUND_POINTS).sqrt());
-    let nx = (world.width() / cell).floor() as i32 + 1;
-    let ny = (world.height() / cell).floor() as i32 + 1;
-    let dist = grid_distances(world, radius, cell, goal, (nx, ny), &mut || true)?;
-    let [ox, oy] = world.origin();
-    let i = (((start[0] - ox) / cell).round() as i32).clamp(0, nx - 1);
-    let j = (((start[1] - oy) / cell).round() as i32).clamp(0, ny - 1);
+    let grid =
+        GridDistances::from_goal(world, radius, cell, goal, Some((start, 1.0)), &mut || true)?;
     let straight = (goal[0] - start[0]).hypot(goal[1] - start[1]);
-    let d = dist[(j * nx + i) as usize];
+    let d = grid.at(start[0], start[1]);
     if d == 0.0 && straight > 2.0 * std::f64::consts::SQRT_2 * cell {
         // The goal's point was never reached from here: no grid way, so no path.
         return None;

@@ -21,7 +21,9 @@ const DRAWS_PER_PAIR: usize = 100_000;
 
 /// Why pairs could not be drawn.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("drew only {drawn} of {wanted} start/goal pairs in {tries} tries: the free space is too small or too narrow for pairs {MIN_SEPARATION} m apart")]
+#[error(
+    "drew only {drawn} of {wanted} start/goal pairs in {tries} tries: the free space is too small or too narrow for pairs {MIN_SEPARATION} m apart"
+)]
 pub struct PairsError {
     /// Pairs wanted.
     pub wanted: usize,
@@ -36,7 +38,12 @@ pub struct PairsError {
 ///
 /// # Errors
 /// [`PairsError`] when the draws run out.
-pub fn draw(world: &World, radius: f64, n: usize, seed: u64) -> Result<Vec<(Pose, Pose)>, PairsError> {
+pub fn draw(
+    world: &World,
+    radius: f64,
+    n: usize,
+    seed: u64,
+) -> Result<Vec<(Pose, Pose)>, PairsError> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (cell, cols, rows) = match world.map() {
         Some(m) => (m.grid().resolution(), m.grid().cols(), m.grid().rows()),

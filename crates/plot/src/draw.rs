@@ -189,8 +189,14 @@ impl Figures<'_> {
         }
         let margin = 0.05 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
         (
-            [(lo[0] - margin).max(room.0[0]), (lo[1] - margin).max(room.0[1])],
-            [(hi[0] + margin).min(room.1[0]), (hi[1] + margin).min(room.1[1])],
+            [
+                (lo[0] - margin).max(room.0[0]),
+                (lo[1] - margin).max(room.0[1]),
+            ],
+            [
+                (hi[0] + margin).min(room.1[0]),
+                (hi[1] + margin).min(room.1[1]),
+            ],
         )
     }
 

@@ -26,10 +26,15 @@
 #![warn(missing_docs)]
 
 use std::cmp::{Ordering, Reverse};
+use std::collections::BinaryHeap;
 use std::collections::hash_map::Entry;
-use std::collections::{BinaryHeap, HashMap};
 use std::hash::Hash;
 use std::ops::Add;
+
+/// Node indices are looked up once per successor: a fast fixed-seed hash (foldhash)
+/// instead of SipHash, which guards against attackers the search does not have. Fixed
+/// seeds keep runs deterministic (the map's order is never used anyway).
+type HashMap<K, V> = std::collections::HashMap<K, V, foldhash::fast::FixedState>;
 
 /// Cost types: totally ordered, copyable, addable, with `Default` as zero.
 pub trait Cost: Copy + Ord + Add<Output = Self> + Default {}
@@ -112,7 +117,8 @@ where
     // Nodes live in `nodes`; the map gives each its index. Per node: best g, parent index.
     let mut nodes: Vec<N> = vec![start.clone()];
     let mut best: Vec<(C, usize)> = vec![(C::default(), usize::MAX)];
-    let mut index: HashMap<N, usize> = HashMap::from([(start.clone(), 0)]);
+    let mut index: HashMap<N, usize> = HashMap::default();
+    index.insert(start.clone(), 0);
     let mut open = BinaryHeap::new();
     let mut order = 0;
     open.push(Open {
@@ -302,7 +308,8 @@ where
     FS: FnMut(&N) -> bool,
 {
     let mut nodes: Vec<N> = vec![start.clone()];
-    let mut index: HashMap<N, usize> = HashMap::from([(start.clone(), 0)]);
+    let mut index: HashMap<N, usize> = HashMap::default();
+    index.insert(start.clone(), 0);
     // Per node: the g and parent it was closed with, once it is.
     let mut closed: Vec<Option<(C, usize)>> = vec![None];
     // Open entries carry their own parent: (f, g, order, node, parent).
