@@ -10,6 +10,7 @@ mod faults;
 mod fuzz;
 mod hostile;
 mod identity;
+mod maps;
 mod safety;
 mod seed;
 mod util;

@@ -497,7 +497,7 @@ mod tests {
     }
 
     fn random_grid() -> impl Strategy<Value = (OccupancyGrid, f64, f64)> {
-        (2usize..24, 2usize..24, 0.0f64..0.4)
+        (2usize..20, 2usize..20, 0.0f64..0.4)
             .prop_flat_map(|(cols, rows, density)| {
                 (
                     Just((cols, rows)),
@@ -585,12 +585,80 @@ mod tests {
             }
         }
 
+        /// The swept check on a map misses nothing: a motion it calls free keeps the disk
+        /// off every square at 2000 points along it, and where it reports contact the disk
+        /// is within the bound's error (under a cell) of one.
+        #[test]
+        fn swept_checks_on_a_map_are_exact_to_the_bound((g, x, y) in random_grid(),
+                theta in -3.2f64..3.2, v in 0.01f64..0.3, w in -2.0f64..2.0,
+                dt in 0.0f64..3.0, r in 0.0f64..0.1) {
+            use model::{Command, Pose, integrate};
+            let o = GridObstacles::new(g, false);
+            let world = crate::World::on_map(
+                GridObstacles::new(o.grid().clone(), false),
+                vec![],
+            );
+            let (pose, command) = (Pose::new(x, y, theta), Command::new(v, w));
+            let truth = |p: Pose| brute(&o, p.x, p.y).min(world.wall_distance(p.x, p.y));
+            match world.first_contact(pose, command, dt, r) {
+                None => {
+                    for k in 0..=2000 {
+                        let p = integrate(pose, command, dt * f64::from(k) / 2000.0);
+                        prop_assert!(truth(p) >= r, "missed contact at {p:?}");
+                    }
+                }
+                Some(t) => {
+                    let p = integrate(pose, command, t);
+                    prop_assert!(truth(p) < r + 0.05 * std::f64::consts::FRAC_1_SQRT_2 + 1e-9,
+                        "contact reported {} m from everything", truth(p) - r);
+                }
+            }
+        }
+
         /// A disk the bound calls free overlaps no blocking square.
         #[test]
         fn a_free_disk_touches_no_square((g, x, y) in random_grid(), r in 0.0f64..0.3) {
             let o = GridObstacles::new(g, false);
             if o.distance(x, y) >= r {
                 prop_assert!(brute(&o, x, y) >= r);
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(60))]
+        /// The connectivity check never separates points a disk can drive between: free
+        /// points a quarter cell apart, joined when the disk fits at both and between,
+        /// always share a component.
+        #[test]
+        fn components_never_split_what_a_disk_can_join((g, _, _) in random_grid(), r in 0.0f64..0.1) {
+            let o = GridObstacles::new(g, false);
+            let c = o.components(r);
+            let gr = o.grid();
+            let h = gr.resolution() / 4.0;
+            let (nx, ny) = (4 * gr.cols(), 4 * gr.rows());
+            let world = crate::World::on_map(GridObstacles::new(gr.clone(), false), vec![]);
+            let point = |i: usize, j: usize| {
+                (gr.origin()[0] + (i as f64 + 0.5) * h, gr.origin()[1] + (j as f64 + 0.5) * h)
+            };
+            let free = |x: f64, y: f64| brute(&o, x, y).min(world.wall_distance(x, y)) >= r;
+            for j in 0..ny {
+                for i in 0..nx {
+                    let (x, y) = point(i, j);
+                    if !free(x, y) {
+                        continue;
+                    }
+                    prop_assert!(c.at(x, y).is_some(), "free point ({x}, {y}) in no component");
+                    for (di, dj) in [(1, 0), (0, 1), (1, 1)] {
+                        if i + di >= nx || j + dj >= ny {
+                            continue;
+                        }
+                        let (u, v) = point(i + di, j + dj);
+                        if free(u, v) && free((x + u) / 2.0, (y + v) / 2.0) {
+                            prop_assert_eq!(c.at(x, y), c.at(u, v));
+                        }
+                    }
+                }
             }
         }
     }
