@@ -10,13 +10,15 @@
 //!   planning time, tree size and path length over many seeds, and tracking figures;
 //! - `cargo xtask controllers [--seeds A..B]`: every controller on both seed scenarios and
 //!   both backends, seeds 1–20, one table side by side;
-//! - `cargo xtask report`: both seed scenarios on both simulator backends, written to
+//! - `cargo xtask report`: both seed scenarios on both simulator backends, and every map
+//!   scenario with the map benchmark (`bench --pairs 100`), written to
 //!   `docs/results.md` with their figures in `docs/results/`;
 //! - `cargo xtask soak N`: N random scenarios through every planner and both backends,
 //!   reporting panics, timeouts, collisions and checker failures.
 
 mod controllers;
 mod demo;
+mod maps;
 mod pipeline;
 mod report;
 mod run;

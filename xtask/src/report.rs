@@ -82,6 +82,7 @@ pub fn report_page() -> anyhow::Result<bool> {
     }
     page.push_str(&controllers_section(&at)?);
     page.push_str(&planners_section(&at)?);
+    page.push_str(&crate::maps::maps_section(&at.bin, &at.work, &at.figures)?);
     std::fs::write(docs.join("results.md"), page)?;
     println!("wrote {}", docs.join("results.md").display());
     Ok(ok)

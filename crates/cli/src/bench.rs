@@ -446,7 +446,7 @@ fn summary(plan: &Bench<'_>, runs: &[RunRecord], total_s: f64, threads: usize) -
     }
     let _ = writeln!(
         md,
-        "- seeds {}..{}, rrt-star budget {} ms, {} runs in {:.1} s on {threads} threads\n",
+        "- seeds {}..{}, rrt-star budget {} ms, {} runs in {:.1} s on {threads} threads",
         plan.seeds.start(),
         plan.seeds.end(),
         plan.budget.as_millis(),
@@ -454,8 +454,9 @@ fn summary(plan: &Bench<'_>, runs: &[RunRecord], total_s: f64, threads: usize) -
         total_s,
     );
     if let Some(mb) = peak_rss_mb() {
-        let _ = writeln!(md, "- peak resident memory {mb:.0} MB\n");
+        let _ = writeln!(md, "- peak resident memory {mb:.0} MB");
     }
+    md.push('\n');
     md.push_str(&table(plan, runs));
     md
 }
