@@ -208,13 +208,20 @@ impl Buckets {
     }
 }
 
-/// Points of the grid [`grid_lower_bound`] searches, at most: a 100 m map gets 20 cm cells.
-const BOUND_POINTS: f64 = 250_000.0;
+/// Points of the grid [`grid_lower_bound`] searches, at most: a 100 m map gets 10 cm
+/// cells, a 20 m one half its map's cells.
+const BOUND_POINTS: f64 = 1_000_000.0;
 
 /// A lower bound (m) on the length of any path of a disk of `radius` from `start` to
 /// `goal`: the 16-connected grid distance through the squares that may hold a free point,
-/// shrunk by [`GRID_STRETCH`] (the most a grid path overstates a curve) and by two square
-/// diagonals (the ends are off the grid points), and never below the straight line.
+/// shrunk by [`GRID_STRETCH`] (the most a grid path of king's and knight's moves overstates
+/// a curve it follows) and by a square diagonal (each end is within half of one of its grid
+/// point), and never below the straight line.
+///
+/// It is a bound wherever such a grid path can follow the true one through open squares;
+/// a corridor one square wide at exactly atan(1/2) whose centre line runs through square
+/// corners would defeat the knight's moves (their two middle squares must be open) and so
+/// the bound. `tests/maps.rs` checks it against every planner's paths on random maps.
 /// `None` when the grid finds no way at all.
 pub fn grid_lower_bound(
     world: &World,
@@ -223,7 +230,8 @@ pub fn grid_lower_bound(
     goal: [f64; 2],
 ) -> Option<f64> {
     let area = world.width() * world.height();
-    let fine = world.map().map_or(0.05, |m| m.grid().resolution());
+    // Finer than the map's cells where there is room: the ends' offsets shrink with them.
+    let fine = world.map().map_or(0.05, |m| m.grid().resolution() / 2.0);
     let cell = fine.max((area / BOUND_POINTS).sqrt());
     let grid =
         GridDistances::from_goal(world, radius, cell, goal, Some((start, 1.0)), &mut || true)?;
@@ -233,5 +241,6 @@ pub fn grid_lower_bound(
         // The goal's point was never reached from here: no grid way, so no path.
         return None;
     }
-    Some((d / GRID_STRETCH - 2.0 * std::f64::consts::SQRT_2 * cell).max(straight))
+    // Start and goal are each within half a diagonal of their grid points.
+    Some((d / GRID_STRETCH - std::f64::consts::SQRT_2 * cell).max(straight))
 }
