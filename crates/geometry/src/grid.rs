@@ -188,8 +188,10 @@ impl GridObstacles {
         if u.is_nan() || w.is_nan() {
             return f64::NAN;
         }
-        let i = (u.floor().max(0.0) as usize).min(g.cols - 1);
-        let j = (w.floor().max(0.0) as usize).min(g.rows - 1);
+        // A float-to-integer cast truncates and saturates at 0: for u ≥ 0 it is the floor,
+        // and it spares the libm call `floor` is without SSE4.1.
+        let i = (u as usize).min(g.cols - 1);
+        let j = (w as usize).min(g.rows - 1);
         // Every blocking square lies outside a free cell: the distance to the cell's own
         // edges bounds it too, and is the better bound deep in a narrow gap.
         let mut best = if self.blocks(i, j) {
@@ -199,8 +201,8 @@ impl GridObstacles {
             fu.min(1.0 - fu).min(fw).min(1.0 - fw) * g.resolution
         };
         // The quarter of the cell holding the point, on the half-cell lattice.
-        let fi = ((2.0 * u).floor().max(0.0) as usize).min(2 * g.cols - 1);
-        let fj = ((2.0 * w).floor().max(0.0) as usize).min(2 * g.rows - 1);
+        let fi = ((2.0 * u) as usize).min(2 * g.cols - 1);
+        let fj = ((2.0 * w) as usize).min(2 * g.rows - 1);
         let half = 0.5 * g.resolution;
         for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
             let d = self.vertex(fi + di, fj + dj);
@@ -397,8 +399,9 @@ impl Components {
     /// The component of the cell holding (x, y); `None` off the grid or where no disk
     /// centre fits.
     pub fn at(&self, x: f64, y: f64) -> Option<u32> {
-        let u = ((x - self.origin[0]) / self.resolution).floor();
-        let w = ((y - self.origin[1]) / self.resolution).floor();
+        let u = (x - self.origin[0]) / self.resolution;
+        let w = (y - self.origin[1]) / self.resolution;
+        // NaN fails the comparisons; for u ≥ 0 truncation is the floor.
         if u >= 0.0 && w >= 0.0 && u < self.cols as f64 && w < self.rows as f64 {
             self.of(u as usize, w as usize)
         } else {

@@ -49,9 +49,15 @@ impl GridDistances {
     /// The distance (m) from the point nearest (x, y) to the goal: a lower bound on its
     /// 16-connected grid distance.
     pub fn at(&self, x: f64, y: f64) -> f64 {
-        let i = ((x - self.origin[0]) / self.cell).round() as i32;
-        let j = ((y - self.origin[1]) / self.cell).round() as i32;
-        if i < 0 || j < 0 || i >= self.nx || j >= self.ny {
+        // Rounding by adding a half and truncating: `round` is a libm call without SSE4.1,
+        // and this runs once per successor the lattice proposes.
+        let u = (x - self.origin[0]) / self.cell + 0.5;
+        let v = (y - self.origin[1]) / self.cell + 0.5;
+        if !(u >= 0.0 && v >= 0.0) {
+            return 0.0;
+        }
+        let (i, j) = (u as i32, v as i32);
+        if i >= self.nx || j >= self.ny {
             return 0.0;
         }
         match self.dist[(j * self.nx + i) as usize] {
