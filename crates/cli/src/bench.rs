@@ -227,9 +227,7 @@ pub fn bench(
             let s = scenario::load(f)?;
             let loaded = t0.elapsed().as_secs_f64();
             let t1 = Instant::now();
-            if let Some(m) = s.world.map() {
-                m.components(s.robot.inflation);
-            }
+            s.world.components(s.robot.inflation);
             load_s.push((loaded, t1.elapsed().as_secs_f64()));
             Ok(match time_limit {
                 Some(t) => s.with_time_limit(t),

@@ -13,8 +13,6 @@
 //! largest of the four is the answer. It never calls a disk free that overlaps a square,
 //! and it is under a cell below the truth (both are property tests against brute force).
 
-use std::sync::{Arc, Mutex};
-
 use crate::GeometryError;
 
 /// What a map says of one cell.
@@ -133,8 +131,6 @@ pub struct GridObstacles {
     /// nearest blocking square, `(2 cols + 1) × (2 rows + 1)` row by row; `u32::MAX`
     /// when nothing blocks.
     d2: Vec<u32>,
-    /// Connectivity labels per inflation radius, computed on first use.
-    components: Mutex<Vec<(u64, Arc<Components>)>>,
 }
 
 impl GridObstacles {
@@ -146,7 +142,6 @@ impl GridObstacles {
             grid,
             unknown_free,
             d2,
-            components: Mutex::new(Vec::new()),
         }
     }
 
@@ -228,17 +223,11 @@ impl GridObstacles {
         far + self.grid.resolution * std::f64::consts::SQRT_2 / 4.0
     }
 
-    /// The connected components of the cells a disk of `radius` may occupy (cached per
-    /// radius): a superset of C_free, so different labels prove that no path exists.
-    pub fn components(&self, radius: f64) -> Arc<Components> {
-        let key = radius.to_bits();
-        let mut cache = self.components.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some((_, c)) = cache.iter().find(|(k, _)| *k == key) {
-            return Arc::clone(c);
-        }
-        let c = Arc::new(Components::label(self, radius));
-        cache.push((key, Arc::clone(&c)));
-        c
+    /// The connected components of the cells a disk of `radius` may occupy, the map's
+    /// cells alone (a [`crate::World`] also carves out its shapes: use
+    /// [`crate::World::components`]).
+    pub fn components(&self, radius: f64) -> Components {
+        Components::label(self, open_cells(self, radius))
     }
 }
 
@@ -252,7 +241,7 @@ pub(crate) fn blocks(cell: Cell, unknown_free: bool) -> bool {
 
 /// Per cell, whether some point of it may be a free disk centre: its upper bound on the
 /// distance to the squares, and to the map's edge, reaches `radius`.
-fn open_cells(obstacles: &GridObstacles, radius: f64) -> Vec<bool> {
+pub(crate) fn open_cells(obstacles: &GridObstacles, radius: f64) -> Vec<bool> {
     let g = obstacles.grid();
     let (cols, rows, s) = (g.cols, g.rows, g.resolution);
     let (width, height) = (cols as f64 * s, rows as f64 * s);
@@ -329,10 +318,9 @@ impl Components {
     /// Labels by runs: each row's maximal runs of open cells, joined to the runs of the
     /// row below that they touch (corners included) with a union–find; a few passes over
     /// memory in order instead of a flood fill's random walk.
-    fn label(obstacles: &GridObstacles, radius: f64) -> Self {
+    pub(crate) fn label(obstacles: &GridObstacles, open: Vec<bool>) -> Self {
         let g = obstacles.grid();
         let (cols, rows) = (g.cols, g.rows);
-        let open = open_cells(obstacles, radius);
         // (row, first col, last col) per run; runs of a row are consecutive.
         let mut runs: Vec<(usize, usize, usize)> = Vec::new();
         let mut row_start = Vec::with_capacity(rows + 1);

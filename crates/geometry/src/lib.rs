@@ -334,7 +334,13 @@ pub struct World {
     height: f64,
     obstacles: Vec<Obstacle>,
     map: Option<Arc<GridObstacles>>,
+    /// A map's connectivity labels per radius, computed on first use (clones share them:
+    /// they share the map and the shapes too).
+    components: Arc<std::sync::Mutex<ComponentCache>>,
 }
+
+/// Connectivity labels by the bits of their radius.
+type ComponentCache = Vec<(u64, Arc<Components>)>;
 
 /// What is nearest to a point: the answer to "inside what?" in error messages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -371,6 +377,7 @@ impl World {
             height,
             obstacles,
             map: None,
+            components: Arc::default(),
         })
     }
 
@@ -383,6 +390,7 @@ impl World {
             height: g.rows() as f64 * g.resolution(),
             obstacles,
             map: Some(Arc::new(map)),
+            components: Arc::default(),
         }
     }
 
@@ -412,6 +420,55 @@ impl World {
         self.map.as_ref().map_or(0.0, |m| {
             m.grid().resolution() * std::f64::consts::FRAC_1_SQRT_2
         })
+    }
+
+    /// On a map, the connected components of the cells a disk of `radius` may occupy —
+    /// the map's cells and the shapes on top both carve them — cached per radius. A
+    /// superset of C_free: different labels prove that no path exists. `None` without a
+    /// map.
+    pub fn components(&self, radius: f64) -> Option<Arc<Components>> {
+        let map = self.map.as_ref()?;
+        let key = radius.to_bits();
+        let mut cache = self.components.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, c)) = cache.iter().find(|(k, _)| *k == key) {
+            return Some(Arc::clone(c));
+        }
+        let mut open = grid::open_cells(map, radius);
+        self.carve_shapes(map, radius, &mut open);
+        let c = Arc::new(Components::label(map, open));
+        cache.push((key, Arc::clone(&c)));
+        Some(c)
+    }
+
+    /// Closes the cells wholly inside a shape's C-obstacle: only cells near a shape are
+    /// looked at, and a cell stays open while any of its points may be free.
+    fn carve_shapes(&self, map: &GridObstacles, radius: f64, open: &mut [bool]) {
+        let g = map.grid();
+        let (s, [ox, oy]) = (g.resolution(), g.origin());
+        let half = s * std::f64::consts::FRAC_1_SQRT_2;
+        for o in &self.obstacles {
+            let outline = o.outline(radius, 32);
+            let (lo, hi) = outline.iter().fold(
+                ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+                |(lo, hi), p| {
+                    (
+                        [lo[0].min(p[0]), lo[1].min(p[1])],
+                        [hi[0].max(p[0]), hi[1].max(p[1])],
+                    )
+                },
+            );
+            let cell = |v: f64, o: f64, n: usize| (((v - o) / s).max(0.0) as usize).min(n - 1);
+            let (c0, c1) = (cell(lo[0], ox, g.cols()), cell(hi[0], ox, g.cols()));
+            let (r0, r1) = (cell(lo[1], oy, g.rows()), cell(hi[1], oy, g.rows()));
+            for r in r0..=r1 {
+                for c in c0..=c1 {
+                    let (x, y) = (ox + (c as f64 + 0.5) * s, oy + (r as f64 + 0.5) * s);
+                    if o.signed_distance(x, y) + half < radius {
+                        open[r * g.cols() + c] = false;
+                    }
+                }
+            }
+        }
     }
 
     /// The occupancy grid, if the world is a map.

@@ -272,11 +272,10 @@ impl<'w> Problem<'w> {
     /// run once per map and radius, over every cell a disk centre could occupy. It only
     /// ever over-approximates C_free, so it never refuses a solvable problem.
     pub fn region(&self) -> Result<Option<Region>, PlanError> {
-        let Some(map) = self.world.map() else {
+        let radius = self.radius();
+        let Some(components) = self.world.components(radius) else {
             return Ok(None);
         };
-        let radius = self.radius();
-        let components = map.components(radius);
         let (s, g) = (self.start, self.goal);
         match (components.at(s.x, s.y), components.at(g.x, g.y)) {
             (Some(a), Some(b)) if a == b => {

@@ -130,6 +130,28 @@ fn a_walled_off_goal_is_refused_before_any_search() {
 }
 
 #[test]
+fn a_goal_walled_off_by_shapes_on_a_map_is_refused_too() {
+    // A free map; a box across it at x = 1.5 m closes the goal off.
+    let wall = planning::Obstacle::rectangle([1.5, 4.0], [0.2, 8.0], 0.0).unwrap();
+    let world = World::on_map(GridObstacles::new(map(&[], (0, 0)), true), vec![wall]);
+    let problem = Problem::new(
+        &world,
+        ROBOT,
+        Pose::new(-1.0, 4.0, 0.0),
+        Pose::new(4.0, 4.0, 0.0),
+    )
+    .unwrap();
+    for algorithm in Algorithm::ALL {
+        let config = Config::for_algorithm(&ROBOT, algorithm);
+        let e = plan(&problem, algorithm, &config, 1).unwrap_err();
+        assert!(
+            matches!(e, PlanError::Unreachable { .. }),
+            "{algorithm:?}: {e}"
+        );
+    }
+}
+
+#[test]
 fn a_start_facing_a_wall_turns_away_from_it() {
     // The case: 0.6 m from a wall (0.3 m inside C_free's edge), heading at it.
     let wall: Vec<_> = (0..60).map(|r| (40, r, 30, 1)).collect();
