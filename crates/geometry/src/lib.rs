@@ -87,6 +87,9 @@ pub struct Obstacle {
     kind: ObstacleKind,
     shape: Shape,
     pose: Iso,
+    /// A circle holding the shape, `(centre, radius)`: `|p − c| − r` bounds the signed
+    /// distance from below everywhere, so most shapes need no exact query.
+    bound: ([f64; 2], f64),
 }
 
 /// A shape or room that does not describe one.
@@ -146,6 +149,7 @@ impl Obstacle {
             kind: ObstacleKind::Cylinder { center, radius },
             shape: Shape::Ball(Ball::new(radius)),
             pose: Iso::new(Vector::new(center[0], center[1]), 0.0),
+            bound: (center, radius),
         })
     }
 
@@ -163,6 +167,7 @@ impl Obstacle {
             kind: ObstacleKind::Box { center, size, yaw },
             shape: Shape::Cuboid(Cuboid::new(Vector::new(size[0] / 2.0, size[1] / 2.0))),
             pose: Iso::new(Vector::new(center[0], center[1]), yaw),
+            bound: (center, 0.5 * size[0].hypot(size[1])),
         })
     }
 
@@ -190,16 +195,32 @@ impl Obstacle {
         let points = ccw.iter().map(|v| Vector::new(v[0], v[1])).collect();
         let poly = ConvexPolygon::from_convex_polyline(points)
             .ok_or_else(|| GeometryError::BadPolygon("degenerate polygon".into()))?;
+        let n = ccw.len() as f64;
+        let c = ccw
+            .iter()
+            .fold([0.0, 0.0], |c, v| [c[0] + v[0] / n, c[1] + v[1] / n]);
+        let r = ccw
+            .iter()
+            .map(|v| (v[0] - c[0]).hypot(v[1] - c[1]))
+            .fold(0.0, f64::max);
         Ok(Self {
             kind: ObstacleKind::Polygon { vertices: ccw },
             shape: Shape::Polygon(poly),
             pose: Iso::identity(),
+            bound: (c, r),
         })
     }
 
     /// The obstacle as described.
     pub fn kind(&self) -> &ObstacleKind {
         &self.kind
+    }
+
+    /// A lower bound on [`Obstacle::signed_distance`] from its bounding circle, cheap.
+    fn distance_bound(&self, x: f64, y: f64) -> f64 {
+        let ([cx, cy], r) = self.bound;
+        let (dx, dy) = (x - cx, y - cy);
+        (dx * dx + dy * dy).sqrt() - r
     }
 
     /// Signed distance from (x, y) to the obstacle: positive outside, negative inside.
@@ -508,15 +529,39 @@ impl World {
         best
     }
 
-    /// Signed distance from (x, y) to the nearest obstacle, map cell or wall.
+    /// Signed distance from (x, y) to the nearest obstacle, map cell or wall. Shapes whose
+    /// bounding circle is farther than the nearest found so far cannot be nearer and are
+    /// skipped: the minimum is the same, at a fraction of the cost among many shapes.
     pub fn signed_distance(&self, x: f64, y: f64) -> f64 {
         let mut d = self.wall_distance(x, y);
         if let Some(m) = &self.map {
             d = d.min(m.distance(x, y));
         }
-        self.obstacles
+        if self.obstacles.len() < 4 {
+            return self
+                .obstacles
+                .iter()
+                .fold(d, |d, o| d.min(o.signed_distance(x, y)));
+        }
+        // The shape with the nearest bound first: its exact distance prunes the rest.
+        let first = self
+            .obstacles
             .iter()
-            .fold(d, |d, o| d.min(o.signed_distance(x, y)))
+            .enumerate()
+            .map(|(i, o)| (o.distance_bound(x, y), i))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some((b, i)) = first
+            && b < d
+        {
+            d = d.min(self.obstacles[i].signed_distance(x, y));
+        }
+        for o in &self.obstacles {
+            // NaN bounds (a point not finite) fall through to the exact query.
+            if !(o.distance_bound(x, y) >= d) {
+                d = d.min(o.signed_distance(x, y));
+            }
+        }
+        d
     }
 
     /// Clearance of a disk robot of `radius` centred at (x, y): how far its rim is from
@@ -704,6 +749,30 @@ mod tests {
         // …and one 1 cm closer hits where the line enters the grown circle.
         let x_entry = 5.0 - (0.8f64.powi(2) - 0.79f64.powi(2)).sqrt();
         assert!((1.0 + 0.26 * hit - x_entry).abs() < 1e-6, "{hit}");
+    }
+
+    proptest! {
+        /// Pruning by bounding circles never changes the distance: it equals the plain
+        /// minimum over walls and every shape, for random shapes and points.
+        #[test]
+        fn pruned_distance_is_the_plain_minimum(
+            shapes in proptest::collection::vec((0.0f64..20.0, 0.0f64..20.0, 0.1f64..2.0, 0.1f64..2.0, -3.2f64..3.2, 0u8..3), 0..40),
+            x in -1.0f64..21.0, y in -1.0f64..21.0,
+        ) {
+            let obstacles: Vec<Obstacle> = shapes
+                .iter()
+                .map(|&(cx, cy, a, b, yaw, k)| match k {
+                    0 => Obstacle::cylinder([cx, cy], a).unwrap(),
+                    1 => Obstacle::rectangle([cx, cy], [a, b], yaw).unwrap(),
+                    _ => Obstacle::polygon(&[[cx, cy], [cx + a, cy], [cx, cy + b]]).unwrap(),
+                })
+                .collect();
+            let world = World::new(20.0, 20.0, obstacles.clone()).unwrap();
+            let plain = obstacles
+                .iter()
+                .fold(world.wall_distance(x, y), |d, o| d.min(o.signed_distance(x, y)));
+            prop_assert_eq!(world.signed_distance(x, y), plain);
+        }
     }
 
     proptest! {
