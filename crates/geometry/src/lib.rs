@@ -557,7 +557,8 @@ impl World {
         }
         for o in &self.obstacles {
             // NaN bounds (a point not finite) fall through to the exact query.
-            if !(o.distance_bound(x, y) >= d) {
+            let b = o.distance_bound(x, y);
+            if b < d || b.is_nan() {
                 d = d.min(o.signed_distance(x, y));
             }
         }
