@@ -43,10 +43,7 @@ pub fn rrt_star<R: Rng + ?Sized>(
         first_solution = deadline.elapsed();
     }
     let (mut iterations, mut improving) = (0, 0);
-    // RRT*'s radius scales with the free space's measure: the room, or on a map the
-    // rectangle of the start's region.
-    let area = sampler.area().unwrap_or(world.width() * world.height());
-    let gamma = 2.5 * (area / std::f64::consts::PI).sqrt();
+    let gamma = sampler.rewire_gamma(world);
     loop {
         // The improvement budget counts from the first solution; until then the search is
         // bounded as `rrt`'s is.

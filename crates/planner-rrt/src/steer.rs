@@ -95,11 +95,14 @@ impl Sampler {
         })
     }
 
-    /// The sampled rectangle's area on a map; `None` in a room.
-    pub(crate) fn area(&self) -> Option<f64> {
-        self.region
-            .as_ref()
-            .map(|_| (self.high[0] - self.low[0]) * (self.high[1] - self.low[1]))
+    /// RRT*'s neighbourhood constant: it scales with the free space's measure, the room's
+    /// area, or on a map the rectangle of the start's region.
+    pub(crate) fn rewire_gamma(&self, world: &World) -> f64 {
+        let area = match self.region {
+            Some(_) => (self.high[0] - self.low[0]) * (self.high[1] - self.low[1]),
+            None => world.width() * world.height(),
+        };
+        2.5 * (area / std::f64::consts::PI).sqrt()
     }
 
     fn sample<R: Rng + ?Sized>(&self, rng: &mut R, goal: Pose, bias: f64) -> Pose {

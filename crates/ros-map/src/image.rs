@@ -60,83 +60,15 @@ fn check_size(width: usize, height: usize, file: &Path, key: &str) -> Result<(),
 }
 
 fn pgm(bytes: &[u8], file: &Path) -> Result<Image, MapError> {
-    let bad = |p: String| MapError::new(file, "header", p);
     let mut at = 0;
-    let mut fields = [0usize; 3];
-    let magic =
-        token(bytes, &mut at).ok_or_else(|| bad("is not a PGM (P5 or P2) or PNG image".into()))?;
-    let ascii = match magic {
-        b"P5" => false,
-        b"P2" => true,
-        _ => return Err(bad("is not a PGM (P5 or P2) or PNG image".into())),
-    };
-    for (f, name) in fields.iter_mut().zip(["width", "height", "maximum value"]) {
-        let t = token(bytes, &mut at).ok_or_else(|| bad(format!("has no {name}")))?;
-        *f = std::str::from_utf8(t)
-            .ok()
-            .and_then(|s| s.parse().ok())
-            .ok_or_else(|| {
-                bad(format!(
-                    "{name} {:?} is not a whole number",
-                    String::from_utf8_lossy(t)
-                ))
-            })?;
-    }
-    let [width, height, max] = fields;
-    check_size(width, height, file, "header")?;
-    if !(1..=65535).contains(&max) {
-        return Err(bad(format!("maximum value {max} is not in 1..=65535")));
-    }
+    let (ascii, width, height, max) = pgm_header(bytes, &mut at, file)?;
     let n = width * height;
     let pixels = |p: String| MapError::new(file, "pixels", p);
-    let level: Vec<u32> = if ascii {
-        let mut out = Vec::with_capacity(n);
-        while let Some(t) = token(bytes, &mut at) {
-            let v: u32 = std::str::from_utf8(t)
-                .ok()
-                .and_then(|s| s.parse().ok())
-                .filter(|&v| v as usize <= max)
-                .ok_or_else(|| {
-                    pixels(format!(
-                        "value {:?} at pixel {} is not in 0..={max}",
-                        String::from_utf8_lossy(t),
-                        out.len()
-                    ))
-                })?;
-            if out.len() == n {
-                return Err(pixels(format!(
-                    "more than the {width} × {height} values the header gives"
-                )));
-            }
-            out.push(v);
-        }
-        out
+    let level = if ascii {
+        ascii_samples(bytes, &mut at, n, max).map_err(pixels)?
     } else {
-        // One whitespace byte ends the header; the samples follow, big-endian if 16-bit.
-        let start = at + 1;
-        let per = if max < 256 { 1 } else { 2 };
-        let data = bytes.get(start..).unwrap_or(&[]);
-        if data.len() != n * per {
-            return Err(pixels(format!(
-                "{} bytes of samples, but {width} × {height} pixels need {}",
-                data.len(),
-                n * per
-            )));
-        }
-        let out: Vec<u32> = if per == 1 {
-            data.iter().map(|&b| u32::from(b)).collect()
-        } else {
-            data.chunks_exact(2)
-                .map(|c| u32::from(u16::from_be_bytes([c[0], c[1]])))
-                .collect()
-        };
-        if let Some(k) = out.iter().position(|&v| v as usize > max) {
-            return Err(pixels(format!(
-                "pixel {k} is {} , above the maximum {max}",
-                out[k]
-            )));
-        }
-        out
+        // One whitespace byte ends the header; the samples follow.
+        binary_samples(bytes.get(at + 1..).unwrap_or(&[]), n, max).map_err(pixels)?
     };
     if level.len() != n {
         return Err(pixels(format!(
@@ -152,6 +84,83 @@ fn pgm(bytes: &[u8], file: &Path) -> Result<Image, MapError> {
         max: max as u32,
         opaque: None,
     })
+}
+
+/// The magic number (P2 is ASCII), width, height and maximum value.
+fn pgm_header(
+    bytes: &[u8],
+    at: &mut usize,
+    file: &Path,
+) -> Result<(bool, usize, usize, usize), MapError> {
+    let bad = |p: String| MapError::new(file, "header", p);
+    let ascii = match token(bytes, at) {
+        Some(b"P5") => false,
+        Some(b"P2") => true,
+        _ => return Err(bad("is not a PGM (P5 or P2) or PNG image".into())),
+    };
+    let mut fields = [0usize; 3];
+    for (f, name) in fields.iter_mut().zip(["width", "height", "maximum value"]) {
+        let t = token(bytes, at).ok_or_else(|| bad(format!("has no {name}")))?;
+        *f = number(t).ok_or_else(|| {
+            bad(format!(
+                "{name} {:?} is not a whole number",
+                String::from_utf8_lossy(t)
+            ))
+        })?;
+    }
+    let [width, height, max] = fields;
+    check_size(width, height, file, "header")?;
+    if !(1..=65535).contains(&max) {
+        return Err(bad(format!("maximum value {max} is not in 1..=65535")));
+    }
+    Ok((ascii, width, height, max))
+}
+
+fn number(t: &[u8]) -> Option<usize> {
+    std::str::from_utf8(t).ok()?.parse().ok()
+}
+
+/// P2's samples: whitespace-separated decimals, each at most `max`, no more than `n`.
+fn ascii_samples(bytes: &[u8], at: &mut usize, n: usize, max: usize) -> Result<Vec<u32>, String> {
+    // Each value takes two bytes at least: the capacity never exceeds what the file holds.
+    let mut out = Vec::with_capacity(n.min(bytes.len() / 2 + 1));
+    while let Some(t) = token(bytes, at) {
+        let v = number(t).filter(|&v| v <= max).ok_or_else(|| {
+            format!(
+                "value {:?} at pixel {} is not in 0..={max}",
+                String::from_utf8_lossy(t),
+                out.len()
+            )
+        })?;
+        if out.len() == n {
+            return Err(format!("more than the {n} values the header gives"));
+        }
+        out.push(v as u32);
+    }
+    Ok(out)
+}
+
+/// P5's samples: one byte each, or two big-endian bytes when `max` is above 255.
+fn binary_samples(data: &[u8], n: usize, max: usize) -> Result<Vec<u32>, String> {
+    let per = if max < 256 { 1 } else { 2 };
+    if data.len() != n * per {
+        return Err(format!(
+            "{} bytes of samples, but {n} pixels need {}",
+            data.len(),
+            n * per
+        ));
+    }
+    let out: Vec<u32> = if per == 1 {
+        data.iter().map(|&b| u32::from(b)).collect()
+    } else {
+        data.chunks_exact(2)
+            .map(|c| u32::from(u16::from_be_bytes([c[0], c[1]])))
+            .collect()
+    };
+    match out.iter().position(|&v| v as usize > max) {
+        Some(k) => Err(format!("pixel {k} is {}, above the maximum {max}", out[k])),
+        None => Ok(out),
+    }
 }
 
 /// The next whitespace-separated token, skipping `#` comments to the end of their line.
@@ -186,7 +195,16 @@ fn png(bytes: &[u8], file: &Path) -> Result<Image, MapError> {
     let info = reader.info();
     let (width, height) = (info.width as usize, info.height as usize);
     check_size(width, height, file, "png")?;
-    let mut buf = vec![0; reader.output_buffer_size()];
+    // zlib expands at most about 1032 times: a header that promises more pixels than the
+    // file could hold is refused before its buffer is allocated.
+    let need = reader.output_buffer_size();
+    if need > 1100 * bytes.len() + (1 << 20) {
+        return Err(bad(format!(
+            "{width} × {height} pixels cannot come from {} bytes",
+            bytes.len()
+        )));
+    }
+    let mut buf = vec![0; need];
     let frame = reader
         .next_frame(&mut buf)
         .map_err(|e| bad(e.to_string()))?;

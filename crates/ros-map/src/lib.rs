@@ -249,6 +249,116 @@ mod tests {
         }
     }
 
+    fn png_bytes(
+        w: u32,
+        h: u32,
+        colour: png::ColorType,
+        depth: png::BitDepth,
+        data: &[u8],
+    ) -> Vec<u8> {
+        let mut out = Vec::new();
+        let mut e = png::Encoder::new(&mut out, w, h);
+        e.set_color(colour);
+        e.set_depth(depth);
+        e.write_header().unwrap().write_image_data(data).unwrap();
+        out
+    }
+
+    #[test]
+    fn png_images_in_every_colour_type_read_as_map_server_reads_them() {
+        use png::{BitDepth, ColorType};
+        let dir = tempfile::tempdir().unwrap();
+        let yaml = YAML.replace("m.pgm", "m.png");
+        for (img, want) in [
+            (
+                png_bytes(3, 1, ColorType::Grayscale, BitDepth::Eight, &[0, 205, 254]),
+                [Cell::Occupied, Cell::Unknown, Cell::Free],
+            ),
+            // RGB is averaged: (0 + 0 + 255) / 3 = 85 is occupied (p = 0.67).
+            (
+                png_bytes(
+                    3,
+                    1,
+                    ColorType::Rgb,
+                    BitDepth::Eight,
+                    &[0, 0, 255, 205, 205, 205, 254, 254, 254],
+                ),
+                [Cell::Occupied, Cell::Unknown, Cell::Free],
+            ),
+            // Alpha is ignored outside scale mode.
+            (
+                png_bytes(
+                    3,
+                    1,
+                    ColorType::GrayscaleAlpha,
+                    BitDepth::Eight,
+                    &[0, 0, 205, 255, 254, 10],
+                ),
+                [Cell::Occupied, Cell::Unknown, Cell::Free],
+            ),
+            (
+                png_bytes(
+                    3,
+                    1,
+                    ColorType::Grayscale,
+                    BitDepth::Sixteen,
+                    &[0, 0, 205, 205, 254, 254],
+                ),
+                [Cell::Occupied, Cell::Unknown, Cell::Free],
+            ),
+        ] {
+            std::fs::write(dir.path().join("m.png"), &img).unwrap();
+            let p = dir.path().join("m.yaml");
+            std::fs::write(&p, &yaml).unwrap();
+            let g = load(&p).unwrap();
+            assert_eq!([g.cell(0, 0), g.cell(1, 0), g.cell(2, 0)], want);
+        }
+        // Scale mode: a pixel that is not opaque is unknown.
+        let img = png_bytes(
+            2,
+            1,
+            ColorType::GrayscaleAlpha,
+            BitDepth::Eight,
+            &[254, 255, 254, 100],
+        );
+        std::fs::write(dir.path().join("m.png"), &img).unwrap();
+        let p = dir.path().join("m.yaml");
+        std::fs::write(&p, format!("{yaml}mode: scale\n")).unwrap();
+        let g = load(&p).unwrap();
+        assert_eq!([g.cell(0, 0), g.cell(1, 0)], [Cell::Free, Cell::Unknown]);
+    }
+
+    #[test]
+    fn a_png_promising_more_pixels_than_it_could_hold_is_refused() {
+        // A valid header for 10 000 × 10 000 pixels over a few bytes of data.
+        let mut img = png_bytes(1, 1, png::ColorType::Grayscale, png::BitDepth::Eight, &[0]);
+        img[16..24].copy_from_slice(&[0, 0, 0x27, 0x10, 0, 0, 0x27, 0x10]);
+        let crc = png_crc(&img[12..29]);
+        img[29..33].copy_from_slice(&crc.to_be_bytes());
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("m.png"), &img).unwrap();
+        let p = dir.path().join("m.yaml");
+        std::fs::write(&p, YAML.replace("m.pgm", "m.png")).unwrap();
+        let e = load(&p).unwrap_err();
+        assert_eq!(e.key, "png", "{e}");
+    }
+
+    /// CRC-32 of a PNG chunk's type and data.
+    fn png_crc(bytes: &[u8]) -> u32 {
+        let mut c = !0u32;
+        for &b in bytes {
+            c ^= u32::from(b);
+            for _ in 0..8 {
+                c = if c & 1 == 1 {
+                    0xEDB8_8320 ^ (c >> 1)
+                } else {
+                    c >> 1
+                };
+            }
+        }
+        !c
+    }
+
     #[test]
     fn a_short_or_malformed_image_is_refused() {
         let dir = tempfile::tempdir().unwrap();

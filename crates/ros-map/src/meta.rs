@@ -100,21 +100,7 @@ pub fn parse_meta(text: &str, file: &Path) -> Result<MapMeta, MapError> {
             format!("{free_thresh} must be below occupied_thresh {occupied_thresh}"),
         ));
     }
-    let mode = match &doc["mode"] {
-        Yaml::BadValue => Mode::Trinary,
-        Yaml::String(s) => match s.as_str() {
-            "trinary" => Mode::Trinary,
-            "scale" => Mode::Scale,
-            "raw" => Mode::Raw,
-            other => {
-                return Err(err(
-                    "mode",
-                    format!("{other:?} is not trinary, scale or raw"),
-                ));
-            }
-        },
-        _ => return Err(err("mode", "must be trinary, scale or raw".into())),
-    };
+    let mode = mode(&doc["mode"]).map_err(|p| err("mode", p))?;
     Ok(MapMeta {
         image,
         resolution,
@@ -124,6 +110,20 @@ pub fn parse_meta(text: &str, file: &Path) -> Result<MapMeta, MapError> {
         free_thresh,
         mode,
     })
+}
+
+/// `mode`: absent is trinary.
+fn mode(v: &Yaml) -> Result<Mode, String> {
+    match v {
+        Yaml::BadValue => Ok(Mode::Trinary),
+        Yaml::String(s) => match s.as_str() {
+            "trinary" => Ok(Mode::Trinary),
+            "scale" => Ok(Mode::Scale),
+            "raw" => Ok(Mode::Raw),
+            other => Err(format!("{other:?} is not trinary, scale or raw")),
+        },
+        _ => Err("must be trinary, scale or raw".into()),
+    }
 }
 
 fn number(v: &Yaml) -> Option<f64> {
