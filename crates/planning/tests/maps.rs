@@ -104,13 +104,11 @@ proptest! {
     }
 }
 
-#[test]
-fn a_walled_off_goal_is_refused_before_any_search() {
-    // A wall of occupied cells across the map at x = 1.5 m.
-    let wall: Vec<_> = (0..60).map(|r| (35, r, 1, 1)).collect();
-    let world = World::on_map(GridObstacles::new(map(&wall, (0, 0)), true), vec![]);
+/// Every planner refuses at once, with `Unreachable`, to cross from x = −1 to x = 4 in
+/// `world`.
+fn refused_at_once(world: &World) {
     let problem = Problem::new(
-        &world,
+        world,
         ROBOT,
         Pose::new(-1.0, 4.0, 0.0),
         Pose::new(4.0, 4.0, 0.0),
@@ -130,25 +128,23 @@ fn a_walled_off_goal_is_refused_before_any_search() {
 }
 
 #[test]
+fn a_walled_off_goal_is_refused_before_any_search() {
+    // A wall of occupied cells across the map at x = 1.5 m.
+    let wall: Vec<_> = (0..60).map(|r| (35, r, 1, 1)).collect();
+    refused_at_once(&World::on_map(
+        GridObstacles::new(map(&wall, (0, 0)), true),
+        vec![],
+    ));
+}
+
+#[test]
 fn a_goal_walled_off_by_shapes_on_a_map_is_refused_too() {
     // A free map; a box across it at x = 1.5 m closes the goal off.
     let wall = planning::Obstacle::rectangle([1.5, 4.0], [0.2, 8.0], 0.0).unwrap();
-    let world = World::on_map(GridObstacles::new(map(&[], (0, 0)), true), vec![wall]);
-    let problem = Problem::new(
-        &world,
-        ROBOT,
-        Pose::new(-1.0, 4.0, 0.0),
-        Pose::new(4.0, 4.0, 0.0),
-    )
-    .unwrap();
-    for algorithm in Algorithm::ALL {
-        let config = Config::for_algorithm(&ROBOT, algorithm);
-        let e = plan(&problem, algorithm, &config, 1).unwrap_err();
-        assert!(
-            matches!(e, PlanError::Unreachable { .. }),
-            "{algorithm:?}: {e}"
-        );
-    }
+    refused_at_once(&World::on_map(
+        GridObstacles::new(map(&[], (0, 0)), true),
+        vec![wall],
+    ));
 }
 
 #[test]
