@@ -210,6 +210,26 @@ impl GridObstacles {
         best
     }
 
+    /// A cheaper, looser lower bound than [`GridObstacles::distance`], for skipping ahead
+    /// in free space: the nearest half-cell lattice point's distance, less how far away it
+    /// is. Points off the grid get the nearest lattice point on it, still a lower bound.
+    pub fn rough_distance(&self, x: f64, y: f64) -> f64 {
+        let g = &self.grid;
+        let u = 2.0 * (x - g.origin[0]) / g.resolution + 0.5;
+        let w = 2.0 * (y - g.origin[1]) / g.resolution + 0.5;
+        if u.is_nan() || w.is_nan() {
+            return f64::NAN;
+        }
+        let i = (u as usize).min(2 * g.cols);
+        let j = (w as usize).min(2 * g.rows);
+        let half = 0.5 * g.resolution;
+        let (ex, ey) = (
+            x - g.origin[0] - i as f64 * half,
+            y - g.origin[1] - j as f64 * half,
+        );
+        self.vertex(i, j) - (ex * ex + ey * ey).sqrt()
+    }
+
     /// An upper bound (m) on the distance from any point of cell (col, row) to the nearest
     /// blocking square: no point of the cell is farther from every square.
     pub fn cell_upper(&self, col: usize, row: usize) -> f64 {

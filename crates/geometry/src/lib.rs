@@ -29,6 +29,7 @@
 
 pub mod grid;
 pub mod layouts;
+mod ray;
 mod transform;
 
 use std::sync::Arc;

@@ -1,0 +1,372 @@
+//! A simulated 2-D lidar: beams cast exactly against the true world from the robot's true
+//! pose ([`geometry::World::ray_cast`]: closed form for walls, parry2d for shapes, an exact
+//! grid traversal for maps), then seeded range noise and dropouts.
+//!
+//! Ranges follow ROS's REP 117 as `sensor_msgs/LaserScan` carries them: a return nearer
+//! than `range_min` is −∞, no return within `range_max` is +∞, a dropped reading is NaN.
+//! The preset is the TurtleBot3 Waffle's LDS-01: 360 beams over 360°, 0.12–3.5 m, 5 Hz,
+//! ±15 mm below 0.5 m and ±5 % beyond (taken as three standard deviations).
+//!
+//! ```
+//! use geometry::{Obstacle, World};
+//! use lidar::{Lidar, LidarConfig};
+//! use model::Pose;
+//! let world = World::new(10.0, 10.0, vec![Obstacle::cylinder([3.0, 1.0], 0.5).unwrap()]).unwrap();
+//! let mut lidar = Lidar::new(LidarConfig { noise_abs: 0.0, noise_rel: 0.0, dropout: 0.0, ..LidarConfig::LDS_01 }, 7).unwrap();
+//! let scan = lidar.scan(&world, Pose::new(1.0, 1.0, 0.0), 0.0);
+//! assert_eq!(scan.ranges.len(), 360);
+//! assert!((scan.ranges[0] - 1.5).abs() < 1e-6); // ahead: the cylinder's face
+//! assert!((scan.ranges[180] - 1.0).abs() < 1e-6); // behind: the wall
+//! assert_eq!(scan.ranges[90], f32::INFINITY); // to the left: 9 m, beyond its 3.5 m
+//! ```
+#![warn(missing_docs)]
+
+use geometry::World;
+use model::Pose;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A lidar's numbers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LidarConfig {
+    /// Beams per scan.
+    pub beams: usize,
+    /// Bearing of the first beam from the robot's heading (rad).
+    pub angle_min: f64,
+    /// Angle between beams (rad).
+    pub angle_increment: f64,
+    /// Nearest range measured (m).
+    pub range_min: f64,
+    /// Farthest range measured (m).
+    pub range_max: f64,
+    /// Scans per second.
+    pub rate_hz: f64,
+    /// Range noise, standard deviation: at least this (m)…
+    pub noise_abs: f64,
+    /// …and at least this share of the range.
+    pub noise_rel: f64,
+    /// Probability that a beam returns nothing (NaN).
+    pub dropout: f64,
+}
+
+impl LidarConfig {
+    /// ROBOTIS' LDS-01 on the TurtleBot3: 360 beams, 1° apart from straight ahead,
+    /// 0.12–3.5 m, 5 Hz, σ = 5 mm or 1.67 % of the range (its ±15 mm / ±5 % as 3σ), and
+    /// one beam in 200 lost.
+    pub const LDS_01: Self = Self {
+        beams: 360,
+        angle_min: 0.0,
+        angle_increment: std::f64::consts::TAU / 360.0,
+        range_min: 0.12,
+        range_max: 3.5,
+        rate_hz: 5.0,
+        noise_abs: 0.005,
+        noise_rel: 0.05 / 3.0,
+        dropout: 0.005,
+    };
+
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`LidarError`] naming the field.
+    pub fn validate(&self) -> Result<(), LidarError> {
+        let bad = |field: &'static str, problem: String| Err(LidarError { field, problem });
+        if !(1..=MAX_BEAMS).contains(&self.beams) {
+            return bad(
+                "beams",
+                format!("must lie in 1..={MAX_BEAMS}, got {}", self.beams),
+            );
+        }
+        for (field, v) in [
+            ("angle_min", self.angle_min),
+            ("angle_increment", self.angle_increment),
+        ] {
+            if !v.is_finite() {
+                return bad(field, format!("must be finite, got {v}"));
+            }
+        }
+        if !(self.range_min >= 0.0 && self.range_max > self.range_min && self.range_max <= 1e4) {
+            return bad(
+                "range_max",
+                format!(
+                    "need 0 ≤ range_min < range_max ≤ 10 km, got {} and {}",
+                    self.range_min, self.range_max
+                ),
+            );
+        }
+        if !(self.rate_hz > 0.0 && self.rate_hz <= 1000.0) {
+            return bad(
+                "rate_hz",
+                format!("must lie in (0, 1000], got {}", self.rate_hz),
+            );
+        }
+        for (field, v) in [("noise_abs", self.noise_abs), ("noise_rel", self.noise_rel)] {
+            if !(0.0..=1.0).contains(&v) {
+                return bad(field, format!("must lie in [0, 1], got {v}"));
+            }
+        }
+        if !(0.0..=1.0).contains(&self.dropout) {
+            return bad(
+                "dropout",
+                format!("must lie in [0, 1], got {}", self.dropout),
+            );
+        }
+        Ok(())
+    }
+}
+
+/// Most beams a scan may have.
+pub const MAX_BEAMS: usize = 100_000;
+
+/// A lidar setting that cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("lidar: {field} {problem}")]
+pub struct LidarError {
+    /// The field.
+    pub field: &'static str,
+    /// What is wrong.
+    pub problem: String,
+}
+
+/// One scan, as `sensor_msgs/LaserScan` has it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scan {
+    /// Simulation time (s).
+    pub time: f64,
+    /// The true pose it was taken from.
+    pub pose: Pose,
+    /// Bearing of the first beam from the heading (rad).
+    pub angle_min: f64,
+    /// Angle between beams (rad).
+    pub angle_increment: f64,
+    /// Ranges (m), REP 117: −∞ too near, +∞ no return, NaN dropped.
+    pub ranges: Vec<f32>,
+}
+
+impl Scan {
+    /// The points of the valid returns in the world frame.
+    pub fn points(&self) -> impl Iterator<Item = [f64; 2]> + '_ {
+        self.ranges
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.is_finite())
+            .map(|(k, &r)| {
+                let a = self.pose.theta + self.angle_min + k as f64 * self.angle_increment;
+                let r = f64::from(r);
+                [self.pose.x + r * a.cos(), self.pose.y + r * a.sin()]
+            })
+    }
+}
+
+/// A lidar with its own seeded noise.
+#[derive(Debug, Clone)]
+pub struct Lidar {
+    config: LidarConfig,
+    rng: ChaCha8Rng,
+    /// Each beam's direction in the sensor's frame, (cos, sin).
+    beams: Vec<[f64; 2]>,
+}
+
+impl Lidar {
+    /// A lidar whose noise comes from `seed`.
+    ///
+    /// # Errors
+    /// When the configuration is unusable.
+    pub fn new(config: LidarConfig, seed: u64) -> Result<Self, LidarError> {
+        config.validate()?;
+        let beams = (0..config.beams)
+            .map(|k| {
+                let a = config.angle_min + k as f64 * config.angle_increment;
+                [a.cos(), a.sin()]
+            })
+            .collect();
+        Ok(Self {
+            config,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            beams,
+        })
+    }
+
+    /// Its configuration.
+    pub fn config(&self) -> &LidarConfig {
+        &self.config
+    }
+
+    /// A scan of `world` from `pose` at `time`.
+    pub fn scan(&mut self, world: &World, pose: Pose, time: f64) -> Scan {
+        let c = self.config;
+        let (sin, cos) = pose.theta.sin_cos();
+        let beams = std::mem::take(&mut self.beams);
+        let ranges = beams
+            .iter()
+            .map(|&[bx, by]| {
+                // The beam turned by the heading: one rotation, no trigonometry per beam.
+                let dir = [cos * bx - sin * by, sin * bx + cos * by];
+                let truth = world.ray_cast_along([pose.x, pose.y], dir, c.range_max);
+                // Every beam draws the same numbers, hit or not: the stream stays aligned.
+                let (lost, z) = (self.rng.random_bool(c.dropout), self.gaussian());
+                match truth {
+                    _ if lost => f32::NAN,
+                    None => f32::INFINITY,
+                    Some(r) => {
+                        let noisy = r + z * (c.noise_abs).max(c.noise_rel * r);
+                        if noisy < c.range_min {
+                            f32::NEG_INFINITY
+                        } else if noisy > c.range_max {
+                            f32::INFINITY
+                        } else {
+                            noisy as f32
+                        }
+                    }
+                }
+            })
+            .collect();
+        self.beams = beams;
+        Scan {
+            time,
+            pose,
+            angle_min: c.angle_min,
+            angle_increment: c.angle_increment,
+            ranges,
+        }
+    }
+
+    /// A standard normal number (Box–Muller, from two uniform draws).
+    fn gaussian(&mut self) -> f64 {
+        let u1: f64 = 1.0 - self.rng.random::<f64>();
+        let u2: f64 = self.rng.random::<f64>();
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use geometry::Obstacle;
+
+    fn exact() -> LidarConfig {
+        LidarConfig {
+            noise_abs: 0.0,
+            noise_rel: 0.0,
+            dropout: 0.0,
+            ..LidarConfig::LDS_01
+        }
+    }
+
+    #[test]
+    fn exact_ranges_in_a_box_room() {
+        let world = World::new(4.0, 2.0, vec![]).unwrap();
+        let mut l = Lidar::new(exact(), 1).unwrap();
+        let s = l.scan(&world, Pose::new(1.0, 1.0, 0.0), 0.0);
+        assert!((s.ranges[0] - 3.0).abs() < 1e-6);
+        assert!((s.ranges[90] - 1.0).abs() < 1e-6);
+        assert!((s.ranges[180] - 1.0).abs() < 1e-6);
+        // At 45° the top wall, 1 m up, is √2 m along the beam.
+        assert!((s.ranges[45] - 2f32.sqrt()).abs() < 1e-5);
+        // Every valid return is a point on a wall.
+        for p in s.points() {
+            assert!(world.wall_distance(p[0], p[1]).abs() < 1e-6, "{p:?}");
+        }
+    }
+
+    #[test]
+    fn too_near_and_too_far_follow_rep_117() {
+        let world = World::new(
+            20.0,
+            20.0,
+            vec![Obstacle::cylinder([1.1, 1.0], 0.05).unwrap()],
+        )
+        .unwrap();
+        let mut l = Lidar::new(exact(), 1).unwrap();
+        let s = l.scan(&world, Pose::new(1.0, 1.0, 0.0), 0.0);
+        assert_eq!(s.ranges[0], f32::NEG_INFINITY); // 5 cm away, under range_min
+        let s = l.scan(&world, Pose::new(10.0, 10.0, 0.0), 0.0);
+        assert!(s.ranges.iter().all(|r| *r == f32::INFINITY)); // 10 m to every wall
+    }
+
+    #[test]
+    fn noise_is_seeded_and_of_the_size_asked() {
+        let world = World::new(4.0, 4.0, vec![]).unwrap();
+        let cfg = LidarConfig {
+            dropout: 0.0,
+            ..LidarConfig::LDS_01
+        };
+        let a = Lidar::new(cfg, 3)
+            .unwrap()
+            .scan(&world, Pose::new(2.0, 2.0, 0.0), 0.0);
+        let b = Lidar::new(cfg, 3)
+            .unwrap()
+            .scan(&world, Pose::new(2.0, 2.0, 0.0), 0.0);
+        assert_eq!(a, b);
+        let exact = Lidar::new(exact(), 3)
+            .unwrap()
+            .scan(&world, Pose::new(2.0, 2.0, 0.0), 0.0);
+        let errs: Vec<f64> = a
+            .ranges
+            .iter()
+            .zip(&exact.ranges)
+            .map(|(n, e)| f64::from(n - e) / (0.05 / 3.0 * f64::from(*e)))
+            .collect();
+        let var = errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64;
+        assert!((0.7..1.3).contains(&var), "normalised variance {var}");
+    }
+
+    #[test]
+    fn dropouts_come_at_the_rate_asked() {
+        let world = World::new(4.0, 4.0, vec![]).unwrap();
+        let cfg = LidarConfig {
+            dropout: 0.2,
+            beams: 10_000,
+            angle_increment: 1e-3,
+            ..exact()
+        };
+        let s = Lidar::new(cfg, 9)
+            .unwrap()
+            .scan(&world, Pose::new(2.0, 2.0, 0.0), 0.0);
+        let lost = s.ranges.iter().filter(|r| r.is_nan()).count();
+        assert!((1700..2300).contains(&lost), "{lost}");
+    }
+
+    #[test]
+    fn bad_settings_are_named() {
+        for (cfg, field) in [
+            (
+                LidarConfig {
+                    beams: 0,
+                    ..LidarConfig::LDS_01
+                },
+                "beams",
+            ),
+            (
+                LidarConfig {
+                    range_max: 0.1,
+                    ..LidarConfig::LDS_01
+                },
+                "range_max",
+            ),
+            (
+                LidarConfig {
+                    dropout: 2.0,
+                    ..LidarConfig::LDS_01
+                },
+                "dropout",
+            ),
+            (
+                LidarConfig {
+                    angle_increment: f64::NAN,
+                    ..LidarConfig::LDS_01
+                },
+                "angle_increment",
+            ),
+            (
+                LidarConfig {
+                    rate_hz: 0.0,
+                    ..LidarConfig::LDS_01
+                },
+                "rate_hz",
+            ),
+        ] {
+            assert_eq!(Lidar::new(cfg, 1).unwrap_err().field, field);
+        }
+    }
+}
