@@ -221,7 +221,8 @@ fn simulate_into(
             s.sim.rate_hz
         );
     }
-    let run = sim::simulate(&s.world, &s.robot, path, s.goal, &s.tracker, &s.sim, seed);
+    // The robot drives in the true world; the planner knew only `s.world`.
+    let run = sim::simulate(&s.truth, &s.robot, path, s.goal, &s.tracker, &s.sim, seed);
     let report = TrackReport {
         scenario: &s.name,
         controller: s.tracker.name(),
@@ -525,6 +526,7 @@ pub fn scene(s: &Scenario) -> plot::Scene<'_> {
         start: s.start,
         goal: s.goal,
         goal_tolerance: s.goal_tolerance,
+        hidden: &s.hidden,
     }
 }
 

@@ -416,6 +416,16 @@ impl World {
         }
     }
 
+    /// The same room and map with `obstacles` instead: what a planner is told of a world
+    /// whose truth holds more (the map is shared, not copied).
+    pub fn with_obstacles(&self, obstacles: Vec<Obstacle>) -> Self {
+        Self {
+            obstacles,
+            components: Arc::default(),
+            ..self.clone()
+        }
+    }
+
     /// The room's lower-left corner (m): (0, 0), or a map's origin.
     pub fn origin(&self) -> [f64; 2] {
         self.origin

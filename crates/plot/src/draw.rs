@@ -26,6 +26,8 @@ pub struct Scene<'a> {
     pub goal: Pose,
     /// Goal range (m).
     pub goal_tolerance: f64,
+    /// Obstacles the planner was not told of (drawn outlined, with no C-obstacle).
+    pub hidden: &'a [geometry::Obstacle],
 }
 
 /// The robot's limits, drawn on the velocity plots.
@@ -128,6 +130,7 @@ fn register_font() {
 const OBSTACLE: RGBColor = RGBColor(80, 80, 80);
 const C_OBSTACLE: RGBColor = RGBColor(245, 190, 140);
 const UNKNOWN: RGBColor = RGBColor(190, 190, 190);
+const HIDDEN: RGBColor = RGBColor(140, 40, 160);
 const TREE: RGBColor = RGBColor(150, 175, 225);
 const PATH: RGBColor = RGBColor(215, 40, 40);
 const TRUTH: RGBColor = RGBColor(30, 90, 200);
@@ -381,6 +384,15 @@ impl Figures<'_> {
         for o in s.world.obstacles() {
             let real: Vec<(f64, f64)> = o.outline(0.0, 96).iter().map(|p| (p[0], p[1])).collect();
             tri!(chart.draw_series(std::iter::once(Polygon::new(real, OBSTACLE.filled()))));
+        }
+        for o in s.hidden {
+            let mut real: Vec<(f64, f64)> =
+                o.outline(0.0, 96).iter().map(|p| (p[0], p[1])).collect();
+            real.push(real[0]);
+            tri!(chart.draw_series(std::iter::once(PathElement::new(
+                real,
+                HIDDEN.stroke_width(2)
+            ))));
         }
         tri!(chart.draw_series(std::iter::once(PathElement::new(
             vec![(ox, oy), (x1, oy), (x1, y1), (ox, y1), (ox, oy)],

@@ -26,6 +26,7 @@
 //! let scene = Scene {
 //!     name: "demo", world: &world, inflation: 0.3, footprint: 0.22,
 //!     start: Pose::new(1.0, 1.0, 0.0), goal: Pose::new(9.0, 9.0, 0.0), goal_tolerance: 0.1,
+//!     hidden: &[],
 //! };
 //! let figures = Figures {
 //!     scene, limits: Limits { v_max: 0.26, omega_max: 1.82 },

@@ -114,6 +114,16 @@ impl<'a> Fields<'a> {
         }
     }
 
+    pub fn boolean(&self, key: &str) -> Result<Option<bool>, ScenarioError> {
+        match self.table.get(key) {
+            None => Ok(None),
+            Some(Value::Boolean(b)) => Ok(Some(*b)),
+            Some(v) => {
+                Err(self.error(key, format!("expected true or false, got {}", v.type_str())))
+            }
+        }
+    }
+
     pub fn string(&self, key: &str) -> Result<Option<&'a str>, ScenarioError> {
         match self.table.get(key) {
             None => Ok(None),

@@ -39,8 +39,13 @@ pub struct ScenarioError {
 pub struct Scenario {
     /// Name (the `name` field, or the file stem).
     pub name: String,
-    /// The room.
+    /// The room, as the planner knows it.
     pub world: World,
+    /// The room as it is: with the obstacles marked `known = false` too. The simulator
+    /// drives in it; the planner never sees them.
+    pub truth: World,
+    /// The obstacles marked `known = false`.
+    pub hidden: Vec<planning::Obstacle>,
     /// The robot.
     pub robot: Robot,
     /// Start pose.
@@ -176,17 +181,25 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
         ),
     };
     let robot = obstacles::parse_robot(&top)?;
-    let world = parse_room(&top, &robot)?;
+    let (world, truth, hidden) = parse_room(&top, &robot)?;
     let (start, goal, goal_tolerance) = parse_poses(&top)?;
     let settings = planner::parse_planner(&top, &robot, goal_tolerance)?;
     let controller = controller::parse_controller(&top)?;
     let sim = sim::parse_sim(&top, backend)?;
-    if let Err(e) = Problem::new(&world, robot, start, goal) {
-        let field = match &e {
-            PlanError::OutsideRoom { which, .. } | PlanError::InCollision { which, .. } => *which,
-            _ => "(file)",
-        };
-        return Err(top.error(field, e.to_string()));
+    // The planner's world first, then the true one: the robot must start free of both.
+    for (w, note) in [
+        (&world, ""),
+        (&truth, " (counting the obstacles with known = false)"),
+    ] {
+        if let Err(e) = Problem::new(w, robot, start, goal) {
+            let field = match &e {
+                PlanError::OutsideRoom { which, .. } | PlanError::InCollision { which, .. } => {
+                    *which
+                }
+                _ => "(file)",
+            };
+            return Err(top.error(field, format!("{e}{note}")));
+        }
     }
     // The default is the best pipeline; the report's (`rrt-seed`, with its controller and
     // flat-out timing) is one setting away.
@@ -194,6 +207,8 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
     let scenario = Scenario {
         name,
         world,
+        truth,
+        hidden,
         robot,
         start,
         goal,
@@ -209,9 +224,13 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
     Ok(scenario.with_algorithm(algorithm))
 }
 
-/// `[room]` or `[map]`, and `[[obstacles]]`.
-fn parse_room(top: &Fields<'_>, robot: &Robot) -> Result<World, ScenarioError> {
-    let obstacles = obstacles::parse_obstacles(top)?;
+/// `[room]` or `[map]`, and `[[obstacles]]`: the world as the planner knows it, and the
+/// true one (every obstacle, `known = false` ones too).
+fn parse_room(
+    top: &Fields<'_>,
+    robot: &Robot,
+) -> Result<(World, World, Vec<planning::Obstacle>), ScenarioError> {
+    let (obstacles, known): (Vec<_>, Vec<_>) = obstacles::parse_obstacles(top)?.into_iter().unzip();
     let world = if let Some(map) = top.sub("map")? {
         if top.sub("room")?.is_some() {
             return Err(top.error(
@@ -230,6 +249,14 @@ fn parse_room(top: &Fields<'_>, robot: &Robot) -> Result<World, ScenarioError> {
         World::new(width, height, obstacles).map_err(|e| room.error("width", e.to_string()))?
     };
     let (width, height) = (world.width(), world.height());
+    let (seen, hidden): (Vec<_>, Vec<_>) = world
+        .obstacles()
+        .iter()
+        .cloned()
+        .zip(&known)
+        .partition(|(_, k)| **k);
+    let strip = |v: Vec<(planning::Obstacle, &bool)>| v.into_iter().map(|(o, _)| o).collect();
+    let (seen, hidden): (Vec<_>, Vec<_>) = (strip(seen), strip(hidden));
     if 2.0 * robot.inflation >= width.min(height) {
         return Err(top.error(
             "robot.inflation",
@@ -239,7 +266,12 @@ fn parse_room(top: &Fields<'_>, robot: &Robot) -> Result<World, ScenarioError> {
             ),
         ));
     }
-    Ok(world)
+    // Without unknown obstacles both are the one world (and share its caches).
+    Ok(if hidden.is_empty() {
+        (world.clone(), world, hidden)
+    } else {
+        (world.with_obstacles(seen), world, hidden)
+    })
 }
 
 /// `[map]`: a map_server YAML file (relative to the scenario) and what unknown cells are.

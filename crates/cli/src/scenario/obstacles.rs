@@ -44,7 +44,8 @@ pub(super) fn parse_robot(top: &Fields<'_>) -> Result<Robot, ScenarioError> {
     })
 }
 
-pub(super) fn parse_obstacles(top: &Fields<'_>) -> Result<Vec<Obstacle>, ScenarioError> {
+/// The `[[obstacles]]`, each with whether the planner knows of it (`known`, default true).
+pub(super) fn parse_obstacles(top: &Fields<'_>) -> Result<Vec<(Obstacle, bool)>, ScenarioError> {
     let list = match top.table.get("obstacles") {
         None => return Ok(Vec::new()),
         Some(Value::Array(a)) => a,
@@ -79,7 +80,8 @@ pub(super) fn parse_obstacles(top: &Fields<'_>) -> Result<Vec<Obstacle>, Scenari
             at,
             table: t,
         };
-        out.push(parse_obstacle(&o)?);
+        let known = o.boolean("known")?.unwrap_or(true);
+        out.push((parse_obstacle(&o)?, known));
     }
     Ok(out)
 }
@@ -101,12 +103,12 @@ fn parse_obstacle(o: &Fields<'_>) -> Result<Obstacle, ScenarioError> {
     };
     match kind {
         "cylinder" => {
-            o.only(&["kind", "center", "radius", "height"])?;
+            o.only(&["kind", "center", "radius", "height", "known"])?;
             Obstacle::cylinder(o.required_point("center")?, o.positive("radius", None)?)
                 .map_err(geometry_error)
         }
         "box" => {
-            o.only(&["kind", "center", "size", "yaw", "height"])?;
+            o.only(&["kind", "center", "size", "yaw", "height", "known"])?;
             let size = o.required_point("size")?;
             if size[0] <= 0.0 || size[1] <= 0.0 {
                 return Err(o.error(
@@ -121,7 +123,7 @@ fn parse_obstacle(o: &Fields<'_>) -> Result<Obstacle, ScenarioError> {
             Obstacle::rectangle(o.required_point("center")?, size, yaw).map_err(geometry_error)
         }
         "polygon" => {
-            o.only(&["kind", "vertices", "height"])?;
+            o.only(&["kind", "vertices", "height", "known"])?;
             Obstacle::polygon(&vertices(o)?).map_err(geometry_error)
         }
         other => Err(o.error(

@@ -3,7 +3,6 @@
 //! planner and keep the file's choices.
 
 use planning::{Algorithm, Config, PlanError, Profile, Robot};
-use toml::Value;
 
 use super::ScenarioError;
 use super::fields::Fields;
@@ -110,7 +109,7 @@ pub(super) fn parse_planner(
         max_iterations: count("max_iterations")?,
         sample_spacing: p.number("sample_spacing")?,
         p_forward: p.number("p_forward")?,
-        smooth: boolean(&p, "smooth")?,
+        smooth: p.boolean("smooth")?,
         rho: p.number("rho")?,
         goal_bias: p.number("goal_bias")?,
         extend: p.number("extend")?,
@@ -126,14 +125,6 @@ pub(super) fn parse_planner(
         .validate()
         .map_err(|e| config_error(&p, top, e))?;
     Ok(settings)
-}
-
-fn boolean(p: &Fields<'_>, key: &str) -> Result<Option<bool>, ScenarioError> {
-    match p.table.get(key) {
-        None => Ok(None),
-        Some(Value::Boolean(b)) => Ok(Some(*b)),
-        Some(v) => Err(p.error(key, format!("expected true or false, got {}", v.type_str()))),
-    }
 }
 
 /// A velocity profile if the table sets any of its fields (the others default).

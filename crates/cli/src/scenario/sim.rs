@@ -59,16 +59,7 @@ pub(super) fn parse_sim(
     sim.posture_timeout = s.positive("posture_timeout", Some(sim.posture_timeout))?;
     parse_drive(&s, &mut sim)?;
     sim.dynamic = parse_dynamic(&s, sim.dynamic)?;
-    sim.watchdog = match s.table.get("watchdog") {
-        None => true,
-        Some(toml::Value::Boolean(b)) => *b,
-        Some(v) => {
-            return Err(s.error(
-                "watchdog",
-                format!("expected true or false, got {}", v.type_str()),
-            ));
-        }
-    };
+    sim.watchdog = s.boolean("watchdog")?.unwrap_or(true);
     sim.fault = parse_fault(&s)?;
     sim.validate().map_err(|e| match e {
         sim::SimError::NotPositive { field, .. }
