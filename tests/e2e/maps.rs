@@ -6,15 +6,10 @@
 use std::path::Path;
 
 use crate::assert_code;
-use crate::util::{Dir, diffbot, root};
+use crate::util::{Dir, diffbot, json, root};
 
 fn map_scenario(name: &str) -> std::path::PathBuf {
     root().join("scenarios/maps").join(format!("{name}.toml"))
-}
-
-/// The summary's value of `key`.
-fn summary(dir: &Dir, file: &str) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.path(file)).unwrap()).unwrap()
 }
 
 /// Runs `validate_map.py` on a path file, when a checker Python is configured.
@@ -76,7 +71,7 @@ fn runs_on_the_shared_maps_reach_their_goals_on_both_backends() {
                 ],
             );
             assert_code!(r, 0);
-            let s = summary(&dir, &format!("{name}.summary.json"));
+            let s = json(&dir, &format!("{name}.summary.json"));
             assert_eq!(s["reached"], true, "{name} {backend}");
             assert_eq!(s["collided"], false, "{name} {backend}");
             assert!(s["min_clearance"].as_f64().unwrap() > 0.0);

@@ -75,3 +75,8 @@ macro_rules! assert_code {
         );
     }};
 }
+
+/// A JSON file diffbot wrote into `dir`.
+pub fn json(dir: &Dir, file: &str) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.path(file)).unwrap()).unwrap()
+}

@@ -251,6 +251,16 @@ fn simulate_into(
             r.fault_time.unwrap_or(f64::NAN)
         );
     }
+    if !r.reached
+        && let Some(near) = r.monitor.and_then(|m| m.last_stop_near)
+    {
+        eprintln!(
+            "diffbot: {}: goal blocked by an obstacle the collision monitor saw near ({:.2}, {:.2})",
+            crate::shown(&s.name),
+            near[0],
+            near[1]
+        );
+    }
     say(format!(
         "{}: {} in {:.1} s; position error peak {:.3} m, mean {:.3} m, final {:.4} m; final heading error {:.3} rad; min clearance {:.3} m{}",
         crate::shown(&s.name),

@@ -115,6 +115,12 @@ impl Watchdog {
         }
     }
 
+    /// Forgets what it has seen: a layer below the controller (a collision monitor) has
+    /// overruled the command, so commands and motion no longer belong together.
+    pub fn suspend(&mut self) {
+        self.history.clear();
+    }
+
     /// Checks the period at `t`: `odometry` is the pose the controller saw, `reference`
     /// and `phase` what it aimed at, `sent` the command the base was given.
     pub fn check(

@@ -40,6 +40,7 @@ mod actuator;
 mod dynamic;
 mod faults;
 mod kinematic;
+mod monitor;
 mod odometry;
 
 use std::fmt::Write as _;
@@ -51,6 +52,7 @@ pub use dynamic::DynamicConfig;
 pub use faults::{BASE_TIMEOUT, FaultInjection, FaultKind, Wheel};
 use geometry::World;
 use model::{Command, Path, Pose, Robot, wrap_angle};
+pub use monitor::{MonitorConfig, MonitorReport};
 pub use odometry::OdometryConfig;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -127,6 +129,8 @@ pub struct SimConfig {
     pub watchdog: bool,
     /// A fault to inject, if any.
     pub fault: Option<FaultInjection>,
+    /// A lidar-driven collision monitor between the controller and the motors, if any.
+    pub monitor: Option<MonitorConfig>,
 }
 
 impl SimConfig {
@@ -141,6 +145,7 @@ impl SimConfig {
         dynamic: DynamicConfig::WAFFLE,
         watchdog: true,
         fault: None,
+        monitor: None,
     };
 
     /// The default: the kinematic backend with the Waffle's motors and encoders.
@@ -154,6 +159,7 @@ impl SimConfig {
         dynamic: DynamicConfig::WAFFLE,
         watchdog: true,
         fault: None,
+        monitor: None,
     };
 
     /// The dynamic backend with the Waffle's body, motors, tyres and noisy encoders; 500 Hz
@@ -168,6 +174,7 @@ impl SimConfig {
         dynamic: DynamicConfig::WAFFLE,
         watchdog: true,
         fault: None,
+        monitor: None,
     };
 
     /// Highest control rate accepted (Hz): far above any real base's, low enough that a
@@ -220,6 +227,23 @@ impl SimConfig {
                 value: self.motor.wheel_acceleration,
             });
         }
+        if let Some(m) = &self.monitor {
+            for (field, value) in [
+                ("monitor_horizon", m.horizon),
+                ("monitor_deceleration", m.deceleration),
+            ] {
+                if !(value.is_finite() && value > 0.0) {
+                    return Err(SimError::NotPositive { field, value });
+                }
+            }
+            if !(m.stop_margin.is_finite() && m.stop_margin >= 0.0) {
+                return Err(SimError::Negative {
+                    field: "monitor_margin",
+                    value: m.stop_margin,
+                });
+            }
+            m.lidar.validate().map_err(SimError::Lidar)?;
+        }
         Ok(self)
     }
 
@@ -259,6 +283,9 @@ pub enum SimError {
         /// The largest accepted.
         max: f64,
     },
+    /// A lidar setting that cannot work.
+    #[error(transparent)]
+    Lidar(lidar::LidarError),
 }
 
 /// One control instant.
@@ -350,6 +377,9 @@ pub struct Summary {
     /// When it did (s).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fault_time: Option<f64>,
+    /// What the collision monitor did, when there was one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub monitor: Option<MonitorReport>,
 }
 
 /// A finished simulation.
@@ -421,6 +451,16 @@ pub fn simulate(
         fault: None,
         first_contact: None,
         travelled: 0.0,
+        monitor: config
+            .monitor
+            .map(|m| {
+                // What the drive takes to act on a command: a period, its latency, its lag.
+                let react = dt * (1.0 + f64::from(config.motor.latency_periods))
+                    + config.motor.time_constant;
+                monitor::Monitor::new(m, react, seed ^ MONITOR_SEED)
+            })
+            .transpose()
+            .expect("SimConfig::validate checks the lidar"),
     };
     let perfect = config.odometry.is_perfect();
     let controller = Controller::new(*tracker, *robot, path, goal, config.posture_timeout);
@@ -432,9 +472,11 @@ pub fn simulate(
         let t = k as f64 * dt;
         let pose = state.plant.pose();
         let odom = if perfect { pose } else { state.odom_pose };
+        if let Some(m) = &mut state.monitor {
+            m.sense(world, pose, odom, t);
+        }
         let step = state.decide(&controller, robot, odom, t);
-        // The base clips what the controller sends (SPEC §2).
-        let command = robot.saturate(step.command);
+        let command = step.command;
         let clearance = world.clearance(pose.x, pose.y, robot.footprint_radius);
         if clearance < 0.0 && state.first_contact.is_none() {
             state.first_contact = Some(t);
@@ -473,6 +515,7 @@ pub fn simulate(
         summary.fault = Some(fault.to_string());
         summary.fault_time = Some(at);
     }
+    summary.monitor = state.monitor.map(|m| m.report);
     Run { rows, summary }
 }
 
@@ -491,24 +534,35 @@ struct Loop {
     fault: Option<(control::Fault, f64)>,
     first_contact: Option<f64>,
     travelled: f64,
+    monitor: Option<monitor::Monitor>,
 }
+
+/// Mixed into the run's seed for the lidar's noise, so it draws apart from the encoders.
+const MONITOR_SEED: u64 = 0x6c69_6461_7200;
 
 impl Loop {
     /// The controller's decision at `t`, overruled by the watchdog: once it has raised a
     /// fault, the command is zero until the robot is at rest.
+    ///
+    /// The command returned is what the base gets: clipped to the wheels (SPEC §2), then
+    /// limited by the collision monitor, if there is one, to what the robot can stop from.
     fn decide(&mut self, controller: &Controller<'_>, robot: &Robot, odom: Pose, t: f64) -> Step {
-        let step = controller.step(odom, t);
+        let mut step = controller.step(odom, t);
+        let asked = robot.saturate(step.command);
+        step.command = match &mut self.monitor {
+            Some(m) => m.limit(robot, odom, asked),
+            None => asked,
+        };
         if self.fault.is_none()
             && let Some(w) = &mut self.watchdog
-            && let Some(f) = w.check(
-                t,
-                odom,
-                step.reference,
-                step.phase,
-                robot.saturate(step.command),
-            )
         {
-            self.fault = Some((f, t));
+            // While the monitor overrules the controller, the reference runs on without
+            // the robot: the watchdog waits for it to let go.
+            if step.command != asked {
+                w.suspend();
+            } else if let Some(f) = w.check(t, odom, step.reference, step.phase, step.command) {
+                self.fault = Some((f, t));
+            }
         }
         let Some((_, at)) = self.fault else {
             return step;
@@ -586,6 +640,7 @@ fn summarize(
             / travelled.max(1e-9),
         fault: None,
         fault_time: None,
+        monitor: None,
     }
 }
 

@@ -38,6 +38,7 @@ pub(super) fn parse_sim(
         "drive_load",
         "tyre_radius_error",
         "watchdog",
+        "monitor",
         "fault",
         "fault_at",
         "fault_duration",
@@ -60,6 +61,10 @@ pub(super) fn parse_sim(
     parse_drive(&s, &mut sim)?;
     sim.dynamic = parse_dynamic(&s, sim.dynamic)?;
     sim.watchdog = s.boolean("watchdog")?.unwrap_or(true);
+    sim.monitor = s
+        .boolean("monitor")?
+        .unwrap_or(false)
+        .then_some(::sim::MonitorConfig::LDS_01);
     sim.fault = parse_fault(&s)?;
     sim.validate().map_err(|e| match e {
         sim::SimError::NotPositive { field, .. }

@@ -1,0 +1,74 @@
+//! The collision monitor makes contact with anything the lidar sees impossible from the
+//! robot's own motion: random obstacles the planner was not told of, dropped on its path,
+//! on both backends, never touched.
+use planning::{Algorithm, Config, Obstacle, Pose, Problem, Robot, World};
+use proptest::prelude::*;
+use sim::{MonitorConfig, SimConfig, simulate};
+
+const ROBOT: Robot = Robot::TURTLEBOT3_WAFFLE;
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+    #[test]
+    fn hidden_obstacles_on_the_path_are_never_touched(
+        along in 0.2f64..0.8, side in -0.15f64..0.15, radius in 0.1f64..0.5, box_not_cylinder in any::<bool>(),
+        dynamic in any::<bool>(), seed in 1u64..50,
+    ) {
+        let known = geometry::layouts::seed1();
+        let (start, goal) = (Pose::new(1.0, 1.0, 0.0), Pose::new(9.0, 9.0, 0.0));
+        let problem = Problem::new(&known, ROBOT, start, goal).unwrap();
+        let plan = planning::plan(&problem, Algorithm::Rrt, &Config::for_algorithm(&ROBOT, Algorithm::Rrt), seed).unwrap();
+        // Drop the obstacle on the path, a little to one side, well clear of both ends.
+        let s = plan.path.samples();
+        let p = s[((s.len() - 1) as f64 * along) as usize].pose;
+        let c = [p.x - side * p.theta.sin(), p.y + side * p.theta.cos()];
+        let hidden = if box_not_cylinder {
+            Obstacle::rectangle(c, [2.0 * radius, radius], p.theta + 1.0).unwrap()
+        } else {
+            Obstacle::cylinder(c, radius).unwrap()
+        };
+        let mut all = known.obstacles().to_vec();
+        all.push(hidden);
+        let truth = World::new(10.0, 10.0, all).unwrap();
+        prop_assume!(truth.clearance(start.x, start.y, ROBOT.footprint_radius + 0.6) > 0.0);
+        prop_assume!(truth.clearance(goal.x, goal.y, ROBOT.footprint_radius + 0.6) > 0.0);
+        let mut config = if dynamic { SimConfig::DYNAMIC } else { SimConfig::KINEMATIC };
+        config.monitor = Some(MonitorConfig::LDS_01);
+        let tracker = planning::tracker_for(Algorithm::Rrt);
+        let run = simulate(&truth, &ROBOT, &plan.path, goal, &tracker, &config, seed);
+        prop_assert!(!run.summary.collided, "touched at {:?}", run.summary.first_contact_time);
+        prop_assert!(run.summary.min_clearance > 0.0);
+        let report = run.summary.monitor.unwrap();
+        prop_assert!(report.stops + report.slowed > 0, "the monitor never acted");
+    }
+}
+
+#[test]
+fn with_nothing_hidden_the_monitor_lets_the_run_be() {
+    let world = geometry::layouts::seed2();
+    let (start, goal) = (Pose::new(1.0, 1.0, 0.0), Pose::new(9.0, 9.0, 0.0));
+    let problem = Problem::new(&world, ROBOT, start, goal).unwrap();
+    let plan = planning::plan(
+        &problem,
+        Algorithm::Rrt,
+        &Config::for_algorithm(&ROBOT, Algorithm::Rrt),
+        1,
+    )
+    .unwrap();
+    let tracker = planning::tracker_for(Algorithm::Rrt);
+    let plain = simulate(
+        &world,
+        &ROBOT,
+        &plan.path,
+        goal,
+        &tracker,
+        &SimConfig::KINEMATIC,
+        1,
+    );
+    let mut config = SimConfig::KINEMATIC;
+    config.monitor = Some(MonitorConfig::LDS_01);
+    let watched = simulate(&world, &ROBOT, &plan.path, goal, &tracker, &config, 1);
+    assert!(watched.summary.reached);
+    assert_eq!(watched.summary.monitor.unwrap().stops, 0);
+    assert_eq!(watched.rows.len(), plain.rows.len());
+}

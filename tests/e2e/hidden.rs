@@ -1,0 +1,42 @@
+//! The world is not the map: obstacles the planner was not told of (`known = false`),
+//! and the lidar-driven collision monitor that stops the robot short of them.
+
+use crate::assert_code;
+use crate::util::{Dir, diffbot, json};
+
+#[test]
+fn an_obstacle_the_planner_was_not_told_of_stops_the_robot_not_hits_it() {
+    let dir = Dir::new();
+    let base = std::fs::read_to_string(crate::util::scenario("seed-1")).unwrap();
+    let hidden =
+        "\n[[obstacles]]\nkind = \"cylinder\"\ncenter = [3.7, 5.0]\nradius = 0.3\nknown = false\n";
+    for (monitor, code) in [("false", 1), ("true", 1)] {
+        let text = format!("{base}{hidden}\n[sim]\nmonitor = {monitor}\n");
+        let s = dir.write("h.toml", &text);
+        let out = format!("out-{monitor}");
+        let r = diffbot(&dir, &[&"run", &s, &"--out", &out]);
+        assert_code!(r, code);
+        let sum = json(&dir, &format!("{out}/seed-1.summary.json"));
+        if monitor == "true" {
+            assert_eq!(sum["collided"], false, "{}", r.stderr);
+            assert!(sum["monitor"]["stops"].as_u64().unwrap() >= 1);
+            assert!(
+                r.stderr.contains("collision monitor saw near"),
+                "{}",
+                r.stderr
+            );
+        } else {
+            // Blind, the robot drives into what it was not told of.
+            assert_eq!(sum["collided"], true);
+            assert!(sum.get("monitor").is_none());
+        }
+    }
+    // A start inside an unknown obstacle is bad input, as any other.
+    let text = format!(
+        "{base}\n[[obstacles]]\nkind = \"cylinder\"\ncenter = [1.0, 1.0]\nradius = 0.2\nknown = false\n"
+    );
+    let s = dir.write("h2.toml", &text);
+    let r = diffbot(&dir, &[&"plan", &s, &"-o", &"p.csv"]);
+    assert_code!(r, 2);
+    assert!(r.stderr.contains("known = false"), "{}", r.stderr);
+}
