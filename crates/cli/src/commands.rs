@@ -202,6 +202,28 @@ struct TrackReport<'a> {
     summary: &'a sim::Summary,
 }
 
+/// Why a run ended as it did, on stderr: the watchdog's fault, or where the collision
+/// monitor found the way blocked.
+fn explain(s: &Scenario, r: &sim::Summary) {
+    if let Some(fault) = &r.fault {
+        eprintln!(
+            "diffbot: {}: stopped at t = {:.2} s: {fault}",
+            crate::shown(&s.name),
+            r.fault_time.unwrap_or(f64::NAN)
+        );
+    }
+    if !r.reached
+        && let Some(near) = r.monitor.and_then(|m| m.last_stop_near)
+    {
+        eprintln!(
+            "diffbot: {}: goal blocked by an obstacle the collision monitor saw near ({:.2}, {:.2})",
+            crate::shown(&s.name),
+            near[0],
+            near[1]
+        );
+    }
+}
+
 /// Simulates, stages the track log and summary, prints the outcome; the exit code
 /// follows the outcome.
 fn simulate_into(
@@ -244,23 +266,7 @@ fn simulate_into(
             println!("{line}");
         }
     };
-    if let Some(fault) = &r.fault {
-        eprintln!(
-            "diffbot: {}: stopped at t = {:.2} s: {fault}",
-            crate::shown(&s.name),
-            r.fault_time.unwrap_or(f64::NAN)
-        );
-    }
-    if !r.reached
-        && let Some(near) = r.monitor.and_then(|m| m.last_stop_near)
-    {
-        eprintln!(
-            "diffbot: {}: goal blocked by an obstacle the collision monitor saw near ({:.2}, {:.2})",
-            crate::shown(&s.name),
-            near[0],
-            near[1]
-        );
-    }
+    explain(s, r);
     say(format!(
         "{}: {} in {:.1} s; position error peak {:.3} m, mean {:.3} m, final {:.4} m; final heading error {:.3} rad; min clearance {:.3} m{}",
         crate::shown(&s.name),

@@ -655,6 +655,15 @@ mod tests {
 
     use crate::layouts::seed2;
 
+    /// A shape from drawn numbers: a cylinder, a yawed box or a right triangle at (cx, cy).
+    pub(crate) fn shape((cx, cy, a, b, yaw, kind): (f64, f64, f64, f64, f64, u8)) -> Obstacle {
+        match kind {
+            0 => Obstacle::cylinder([cx, cy], a).unwrap(),
+            1 => Obstacle::rectangle([cx, cy], [a, b], yaw).unwrap(),
+            _ => Obstacle::polygon(&[[cx, cy], [cx + a, cy], [cx, cy + b]]).unwrap(),
+        }
+    }
+
     #[test]
     fn the_centre_of_a_cylinder_is_deepest_inside() {
         let c = Obstacle::cylinder([4.0, 4.0], 0.5).unwrap();
@@ -771,14 +780,7 @@ mod tests {
             shapes in proptest::collection::vec((0.0f64..20.0, 0.0f64..20.0, 0.1f64..2.0, 0.1f64..2.0, -3.2f64..3.2, 0u8..3), 0..40),
             x in -1.0f64..21.0, y in -1.0f64..21.0,
         ) {
-            let obstacles: Vec<Obstacle> = shapes
-                .iter()
-                .map(|&(cx, cy, a, b, yaw, k)| match k {
-                    0 => Obstacle::cylinder([cx, cy], a).unwrap(),
-                    1 => Obstacle::rectangle([cx, cy], [a, b], yaw).unwrap(),
-                    _ => Obstacle::polygon(&[[cx, cy], [cx + a, cy], [cx, cy + b]]).unwrap(),
-                })
-                .collect();
+            let obstacles: Vec<Obstacle> = shapes.iter().map(|&s| shape(s)).collect();
             let world = World::new(20.0, 20.0, obstacles.clone()).unwrap();
             let plain = obstacles
                 .iter()

@@ -252,14 +252,7 @@ mod tests {
             shapes in proptest::collection::vec((0.5f64..9.5, 0.5f64..9.5, 0.1f64..1.5, 0.1f64..1.5, -3.2f64..3.2, 0u8..3), 0..12),
             x in 0.0f64..10.0, y in 0.0f64..10.0, angle in -3.2f64..3.2, max in 0.0f64..15.0,
         ) {
-            let obstacles: Vec<Obstacle> = shapes
-                .iter()
-                .map(|&(cx, cy, a, b, yaw, k)| match k {
-                    0 => Obstacle::cylinder([cx, cy], a).unwrap(),
-                    1 => Obstacle::rectangle([cx, cy], [a, b], yaw).unwrap(),
-                    _ => Obstacle::polygon(&[[cx, cy], [cx + a, cy], [cx, cy + b]]).unwrap(),
-                })
-                .collect();
+            let obstacles: Vec<Obstacle> = shapes.iter().map(|&s| crate::tests::shape(s)).collect();
             let world = World::new(10.0, 10.0, obstacles).unwrap();
             let start = world.signed_distance(x, y);
             let at = |t: f64| world.signed_distance(x + t * angle.cos(), y + t * angle.sin());

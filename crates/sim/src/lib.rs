@@ -434,34 +434,7 @@ pub fn simulate(
 ) -> Run {
     let dt = 1.0 / config.rate_hz;
     let start = path.start();
-    let plant = plant(world, robot, start, config);
-    let odometry = odometry::Odometry::new(config.odometry, *robot, start, plant.wheel_angles());
-    let mut state = Loop {
-        plant,
-        rng: ChaCha8Rng::seed_from_u64(seed),
-        odometry,
-        odom_pose: start,
-        injector: faults::Injector::new(config.fault),
-        watchdog: config.watchdog.then(|| {
-            // Odometry at t shows the commands sent a period, the latency and the lag ago.
-            let lag =
-                dt * (1.0 + f64::from(config.motor.latency_periods)) + config.motor.time_constant;
-            Watchdog::new(WatchdogConfig::for_tracker(tracker, robot).with_lag(lag))
-        }),
-        fault: None,
-        first_contact: None,
-        travelled: 0.0,
-        monitor: config
-            .monitor
-            .map(|m| {
-                // What the drive takes to act on a command: a period, its latency, its lag.
-                let react = dt * (1.0 + f64::from(config.motor.latency_periods))
-                    + config.motor.time_constant;
-                monitor::Monitor::new(m, react, seed ^ MONITOR_SEED)
-            })
-            .transpose()
-            .expect("SimConfig::validate checks the lidar"),
-    };
+    let mut state = Loop::new(world, robot, start, tracker, config, seed);
     let perfect = config.odometry.is_perfect();
     let controller = Controller::new(*tracker, *robot, path, goal, config.posture_timeout);
     let deadline = path.duration() + config.posture_timeout;
@@ -541,6 +514,41 @@ struct Loop {
 const MONITOR_SEED: u64 = 0x6c69_6461_7200;
 
 impl Loop {
+    fn new(
+        world: &World,
+        robot: &Robot,
+        start: Pose,
+        tracker: &Tracker,
+        config: &SimConfig,
+        seed: u64,
+    ) -> Self {
+        let plant = plant(world, robot, start, config);
+        let odometry =
+            odometry::Odometry::new(config.odometry, *robot, start, plant.wheel_angles());
+        // What the drive takes to act on a command: a period, its latency, its lag. Odometry
+        // at t shows the commands sent that long ago.
+        let dt = 1.0 / config.rate_hz;
+        let lag = dt * (1.0 + f64::from(config.motor.latency_periods)) + config.motor.time_constant;
+        Self {
+            plant,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            odometry,
+            odom_pose: start,
+            injector: faults::Injector::new(config.fault),
+            watchdog: config
+                .watchdog
+                .then(|| Watchdog::new(WatchdogConfig::for_tracker(tracker, robot).with_lag(lag))),
+            fault: None,
+            first_contact: None,
+            travelled: 0.0,
+            monitor: config
+                .monitor
+                .map(|m| monitor::Monitor::new(m, lag, seed ^ MONITOR_SEED))
+                .transpose()
+                .expect("SimConfig::validate checks the lidar"),
+        }
+    }
+
     /// The controller's decision at `t`, overruled by the watchdog: once it has raised a
     /// fault, the command is zero until the robot is at rest.
     ///
