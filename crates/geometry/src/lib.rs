@@ -31,10 +31,12 @@ pub mod grid;
 pub mod layouts;
 mod ray;
 mod transform;
+mod walker;
 
 use std::sync::Arc;
 
 pub use grid::{Cell, Components, GridObstacles, OccupancyGrid};
+pub use walker::Walker;
 
 use model::{Command, Motion, Pose, integrate};
 use parry2d_f64::math::{Pose as Iso, Vector};
@@ -119,6 +121,9 @@ pub enum GeometryError {
     /// An occupancy grid whose sizes do not fit together.
     #[error("grid: {0}")]
     BadGrid(String),
+    /// A walker that cannot walk.
+    #[error("{0}")]
+    BadWalker(String),
 }
 
 fn positive(what: &'static str, value: f64) -> Result<f64, GeometryError> {
@@ -359,6 +364,8 @@ pub struct World {
     /// A map's connectivity labels per radius, computed on first use (clones share them:
     /// they share the map and the shapes too).
     components: Arc<std::sync::Mutex<ComponentCache>>,
+    /// People walking by: in the world, out of every static query.
+    walkers: Vec<Walker>,
 }
 
 /// Connectivity labels by the bits of their radius.
@@ -400,6 +407,7 @@ impl World {
             obstacles,
             map: None,
             components: Arc::default(),
+            walkers: Vec::new(),
         })
     }
 
@@ -413,6 +421,7 @@ impl World {
             obstacles,
             map: Some(Arc::new(map)),
             components: Arc::default(),
+            walkers: Vec::new(),
         }
     }
 
@@ -424,6 +433,17 @@ impl World {
             components: Arc::default(),
             ..self.clone()
         }
+    }
+
+    /// The same world with `walkers` walking in it.
+    pub fn with_walkers(mut self, walkers: Vec<Walker>) -> Self {
+        self.walkers = walkers;
+        self
+    }
+
+    /// The people walking by.
+    pub fn walkers(&self) -> &[Walker] {
+        &self.walkers
     }
 
     /// The room's lower-left corner (m): (0, 0), or a map's origin.

@@ -22,6 +22,23 @@ impl World {
         self.ray_cast_along(origin, [angle.cos(), angle.sin()], max_range)
     }
 
+    /// [`World::ray_cast_along`] at time `t`: the walkers where they are then, too.
+    pub fn ray_cast_at(
+        &self,
+        origin: [f64; 2],
+        dir: [f64; 2],
+        max_range: f64,
+        t: f64,
+    ) -> Option<f64> {
+        let mut best = self.ray_cast_along(origin, dir, max_range);
+        for w in self.walkers() {
+            if let Some(h) = w.ray_cast(origin, dir, best.unwrap_or(max_range), t) {
+                best = Some(best.map_or(h, |b| b.min(h)));
+            }
+        }
+        best
+    }
+
     /// [`World::ray_cast`] along the unit vector `dir` (a lidar turns its beams' table of
     /// directions once per scan instead of taking 360 sines and cosines).
     pub fn ray_cast_along(&self, origin: [f64; 2], dir: [f64; 2], max_range: f64) -> Option<f64> {

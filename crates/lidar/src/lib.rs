@@ -202,7 +202,7 @@ impl Lidar {
             .map(|&[bx, by]| {
                 // The beam turned by the heading: one rotation, no trigonometry per beam.
                 let dir = [cos * bx - sin * by, sin * bx + cos * by];
-                let truth = world.ray_cast_along([pose.x, pose.y], dir, c.range_max);
+                let truth = world.ray_cast_at([pose.x, pose.y], dir, c.range_max, time);
                 // Every beam draws the same numbers, hit or not: the stream stays aligned.
                 let (lost, z) = (self.rng.random_bool(c.dropout), self.gaussian());
                 match truth {

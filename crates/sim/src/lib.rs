@@ -236,11 +236,13 @@ impl SimConfig {
                     return Err(SimError::NotPositive { field, value });
                 }
             }
-            if !(m.stop_margin.is_finite() && m.stop_margin >= 0.0) {
-                return Err(SimError::Negative {
-                    field: "monitor_margin",
-                    value: m.stop_margin,
-                });
+            for (field, value) in [
+                ("monitor_margin", m.stop_margin),
+                ("monitor_obstacle_speed", m.obstacle_speed),
+            ] {
+                if !(value.is_finite() && value >= 0.0) {
+                    return Err(SimError::Negative { field, value });
+                }
             }
             m.lidar.validate().map_err(SimError::Lidar)?;
         }
@@ -380,6 +382,9 @@ pub struct Summary {
     /// What the collision monitor did, when there was one.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub monitor: Option<MonitorReport>,
+    /// Encounters with the people walking by, when there were any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub walkers: Option<WalkerReport>,
 }
 
 /// A finished simulation.
@@ -450,6 +455,8 @@ pub fn simulate(
         }
         let step = state.decide(&controller, robot, odom, t);
         let command = step.command;
+        // Held back by the monitor for too long: the run ends where the robot stands.
+        let stalled = state.monitor.is_some() && t > deadline + STALL_LIMIT;
         let clearance = world.clearance(pose.x, pose.y, robot.footprint_radius);
         if clearance < 0.0 && state.first_contact.is_none() {
             state.first_contact = Some(t);
@@ -466,11 +473,11 @@ pub fn simulate(
             odometry: odom,
             clearance,
         });
-        if step.done {
+        if step.done || stalled {
             reached = state.fault.is_none() && controller.reached(pose);
             break;
         }
-        state.advance(world, command, t, dt);
+        state.advance(world, robot.footprint_radius, command, t, dt);
     }
     let mut summary = summarize(
         &rows,
@@ -489,8 +496,19 @@ pub fn simulate(
         summary.fault_time = Some(at);
     }
     summary.monitor = state.monitor.map(|m| m.report);
+    if !world.walkers().is_empty() {
+        summary.walkers = Some(state.walkers);
+        // A walker the robot drove into is a collision like any other.
+        if let Some(t) = state.walker_contact {
+            summary.collided = true;
+            summary.first_contact_time = Some(summary.first_contact_time.map_or(t, |c| c.min(t)));
+        }
+    }
     Run { rows, summary }
 }
+
+/// How long past its deadline a run held back by the collision monitor may go on (s).
+const STALL_LIMIT: f64 = 60.0;
 
 /// How long the robot may take to come to rest after a fault (s).
 const FAULT_STOP: f64 = 5.0;
@@ -508,7 +526,33 @@ struct Loop {
     first_contact: Option<f64>,
     travelled: f64,
     monitor: Option<monitor::Monitor>,
+    walkers: WalkerReport,
+    /// Where along the path's clock the controller is (s), under a monitor.
+    path_time: f64,
+    /// The control period (s).
+    period: f64,
+    /// When the robot, moving, first touched a walker.
+    walker_contact: Option<f64>,
+    /// Whether a walker touches the robot now (an encounter counts once).
+    touching: bool,
 }
+
+/// What happened between the robot and the people walking by.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct WalkerReport {
+    /// Times a walker ran into the robot while it stood still, moved away, or closed the
+    /// gap more slowly than the walker did: not the robot's doing.
+    pub hit_while_stopped: usize,
+    /// Times the robot drove into a walker, closing the gap faster than the walker (also
+    /// counted as a collision).
+    pub hit_while_moving: usize,
+    /// Smallest gap between the footprint and any walker (m).
+    pub min_clearance: f64,
+}
+
+/// Below this speed towards a walker (m/s) the robot counts as standing still when the
+/// walker touches it.
+const STANDING: f64 = 0.005;
 
 /// Mixed into the run's seed for the lidar's noise, so it draws apart from the encoders.
 const MONITOR_SEED: u64 = 0x6c69_6461_7200;
@@ -546,6 +590,14 @@ impl Loop {
                 .map(|m| monitor::Monitor::new(m, lag, seed ^ MONITOR_SEED))
                 .transpose()
                 .expect("SimConfig::validate checks the lidar"),
+            walkers: WalkerReport {
+                min_clearance: f64::INFINITY,
+                ..WalkerReport::default()
+            },
+            walker_contact: None,
+            touching: false,
+            path_time: 0.0,
+            period: dt,
         }
     }
 
@@ -555,10 +607,26 @@ impl Loop {
     /// The command returned is what the base gets: clipped to the wheels (SPEC §2), then
     /// limited by the collision monitor, if there is one, to what the robot can stop from.
     fn decide(&mut self, controller: &Controller<'_>, robot: &Robot, odom: Pose, t: f64) -> Step {
-        let mut step = controller.step(odom, t);
+        // The path's clock: the run's, or, under a monitor, slowed as the monitor slows
+        // the robot, so that the reference waits for a robot held back.
+        let tau = if self.monitor.is_some() {
+            self.path_time
+        } else {
+            t
+        };
+        let mut step = controller.step(odom, tau);
         let asked = robot.saturate(step.command);
         step.command = match &mut self.monitor {
-            Some(m) => m.limit(robot, odom, asked),
+            Some(m) => {
+                let limited = m.limit(robot, odom, asked, t);
+                let scale = if asked.v == 0.0 {
+                    1.0
+                } else {
+                    limited.v / asked.v
+                };
+                self.path_time += self.period * scale;
+                limited
+            }
             None => asked,
         };
         if self.fault.is_none()
@@ -587,8 +655,58 @@ impl Loop {
         }
     }
 
+    /// The walkers against the footprint over the period just driven, at four instants
+    /// (the robot's position between them taken on the chord: a walker is a disk, and
+    /// 5 cm of travel is the most a period sees).
+    fn meet_walkers(&mut self, world: &World, radius: f64, before: Pose, t: f64, dt: f64) {
+        if world.walkers().is_empty() {
+            return;
+        }
+        let after = self.plant.pose();
+        let velocity = [(after.x - before.x) / dt, (after.y - before.y) / dt];
+        for k in 1..=4 {
+            let f = f64::from(k) / 4.0;
+            let (x, y) = (
+                before.x + f * (after.x - before.x),
+                before.y + f * (after.y - before.y),
+            );
+            let tau = t + f * dt;
+            let (gap, mine, theirs) = world
+                .walkers()
+                .iter()
+                .map(|w| {
+                    let c = w.at(tau);
+                    let (dx, dy) = (c[0] - x, c[1] - y);
+                    let d = dx.hypot(dy).max(1e-12);
+                    // How fast each closes the gap: the robot towards the walker, the
+                    // walker towards the robot.
+                    let mine = (velocity[0] * dx + velocity[1] * dy) / d;
+                    let c0 = w.at(tau - dt);
+                    let theirs = -((c[0] - c0[0]) * dx + (c[1] - c0[1]) * dy) / (d * dt);
+                    (d - radius - w.radius(), mine, theirs)
+                })
+                .fold(
+                    (f64::INFINITY, 0.0, 0.0),
+                    |a, b| if b.0 < a.0 { b } else { a },
+                );
+            self.walkers.min_clearance = self.walkers.min_clearance.min(gap);
+            let touching = gap < 0.0;
+            if touching && !self.touching {
+                // The robot's doing only if it drove at the walker faster than the walker
+                // walked at it: a walker stepping into a robot's side is not.
+                if mine > STANDING && mine >= theirs {
+                    self.walkers.hit_while_moving += 1;
+                    self.walker_contact.get_or_insert(tau);
+                } else {
+                    self.walkers.hit_while_stopped += 1;
+                }
+            }
+            self.touching = touching;
+        }
+    }
+
     /// One control period: the injected fault, the plant, the odometry.
-    fn advance(&mut self, world: &World, command: Command, t: f64, dt: f64) {
+    fn advance(&mut self, world: &World, robot_radius: f64, command: Command, t: f64, dt: f64) {
         let delivered = self.injector.deliver(t, command);
         self.plant.set_drive_faults(self.injector.drive_faults(t));
         let before = self.plant.pose();
@@ -597,6 +715,7 @@ impl Loop {
             self.first_contact = outcome.contact.map(|tc| t + tc);
         }
         self.travelled += before.distance(&self.plant.pose());
+        self.meet_walkers(world, robot_radius, before, t, dt);
         let angles = self.plant.wheel_angles();
         if self.injector.encoders_count(t) {
             self.odom_pose = self.odometry.update(angles, dt, &mut self.rng);
@@ -649,6 +768,7 @@ fn summarize(
         fault: None,
         fault_time: None,
         monitor: None,
+        walkers: None,
     }
 }
 

@@ -28,16 +28,20 @@ pub struct MonitorConfig {
     pub horizon: f64,
     /// Braking the stopping distance counts on (m/s²).
     pub deceleration: f64,
+    /// How fast a seen point may come towards the robot (m/s): people walking. The gap
+    /// to each point is shortened by this speed over the scan's age and the time to stop.
+    pub obstacle_speed: f64,
 }
 
 impl MonitorConfig {
-    /// The TurtleBot3's LDS-01, a 5 cm margin, 2 s ahead, and 0.5 m/s² of braking (half
-    /// of what the Waffle's wheels give, for slip).
+    /// The TurtleBot3's LDS-01, a 5 cm margin, 2 s ahead, 0.5 m/s² of braking (half of
+    /// what the Waffle's wheels give, for slip), and points that may walk at 0.5 m/s.
     pub const LDS_01: Self = Self {
         lidar: LidarConfig::LDS_01,
         stop_margin: 0.05,
         horizon: 2.0,
         deceleration: 0.5,
+        obstacle_speed: 0.5,
     };
 }
 
@@ -63,6 +67,8 @@ pub(crate) struct Monitor {
     /// The drive's reaction time: latency and lag (s).
     react: f64,
     stopped: bool,
+    /// When the points were measured (s).
+    scanned_at: f64,
     pub report: MonitorReport,
     /// Where the odometry frame sits in the true world at the latest scan: truth ∘ odom⁻¹.
     truth_of_odom: (Pose, Pose),
@@ -84,6 +90,7 @@ impl Monitor {
             next_scan: 0.0,
             react,
             stopped: false,
+            scanned_at: 0.0,
             report: MonitorReport::default(),
             truth_of_odom: (Pose::new(0.0, 0.0, 0.0), Pose::new(0.0, 0.0, 0.0)),
         })
@@ -108,18 +115,17 @@ impl Monitor {
             }
         }
         self.truth_of_odom = (truth, odom);
+        self.scanned_at = t;
     }
 
-    /// The command the motors may have.
-    pub(crate) fn limit(&mut self, robot: &Robot, odom: Pose, command: Command) -> Command {
+    /// The command the motors may have at `t`.
+    pub(crate) fn limit(&mut self, robot: &Robot, odom: Pose, command: Command, t: f64) -> Command {
         if command.v == 0.0 {
             return command;
         }
         let radius = robot.footprint_radius + self.config.stop_margin;
         let (free, near) = self.free_distance(odom, command, radius);
-        let a = self.config.deceleration;
-        let allowed = a * (-self.react + (self.react * self.react + 2.0 * free / a).sqrt());
-        let scale = (allowed / command.v.abs()).min(1.0);
+        let scale = (self.allowed_speed(free, t) / command.v.abs()).min(1.0);
         if scale < 0.02 {
             if !self.stopped {
                 self.report.stops += 1;
@@ -133,6 +139,28 @@ impl Monitor {
             self.report.slowed += 1;
         }
         Command::new(command.v * scale, command.omega * scale)
+    }
+
+    /// The largest speed from which the robot stops within `free` metres, a point meanwhile
+    /// coming at `obstacle_speed` since the scan: `v·t_r + v²/2a + u·(age + t_r + v/a) ≤
+    /// free`, a quadratic in v.
+    fn allowed_speed(&self, free: f64, t: f64) -> f64 {
+        if free.is_infinite() {
+            return f64::INFINITY;
+        }
+        let (a, u, tr) = (
+            self.config.deceleration,
+            self.config.obstacle_speed,
+            self.react,
+        );
+        let age = (t - self.scanned_at).max(0.0);
+        // v²/(2a) + v (t_r + u/a) − (free − u (age + t_r)) ≤ 0.
+        let room = free - u * (age + tr);
+        if room <= 0.0 {
+            return 0.0;
+        }
+        let b = tr + u / a;
+        a * (-b + (b * b + 2.0 * room / a).sqrt())
     }
 
     /// How far the robot can drive on `command`'s curve before the disk of `radius`

@@ -152,7 +152,7 @@ pub fn load_with(file: &FsPath, backend: Option<Backend>) -> Result<Scenario, Sc
     parse(file, &table, backend)
 }
 
-const TOP_LEVEL: [&str; 10] = [
+const TOP_LEVEL: [&str; 11] = [
     "name",
     "room",
     "map",
@@ -160,6 +160,7 @@ const TOP_LEVEL: [&str; 10] = [
     "start",
     "goal",
     "obstacles",
+    "walkers",
     "planner",
     "controller",
     "sim",
@@ -182,6 +183,7 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
     };
     let robot = obstacles::parse_robot(&top)?;
     let (world, truth, hidden) = parse_room(&top, &robot)?;
+    let truth = truth.with_walkers(obstacles::parse_walkers(&top)?);
     let (start, goal, goal_tolerance) = parse_poses(&top)?;
     let settings = planner::parse_planner(&top, &robot, goal_tolerance)?;
     let controller = controller::parse_controller(&top)?;

@@ -1,6 +1,6 @@
 //! The `[[obstacles]]` array and the `[robot]` table.
 
-use geometry::{GeometryError, Obstacle};
+use geometry::{GeometryError, Obstacle, Walker};
 use model::Robot;
 use toml::Value;
 
@@ -133,25 +133,82 @@ fn parse_obstacle(o: &Fields<'_>) -> Result<Obstacle, ScenarioError> {
     }
 }
 
+/// `[[walkers]]`: people walking by, `radius`, `speed` and a route of `waypoints`.
+pub(super) fn parse_walkers(top: &Fields<'_>) -> Result<Vec<Walker>, ScenarioError> {
+    let list = match top.table.get("walkers") {
+        None => return Ok(Vec::new()),
+        Some(Value::Array(a)) => a,
+        Some(v) => {
+            return Err(top.error(
+                "walkers",
+                format!(
+                    "expected an array of tables [[walkers]], got {}",
+                    v.type_str()
+                ),
+            ));
+        }
+    };
+    if list.len() > super::ranges::MAX_WALKERS {
+        return Err(top.error(
+            "walkers",
+            format!(
+                "{} walkers, more than the {} a scenario may hold",
+                list.len(),
+                super::ranges::MAX_WALKERS
+            ),
+        ));
+    }
+    let mut out = Vec::with_capacity(list.len());
+    for (i, item) in list.iter().enumerate() {
+        let at = format!("walkers[{i}]");
+        let Value::Table(t) = item else {
+            return Err(top.error(&at, format!("expected a table, got {}", item.type_str())));
+        };
+        let w = Fields {
+            file: top.file,
+            at,
+            table: t,
+        };
+        w.only(&["radius", "speed", "waypoints"])?;
+        let route = points(&w, "waypoints")?;
+        if route.is_empty() {
+            return Err(w.error("waypoints", "needs one waypoint at least"));
+        }
+        let walker = Walker::new(
+            w.positive("radius", None)?,
+            w.number("speed")?.unwrap_or(0.0),
+            route,
+        )
+        .map_err(|e| w.error("waypoints", e.to_string()))?;
+        out.push(walker);
+    }
+    Ok(out)
+}
+
 /// A polygon's `vertices`, each `[x, y]`.
 fn vertices(o: &Fields<'_>) -> Result<Vec<[f64; 2]>, ScenarioError> {
-    let vs = match o.table.get("vertices") {
+    points(o, "vertices")
+}
+
+/// A list of `[x, y]` under `key` (polygon vertices, a walker's waypoints).
+fn points(o: &Fields<'_>, key: &str) -> Result<Vec<[f64; 2]>, ScenarioError> {
+    let vs = match o.table.get(key) {
         Some(Value::Array(a)) => a,
         Some(v) => {
             return Err(o.error(
-                "vertices",
+                key,
                 format!("expected an array of [x, y], got {}", v.type_str()),
             ));
         }
         None => {
-            return Err(o.error("vertices", "missing (expected an array of [x, y])"));
+            return Err(o.error(key, "missing (expected an array of [x, y])"));
         }
     };
     if vs.len() > super::ranges::MAX_VERTICES {
         return Err(o.error(
-            "vertices",
+            key,
             format!(
-                "{} vertices, more than the {} a polygon may have",
+                "{} points, more than the {} a list may have",
                 vs.len(),
                 super::ranges::MAX_VERTICES
             ),
@@ -159,6 +216,6 @@ fn vertices(o: &Fields<'_>) -> Result<Vec<[f64; 2]>, ScenarioError> {
     }
     vs.iter()
         .enumerate()
-        .map(|(j, v)| o.point(&format!("vertices[{j}]"), v))
+        .map(|(j, v)| o.point(&format!("{key}[{j}]"), v))
         .collect()
 }

@@ -37,8 +37,10 @@ const fn closed(field: &'static str, lo: f64, hi: f64) -> Range {
 pub const MAX_ROOM: f64 = 1000.0;
 /// Most obstacles in one scenario.
 pub const MAX_OBSTACLES: usize = 10_000;
-/// Most vertices of one polygon.
+/// Most vertices of one polygon (and waypoints of one walker).
 pub const MAX_VERTICES: usize = 1000;
+/// Most walkers in one scenario.
+pub const MAX_WALKERS: usize = 100;
 
 /// Every range; see the module documentation.
 pub const RANGES: &[Range] = &[
@@ -63,6 +65,9 @@ pub const RANGES: &[Range] = &[
     closed("obstacles[].yaw", -1e6, 1e6),
     closed("obstacles[].vertices[]", -1e6, 1e6),
     open("obstacles[].height", 0.0, 1000.0),
+    open("walkers[].radius", 0.0, 10.0),
+    closed("walkers[].speed", 0.0, 5.0),
+    closed("walkers[].waypoints[]", -1e6, 1e6),
     closed("planner.max_iterations", 1.0, 1e8),
     closed("planner.seed", 0.0, u64::MAX as f64),
     closed("planner.sample_spacing", 1e-3, 10.0),
