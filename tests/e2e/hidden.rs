@@ -40,3 +40,28 @@ fn an_obstacle_the_planner_was_not_told_of_stops_the_robot_not_hits_it() {
     assert_code!(r, 2);
     assert!(r.stderr.contains("known = false"), "{}", r.stderr);
 }
+
+#[test]
+fn a_walker_crossing_the_path_is_waited_for_not_run_into() {
+    let dir = Dir::new();
+    let base = std::fs::read_to_string(crate::util::scenario("seed-1")).unwrap();
+    // Across seed-1's path where the robot passes at about 21 s.
+    let walker =
+        "\n[[walkers]]\nradius = 0.25\nspeed = 0.45\nwaypoints = [[5.38, 3.92], [2.02, 6.08]]\n";
+    for monitor in ["false", "true"] {
+        let text = format!("{base}{walker}\n[sim]\nmonitor = {monitor}\n");
+        let s = dir.write("w.toml", &text);
+        let out = format!("out-{monitor}");
+        let r = diffbot(&dir, &[&"run", &s, &"--out", &out]);
+        let sum = json(&dir, &format!("{out}/seed-1.summary.json"));
+        if monitor == "true" {
+            assert_code!(r, 0);
+            assert_eq!(sum["walkers"]["hit_while_moving"], 0);
+            assert_eq!(sum["reached"], true);
+        } else {
+            assert_code!(r, 1);
+            assert_eq!(sum["walkers"]["hit_while_moving"], 1);
+            assert_eq!(sum["collided"], true);
+        }
+    }
+}

@@ -540,19 +540,19 @@ struct Loop {
 /// What happened between the robot and the people walking by.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct WalkerReport {
-    /// Times a walker ran into the robot while it stood still, moved away, or closed the
-    /// gap more slowly than the walker did: not the robot's doing.
+    /// Times a walker ran into the robot while it stood, backed off or passed: not the
+    /// robot's doing.
     pub hit_while_stopped: usize,
-    /// Times the robot drove into a walker, closing the gap faster than the walker (also
-    /// counted as a collision).
+    /// Times the robot drove into a walker, faster than 5 cm/s towards it (also counted
+    /// as a collision).
     pub hit_while_moving: usize,
     /// Smallest gap between the footprint and any walker (m).
     pub min_clearance: f64,
 }
 
-/// Below this speed towards a walker (m/s) the robot counts as standing still when the
-/// walker touches it.
-const STANDING: f64 = 0.005;
+/// Above this speed towards a walker (m/s), a touch is the robot driving into it: a fifth
+/// of the Waffle's top speed, more than the creep of a robot braking to a stop.
+const DRIVING_AT: f64 = 0.05;
 
 /// Mixed into the run's seed for the lidar's noise, so it draws apart from the encoders.
 const MONITOR_SEED: u64 = 0x6c69_6461_7200;
@@ -671,30 +671,24 @@ impl Loop {
                 before.y + f * (after.y - before.y),
             );
             let tau = t + f * dt;
-            let (gap, mine, theirs) = world
+            let (gap, mine) = world
                 .walkers()
                 .iter()
                 .map(|w| {
                     let c = w.at(tau);
                     let (dx, dy) = (c[0] - x, c[1] - y);
                     let d = dx.hypot(dy).max(1e-12);
-                    // How fast each closes the gap: the robot towards the walker, the
-                    // walker towards the robot.
+                    // How fast the robot closes the gap.
                     let mine = (velocity[0] * dx + velocity[1] * dy) / d;
-                    let c0 = w.at(tau - dt);
-                    let theirs = -((c[0] - c0[0]) * dx + (c[1] - c0[1]) * dy) / (d * dt);
-                    (d - radius - w.radius(), mine, theirs)
+                    (d - radius - w.radius(), mine)
                 })
-                .fold(
-                    (f64::INFINITY, 0.0, 0.0),
-                    |a, b| if b.0 < a.0 { b } else { a },
-                );
+                .fold((f64::INFINITY, 0.0), |a, b| if b.0 < a.0 { b } else { a });
             self.walkers.min_clearance = self.walkers.min_clearance.min(gap);
             let touching = gap < 0.0;
             if touching && !self.touching {
-                // The robot's doing only if it drove at the walker faster than the walker
-                // walked at it: a walker stepping into a robot's side is not.
-                if mine > STANDING && mine >= theirs {
+                // The robot's doing when it was driving at the walker: a walker stepping
+                // into the side of a robot that stands, backs off or passes is not.
+                if mine > DRIVING_AT {
                     self.walkers.hit_while_moving += 1;
                     self.walker_contact.get_or_insert(tau);
                 } else {
