@@ -35,13 +35,17 @@ pub struct MonitorConfig {
 
 impl MonitorConfig {
     /// The TurtleBot3's LDS-01, a 5 cm margin, 2 s ahead, 0.5 m/s² of braking (half of
-    /// what the Waffle's wheels give, for slip), and points that may walk at 0.5 m/s.
+    /// what the Waffle's wheels give, for slip), and points that may come at 0.25 m/s.
+    /// That allowance is a trade (`cargo run --release -p sim --example walker_episodes`,
+    /// 200 crossings at up to 0.5 m/s): with 0 the robot drove into 28 walkers and
+    /// reached every goal; with 0.5 into 3, but it stalled beside static obstacles its
+    /// held arc met and reached 148; with 0.25 into 4, and reached 198.
     pub const LDS_01: Self = Self {
         lidar: LidarConfig::LDS_01,
         stop_margin: 0.05,
         horizon: 2.0,
         deceleration: 0.5,
-        obstacle_speed: 0.5,
+        obstacle_speed: 0.25,
     };
 }
 

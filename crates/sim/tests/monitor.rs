@@ -77,7 +77,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(16))]
     /// People standing on or beside the path, wherever it goes: with the monitor the robot
     /// never touches one. (Walking people are not guaranteed: the monitor allows for
-    /// points coming head-on at 0.5 m/s, not for one stepping in from the side.)
+    /// points coming head-on at 0.25 m/s, not for one stepping in from the side.)
     #[test]
     fn the_robot_never_drives_into_a_standing_person(
         along in 0.15f64..0.85, side in -0.3f64..0.3, dynamic in any::<bool>(), seed in 1u64..50,
