@@ -228,4 +228,6 @@ fn bench_draws_nav2_pairs_on_a_map() {
         assert!((sx - gx).hypot(sy - gy) >= 3.0);
     }
     assert!(r.stdout.contains("map load"), "{}", r.stdout);
+    let log = std::fs::read_to_string(dir.path("b/bench-turtlebot3-world.log")).unwrap();
+    assert!(log.contains("\n4 runs per planner\n"), "{log}");
 }

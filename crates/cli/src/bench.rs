@@ -620,7 +620,13 @@ fn ompl_log(plan: &Bench<'_>, i: usize, runs: &[RunRecord]) -> String {
     let _ = writeln!(log, "{} is the random seed", seeds.start());
     let _ = writeln!(log, "{} seconds per run", budget.as_secs_f64());
     let _ = writeln!(log, "0 MB per run");
-    let _ = writeln!(log, "{} runs per planner", seeds.end() - seeds.start() + 1);
+    // Every case of the scenario (its own start and goal, or each drawn pair) per seed.
+    let cases = plan.cases.iter().filter(|c| c.scenario == i).count() as u64;
+    let _ = writeln!(
+        log,
+        "{} runs per planner",
+        cases * (seeds.end() - seeds.start() + 1)
+    );
     let total: f64 = runs
         .iter()
         .filter(|r| r.scenario == i)
