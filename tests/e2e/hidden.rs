@@ -65,3 +65,37 @@ fn a_walker_crossing_the_path_is_waited_for_not_run_into() {
         }
     }
 }
+
+#[test]
+fn a_walker_that_cannot_walk_is_bad_input_named_to_the_field() {
+    let dir = Dir::new();
+    let base = std::fs::read_to_string(crate::util::scenario("seed-1")).unwrap();
+    for (walker, field) in [
+        (
+            "radius = 0.25\nspeed = 0.5\nwaypoints = []\n",
+            "walkers[0].waypoints",
+        ),
+        (
+            "radius = -1.0\nwaypoints = [[1.0, 2.0]]\n",
+            "walkers[0].radius",
+        ),
+        (
+            "radius = 0.2\nspeed = 9.0\nwaypoints = [[1.0, 2.0]]\n",
+            "walkers[0].speed",
+        ),
+        (
+            "radius = 0.2\nwaypoints = [[1.0, \"x\"]]\n",
+            "walkers[0].waypoints[0]",
+        ),
+        (
+            "radius = 0.2\nwaypoints = [[1.0, 2.0]]\nwings = 2\n",
+            "walkers[0]",
+        ),
+    ] {
+        let s = dir.write("w.toml", &format!("{base}\n[[walkers]]\n{walker}"));
+        let r = diffbot(&dir, &[&"run", &s, &"--out", &"out"]);
+        assert_code!(r, 2);
+        assert!(r.stderr.contains(field), "{walker}: {}", r.stderr);
+        assert!(!dir.path("out").exists());
+    }
+}

@@ -114,6 +114,47 @@ impl<'a> Fields<'a> {
         }
     }
 
+    /// The tables of the array `[[key]]`, at most `max`, each named `key[i]`; none when
+    /// the key is absent.
+    pub fn tables(&self, key: &str, max: usize) -> Result<Vec<Fields<'a>>, ScenarioError> {
+        let list = match self.table.get(key) {
+            None => return Ok(Vec::new()),
+            Some(Value::Array(a)) => a,
+            Some(v) => {
+                return Err(self.error(
+                    key,
+                    format!(
+                        "expected an array of tables [[{key}]], got {}",
+                        v.type_str()
+                    ),
+                ));
+            }
+        };
+        if list.len() > max {
+            return Err(self.error(
+                key,
+                format!(
+                    "{} {key}, more than the {max} a scenario may hold",
+                    list.len()
+                ),
+            ));
+        }
+        list.iter()
+            .enumerate()
+            .map(|(i, item)| {
+                let at = format!("{key}[{i}]");
+                match item {
+                    Value::Table(table) => Ok(Fields {
+                        file: self.file,
+                        at,
+                        table,
+                    }),
+                    _ => Err(self.error(&at, format!("expected a table, got {}", item.type_str()))),
+                }
+            })
+            .collect()
+    }
+
     pub fn boolean(&self, key: &str) -> Result<Option<bool>, ScenarioError> {
         match self.table.get(key) {
             None => Ok(None),

@@ -46,44 +46,13 @@ pub(super) fn parse_robot(top: &Fields<'_>) -> Result<Robot, ScenarioError> {
 
 /// The `[[obstacles]]`, each with whether the planner knows of it (`known`, default true).
 pub(super) fn parse_obstacles(top: &Fields<'_>) -> Result<Vec<(Obstacle, bool)>, ScenarioError> {
-    let list = match top.table.get("obstacles") {
-        None => return Ok(Vec::new()),
-        Some(Value::Array(a)) => a,
-        Some(v) => {
-            return Err(top.error(
-                "obstacles",
-                format!(
-                    "expected an array of tables [[obstacles]], got {}",
-                    v.type_str()
-                ),
-            ));
-        }
-    };
-    if list.len() > super::ranges::MAX_OBSTACLES {
-        return Err(top.error(
-            "obstacles",
-            format!(
-                "{} obstacles, more than the {} a scenario may hold",
-                list.len(),
-                super::ranges::MAX_OBSTACLES
-            ),
-        ));
-    }
-    let mut out = Vec::with_capacity(list.len());
-    for (i, item) in list.iter().enumerate() {
-        let at = format!("obstacles[{i}]");
-        let Value::Table(t) = item else {
-            return Err(top.error(&at, format!("expected a table, got {}", item.type_str())));
-        };
-        let o = Fields {
-            file: top.file,
-            at,
-            table: t,
-        };
-        let known = o.boolean("known")?.unwrap_or(true);
-        out.push((parse_obstacle(&o)?, known));
-    }
-    Ok(out)
+    top.tables("obstacles", super::ranges::MAX_OBSTACLES)?
+        .iter()
+        .map(|o| {
+            let known = o.boolean("known")?.unwrap_or(true);
+            Ok((parse_obstacle(o)?, known))
+        })
+        .collect()
 }
 
 /// One `[[obstacles]]` entry.
@@ -135,54 +104,22 @@ fn parse_obstacle(o: &Fields<'_>) -> Result<Obstacle, ScenarioError> {
 
 /// `[[walkers]]`: people walking by, `radius`, `speed` and a route of `waypoints`.
 pub(super) fn parse_walkers(top: &Fields<'_>) -> Result<Vec<Walker>, ScenarioError> {
-    let list = match top.table.get("walkers") {
-        None => return Ok(Vec::new()),
-        Some(Value::Array(a)) => a,
-        Some(v) => {
-            return Err(top.error(
-                "walkers",
-                format!(
-                    "expected an array of tables [[walkers]], got {}",
-                    v.type_str()
-                ),
-            ));
-        }
-    };
-    if list.len() > super::ranges::MAX_WALKERS {
-        return Err(top.error(
-            "walkers",
-            format!(
-                "{} walkers, more than the {} a scenario may hold",
-                list.len(),
-                super::ranges::MAX_WALKERS
-            ),
-        ));
-    }
-    let mut out = Vec::with_capacity(list.len());
-    for (i, item) in list.iter().enumerate() {
-        let at = format!("walkers[{i}]");
-        let Value::Table(t) = item else {
-            return Err(top.error(&at, format!("expected a table, got {}", item.type_str())));
-        };
-        let w = Fields {
-            file: top.file,
-            at,
-            table: t,
-        };
-        w.only(&["radius", "speed", "waypoints"])?;
-        let route = points(&w, "waypoints")?;
-        if route.is_empty() {
-            return Err(w.error("waypoints", "needs one waypoint at least"));
-        }
-        let walker = Walker::new(
-            w.positive("radius", None)?,
-            w.number("speed")?.unwrap_or(0.0),
-            route,
-        )
-        .map_err(|e| w.error("waypoints", e.to_string()))?;
-        out.push(walker);
-    }
-    Ok(out)
+    top.tables("walkers", super::ranges::MAX_WALKERS)?
+        .iter()
+        .map(|w| {
+            w.only(&["radius", "speed", "waypoints"])?;
+            let route = points(w, "waypoints")?;
+            if route.is_empty() {
+                return Err(w.error("waypoints", "needs one waypoint at least"));
+            }
+            Walker::new(
+                w.positive("radius", None)?,
+                w.number("speed")?.unwrap_or(0.0),
+                route,
+            )
+            .map_err(|e| w.error("waypoints", e.to_string()))
+        })
+        .collect()
 }
 
 /// A polygon's `vertices`, each `[x, y]`.
