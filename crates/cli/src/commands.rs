@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use atomic_write::Outputs;
-use planning::{Algorithm, Plan, PlanError};
+use planning::{Algorithm, Plan};
 use serde::Serialize;
 
 use crate::files::{read_path, read_text};
@@ -70,19 +70,27 @@ fn plan_json(figures: &PlanFigures<'_>) -> anyhow::Result<String> {
 }
 
 /// Plans; on success returns the output and the wall time in seconds.
-fn plan_scenario(s: &Scenario, seed: u64) -> Result<(Plan, f64), PlanError> {
+/// Plans `s` (from `file`) with `seed`, with the wall time it took; when no path came of
+/// it, says why and gives the exit code instead. Other planner errors are bad input.
+fn plan_scenario(
+    file: &FsPath,
+    s: &Scenario,
+    seed: u64,
+) -> anyhow::Result<Result<(Plan, f64), ExitCode>> {
     let started = Instant::now();
-    let out = planning::plan(&s.problem(), s.algorithm, &s.planner, seed)?;
+    let out = match planning::plan(&s.problem(), s.algorithm, &s.planner, seed) {
+        Ok(out) => out,
+        Err(e) if e.is_no_path() => {
+            eprintln!("diffbot: {}: {e}", crate::shown(&s.name));
+            return Ok(Err(ExitCode::from(FAILED)));
+        }
+        Err(e) => return Err(e).with_context(|| format!("{}", file.display())),
+    };
     let elapsed = started.elapsed().as_secs_f64();
     for note in &out.notes {
         eprintln!("note: {note}");
     }
-    Ok((out, elapsed))
-}
-
-fn no_path(s: &Scenario, e: &PlanError) -> ExitCode {
-    eprintln!("diffbot: {}: {e}", crate::shown(&s.name));
-    ExitCode::from(FAILED)
+    Ok(Ok((out, elapsed)))
 }
 
 /// The planner flags of `plan` and `run`.
@@ -147,16 +155,9 @@ pub fn plan(
         outputs.declare(dest)?;
     }
     let seed = seed.unwrap_or(s.seed);
-    let (out, elapsed) = match plan_scenario(&s, seed) {
+    let (out, elapsed) = match plan_scenario(file, &s, seed)? {
         Ok(r) => r,
-        Err(
-            e @ (PlanError::NoPath { .. }
-            | PlanError::TimedOut { .. }
-            | PlanError::Unreachable { .. }),
-        ) => {
-            return Ok(no_path(&s, &e));
-        }
-        Err(e) => return Err(e).with_context(|| format!("{}", file.display())),
+        Err(code) => return Ok(code),
     };
     outputs.put(files.path, out.path.to_csv().as_bytes())?;
     if let Some(tree) = files.tree {
@@ -366,16 +367,9 @@ pub fn run(
         outputs.declare(&at(ext))?;
     }
     let seed = seed.unwrap_or(s.seed);
-    let (planned, elapsed) = match plan_scenario(&s, seed) {
+    let (planned, elapsed) = match plan_scenario(file, &s, seed)? {
         Ok(r) => r,
-        Err(
-            e @ (PlanError::NoPath { .. }
-            | PlanError::TimedOut { .. }
-            | PlanError::Unreachable { .. }),
-        ) => {
-            return Ok(no_path(&s, &e));
-        }
-        Err(e) => return Err(e).with_context(|| format!("{}", file.display())),
+        Err(code) => return Ok(code),
     };
     outputs.put(&at("path.csv"), planned.path.to_csv().as_bytes())?;
     let tree = planned.planned.tree_csv();

@@ -179,6 +179,15 @@ impl Deadline {
 }
 
 impl PlanError {
+    /// True when the problem was fine and no path came of it: none exists, or none was
+    /// found within the budget or the time limit. The rest are unusable inputs.
+    pub fn is_no_path(&self) -> bool {
+        matches!(
+            self,
+            Self::NoPath { .. } | Self::TimedOut { .. } | Self::Unreachable { .. }
+        )
+    }
+
     /// A [`PlanError::BadConfig`] for `field`.
     pub fn bad_config(field: &'static str, problem: impl Into<String>) -> Self {
         Self::BadConfig {
