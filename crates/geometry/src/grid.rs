@@ -111,15 +111,24 @@ impl OccupancyGrid {
 
     /// The cell holding (x, y), if the point is on the grid.
     pub fn locate(&self, x: f64, y: f64) -> Option<(usize, usize)> {
-        let u = ((x - self.origin[0]) / self.resolution).floor();
-        let w = ((y - self.origin[1]) / self.resolution).floor();
-        // NaN fails both comparisons.
-        if u >= 0.0 && w >= 0.0 && u < self.cols as f64 && w < self.rows as f64 {
-            Some((u as usize, w as usize))
-        } else {
-            None
-        }
+        locate(self.origin, self.resolution, [self.cols, self.rows], x, y)
     }
+}
+
+/// The cell (column, row) of a `size` grid of `resolution` cells from `origin` holding
+/// (x, y); `None` off the grid. NaN fails the comparisons; for u ≥ 0 truncation is the
+/// floor (and spares the libm call `floor` is without SSE4.1).
+fn locate(
+    origin: [f64; 2],
+    resolution: f64,
+    size: [usize; 2],
+    x: f64,
+    y: f64,
+) -> Option<(usize, usize)> {
+    let u = (x - origin[0]) / resolution;
+    let w = (y - origin[1]) / resolution;
+    (u >= 0.0 && w >= 0.0 && u < size[0] as f64 && w < size[1] as f64)
+        .then(|| (u as usize, w as usize))
 }
 
 /// A grid made into obstacles: which cells block, and the distance to them.
@@ -407,14 +416,8 @@ impl Components {
     /// The component of the cell holding (x, y); `None` off the grid or where no disk
     /// centre fits.
     pub fn at(&self, x: f64, y: f64) -> Option<u32> {
-        let u = (x - self.origin[0]) / self.resolution;
-        let w = (y - self.origin[1]) / self.resolution;
-        // NaN fails the comparisons; for u ≥ 0 truncation is the floor.
-        if u >= 0.0 && w >= 0.0 && u < self.cols as f64 && w < self.rows as f64 {
-            self.of(u as usize, w as usize)
-        } else {
-            None
-        }
+        let (c, r) = locate(self.origin, self.resolution, [self.cols, self.rows], x, y)?;
+        self.of(c, r)
     }
 
     /// The rectangle `([x0, y0], [x1, y1])` (m) holding every cell of component `label`.
