@@ -128,7 +128,7 @@ fn locate(
     let u = (x - origin[0]) / resolution;
     let w = (y - origin[1]) / resolution;
     (u >= 0.0 && w >= 0.0 && u < size[0] as f64 && w < size[1] as f64)
-        .then(|| (u as usize, w as usize))
+        .then_some((u as usize, w as usize))
 }
 
 /// A grid made into obstacles: which cells block, and the distance to them.
