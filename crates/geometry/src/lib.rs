@@ -435,6 +435,25 @@ impl World {
         }
     }
 
+    /// The same world with `extra` obstacles added, keeping the connectivity labels
+    /// already computed: labels of fewer obstacles are still a superset of C_free, so
+    /// they still never refuse a solvable problem, and a navigator adding what its sensors
+    /// saw does not pay for a new labelling of the whole map at every replan.
+    pub fn with_more_obstacles(&self, extra: impl IntoIterator<Item = Obstacle>) -> Self {
+        let mut obstacles = self.obstacles.clone();
+        obstacles.extend(extra);
+        let cache = self
+            .components
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone();
+        Self {
+            obstacles,
+            components: Arc::new(std::sync::Mutex::new(cache)),
+            ..self.clone()
+        }
+    }
+
     /// The same world with `walkers` walking in it.
     pub fn with_walkers(mut self, walkers: Vec<Walker>) -> Self {
         self.walkers = walkers;

@@ -41,6 +41,7 @@ mod dynamic;
 mod faults;
 mod kinematic;
 mod monitor;
+mod navigation;
 mod odometry;
 
 use std::fmt::Write as _;
@@ -53,6 +54,7 @@ pub use faults::{BASE_TIMEOUT, FaultInjection, FaultKind, Wheel};
 use geometry::World;
 use model::{Command, Path, Pose, Robot, wrap_angle};
 pub use monitor::{MonitorConfig, MonitorReport};
+pub use navigation::{Activity, Decision, Navigator, Sensing};
 pub use odometry::OdometryConfig;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -313,6 +315,10 @@ pub struct Row {
     pub odometry: Pose,
     /// Clearance of the footprint to the nearest obstacle or wall (m).
     pub clearance: f64,
+    /// What the robot was doing (following, replanned, stopped, recovering).
+    pub activity: Activity,
+    /// The collision monitor's scaling of the command (1: untouched, 0: stopped).
+    pub monitor_scale: f64,
 }
 
 impl Row {
@@ -385,6 +391,12 @@ pub struct Summary {
     /// Encounters with the people walking by, when there were any.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub walkers: Option<WalkerReport>,
+    /// Why the navigator gave up, if it did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gave_up: Option<String>,
+    /// When it did (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gave_up_time: Option<f64>,
 }
 
 /// A finished simulation.
@@ -399,6 +411,9 @@ pub struct Run {
 /// The track log's leading columns (SPEC §7); diffbot's own follow.
 pub const TRACK_HEADER: &str = "t,x,y,theta,x_ref,y_ref,theta_ref,v,omega,position_error,heading_error,phase,\
 v_requested,omega_requested,v_actual,omega_actual,b,point_b_x,point_b_y,odom_x,odom_y,odom_theta,clearance";
+
+/// The columns the track log gains under a collision monitor.
+pub const MONITOR_COLUMNS: &str = "activity,monitor_scale";
 
 /// The backend's model of the robot, at rest at `start`.
 fn plant(world: &World, robot: &Robot, start: Pose, config: &SimConfig) -> Box<dyn Plant> {
@@ -437,25 +452,72 @@ pub fn simulate(
     config: &SimConfig,
     seed: u64,
 ) -> Run {
+    run_loop(world, robot, path, goal, tracker, config, seed, None)
+}
+
+/// [`simulate`], with `navigator` deciding at every scan whether to keep the path, take a
+/// new one, drive a recovery or give up. It needs a lidar: without a monitor in `config`
+/// the LDS-01 monitor ([`MonitorConfig::LDS_01`]) is used.
+#[allow(clippy::too_many_arguments)]
+pub fn navigate(
+    world: &World,
+    robot: &Robot,
+    path: &Path,
+    goal: Pose,
+    tracker: &Tracker,
+    config: &SimConfig,
+    seed: u64,
+    navigator: &mut dyn Navigator,
+) -> Run {
+    let mut config = *config;
+    config.monitor.get_or_insert(MonitorConfig::LDS_01);
+    run_loop(
+        world,
+        robot,
+        path,
+        goal,
+        tracker,
+        &config,
+        seed,
+        Some(navigator),
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_loop(
+    world: &World,
+    robot: &Robot,
+    path: &Path,
+    goal: Pose,
+    tracker: &Tracker,
+    config: &SimConfig,
+    seed: u64,
+    mut navigator: Option<&mut dyn Navigator>,
+) -> Run {
     let dt = 1.0 / config.rate_hz;
-    let start = path.start();
-    let mut state = Loop::new(world, robot, start, tracker, config, seed);
+    let mut state = Loop::new(world, robot, path, tracker, config, seed);
+    // The path followed: the planned one, then each the navigator gives.
+    let mut current = path.clone();
     let perfect = config.odometry.is_perfect();
-    let controller = Controller::new(*tracker, *robot, path, goal, config.posture_timeout);
-    let deadline = path.duration() + config.posture_timeout;
     // Reserve for the expected rows, but never more than a million up front.
-    let mut rows = Vec::with_capacity(((deadline / dt) as usize).saturating_add(2).min(1 << 20));
+    let expected = (path.duration() + config.posture_timeout) / dt;
+    let mut rows = Vec::with_capacity((expected as usize).saturating_add(2).min(1 << 20));
     let mut reached = false;
     for k in 0usize.. {
         let t = k as f64 * dt;
         let pose = state.plant.pose();
         let odom = if perfect { pose } else { state.odom_pose };
-        if let Some(m) = &mut state.monitor {
-            m.sense(world, pose, odom, t);
-        }
+        let replanned = state.sense(
+            world,
+            (pose, odom, t),
+            &mut current,
+            navigator.as_deref_mut(),
+        );
+        let controller = Controller::new(*tracker, *robot, &current, goal, config.posture_timeout);
         let step = state.decide(&controller, robot, odom, t);
         let command = step.command;
         // Held back by the monitor for too long: the run ends where the robot stands.
+        let deadline = state.path_started + current.duration() + config.posture_timeout;
         let stalled = state.monitor.is_some() && t > deadline + STALL_LIMIT;
         let clearance = world.clearance(pose.x, pose.y, robot.footprint_radius);
         if clearance < 0.0 && state.first_contact.is_none() {
@@ -472,11 +534,16 @@ pub fn simulate(
             b: step.b,
             odometry: odom,
             clearance,
+            activity: state.activity(replanned),
+            monitor_scale: state.scale,
         });
         if step.done || stalled {
-            reached = state.fault.is_none() && controller.reached(pose);
+            reached = state.fault.is_none()
+                && state.mode != navigation::Mode::GaveUp
+                && controller.reached(pose);
             break;
         }
+        state.last_command = command;
         state.advance(world, robot.footprint_radius, command, t, dt);
     }
     let mut summary = summarize(
@@ -488,22 +555,7 @@ pub fn simulate(
         path.duration(),
         config.rate_hz,
     );
-    summary.backend = config.backend;
-    summary.seed = seed;
-    (summary.peak_slip_speed, summary.peak_skid_speed) = state.plant.peak_slip();
-    if let Some((fault, at)) = state.fault {
-        summary.fault = Some(fault.to_string());
-        summary.fault_time = Some(at);
-    }
-    summary.monitor = state.monitor.map(|m| m.report);
-    if !world.walkers().is_empty() {
-        summary.walkers = Some(state.walkers);
-        // A walker the robot drove into is a collision like any other.
-        if let Some(t) = state.walker_contact {
-            summary.collided = true;
-            summary.first_contact_time = Some(summary.first_contact_time.map_or(t, |c| c.min(t)));
-        }
-    }
+    state.finish(world, &mut summary, config, seed);
     Run { rows, summary }
 }
 
@@ -535,6 +587,16 @@ struct Loop {
     walker_contact: Option<f64>,
     /// Whether a walker touches the robot now (an encounter counts once).
     touching: bool,
+    /// When the current path began (s).
+    path_started: f64,
+    /// What the navigator asked for.
+    mode: navigation::Mode,
+    /// Why the navigator gave up, and when.
+    gave_up: Option<(String, f64)>,
+    /// The command the base was last given.
+    last_command: Command,
+    /// The monitor's scaling of the last command (1: untouched).
+    scale: f64,
 }
 
 /// What happened between the robot and the people walking by.
@@ -561,11 +623,12 @@ impl Loop {
     fn new(
         world: &World,
         robot: &Robot,
-        start: Pose,
+        path: &Path,
         tracker: &Tracker,
         config: &SimConfig,
         seed: u64,
     ) -> Self {
+        let start = path.start();
         let plant = plant(world, robot, start, config);
         let odometry =
             odometry::Odometry::new(config.odometry, *robot, start, plant.wheel_angles());
@@ -598,6 +661,103 @@ impl Loop {
             touching: false,
             path_time: 0.0,
             period: dt,
+            path_started: 0.0,
+            mode: navigation::Mode::Follow,
+            gave_up: None,
+            last_command: Command::ZERO,
+            scale: 1.0,
+        }
+    }
+
+    /// Scans when a scan is due, and lets the navigator decide on it; says whether it
+    /// took a new path.
+    fn sense<'n>(
+        &mut self,
+        world: &World,
+        (truth, odom, t): (Pose, Pose, f64),
+        path: &mut Path,
+        navigator: Option<&mut (dyn Navigator + 'n)>,
+    ) -> bool {
+        let Some(m) = &mut self.monitor else {
+            return false;
+        };
+        let scanned = m.sense(world, truth, odom, t);
+        let (Some(nav), Some(scan), true) = (navigator, m.last_scan(), scanned) else {
+            return false;
+        };
+        if self.mode == navigation::Mode::GaveUp {
+            return false;
+        }
+        let decision = nav.decide(&Sensing {
+            t,
+            odometry: odom,
+            scan,
+            path,
+            path_time: self.path_time,
+            command: self.last_command,
+            monitor_stopped: m.is_stopped(),
+        });
+        match decision {
+            Decision::Keep => false,
+            Decision::Follow(new) => {
+                *path = new;
+                self.path_time = 0.0;
+                self.path_started = t;
+                self.mode = navigation::Mode::Follow;
+                true
+            }
+            Decision::Drive(c) => {
+                self.mode = navigation::Mode::Drive(c);
+                false
+            }
+            Decision::Hold => {
+                self.mode = navigation::Mode::Hold;
+                false
+            }
+            Decision::GiveUp(reason) => {
+                self.gave_up = Some((reason, t));
+                self.mode = navigation::Mode::GaveUp;
+                false
+            }
+        }
+    }
+
+    /// What the track log says the robot did at this instant.
+    fn activity(&self, replanned: bool) -> Activity {
+        let held = self
+            .monitor
+            .as_ref()
+            .is_some_and(monitor::Monitor::is_stopped);
+        match &self.mode {
+            _ if replanned => Activity::Replanned,
+            navigation::Mode::Drive(_) if !held => Activity::Recovering,
+            navigation::Mode::Follow if !held => Activity::Following,
+            _ => Activity::Stopped,
+        }
+    }
+
+    /// The summary's parts the loop's state holds.
+    fn finish(self, world: &World, summary: &mut Summary, config: &SimConfig, seed: u64) {
+        summary.backend = config.backend;
+        summary.seed = seed;
+        (summary.peak_slip_speed, summary.peak_skid_speed) = self.plant.peak_slip();
+        if let Some((fault, at)) = self.fault {
+            summary.fault = Some(fault.to_string());
+            summary.fault_time = Some(at);
+        }
+        summary.monitor = self.monitor.map(|m| m.report);
+        if !world.walkers().is_empty() {
+            summary.walkers = Some(self.walkers);
+            // A walker the robot drove into is a collision like any other.
+            if let Some(t) = self.walker_contact {
+                summary.collided = true;
+                summary.first_contact_time =
+                    Some(summary.first_contact_time.map_or(t, |c| c.min(t)));
+            }
+        }
+        if let Some((reason, at)) = self.gave_up {
+            summary.gave_up = Some(reason);
+            summary.gave_up_time = Some(at);
         }
     }
 
@@ -615,6 +775,23 @@ impl Loop {
             t
         };
         let mut step = controller.step(odom, tau);
+        match self.mode {
+            navigation::Mode::Follow => {}
+            navigation::Mode::Drive(c) => {
+                step.requested = c;
+                step.command = c;
+                step.done = false;
+            }
+            navigation::Mode::Hold | navigation::Mode::GaveUp => {
+                step.requested = Command::ZERO;
+                step.command = Command::ZERO;
+                let v = self.plant.velocity();
+                // Given up: over once the robot is at rest.
+                step.done = self.mode == navigation::Mode::GaveUp
+                    && v.v.abs() < 1e-3
+                    && v.omega.abs() < 1e-2;
+            }
+        }
         let asked = robot.saturate(step.command);
         step.command = match &mut self.monitor {
             Some(m) => {
@@ -624,7 +801,11 @@ impl Loop {
                 } else {
                     limited.v / asked.v
                 };
-                self.path_time += self.period * scale;
+                self.scale = scale;
+                // The path's clock runs only while the path is being followed.
+                if self.mode == navigation::Mode::Follow {
+                    self.path_time += self.period * scale;
+                }
                 limited
             }
             None => asked,
@@ -634,7 +815,7 @@ impl Loop {
         {
             // While the monitor overrules the controller, the reference runs on without
             // the robot: the watchdog waits for it to let go.
-            if step.command != asked {
+            if step.command != asked || self.mode != navigation::Mode::Follow {
                 w.suspend();
             } else if let Some(f) = w.check(t, odom, step.reference, step.phase, step.command) {
                 self.fault = Some((f, t));
@@ -763,15 +944,23 @@ fn summarize(
         fault_time: None,
         monitor: None,
         walkers: None,
+        gave_up: None,
+        gave_up_time: None,
     }
 }
 
 impl Run {
     /// The track log (SPEC §7): [`TRACK_HEADER`], then one line per row, numbers in
-    /// shortest round-trip form.
+    /// shortest round-trip form. Under a collision monitor, [`MONITOR_COLUMNS`] follow:
+    /// what the robot was doing and how the monitor scaled the command.
     pub fn to_csv(&self) -> String {
-        let mut out = String::with_capacity(200 * (self.rows.len() + 1));
+        let monitored = self.summary.monitor.is_some();
+        let mut out = String::with_capacity(220 * (self.rows.len() + 1));
         out.push_str(TRACK_HEADER);
+        if monitored {
+            out.push(',');
+            out.push_str(MONITOR_COLUMNS);
+        }
         out.push('\n');
         for r in &self.rows {
             let (bx, by) = if r.phase == Phase::Tracking {
@@ -812,6 +1001,10 @@ impl Run {
                 r.odometry.theta,
                 r.clearance
             );
+            if monitored {
+                out.pop();
+                let _ = writeln!(out, ",{},{}", r.activity.as_str(), r.monitor_scale);
+            }
         }
         out
     }

@@ -76,6 +76,8 @@ pub(crate) struct Monitor {
     pub report: MonitorReport,
     /// Where the odometry frame sits in the true world at the latest scan: truth ∘ odom⁻¹.
     truth_of_odom: (Pose, Pose),
+    /// The latest scan, as the lidar gave it.
+    last_scan: Option<lidar::Scan>,
 }
 
 /// The footprint is within this of a point: touching (m).
@@ -97,13 +99,15 @@ impl Monitor {
             scanned_at: 0.0,
             report: MonitorReport::default(),
             truth_of_odom: (Pose::new(0.0, 0.0, 0.0), Pose::new(0.0, 0.0, 0.0)),
+            last_scan: None,
         })
     }
 
-    /// Scans when one is due, from the true pose, keeping the points in the odometry frame.
-    pub(crate) fn sense(&mut self, world: &World, truth: Pose, odom: Pose, t: f64) {
+    /// Scans when one is due, from the true pose, keeping the points in the odometry frame;
+    /// says whether it did.
+    pub(crate) fn sense(&mut self, world: &World, truth: Pose, odom: Pose, t: f64) -> bool {
         if t + 1e-9 < self.next_scan {
-            return;
+            return false;
         }
         self.next_scan = t + 1.0 / self.config.lidar.rate_hz;
         let scan = self.lidar.scan(world, truth, t);
@@ -120,6 +124,18 @@ impl Monitor {
         }
         self.truth_of_odom = (truth, odom);
         self.scanned_at = t;
+        self.last_scan = Some(scan);
+        true
+    }
+
+    /// The latest scan, if there has been one.
+    pub(crate) fn last_scan(&self) -> Option<&lidar::Scan> {
+        self.last_scan.as_ref()
+    }
+
+    /// Whether the monitor holds the robot still now.
+    pub(crate) fn is_stopped(&self) -> bool {
+        self.stopped
     }
 
     /// The command the motors may have at `t`.

@@ -174,8 +174,22 @@ pub fn time_profiled(
     spacing: f64,
     profile: &Profile,
 ) -> Path {
+    time_profiled_from(start, motions, robot, spacing, profile, 0.0)
+}
+
+/// [`time_profiled`] for a robot already driving at `entry` m/s: the trajectory starts at
+/// that speed where the first piece's curvature and the stop at the end allow it, so that
+/// a path joined on the move does not ask for a jump in speed.
+pub fn time_profiled_from(
+    start: Pose,
+    motions: &[Motion],
+    robot: &Robot,
+    spacing: f64,
+    profile: &Profile,
+    entry: f64,
+) -> Path {
     let pieces = pieces(motions, spacing);
-    let u = boundary_speeds(&pieces, robot, profile);
+    let u = boundary_speeds(&pieces, robot, profile, entry.max(0.0));
     sample(start, &pieces, &u, robot, profile)
 }
 
@@ -226,11 +240,11 @@ fn pieces(motions: &[Motion], spacing: f64) -> Vec<Piece> {
 /// Speeds at the pieces' boundaries, u[0..=n]: at rest at both ends and around every
 /// spin, within the curvature's speed cap, low enough where the curvature jumps, then
 /// limited by the acceleration forwards and backwards.
-fn boundary_speeds(pieces: &[Piece], robot: &Robot, profile: &Profile) -> Vec<f64> {
+fn boundary_speeds(pieces: &[Piece], robot: &Robot, profile: &Profile, entry: f64) -> Vec<f64> {
     let cap = |k: f64| speed_cap(k, robot, profile);
     let n = pieces.len();
     let mut u = vec![f64::INFINITY; n + 1];
-    u[0] = 0.0;
+    u[0] = entry;
     u[n] = 0.0;
     for k in 0..n {
         match pieces[k].kappa {

@@ -1,0 +1,213 @@
+//! Random navigation episodes, for the benchmark: the planned path of a scenario, then
+//! 1 to 5 obstacles the map does not show dropped on or near it (never on the start or
+//! the goal, and always leaving a way in the true world: a planner must find one), and
+//! optionally people crossing it; the robot navigates, and the episode records what
+//! happened. Every draw comes from the episode's seed.
+
+use geometry::{Obstacle, Walker};
+use model::{Path, Pose, Robot};
+use planning::{Algorithm, Config, Problem, Tracker, World};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+use sim::SimConfig;
+
+use crate::{NavConfig, Replanner};
+
+/// What every episode of one scenario shares.
+#[derive(Debug, Clone)]
+pub struct Setup {
+    /// The world as the planner knows it.
+    pub known: World,
+    /// The robot.
+    pub robot: Robot,
+    /// Start and goal.
+    pub start: Pose,
+    /// Goal.
+    pub goal: Pose,
+    /// The planned path, on `known`.
+    pub path: Path,
+    /// The planner's settings (for the replans' timing).
+    pub planning: Config,
+    /// The controller.
+    pub tracker: Tracker,
+    /// The simulator (a monitor is added if it has none).
+    pub sim: SimConfig,
+    /// The navigator.
+    pub nav: NavConfig,
+    /// People crossing the path, per episode.
+    pub walkers: usize,
+}
+
+/// One episode's outcome.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Episode {
+    /// Episode number (its seed).
+    pub index: u64,
+    /// Unknown obstacles dropped.
+    pub obstacles: usize,
+    /// People crossing.
+    pub walkers: usize,
+    /// The goal was reached.
+    pub reached: bool,
+    /// The robot caused a collision (with a shape, a wall, or driving into a walker).
+    pub collided: bool,
+    /// Walkers ran into the robot while it stood.
+    pub hit_while_stopped: usize,
+    /// Replans.
+    pub replans: usize,
+    /// Replans that found nothing.
+    pub failed_replans: usize,
+    /// Recoveries driven.
+    pub recoveries: usize,
+    /// Monitor stops.
+    pub monitor_stops: usize,
+    /// Why the robot gave up, or did not reach the goal.
+    pub reason: String,
+    /// Smallest footprint clearance to the unknown obstacles (m).
+    pub min_clearance_unknown: f64,
+    /// Smallest footprint clearance to walkers (m; ∞ without any).
+    pub min_clearance_walkers: f64,
+    /// Simulated duration (s).
+    pub duration: f64,
+    /// Wall time of each replan (ms).
+    #[serde(skip)]
+    pub planning_ms: Vec<f64>,
+}
+
+/// Draws at most this many obstacle sets before settling for fewer obstacles.
+const DRAWS: usize = 30;
+
+/// Runs episode `index` of `setup`.
+pub fn run(setup: &Setup, index: u64) -> Episode {
+    let mut rng = ChaCha8Rng::seed_from_u64(index ^ 0x6570_6973_6f64_65);
+    let count = rng.random_range(1..=5usize);
+    let hidden = draw_obstacles(setup, count, &mut rng);
+    let walkers: Vec<Walker> = (0..setup.walkers)
+        .map(|_| draw_walker(&setup.path, &mut rng))
+        .collect();
+    let truth = setup
+        .known
+        .with_more_obstacles(hidden.iter().cloned())
+        .with_walkers(walkers);
+    let mut nav = Replanner::new(
+        &setup.known,
+        setup.robot,
+        setup.goal,
+        setup.nav,
+        &setup.planning,
+        setup.path.duration(),
+        index,
+    );
+    let run = sim::navigate(
+        &truth,
+        &setup.robot,
+        &setup.path,
+        setup.goal,
+        &setup.tracker,
+        &setup.sim,
+        index,
+        &mut nav,
+    );
+    let report = nav.into_report();
+    if std::env::var_os("DIFFBOT_EPISODE_DEBUG").is_some() {
+        for r in &report.replans {
+            eprintln!("{index}: {r:?}");
+        }
+    }
+    let s = &run.summary;
+    let r = setup.robot.footprint_radius;
+    let min_clearance_unknown = run
+        .rows
+        .iter()
+        .flat_map(|row| {
+            hidden
+                .iter()
+                .map(move |o| o.signed_distance(row.pose.x, row.pose.y) - r)
+        })
+        .fold(f64::INFINITY, f64::min);
+    let reason = match (&s.gave_up, s.reached, &s.fault) {
+        (Some(why), _, _) => why.clone(),
+        (None, true, _) => String::new(),
+        (None, false, Some(f)) => f.clone(),
+        (None, false, None) => "did not reach the goal".to_string(),
+    };
+    Episode {
+        index,
+        obstacles: hidden.len(),
+        walkers: setup.walkers,
+        reached: s.reached,
+        collided: s.collided,
+        hit_while_stopped: s.walkers.map_or(0, |w| w.hit_while_stopped),
+        replans: report.replans.len(),
+        failed_replans: report.failed_replans,
+        recoveries: report.recoveries,
+        monitor_stops: s.monitor.map_or(0, |m| m.stops),
+        reason,
+        min_clearance_unknown,
+        min_clearance_walkers: s.walkers.map_or(f64::INFINITY, |w| w.min_clearance),
+        duration: s.duration,
+        planning_ms: report.planning_ms,
+    }
+}
+
+/// `count` obstacles on or near the path, clear of the start and goal, with a way left:
+/// the lattice, then `rrt`, must find a path in the world with them. Fewer when no such
+/// set turns up in [`DRAWS`] draws.
+fn draw_obstacles(setup: &Setup, count: usize, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
+    for want in (1..=count).rev() {
+        for _ in 0..DRAWS {
+            let set: Vec<Obstacle> = (0..want)
+                .filter_map(|_| draw_obstacle(setup, rng))
+                .collect();
+            if set.len() == want && leaves_a_way(setup, &set) {
+                return set;
+            }
+        }
+    }
+    Vec::new()
+}
+
+/// A box or a cylinder 0.2–0.6 m across, centred within 0.4 m of a point of the path at
+/// least a metre from either end, that keeps a robot's length off the start and goal.
+fn draw_obstacle(setup: &Setup, rng: &mut ChaCha8Rng) -> Option<Obstacle> {
+    let samples = setup.path.samples();
+    let p = samples[rng.random_range(0..samples.len())].pose;
+    let (dx, dy) = (rng.random_range(-0.4..0.4), rng.random_range(-0.4..0.4));
+    let c = [p.x + dx, p.y + dy];
+    let size = rng.random_range(0.2..0.6);
+    let o = if rng.random_bool(0.5) {
+        Obstacle::cylinder(c, size / 2.0).ok()?
+    } else {
+        let yaw = rng.random_range(0.0..std::f64::consts::PI);
+        Obstacle::rectangle(c, [size, rng.random_range(0.2..0.6)], yaw).ok()?
+    };
+    let keep = setup.robot.inflation + 0.5;
+    let clear_of = |q: Pose| o.signed_distance(q.x, q.y) > keep;
+    (clear_of(setup.start) && clear_of(setup.goal) && setup.known.contains(c[0], c[1])).then_some(o)
+}
+
+/// Whether a planner finds a way in the known world with `set` added.
+fn leaves_a_way(setup: &Setup, set: &[Obstacle]) -> bool {
+    let world = setup.known.with_more_obstacles(set.iter().cloned());
+    let Ok(problem) = Problem::new(&world, setup.robot, setup.start, setup.goal) else {
+        return false;
+    };
+    [Algorithm::Lattice, Algorithm::Rrt].into_iter().any(|a| {
+        let config = Config::for_algorithm(&setup.robot, a);
+        planning::plan(&problem, a, &config, 1).is_ok()
+    })
+}
+
+/// A person crossing the path at a random point, angle, reach and speed up to 0.5 m/s.
+fn draw_walker(path: &Path, rng: &mut ChaCha8Rng) -> Walker {
+    let s = path.samples();
+    let p = s[((s.len() - 1) as f64 * rng.random_range(0.2..0.8)) as usize].pose;
+    let a = p.theta + std::f64::consts::FRAC_PI_2 + rng.random_range(-0.5..0.5);
+    let reach = rng.random_range(1.0..3.0);
+    let route = vec![
+        [p.x + reach * a.cos(), p.y + reach * a.sin()],
+        [p.x - reach * a.cos(), p.y - reach * a.sin()],
+    ];
+    Walker::new(0.25, rng.random_range(0.1..0.5), route).expect("a valid walker")
+}

@@ -1,0 +1,490 @@
+//! Navigating a world that is not the map: the robot senses (the simulator's lidar), keeps
+//! what it saw in a rolling [`LocalLayer`], checks the path ahead against the map and the
+//! layer at every scan with the exact swept check, replans when it is blocked, joining the
+//! new path on the move, and when no way opens backs up and tries again, then gives up with
+//! the reason. The collision monitor below it (`sim`) keeps every motion safe whatever
+//! this layer decides.
+//!
+//! ```
+//! use navigation::{NavConfig, Replanner};
+//! use planning::{Algorithm, Config, Obstacle, Pose, Problem, Robot, World};
+//! let known = World::new(8.0, 4.0, vec![]).unwrap();
+//! // A box the map does not show, on the straight way.
+//! let truth = known.with_obstacles(vec![Obstacle::rectangle([4.0, 2.0], [0.5, 0.5], 0.0).unwrap()]);
+//! let robot = Robot::TURTLEBOT3_WAFFLE;
+//! let (start, goal) = (Pose::new(1.0, 2.0, 0.0), Pose::new(7.0, 2.0, 0.0));
+//! let config = Config::for_algorithm(&robot, Algorithm::Lattice);
+//! let plan = planning::plan(&Problem::new(&known, robot, start, goal).unwrap(), Algorithm::Lattice, &config, 1).unwrap();
+//! let mut nav = Replanner::new(&known, robot, goal, NavConfig::default(), &config, plan.path.duration(), 1);
+//! let tracker = planning::tracker_for(Algorithm::Lattice);
+//! let run = sim::navigate(&truth, &robot, &plan.path, goal, &tracker, &sim::SimConfig::KINEMATIC, 1, &mut nav);
+//! assert!(run.summary.reached && !run.summary.collided);
+//! assert!(!nav.report().replans.is_empty());
+//! ```
+#![warn(missing_docs)]
+
+pub mod episodes;
+mod layer;
+
+use std::time::Instant;
+
+pub use layer::{LayerConfig, LocalLayer};
+use lidar::LidarConfig;
+use model::{Command, Path, PathSample, Pose, Robot};
+use planning::{Algorithm, Config, Problem, World};
+use serde::Serialize;
+use sim::{Decision, Navigator, Sensing};
+
+/// The navigator's settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NavConfig {
+    /// Planner for replans.
+    pub planner: Algorithm,
+    /// Planner tried when the first finds nothing.
+    pub fallback: Option<Algorithm>,
+    /// Iteration (or expansion) budget of each replan: a bound that keeps replans
+    /// deterministic, unlike a wall-clock limit.
+    pub max_iterations: usize,
+    /// The rolling window.
+    pub layer: LayerConfig,
+    /// What was seen is grown by this for planning (not for checking), so that the next
+    /// scan's noise on it does not block a path planned along it; dropped when no way
+    /// fits (m).
+    pub plan_margin: f64,
+    /// The lidar's numbers (for its noise, to tell the map's walls from new things).
+    pub lidar: LidarConfig,
+    /// How far ahead on the old path a new one is joined while driving (s).
+    pub lead: f64,
+    /// How long the robot may be blocked (no way, or held by the monitor) before a
+    /// recovery (s).
+    pub recovery_after: f64,
+    /// How far a recovery backs up (m).
+    pub backup_distance: f64,
+    /// At what speed (m/s).
+    pub backup_speed: f64,
+    /// Recoveries before giving up.
+    pub max_recoveries: usize,
+    /// Longest a navigation may take, as a multiple of the planned path's duration, plus
+    /// a minute.
+    pub timeout_factor: f64,
+}
+
+impl Default for NavConfig {
+    /// Replans with the lattice (deterministic, near-optimal), falling back to `rrt`; a
+    /// 5 m window at 5 cm; joins 1 s ahead; a recovery after 3 s blocked, backing up
+    /// 0.25 m at 0.1 m/s, three times at most; a timeout of 3× the plan plus a minute.
+    fn default() -> Self {
+        Self {
+            planner: Algorithm::Lattice,
+            fallback: Some(Algorithm::Rrt),
+            max_iterations: 20_000,
+            layer: LayerConfig::DEFAULT,
+            plan_margin: 0.1,
+            lidar: LidarConfig::LDS_01,
+            lead: 1.0,
+            recovery_after: 3.0,
+            backup_distance: 0.25,
+            backup_speed: 0.1,
+            max_recoveries: 3,
+            timeout_factor: 3.0,
+        }
+    }
+}
+
+/// One replan.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Replan {
+    /// When (s).
+    pub t: f64,
+    /// Why: `path blocked`, `held by the monitor`, or `resuming` (the way opened while
+    /// holding or after a recovery).
+    pub reason: &'static str,
+    /// The planner that found the path.
+    pub planner: &'static str,
+    /// Where the new path starts (odometry frame): the robot, or the join ahead.
+    pub from: [f64; 3],
+    /// Joined ahead on the old path while driving (else planned from the robot).
+    pub joined: bool,
+    /// The new path's length (m).
+    pub length: f64,
+    /// The inflation it was planned with (m): smaller than the robot's when it started
+    /// inside the inflation of something just seen.
+    pub inflation: f64,
+    /// Planner iterations (or expansions) it took.
+    pub iterations: usize,
+    /// Wall time of the planning (ms); machine-dependent, so not in the summary file.
+    #[serde(skip)]
+    pub planning_ms: f64,
+}
+
+/// What the navigator did over a run.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct NavReport {
+    /// Every replan, in order.
+    pub replans: Vec<Replan>,
+    /// Replans that found nothing.
+    pub failed_replans: usize,
+    /// Recoveries driven.
+    pub recoveries: usize,
+    /// Why it gave up, if it did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gave_up: Option<String>,
+    /// Cells marked in the layer at the end.
+    pub marked_cells: usize,
+    /// Every place an obstacle was seen that the map does not hold (odometry frame,
+    /// thinned to one per 10 cm): for figures.
+    #[serde(skip)]
+    pub discovered: Vec<[f64; 2]>,
+    /// Wall time of all replans, failed ones too (ms); not in the summary file.
+    #[serde(skip)]
+    pub planning_ms: Vec<f64>,
+}
+
+/// What the navigator is doing between scans.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum State {
+    /// Following the path, or holding for a way since the time given.
+    Going { blocked_since: Option<f64> },
+    /// Backing up until the time given.
+    Recovering { until: f64 },
+}
+
+/// A [`sim::Navigator`] that replans with diffbot's planners.
+#[derive(Debug)]
+pub struct Replanner {
+    known: World,
+    robot: Robot,
+    goal: Pose,
+    config: NavConfig,
+    planning: Config,
+    seed: u64,
+    layer: Option<LocalLayer>,
+    state: State,
+    /// The inflation the current path was planned with.
+    path_inflation: f64,
+    deadline: f64,
+    /// Where the way was last found blocked.
+    blocked_near: Option<[f64; 2]>,
+    /// Since when the monitor has held the robot on a free path.
+    held_since: Option<f64>,
+    report: NavReport,
+}
+
+/// Below this speed (m/s) a robot counts as standing: plan from where it is.
+const STANDING: f64 = 0.05;
+
+/// A new path may start this close to something seen (m beyond the footprint), with the
+/// inflation shrunk to fit, rather than not at all.
+const TIGHT: f64 = 0.02;
+
+impl Replanner {
+    /// A navigator to `goal` on the `known` world; `planning` is the scenario's planner
+    /// configuration (its timing and smoothing are kept), `planned_duration` the first
+    /// path's duration (for the timeout), `seed` the replans' seed.
+    pub fn new(
+        known: &World,
+        robot: Robot,
+        goal: Pose,
+        config: NavConfig,
+        planning: &Config,
+        planned_duration: f64,
+        seed: u64,
+    ) -> Self {
+        let mut planning = planning.clone();
+        planning.set_max_iterations(config.max_iterations);
+        // A safety net only: the iteration budget is what bounds a replan.
+        planning.set_time_limit(Some(std::time::Duration::from_secs(2)));
+        Self {
+            known: known.clone(),
+            robot,
+            goal,
+            config,
+            planning,
+            seed,
+            layer: None,
+            state: State::Going {
+                blocked_since: None,
+            },
+            path_inflation: robot.inflation,
+            deadline: config.timeout_factor * planned_duration + 60.0,
+            blocked_near: None,
+            held_since: None,
+            report: NavReport::default(),
+        }
+    }
+
+    /// What it did so far.
+    pub fn report(&self) -> &NavReport {
+        &self.report
+    }
+
+    /// The report, with the layer's final count.
+    pub fn into_report(mut self) -> NavReport {
+        self.report.marked_cells = self.layer.as_ref().map_or(0, LocalLayer::marked);
+        self.report
+    }
+
+    /// The known world with what the layer holds, grown by `margin`.
+    fn combined(&self, margin: f64) -> World {
+        match &self.layer {
+            Some(l) => self.known.with_more_obstacles(l.obstacles(margin)),
+            None => self.known.clone(),
+        }
+    }
+
+    fn take_in(&mut self, s: &Sensing<'_>) {
+        let layer = self
+            .layer
+            .get_or_insert_with(|| LocalLayer::new(self.config.layer, s.odometry));
+        layer.update(s.odometry, s.scan, &self.config.lidar, &self.known);
+        for p in layer.points() {
+            let seen = &mut self.report.discovered;
+            if !seen.iter().any(|q| (q[0] - p[0]).hypot(q[1] - p[1]) < 0.1) {
+                seen.push(p);
+            }
+        }
+    }
+
+    /// The first place the rest of `path` from `from` comes within `radius` of
+    /// something in `world`, as (path time, pose there).
+    fn first_block(world: &World, path: &Path, from: f64, radius: f64) -> Option<(f64, Pose)> {
+        let samples = path.samples();
+        let start = path.reference_at(from);
+        let mut pose = start.pose;
+        let mut t = from;
+        for k in start.segment..samples.len().saturating_sub(1) {
+            let (cmd, end) = (samples[k].command, samples[k + 1].t);
+            let dt = end - t;
+            if dt > 0.0
+                && let Some(tc) = world.first_contact(pose, cmd, dt, radius)
+            {
+                return Some((t + tc, model::integrate(pose, cmd, tc)));
+            }
+            pose = samples[k + 1].pose;
+            t = end;
+        }
+        None
+    }
+
+    /// The marked point nearest to `p`.
+    fn nearest_seen(&self, p: Pose) -> Option<[f64; 2]> {
+        self.layer.as_ref()?.points().into_iter().min_by(|a, b| {
+            let da = (a[0] - p.x).hypot(a[1] - p.y);
+            let db = (b[0] - p.x).hypot(b[1] - p.y);
+            da.total_cmp(&db)
+        })
+    }
+
+    /// A new path to the goal, keeping `plan_margin` off what was seen if it can, else
+    /// on `checked` itself (what the path is checked against).
+    fn replan(&mut self, checked: &World, s: &Sensing<'_>, reason: &'static str) -> Option<Path> {
+        let roomy = self.combined(self.config.plan_margin);
+        for world in [&roomy, checked] {
+            if let Some(path) = self.replan_in(world, checked, s, reason) {
+                return Some(path);
+            }
+        }
+        self.report.failed_replans += 1;
+        None
+    }
+
+    /// A new path in `world`: joined `lead` ahead on the old one while driving and the
+    /// stretch to there is free in `checked`, else from the robot.
+    fn replan_in(
+        &mut self,
+        world: &World,
+        checked: &World,
+        s: &Sensing<'_>,
+        reason: &'static str,
+    ) -> Option<Path> {
+        let moving = s.command.v.abs() > STANDING && !s.monitor_stopped;
+        let join = s.path_time + self.config.lead;
+        if moving && join < s.path.duration() {
+            let free_to_join = Self::first_block(checked, s.path, s.path_time, self.path_inflation)
+                .is_none_or(|(tb, _)| tb > join + 0.5);
+            let r = s.path.reference_at(join);
+            if free_to_join
+                && let Some(tail) = self.plan_from(world, r.pose, r.command.v.abs(), s.t, reason)
+            {
+                let head = slice(s.path, s.path_time, join);
+                return Some(splice(&head, &tail));
+            }
+        }
+        self.plan_from(world, s.odometry, 0.0, s.t, reason)
+    }
+
+    /// Plans from `from` at speed `entry` to the goal, with the primary planner and then
+    /// the fallback; the inflation shrinks to fit a start that lies within it.
+    fn plan_from(
+        &mut self,
+        world: &World,
+        from: Pose,
+        entry: f64,
+        t: f64,
+        reason: &'static str,
+    ) -> Option<Path> {
+        let clearance = world.signed_distance(from.x, from.y) - world.distance_slack();
+        let inflation = self.robot.inflation.min(clearance - 1e-3);
+        if inflation < self.robot.footprint_radius + TIGHT {
+            return None;
+        }
+        let robot = Robot {
+            inflation,
+            ..self.robot
+        };
+        let problem = Problem::new(world, robot, from, self.goal).ok()?;
+        let algorithms = [Some(self.config.planner), self.config.fallback];
+        for algorithm in algorithms.into_iter().flatten() {
+            let seed = self.seed ^ (self.report.replans.len() as u64 + 1).wrapping_mul(0x9e37_79b9);
+            let started = Instant::now();
+            let config = self.planning_for(algorithm);
+            let result = planning::plan(&problem, algorithm, &config, seed);
+            let ms = started.elapsed().as_secs_f64() * 1e3;
+            self.report.planning_ms.push(ms);
+            let Ok(plan) = result else { continue };
+            let path = match &config.profile {
+                Some(p) => trajectory::time_profiled_from(
+                    from,
+                    &plan.motions,
+                    &robot,
+                    config.sample_spacing,
+                    p,
+                    entry,
+                ),
+                None => plan.path,
+            };
+            self.path_inflation = inflation;
+            self.report.replans.push(Replan {
+                t,
+                reason,
+                planner: algorithm.name(),
+                from: [from.x, from.y, from.theta],
+                joined: entry > 0.0,
+                length: path.length(),
+                inflation,
+                iterations: plan.planned.iterations.max(plan.planned.astar_expanded),
+                planning_ms: ms,
+            });
+            return Some(path);
+        }
+        None
+    }
+
+    /// The scenario's planner settings for `algorithm`, with the replan budget.
+    fn planning_for(&self, algorithm: Algorithm) -> Config {
+        let mut c = self.planning.clone();
+        if algorithm == Algorithm::ReportRrt {
+            c.profile = None;
+        }
+        c
+    }
+
+    /// No way now: hold, and after `recovery_after` back up, or give up.
+    fn blocked(&mut self, t: f64, since: f64) -> Decision {
+        if t - since < self.config.recovery_after {
+            self.state = State::Going {
+                blocked_since: Some(since),
+            };
+            return Decision::Hold;
+        }
+        if self.report.recoveries >= self.config.max_recoveries {
+            return self.give_up();
+        }
+        self.report.recoveries += 1;
+        let until = t + self.config.backup_distance / self.config.backup_speed;
+        self.state = State::Recovering { until };
+        Decision::Drive(Command::new(-self.config.backup_speed, 0.0))
+    }
+
+    fn give_up(&mut self) -> Decision {
+        let reason = match self.blocked_near {
+            Some(p) => format!(
+                "goal blocked by an unmapped obstacle near ({:.2}, {:.2})",
+                p[0], p[1]
+            ),
+            None => "no way to the goal opened in time".to_string(),
+        };
+        self.report.gave_up = Some(reason.clone());
+        Decision::GiveUp(reason)
+    }
+}
+
+impl Navigator for Replanner {
+    fn decide(&mut self, s: &Sensing<'_>) -> Decision {
+        self.take_in(s);
+        if s.t > self.deadline {
+            return self.give_up();
+        }
+        let blocked_since = match self.state {
+            State::Recovering { until } if s.t < until => return Decision::Keep,
+            State::Recovering { .. } => Some(s.t - self.config.recovery_after / 2.0),
+            State::Going { blocked_since } => blocked_since,
+        };
+        let world = self.combined(0.0);
+        let block = Self::first_block(&world, s.path, s.path_time, self.path_inflation);
+        if let Some((_, at)) = block {
+            self.blocked_near = self.nearest_seen(at).or(self.blocked_near);
+        }
+        // Held by the monitor on a free path (something too near for the path's check):
+        // give it time to pass before planning anew.
+        let held = if s.monitor_stopped {
+            s.t - *self.held_since.get_or_insert(s.t) >= self.config.recovery_after / 2.0
+        } else {
+            self.held_since = None;
+            false
+        };
+        let reason = match (block, blocked_since, held) {
+            (Some(_), _, _) => "path blocked",
+            (None, Some(_), _) => "resuming",
+            (None, None, true) => "held by the monitor",
+            (None, None, false) => return Decision::Keep,
+        };
+        self.held_since = None;
+        match self.replan(&world, s, reason) {
+            Some(path) => {
+                self.state = State::Going {
+                    blocked_since: None,
+                };
+                Decision::Follow(path)
+            }
+            None => self.blocked(s.t, blocked_since.unwrap_or(s.t)),
+        }
+    }
+}
+
+/// The part of `path` between times `from` and `to`, retimed to start at 0.
+fn slice(path: &Path, from: f64, to: f64) -> Vec<PathSample> {
+    let first = path.reference_at(from);
+    let mut out = vec![PathSample {
+        t: 0.0,
+        pose: first.pose,
+        command: first.command,
+    }];
+    out.extend(
+        path.samples()
+            .iter()
+            .filter(|s| s.t > from + 1e-9 && s.t < to - 1e-9)
+            .map(|s| PathSample {
+                t: s.t - from,
+                ..*s
+            }),
+    );
+    let end = path.reference_at(to);
+    out.push(PathSample {
+        t: to - from,
+        pose: end.pose,
+        command: Command::ZERO,
+    });
+    out
+}
+
+/// `head` (its last sample the join) followed by `tail` (starting at the join).
+fn splice(head: &[PathSample], tail: &Path) -> Path {
+    let offset = head.last().map_or(0.0, |s| s.t);
+    let mut samples: Vec<PathSample> = head[..head.len() - 1].to_vec();
+    samples.extend(tail.samples().iter().map(|s| PathSample {
+        t: s.t + offset,
+        ..*s
+    }));
+    Path::new(samples).expect("a spliced path keeps time increasing")
+}

@@ -1,0 +1,84 @@
+//! The hook a navigator plugs into the loop: at each scan it is shown what the robot knows
+//! (its odometry, the scan, the path it follows) and decides whether to keep going, follow
+//! a new path, drive a recovery motion, hold still, or give up. The simulator knows no
+//! planner; the `navigation` crate implements [`Navigator`] with one.
+
+use lidar::Scan;
+use model::{Command, Path, Pose};
+
+/// What a navigator is shown at a scan: only what a real robot would know.
+#[derive(Debug, Clone, Copy)]
+pub struct Sensing<'a> {
+    /// Simulation time (s).
+    pub t: f64,
+    /// The pose the robot believes it has (odometry): the scan's origin as the robot
+    /// knows it. The scan's own `pose` is the truth and is not for a navigator's use.
+    pub odometry: Pose,
+    /// The scan just taken: bearings from the robot's heading, REP 117 ranges.
+    pub scan: &'a Scan,
+    /// The path being followed.
+    pub path: &'a Path,
+    /// Where along it the reference is (s).
+    pub path_time: f64,
+    /// The command the base was last given.
+    pub command: Command,
+    /// The collision monitor is holding the robot still.
+    pub monitor_stopped: bool,
+}
+
+/// What the navigator wants done until its next decision.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Decision {
+    /// Carry on as before.
+    Keep,
+    /// Follow this path from now on (its time 0 is now); it should start at the current
+    /// reference, or at the robot, so that the commanded velocity does not jump.
+    Follow(Path),
+    /// Drive this twist (a recovery: backing up, turning in place), through the monitor.
+    Drive(Command),
+    /// Stand still.
+    Hold,
+    /// Stop for good: the goal cannot be reached, for this reason.
+    GiveUp(String),
+}
+
+/// A navigator, called at every scan.
+pub trait Navigator {
+    /// The decision for what `sensing` shows.
+    fn decide(&mut self, sensing: &Sensing<'_>) -> Decision;
+}
+
+/// What the robot was doing at a control instant, for the track log.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Activity {
+    /// Following the path.
+    #[default]
+    Following,
+    /// Took a new path at this instant.
+    Replanned,
+    /// Held still: by the collision monitor, or waiting for a way.
+    Stopped,
+    /// Driving a recovery motion.
+    Recovering,
+}
+
+impl Activity {
+    /// The track log's spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Activity::Following => "follow",
+            Activity::Replanned => "replan",
+            Activity::Stopped => "stopped",
+            Activity::Recovering => "recovery",
+        }
+    }
+}
+
+/// How the loop is driven between decisions.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Mode {
+    Follow,
+    Drive(Command),
+    Hold,
+    GaveUp,
+}
