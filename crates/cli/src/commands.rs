@@ -104,6 +104,10 @@ pub struct PlannerFlags {
     /// `[planner] time_limit`, else 60); exit 1 when it runs out.
     #[arg(long, value_parser = crate::parse_time_limit)]
     pub time_limit: Option<f64>,
+    /// Navigate: sense with the lidar, keep a local obstacle layer, replan when the path
+    /// is blocked, back up when stuck (the scenario's `[navigation]`, else its defaults).
+    #[arg(long)]
+    pub navigate: bool,
 }
 
 impl PlannerFlags {
@@ -114,6 +118,9 @@ impl PlannerFlags {
         }
         if let Some(t) = self.time_limit {
             s = s.with_time_limit(t);
+        }
+        if self.navigate {
+            s = s.with_navigation();
         }
         s
     }
@@ -201,6 +208,68 @@ struct TrackReport<'a> {
     goal: [f64; 3],
     #[serde(flatten)]
     summary: &'a sim::Summary,
+    /// Smallest footprint clearance to the obstacles the planner was not told of (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    min_clearance_unknown: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    navigation: Option<&'a navigation::NavReport>,
+}
+
+/// A finished run of a scenario: the simulation and, when it navigated, what the
+/// navigator did.
+pub struct Driven {
+    pub run: sim::Run,
+    pub navigation: Option<navigation::NavReport>,
+}
+
+/// Drives `path` in the true world of `s`: blind along it, or navigating when the
+/// scenario asks for it.
+pub fn drive(s: &Scenario, path: &model::Path, seed: u64) -> Driven {
+    let Some(nav) = s.navigation else {
+        return Driven {
+            run: sim::simulate(&s.truth, &s.robot, path, s.goal, &s.tracker, &s.sim, seed),
+            navigation: None,
+        };
+    };
+    let mut navigator = navigation::Replanner::new(
+        &s.world,
+        s.robot,
+        s.goal,
+        nav,
+        &s.planner,
+        path.duration(),
+        seed,
+    );
+    let config = sim::SimConfig {
+        record_scans: true,
+        ..s.sim
+    };
+    let run = sim::navigate(
+        &s.truth,
+        &s.robot,
+        path,
+        s.goal,
+        &s.tracker,
+        &config,
+        seed,
+        &mut navigator,
+    );
+    Driven {
+        run,
+        navigation: Some(navigator.into_report()),
+    }
+}
+
+/// The smallest clearance of the footprint to `obstacles` over `rows` (m).
+fn clearance_to(obstacles: &[planning::Obstacle], rows: &[sim::Row], radius: f64) -> f64 {
+    rows.iter()
+        .flat_map(|r| {
+            obstacles
+                .iter()
+                .map(move |o| o.signed_distance(r.pose.x, r.pose.y))
+        })
+        .fold(f64::INFINITY, f64::min)
+        - radius
 }
 
 /// Why a run ended as it did, on stderr: the watchdog's fault, or where the collision
@@ -213,7 +282,13 @@ fn explain(s: &Scenario, r: &sim::Summary) {
             r.fault_time.unwrap_or(f64::NAN)
         );
     }
-    if !r.reached
+    if let Some(why) = &r.gave_up {
+        eprintln!(
+            "diffbot: {}: gave up at t = {:.2} s: {why}",
+            crate::shown(&s.name),
+            r.gave_up_time.unwrap_or(f64::NAN)
+        );
+    } else if !r.reached
         && let Some(near) = r.monitor.and_then(|m| m.last_stop_near)
     {
         eprintln!(
@@ -234,7 +309,7 @@ fn simulate_into(
     outputs: &mut Outputs,
     track: &FsPath,
     summary: &FsPath,
-) -> anyhow::Result<(ExitCode, String)> {
+) -> anyhow::Result<(ExitCode, String, Driven)> {
     let rows = (path.duration() + s.sim.posture_timeout) * s.sim.rate_hz;
     if rows > MAX_ROWS {
         anyhow::bail!(
@@ -245,12 +320,16 @@ fn simulate_into(
         );
     }
     // The robot drives in the true world; the planner knew only `s.world`.
-    let run = sim::simulate(&s.truth, &s.robot, path, s.goal, &s.tracker, &s.sim, seed);
+    let driven = drive(s, path, seed);
+    let run = &driven.run;
     let report = TrackReport {
         scenario: &s.name,
         controller: s.tracker.name(),
         goal: [s.goal.x, s.goal.y, s.goal.theta],
         summary: &run.summary,
+        min_clearance_unknown: (!s.hidden.is_empty())
+            .then(|| clearance_to(&s.hidden, &run.rows, s.robot.footprint_radius)),
+        navigation: driven.navigation.as_ref(),
     };
     let mut json = serde_json::to_string_pretty(&report)?;
     json.push('\n');
@@ -268,6 +347,9 @@ fn simulate_into(
         }
     };
     explain(s, r);
+    if let Some(n) = &driven.navigation {
+        say(navigation_line(s, n));
+    }
     say(format!(
         "{}: {} in {:.1} s; position error peak {:.3} m, mean {:.3} m, final {:.4} m; final heading error {:.3} rad; min clearance {:.3} m{}",
         crate::shown(&s.name),
@@ -291,7 +373,25 @@ fn simulate_into(
     } else {
         ExitCode::from(FAILED)
     };
-    Ok((code, csv))
+    Ok((code, csv, driven))
+}
+
+/// What the navigator did, in a line: replans with their planning times, recoveries.
+fn navigation_line(s: &Scenario, n: &navigation::NavReport) -> String {
+    let mut ms: Vec<f64> = n.replans.iter().map(|r| r.planning_ms).collect();
+    ms.sort_by(f64::total_cmp);
+    let timing = match (ms.get(ms.len() / 2), ms.last()) {
+        (Some(median), Some(max)) => format!(" (planning median {median:.1} ms, max {max:.1} ms)"),
+        _ => String::new(),
+    };
+    format!(
+        "{}: navigated with {} replans{timing}, {} that found nothing, {} recoveries, {} cells seen that the map lacks",
+        crate::shown(&s.name),
+        n.replans.len(),
+        n.failed_replans,
+        n.recoveries,
+        n.marked_cells
+    )
 }
 
 /// `diffbot track`.
@@ -325,7 +425,7 @@ pub fn track(
         );
     }
     let seed = seed.unwrap_or(s.seed);
-    let (code, _) = simulate_into(&s, &path, seed, &mut outputs, output, summary)?;
+    let (code, _, _) = simulate_into(&s, &path, seed, &mut outputs, output, summary)?;
     outputs.commit()?;
     Ok(code)
 }
@@ -384,7 +484,7 @@ pub fn run(
         planned.planned.iterations,
         elapsed * 1e3
     );
-    let (code, track) = simulate_into(
+    let (code, track, driven) = simulate_into(
         &s,
         &planned.path,
         seed,

@@ -138,6 +138,9 @@ pub struct NavReport {
     /// Wall time of all replans, failed ones too (ms); not in the summary file.
     #[serde(skip)]
     pub planning_ms: Vec<f64>,
+    /// Each replan's new path (odometry frame), for figures.
+    #[serde(skip)]
+    pub paths: Vec<Path>,
 }
 
 /// What the navigator is doing between scans.
@@ -172,6 +175,10 @@ pub struct Replanner {
 
 /// Below this speed (m/s) a robot counts as standing: plan from where it is.
 const STANDING: f64 = 0.05;
+
+/// The robot is this close to the reference (m): on the path, so a new path may be joined
+/// ahead on it.
+const ON_PATH: f64 = 0.1;
 
 /// A new path may start this close to something seen (m beyond the footprint), with the
 /// inflation shrunk to fit, rather than not at all.
@@ -281,6 +288,7 @@ impl Replanner {
         let roomy = self.combined(self.config.plan_margin);
         for world in [&roomy, checked] {
             if let Some(path) = self.replan_in(world, checked, s, reason) {
+                self.report.paths.push(path.clone());
                 return Some(path);
             }
         }
@@ -297,7 +305,9 @@ impl Replanner {
         s: &Sensing<'_>,
         reason: &'static str,
     ) -> Option<Path> {
-        let moving = s.command.v.abs() > STANDING && !s.monitor_stopped;
+        // Driving on along the path, near its reference (not backing off from it).
+        let on_path = s.path.reference_at(s.path_time).pose.distance(&s.odometry) < ON_PATH;
+        let moving = s.command.v > STANDING && !s.monitor_stopped && on_path;
         let join = s.path_time + self.config.lead;
         if moving && join < s.path.duration() {
             let free_to_join = Self::first_block(checked, s.path, s.path_time, self.path_inflation)

@@ -133,6 +133,8 @@ pub struct SimConfig {
     pub fault: Option<FaultInjection>,
     /// A lidar-driven collision monitor between the controller and the motors, if any.
     pub monitor: Option<MonitorConfig>,
+    /// Keep every scan the monitor's lidar takes in [`Run::scans`].
+    pub record_scans: bool,
 }
 
 impl SimConfig {
@@ -148,6 +150,7 @@ impl SimConfig {
         watchdog: true,
         fault: None,
         monitor: None,
+        record_scans: false,
     };
 
     /// The default: the kinematic backend with the Waffle's motors and encoders.
@@ -162,6 +165,7 @@ impl SimConfig {
         watchdog: true,
         fault: None,
         monitor: None,
+        record_scans: false,
     };
 
     /// The dynamic backend with the Waffle's body, motors, tyres and noisy encoders; 500 Hz
@@ -177,6 +181,7 @@ impl SimConfig {
         watchdog: true,
         fault: None,
         monitor: None,
+        record_scans: false,
     };
 
     /// Highest control rate accepted (Hz): far above any real base's, low enough that a
@@ -404,6 +409,8 @@ pub struct Summary {
 pub struct Run {
     /// One row per control instant.
     pub rows: Vec<Row>,
+    /// The lidar's scans, when [`SimConfig::record_scans`] asked for them.
+    pub scans: Vec<lidar::Scan>,
     /// Figures of the run.
     pub summary: Summary,
 }
@@ -555,8 +562,13 @@ fn run_loop(
         path.duration(),
         config.rate_hz,
     );
+    let scans = std::mem::take(&mut state.scans);
     state.finish(world, &mut summary, config, seed);
-    Run { rows, summary }
+    Run {
+        rows,
+        scans,
+        summary,
+    }
 }
 
 /// How long past its deadline a run held back by the collision monitor may go on (s).
@@ -597,6 +609,9 @@ struct Loop {
     last_command: Command,
     /// The monitor's scaling of the last command (1: untouched).
     scale: f64,
+    /// Whether to keep the scans, and those kept.
+    record_scans: bool,
+    scans: Vec<lidar::Scan>,
 }
 
 /// What happened between the robot and the people walking by.
@@ -666,6 +681,8 @@ impl Loop {
             gave_up: None,
             last_command: Command::ZERO,
             scale: 1.0,
+            record_scans: config.record_scans,
+            scans: Vec::new(),
         }
     }
 
@@ -682,6 +699,12 @@ impl Loop {
             return false;
         };
         let scanned = m.sense(world, truth, odom, t);
+        if scanned
+            && self.record_scans
+            && let Some(scan) = m.last_scan()
+        {
+            self.scans.push(scan.clone());
+        }
         let (Some(nav), Some(scan), true) = (navigator, m.last_scan(), scanned) else {
             return false;
         };

@@ -7,6 +7,7 @@
 
 mod controller;
 mod fields;
+mod nav;
 mod obstacles;
 mod planner;
 pub mod ranges;
@@ -64,6 +65,8 @@ pub struct Scenario {
     pub tracker: Tracker,
     /// Simulator.
     pub sim: SimConfig,
+    /// Navigation (`[navigation]`, or `--navigate`): sense, replan, recover.
+    pub navigation: Option<navigation::NavConfig>,
     /// What the file's `[planner]` table set.
     settings: PlannerSettings,
     /// The file's `[controller]`, if it has one.
@@ -95,6 +98,15 @@ impl Scenario {
         self.settings.time_limit = Some(seconds);
         let algorithm = self.algorithm;
         self.with_algorithm(algorithm)
+    }
+
+    /// The scenario navigating (the `--navigate` flag): its `[navigation]` settings, else
+    /// the defaults, with the monitor's lidar on.
+    pub fn with_navigation(mut self) -> Self {
+        self.navigation
+            .get_or_insert_with(::navigation::NavConfig::default);
+        self.sim.monitor.get_or_insert(::sim::MonitorConfig::LDS_01);
+        self
     }
 
     /// The planning problem this scenario poses. Start and goal were checked on load.
@@ -152,7 +164,7 @@ pub fn load_with(file: &FsPath, backend: Option<Backend>) -> Result<Scenario, Sc
     parse(file, &table, backend)
 }
 
-const TOP_LEVEL: [&str; 11] = [
+const TOP_LEVEL: [&str; 12] = [
     "name",
     "room",
     "map",
@@ -164,6 +176,7 @@ const TOP_LEVEL: [&str; 11] = [
     "planner",
     "controller",
     "sim",
+    "navigation",
 ];
 
 fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenario, ScenarioError> {
@@ -187,7 +200,12 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
     let (start, goal, goal_tolerance) = parse_poses(&top)?;
     let settings = planner::parse_planner(&top, &robot, goal_tolerance)?;
     let controller = controller::parse_controller(&top)?;
-    let sim = sim::parse_sim(&top, backend)?;
+    let mut sim = sim::parse_sim(&top, backend)?;
+    let navigation = nav::parse_navigation(&top)?;
+    if navigation.is_some() {
+        // Navigation senses with the monitor's lidar.
+        sim.monitor.get_or_insert(::sim::MonitorConfig::LDS_01);
+    }
     // The planner's world first, then the true one: the robot must start free of both.
     for (w, note) in [
         (&world, ""),
@@ -220,6 +238,7 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
         seed: settings.seed.unwrap_or(1),
         tracker: Tracker::REPORT,
         sim,
+        navigation,
         settings,
         controller,
     };

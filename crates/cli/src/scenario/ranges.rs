@@ -113,6 +113,16 @@ pub const RANGES: &[Range] = &[
     closed("sim.fault_at", 0.0, 86_400.0),
     open("sim.fault_duration", 0.0, 86_400.0),
     closed("sim.fault_strength", 0.0, 100.0),
+    closed("navigation.max_iterations", 1.0, 1e8),
+    open("navigation.window", 0.0, 100.0),
+    closed("navigation.resolution", 0.01, 1.0),
+    closed("navigation.plan_margin", 0.0, 1.0),
+    open("navigation.lead", 0.0, 10.0),
+    open("navigation.recovery_after", 0.0, 600.0),
+    closed("navigation.backup_distance", 0.0, 5.0),
+    open("navigation.backup_speed", 0.0, 1.0),
+    closed("navigation.max_recoveries", 0.0, 100.0),
+    open("navigation.timeout_factor", 0.0, 100.0),
 ];
 
 /// The range of the field at dotted path `path` (indices ignored).
