@@ -535,6 +535,7 @@ fn draw_paths(plan: &Bench<'_>, out: &FsPath, outputs: &mut Outputs) -> anyhow::
             track: None,
             comparison: &paths,
             controllers: &[],
+            navigation: None,
         };
         // Only the comparison figure: the scenario figure is left to `diffbot run`.
         let stem = format!("bench-{}", file_stem(&s.name));

@@ -496,6 +496,7 @@ pub fn run(
         path: Some(planned.path),
         tree: Some(tree),
         track: Some(track),
+        navigation: navigation_figure(&driven),
     };
     let figures = draw_into(&s, &data, out, &stem, &mut outputs)?;
     outputs.commit()?;
@@ -545,6 +546,35 @@ struct RunData {
     path: Option<model::Path>,
     tree: Option<String>,
     track: Option<String>,
+    /// What a navigating run saw and replanned (only from a run, not from its files).
+    navigation: Option<plot::Navigation>,
+}
+
+/// Figure 4's navigation layer: the replanned paths, what was seen, and the scan nearest
+/// in time to the closest approach to anything.
+fn navigation_figure(driven: &Driven) -> Option<plot::Navigation> {
+    let n = driven.navigation.as_ref()?;
+    let run = &driven.run;
+    let closest = run
+        .rows
+        .iter()
+        .min_by(|a, b| a.clearance.total_cmp(&b.clearance))
+        .map_or(0.0, |r| r.t);
+    let scan = run
+        .scans
+        .iter()
+        .min_by(|a, b| {
+            (a.time - closest)
+                .abs()
+                .total_cmp(&(b.time - closest).abs())
+        })
+        .map(|s| s.points().collect())
+        .unwrap_or_default();
+    Some(plot::Navigation {
+        replans: n.paths.clone(),
+        discovered: n.discovered.clone(),
+        scan,
+    })
 }
 
 impl RunData {
@@ -572,6 +602,7 @@ impl RunData {
             path,
             tree: read(&at("tree.csv"))?,
             track: read(&at("track.csv"))?,
+            navigation: None,
         })
     }
 }
@@ -605,6 +636,7 @@ fn draw_into(
         track: track.as_ref(),
         comparison: &[],
         controllers: &[],
+        navigation: data.navigation.as_ref(),
     };
     stage_figures(&figures, dir, stem, &plot::Kind::ALL, outputs)
 }
@@ -673,6 +705,7 @@ pub fn compare(file: &FsPath, tracks: &[String], out: &FsPath) -> anyhow::Result
         track: None,
         comparison: &[],
         controllers: &logs,
+        navigation: None,
     };
     let stem = file_stem(&s.name);
     stage_figures(

@@ -9,6 +9,7 @@
 //! | 2 | bad input (scenario, path file, arguments) or an output that could not be written |
 mod bench;
 mod commands;
+mod episodes;
 mod files;
 mod scenario;
 
@@ -119,6 +120,29 @@ enum Command {
         /// Folder holding NAME.path.csv, NAME.tree.csv and NAME.track.csv (any of them);
         /// the figures are written there.
         dir: PathBuf,
+    },
+    /// The navigation benchmark: seeded episodes with obstacles the map does not show
+    /// dropped on the planned path (and people crossing it); the robot navigates each.
+    /// Writes episodes.csv and episodes.md into --out.
+    Episodes {
+        /// Scenario files (TOML).
+        #[arg(required = true)]
+        scenarios: Vec<PathBuf>,
+        /// Episodes per scenario (seeds 0..count).
+        #[arg(long, default_value_t = 500)]
+        count: u64,
+        /// People crossing the path in each episode.
+        #[arg(long, default_value_t = 0)]
+        walkers: usize,
+        /// Output folder.
+        #[arg(long, default_value = "out/episodes")]
+        out: PathBuf,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Simulator backend, overriding the scenarios' `[sim] backend`.
+        #[arg(long, value_enum)]
+        sim: Option<SimBackend>,
     },
     /// Plan, then track, writing every file and figure into a folder.
     Run {
@@ -284,6 +308,23 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 jobs,
                 time_limit,
                 pairs: pairs.map(|n| (n, pair_seed)),
+            },
+            &out,
+        ),
+        Command::Episodes {
+            scenarios,
+            count,
+            walkers,
+            out,
+            jobs,
+            sim,
+        } => episodes::episodes(
+            &scenarios,
+            episodes::Options {
+                count,
+                walkers,
+                jobs,
+                backend: sim.map(Into::into),
             },
             &out,
         ),

@@ -57,6 +57,19 @@ pub struct Figures<'a> {
     /// Track logs of several controllers whose position errors are drawn together
     /// (figure 10, `N.10-controllers`).
     pub controllers: &'a [(String, Track)],
+    /// What a navigating run saw and replanned (figure 4).
+    pub navigation: Option<&'a Navigation>,
+}
+
+/// What a navigating run adds to figure 4.
+#[derive(Debug, Clone, Default)]
+pub struct Navigation {
+    /// Each replanned path.
+    pub replans: Vec<Path>,
+    /// Where obstacles the map lacks were seen.
+    pub discovered: Vec<[f64; 2]>,
+    /// The scan's points at the closest approach.
+    pub scan: Vec<[f64; 2]>,
 }
 
 /// One of the figures, by number: what [`Figures::write_only`] is asked to draw.
@@ -137,6 +150,8 @@ const TRUTH: RGBColor = RGBColor(30, 90, 200);
 const ODOM: RGBColor = RGBColor(40, 160, 70);
 const START: RGBColor = RGBColor(20, 150, 60);
 const GOAL: RGBColor = RGBColor(200, 30, 30);
+const REPLAN: RGBColor = RGBColor(240, 140, 20);
+const SCAN: RGBColor = RGBColor(230, 0, 120);
 
 type Area<DB> = DrawingArea<DB, Shift>;
 
@@ -333,6 +348,11 @@ impl Figures<'_> {
             && let Some(path) = self.path
         {
             draw_planned(&mut chart, path, kind)?;
+        }
+        if kind == Kind::Trajectory
+            && let Some(nav) = self.navigation
+        {
+            draw_navigation(&mut chart, nav)?;
         }
         if kind == Kind::Trajectory
             && let Some(track) = self.track
@@ -881,4 +901,50 @@ fn arrow_lines(p: Pose, length: f64) -> Vec<Vec<(f64, f64)>> {
 fn min_clearance_row(track: &Track) -> Option<usize> {
     let cs = track.clearance.as_ref()?;
     (0..cs.len()).min_by(|&a, &b| cs[a].total_cmp(&cs[b]))
+}
+
+/// Replanned paths (thin), the cells where something the map lacks was seen, and the scan
+/// at the closest approach.
+fn draw_navigation<DB: DrawingBackend>(
+    chart: &mut Map<'_, DB>,
+    nav: &Navigation,
+) -> Result<(), String> {
+    for (k, path) in nav.replans.iter().enumerate() {
+        let points: Vec<(f64, f64)> = path
+            .samples()
+            .iter()
+            .map(|s| (s.pose.x, s.pose.y))
+            .collect();
+        let series = tri!(chart.draw_series(std::iter::once(PathElement::new(
+            points,
+            REPLAN.mix(0.7).stroke_width(1)
+        ))));
+        if k == 0 {
+            series
+                .label(format!("replanned paths ({})", nav.replans.len()))
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], REPLAN));
+        }
+    }
+    if !nav.discovered.is_empty() {
+        tri!(
+            chart.draw_series(nav.discovered.iter().map(|p| Rectangle::new(
+                [(p[0] - 0.025, p[1] - 0.025), (p[0] + 0.025, p[1] + 0.025)],
+                HIDDEN.filled()
+            )))
+        )
+        .label("seen, not on the map")
+        .legend(|(x, y)| Rectangle::new([(x, y - 3), (x + 6, y + 3)], HIDDEN.filled()));
+    }
+    if !nav.scan.is_empty() {
+        tri!(
+            chart.draw_series(
+                nav.scan
+                    .iter()
+                    .map(|p| Circle::new((p[0], p[1]), 1, SCAN.filled()))
+            )
+        )
+        .label("scan at the closest approach")
+        .legend(|(x, y)| Circle::new((x + 10, y), 2, SCAN.filled()));
+    }
+    Ok(())
 }

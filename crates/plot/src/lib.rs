@@ -30,7 +30,7 @@
 //! };
 //! let figures = Figures {
 //!     scene, limits: Limits { v_max: 0.26, omega_max: 1.82 },
-//!     tree: None, path: None, track: None, comparison: &[], controllers: &[],
+//!     tree: None, path: None, track: None, comparison: &[], controllers: &[], navigation: None,
 //! };
 //! let dir = tempfile::tempdir().unwrap();
 //! let written = figures.write_only(dir.path(), "demo", &[Kind::Scenario]).unwrap();
@@ -43,7 +43,7 @@ mod data;
 mod draw;
 
 pub use data::{Track, Tree, TreeEdge};
-pub use draw::{Figures, Kind, Limits, Scene};
+pub use draw::{Figures, Kind, Limits, Navigation, Scene};
 
 /// Why a figure could not be made.
 #[derive(Debug, thiserror::Error)]

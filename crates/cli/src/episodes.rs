@@ -1,0 +1,244 @@
+//! `diffbot episodes`: the navigation benchmark. For each scenario, its planned path, then
+//! `--count` seeded episodes with 1 to 5 obstacles the map does not show dropped on or
+//! near the path (a way always left, never on the start or goal) and `--walkers` people
+//! crossing it; the robot navigates each in parallel. Writes every episode as CSV and a
+//! table (Markdown, also printed): reached, collisions the robot caused, walkers that ran
+//! into it standing, replans and their planning time.
+
+use std::fmt::Write as _;
+use std::path::{Path as FsPath, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::Context as _;
+use atomic_write::Outputs;
+use indicatif::{ProgressBar, ProgressStyle};
+use navigation::episodes::{self, Episode, Setup};
+use rayon::prelude::*;
+
+use crate::commands::OutputFolder;
+use crate::scenario::{self, Scenario};
+
+/// Most episodes per scenario.
+pub const MAX_EPISODES: u64 = 100_000;
+/// Most walkers per episode.
+pub const MAX_WALKERS: usize = 20;
+
+/// What to run.
+#[derive(Debug, Clone, Copy)]
+pub struct Options {
+    /// Episodes per scenario.
+    pub count: u64,
+    /// People crossing the path in each.
+    pub walkers: usize,
+    /// Worker threads (`None`: one per core).
+    pub jobs: Option<usize>,
+    /// The simulator backend, if forced.
+    pub backend: Option<sim::Backend>,
+}
+
+/// `diffbot episodes`.
+pub fn episodes(files: &[PathBuf], options: Options, out: &FsPath) -> anyhow::Result<ExitCode> {
+    if !(1..=MAX_EPISODES).contains(&options.count) {
+        anyhow::bail!(
+            "--count must lie in 1..={MAX_EPISODES}, got {}",
+            options.count
+        );
+    }
+    if options.walkers > MAX_WALKERS {
+        anyhow::bail!(
+            "--walkers must be at most {MAX_WALKERS}, got {}",
+            options.walkers
+        );
+    }
+    if let Some(j) = options.jobs
+        && !(1..=crate::bench::MAX_JOBS).contains(&j)
+    {
+        anyhow::bail!("--jobs must lie in 1..={}, got {j}", crate::bench::MAX_JOBS);
+    }
+    let setups = files
+        .iter()
+        .map(|f| setup(f, options))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let folder = OutputFolder::create(out)?;
+    let mut outputs = Outputs::new();
+    outputs.inputs(&files.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
+    let (csv_path, md_path) = (out.join("episodes.csv"), out.join("episodes.md"));
+    outputs.declare(&csv_path)?;
+    outputs.declare(&md_path)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.jobs.unwrap_or(0))
+        .build()
+        .context("starting the worker threads")?;
+    let results = pool.install(|| run_all(&setups, options.count));
+    outputs.put(&csv_path, episodes_csv(&setups, &results).as_bytes())?;
+    let md = table(&setups, &results, options);
+    outputs.put(&md_path, md.as_bytes())?;
+    outputs.commit()?;
+    folder.keep();
+    print!("{md}");
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A scenario, its planned path and the navigator's settings.
+fn setup(file: &FsPath, options: Options) -> anyhow::Result<(Scenario, Setup)> {
+    let s = scenario::load_with(file, options.backend)?.with_navigation();
+    let plan = planning::plan(&s.problem(), s.algorithm, &s.planner, s.seed)
+        .with_context(|| format!("{}: no path to drop obstacles on", file.display()))?;
+    let setup = Setup {
+        known: s.world.clone(),
+        robot: s.robot,
+        start: s.start,
+        goal: s.goal,
+        path: plan.path,
+        planning: s.planner.clone(),
+        tracker: s.tracker,
+        sim: s.sim,
+        nav: s.navigation.expect("with_navigation sets it"),
+        walkers: options.walkers,
+    };
+    Ok((s, setup))
+}
+
+/// Every episode of every scenario, in parallel, in order.
+fn run_all(setups: &[(Scenario, Setup)], count: u64) -> Vec<Vec<Episode>> {
+    let bar = ProgressBar::new(setups.len() as u64 * count);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} episodes, {elapsed} elapsed, {eta} left",
+        )
+        .expect("a valid template"),
+    );
+    let results = setups
+        .iter()
+        .map(|(_, setup)| {
+            (0..count)
+                .into_par_iter()
+                .map(|i| {
+                    let e = episodes::run(setup, i);
+                    bar.inc(1);
+                    e
+                })
+                .collect()
+        })
+        .collect();
+    bar.finish_and_clear();
+    results
+}
+
+/// A CSV field: quoted when it holds a comma, a quote or a line break (RFC 4180).
+fn field(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
+}
+
+/// `episodes.csv`: one line per episode.
+fn episodes_csv(setups: &[(Scenario, Setup)], results: &[Vec<Episode>]) -> String {
+    let mut out = String::from(
+        "scenario,episode,obstacles,walkers,reached,collided,hit_while_stopped,replans,failed_replans,recoveries,monitor_stops,min_clearance_unknown,min_clearance_walkers,duration,planning_ms_median,reason\n",
+    );
+    for ((s, _), episodes) in setups.iter().zip(results) {
+        for e in episodes {
+            let _ = writeln!(
+                out,
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                field(&s.name),
+                e.index,
+                e.obstacles,
+                e.walkers,
+                e.reached,
+                e.collided,
+                e.hit_while_stopped,
+                e.replans,
+                e.failed_replans,
+                e.recoveries,
+                e.monitor_stops,
+                e.min_clearance_unknown,
+                e.min_clearance_walkers,
+                e.duration,
+                median(&e.planning_ms),
+                field(&e.reason)
+            );
+        }
+    }
+    out
+}
+
+fn median(values: &[f64]) -> f64 {
+    quantile(values, 0.5)
+}
+
+fn quantile(values: &[f64], q: f64) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => f64::NAN,
+        n => v[((n - 1) as f64 * q).round() as usize],
+    }
+}
+
+/// The Markdown table, one row per scenario.
+fn table(setups: &[(Scenario, Setup)], results: &[Vec<Episode>], options: Options) -> String {
+    let mut md = format!(
+        "# Navigation episodes\n\n{} episodes per scenario, 1 to 5 unknown obstacles on or near the path, {} walker(s) crossing at up to 0.5 m/s.\n\n",
+        options.count, options.walkers
+    );
+    md.push_str("| scenario | backend | episodes | reached | collisions (robot's) | hit while stopped | gave up | replans / episode | replan time median (p95) | recoveries | min clearance to unknown |\n");
+    md.push_str("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for ((s, _), episodes) in setups.iter().zip(results) {
+        let n = episodes.len() as f64;
+        let reached = episodes.iter().filter(|e| e.reached).count();
+        let collided = episodes.iter().filter(|e| e.collided).count();
+        let stopped_hits: usize = episodes.iter().map(|e| e.hit_while_stopped).sum();
+        let gave_up = episodes.iter().filter(|e| !e.reached).count();
+        let replans: usize = episodes.iter().map(|e| e.replans).sum();
+        let recoveries: usize = episodes.iter().map(|e| e.recoveries).sum();
+        let times: Vec<f64> = episodes
+            .iter()
+            .flat_map(|e| e.planning_ms.iter().copied())
+            .collect();
+        let clearance = episodes
+            .iter()
+            .map(|e| e.min_clearance_unknown)
+            .fold(f64::INFINITY, f64::min);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {:.1} % | {collided} | {stopped_hits} | {gave_up} | {:.2} | {:.2} ({:.2}) ms | {recoveries} | {clearance:.3} m |",
+            s.name.replace('|', "\\|"),
+            s.sim.backend.as_str(),
+            episodes.len(),
+            100.0 * reached as f64 / n,
+            replans as f64 / n,
+            median(&times),
+            quantile(&times, 0.95),
+        );
+    }
+    let failures: Vec<String> = setups
+        .iter()
+        .zip(results)
+        .flat_map(|((s, _), episodes)| {
+            episodes
+                .iter()
+                .filter(|e| !e.reached || e.collided)
+                .map(move |e| {
+                    format!(
+                        "- {} episode {}: {}{}",
+                        s.name,
+                        e.index,
+                        if e.collided { "COLLIDED; " } else { "" },
+                        e.reason
+                    )
+                })
+        })
+        .collect();
+    if !failures.is_empty() {
+        md.push_str("\nEpisodes that did not reach the goal, or collided:\n\n");
+        for f in failures.iter().take(50) {
+            md.push_str(f);
+            md.push('\n');
+        }
+    }
+    md
+}
