@@ -231,15 +231,8 @@ pub fn drive(s: &Scenario, path: &model::Path, seed: u64) -> Driven {
             navigation: None,
         };
     };
-    let mut navigator = navigation::Replanner::new(
-        &s.world,
-        s.robot,
-        s.goal,
-        nav,
-        &s.planner,
-        path.duration(),
-        seed,
-    );
+    let mut navigator =
+        navigation::Replanner::new(&s.world, s.robot, s.goal, nav, path.duration(), seed);
     let config = sim::SimConfig {
         record_scans: true,
         ..s.sim

@@ -90,7 +90,6 @@ fn setup(file: &FsPath, options: Options) -> anyhow::Result<(Scenario, Setup)> {
         start: s.start,
         goal: s.goal,
         path: plan.path,
-        planning: s.planner.clone(),
         tracker: s.tracker,
         sim: s.sim,
         nav: s.navigation.expect("with_navigation sets it"),

@@ -21,7 +21,6 @@ fn main() {
         start,
         goal,
         path: plan.path,
-        planning: config,
         tracker: planning::tracker_for(Algorithm::Lattice),
         sim: sim::SimConfig::KINEMATIC,
         nav: navigation::NavConfig::default(),

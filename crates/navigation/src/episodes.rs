@@ -27,8 +27,6 @@ pub struct Setup {
     pub goal: Pose,
     /// The planned path, on `known`.
     pub path: Path,
-    /// The planner's settings (for the replans' timing).
-    pub planning: Config,
     /// The controller.
     pub tracker: Tracker,
     /// The simulator (a monitor is added if it has none).
@@ -95,7 +93,6 @@ pub fn run(setup: &Setup, index: u64) -> Episode {
         setup.robot,
         setup.goal,
         setup.nav,
-        &setup.planning,
         setup.path.duration(),
         index,
     );

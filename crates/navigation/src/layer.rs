@@ -190,7 +190,8 @@ impl LocalLayer {
             .collect()
     }
 
-    /// The marked cells as axis-aligned rectangles grown by `grow` on every side: runs
+    /// The marked cells as axis-aligned rectangles grown by `grow` on every side (shrunk
+    /// when negative, to a millimetre at least): runs
     /// along each row, merged with the same run in the rows above, so a wall seen edge-on
     /// is one shape, not forty.
     pub fn obstacles(&self, grow: f64) -> Vec<Obstacle> {

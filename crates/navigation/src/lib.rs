@@ -15,7 +15,7 @@
 //! let (start, goal) = (Pose::new(1.0, 2.0, 0.0), Pose::new(7.0, 2.0, 0.0));
 //! let config = Config::for_algorithm(&robot, Algorithm::Lattice);
 //! let plan = planning::plan(&Problem::new(&known, robot, start, goal).unwrap(), Algorithm::Lattice, &config, 1).unwrap();
-//! let mut nav = Replanner::new(&known, robot, goal, NavConfig::default(), &config, plan.path.duration(), 1);
+//! let mut nav = Replanner::new(&known, robot, goal, NavConfig::default(), plan.path.duration(), 1);
 //! let tracker = planning::tracker_for(Algorithm::Lattice);
 //! let run = sim::navigate(&truth, &robot, &plan.path, goal, &tracker, &sim::SimConfig::KINEMATIC, 1, &mut nav);
 //! assert!(run.summary.reached && !run.summary.collided);
@@ -53,6 +53,10 @@ pub struct NavConfig {
     pub plan_margin: f64,
     /// The lidar's numbers (for its noise, to tell the map's walls from new things).
     pub lidar: LidarConfig,
+    /// A new path may start this close to something (m beyond the footprint), planned
+    /// with the inflation shrunk to fit, rather than not at all. It must exceed the
+    /// collision monitor's stop margin, or the monitor holds the robot on such a path.
+    pub tight: f64,
     /// How far ahead on the old path a new one is joined while driving (s).
     pub lead: f64,
     /// How long the robot may be blocked (no way, or held by the monitor) before a
@@ -80,6 +84,7 @@ impl Default for NavConfig {
             max_iterations: 20_000,
             layer: LayerConfig::DEFAULT,
             plan_margin: 0.1,
+            tight: 0.06,
             lidar: LidarConfig::LDS_01,
             lead: 1.0,
             recovery_after: 3.0,
@@ -112,7 +117,8 @@ pub struct Replan {
     pub inflation: f64,
     /// Planner iterations (or expansions) it took.
     pub iterations: usize,
-    /// Wall time of the planning (ms); machine-dependent, so not in the summary file.
+    /// Wall time of the replan (ms), every planner and world it tried; machine-dependent,
+    /// so not in the summary file.
     #[serde(skip)]
     pub planning_ms: f64,
 }
@@ -135,7 +141,8 @@ pub struct NavReport {
     /// thinned to one per 10 cm): for figures.
     #[serde(skip)]
     pub discovered: Vec<[f64; 2]>,
-    /// Wall time of all replans, failed ones too (ms); not in the summary file.
+    /// Wall time of every replan, failed ones too, each with all the planners and worlds
+    /// it tried (ms); not in the summary file.
     #[serde(skip)]
     pub planning_ms: Vec<f64>,
     /// Each replan's new path (odometry frame), for figures.
@@ -159,7 +166,8 @@ pub struct Replanner {
     robot: Robot,
     goal: Pose,
     config: NavConfig,
-    planning: Config,
+    /// The planners tried in turn, with their settings.
+    planning: Vec<(Algorithm, Config)>,
     seed: u64,
     layer: Option<LocalLayer>,
     state: State,
@@ -170,37 +178,46 @@ pub struct Replanner {
     blocked_near: Option<[f64; 2]>,
     /// Since when the monitor has held the robot on a free path.
     held_since: Option<f64>,
+    /// Whether a replan was tried since.
+    held_replanned: bool,
+    /// When a replan was last tried (s).
+    last_attempt: f64,
     report: NavReport,
 }
 
 /// Below this speed (m/s) a robot counts as standing: plan from where it is.
 const STANDING: f64 = 0.05;
 
+/// How long to wait before trying again a replan that found nothing (s).
+const RETRY: f64 = 1.0;
+
 /// The robot is this close to the reference (m): on the path, so a new path may be joined
 /// ahead on it.
 const ON_PATH: f64 = 0.1;
 
-/// A new path may start this close to something seen (m beyond the footprint), with the
-/// inflation shrunk to fit, rather than not at all.
-const TIGHT: f64 = 0.02;
-
 impl Replanner {
-    /// A navigator to `goal` on the `known` world; `planning` is the scenario's planner
-    /// configuration (its timing and smoothing are kept), `planned_duration` the first
-    /// path's duration (for the timeout), `seed` the replans' seed.
+    /// A navigator to `goal` on the `known` world; `planned_duration` is the first path's
+    /// duration (for the timeout), `seed` the replans' seed. Replans use each planner's
+    /// defaults for `robot` ([`Config::for_algorithm`]: smoothed, timed as a profile).
     pub fn new(
         known: &World,
         robot: Robot,
         goal: Pose,
         config: NavConfig,
-        planning: &Config,
         planned_duration: f64,
         seed: u64,
     ) -> Self {
-        let mut planning = planning.clone();
-        planning.set_max_iterations(config.max_iterations);
-        // A safety net only: the iteration budget is what bounds a replan.
-        planning.set_time_limit(Some(std::time::Duration::from_secs(2)));
+        let planning = [Some(config.planner), config.fallback]
+            .into_iter()
+            .flatten()
+            .map(|a| {
+                let mut c = Config::for_algorithm(&robot, a);
+                c.set_max_iterations(config.max_iterations);
+                // A safety net only: the iteration budget is what bounds a replan.
+                c.set_time_limit(Some(std::time::Duration::from_secs(2)));
+                (a, c)
+            })
+            .collect();
         Self {
             known: known.clone(),
             robot,
@@ -216,6 +233,8 @@ impl Replanner {
             deadline: config.timeout_factor * planned_duration + 60.0,
             blocked_near: None,
             held_since: None,
+            held_replanned: false,
+            last_attempt: f64::NEG_INFINITY,
             report: NavReport::default(),
         }
     }
@@ -285,15 +304,31 @@ impl Replanner {
     /// A new path to the goal, keeping `plan_margin` off what was seen if it can, else
     /// on `checked` itself (what the path is checked against).
     fn replan(&mut self, checked: &World, s: &Sensing<'_>, reason: &'static str) -> Option<Path> {
+        let started = Instant::now();
         let roomy = self.combined(self.config.plan_margin);
+        let mut found = None;
         for world in [&roomy, checked] {
-            if let Some(path) = self.replan_in(world, checked, s, reason) {
-                self.report.paths.push(path.clone());
-                return Some(path);
+            found = self.replan_in(world, checked, s, reason);
+            if found.is_some() {
+                break;
             }
         }
-        self.report.failed_replans += 1;
-        None
+        let ms = started.elapsed().as_secs_f64() * 1e3;
+        self.report.planning_ms.push(ms);
+        self.last_attempt = s.t;
+        match found {
+            Some(path) => {
+                if let Some(r) = self.report.replans.last_mut() {
+                    r.planning_ms = ms;
+                }
+                self.report.paths.push(path.clone());
+                Some(path)
+            }
+            None => {
+                self.report.failed_replans += 1;
+                None
+            }
+        }
     }
 
     /// A new path in `world`: joined `lead` ahead on the old one while driving and the
@@ -335,7 +370,7 @@ impl Replanner {
     ) -> Option<Path> {
         let clearance = world.signed_distance(from.x, from.y) - world.distance_slack();
         let inflation = self.robot.inflation.min(clearance - 1e-3);
-        if inflation < self.robot.footprint_radius + TIGHT {
+        if inflation < self.robot.footprint_radius + self.config.tight {
             return None;
         }
         let robot = Robot {
@@ -343,15 +378,13 @@ impl Replanner {
             ..self.robot
         };
         let problem = Problem::new(world, robot, from, self.goal).ok()?;
-        let algorithms = [Some(self.config.planner), self.config.fallback];
-        for algorithm in algorithms.into_iter().flatten() {
+        for k in 0..self.planning.len() {
+            let (algorithm, config) = &self.planning[k];
+            let (algorithm, config) = (*algorithm, config.clone());
             let seed = self.seed ^ (self.report.replans.len() as u64 + 1).wrapping_mul(0x9e37_79b9);
-            let started = Instant::now();
-            let config = self.planning_for(algorithm);
-            let result = planning::plan(&problem, algorithm, &config, seed);
-            let ms = started.elapsed().as_secs_f64() * 1e3;
-            self.report.planning_ms.push(ms);
-            let Ok(plan) = result else { continue };
+            let Ok(plan) = planning::plan(&problem, algorithm, &config, seed) else {
+                continue;
+            };
             let path = match &config.profile {
                 Some(p) => trajectory::time_profiled_from(
                     from,
@@ -373,20 +406,11 @@ impl Replanner {
                 length: path.length(),
                 inflation,
                 iterations: plan.planned.iterations.max(plan.planned.astar_expanded),
-                planning_ms: ms,
+                planning_ms: f64::NAN,
             });
             return Some(path);
         }
         None
-    }
-
-    /// The scenario's planner settings for `algorithm`, with the replan budget.
-    fn planning_for(&self, algorithm: Algorithm) -> Config {
-        let mut c = self.planning.clone();
-        if algorithm == Algorithm::ReportRrt {
-            c.profile = None;
-        }
-        c
     }
 
     /// No way now: hold, and after `recovery_after` back up, or give up.
@@ -430,17 +454,26 @@ impl Navigator for Replanner {
             State::Recovering { .. } => Some(s.t - self.config.recovery_after / 2.0),
             State::Going { blocked_since } => blocked_since,
         };
-        let world = self.combined(0.0);
+        // A mark lies somewhere in its cell: checks take the cell's middle half, within
+        // a quarter cell (1.8 cm at 5 cm cells) of the truth, rather than fatten every
+        // obstacle seen by a whole cell and close gaps the robot fits through.
+        let world = self.combined(-self.config.layer.resolution / 4.0);
         let block = Self::first_block(&world, s.path, s.path_time, self.path_inflation);
         if let Some((_, at)) = block {
             self.blocked_near = self.nearest_seen(at).or(self.blocked_near);
         }
         // Held by the monitor on a free path (something too near for the path's check):
-        // give it time to pass before planning anew.
+        // give it time to pass, then plan anew, then back up.
         let held = if s.monitor_stopped {
-            s.t - *self.held_since.get_or_insert(s.t) >= self.config.recovery_after / 2.0
+            let since = *self.held_since.get_or_insert(s.t);
+            if s.t - since >= self.config.recovery_after {
+                self.held_since = None;
+                return self.blocked(s.t, since);
+            }
+            s.t - since >= self.config.recovery_after / 2.0 && !self.held_replanned
         } else {
             self.held_since = None;
+            self.held_replanned = false;
             false
         };
         let reason = match (block, blocked_since, held) {
@@ -449,7 +482,15 @@ impl Navigator for Replanner {
             (None, None, true) => "held by the monitor",
             (None, None, false) => return Decision::Keep,
         };
-        self.held_since = None;
+        self.held_replanned |= held;
+        // Holding for a way: a replan that found nothing is tried again after a while,
+        // not at every scan.
+        if let Some(since) = blocked_since
+            && s.t - self.last_attempt < RETRY
+            && self.last_attempt >= since
+        {
+            return self.blocked(s.t, since);
+        }
         match self.replan(&world, s, reason) {
             Some(path) => {
                 self.state = State::Going {
