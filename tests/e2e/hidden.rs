@@ -99,3 +99,155 @@ fn a_walker_that_cannot_walk_is_bad_input_named_to_the_field() {
         assert!(!dir.path("out").exists());
     }
 }
+
+/// seed-1 with a cylinder the map does not show across the planned path.
+fn with_hidden_cylinder(dir: &Dir) -> std::path::PathBuf {
+    let base = std::fs::read_to_string(crate::util::scenario("seed-1")).unwrap();
+    let hidden =
+        "\n[[obstacles]]\nkind = \"cylinder\"\ncenter = [3.7, 5.0]\nradius = 0.3\nknown = false\n";
+    dir.write("n.toml", &format!("{base}{hidden}"))
+}
+
+#[test]
+fn navigating_the_robot_replans_around_what_the_map_does_not_show() {
+    let dir = Dir::new();
+    let s = with_hidden_cylinder(&dir);
+    let r = diffbot(&dir, &[&"run", &s, &"--out", &"a", &"--navigate"]);
+    assert_code!(r, 0);
+    assert!(r.stdout.contains("replans"), "{}", r.stdout);
+    let sum = json(&dir, "a/seed-1.summary.json");
+    assert_eq!(sum["reached"], true);
+    assert_eq!(sum["collided"], false);
+    let replans = sum["navigation"]["replans"].as_array().unwrap();
+    assert!(!replans.is_empty());
+    for p in replans {
+        assert!(p["length"].as_f64().unwrap() > 0.0);
+        assert_eq!(p["reason"], "path blocked");
+    }
+    // The robot kept clear of the cylinder it was never told of.
+    assert!(
+        sum["min_clearance_unknown"].as_f64().unwrap() > 0.05,
+        "{sum}"
+    );
+    let track = std::fs::read_to_string(dir.path("a/seed-1.track.csv")).unwrap();
+    let header = track.lines().next().unwrap();
+    assert!(
+        header.ends_with(",clearance,activity,monitor_scale"),
+        "{header}"
+    );
+    let replanned = track.lines().filter(|l| l.contains(",replan,")).count();
+    assert_eq!(replanned, replans.len());
+    assert!(dir.path("a/seed-1.4-trajectory.svg").exists());
+    // The same inputs and seed give the same bytes.
+    let again = diffbot(&dir, &[&"run", &s, &"--out", &"b", &"--navigate"]);
+    assert_code!(again, 0);
+    for f in ["track.csv", "summary.json"] {
+        let read = |d: &str| std::fs::read(dir.path(&format!("{d}/seed-1.{f}"))).unwrap();
+        assert_eq!(read("a"), read("b"), "{f}");
+    }
+}
+
+#[test]
+fn navigating_the_seed_scenarios_with_nothing_unknown_replans_nothing() {
+    for name in ["seed-1", "seed-2"] {
+        let dir = Dir::new();
+        let s = crate::util::scenario(name);
+        let r = diffbot(&dir, &[&"run", &s, &"--out", &"o", &"--navigate"]);
+        assert_code!(r, 0);
+        let sum = json(&dir, &format!("o/{name}.summary.json"));
+        assert_eq!(
+            sum["navigation"]["replans"].as_array().unwrap().len(),
+            0,
+            "{name}"
+        );
+        assert_eq!(sum["navigation"]["marked_cells"], 0, "{name}");
+    }
+}
+
+#[test]
+fn a_goal_walled_in_by_unknown_boxes_is_given_up_with_the_reason() {
+    let dir = Dir::new();
+    let base = std::fs::read_to_string(crate::util::scenario("seed-1")).unwrap();
+    // Four boxes the map does not show round the goal (9, 9), 0.6 m off it.
+    let mut text = base;
+    for (c, size) in [
+        ([9.0, 8.3], [1.6, 0.2]),
+        ([9.0, 9.7], [1.6, 0.2]),
+        ([8.3, 9.0], [0.2, 1.6]),
+        ([9.7, 9.0], [0.2, 1.6]),
+    ] {
+        text.push_str(&format!(
+            "\n[[obstacles]]\nkind = \"box\"\ncenter = [{}, {}]\nsize = [{}, {}]\nknown = false\n",
+            c[0], c[1], size[0], size[1]
+        ));
+    }
+    text.push_str("\n[navigation]\nrecovery_after = 1.0\nmax_recoveries = 1\n");
+    let s = dir.write("walled.toml", &text);
+    let r = diffbot(&dir, &[&"run", &s, &"--out", &"o"]);
+    assert_code!(r, 1);
+    assert!(
+        r.stderr
+            .contains("goal blocked by an unmapped obstacle near"),
+        "{}",
+        r.stderr
+    );
+    let sum = json(&dir, "o/seed-1.summary.json");
+    assert_eq!(sum["collided"], false);
+    assert_eq!(sum["reached"], false);
+    assert!(
+        sum["gave_up"]
+            .as_str()
+            .unwrap()
+            .contains("unmapped obstacle")
+    );
+    assert_eq!(sum["navigation"]["recoveries"], 1);
+}
+
+#[test]
+fn a_bad_navigation_setting_is_bad_input_named_to_the_field() {
+    let dir = Dir::new();
+    let base = std::fs::read_to_string(crate::util::scenario("seed-1")).unwrap();
+    for (setting, field) in [
+        ("planner = \"dijkstra\"", "navigation.planner"),
+        ("lead = -1.0", "navigation.lead"),
+        ("window = 50.0\nresolution = 0.01", "navigation.resolution"),
+        ("wings = 2", "navigation"),
+    ] {
+        let s = dir.write("b.toml", &format!("{base}\n[navigation]\n{setting}\n"));
+        let r = diffbot(&dir, &[&"run", &s, &"--out", &"out"]);
+        assert_code!(r, 2);
+        assert!(r.stderr.contains(field), "{setting}: {}", r.stderr);
+        assert!(!dir.path("out").exists());
+    }
+}
+
+#[test]
+fn the_episode_benchmark_writes_its_table_and_every_episode() {
+    let dir = Dir::new();
+    let s = crate::util::scenario("seed-2");
+    let r = diffbot(
+        &dir,
+        &[
+            &"episodes",
+            &s,
+            &"--count",
+            &"4",
+            &"--out",
+            &"ep",
+            &"--walkers",
+            &"1",
+        ],
+    );
+    assert_code!(r, 0);
+    let csv = std::fs::read_to_string(dir.path("ep/episodes.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 5, "{csv}");
+    for line in csv.lines().skip(1) {
+        // No episode ends in a collision the robot caused.
+        assert_eq!(line.split(',').nth(5), Some("false"), "{line}");
+    }
+    let md = std::fs::read_to_string(dir.path("ep/episodes.md")).unwrap();
+    assert!(md.contains("| seed-2 | kinematic | 4 |"), "{md}");
+    let bad = diffbot(&dir, &[&"episodes", &s, &"--count", &"0", &"--out", &"ep2"]);
+    assert_code!(bad, 2);
+    assert!(!dir.path("ep2").exists());
+}
