@@ -246,6 +246,28 @@ fn main() -> ExitCode {
     }
 }
 
+/// `diffbot episodes`.
+fn run_episodes(command: Command) -> anyhow::Result<ExitCode> {
+    let Command::Episodes {
+        scenarios,
+        count,
+        walkers,
+        out,
+        jobs,
+        sim,
+    } = command
+    else {
+        unreachable!("called for the episodes command only");
+    };
+    let options = episodes::Options {
+        count,
+        walkers,
+        jobs,
+        backend: sim.map(Into::into),
+    };
+    episodes::episodes(&scenarios, options, &out)
+}
+
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Plan {
@@ -311,23 +333,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             },
             &out,
         ),
-        Command::Episodes {
-            scenarios,
-            count,
-            walkers,
-            out,
-            jobs,
-            sim,
-        } => episodes::episodes(
-            &scenarios,
-            episodes::Options {
-                count,
-                walkers,
-                jobs,
-                backend: sim.map(Into::into),
-            },
-            &out,
-        ),
+        command @ Command::Episodes { .. } => run_episodes(command),
         Command::Run {
             scenario,
             out,

@@ -78,7 +78,7 @@ const DRAWS: usize = 30;
 
 /// Runs episode `index` of `setup`.
 pub fn run(setup: &Setup, index: u64) -> Episode {
-    let mut rng = ChaCha8Rng::seed_from_u64(index ^ 0x6570_6973_6f64_65);
+    let mut rng = ChaCha8Rng::seed_from_u64(index ^ 0x0065_7069_736f_6465);
     let count = rng.random_range(1..=5usize);
     let hidden = draw_obstacles(setup, count, &mut rng);
     let walkers: Vec<Walker> = (0..setup.walkers)

@@ -379,8 +379,7 @@ impl Replanner {
         };
         let problem = Problem::new(world, robot, from, self.goal).ok()?;
         for k in 0..self.planning.len() {
-            let (algorithm, config) = &self.planning[k];
-            let (algorithm, config) = (*algorithm, config.clone());
+            let (algorithm, config) = self.planning[k];
             let seed = self.seed ^ (self.report.replans.len() as u64 + 1).wrapping_mul(0x9e37_79b9);
             let Ok(plan) = planning::plan(&problem, algorithm, &config, seed) else {
                 continue;
