@@ -50,6 +50,26 @@ impl Walker {
         })
     }
 
+    /// A walker crossing `point` along `direction` (rad), from `reach` metres on one side
+    /// to `reach` on the other and back: a person crossing a path.
+    ///
+    /// # Errors
+    /// As [`Walker::new`].
+    pub fn across(
+        point: [f64; 2],
+        direction: f64,
+        reach: f64,
+        radius: f64,
+        speed: f64,
+    ) -> Result<Self, GeometryError> {
+        let (s, c) = direction.sin_cos();
+        let route = vec![
+            [point[0] + reach * c, point[1] + reach * s],
+            [point[0] - reach * c, point[1] - reach * s],
+        ];
+        Self::new(radius, speed, route)
+    }
+
     /// Its radius (m).
     pub fn radius(&self) -> f64 {
         self.radius

@@ -202,9 +202,6 @@ fn draw_walker(path: &Path, rng: &mut ChaCha8Rng) -> Walker {
     let p = s[((s.len() - 1) as f64 * rng.random_range(0.2..0.8)) as usize].pose;
     let a = p.theta + std::f64::consts::FRAC_PI_2 + rng.random_range(-0.5..0.5);
     let reach = rng.random_range(1.0..3.0);
-    let route = vec![
-        [p.x + reach * a.cos(), p.y + reach * a.sin()],
-        [p.x - reach * a.cos(), p.y - reach * a.sin()],
-    ];
-    Walker::new(0.25, rng.random_range(0.1..0.5), route).expect("a valid walker")
+    let speed = rng.random_range(0.1..0.5);
+    Walker::across([p.x, p.y], a, reach, 0.25, speed).expect("a valid walker")
 }

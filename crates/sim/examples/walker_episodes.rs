@@ -29,11 +29,8 @@ fn main() {
         let p = s[((s.len() - 1) as f64 * rng.random_range(0.15..0.85)) as usize].pose;
         let a = p.theta + std::f64::consts::FRAC_PI_2 + rng.random_range(-0.5..0.5);
         let reach = rng.random_range(1.0..3.0);
-        let route = vec![
-            [p.x + reach * a.cos(), p.y + reach * a.sin()],
-            [p.x - reach * a.cos(), p.y - reach * a.sin()],
-        ];
-        let w = geometry::Walker::new(0.25, rng.random_range(0.1..0.5), route).unwrap();
+        let speed = rng.random_range(0.1..0.5);
+        let w = geometry::Walker::across([p.x, p.y], a, reach, 0.25, speed).unwrap();
         let truth = known.clone().with_walkers(vec![w]);
         let tracker = planning::tracker_for(Algorithm::Rrt);
         let mut config = if ep % 4 < 2 {
