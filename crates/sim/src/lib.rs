@@ -545,9 +545,7 @@ fn run_loop(
             monitor_scale: state.scale,
         });
         if step.done || stalled {
-            reached = state.fault.is_none()
-                && state.mode != navigation::Mode::GaveUp
-                && controller.reached(pose);
+            reached = state.fault.is_none() && state.gave_up.is_none() && controller.reached(pose);
             break;
         }
         state.last_command = command;
@@ -562,7 +560,7 @@ fn run_loop(
         path.duration(),
         config.rate_hz,
     );
-    let scans = std::mem::take(&mut state.scans);
+    let scans = state.scans.take().unwrap_or_default();
     state.finish(world, &mut summary, config, seed);
     Run {
         rows,
@@ -603,15 +601,14 @@ struct Loop {
     path_started: f64,
     /// What the navigator asked for.
     mode: navigation::Mode,
-    /// Why the navigator gave up, and when.
+    /// Why the navigator gave up, and when; the robot holds from then on.
     gave_up: Option<(String, f64)>,
     /// The command the base was last given.
     last_command: Command,
     /// The monitor's scaling of the last command (1: untouched).
     scale: f64,
-    /// Whether to keep the scans, and those kept.
-    record_scans: bool,
-    scans: Vec<lidar::Scan>,
+    /// The scans kept, when they are to be.
+    scans: Option<Vec<lidar::Scan>>,
 }
 
 /// What happened between the robot and the people walking by.
@@ -681,8 +678,7 @@ impl Loop {
             gave_up: None,
             last_command: Command::ZERO,
             scale: 1.0,
-            record_scans: config.record_scans,
-            scans: Vec::new(),
+            scans: config.record_scans.then(Vec::new),
         }
     }
 
@@ -699,16 +695,13 @@ impl Loop {
             return false;
         };
         let scanned = m.sense(world, truth, odom, t);
-        if scanned
-            && self.record_scans
-            && let Some(scan) = m.last_scan()
-        {
-            self.scans.push(scan.clone());
+        if scanned && let (Some(kept), Some(scan)) = (&mut self.scans, m.last_scan()) {
+            kept.push(scan.clone());
         }
         let (Some(nav), Some(scan), true) = (navigator, m.last_scan(), scanned) else {
             return false;
         };
-        if self.mode == navigation::Mode::GaveUp {
+        if self.gave_up.is_some() {
             return false;
         }
         let decision = nav.decide(&Sensing {
@@ -739,10 +732,16 @@ impl Loop {
             }
             Decision::GiveUp(reason) => {
                 self.gave_up = Some((reason, t));
-                self.mode = navigation::Mode::GaveUp;
+                self.mode = navigation::Mode::Hold;
                 false
             }
         }
+    }
+
+    /// Whether the wheels have all but stopped.
+    fn at_rest(&self) -> bool {
+        let v = self.plant.velocity();
+        v.v.abs() < 1e-3 && v.omega.abs() < 1e-2
     }
 
     /// What the track log says the robot did at this instant.
@@ -805,14 +804,11 @@ impl Loop {
                 step.command = c;
                 step.done = false;
             }
-            navigation::Mode::Hold | navigation::Mode::GaveUp => {
+            navigation::Mode::Hold => {
                 step.requested = Command::ZERO;
                 step.command = Command::ZERO;
-                let v = self.plant.velocity();
                 // Given up: over once the robot is at rest.
-                step.done = self.mode == navigation::Mode::GaveUp
-                    && v.v.abs() < 1e-3
-                    && v.omega.abs() < 1e-2;
+                step.done = self.gave_up.is_some() && self.at_rest();
             }
         }
         let asked = robot.saturate(step.command);
@@ -847,8 +843,7 @@ impl Loop {
         let Some((_, at)) = self.fault else {
             return step;
         };
-        let v = self.plant.velocity();
-        let at_rest = v.v.abs() < 1e-3 && v.omega.abs() < 1e-2;
+        let at_rest = self.at_rest();
         Step {
             phase: control::Phase::Fault,
             reference: step.reference,

@@ -75,10 +75,9 @@ impl Activity {
 }
 
 /// How the loop is driven between decisions.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Mode {
     Follow,
     Drive(Command),
     Hold,
-    GaveUp,
 }
