@@ -404,17 +404,12 @@ pub fn track(
     let path = read_path(path_file, &s)?;
     // A path that enters the inflated obstacles is not a path for this scenario: it was
     // planned for another room, or by something that does not keep the margin.
-    let robot = &s.robot;
-    if let Some(line) = path.samples().windows(2).position(|w| {
-        s.world
-            .first_contact(w[0].pose, w[0].command, w[1].t - w[0].t, robot.inflation)
-            .is_some()
-    }) {
+    let inflation = s.robot.inflation;
+    if let Some((_, segment, _)) = s.world.path_contact(&path, 0.0, inflation) {
         anyhow::bail!(
-            "{}: line {}: the path comes closer than the inflation radius ({} m) to an obstacle or wall of this scenario",
+            "{}: line {}: the path comes closer than the inflation radius ({inflation} m) to an obstacle or wall of this scenario",
             path_file.display(),
-            line + 2,
-            robot.inflation
+            segment + 2,
         );
     }
     let seed = seed.unwrap_or(s.seed);

@@ -38,7 +38,7 @@ use std::sync::Arc;
 pub use grid::{Cell, Components, GridObstacles, OccupancyGrid};
 pub use walker::Walker;
 
-use model::{Command, Motion, Pose, integrate};
+use model::{Command, Motion, Path, Pose, integrate};
 use parry2d_f64::math::{Pose as Iso, Vector};
 use parry2d_f64::query::PointQuery;
 use parry2d_f64::shape::{Ball, ConvexPolygon, Cuboid};
@@ -664,6 +664,27 @@ impl World {
         Some(p)
     }
 
+    /// Where a disk of `radius` following `path` from its time `from` on first touches
+    /// something ([`World::first_contact`] on each segment, the first from the reference
+    /// at `from`): the time on the path, the segment (the index of the sample opening it)
+    /// and the pose there. `None` when it touches nothing.
+    pub fn path_contact(&self, path: &Path, from: f64, radius: f64) -> Option<(f64, usize, Pose)> {
+        let samples = path.samples();
+        let first = path.reference_at(from);
+        let (mut pose, mut t) = (first.pose, from);
+        for k in first.segment..samples.len().saturating_sub(1) {
+            let (command, end) = (samples[k].command, samples[k + 1].t);
+            if end > t
+                && let Some(tc) = self.first_contact(pose, command, end - t, radius)
+            {
+                return Some((t + tc, k, integrate(pose, command, tc)));
+            }
+            pose = samples[k + 1].pose;
+            t = end;
+        }
+        None
+    }
+
     /// The smallest clearance of a disk of `radius` along a motion, to within
     /// `resolution` metres of travel (the exact minimum is at most `resolution` lower).
     /// Used for reporting; [`World::first_contact`] decides collisions.
@@ -693,6 +714,34 @@ mod tests {
     use std::f64::consts::{FRAC_PI_4, PI};
 
     use crate::layouts::seed2;
+
+    #[test]
+    fn a_path_into_a_wall_touches_it_where_the_rim_meets_it() {
+        use model::PathSample;
+        let world = World::new(3.0, 4.0, vec![]).unwrap();
+        // 1 m along x at 0.2 m/s, then 2 m more: the rim (0.3 m) meets x = 3 at x = 2.7.
+        let sample = |t: f64, x: f64, v: f64| PathSample {
+            t,
+            pose: Pose::new(x, 2.0, 0.0),
+            command: Command::new(v, 0.0),
+        };
+        let path = Path::new(vec![
+            sample(0.0, 1.0, 0.2),
+            sample(5.0, 2.0, 0.2),
+            sample(15.0, 4.0, 0.0),
+        ])
+        .unwrap();
+        let (t, segment, at) = world.path_contact(&path, 0.0, 0.3).unwrap();
+        assert_eq!(segment, 1);
+        assert!(
+            (at.x - 2.7).abs() < 1e-3 && (t - 8.5).abs() < 1e-2,
+            "{t} {at:?}"
+        );
+        // From halfway along the first segment, the same contact; short of it, none.
+        assert_eq!(world.path_contact(&path, 2.5, 0.3).map(|c| c.1), Some(1));
+        let wide = World::new(10.0, 4.0, vec![]).unwrap();
+        assert_eq!(wide.path_contact(&path, 0.0, 0.3), None);
+    }
 
     /// A shape from drawn numbers: a cylinder, a yawed box or a right triangle at (cx, cy).
     pub(crate) fn shape((cx, cy, a, b, yaw, kind): (f64, f64, f64, f64, f64, u8)) -> Obstacle {

@@ -271,27 +271,6 @@ impl Replanner {
         }
     }
 
-    /// The first place the rest of `path` from `from` comes within `radius` of
-    /// something in `world`, as (path time, pose there).
-    fn first_block(world: &World, path: &Path, from: f64, radius: f64) -> Option<(f64, Pose)> {
-        let samples = path.samples();
-        let start = path.reference_at(from);
-        let mut pose = start.pose;
-        let mut t = from;
-        for k in start.segment..samples.len().saturating_sub(1) {
-            let (cmd, end) = (samples[k].command, samples[k + 1].t);
-            let dt = end - t;
-            if dt > 0.0
-                && let Some(tc) = world.first_contact(pose, cmd, dt, radius)
-            {
-                return Some((t + tc, model::integrate(pose, cmd, tc)));
-            }
-            pose = samples[k + 1].pose;
-            t = end;
-        }
-        None
-    }
-
     /// The marked point nearest to `p`.
     fn nearest_seen(&self, p: Pose) -> Option<[f64; 2]> {
         self.layer.as_ref()?.points().into_iter().min_by(|a, b| {
@@ -345,8 +324,9 @@ impl Replanner {
         let moving = s.command.v > STANDING && !s.monitor_stopped && on_path;
         let join = s.path_time + self.config.lead;
         if moving && join < s.path.duration() {
-            let free_to_join = Self::first_block(checked, s.path, s.path_time, self.path_inflation)
-                .is_none_or(|(tb, _)| tb > join + 0.5);
+            let free_to_join = checked
+                .path_contact(s.path, s.path_time, self.path_inflation)
+                .is_none_or(|(tb, _, _)| tb > join + 0.5);
             let r = s.path.reference_at(join);
             if free_to_join
                 && let Some(tail) = self.plan_from(world, r.pose, r.command.v.abs(), s.t, reason)
@@ -457,8 +437,8 @@ impl Navigator for Replanner {
         // a quarter cell (1.8 cm at 5 cm cells) of the truth, rather than fatten every
         // obstacle seen by a whole cell and close gaps the robot fits through.
         let world = self.combined(-self.config.layer.resolution / 4.0);
-        let block = Self::first_block(&world, s.path, s.path_time, self.path_inflation);
-        if let Some((_, at)) = block {
+        let block = world.path_contact(s.path, s.path_time, self.path_inflation);
+        if let Some((_, _, at)) = block {
             self.blocked_near = self.nearest_seen(at).or(self.blocked_near);
         }
         // Held by the monitor on a free path (something too near for the path's check):
