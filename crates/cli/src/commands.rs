@@ -231,38 +231,23 @@ pub fn drive(s: &Scenario, path: &model::Path, seed: u64) -> Driven {
             navigation: None,
         };
     };
-    let mut navigator =
-        navigation::Replanner::new(&s.world, s.robot, s.goal, nav, path.duration(), seed);
+    let trip = navigation::Trip {
+        known: &s.world,
+        truth: &s.truth,
+        robot: s.robot,
+        path,
+        goal: s.goal,
+        tracker: s.tracker,
+    };
     let config = sim::SimConfig {
         record_scans: true,
         ..s.sim
     };
-    let run = sim::navigate(
-        &s.truth,
-        &s.robot,
-        path,
-        s.goal,
-        &s.tracker,
-        &config,
-        seed,
-        &mut navigator,
-    );
+    let (run, report) = navigation::drive(&trip, &config, nav, seed);
     Driven {
         run,
-        navigation: Some(navigator.into_report()),
+        navigation: Some(report),
     }
-}
-
-/// The smallest clearance of the footprint to `obstacles` over `rows` (m).
-fn clearance_to(obstacles: &[planning::Obstacle], rows: &[sim::Row], radius: f64) -> f64 {
-    rows.iter()
-        .flat_map(|r| {
-            obstacles
-                .iter()
-                .map(move |o| o.signed_distance(r.pose.x, r.pose.y))
-        })
-        .fold(f64::INFINITY, f64::min)
-        - radius
 }
 
 /// Why a run ended as it did, on stderr: the watchdog's fault, or where the collision
@@ -321,7 +306,7 @@ fn simulate_into(
         goal: [s.goal.x, s.goal.y, s.goal.theta],
         summary: &run.summary,
         min_clearance_unknown: (!s.hidden.is_empty())
-            .then(|| clearance_to(&s.hidden, &run.rows, s.robot.footprint_radius)),
+            .then(|| navigation::clearance_to(&s.hidden, &run.rows, s.robot.footprint_radius)),
         navigation: driven.navigation.as_ref(),
     };
     let mut json = serde_json::to_string_pretty(&report)?;

@@ -12,7 +12,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use sim::SimConfig;
 
-use crate::{NavConfig, Replanner};
+use crate::{NavConfig, Trip, clearance_to};
 
 /// What every episode of one scenario shares.
 #[derive(Debug, Clone)]
@@ -88,41 +88,17 @@ pub fn run(setup: &Setup, index: u64) -> Episode {
         .known
         .with_more_obstacles(hidden.iter().cloned())
         .with_walkers(walkers);
-    let mut nav = Replanner::new(
-        &setup.known,
-        setup.robot,
-        setup.goal,
-        setup.nav,
-        setup.path.duration(),
-        index,
-    );
-    let run = sim::navigate(
-        &truth,
-        &setup.robot,
-        &setup.path,
-        setup.goal,
-        &setup.tracker,
-        &setup.sim,
-        index,
-        &mut nav,
-    );
-    let report = nav.into_report();
-    if std::env::var_os("DIFFBOT_EPISODE_DEBUG").is_some() {
-        for r in &report.replans {
-            eprintln!("{index}: {r:?}");
-        }
-    }
+    let trip = Trip {
+        known: &setup.known,
+        truth: &truth,
+        robot: setup.robot,
+        path: &setup.path,
+        goal: setup.goal,
+        tracker: setup.tracker,
+    };
+    let (run, report) = crate::drive(&trip, &setup.sim, setup.nav, index);
     let s = &run.summary;
-    let r = setup.robot.footprint_radius;
-    let min_clearance_unknown = run
-        .rows
-        .iter()
-        .flat_map(|row| {
-            hidden
-                .iter()
-                .map(move |o| o.signed_distance(row.pose.x, row.pose.y) - r)
-        })
-        .fold(f64::INFINITY, f64::min);
+    let min_clearance_unknown = clearance_to(&hidden, &run.rows, setup.robot.footprint_radius);
     let reason = match (&s.gave_up, s.reached, &s.fault) {
         (Some(why), _, _) => why.clone(),
         (None, true, _) => String::new(),

@@ -31,7 +31,7 @@ use std::time::Instant;
 pub use layer::{LayerConfig, LocalLayer};
 use lidar::LidarConfig;
 use model::{Command, Path, PathSample, Pose, Robot};
-use planning::{Algorithm, Config, Problem, World};
+use planning::{Algorithm, Config, Problem, Tracker, World};
 use serde::Serialize;
 use sim::{Decision, Navigator, Sensing};
 
@@ -94,6 +94,66 @@ impl Default for NavConfig {
             timeout_factor: 3.0,
         }
     }
+}
+
+/// One navigation: the world the planner knows and the one the robot drives in, the
+/// robot, the planned path and the goal, and the controller.
+#[derive(Debug, Clone, Copy)]
+pub struct Trip<'a> {
+    /// The world as the planner knows it.
+    pub known: &'a World,
+    /// The world as it is.
+    pub truth: &'a World,
+    /// The robot.
+    pub robot: Robot,
+    /// The planned path, on `known`.
+    pub path: &'a Path,
+    /// The goal.
+    pub goal: Pose,
+    /// The controller.
+    pub tracker: Tracker,
+}
+
+/// Drives `trip` with a [`Replanner`] under `nav` in the simulator set by `sim`; `seed`
+/// drives the simulator's noise and the replans.
+pub fn drive(
+    trip: &Trip<'_>,
+    sim: &sim::SimConfig,
+    nav: NavConfig,
+    seed: u64,
+) -> (sim::Run, NavReport) {
+    let mut navigator = Replanner::new(
+        trip.known,
+        trip.robot,
+        trip.goal,
+        nav,
+        trip.path.duration(),
+        seed,
+    );
+    let run = sim::navigate(
+        trip.truth,
+        &trip.robot,
+        trip.path,
+        trip.goal,
+        &trip.tracker,
+        sim,
+        seed,
+        &mut navigator,
+    );
+    (run, navigator.into_report())
+}
+
+/// The smallest clearance of a footprint of `radius` to `obstacles` over a run's rows
+/// (m; ∞ without obstacles).
+pub fn clearance_to(obstacles: &[geometry::Obstacle], rows: &[sim::Row], radius: f64) -> f64 {
+    rows.iter()
+        .flat_map(|r| {
+            obstacles
+                .iter()
+                .map(move |o| o.signed_distance(r.pose.x, r.pose.y))
+        })
+        .fold(f64::INFINITY, f64::min)
+        - radius
 }
 
 /// One replan.
