@@ -78,7 +78,8 @@ pub fn parse_seeds(text: &str) -> Result<RangeInclusive<u64>, String> {
     }
 }
 
-fn quantile(sorted: &[f64], q: f64) -> f64 {
+/// The `q` quantile of `sorted` by nearest rank; NaN when empty.
+pub(crate) fn quantile(sorted: &[f64], q: f64) -> f64 {
     if sorted.is_empty() {
         return f64::NAN;
     }
@@ -87,7 +88,8 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
     sorted[rank - 1]
 }
 
-fn sorted(v: impl Iterator<Item = f64>) -> Vec<f64> {
+/// The finite values of `v`, in order.
+pub(crate) fn sorted(v: impl Iterator<Item = f64>) -> Vec<f64> {
     let mut v: Vec<f64> = v.filter(|x| x.is_finite()).collect();
     v.sort_by(f64::total_cmp);
     v

@@ -15,6 +15,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use navigation::episodes::{self, Episode, Setup};
 use rayon::prelude::*;
 
+use crate::bench::{quantile, sorted};
 use crate::commands::OutputFolder;
 use crate::scenario::{self, Scenario};
 
@@ -23,21 +24,32 @@ pub const MAX_EPISODES: u64 = 100_000;
 /// Most walkers per episode.
 pub const MAX_WALKERS: usize = 20;
 
-/// What to run.
-#[derive(Debug, Clone, Copy)]
+/// The arguments of `diffbot episodes`.
+#[derive(Debug, Clone, clap::Args)]
 pub struct Options {
-    /// Episodes per scenario.
+    /// Scenario files (TOML).
+    #[arg(required = true)]
+    pub scenarios: Vec<PathBuf>,
+    /// Episodes per scenario (seeds 0..count).
+    #[arg(long, default_value_t = 500)]
     pub count: u64,
-    /// People crossing the path in each.
+    /// People crossing the path in each episode.
+    #[arg(long, default_value_t = 0)]
     pub walkers: usize,
-    /// Worker threads (`None`: one per core).
+    /// Output folder.
+    #[arg(long, default_value = "out/episodes")]
+    pub out: PathBuf,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
     pub jobs: Option<usize>,
-    /// The simulator backend, if forced.
-    pub backend: Option<sim::Backend>,
+    /// Simulator backend, overriding the scenarios' `[sim] backend`.
+    #[arg(long, value_enum)]
+    pub sim: Option<crate::SimBackend>,
 }
 
 /// `diffbot episodes`.
-pub fn episodes(files: &[PathBuf], options: Options, out: &FsPath) -> anyhow::Result<ExitCode> {
+pub fn episodes(options: &Options) -> anyhow::Result<ExitCode> {
+    let (files, out) = (options.scenarios.as_slice(), options.out.as_path());
     if !(1..=MAX_EPISODES).contains(&options.count) {
         anyhow::bail!(
             "--count must lie in 1..={MAX_EPISODES}, got {}",
@@ -80,8 +92,8 @@ pub fn episodes(files: &[PathBuf], options: Options, out: &FsPath) -> anyhow::Re
 }
 
 /// A scenario, its planned path and the navigator's settings.
-fn setup(file: &FsPath, options: Options) -> anyhow::Result<(Scenario, Setup)> {
-    let s = scenario::load_with(file, options.backend)?.with_navigation();
+fn setup(file: &FsPath, options: &Options) -> anyhow::Result<(Scenario, Setup)> {
+    let s = scenario::load_with(file, options.sim.map(Into::into))?.with_navigation();
     let plan = planning::plan(&s.problem(), s.algorithm, &s.planner, s.seed)
         .with_context(|| format!("{}: no path to drop obstacles on", file.display()))?;
     let setup = Setup {
@@ -166,20 +178,11 @@ fn episodes_csv(setups: &[(Scenario, Setup)], results: &[Vec<Episode>]) -> Strin
 }
 
 fn median(values: &[f64]) -> f64 {
-    quantile(values, 0.5)
-}
-
-fn quantile(values: &[f64], q: f64) -> f64 {
-    let mut v = values.to_vec();
-    v.sort_by(f64::total_cmp);
-    match v.len() {
-        0 => f64::NAN,
-        n => v[((n - 1) as f64 * q).round() as usize],
-    }
+    quantile(&sorted(values.iter().copied()), 0.5)
 }
 
 /// The Markdown table, one row per scenario.
-fn table(setups: &[(Scenario, Setup)], results: &[Vec<Episode>], options: Options) -> String {
+fn table(setups: &[(Scenario, Setup)], results: &[Vec<Episode>], options: &Options) -> String {
     let mut md = format!(
         "# Navigation episodes\n\n{} episodes per scenario, 1 to 5 unknown obstacles on or near the path, {} walker(s) crossing at up to 0.5 m/s.\n\n",
         options.count, options.walkers
@@ -194,10 +197,7 @@ fn table(setups: &[(Scenario, Setup)], results: &[Vec<Episode>], options: Option
         let gave_up = episodes.iter().filter(|e| !e.reached).count();
         let replans: usize = episodes.iter().map(|e| e.replans).sum();
         let recoveries: usize = episodes.iter().map(|e| e.recoveries).sum();
-        let times: Vec<f64> = episodes
-            .iter()
-            .flat_map(|e| e.planning_ms.iter().copied())
-            .collect();
+        let times = sorted(episodes.iter().flat_map(|e| e.planning_ms.iter().copied()));
         let clearance = episodes
             .iter()
             .map(|e| e.min_clearance_unknown)
@@ -210,7 +210,7 @@ fn table(setups: &[(Scenario, Setup)], results: &[Vec<Episode>], options: Option
             episodes.len(),
             100.0 * reached as f64 / n,
             replans as f64 / n,
-            median(&times),
+            quantile(&times, 0.5),
             quantile(&times, 0.95),
         );
     }

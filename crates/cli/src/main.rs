@@ -124,26 +124,7 @@ enum Command {
     /// The navigation benchmark: seeded episodes with obstacles the map does not show
     /// dropped on the planned path (and people crossing it); the robot navigates each.
     /// Writes episodes.csv and episodes.md into --out.
-    Episodes {
-        /// Scenario files (TOML).
-        #[arg(required = true)]
-        scenarios: Vec<PathBuf>,
-        /// Episodes per scenario (seeds 0..count).
-        #[arg(long, default_value_t = 500)]
-        count: u64,
-        /// People crossing the path in each episode.
-        #[arg(long, default_value_t = 0)]
-        walkers: usize,
-        /// Output folder.
-        #[arg(long, default_value = "out/episodes")]
-        out: PathBuf,
-        /// Worker threads (default: one per core).
-        #[arg(long)]
-        jobs: Option<usize>,
-        /// Simulator backend, overriding the scenarios' `[sim] backend`.
-        #[arg(long, value_enum)]
-        sim: Option<SimBackend>,
-    },
+    Episodes(episodes::Options),
     /// Plan, then track, writing every file and figure into a folder.
     Run {
         /// Scenario file (TOML).
@@ -246,28 +227,6 @@ fn main() -> ExitCode {
     }
 }
 
-/// `diffbot episodes`.
-fn run_episodes(command: Command) -> anyhow::Result<ExitCode> {
-    let Command::Episodes {
-        scenarios,
-        count,
-        walkers,
-        out,
-        jobs,
-        sim,
-    } = command
-    else {
-        unreachable!("called for the episodes command only");
-    };
-    let options = episodes::Options {
-        count,
-        walkers,
-        jobs,
-        backend: sim.map(Into::into),
-    };
-    episodes::episodes(&scenarios, options, &out)
-}
-
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Plan {
@@ -333,7 +292,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             },
             &out,
         ),
-        command @ Command::Episodes { .. } => run_episodes(command),
+        Command::Episodes(options) => episodes::episodes(&options),
         Command::Run {
             scenario,
             out,
