@@ -198,7 +198,7 @@ pub struct NavReport {
     /// Cells marked in the layer at the end.
     pub marked_cells: usize,
     /// Every place an obstacle was seen that the map does not hold (odometry frame,
-    /// thinned to one per 10 cm): for figures.
+    /// thinned to one per 10 cm square): for figures.
     #[serde(skip)]
     pub discovered: Vec<[f64; 2]>,
     /// Wall time of every replan, failed ones too, each with all the planners and worlds
@@ -230,6 +230,8 @@ pub struct Replanner {
     planning: Vec<(Algorithm, Config)>,
     seed: u64,
     layer: Option<LocalLayer>,
+    /// The 10 cm squares `report.discovered` has a point in.
+    seen: std::collections::HashSet<(i64, i64)>,
     state: State,
     /// The inflation the current path was planned with.
     path_inflation: f64,
@@ -286,6 +288,7 @@ impl Replanner {
             planning,
             seed,
             layer: None,
+            seen: std::collections::HashSet::new(),
             state: State::Going {
                 blocked_since: None,
             },
@@ -323,10 +326,11 @@ impl Replanner {
             .layer
             .get_or_insert_with(|| LocalLayer::new(self.config.layer, s.odometry));
         layer.update(s.odometry, s.scan, &self.config.lidar, &self.known);
+        // One point per 10 cm square: a set lookup, not a scan of every point so far.
         for p in layer.points() {
-            let seen = &mut self.report.discovered;
-            if !seen.iter().any(|q| (q[0] - p[0]).hypot(q[1] - p[1]) < 0.1) {
-                seen.push(p);
+            let key = ((p[0] / 0.1).floor() as i64, (p[1] / 0.1).floor() as i64);
+            if self.seen.insert(key) {
+                self.report.discovered.push(p);
             }
         }
     }
