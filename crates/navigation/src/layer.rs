@@ -258,14 +258,21 @@ mod tests {
         lidar::Lidar::new(config, 1).unwrap().scan(world, pose, 0.0)
     }
 
-    #[test]
-    fn an_unmapped_box_is_marked_and_the_mapped_walls_are_not() {
-        let known = World::new(6.0, 6.0, vec![]).unwrap();
+    /// A room `width` × 6 m with a 0.4 m box at (3, 3) the map does not show, and a
+    /// layer that took one noiseless scan of it from (1.5, 3): (map, box, pose, layer).
+    fn one_box_seen(width: f64) -> (World, Obstacle, Pose, LocalLayer) {
+        let known = World::new(width, 6.0, vec![]).unwrap();
         let boxed = Obstacle::rectangle([3.0, 3.0], [0.4, 0.4], 0.0).unwrap();
         let truth = known.with_obstacles(vec![boxed.clone()]);
         let pose = Pose::new(1.5, 3.0, 0.0);
         let mut layer = LocalLayer::new(LayerConfig::DEFAULT, pose);
         layer.update(pose, &scan_of(&truth, pose), &LidarConfig::LDS_01, &known);
+        (known, boxed, pose, layer)
+    }
+
+    #[test]
+    fn an_unmapped_box_is_marked_and_the_mapped_walls_are_not() {
+        let (_, boxed, _, layer) = one_box_seen(6.0);
         let points = layer.points();
         assert!(!points.is_empty());
         for p in &points {
@@ -282,12 +289,7 @@ mod tests {
 
     #[test]
     fn a_box_taken_away_is_cleared_by_the_beams_through_it() {
-        let known = World::new(6.0, 6.0, vec![]).unwrap();
-        let boxed = Obstacle::rectangle([3.0, 3.0], [0.4, 0.4], 0.0).unwrap();
-        let truth = known.with_obstacles(vec![boxed]);
-        let pose = Pose::new(1.5, 3.0, 0.0);
-        let mut layer = LocalLayer::new(LayerConfig::DEFAULT, pose);
-        layer.update(pose, &scan_of(&truth, pose), &LidarConfig::LDS_01, &known);
+        let (known, _, pose, mut layer) = one_box_seen(6.0);
         assert!(layer.marked() > 0);
         layer.update(pose, &scan_of(&known, pose), &LidarConfig::LDS_01, &known);
         assert_eq!(layer.marked(), 0);
@@ -295,12 +297,7 @@ mod tests {
 
     #[test]
     fn marks_follow_the_window_and_drop_out_behind() {
-        let known = World::new(20.0, 6.0, vec![]).unwrap();
-        let boxed = Obstacle::rectangle([3.0, 3.0], [0.4, 0.4], 0.0).unwrap();
-        let truth = known.with_obstacles(vec![boxed]);
-        let pose = Pose::new(1.5, 3.0, 0.0);
-        let mut layer = LocalLayer::new(LayerConfig::DEFAULT, pose);
-        layer.update(pose, &scan_of(&truth, pose), &LidarConfig::LDS_01, &known);
+        let (_, _, _, mut layer) = one_box_seen(20.0);
         let before = layer.points();
         // A metre on: still inside the window, the same marks.
         let on = Pose::new(2.0, 4.0, 0.0);
