@@ -192,9 +192,6 @@ pub struct NavReport {
     pub failed_replans: usize,
     /// Recoveries driven.
     pub recoveries: usize,
-    /// Why it gave up, if it did.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub gave_up: Option<String>,
     /// Cells marked in the layer at the end.
     pub marked_cells: usize,
     /// Every place an obstacle was seen that the map does not hold (odometry frame,
@@ -349,40 +346,34 @@ impl Replanner {
     fn replan(&mut self, checked: &World, s: &Sensing<'_>, reason: &'static str) -> Option<Path> {
         let started = Instant::now();
         let roomy = self.combined(self.config.plan_margin);
-        let mut found = None;
-        for world in [&roomy, checked] {
-            found = self.replan_in(world, checked, s, reason);
-            if found.is_some() {
-                break;
-            }
-        }
+        let found = [&roomy, checked]
+            .into_iter()
+            .find_map(|world| self.replan_in(world, checked, s, reason));
         let ms = started.elapsed().as_secs_f64() * 1e3;
         self.report.planning_ms.push(ms);
         self.last_attempt = s.t;
-        match found {
-            Some(path) => {
-                if let Some(r) = self.report.replans.last_mut() {
-                    r.planning_ms = ms;
-                }
-                self.report.paths.push(path.clone());
-                Some(path)
-            }
-            None => {
-                self.report.failed_replans += 1;
-                None
-            }
-        }
+        let Some((path, replan)) = found else {
+            self.report.failed_replans += 1;
+            return None;
+        };
+        self.path_inflation = replan.inflation;
+        self.report.replans.push(Replan {
+            planning_ms: ms,
+            ..replan
+        });
+        self.report.paths.push(path.clone());
+        Some(path)
     }
 
     /// A new path in `world`: joined `lead` ahead on the old one while driving and the
     /// stretch to there is free in `checked`, else from the robot.
     fn replan_in(
-        &mut self,
+        &self,
         world: &World,
         checked: &World,
         s: &Sensing<'_>,
         reason: &'static str,
-    ) -> Option<Path> {
+    ) -> Option<(Path, Replan)> {
         // Driving on along the path, near its reference (not backing off from it).
         let on_path = s.path.reference_at(s.path_time).pose.distance(&s.odometry) < ON_PATH;
         let moving = s.command.v > STANDING && !s.monitor_stopped && on_path;
@@ -393,25 +384,27 @@ impl Replanner {
                 .is_none_or(|(tb, _, _)| tb > join + 0.5);
             let r = s.path.reference_at(join);
             if free_to_join
-                && let Some(tail) = self.plan_from(world, r.pose, r.command.v.abs(), s.t, reason)
+                && let Some((tail, replan)) =
+                    self.plan_from(world, r.pose, r.command.v.abs(), s.t, reason)
             {
                 let head = slice(s.path, s.path_time, join);
-                return Some(splice(&head, &tail));
+                return Some((splice(&head, &tail), replan));
             }
         }
         self.plan_from(world, s.odometry, 0.0, s.t, reason)
     }
 
     /// Plans from `from` at speed `entry` to the goal, with the primary planner and then
-    /// the fallback; the inflation shrinks to fit a start that lies within it.
+    /// the fallback; the inflation shrinks to fit a start that lies within it. The
+    /// record's planning time is left for the caller, who times the whole replan.
     fn plan_from(
-        &mut self,
+        &self,
         world: &World,
         from: Pose,
         entry: f64,
         t: f64,
         reason: &'static str,
-    ) -> Option<Path> {
+    ) -> Option<(Path, Replan)> {
         let clearance = world.signed_distance(from.x, from.y) - world.distance_slack();
         let inflation = self.robot.inflation.min(clearance - 1e-3);
         if inflation < self.robot.footprint_radius + self.config.tight {
@@ -422,12 +415,9 @@ impl Replanner {
             ..self.robot
         };
         let problem = Problem::new(world, robot, from, self.goal).ok()?;
-        for k in 0..self.planning.len() {
-            let (algorithm, config) = self.planning[k];
-            let seed = self.seed ^ (self.report.replans.len() as u64 + 1).wrapping_mul(0x9e37_79b9);
-            let Ok(plan) = planning::plan(&problem, algorithm, &config, seed) else {
-                continue;
-            };
+        let seed = self.seed ^ (self.report.replans.len() as u64 + 1).wrapping_mul(0x9e37_79b9);
+        self.planning.iter().find_map(|&(algorithm, config)| {
+            let plan = planning::plan(&problem, algorithm, &config, seed).ok()?;
             let path = match &config.profile {
                 Some(p) => trajectory::time_profiled_from(
                     from,
@@ -439,8 +429,7 @@ impl Replanner {
                 ),
                 None => plan.path,
             };
-            self.path_inflation = inflation;
-            self.report.replans.push(Replan {
+            let replan = Replan {
                 t,
                 reason,
                 planner: algorithm.name(),
@@ -450,10 +439,9 @@ impl Replanner {
                 inflation,
                 iterations: plan.planned.iterations.max(plan.planned.astar_expanded),
                 planning_ms: f64::NAN,
-            });
-            return Some(path);
-        }
-        None
+            };
+            Some((path, replan))
+        })
     }
 
     /// No way now: hold, and after `recovery_after` back up, or give up.
@@ -481,7 +469,6 @@ impl Replanner {
             ),
             None => "no way to the goal opened in time".to_string(),
         };
-        self.report.gave_up = Some(reason.clone());
         Decision::GiveUp(reason)
     }
 }
