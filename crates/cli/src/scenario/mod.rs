@@ -101,11 +101,10 @@ impl Scenario {
     }
 
     /// The scenario navigating (the `--navigate` flag): its `[navigation]` settings, else
-    /// the defaults, with the monitor's lidar on.
+    /// the defaults (`sim::navigate` adds the monitor's lidar it senses with).
     pub fn with_navigation(mut self) -> Self {
         self.navigation
             .get_or_insert_with(::navigation::NavConfig::default);
-        self.sim.monitor.get_or_insert(::sim::MonitorConfig::LDS_01);
         self
     }
 
@@ -200,12 +199,8 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
     let (start, goal, goal_tolerance) = parse_poses(&top)?;
     let settings = planner::parse_planner(&top, &robot, goal_tolerance)?;
     let controller = controller::parse_controller(&top)?;
-    let mut sim = sim::parse_sim(&top, backend)?;
+    let sim = sim::parse_sim(&top, backend)?;
     let navigation = nav::parse_navigation(&top)?;
-    if navigation.is_some() {
-        // Navigation senses with the monitor's lidar.
-        sim.monitor.get_or_insert(::sim::MonitorConfig::LDS_01);
-    }
     // The planner's world first, then the true one: the robot must start free of both.
     for (w, note) in [
         (&world, ""),
