@@ -187,14 +187,14 @@ fn table(setups: &[(Scenario, Setup)], results: &[Vec<Episode>], options: &Optio
         "# Navigation episodes\n\n{} episodes per scenario, 1 to 5 unknown obstacles on or near the path, {} walker(s) crossing at up to 0.5 m/s.\n\n",
         options.count, options.walkers
     );
-    md.push_str("| scenario | backend | episodes | reached | collisions (robot's) | hit while stopped | gave up | replans / episode | replan time median (p95) | recoveries | min clearance to unknown |\n");
+    md.push_str("| scenario | backend | episodes | reached | collisions (robot's) | hit while stopped | not reached | replans / episode | replan time median (p95) | recoveries | min clearance to unknown |\n");
     md.push_str("|---|---|---|---|---|---|---|---|---|---|---|\n");
     for ((s, _), episodes) in setups.iter().zip(results) {
         let n = episodes.len() as f64;
         let reached = episodes.iter().filter(|e| e.reached).count();
         let collided = episodes.iter().filter(|e| e.collided).count();
         let stopped_hits: usize = episodes.iter().map(|e| e.hit_while_stopped).sum();
-        let gave_up = episodes.iter().filter(|e| !e.reached).count();
+        let missed = episodes.iter().filter(|e| !e.reached).count();
         let replans: usize = episodes.iter().map(|e| e.replans).sum();
         let recoveries: usize = episodes.iter().map(|e| e.recoveries).sum();
         let times = sorted(episodes.iter().flat_map(|e| e.planning_ms.iter().copied()));
@@ -204,7 +204,7 @@ fn table(setups: &[(Scenario, Setup)], results: &[Vec<Episode>], options: &Optio
             .fold(f64::INFINITY, f64::min);
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {:.1} % | {collided} | {stopped_hits} | {gave_up} | {:.2} | {:.2} ({:.2}) ms | {recoveries} | {clearance:.3} m |",
+            "| {} | {} | {} | {:.1} % | {collided} | {stopped_hits} | {missed} | {:.2} | {:.2} ({:.2}) ms | {recoveries} | {clearance:.3} m |",
             s.name.replace('|', "\\|"),
             s.sim.backend.as_str(),
             episodes.len(),
@@ -227,7 +227,11 @@ fn table(setups: &[(Scenario, Setup)], results: &[Vec<Episode>], options: &Optio
                         s.name,
                         e.index,
                         if e.collided { "COLLIDED; " } else { "" },
-                        e.reason
+                        if e.reason.is_empty() {
+                            "reached the goal"
+                        } else {
+                            &e.reason
+                        }
                     )
                 })
         })
