@@ -30,7 +30,7 @@ use std::time::Instant;
 
 pub use layer::{LayerConfig, LocalLayer};
 use lidar::LidarConfig;
-use model::{Command, Path, PathSample, Pose, Robot};
+use model::{Command, Motion, Path, Pose, Robot};
 use planning::{Algorithm, Config, Problem, Tracker, World};
 use serde::Serialize;
 use sim::{Decision, Navigator, Sensing};
@@ -254,6 +254,16 @@ const RETRY: f64 = 1.0;
 /// ahead on it.
 const ON_PATH: f64 = 0.1;
 
+/// A robot turning in place faster than this is spinning (rad/s).
+const SPINNING: f64 = 0.2;
+
+/// Braking along the current arc is planned this much longer than the profile needs (m).
+const BRAKE_EXTRA: f64 = 0.02;
+
+/// The braking arc turns no faster than this (rad/s): a robot caught mid-spin brakes
+/// straighter.
+const MAX_HEAD_TURN: f64 = 1.0;
+
 impl Replanner {
     /// A navigator to `goal` on the `known` world; `planned_duration` is the first path's
     /// duration (for the timeout), `seed` the replans' seed. Replans use each planner's
@@ -382,30 +392,62 @@ impl Replanner {
             let free_to_join = checked
                 .path_contact(s.path, s.path_time, self.path_inflation)
                 .is_none_or(|(tb, _, _)| tb > join + 0.5);
-            let r = s.path.reference_at(join);
+            let now = s.path.reference_at(s.path_time);
+            let head = motions_between(s.path, s.path_time, join);
             if free_to_join
-                && let Some((tail, replan)) =
-                    self.plan_from(world, r.pose, r.command.v.abs(), s.t, reason)
+                && let Some(found) =
+                    self.plan_from(world, (now.pose, now.command.v.abs()), &head, s.t, reason)
             {
-                let head = slice(s.path, s.path_time, join);
-                return Some((splice(&head, &tail), replan));
+                return Some(found);
             }
         }
-        self.plan_from(world, s.odometry, 0.0, s.t, reason)
+        // From the robot. One still driving brakes along the arc it is on, and the new
+        // plan starts where it would stop: a trajectory that started at rest under a
+        // coasting robot (for a turn in place, say) would leave it ahead of its reference.
+        let speed = if s.monitor_stopped {
+            0.0
+        } else {
+            s.command.v.max(0.0)
+        };
+        if speed > STANDING
+            && let Some(profile) = self.primary_profile()
+        {
+            let stopping = speed * speed / (2.0 * profile.acceleration) + BRAKE_EXTRA;
+            let head = Motion::new(
+                Command::new(speed, s.command.omega.clamp(-MAX_HEAD_TURN, MAX_HEAD_TURN)),
+                stopping / speed,
+            );
+            let radius = self.path_inflation.min(self.robot.inflation);
+            if checked.motions_free(s.odometry, &[head], radius).is_some()
+                && let Some(found) =
+                    self.plan_from(world, (s.odometry, speed), &[head], s.t, reason)
+            {
+                return Some(found);
+            }
+        }
+        self.plan_from(world, (s.odometry, 0.0), &[], s.t, reason)
     }
 
-    /// Plans from `from` at speed `entry` to the goal, with the primary planner and then
-    /// the fallback; the inflation shrinks to fit a start that lies within it. The
-    /// record's planning time is left for the caller, who times the whole replan.
+    /// The primary planner's time profile, if its paths are profiled.
+    fn primary_profile(&self) -> Option<trajectory::Profile> {
+        self.planning.first().and_then(|(_, c)| c.profile)
+    }
+
+    /// Plans from where `head` driven from `from` (entered at `entry` m/s) ends to the
+    /// goal, and times head and plan as one trajectory, so that the speed is continuous
+    /// where they meet; with the primary planner and then the fallback; the inflation
+    /// shrinks to fit a start that lies within it. The record's planning time is left
+    /// for the caller, who times the whole replan.
     fn plan_from(
         &self,
         world: &World,
-        from: Pose,
-        entry: f64,
+        (from, entry): (Pose, f64),
+        head: &[Motion],
         t: f64,
         reason: &'static str,
     ) -> Option<(Path, Replan)> {
-        let clearance = world.signed_distance(from.x, from.y) - world.distance_slack();
+        let start = head.iter().fold(from, |p, m| m.end(p));
+        let clearance = world.signed_distance(start.x, start.y) - world.distance_slack();
         let inflation = self.robot.inflation.min(clearance - 1e-3);
         if inflation < self.robot.footprint_radius + self.config.tight {
             return None;
@@ -414,26 +456,25 @@ impl Replanner {
             inflation,
             ..self.robot
         };
-        let problem = Problem::new(world, robot, from, self.goal).ok()?;
+        let problem = Problem::new(world, robot, start, self.goal).ok()?;
         let seed = self.seed ^ (self.report.replans.len() as u64 + 1).wrapping_mul(0x9e37_79b9);
         self.planning.iter().find_map(|&(algorithm, config)| {
             let plan = planning::plan(&problem, algorithm, &config, seed).ok()?;
             let path = match &config.profile {
-                Some(p) => trajectory::time_profiled_from(
-                    from,
-                    &plan.motions,
-                    &robot,
-                    config.sample_spacing,
-                    p,
-                    entry,
-                ),
+                Some(p) => {
+                    let motions: Vec<Motion> = head.iter().copied().chain(plan.motions).collect();
+                    let spacing = config.sample_spacing;
+                    trajectory::time_profiled_from(from, &motions, &robot, spacing, p, entry)
+                }
+                // An unprofiled path cannot carry the braking head.
+                None if !head.is_empty() => return None,
                 None => plan.path,
             };
             let replan = Replan {
                 t,
                 reason,
                 planner: algorithm.name(),
-                from: [from.x, from.y, from.theta],
+                from: [start.x, start.y, start.theta],
                 joined: entry > 0.0,
                 length: path.length(),
                 inflation,
@@ -512,6 +553,14 @@ impl Navigator for Replanner {
             (None, None, true) => "held by the monitor",
             (None, None, false) => return Decision::Keep,
         };
+        // A turn in place sweeps nothing, and a plan started under a spinning robot
+        // would begin at rest: the replan waits for the turn to end.
+        if blocked_since.is_none()
+            && s.command.v.abs() <= STANDING
+            && s.command.omega.abs() > SPINNING
+        {
+            return Decision::Keep;
+        }
         self.held_replanned |= held;
         // Holding for a way: a replan that found nothing is tried again after a while,
         // not at every scan.
@@ -533,39 +582,19 @@ impl Navigator for Replanner {
     }
 }
 
-/// The part of `path` between times `from` and `to`, retimed to start at 0.
-fn slice(path: &Path, from: f64, to: f64) -> Vec<PathSample> {
+/// The old path's motions between its times `from` and `to`: the stretch a replan
+/// keeps before joining its new plan.
+fn motions_between(path: &Path, from: f64, to: f64) -> Vec<Motion> {
     let first = path.reference_at(from);
-    let mut out = vec![PathSample {
-        t: 0.0,
-        pose: first.pose,
-        command: first.command,
-    }];
-    out.extend(
+    let mut cuts = vec![(from, first.command)];
+    cuts.extend(
         path.samples()
             .iter()
             .filter(|s| s.t > from + 1e-9 && s.t < to - 1e-9)
-            .map(|s| PathSample {
-                t: s.t - from,
-                ..*s
-            }),
+            .map(|s| (s.t, s.command)),
     );
-    let end = path.reference_at(to);
-    out.push(PathSample {
-        t: to - from,
-        pose: end.pose,
-        command: Command::ZERO,
-    });
-    out
-}
-
-/// `head` (its last sample the join) followed by `tail` (starting at the join).
-fn splice(head: &[PathSample], tail: &Path) -> Path {
-    let offset = head.last().map_or(0.0, |s| s.t);
-    let mut samples: Vec<PathSample> = head[..head.len() - 1].to_vec();
-    samples.extend(tail.samples().iter().map(|s| PathSample {
-        t: s.t + offset,
-        ..*s
-    }));
-    Path::new(samples).expect("a spliced path keeps time increasing")
+    cuts.push((to, Command::ZERO));
+    cuts.windows(2)
+        .map(|w| Motion::new(w[0].1, w[1].0 - w[0].0))
+        .collect()
 }

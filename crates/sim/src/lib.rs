@@ -246,6 +246,7 @@ impl SimConfig {
             for (field, value) in [
                 ("monitor_margin", m.stop_margin),
                 ("monitor_obstacle_speed", m.obstacle_speed),
+                ("monitor_moving_speed", m.moving_speed),
             ] {
                 if !(value.is_finite() && value >= 0.0) {
                     return Err(SimError::Negative { field, value });

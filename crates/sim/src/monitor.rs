@@ -12,6 +12,12 @@
 //!
 //! Points are kept in the odometry frame: between scans the robot's own motion, as its
 //! odometry tells it, moves them, as a real base's TF does.
+//!
+//! A point where the previous scan's beams saw free space belongs to something that moved,
+//! and so does the run of scan points touching it: a person. Such a point may be anywhere
+//! within `moving_speed` × (the scan's age + the time to stop) by the time the robot has
+//! stopped, so for it the footprint is grown by that much, and a person stepping in from
+//! the side is allowed for, not only one coming head-on.
 
 use geometry::World;
 use lidar::{Lidar, LidarConfig};
@@ -31,21 +37,26 @@ pub struct MonitorConfig {
     /// How fast a seen point may come towards the robot (m/s): people walking. The gap
     /// to each point is shortened by this speed over the scan's age and the time to stop.
     pub obstacle_speed: f64,
+    /// How fast a point seen moving may go, in any direction (m/s): people walking.
+    pub moving_speed: f64,
 }
 
 impl MonitorConfig {
     /// The TurtleBot3's LDS-01, a 5 cm margin, 2 s ahead, 0.5 m/s² of braking (half of
-    /// what the Waffle's wheels give, for slip), and points that may come at 0.25 m/s.
-    /// That allowance is a trade (`cargo run --release -p sim --example walker_episodes`,
-    /// 200 crossings at up to 0.5 m/s): with 0 the robot drove into 28 walkers and
-    /// reached every goal; with 0.5 into 3, but it stalled beside static obstacles its
-    /// held arc met and reached 148; with 0.25 into 4, and reached 198.
+    /// what the Waffle's wheels give, for slip), points that may come at 0.25 m/s, and
+    /// bodies seen moving that may go at 0.5 m/s, a brisk walk.
+    /// The 0.25 m/s is a trade (`cargo run --release -p sim --example walker_episodes`,
+    /// 200 crossings at up to 0.5 m/s, before moving bodies were told apart): with 0 the
+    /// robot drove into 28 walkers; with 0.5 into 3, but it stalled beside static
+    /// obstacles its held arc met and reached 148; with 0.25 into 4, and reached 198.
+    /// With moving bodies told apart it drives into none and reaches 198.
     pub const LDS_01: Self = Self {
         lidar: LidarConfig::LDS_01,
         stop_margin: 0.05,
         horizon: 2.0,
         deceleration: 0.5,
         obstacle_speed: 0.25,
+        moving_speed: 0.5,
     };
 }
 
@@ -54,6 +65,8 @@ impl MonitorConfig {
 pub struct MonitorReport {
     /// Times it stopped a moving robot.
     pub stops: usize,
+    /// Of those, the times a body seen moving (a person) was the reason.
+    pub stops_for_moving: usize,
     /// Control periods it slowed the robot down.
     pub slowed: usize,
     /// Where the last stop's nearest point was, in the true world.
@@ -67,6 +80,10 @@ pub(crate) struct Monitor {
     lidar: Lidar,
     /// The latest scan's points, in the odometry frame.
     points: Vec<[f64; 2]>,
+    /// Which of them were seen moving.
+    moving: Vec<bool>,
+    /// The odometry pose the latest scan was taken from.
+    scanned_from: Pose,
     next_scan: f64,
     /// The drive's reaction time: latency and lag (s).
     react: f64,
@@ -83,6 +100,15 @@ pub(crate) struct Monitor {
 /// The footprint is within this of a point: touching (m).
 const TOUCH: f64 = 1e-3;
 
+/// Neighbouring scan points closer than this belong to one body (m): a person's outline
+/// at 3.5 m is points 6 cm apart.
+const BODY_GAP: f64 = 0.15;
+
+/// How much farther than a point the previous scan must have seen for the point to be
+/// new, besides three standard deviations of range noise (m): the robot's own motion
+/// between scans as odometry has it, and the beams' spacing on a surface seen aslant.
+const SEEN_THROUGH: f64 = 0.08;
+
 impl Monitor {
     pub(crate) fn new(
         config: MonitorConfig,
@@ -93,6 +119,8 @@ impl Monitor {
             lidar: Lidar::new(config.lidar, seed)?,
             config,
             points: Vec::new(),
+            moving: Vec::new(),
+            scanned_from: Pose::new(0.0, 0.0, 0.0),
             next_scan: 0.0,
             react,
             stopped: false,
@@ -111,21 +139,89 @@ impl Monitor {
         }
         self.next_scan = t + 1.0 / self.config.lidar.rate_hz;
         let scan = self.lidar.scan(world, truth, t);
-        self.points.clear();
+        let mut points = Vec::with_capacity(scan.ranges.len());
+        let mut beams = Vec::with_capacity(scan.ranges.len());
         let c = scan.angle_increment;
         for (k, r) in scan.ranges.iter().enumerate() {
             if r.is_finite() {
                 // The same bearing from the odometry pose: the base knows no better.
                 let a = odom.theta + scan.angle_min + k as f64 * c;
                 let r = f64::from(*r);
-                self.points
-                    .push([odom.x + r * a.cos(), odom.y + r * a.sin()]);
+                points.push([odom.x + r * a.cos(), odom.y + r * a.sin()]);
+                beams.push(k);
             }
         }
+        self.moving = self.seen_moving(&points, &beams);
+        self.points = points;
+        self.scanned_from = odom;
         self.truth_of_odom = (truth, odom);
         self.scanned_at = t;
         self.last_scan = Some(scan);
         true
+    }
+
+    /// Which of the new points stand where the previous scan saw through, together with
+    /// the runs of neighbouring points that touch them: the bodies that moved.
+    fn seen_moving(&self, points: &[[f64; 2]], beams: &[usize]) -> Vec<bool> {
+        let Some(previous) = &self.last_scan else {
+            return vec![false; points.len()];
+        };
+        let mut moving: Vec<bool> = points
+            .iter()
+            .map(|p| self.seen_through(previous, *p))
+            .collect();
+        let n = points.len();
+        let count = self.config.lidar.beams;
+        // Neighbouring beams whose points are this close are one body.
+        let touching = |i: usize, j: usize| {
+            (beams[i] + 1) % count == beams[j]
+                && (points[i][0] - points[j][0]).hypot(points[i][1] - points[j][1]) < BODY_GAP
+        };
+        // Twice round each way, so a body across the first beam is joined too.
+        for step in 0..2 * n {
+            let (i, j) = (step % n, (step + 1) % n);
+            if moving[i] && touching(i, j) {
+                moving[j] = true;
+            }
+        }
+        for step in (0..2 * n).rev() {
+            let (i, j) = (step % n, (step + 1) % n);
+            if moving[j] && touching(i, j) {
+                moving[i] = true;
+            }
+        }
+        moving
+    }
+
+    /// Whether the previous scan's beams around `p`'s bearing all reached well beyond it:
+    /// the space was empty then. A beam lost or too near says nothing.
+    fn seen_through(&self, previous: &lidar::Scan, p: [f64; 2]) -> bool {
+        let lidar = &self.config.lidar;
+        let from = self.scanned_from;
+        let r = (p[0] - from.x).hypot(p[1] - from.y);
+        let sigma = lidar.noise_abs.max(lidar.noise_rel * r);
+        let margin = SEEN_THROUGH + 3.0 * sigma;
+        if r + margin >= lidar.range_max {
+            return false;
+        }
+        let bearing = (p[1] - from.y).atan2(p[0] - from.x) - from.theta - lidar.angle_min;
+        let turns = lidar.beams as f64 * lidar.angle_increment.abs();
+        let full = turns >= std::f64::consts::TAU - 1e-9;
+        let mut k = (bearing / lidar.angle_increment).round();
+        if full {
+            k = k.rem_euclid(lidar.beams as f64);
+        }
+        let k = k as i64;
+        let beams = lidar.beams as i64;
+        (k - 1..=k + 1).all(|j| {
+            let j = if full { j.rem_euclid(beams) } else { j };
+            let Some(range) = usize::try_from(j).ok().and_then(|j| previous.ranges.get(j)) else {
+                return false;
+            };
+            let range = f64::from(*range);
+            // +∞ is no return within range: empty up to the range's end.
+            range.is_finite() && range > r + margin || range == f64::INFINITY
+        })
     }
 
     /// The latest scan, if there has been one.
@@ -144,11 +240,26 @@ impl Monitor {
             return command;
         }
         let radius = robot.footprint_radius + self.config.stop_margin;
-        let (free, near) = self.free_distance(odom, command, radius);
-        let scale = (self.allowed_speed(free, t) / command.v.abs()).min(1.0);
+        let age = (t - self.scanned_at).max(0.0);
+        let (free, mut near) = self.free_distance(odom, command, radius, false);
+        let mut allowed = self.allowed_speed(free, age, self.config.obstacle_speed);
+        let mut for_moving = false;
+        if self.moving.contains(&true) {
+            // Stopping from the commanded speed takes longest, so the growth it gives
+            // covers every slower speed the monitor may allow.
+            let stop_time = age + self.react + command.v.abs() / self.config.deceleration;
+            let grown = radius + self.config.moving_speed * stop_time;
+            let (free, at) = self.free_distance(odom, command, grown, true);
+            let slower = self.allowed_speed(free, 0.0, 0.0);
+            if slower < allowed {
+                (allowed, near, for_moving) = (slower, at, true);
+            }
+        }
+        let scale = (allowed / command.v.abs()).min(1.0);
         if scale < 0.02 {
             if !self.stopped {
                 self.report.stops += 1;
+                self.report.stops_for_moving += usize::from(for_moving);
                 self.report.last_stop_near = near.map(|p| self.to_truth(p));
             }
             self.stopped = true;
@@ -162,18 +273,13 @@ impl Monitor {
     }
 
     /// The largest speed from which the robot stops within `free` metres, a point meanwhile
-    /// coming at `obstacle_speed` since the scan: `v·t_r + v²/2a + u·(age + t_r + v/a) ≤
-    /// free`, a quadratic in v.
-    fn allowed_speed(&self, free: f64, t: f64) -> f64 {
+    /// coming at `coming` m/s since the scan `age` seconds ago: `v·t_r + v²/2a + u·(age +
+    /// t_r + v/a) ≤ free`, a quadratic in v.
+    fn allowed_speed(&self, free: f64, age: f64, coming: f64) -> f64 {
         if free.is_infinite() {
             return f64::INFINITY;
         }
-        let (a, u, tr) = (
-            self.config.deceleration,
-            self.config.obstacle_speed,
-            self.react,
-        );
-        let age = (t - self.scanned_at).max(0.0);
+        let (a, u, tr) = (self.config.deceleration, coming, self.react);
         // v²/(2a) + v (t_r + u/a) − (free − u (age + t_r)) ≤ 0.
         let room = free - u * (age + tr);
         if room <= 0.0 {
@@ -184,15 +290,25 @@ impl Monitor {
     }
 
     /// How far the robot can drive on `command`'s curve before the disk of `radius`
-    /// touches a point (∞ beyond the horizon), and the point it would touch.
-    fn free_distance(&self, odom: Pose, command: Command, radius: f64) -> (f64, Option<[f64; 2]>) {
+    /// touches a point (only those seen moving, if `moving`; ∞ beyond the horizon), and
+    /// the point it would touch.
+    fn free_distance(
+        &self,
+        odom: Pose,
+        command: Command,
+        radius: f64,
+        moving: bool,
+    ) -> (f64, Option<[f64; 2]>) {
         let speed = command.v.abs();
         let reach = speed * self.config.horizon;
         let near: Vec<[f64; 2]> = self
             .points
             .iter()
-            .copied()
-            .filter(|p| (p[0] - odom.x).hypot(p[1] - odom.y) <= reach + radius)
+            .zip(&self.moving)
+            .filter(|(p, m)| {
+                (!moving || **m) && (p[0] - odom.x).hypot(p[1] - odom.y) <= reach + radius
+            })
+            .map(|(p, _)| *p)
             .collect();
         let ahead = command.v.signum();
         // A point the disk already touches but is moving away from (a wall behind a
@@ -226,5 +342,39 @@ impl Monitor {
         let (dx, dy) = (p[0] - odom.x, p[1] - odom.y);
         let (s, c) = (truth.theta - odom.theta).sin_cos();
         [truth.x + c * dx - s * dy, truth.y + s * dx + c * dy]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use geometry::Walker;
+
+    #[test]
+    fn walls_seen_again_stand_still_and_a_person_stepping_in_moves() {
+        let world = geometry::layouts::seed1();
+        let mut m = Monitor::new(MonitorConfig::LDS_01, 0.1, 1).unwrap();
+        let (a, b) = (Pose::new(1.0, 1.0, 0.3), Pose::new(1.05, 1.02, 0.33));
+        assert!(m.sense(&world, a, a, 0.0));
+        assert!(m.sense(&world, b, b, 0.2));
+        assert!(!m.points.is_empty());
+        assert!(!m.moving.contains(&true), "a static room seen twice moved");
+        let at = [2.0, 1.4];
+        assert!(world.clearance(at[0], at[1], 0.3) > 0.0);
+        let person = Walker::new(0.25, 0.0, vec![at]).unwrap();
+        let with = world.clone().with_walkers(vec![person]);
+        assert!(m.sense(&with, b, b, 0.4));
+        let moved: Vec<[f64; 2]> = m
+            .points
+            .iter()
+            .zip(&m.moving)
+            .filter(|(_, moving)| **moving)
+            .map(|(p, _)| *p)
+            .collect();
+        assert!(moved.len() >= 5, "only {} points moved", moved.len());
+        for p in moved {
+            let d = (p[0] - at[0]).hypot(p[1] - at[1]);
+            assert!(d < 0.25 + 0.05, "a point {d} m from the person moved");
+        }
     }
 }

@@ -76,8 +76,7 @@ fn with_nothing_hidden_the_monitor_lets_the_run_be() {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(16))]
     /// People standing on or beside the path, wherever it goes: with the monitor the robot
-    /// never touches one. (Walking people are not guaranteed: the monitor allows for
-    /// points coming head-on at 0.25 m/s, not for one stepping in from the side.)
+    /// never touches one.
     #[test]
     fn the_robot_never_drives_into_a_standing_person(
         along in 0.15f64..0.85, side in -0.3f64..0.3, dynamic in any::<bool>(), seed in 1u64..50,
@@ -99,6 +98,35 @@ proptest! {
         let w = run.summary.walkers.unwrap();
         prop_assert_eq!(w.hit_while_moving + w.hit_while_stopped, 0, "touched; min gap {}", w.min_clearance);
         prop_assert!(w.min_clearance > 0.0);
+        prop_assert!(!run.summary.collided);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+    /// A person crossing the path at up to 0.5 m/s, at any place and angle: the robot
+    /// never drives into them. They may walk into a robot that has stopped for them,
+    /// which is theirs to avoid.
+    #[test]
+    fn the_robot_never_drives_into_a_walking_person(
+        along in 0.2f64..0.8, angle in -0.6f64..0.6, reach in 1.0f64..3.0, speed in 0.1f64..0.5,
+        seed1 in any::<bool>(), dynamic in any::<bool>(), seed in 1u64..50,
+    ) {
+        let known = if seed1 { geometry::layouts::seed1() } else { geometry::layouts::seed2() };
+        let (start, goal) = (Pose::new(1.0, 1.0, 0.0), Pose::new(9.0, 9.0, 0.0));
+        let problem = Problem::new(&known, ROBOT, start, goal).unwrap();
+        let plan = planning::plan(&problem, Algorithm::Rrt, &Config::for_algorithm(&ROBOT, Algorithm::Rrt), seed).unwrap();
+        let s = plan.path.samples();
+        let p = s[((s.len() - 1) as f64 * along) as usize].pose;
+        let across = p.theta + std::f64::consts::FRAC_PI_2 + angle;
+        let person = geometry::Walker::across([p.x, p.y], across, reach, 0.25, speed).unwrap();
+        let truth = known.clone().with_walkers(vec![person]);
+        let mut config = if dynamic { SimConfig::DYNAMIC } else { SimConfig::KINEMATIC };
+        config.monitor = Some(MonitorConfig::LDS_01);
+        let tracker = planning::tracker_for(Algorithm::Rrt);
+        let run = simulate(&truth, &ROBOT, &plan.path, goal, &tracker, &config, seed);
+        let w = run.summary.walkers.unwrap();
+        prop_assert_eq!(w.hit_while_moving, 0, "drove into the walker; min gap {}", w.min_clearance);
         prop_assert!(!run.summary.collided);
     }
 }
