@@ -112,7 +112,10 @@ fn with_hidden_cylinder(dir: &Dir) -> std::path::PathBuf {
 fn navigating_the_robot_replans_around_what_the_map_does_not_show() {
     let dir = Dir::new();
     let s = with_hidden_cylinder(&dir);
-    let r = diffbot(&dir, &[&"run", &s, &"--out", &"a", &"--navigate"]);
+    let r = diffbot(
+        &dir,
+        &[&"run", &s, &"--out", &"a", &"--navigate", &"--scans"],
+    );
     assert_code!(r, 0);
     assert!(r.stdout.contains("replans"), "{}", r.stdout);
     let sum = json(&dir, "a/seed-1.summary.json");
@@ -138,13 +141,99 @@ fn navigating_the_robot_replans_around_what_the_map_does_not_show() {
     let replanned = track.lines().filter(|l| l.contains(",replan,")).count();
     assert_eq!(replanned, replans.len());
     assert!(dir.path("a/seed-1.4-trajectory.svg").exists());
+    check_scans(
+        &std::fs::read_to_string(dir.path("a/seed-1.scans.csv")).unwrap(),
+        &sum,
+    );
     // The same inputs and seed give the same bytes.
-    let again = diffbot(&dir, &[&"run", &s, &"--out", &"b", &"--navigate"]);
+    let again = diffbot(
+        &dir,
+        &[&"run", &s, &"--out", &"b", &"--navigate", &"--scans"],
+    );
     assert_code!(again, 0);
-    for f in ["track.csv", "summary.json"] {
+    for f in ["track.csv", "summary.json", "scans.csv"] {
         let read = |d: &str| std::fs::read(dir.path(&format!("{d}/seed-1.{f}"))).unwrap();
         assert_eq!(read("a"), read("b"), "{f}");
     }
+}
+
+/// The scans file: the LDS-01's 360 ranges 5 times a second over the run, REP 117's
+/// values as numpy reads them, and the hidden cylinder among the returns.
+fn check_scans(text: &str, summary: &serde_json::Value) {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        header[..6],
+        ["t", "x", "y", "theta", "angle_min", "angle_increment"]
+    );
+    assert_eq!(header.len(), 6 + 360);
+    assert_eq!(header[6 + 359], "range_359");
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|f| f.parse().unwrap()).collect())
+        .collect();
+    let duration = summary["duration"].as_f64().unwrap();
+    assert!(
+        (rows.len() as f64 - duration * 5.0).abs() <= 2.0,
+        "{} scans in {duration} s",
+        rows.len()
+    );
+    for (k, r) in rows.iter().enumerate() {
+        assert_eq!(r.len(), 6 + 360);
+        assert!(
+            (r[0] - k as f64 * 0.2).abs() < 0.026,
+            "scan {k} at {}",
+            r[0]
+        );
+    }
+    // Some beam met the cylinder at (3.7, 5.0), radius 0.3.
+    let hit = rows.iter().any(|r| {
+        r[6..].iter().enumerate().any(|(k, range)| {
+            let a = r[3] + r[4] + k as f64 * r[5];
+            let (x, y) = (r[1] + range * a.cos(), r[2] + range * a.sin());
+            range.is_finite() && ((x - 3.7).hypot(y - 5.0) - 0.3).abs() < 0.05
+        })
+    });
+    assert!(hit, "no scan saw the hidden cylinder");
+}
+
+#[test]
+fn scans_need_a_lidar_and_track_navigates_too() {
+    let dir = Dir::new();
+    let s = with_hidden_cylinder(&dir);
+    let r = diffbot(&dir, &[&"run", &s, &"--out", &"o", &"--scans"]);
+    assert_code!(r, 2);
+    assert!(
+        r.stderr.contains("--scans") && r.stderr.contains("no lidar"),
+        "{}",
+        r.stderr
+    );
+    assert!(!dir.path("o").exists());
+    // Planning does not drive: it takes no --navigate.
+    let r = diffbot(&dir, &[&"plan", &s, &"-o", &"p.csv", &"--navigate"]);
+    assert_code!(r, 2);
+    assert!(!dir.path("p.csv").exists());
+    let r = diffbot(&dir, &[&"plan", &s, &"-o", &"p.csv"]);
+    assert_code!(r, 0);
+    let args: [&dyn AsRef<std::ffi::OsStr>; 10] = [
+        &"track",
+        &s,
+        &"p.csv",
+        &"-o",
+        &"t.csv",
+        &"--summary",
+        &"s.json",
+        &"--navigate",
+        &"--scans",
+        &"scans.csv",
+    ];
+    let r = diffbot(&dir, &args);
+    assert_code!(r, 0);
+    let sum = json(&dir, "s.json");
+    assert!(!sum["navigation"]["replans"].as_array().unwrap().is_empty());
+    check_scans(
+        &std::fs::read_to_string(dir.path("scans.csv")).unwrap(),
+        &sum,
+    );
 }
 
 #[test]

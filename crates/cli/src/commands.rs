@@ -104,10 +104,38 @@ pub struct PlannerFlags {
     /// `[planner] time_limit`, else 60); exit 1 when it runs out.
     #[arg(long, value_parser = crate::parse_time_limit)]
     pub time_limit: Option<f64>,
+}
+
+/// The driving flags of `track` and `run`.
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct DriveFlags {
     /// Navigate: sense with the lidar, keep a local obstacle layer, replan when the path
     /// is blocked, back up when stuck (the scenario's `[navigation]`, else its defaults).
     #[arg(long)]
     pub navigate: bool,
+}
+
+impl DriveFlags {
+    /// `s` with the flags applied.
+    fn apply(&self, s: Scenario) -> Scenario {
+        if self.navigate {
+            s.with_navigation()
+        } else {
+            s
+        }
+    }
+}
+
+/// The scans of a run that has a lidar (a monitor, or navigation), else the error that
+/// `--scans` asks for what is not there.
+fn check_scans_wanted(s: &Scenario) -> anyhow::Result<()> {
+    if s.sim.monitor.is_none() && s.navigation.is_none() {
+        anyhow::bail!(
+            "--scans: {} has no lidar to record; set [sim] monitor = true or pass --navigate",
+            crate::shown(&s.name)
+        );
+    }
+    Ok(())
 }
 
 impl PlannerFlags {
@@ -118,9 +146,6 @@ impl PlannerFlags {
         }
         if let Some(t) = self.time_limit {
             s = s.with_time_limit(t);
-        }
-        if self.navigate {
-            s = s.with_navigation();
         }
         s
     }
@@ -226,8 +251,13 @@ pub struct Driven {
 /// scenario asks for it.
 pub fn drive(s: &Scenario, path: &model::Path, seed: u64) -> Driven {
     let Some(nav) = s.navigation else {
+        // A monitor's scans are kept for --scans.
+        let config = sim::SimConfig {
+            record_scans: s.sim.monitor.is_some(),
+            ..s.sim
+        };
         return Driven {
-            run: sim::simulate(&s.truth, &s.robot, path, s.goal, &s.tracker, &s.sim, seed),
+            run: sim::simulate(&s.truth, &s.robot, path, s.goal, &s.tracker, &config, seed),
             navigation: None,
         };
     };
@@ -287,6 +317,7 @@ fn simulate_into(
     outputs: &mut Outputs,
     track: &FsPath,
     summary: &FsPath,
+    scans: Option<&FsPath>,
 ) -> anyhow::Result<(ExitCode, String, Driven)> {
     let rows = (path.duration() + s.sim.posture_timeout) * s.sim.rate_hz;
     if rows > MAX_ROWS {
@@ -314,9 +345,15 @@ fn simulate_into(
     let csv = run.to_csv();
     outputs.put(track, csv.as_bytes())?;
     outputs.put(summary, json.as_bytes())?;
+    if let Some(file) = scans {
+        outputs.put(file, run.scans_csv().as_bytes())?;
+    }
     let r = &run.summary;
     // Standard output may be one of the files.
-    let to_stdout = [track, summary].iter().any(|p| p.as_os_str() == "-");
+    let to_stdout = [Some(track), Some(summary), scans]
+        .iter()
+        .flatten()
+        .any(|p| p.as_os_str() == "-");
     let say = |line: String| {
         if to_stdout {
             eprintln!("{line}");
@@ -380,12 +417,19 @@ pub fn track(
     summary: &FsPath,
     seed: Option<u64>,
     backend: Option<sim::Backend>,
+    (drive, scans): (DriveFlags, Option<&FsPath>),
 ) -> anyhow::Result<ExitCode> {
-    let s = load_with(file, backend)?;
+    let s = drive.apply(load_with(file, backend)?);
+    if scans.is_some() {
+        check_scans_wanted(&s)?;
+    }
     let mut outputs = Outputs::new();
     outputs.inputs(&[file, path_file])?;
     outputs.declare(output)?;
     outputs.declare(summary)?;
+    if let Some(f) = scans {
+        outputs.declare(f)?;
+    }
     let path = read_path(path_file, &s)?;
     // A path that enters the inflated obstacles is not a path for this scenario: it was
     // planned for another room, or by something that does not keep the margin.
@@ -398,7 +442,7 @@ pub fn track(
         );
     }
     let seed = seed.unwrap_or(s.seed);
-    let (code, _, _) = simulate_into(&s, &path, seed, &mut outputs, output, summary)?;
+    let (code, _, _) = simulate_into(&s, &path, seed, &mut outputs, output, summary, scans)?;
     outputs.commit()?;
     Ok(code)
 }
@@ -422,9 +466,12 @@ pub fn run(
     out: &FsPath,
     seed: Option<u64>,
     backend: Option<sim::Backend>,
-    flags: PlannerFlags,
+    (flags, drive, scans): (PlannerFlags, DriveFlags, bool),
 ) -> anyhow::Result<ExitCode> {
-    let s = flags.apply(load_with(file, backend)?);
+    let s = drive.apply(flags.apply(load_with(file, backend)?));
+    if scans {
+        check_scans_wanted(&s)?;
+    }
     let folder = OutputFolder::create(out)?;
     let stem = file_stem(&s.name);
     let at = |ext: &str| -> PathBuf { out.join(format!("{stem}.{ext}")) };
@@ -438,6 +485,10 @@ pub fn run(
         "summary.json",
     ] {
         outputs.declare(&at(ext))?;
+    }
+    let scans_file = scans.then(|| at("scans.csv"));
+    if let Some(f) = &scans_file {
+        outputs.declare(f)?;
     }
     let seed = seed.unwrap_or(s.seed);
     let (planned, elapsed) = match plan_scenario(file, &s, seed)? {
@@ -464,6 +515,7 @@ pub fn run(
         &mut outputs,
         &at("track.csv"),
         &at("summary.json"),
+        scans_file.as_deref(),
     )?;
     let data = RunData {
         path: Some(planned.path),

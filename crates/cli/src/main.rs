@@ -68,6 +68,12 @@ enum Command {
         /// Simulator backend, overriding the scenario's `[sim] backend`.
         #[arg(long, value_enum)]
         sim: Option<SimBackend>,
+        #[command(flatten)]
+        drive: commands::DriveFlags,
+        /// Also write the lidar's scans to this CSV file (needs a lidar: `[sim] monitor
+        /// = true` or --navigate).
+        #[arg(long, value_name = "FILE")]
+        scans: Option<PathBuf>,
     },
     /// Benchmark planners over scenarios and seeds (in parallel): runs CSV, table, OMPL logs.
     Bench {
@@ -140,6 +146,12 @@ enum Command {
         sim: Option<SimBackend>,
         #[command(flatten)]
         planner: commands::PlannerFlags,
+        #[command(flatten)]
+        drive: commands::DriveFlags,
+        /// Also write the lidar's scans as NAME.scans.csv (needs a lidar: `[sim] monitor =
+        /// true` or --navigate).
+        #[arg(long)]
+        scans: bool,
     },
 }
 
@@ -255,6 +267,8 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             summary,
             seed,
             sim,
+            drive,
+            scans,
         } => commands::track(
             &scenario,
             &path,
@@ -262,6 +276,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             &summary,
             seed,
             sim.map(Into::into),
+            (drive, scans.as_deref()),
         ),
         Command::Plot { scenario, dir } => commands::plot(&scenario, &dir),
         Command::Compare {
@@ -299,6 +314,14 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             seed,
             sim,
             planner,
-        } => commands::run(&scenario, &out, seed, sim.map(Into::into), planner),
+            drive,
+            scans,
+        } => commands::run(
+            &scenario,
+            &out,
+            seed,
+            sim.map(Into::into),
+            (planner, drive, scans),
+        ),
     }
 }

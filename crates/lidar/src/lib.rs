@@ -158,6 +158,32 @@ impl Scan {
     }
 }
 
+/// Scans as CSV, one row per scan: `t,x,y,theta,angle_min,angle_increment` (s, m, m,
+/// rad, rad, rad; the true pose the scan was taken from) then `range_0…range_{n−1}` (m),
+/// with REP 117's `-inf` (too near), `inf` (no return) and `NaN` (dropped) as pandas and
+/// numpy read them. Every scan must have `beams` ranges; the header names that many.
+pub fn to_csv(scans: &[Scan], beams: usize) -> String {
+    use std::fmt::Write;
+    let mut out = String::from("t,x,y,theta,angle_min,angle_increment");
+    for k in 0..beams {
+        let _ = write!(out, ",range_{k}");
+    }
+    out.push('\n');
+    for s in scans {
+        let _ = write!(
+            out,
+            "{},{},{},{},{},{}",
+            s.time, s.pose.x, s.pose.y, s.pose.theta, s.angle_min, s.angle_increment
+        );
+        for r in &s.ranges {
+            // Rust writes -inf, inf and NaN, as numpy parses them.
+            let _ = write!(out, ",{r}");
+        }
+        out.push('\n');
+    }
+    out
+}
+
 /// A lidar with its own seeded noise.
 #[derive(Debug, Clone)]
 pub struct Lidar {
@@ -251,6 +277,50 @@ mod tests {
             dropout: 0.0,
             ..LidarConfig::LDS_01
         }
+    }
+
+    #[test]
+    fn scans_round_trip_through_csv_with_rep_117_values() {
+        let world = World::new(
+            20.0,
+            2.0,
+            vec![Obstacle::cylinder([1.1, 1.0], 0.05).unwrap()],
+        )
+        .unwrap();
+        let mut l = Lidar::new(
+            LidarConfig {
+                dropout: 0.3,
+                ..LidarConfig::LDS_01
+            },
+            5,
+        )
+        .unwrap();
+        let scans = vec![
+            l.scan(&world, Pose::new(1.0, 1.0, 0.0), 0.0),
+            l.scan(&world, Pose::new(1.5, 1.0, 0.1), 0.2),
+        ];
+        let csv = to_csv(&scans, 360);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 3);
+        assert_eq!(lines[0].split(',').count(), 6 + 360);
+        for (line, scan) in lines[1..].iter().zip(&scans) {
+            let fields: Vec<&str> = line.split(',').collect();
+            assert_eq!(fields[0].parse::<f64>().unwrap(), scan.time);
+            assert_eq!(fields[3].parse::<f64>().unwrap(), scan.pose.theta);
+            for (text, r) in fields[6..].iter().zip(&scan.ranges) {
+                let back: f32 = text.parse().unwrap();
+                assert!(back == *r || back.is_nan() && r.is_nan(), "{text} for {r}");
+            }
+        }
+        let kinds = |f: fn(&f32) -> bool| {
+            scans
+                .iter()
+                .flat_map(|s| &s.ranges)
+                .filter(|r| f(r))
+                .count()
+        };
+        assert!(kinds(|r| r.is_nan()) > 0 && kinds(|r| *r == f32::INFINITY) > 0);
+        assert!(kinds(|r| *r == f32::NEG_INFINITY) > 0);
     }
 
     #[test]

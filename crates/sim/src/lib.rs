@@ -969,6 +969,12 @@ fn summarize(
 }
 
 impl Run {
+    /// The recorded scans as CSV ([`lidar::to_csv`]), one row per scan.
+    pub fn scans_csv(&self) -> String {
+        let beams = self.scans.first().map_or(0, |s| s.ranges.len());
+        lidar::to_csv(&self.scans, beams)
+    }
+
     /// The track log (SPEC §7): [`TRACK_HEADER`], then one line per row, numbers in
     /// shortest round-trip form. Under a collision monitor, [`MONITOR_COLUMNS`] follow:
     /// what the robot was doing and how the monitor scaled the command.
