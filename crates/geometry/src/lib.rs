@@ -362,8 +362,11 @@ pub struct World {
     obstacles: Vec<Obstacle>,
     map: Option<Arc<GridObstacles>>,
     /// A map's connectivity labels per radius, computed on first use (clones share them:
-    /// they share the map and the shapes too).
+    /// they share the map and the shapes too), carving the first `labelled` obstacles.
     components: Arc<std::sync::Mutex<ComponentCache>>,
+    /// How many of the obstacles, from the first, the labels carve: worlds with more
+    /// obstacles added share the labels of the one they grew from.
+    labelled: usize,
     /// People walking by: in the world, out of every static query.
     walkers: Vec<Walker>,
 }
@@ -404,6 +407,7 @@ impl World {
             origin: [0.0, 0.0],
             width,
             height,
+            labelled: obstacles.len(),
             obstacles,
             map: None,
             components: Arc::default(),
@@ -418,6 +422,7 @@ impl World {
             origin: g.origin(),
             width: g.cols() as f64 * g.resolution(),
             height: g.rows() as f64 * g.resolution(),
+            labelled: obstacles.len(),
             obstacles,
             map: Some(Arc::new(map)),
             components: Arc::default(),
@@ -429,27 +434,23 @@ impl World {
     /// whose truth holds more (the map is shared, not copied).
     pub fn with_obstacles(&self, obstacles: Vec<Obstacle>) -> Self {
         Self {
+            labelled: obstacles.len(),
             obstacles,
             components: Arc::default(),
             ..self.clone()
         }
     }
 
-    /// The same world with `extra` obstacles added, keeping the connectivity labels
-    /// already computed: labels of fewer obstacles are still a superset of C_free, so
-    /// they still never refuse a solvable problem, and a navigator adding what its sensors
-    /// saw does not pay for a new labelling of the whole map at every replan.
+    /// The same world with `extra` obstacles added, sharing its connectivity labels,
+    /// those computed and those to come, which leave the extra obstacles out: labels of
+    /// fewer obstacles are still a superset of C_free, so they still never refuse a
+    /// solvable problem, and a navigator adding what its sensors saw pays for a labelling
+    /// of the whole map once per radius, not at every replan.
     pub fn with_more_obstacles(&self, extra: impl IntoIterator<Item = Obstacle>) -> Self {
         let mut obstacles = self.obstacles.clone();
         obstacles.extend(extra);
-        let cache = self
-            .components
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .clone();
         Self {
             obstacles,
-            components: Arc::new(std::sync::Mutex::new(cache)),
             ..self.clone()
         }
     }
@@ -517,7 +518,7 @@ impl World {
         let g = map.grid();
         let (s, [ox, oy]) = (g.resolution(), g.origin());
         let half = s * std::f64::consts::FRAC_1_SQRT_2;
-        for o in &self.obstacles {
+        for o in &self.obstacles[..self.labelled] {
             let outline = o.outline(radius, 32);
             let (lo, hi) = outline.iter().fold(
                 ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),

@@ -170,6 +170,8 @@ pub struct Replan {
     pub from: [f64; 3],
     /// Joined ahead on the old path while driving (else planned from the robot).
     pub joined: bool,
+    /// Rejoins the old path past what blocked it (else it goes to the goal).
+    pub rejoined: bool,
     /// The new path's length (m).
     pub length: f64,
     /// The inflation it was planned with (m): smaller than the robot's when it started
@@ -253,6 +255,15 @@ const RETRY: f64 = 1.0;
 /// The robot is this close to the reference (m): on the path, so a new path may be joined
 /// ahead on it.
 const ON_PATH: f64 = 0.1;
+
+/// A start within the inflation is planned with it shrunk to a multiple of this (m).
+const INFLATION_STEP: f64 = 0.01;
+
+/// Replans detour back to the old path only when the goal is farther than this (m).
+const DETOUR_BEYOND: f64 = 8.0;
+
+/// A detour rejoins the old path this far past the end of what blocks it (m).
+const REJOIN_PAST: f64 = 1.0;
 
 /// A robot turning in place faster than this is spinning (rad/s).
 const SPINNING: f64 = 0.2;
@@ -375,8 +386,10 @@ impl Replanner {
         Some(path)
     }
 
-    /// A new path in `world`: joined `lead` ahead on the old one while driving and the
-    /// stretch to there is free in `checked`, else from the robot.
+    /// A new path in `world`: from the best start that works ([`Replanner::starts`]),
+    /// to where the old path is free again past what blocks it if the goal is far and a
+    /// plan gets there (a detour: a short search, not one across the whole map), else to
+    /// the goal.
     fn replan_in(
         &self,
         world: &World,
@@ -384,26 +397,43 @@ impl Replanner {
         s: &Sensing<'_>,
         reason: &'static str,
     ) -> Option<(Path, Replan)> {
+        // Near the goal a whole plan is as cheap, and free to find the best way round.
+        let far = s.odometry.distance(&self.goal) > DETOUR_BEYOND;
+        let rejoin = far
+            .then(|| self.rejoin(world, s.path, s.path_time))
+            .flatten();
+        self.starts(checked, s).iter().find_map(|start| {
+            rejoin
+                .as_ref()
+                .and_then(|r| self.plan_from(world, start, Some(r), s.t, reason))
+                .or_else(|| self.plan_from(world, start, None, s.t, reason))
+        })
+    }
+
+    /// Where a new path may start, best first. Driving along the path: `lead` ahead on
+    /// it, keeping the stretch to there, when that stretch is free in `checked`. Still
+    /// driving: where the robot stops braking along the arc it is on (a trajectory that
+    /// started at rest under a coasting robot would leave it ahead of its reference).
+    /// Last, the robot itself, at rest.
+    fn starts(&self, checked: &World, s: &Sensing<'_>) -> Vec<Start> {
+        let mut starts = Vec::new();
         // Driving on along the path, near its reference (not backing off from it).
-        let on_path = s.path.reference_at(s.path_time).pose.distance(&s.odometry) < ON_PATH;
+        let now = s.path.reference_at(s.path_time);
+        let on_path = now.pose.distance(&s.odometry) < ON_PATH;
         let moving = s.command.v > STANDING && !s.monitor_stopped && on_path;
         let join = s.path_time + self.config.lead;
         if moving && join < s.path.duration() {
             let free_to_join = checked
                 .path_contact(s.path, s.path_time, self.path_inflation)
                 .is_none_or(|(tb, _, _)| tb > join + 0.5);
-            let now = s.path.reference_at(s.path_time);
-            let head = motions_between(s.path, s.path_time, join);
-            if free_to_join
-                && let Some(found) =
-                    self.plan_from(world, (now.pose, now.command.v.abs()), &head, s.t, reason)
-            {
-                return Some(found);
+            if free_to_join {
+                starts.push(Start {
+                    from: now.pose,
+                    entry: now.command.v.abs(),
+                    head: motions_between(s.path, s.path_time, join),
+                });
             }
         }
-        // From the robot. One still driving brakes along the arc it is on, and the new
-        // plan starts where it would stop: a trajectory that started at rest under a
-        // coasting robot (for a turn in place, say) would leave it ahead of its reference.
         let speed = if s.monitor_stopped {
             0.0
         } else {
@@ -418,14 +448,51 @@ impl Replanner {
                 stopping / speed,
             );
             let radius = self.path_inflation.min(self.robot.inflation);
-            if checked.motions_free(s.odometry, &[head], radius).is_some()
-                && let Some(found) =
-                    self.plan_from(world, (s.odometry, speed), &[head], s.t, reason)
-            {
-                return Some(found);
+            if checked.motions_free(s.odometry, &[head], radius).is_some() {
+                starts.push(Start {
+                    from: s.odometry,
+                    entry: speed,
+                    head: vec![head],
+                });
             }
         }
-        self.plan_from(world, (s.odometry, 0.0), &[], s.t, reason)
+        starts.push(Start {
+            from: s.odometry,
+            entry: 0.0,
+            head: Vec::new(),
+        });
+        starts
+    }
+
+    /// Where the old path, followed from its time `from`, is free in `world` again for
+    /// good: [`REJOIN_PAST`] beyond the end of its last blocked segment, with the rest
+    /// of it. `None` when nothing on it is blocked, or that point is too near its end.
+    fn rejoin(&self, world: &World, path: &Path, from: f64) -> Option<Rejoin> {
+        let samples = path.samples();
+        let first = path.reference_at(from).segment;
+        let radius = self.robot.inflation;
+        let last_blocked = (first..samples.len().saturating_sub(1)).rev().find(|&k| {
+            let (a, b) = (&samples[k], &samples[k + 1]);
+            world
+                .first_contact(a.pose, a.command, b.t - a.t, radius)
+                .is_some()
+        })?;
+        let mut along = 0.0;
+        for k in last_blocked + 1..samples.len().saturating_sub(1) {
+            if along >= REJOIN_PAST {
+                // Each sample's command drives it to the next.
+                let rest = samples[k..]
+                    .windows(2)
+                    .map(|w| Motion::new(w[0].command, w[1].t - w[0].t))
+                    .collect();
+                return Some(Rejoin {
+                    pose: samples[k].pose,
+                    rest,
+                });
+            }
+            along += samples[k].pose.distance(&samples[k + 1].pose);
+        }
+        None
     }
 
     /// The primary planner's time profile, if its paths are profiled.
@@ -433,49 +500,64 @@ impl Replanner {
         self.planning.first().and_then(|(_, c)| c.profile)
     }
 
-    /// Plans from where `head` driven from `from` (entered at `entry` m/s) ends to the
-    /// goal, and times head and plan as one trajectory, so that the speed is continuous
-    /// where they meet; with the primary planner and then the fallback; the inflation
-    /// shrinks to fit a start that lies within it. The record's planning time is left
-    /// for the caller, who times the whole replan.
+    /// Plans from where `start`'s head ends to `rejoin`'s point (then its rest of the old
+    /// path) or to the goal, and times head, plan and rest as one trajectory, so that the
+    /// speed is continuous where they meet; with the primary planner and then the
+    /// fallback; the inflation shrinks to fit a start that lies within it. The record's
+    /// planning time is left for the caller, who times the whole replan.
     fn plan_from(
         &self,
         world: &World,
-        (from, entry): (Pose, f64),
-        head: &[Motion],
+        start: &Start,
+        rejoin: Option<&Rejoin>,
         t: f64,
         reason: &'static str,
     ) -> Option<(Path, Replan)> {
-        let start = head.iter().fold(from, |p, m| m.end(p));
-        let clearance = world.signed_distance(start.x, start.y) - world.distance_slack();
-        let inflation = self.robot.inflation.min(clearance - 1e-3);
-        if inflation < self.robot.footprint_radius + self.config.tight {
+        let head = &start.head;
+        let begin = head.iter().fold(start.from, |p, m| m.end(p));
+        let clearance = world.signed_distance(begin.x, begin.y) - world.distance_slack();
+        let fits = clearance - 1e-3;
+        let least = self.robot.footprint_radius + self.config.tight;
+        if fits.min(self.robot.inflation) < least {
             return None;
         }
+        // Shrunk to whole centimetres (or the least allowed): each radius costs a
+        // labelling of the map's connectivity, kept for the next replan at it.
+        let step = (fits / INFLATION_STEP).floor() * INFLATION_STEP;
+        let inflation = self.robot.inflation.min(step.max(least));
         let robot = Robot {
             inflation,
             ..self.robot
         };
-        let problem = Problem::new(world, robot, start, self.goal).ok()?;
+        let target = rejoin.map_or(self.goal, |r| r.pose);
+        let rest = rejoin.map_or(&[][..], |r| &r.rest[..]);
+        let problem = Problem::new(world, robot, begin, target).ok()?;
         let seed = self.seed ^ (self.report.replans.len() as u64 + 1).wrapping_mul(0x9e37_79b9);
         self.planning.iter().find_map(|&(algorithm, config)| {
             let plan = planning::plan(&problem, algorithm, &config, seed).ok()?;
             let path = match &config.profile {
                 Some(p) => {
-                    let motions: Vec<Motion> = head.iter().copied().chain(plan.motions).collect();
+                    let motions: Vec<Motion> = head
+                        .iter()
+                        .chain(&plan.motions)
+                        .chain(rest)
+                        .copied()
+                        .collect();
                     let spacing = config.sample_spacing;
+                    let (from, entry) = (start.from, start.entry);
                     trajectory::time_profiled_from(from, &motions, &robot, spacing, p, entry)
                 }
-                // An unprofiled path cannot carry the braking head.
-                None if !head.is_empty() => return None,
+                // An unprofiled path cannot carry a head or a rest.
+                None if !head.is_empty() || !rest.is_empty() => return None,
                 None => plan.path,
             };
             let replan = Replan {
                 t,
                 reason,
                 planner: algorithm.name(),
-                from: [start.x, start.y, start.theta],
-                joined: entry > 0.0,
+                from: [begin.x, begin.y, begin.theta],
+                joined: start.entry > 0.0,
+                rejoined: rejoin.is_some(),
                 length: path.length(),
                 inflation,
                 iterations: plan.planned.iterations.max(plan.planned.astar_expanded),
@@ -580,6 +662,19 @@ impl Navigator for Replanner {
             None => self.blocked(s.t, blocked_since.unwrap_or(s.t)),
         }
     }
+}
+
+/// Where a new path may start: `from`, entered at `entry` m/s, then `head` driven.
+struct Start {
+    from: Pose,
+    entry: f64,
+    head: Vec<Motion>,
+}
+
+/// A point on the old path to plan to, and the rest of the old path from there.
+struct Rejoin {
+    pose: Pose,
+    rest: Vec<Motion>,
 }
 
 /// The old path's motions between its times `from` and `to`: the stretch a replan

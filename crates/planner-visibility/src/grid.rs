@@ -71,7 +71,7 @@ impl GridDistances {
     /// blocked only when even its farthest corner is inside a C-obstacle of `radius`, so
     /// every free point's square is open. It stops once the point nearest `stop_at` is
     /// settled and the search has gone `margin` times as far again (`None`: search all).
-    /// `None` once `keep_going` says stop (asked row by row and every 65 536 pops).
+    /// `None` once `keep_going` says stop (asked first and every 65 536 pops).
     pub fn from_goal(
         world: &World,
         radius: f64,
@@ -82,7 +82,10 @@ impl GridDistances {
     ) -> Option<Self> {
         let nx = (world.width() / cell).floor() as i32 + 1;
         let ny = (world.height() / cell).floor() as i32 + 1;
-        let open = open_points(world, radius, cell, (nx, ny), keep_going)?;
+        if !keep_going() {
+            return None;
+        }
+        let mut open = OpenPoints::new(world, radius, cell, (nx, ny));
         let origin = world.origin();
         let index = |p: [f64; 2]| {
             let i = (((p[0] - origin[0]) / cell).round() as i32).clamp(0, nx - 1);
@@ -123,14 +126,14 @@ impl GridDistances {
             let (i, j) = (k as i32 % nx, k as i32 / nx);
             for (&(di, dj), &w) in MOVES.iter().zip(&weights) {
                 let (a, b) = (i + di, j + dj);
-                if a < 0 || b < 0 || a >= nx || b >= ny || !open[(b * nx + a) as usize] {
+                if a < 0 || b < 0 || a >= nx || b >= ny || !open.open((b * nx + a) as usize) {
                     continue;
                 }
                 // A knight's move crosses two cells between its ends; both must be open.
                 if di.abs() + dj.abs() == 3 {
                     let c1 = ((j + dj / 2) * nx + i + di / 2) as usize;
                     let c2 = ((j + dj - dj / 2) * nx + i + di - di / 2) as usize;
-                    if !open[c1] || !open[c2] {
+                    if !open.open(c1) || !open.open(c2) {
                         continue;
                     }
                 }
@@ -152,30 +155,48 @@ impl GridDistances {
     }
 }
 
-/// Which grid points' squares may hold a free disk centre, row by row.
-fn open_points(
-    world: &World,
+/// Which grid points' squares may hold a free disk centre, each found when the search
+/// first asks: a search that stops early (a local goal on a large map) looks at the few
+/// points it reaches, not at every point of the map.
+struct OpenPoints<'w> {
+    world: &'w World,
     radius: f64,
+    /// Half a square's diagonal, plus the map's distance slack.
+    reach: f64,
     cell: f64,
-    (nx, ny): (i32, i32),
-    keep_going: &mut dyn FnMut() -> bool,
-) -> Option<Vec<bool>> {
-    // On a map the distance is a lower bound up to `distance_slack` below the truth; a
-    // square with a free point must never be called blocked.
-    let half_diag = cell * std::f64::consts::SQRT_2 / 2.0 + world.distance_slack();
-    let [ox, oy] = world.origin();
-    let mut open = Vec::with_capacity((nx * ny) as usize);
-    // A large room has millions of points: the clock is checked row by row.
-    for j in 0..ny {
-        if !keep_going() {
-            return None;
+    nx: i32,
+    /// Per point: 0 not yet asked, 1 open, 2 blocked.
+    state: Vec<u8>,
+}
+
+impl<'w> OpenPoints<'w> {
+    fn new(world: &'w World, radius: f64, cell: f64, (nx, ny): (i32, i32)) -> Self {
+        Self {
+            world,
+            radius,
+            // On a map the distance is a lower bound up to `distance_slack` below the
+            // truth; a square with a free point must never be called blocked.
+            reach: cell * std::f64::consts::SQRT_2 / 2.0 + world.distance_slack(),
+            cell,
+            nx,
+            state: vec![0; (nx * ny) as usize],
         }
-        open.extend((0..nx).map(|i| {
-            let (x, y) = (ox + i as f64 * cell, oy + j as f64 * cell);
-            world.clearance(x, y, radius) > -half_diag
-        }));
     }
-    Some(open)
+
+    fn open(&mut self, k: usize) -> bool {
+        match self.state[k] {
+            1 => true,
+            2 => false,
+            _ => {
+                let [ox, oy] = self.world.origin();
+                let (i, j) = (k as i32 % self.nx, k as i32 / self.nx);
+                let (x, y) = (ox + f64::from(i) * self.cell, oy + f64::from(j) * self.cell);
+                let open = self.world.clearance(x, y, self.radius) > -self.reach;
+                self.state[k] = if open { 1 } else { 2 };
+                open
+            }
+        }
+    }
 }
 
 /// Dial's bucket queue: integer keys, and no edge longer than the ring, so a ring of
