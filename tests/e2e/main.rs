@@ -11,6 +11,7 @@ mod fuzz;
 mod hidden;
 mod hostile;
 mod identity;
+mod interop;
 mod maps;
 mod safety;
 mod seed;

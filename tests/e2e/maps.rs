@@ -213,7 +213,11 @@ fn bench_draws_nav2_pairs_on_a_map() {
     let runs = std::fs::read_to_string(dir.path("b/bench-runs.csv")).unwrap();
     let lines: Vec<&str> = runs.lines().collect();
     assert_eq!(lines.len(), 1 + 2 * 4, "{runs}");
-    assert!(lines[0].ends_with(",pair,start_x,start_y,start_theta,goal_x,goal_y,goal_theta"));
+    assert!(
+        lines[0].contains(",pair,start_x,start_y,start_theta,goal_x,goal_y,goal_theta,"),
+        "{}",
+        lines[0]
+    );
     for l in &lines[1..] {
         let f: Vec<&str> = l.split(',').collect();
         assert_eq!(f[3], "true", "{l}");

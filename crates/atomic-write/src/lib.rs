@@ -164,9 +164,13 @@ fn folder_of(path: &Path) -> &Path {
 /// A temporary file beside `file`, registered for [`abandon`].
 fn stage(file: &Path, dest: &Path, contents: &[u8]) -> Result<PathBuf, WriteError> {
     let mut list = staged();
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".diffbot-")
-        .suffix(".tmp")
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".diffbot-").suffix(".tmp");
+    // The usual mode of a new file, 0666 less the umask (the kernel applies it), not
+    // the 0600 a temporary file gets: the output is a file like any other.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let mut tmp = builder
         .tempfile_in(folder_of(file))
         .map_err(|e| WriteError::new(dest, "cannot create a temporary file beside it", e))?;
     tmp.write_all(contents)

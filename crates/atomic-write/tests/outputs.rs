@@ -104,3 +104,21 @@ fn uncommitted_outputs_leave_nothing() {
     }
     assert_eq!(names(dir.path()), Vec::<String>::new());
 }
+
+/// Outputs get a new file's usual mode (0666 less the umask), the one `File::create`
+/// gives, not a temporary file's 0600.
+#[cfg(unix)]
+#[test]
+fn outputs_get_the_usual_mode() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let usual = dir.path().join("usual");
+    std::fs::File::create(&usual).unwrap();
+    let out = dir.path().join("out.csv");
+    let mut outputs = Outputs::new();
+    outputs.declare(&out).unwrap();
+    outputs.put(&out, b"a\n").unwrap();
+    outputs.commit().unwrap();
+    let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode(&out), mode(&usual));
+}

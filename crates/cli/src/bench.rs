@@ -32,8 +32,13 @@ struct RunRecord {
     first_solution_ms: f64,
     total_ms: f64,
     length: f64,
+    /// The length before smoothing (m).
+    unsimplified_length: f64,
+    simplification_ms: f64,
     tree_nodes: usize,
     iterations: usize,
+    /// An anytime planner's best cost over time: (s, cost).
+    progress: Vec<(f64, f64)>,
 }
 
 /// Most seeds one benchmark runs per planner and scenario.
@@ -265,18 +270,16 @@ pub fn bench(
         .num_threads(jobs.unwrap_or(0))
         .build()
         .context("starting the worker threads")?;
+    let host = Host::here();
     let started = Instant::now();
     let runs = pool.install(|| run_all(&plan));
     let total_s = started.elapsed().as_secs_f64();
-    outputs.put(
-        &out.join("bench-runs.csv"),
-        runs_csv(&plan, &runs).as_bytes(),
-    )?;
+    outputs.put(&out.join("bench-runs.csv"), &runs_csv(&plan, &runs)?)?;
     let md = summary(&plan, &runs, total_s, pool.current_num_threads());
     outputs.put(&out.join("bench.md"), md.as_bytes())?;
     draw_paths(&plan, out, &mut outputs)?;
     for (i, s) in plan.scenarios.iter().enumerate() {
-        let log = ompl_log(&plan, i, &runs);
+        let log = ompl_log(&plan, i, &runs, &host);
         outputs.put(&log_name(s), log.as_bytes())?;
     }
     outputs.commit()?;
@@ -356,15 +359,21 @@ fn run_all(plan: &Bench<'_>) -> Vec<RunRecord> {
                 first_solution_ms: f64::NAN,
                 total_ms,
                 length: f64::NAN,
+                unsimplified_length: f64::NAN,
+                simplification_ms: f64::NAN,
                 tree_nodes: 0,
                 iterations: 0,
+                progress: Vec::new(),
             };
             if let Ok(o) = result {
                 record.solved = true;
                 record.first_solution_ms = o.planned.first_solution_time * 1e3;
                 record.length = o.path.length();
+                record.unsimplified_length = o.unsimplified_length;
+                record.simplification_ms = o.simplification_time * 1e3;
                 record.tree_nodes = o.planned.tree.len();
                 record.iterations = o.planned.iterations;
+                record.progress = o.planned.progress;
             }
             record
         })
@@ -373,39 +382,64 @@ fn run_all(plan: &Bench<'_>) -> Vec<RunRecord> {
     runs
 }
 
-/// `bench-runs.csv`: one line per run.
-fn runs_csv(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
-    let mut csv = String::from(
-        "scenario,planner,seed,solved,first_solution_ms,total_ms,length,lower_bound,gap,tree_nodes,iterations,pair,start_x,start_y,start_theta,goal_x,goal_y,goal_theta\n",
-    );
+/// `bench-runs.csv`: one line per run, quoted where a field needs it (RFC 4180), so a
+/// scenario named `room A, v2` stays one field in pandas.
+fn runs_csv(plan: &Bench<'_>, runs: &[RunRecord]) -> anyhow::Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record([
+        "scenario",
+        "planner",
+        "seed",
+        "solved",
+        "first_solution_ms",
+        "total_ms",
+        "length",
+        "lower_bound",
+        "gap",
+        "tree_nodes",
+        "iterations",
+        "pair",
+        "start_x",
+        "start_y",
+        "start_theta",
+        "goal_x",
+        "goal_y",
+        "goal_theta",
+        "unsimplified_length",
+        "simplification_ms",
+    ])?;
     for r in runs {
         let case = &plan.cases[r.case];
         let lb = case.bound.unwrap_or(f64::NAN);
         let (a, b) = (case.start, case.goal);
-        let _ = writeln!(
-            csv,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            crate::shown(&plan.scenarios[r.scenario].name),
-            r.planner.name(),
-            r.seed,
-            r.solved,
-            r.first_solution_ms,
-            r.total_ms,
-            r.length,
-            lb,
-            r.length / lb,
-            r.tree_nodes,
-            r.iterations,
-            case.pair.map_or_else(String::new, |k| k.to_string()),
-            a.x,
-            a.y,
-            a.theta,
-            b.x,
-            b.y,
-            b.theta
+        let mut record = vec![
+            plan.scenarios[r.scenario].name.clone(),
+            r.planner.name().to_string(),
+            r.seed.to_string(),
+            r.solved.to_string(),
+        ];
+        record.extend(
+            [r.first_solution_ms, r.total_ms, r.length, lb, r.length / lb].map(|x| x.to_string()),
         );
+        record.extend([r.tree_nodes, r.iterations].map(|n| n.to_string()));
+        record.push(case.pair.map_or_else(String::new, |k| k.to_string()));
+        record.extend(
+            [
+                a.x,
+                a.y,
+                a.theta,
+                b.x,
+                b.y,
+                b.theta,
+                r.unsimplified_length,
+                r.simplification_ms,
+            ]
+            .map(|x| x.to_string()),
+        );
+        w.write_record(&record)?;
     }
-    csv
+    w.into_inner()
+        .map_err(|e| anyhow::anyhow!("bench-runs.csv: {e}"))
 }
 
 /// `bench.md`: the lower bounds, the run's settings and the table.
@@ -546,7 +580,18 @@ fn draw_paths(plan: &Bench<'_>, out: &FsPath, outputs: &mut Outputs) -> anyhow::
     Ok(())
 }
 
-/// One planner's block of an OMPL log: its properties, then one line per run.
+/// A value of an OMPL log's run line: empty where there is none (the parser reads an
+/// empty field as NULL).
+fn ompl_value(x: f64) -> String {
+    if x.is_finite() {
+        x.to_string()
+    } else {
+        String::new()
+    }
+}
+
+/// One planner's block of an OMPL log: its properties, one line per run, then the best
+/// cost over time of each run for an anytime planner (Planner Arena's progress plots).
 fn ompl_planner<'r>(log: &mut String, p: Algorithm, runs: impl Iterator<Item = &'r RunRecord>) {
     let _ = writeln!(log, "diffbot_{}", p.name().replace('-', "_"));
     let _ = writeln!(log, "0 common properties");
@@ -554,9 +599,12 @@ fn ompl_planner<'r>(log: &mut String, p: Algorithm, runs: impl Iterator<Item = &
         "time REAL",
         "solved BOOLEAN",
         "solution length REAL",
+        "simplified solution length REAL",
+        "simplification time REAL",
         "graph states INTEGER",
         "iterations INTEGER",
         "first solution time REAL",
+        "seed INTEGER",
     ];
     let _ = writeln!(log, "{} properties for each run", props.len());
     for prop in props {
@@ -564,31 +612,41 @@ fn ompl_planner<'r>(log: &mut String, p: Algorithm, runs: impl Iterator<Item = &
     }
     let these: Vec<&RunRecord> = runs.collect();
     let _ = writeln!(log, "{} runs", these.len());
-    let opt = |x: f64| {
-        if x.is_finite() {
-            x.to_string()
-        } else {
-            String::new()
+    for r in &these {
+        let fields = [
+            ompl_value(r.total_ms / 1e3),
+            u8::from(r.solved).to_string(),
+            ompl_value(r.unsimplified_length),
+            ompl_value(r.length),
+            ompl_value(r.simplification_ms / 1e3),
+            r.tree_nodes.to_string(),
+            r.iterations.to_string(),
+            ompl_value(r.first_solution_ms / 1e3),
+            r.seed.to_string(),
+        ];
+        // OMPL ends every value with "; ", the last too.
+        for f in fields {
+            let _ = write!(log, "{f}; ");
         }
-    };
-    for r in these {
-        let _ = writeln!(
-            log,
-            "{}; {}; {}; {}; {}; {}; ",
-            r.total_ms / 1e3,
-            u8::from(r.solved),
-            opt(r.length),
-            r.tree_nodes,
-            r.iterations,
-            opt(r.first_solution_ms / 1e3)
-        );
+        log.push('\n');
+    }
+    if p == Algorithm::RrtStar {
+        let _ = writeln!(log, "2 progress properties\ntime REAL\nbest cost REAL");
+        let _ = writeln!(log, "{} runs", these.len());
+        for r in &these {
+            for (t, cost) in &r.progress {
+                let _ = write!(log, "{t},{cost},;");
+            }
+            log.push('\n');
+        }
     }
     let _ = writeln!(log, ".");
 }
 
-/// The OMPL benchmark log format (OMPL's documentation, "The benchmark logfile format")
-/// for scenario `i`: its header, then one block per planner.
-fn ompl_log(plan: &Bench<'_>, i: usize, runs: &[RunRecord]) -> String {
+/// The OMPL benchmark log format (OMPL's documentation, "The benchmark logfile format",
+/// and what `ompl_benchmark_statistics.py` parses) for scenario `i`: its header, then
+/// one block per planner.
+fn ompl_log(plan: &Bench<'_>, i: usize, runs: &[RunRecord], host: &Host) -> String {
     let s = &plan.scenarios[i];
     let (seeds, budget) = (&plan.seeds, plan.budget);
     // One bound per experiment: the scenario's own, or none for many drawn pairs.
@@ -598,20 +656,25 @@ fn ompl_log(plan: &Bench<'_>, i: usize, runs: &[RunRecord]) -> String {
         .filter(|c| c.scenario == i)
         .collect::<Vec<_>>()[..]
     {
-        [c] if c.pair.is_none() => c.bound,
+        [c] if c.pair.is_none() => c.bound.filter(|b| b.is_finite()),
         _ => None,
     };
     let mut log = String::new();
-    let _ = writeln!(log, "diffbot version {}", env!("CARGO_PKG_VERSION"));
+    let _ = writeln!(log, "diffbot version {}", crate::VERSION);
     let _ = writeln!(
         log,
         "Experiment {}",
         crate::shown(&s.name).replace(char::is_whitespace, "_")
     );
-    let _ = writeln!(log, "1 experiment properties");
-    let _ = writeln!(log, "lower_bound REAL={}", bound.unwrap_or(f64::NAN));
-    let _ = writeln!(log, "Running on localhost");
-    let _ = writeln!(log, "Starting at unknown");
+    // OMPL writes "name TYPE = value", and its parser splits on " = ".
+    match bound {
+        Some(b) => {
+            let _ = writeln!(log, "1 experiment properties\nlower_bound REAL = {b}");
+        }
+        None => log.push_str("0 experiment properties\n"),
+    }
+    let _ = writeln!(log, "Running on {}", host.name);
+    let _ = writeln!(log, "Starting at {}", host.started);
     let _ = writeln!(
         log,
         "<<<|\nDubins/unicycle planning for a disk robot of radius {} m; room {} x {} m; {} obstacles\n|>>>",
@@ -620,6 +683,7 @@ fn ompl_log(plan: &Bench<'_>, i: usize, runs: &[RunRecord]) -> String {
         s.world.height(),
         s.world.obstacles().len()
     );
+    let _ = writeln!(log, "<<<|\n{}\n|>>>", host.cpu);
     let _ = writeln!(log, "{} is the random seed", seeds.start());
     let _ = writeln!(log, "{} seconds per run", budget.as_secs_f64());
     let _ = writeln!(log, "0 MB per run");
@@ -645,6 +709,66 @@ fn ompl_log(plan: &Bench<'_>, i: usize, runs: &[RunRecord]) -> String {
         );
     }
     log
+}
+
+/// The machine a benchmark ran on, as OMPL's log header names it.
+#[derive(Debug, Clone)]
+struct Host {
+    /// The host name.
+    name: String,
+    /// When the benchmark started (UTC), `YYYY-MM-DD HH:MM:SS`.
+    started: String,
+    /// The CPU: model and core count.
+    cpu: String,
+}
+
+impl Host {
+    /// This machine, now.
+    fn here() -> Self {
+        let read = |f: &str| std::fs::read_to_string(f).ok();
+        let name = read("/proc/sys/kernel/hostname")
+            .or_else(|| read("/etc/hostname"))
+            .map(|h| h.trim().to_string())
+            .filter(|h| !h.is_empty() && !h.contains(char::is_whitespace))
+            .unwrap_or_else(|| "localhost".to_string());
+        let info = read("/proc/cpuinfo").unwrap_or_default();
+        let model = info
+            .lines()
+            .find(|l| l.starts_with("model name"))
+            .and_then(|l| l.split_once(':'))
+            .map_or("unknown CPU", |(_, m)| m.trim())
+            .to_string();
+        let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+        Self {
+            name,
+            started: utc_now(),
+            cpu: format!("{model}; {cores} cores available"),
+        }
+    }
+}
+
+/// The current time, UTC, as `YYYY-MM-DD HH:MM:SS` (a proleptic Gregorian calendar from
+/// the Unix epoch: Howard Hinnant's days-to-civil).
+fn utc_now() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let (days, rest) = ((secs / 86_400) as i64, secs % 86_400);
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    format!(
+        "{year:04}-{month:02}-{day:02} {:02}:{:02}:{:02}",
+        rest / 3600,
+        rest / 60 % 60,
+        rest % 60
+    )
 }
 
 #[cfg(test)]

@@ -106,6 +106,15 @@ pub struct PlannerFlags {
     pub time_limit: Option<f64>,
 }
 
+/// The extra files `run` may write.
+#[derive(Debug, Clone, Copy)]
+pub struct Extras {
+    /// NAME.scans.csv.
+    pub scans: bool,
+    /// NAME.mcap.
+    pub mcap: bool,
+}
+
 /// The driving flags of `track` and `run`.
 #[derive(Debug, Clone, Copy, clap::Args)]
 pub struct DriveFlags {
@@ -466,10 +475,10 @@ pub fn run(
     out: &FsPath,
     seed: Option<u64>,
     backend: Option<sim::Backend>,
-    (flags, drive, scans): (PlannerFlags, DriveFlags, bool),
+    (flags, drive, extras): (PlannerFlags, DriveFlags, Extras),
 ) -> anyhow::Result<ExitCode> {
     let s = drive.apply(flags.apply(load_with(file, backend)?));
-    if scans {
+    if extras.scans {
         check_scans_wanted(&s)?;
     }
     let folder = OutputFolder::create(out)?;
@@ -486,8 +495,9 @@ pub fn run(
     ] {
         outputs.declare(&at(ext))?;
     }
-    let scans_file = scans.then(|| at("scans.csv"));
-    if let Some(f) = &scans_file {
+    let scans_file = extras.scans.then(|| at("scans.csv"));
+    let mcap_file = extras.mcap.then(|| at("mcap"));
+    for f in scans_file.iter().chain(&mcap_file) {
         outputs.declare(f)?;
     }
     let seed = seed.unwrap_or(s.seed);
@@ -517,6 +527,13 @@ pub fn run(
         &at("summary.json"),
         scans_file.as_deref(),
     )?;
+    if let Some(f) = &mcap_file {
+        let rows = &driven.run.rows;
+        let (bytes, topics) =
+            crate::export::mcap_bytes(&s, Some(&planned.path), Some(&tree), rows)?;
+        outputs.put(f, &bytes)?;
+        println!("{}", crate::export::describe(f, &topics));
+    }
     let data = RunData {
         path: Some(planned.path),
         tree: Some(tree),
@@ -567,10 +584,10 @@ impl Drop for OutputFolder<'_> {
 
 /// What the figures of a run are drawn from: the path, and the tree file and track log
 /// as text.
-struct RunData {
-    path: Option<model::Path>,
-    tree: Option<String>,
-    track: Option<String>,
+pub(crate) struct RunData {
+    pub(crate) path: Option<model::Path>,
+    pub(crate) tree: Option<String>,
+    pub(crate) track: Option<String>,
     /// What a navigating run saw and replanned (only from a run, not from its files).
     navigation: Option<plot::Navigation>,
 }
@@ -605,7 +622,12 @@ fn navigation_figure(driven: &Driven) -> Option<plot::Navigation> {
 impl RunData {
     /// The files `STEM.path.csv`, `STEM.tree.csv`, `STEM.track.csv` in `dir`, those that
     /// exist; `inputs` gets the ones read.
-    fn read(s: &Scenario, dir: &FsPath, stem: &str, outputs: &mut Outputs) -> anyhow::Result<Self> {
+    pub(crate) fn read(
+        s: &Scenario,
+        dir: &FsPath,
+        stem: &str,
+        outputs: &mut Outputs,
+    ) -> anyhow::Result<Self> {
         let at = |ext: &str| dir.join(format!("{stem}.{ext}"));
         let read = |p: &FsPath| -> anyhow::Result<Option<String>> {
             match std::fs::symlink_metadata(p) {

@@ -10,6 +10,7 @@
 mod bench;
 mod commands;
 mod episodes;
+mod export;
 mod files;
 mod scenario;
 
@@ -18,9 +19,12 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// diffbot's version and the git commit it was built from (`0.0.0+g1a2b3c4d5e6f`).
+pub const VERSION: &str = env!("DIFFBOT_VERSION");
+
 /// Motion planning and tracking for differential-drive robots.
 #[derive(Debug, Parser)]
-#[command(name = "diffbot", version, about)]
+#[command(name = "diffbot", version = VERSION, about)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -127,6 +131,14 @@ enum Command {
         /// the figures are written there.
         dir: PathBuf,
     },
+    /// Write an earlier run's files (NAME.track.csv, and NAME.path.csv and NAME.tree.csv
+    /// when there) in DIR as NAME.mcap: ROS 2 messages for Foxglove and ros2 bag.
+    Export {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Folder of the run.
+        dir: PathBuf,
+    },
     /// The navigation benchmark: seeded episodes with obstacles the map does not show
     /// dropped on the planned path (and people crossing it); the robot navigates each.
     /// Writes episodes.csv and episodes.md into --out.
@@ -152,6 +164,9 @@ enum Command {
         /// true` or --navigate).
         #[arg(long)]
         scans: bool,
+        /// Also write the run as NAME.mcap: ROS 2 messages for Foxglove and ros2 bag.
+        #[arg(long)]
+        mcap: bool,
     },
 }
 
@@ -316,12 +331,14 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             planner,
             drive,
             scans,
+            mcap,
         } => commands::run(
             &scenario,
             &out,
             seed,
             sim.map(Into::into),
-            (planner, drive, scans),
+            (planner, drive, commands::Extras { scans, mcap }),
         ),
+        Command::Export { scenario, dir } => export::export(&scenario, &dir),
     }
 }

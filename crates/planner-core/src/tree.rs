@@ -85,6 +85,10 @@ pub struct Planned {
     /// Wall time from the start of planning until a path to the goal first existed (s);
     /// for information only, never written to deterministic outputs.
     pub first_solution_time: f64,
+    /// An anytime planner's best path cost over time: (wall time since the start of
+    /// planning (s), cost), each an improvement on the last; empty for the others. For
+    /// information only, as `first_solution_time`.
+    pub progress: Vec<(f64, f64)>,
 }
 
 /// Spins of the join are at the fastest rate the wheels allow, its straight at v_max.

@@ -295,6 +295,7 @@ pub fn plan(problem: &Problem<'_>, config: &LatticeConfig) -> Result<Planned, Pl
         iterations: expansions,
         astar_expanded: stats.expanded,
         first_solution_time: first_solution,
+        progress: Vec::new(),
     })
 }
 

@@ -34,5 +34,6 @@ pub(crate) fn planned(tree: Vec<TreeNode>, iterations: usize, first_solution_tim
         iterations,
         astar_expanded: stats.expanded,
         first_solution_time,
+        progress: Vec::new(),
     }
 }

@@ -44,6 +44,8 @@ pub fn rrt_star<R: Rng + ?Sized>(
     }
     let (mut iterations, mut improving) = (0, 0);
     let gamma = sampler.rewire_gamma(world);
+    let mut progress = Progress::default();
+    progress.note(&deadline, &star.cost, &goal_edges);
     loop {
         // The improvement budget counts from the first solution; until then the search is
         // bounded as `rrt`'s is.
@@ -79,8 +81,13 @@ pub fn rrt_star<R: Rng + ?Sized>(
             if first_solution.is_nan() {
                 first_solution = deadline.elapsed();
             }
+            progress.note(&deadline, &star.cost, &goal_edges);
+        } else if iterations.is_multiple_of(PROGRESS_EVERY) {
+            // Rewiring lowers the cost of goal edges already found.
+            progress.note(&deadline, &star.cost, &goal_edges);
         }
     }
+    progress.note(&deadline, &star.cost, &goal_edges);
     let Star { mut tree, cost, .. } = star;
     let Some((node, segs, l)) = goal_edges.into_iter().min_by(|a, b| {
         (cost[a.0] + a.2)
@@ -98,7 +105,40 @@ pub fn rrt_star<R: Rng + ?Sized>(
         edge: Edge::Curve(segs),
         length: l,
     });
-    Ok(extract::planned(tree, iterations, first_solution))
+    let mut planned = extract::planned(tree, iterations, first_solution);
+    planned.progress = progress.samples;
+    Ok(planned)
+}
+
+/// Iterations between looks at the best cost, besides every new connection to the goal.
+const PROGRESS_EVERY: usize = 32;
+
+/// The best cost over time: a sample at each improvement found.
+#[derive(Debug, Default)]
+struct Progress {
+    samples: Vec<(f64, f64)>,
+}
+
+impl Progress {
+    fn note(
+        &mut self,
+        deadline: &Deadline,
+        cost: &[f64],
+        goal_edges: &[(usize, Vec<Motion>, f64)],
+    ) {
+        let best = goal_edges
+            .iter()
+            .map(|(n, _, l)| cost[*n] + l)
+            .fold(f64::INFINITY, f64::min);
+        let t = deadline.elapsed();
+        let better = self
+            .samples
+            .last()
+            .is_none_or(|&(t0, c)| best < c && t > t0);
+        if best.is_finite() && better {
+            self.samples.push((t, best));
+        }
+    }
 }
 
 /// The growing tree with each node's cost from the root and its children (for rewiring).

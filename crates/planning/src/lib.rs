@@ -210,6 +210,11 @@ pub struct Plan {
     pub path: Path,
     /// Where the timing had to slow a planned motion down to respect the wheel limit.
     pub notes: Vec<TimingNote>,
+    /// The path's length as the planner found it, before smoothing (m).
+    pub unsimplified_length: f64,
+    /// Wall time the smoothing took (s; 0 without smoothing); for information only,
+    /// never written to deterministic outputs.
+    pub simplification_time: f64,
 }
 
 /// Plans `problem` with `algorithm`; `seed` drives every random choice, so the same
@@ -234,6 +239,8 @@ pub fn plan(
     };
     let robot = problem.robot();
     let mut motions = planned.motions(robot);
+    let unsimplified_length = motions.iter().map(|m| m.command.v.abs() * m.duration).sum();
+    let smoothing = std::time::Instant::now();
     if config.smooth {
         motions = smooth::shortcut(
             problem.world(),
@@ -243,6 +250,11 @@ pub fn plan(
             &motions,
         );
     }
+    let simplification_time = if config.smooth {
+        smoothing.elapsed().as_secs_f64()
+    } else {
+        0.0
+    };
     let start = problem.start();
     let (path, notes) = match &config.profile {
         None => trajectory::time_path(start, &motions, robot, config.sample_spacing),
@@ -256,6 +268,8 @@ pub fn plan(
         motions,
         path,
         notes,
+        unsimplified_length,
+        simplification_time,
     })
 }
 

@@ -40,6 +40,7 @@ mod actuator;
 mod dynamic;
 mod faults;
 mod kinematic;
+mod log;
 mod monitor;
 mod navigation;
 mod odometry;
@@ -52,6 +53,7 @@ use control::{Controller, Step, Tracker, Watchdog, WatchdogConfig};
 pub use dynamic::DynamicConfig;
 pub use faults::{BASE_TIMEOUT, FaultInjection, FaultKind, Wheel};
 use geometry::World;
+pub use log::{TrackLogError, rows_from_csv};
 use model::{Command, Path, Pose, Robot, wrap_angle};
 pub use monitor::{MonitorConfig, MonitorReport};
 pub use navigation::{Activity, Decision, Navigator, Sensing};
@@ -1065,6 +1067,44 @@ mod tests {
             command: Command::ZERO,
         };
         Path::new(vec![a, b]).unwrap()
+    }
+
+    #[test]
+    fn the_track_log_reads_back_row_for_row() {
+        let world = World::new(10.0, 4.0, vec![]).unwrap();
+        let path = straight(3.0);
+        for monitor in [None, Some(MonitorConfig::LDS_01)] {
+            let config = SimConfig {
+                monitor,
+                ..SimConfig::KINEMATIC
+            };
+            let tracker = Tracker::KANAYAMA;
+            let robot = Robot::TURTLEBOT3_WAFFLE;
+            let run = simulate(&world, &robot, &path, path.end(), &tracker, &config, 3);
+            let back = rows_from_csv(&run.to_csv()).unwrap();
+            // Shortest round-trip numbers read back exactly.
+            assert_eq!(back, run.rows);
+        }
+        let bad = "t,x\n0,0\n";
+        assert_eq!(rows_from_csv(bad).unwrap_err().line, 1);
+        let log = run_log_with(&world, &path).replace(",tracking,", ",sideways,");
+        let e = rows_from_csv(&log).unwrap_err();
+        assert!(e.line == 2 && e.problem.contains("phase"), "{e}");
+    }
+
+    fn run_log_with(world: &World, path: &Path) -> String {
+        let tracker = Tracker::KANAYAMA;
+        let robot = Robot::TURTLEBOT3_WAFFLE;
+        simulate(
+            world,
+            &robot,
+            path,
+            path.end(),
+            &tracker,
+            &SimConfig::KINEMATIC,
+            1,
+        )
+        .to_csv()
     }
 
     #[test]

@@ -1,0 +1,102 @@
+//! `diffbot export` and `run --mcap`: a run as an MCAP file of ROS 2 messages
+//! ([`mcap_export`]), from the run in memory or from the files of an earlier one.
+
+use std::path::Path as FsPath;
+use std::process::ExitCode;
+
+use atomic_write::Outputs;
+use model::{Path, integrate};
+
+use crate::commands::{RunData, file_stem};
+use crate::scenario::{Scenario, load};
+
+/// Pieces of a tree edge's curve at most this long, for the tree's lines (m).
+const TREE_STEP: f64 = 0.05;
+
+/// The tree file's edges as line segments: each motion in pieces of [`TREE_STEP`].
+fn tree_segments(tree_csv: &str) -> anyhow::Result<Vec<[[f64; 2]; 2]>> {
+    let tree = plot::Tree::from_csv(tree_csv)?;
+    let mut segments = Vec::new();
+    for edge in &tree.edges {
+        let mut at = edge.from;
+        if edge.motions.is_empty() {
+            segments.push([[at.x, at.y], [edge.to.x, edge.to.y]]);
+        }
+        for m in &edge.motions {
+            let length = m.command.v.abs() * m.duration;
+            // A turn in place draws no line.
+            let n = (length / TREE_STEP).ceil() as usize;
+            for k in 1..=n {
+                let next = integrate(at, m.command, m.duration * k as f64 / n as f64);
+                let last = segments
+                    .last()
+                    .map_or([at.x, at.y], |s: &[[f64; 2]; 2]| s[1]);
+                segments.push([if k == 1 { [at.x, at.y] } else { last }, [next.x, next.y]]);
+            }
+            at = m.end(at);
+        }
+    }
+    Ok(segments)
+}
+
+/// The MCAP file of a run of `s`, and what each topic got.
+pub fn mcap_bytes(
+    s: &Scenario,
+    path: Option<&Path>,
+    tree_csv: Option<&str>,
+    rows: &[sim::Row],
+) -> anyhow::Result<(Vec<u8>, Vec<mcap_export::Topic>)> {
+    let tree = tree_csv.map(tree_segments).transpose()?.unwrap_or_default();
+    let recording = mcap_export::Recording {
+        world: &s.world,
+        hidden: &s.hidden,
+        inflation: s.robot.inflation,
+        path,
+        tree: &tree,
+        rows,
+    };
+    Ok(mcap_export::write(&recording)?)
+}
+
+/// What the file holds, a line per topic.
+pub fn describe(file: &FsPath, topics: &[mcap_export::Topic]) -> String {
+    let mut out = format!("{}:", file.display());
+    for t in topics {
+        out.push_str(&format!(
+            "\n  {} ({}): {} messages",
+            t.name, t.message_type, t.messages
+        ));
+    }
+    out
+}
+
+/// `diffbot export SCENARIO DIR`: `NAME.mcap` from the run files in DIR (the track log
+/// needed; the path and tree when there).
+pub fn export(file: &FsPath, dir: &FsPath) -> anyhow::Result<ExitCode> {
+    let s = load(file)?;
+    if !dir.is_dir() {
+        anyhow::bail!("{}: not a folder", dir.display());
+    }
+    let stem = file_stem(&s.name);
+    let mut outputs = Outputs::new();
+    outputs.inputs(&[file])?;
+    let data = RunData::read(&s, dir, &stem, &mut outputs)?;
+    let track_file = dir.join(format!("{stem}.track.csv"));
+    let Some(track) = &data.track else {
+        anyhow::bail!(
+            "{}: missing; export needs the run's track log",
+            track_file.display()
+        );
+    };
+    let rows =
+        sim::rows_from_csv(track).map_err(|e| anyhow::anyhow!("{}: {e}", track_file.display()))?;
+    let out = dir.join(format!("{stem}.mcap"));
+    outputs.declare(&out)?;
+    let tree_file = dir.join(format!("{stem}.tree.csv"));
+    let (bytes, topics) = mcap_bytes(&s, data.path.as_ref(), data.tree.as_deref(), &rows)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", tree_file.display()))?;
+    outputs.put(&out, &bytes)?;
+    outputs.commit()?;
+    println!("{}", describe(&out, &topics));
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,444 @@
+//! A run as an MCAP file of ROS 2 messages: CDR-encoded, with `ros2msg` schemas, under
+//! the `ros2` profile, so Foxglove opens it and `ros2 bag play` replays it. Stamps are
+//! simulation time from 0.
+//!
+//! | topic | type | messages |
+//! |---|---|---|
+//! | `/map` | `nav_msgs/msg/OccupancyGrid` | 1: the map, or the shapes rasterized |
+//! | `/plan` | `nav_msgs/msg/Path` | 1 |
+//! | `/obstacles` | `visualization_msgs/msg/MarkerArray` | 1: shapes, inflation outlines, unknown ones apart |
+//! | `/tree` | `visualization_msgs/msg/MarkerArray` | 1: the planner's tree as lines |
+//! | `/odom` | `nav_msgs/msg/Odometry` | one per control step: odometry, the controller's view |
+//! | `/ground_truth` | `nav_msgs/msg/Odometry` | one per step: the true pose |
+//! | `/reference` | `geometry_msgs/msg/PoseStamped` | one per step |
+//! | `/cmd_vel` | `geometry_msgs/msg/TwistStamped` | one per step: the command sent |
+//! | `/cmd_vel_actual` | `geometry_msgs/msg/TwistStamped` | one per step: what the wheels did |
+//! | `/tf` | `tf2_msgs/msg/TFMessage` | one per step: map → odom → base_footprint |
+//! | `/tracking_error` | `diffbot_msgs/msg/TrackingError` | one per step |
+//!
+//! `map → odom` is the truth composed with the inverse of odometry, so drift shows as the
+//! odom frame moving. The latched topics carry rosbag2's transient-local QoS.
+//!
+//! ```
+//! use geometry::World;
+//! let world = World::new(4.0, 3.0, vec![]).unwrap();
+//! let rec = mcap_export::Recording { world: &world, hidden: &[], inflation: 0.3, path: None, tree: &[], rows: &[] };
+//! let (bytes, topics) = mcap_export::write(&rec).unwrap();
+//! assert!(bytes.starts_with(b"\x89MCAP0\r\n"));
+//! assert_eq!(topics.iter().find(|t| t.name == "/map").unwrap().messages, 1);
+//! ```
+#![warn(missing_docs)]
+
+mod cdr;
+mod msgs;
+
+use std::collections::BTreeMap;
+use std::io::Cursor;
+
+use geometry::{Cell, Obstacle, ObstacleKind, World};
+use model::{Path, Pose};
+use sim::Row;
+
+use cdr::Cdr;
+pub use msgs::schema;
+use msgs::{Marker, Shape};
+
+/// What a run file holds.
+#[derive(Debug, Clone, Copy)]
+pub struct Recording<'a> {
+    /// The world the planner was given: its map (or shapes, rasterized) and obstacles.
+    pub world: &'a World,
+    /// Obstacles of the world driven in that the planner was not told of.
+    pub hidden: &'a [Obstacle],
+    /// The inflation radius drawn round every obstacle (m).
+    pub inflation: f64,
+    /// The planned path.
+    pub path: Option<&'a Path>,
+    /// The planner's tree, as line segments.
+    pub tree: &'a [[[f64; 2]; 2]],
+    /// The track log's rows.
+    pub rows: &'a [Row],
+}
+
+/// One topic written.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Topic {
+    /// Its name.
+    pub name: &'static str,
+    /// Its ROS 2 type, `pkg/msg/Type`.
+    pub message_type: &'static str,
+    /// Messages written.
+    pub messages: usize,
+}
+
+/// Why no file could be made.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    /// The MCAP writer failed.
+    #[error("writing MCAP: {0}")]
+    Mcap(#[from] mcap::McapError),
+}
+
+/// Cells of the rasterized `/map` of a world without a map, at most.
+const MAX_RASTER_CELLS: f64 = 4e6;
+
+/// rosbag2's QoS of a latched topic: keep last, reliable, transient local.
+const LATCHED_QOS: &str = "- history: 1\n  depth: 1\n  reliability: 1\n  durability: 1\n  deadline:\n    sec: 2147483647\n    nsec: 4294967295\n  lifespan:\n    sec: 2147483647\n    nsec: 4294967295\n  liveliness: 1\n  liveliness_lease_duration:\n    sec: 2147483647\n    nsec: 4294967295\n  avoid_ros_namespace_conventions: false\n";
+
+/// The MCAP writer and the channels opened on it.
+struct Bag {
+    writer: mcap::Writer<Cursor<Vec<u8>>>,
+    topics: Vec<(Topic, u16)>,
+}
+
+impl Bag {
+    fn new() -> Result<Self, ExportError> {
+        let options = mcap::WriteOptions::new()
+            .compression(None)
+            .profile("ros2")
+            .library(concat!("diffbot ", env!("CARGO_PKG_VERSION")));
+        Ok(Self {
+            writer: options.create(Cursor::new(Vec::new()))?,
+            topics: Vec::new(),
+        })
+    }
+
+    /// Opens `name` of `message_type`; returns its index for [`Bag::put`].
+    fn open(
+        &mut self,
+        name: &'static str,
+        message_type: &'static str,
+        latched: bool,
+    ) -> Result<usize, ExportError> {
+        let schema = schema(message_type);
+        let id = self
+            .writer
+            .add_schema(message_type, "ros2msg", schema.as_bytes())?;
+        let mut meta = BTreeMap::new();
+        if latched {
+            meta.insert("offered_qos_profiles".to_string(), LATCHED_QOS.to_string());
+        }
+        let channel = self.writer.add_channel(id, name, "cdr", &meta)?;
+        let topic = Topic {
+            name,
+            message_type,
+            messages: 0,
+        };
+        self.topics.push((topic, channel));
+        Ok(self.topics.len() - 1)
+    }
+
+    fn put(&mut self, topic: usize, t: f64, message: Cdr) -> Result<(), ExportError> {
+        let (info, channel) = &mut self.topics[topic];
+        let (sec, ns) = msgs::stamp(t);
+        let time = u64::try_from(sec).unwrap_or(0) * 1_000_000_000 + u64::from(ns);
+        let header = mcap::records::MessageHeader {
+            channel_id: *channel,
+            sequence: u32::try_from(info.messages).unwrap_or(u32::MAX),
+            log_time: time,
+            publish_time: time,
+        };
+        self.writer
+            .write_to_known_channel(&header, &message.finish())?;
+        info.messages += 1;
+        Ok(())
+    }
+
+    fn finish(mut self) -> Result<(Vec<u8>, Vec<Topic>), ExportError> {
+        self.writer.finish()?;
+        let topics = self.topics.into_iter().map(|(t, _)| t).collect();
+        Ok((self.writer.into_inner().into_inner(), topics))
+    }
+}
+
+/// Writes `rec` as an MCAP file; returns its bytes and what each topic got.
+///
+/// # Errors
+/// [`ExportError`] when the writer fails.
+pub fn write(rec: &Recording<'_>) -> Result<(Vec<u8>, Vec<Topic>), ExportError> {
+    let mut bag = Bag::new()?;
+    let map = bag.open("/map", "nav_msgs/msg/OccupancyGrid", true)?;
+    let plan = bag.open("/plan", "nav_msgs/msg/Path", true)?;
+    let obstacles = bag.open("/obstacles", "visualization_msgs/msg/MarkerArray", true)?;
+    let tree = bag.open("/tree", "visualization_msgs/msg/MarkerArray", true)?;
+    bag.put(map, 0.0, occupancy(rec.world))?;
+    bag.put(plan, 0.0, path(rec.path))?;
+    bag.put(obstacles, 0.0, obstacle_markers(rec))?;
+    bag.put(tree, 0.0, tree_markers(rec.tree))?;
+    write_rows(&mut bag, rec.rows)?;
+    bag.finish()
+}
+
+/// The per-step topics.
+fn write_rows(bag: &mut Bag, rows: &[Row]) -> Result<(), ExportError> {
+    let odom = bag.open("/odom", "nav_msgs/msg/Odometry", false)?;
+    let truth = bag.open("/ground_truth", "nav_msgs/msg/Odometry", false)?;
+    let reference = bag.open("/reference", "geometry_msgs/msg/PoseStamped", false)?;
+    let cmd = bag.open("/cmd_vel", "geometry_msgs/msg/TwistStamped", false)?;
+    let actual = bag.open("/cmd_vel_actual", "geometry_msgs/msg/TwistStamped", false)?;
+    let tf = bag.open("/tf", "tf2_msgs/msg/TFMessage", false)?;
+    let error = bag.open("/tracking_error", "diffbot_msgs/msg/TrackingError", false)?;
+    for r in rows {
+        let t = r.t;
+        let moving = (r.actual.v, r.actual.omega);
+        let mut c = Cdr::new();
+        msgs::odometry(&mut c, t, ("odom", "base_footprint"), r.odometry, moving);
+        bag.put(odom, t, c)?;
+        let mut c = Cdr::new();
+        msgs::odometry(&mut c, t, ("map", "base_footprint"), r.pose, moving);
+        bag.put(truth, t, c)?;
+        let mut c = Cdr::new();
+        msgs::header(&mut c, t, "map");
+        msgs::pose(&mut c, r.reference);
+        bag.put(reference, t, c)?;
+        for (topic, twist) in [(cmd, r.command), (actual, r.actual)] {
+            let mut c = Cdr::new();
+            msgs::header(&mut c, t, "base_footprint");
+            msgs::twist(&mut c, twist.v, twist.omega);
+            bag.put(topic, t, c)?;
+        }
+        let mut c = Cdr::new();
+        c.len(2);
+        msgs::transform(&mut c, t, "map", "odom", map_to_odom(r.pose, r.odometry));
+        msgs::transform(&mut c, t, "odom", "base_footprint", r.odometry);
+        bag.put(tf, t, c)?;
+        let mut c = Cdr::new();
+        msgs::header(&mut c, t, "map");
+        for x in [
+            r.position_error(),
+            r.heading_error(),
+            r.clearance,
+            r.monitor_scale,
+        ] {
+            c.f64(x);
+        }
+        bag.put(error, t, c)?;
+    }
+    Ok(())
+}
+
+/// The odom frame in the map frame: `truth ∘ odometry⁻¹`, so that odom → base_footprint
+/// (odometry) composed with it is the true pose.
+fn map_to_odom(truth: Pose, odometry: Pose) -> Pose {
+    let turn = truth.theta - odometry.theta;
+    let (s, c) = turn.sin_cos();
+    Pose::new(
+        truth.x - (c * odometry.x - s * odometry.y),
+        truth.y - (s * odometry.x + c * odometry.y),
+        turn,
+    )
+}
+
+/// `/map`: the map's cells (occupied 100, free 0, unknown −1), the shapes on top of it
+/// occupied; without a map, the room at 5 cm (coarser in a room of more than 4 M cells).
+fn occupancy(world: &World) -> Cdr {
+    let (resolution, cols, rows, origin, mut data) = match world.map() {
+        Some(m) => {
+            let g = m.grid();
+            let data = g
+                .cells()
+                .iter()
+                .map(|c| match c {
+                    Cell::Free => 0,
+                    Cell::Occupied => 100,
+                    Cell::Unknown => -1,
+                })
+                .collect();
+            (g.resolution(), g.cols(), g.rows(), g.origin(), data)
+        }
+        None => {
+            let area = world.width() * world.height();
+            let res = (area / MAX_RASTER_CELLS).sqrt().max(0.05);
+            let cols = (world.width() / res).ceil().max(1.0) as usize;
+            let rows = (world.height() / res).ceil().max(1.0) as usize;
+            (res, cols, rows, world.origin(), vec![0i8; cols * rows])
+        }
+    };
+    for o in world.obstacles() {
+        stamp_obstacle(o, (resolution, cols, rows, origin), &mut data);
+    }
+    let mut c = Cdr::new();
+    msgs::header(&mut c, 0.0, "map");
+    msgs::time(&mut c, 0.0);
+    c.f32(resolution as f32);
+    c.u32(u32::try_from(cols).unwrap_or(u32::MAX));
+    c.u32(u32::try_from(rows).unwrap_or(u32::MAX));
+    msgs::pose(&mut c, Pose::new(origin[0], origin[1], 0.0));
+    c.len(data.len());
+    for d in data {
+        c.i8(d);
+    }
+    c
+}
+
+/// Marks the cells whose centre `o` covers, looking only within its bounding box.
+fn stamp_obstacle(
+    o: &Obstacle,
+    (res, cols, rows, origin): (f64, usize, usize, [f64; 2]),
+    data: &mut [i8],
+) {
+    let outline = o.outline(0.0, 32);
+    let (lo, hi) = outline.iter().fold(
+        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+        |(lo, hi), p| {
+            (
+                [lo[0].min(p[0]), lo[1].min(p[1])],
+                [hi[0].max(p[0]), hi[1].max(p[1])],
+            )
+        },
+    );
+    let index = |v: f64, o: f64, n: usize| (((v - o) / res).floor().max(0.0) as usize).min(n - 1);
+    let (c0, c1) = (index(lo[0], origin[0], cols), index(hi[0], origin[0], cols));
+    let (r0, r1) = (index(lo[1], origin[1], rows), index(hi[1], origin[1], rows));
+    for r in r0..=r1 {
+        for col in c0..=c1 {
+            let x = origin[0] + (col as f64 + 0.5) * res;
+            let y = origin[1] + (r as f64 + 0.5) * res;
+            if o.signed_distance(x, y) <= 0.0 {
+                data[r * cols + col] = 100;
+            }
+        }
+    }
+}
+
+/// `/plan`: every sample of the path, in the map frame.
+fn path(p: Option<&Path>) -> Cdr {
+    let mut c = Cdr::new();
+    msgs::header(&mut c, 0.0, "map");
+    let samples = p.map_or(&[][..], |p| p.samples());
+    c.len(samples.len());
+    for s in samples {
+        msgs::header(&mut c, s.t, "map");
+        msgs::pose(&mut c, s.pose);
+    }
+    c
+}
+
+const GREY: [f32; 4] = [0.35, 0.35, 0.4, 1.0];
+const ORANGE: [f32; 4] = [1.0, 0.55, 0.1, 0.9];
+const PURPLE: [f32; 4] = [0.6, 0.2, 0.8, 1.0];
+const GREEN: [f32; 4] = [0.2, 0.7, 0.3, 0.6];
+
+/// `/obstacles`: each shape as a solid (an outline for polygons) and its inflation as a
+/// line, the known ones under `obstacles`, the ones the planner was not told of under
+/// `unknown`.
+fn obstacle_markers(rec: &Recording<'_>) -> Cdr {
+    let mut markers = Vec::new();
+    let groups = [
+        (rec.world.obstacles(), "obstacles", GREY),
+        (rec.hidden, "unknown", PURPLE),
+    ];
+    for (set, ns, color) in groups {
+        for o in set {
+            let id = i32::try_from(markers.len()).unwrap_or(i32::MAX);
+            markers.push(solid(o, ns, id, color));
+            markers.push(Marker {
+                ns: if ns == "unknown" {
+                    "unknown_inflation"
+                } else {
+                    "inflation"
+                },
+                id: id + 1,
+                shape: Shape::LineStrip,
+                pose: Pose::new(0.0, 0.0, 0.0),
+                scale: [0.01, 0.0, 0.0],
+                color: ORANGE,
+                points: closed(o.outline(rec.inflation, 48)),
+            });
+        }
+    }
+    marker_array(&markers)
+}
+
+/// A shape as a marker of its own kind, 0.5 m tall.
+fn solid(o: &Obstacle, ns: &'static str, id: i32, color: [f32; 4]) -> Marker {
+    let (shape, pose, scale, points) = match o.kind() {
+        ObstacleKind::Cylinder { center, radius } => (
+            Shape::Cylinder,
+            Pose::new(center[0], center[1], 0.0),
+            [2.0 * radius, 2.0 * radius, 0.5],
+            Vec::new(),
+        ),
+        ObstacleKind::Box { center, size, yaw } => (
+            Shape::Cube,
+            Pose::new(center[0], center[1], *yaw),
+            [size[0], size[1], 0.5],
+            Vec::new(),
+        ),
+        ObstacleKind::Polygon { vertices } => (
+            Shape::LineStrip,
+            Pose::new(0.0, 0.0, 0.0),
+            [0.03, 0.0, 0.0],
+            closed(vertices.clone()),
+        ),
+    };
+    Marker {
+        ns,
+        id,
+        shape,
+        pose,
+        scale,
+        color,
+        points,
+    }
+}
+
+fn closed(mut points: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    if let Some(&first) = points.first() {
+        points.push(first);
+    }
+    points
+}
+
+/// `/tree`: one line list of every edge.
+fn tree_markers(segments: &[[[f64; 2]; 2]]) -> Cdr {
+    let points = segments.iter().flatten().copied().collect();
+    let tree = Marker {
+        ns: "tree",
+        id: 0,
+        shape: Shape::LineList,
+        pose: Pose::new(0.0, 0.0, 0.0),
+        scale: [0.005, 0.0, 0.0],
+        color: GREEN,
+        points,
+    };
+    marker_array(&[tree])
+}
+
+fn marker_array(markers: &[Marker]) -> Cdr {
+    let mut c = Cdr::new();
+    c.len(markers.len());
+    for m in markers {
+        msgs::marker(&mut c, 0.0, m);
+    }
+    c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn map_to_odom_composed_with_odometry_is_the_truth() {
+        let (truth, odom) = (Pose::new(2.0, 1.0, 0.7), Pose::new(1.8, 1.1, 0.5));
+        let m = map_to_odom(truth, odom);
+        let (s, c) = m.theta.sin_cos();
+        let x = m.x + c * odom.x - s * odom.y;
+        let y = m.y + s * odom.x + c * odom.y;
+        assert!((x - truth.x).abs() < 1e-12 && (y - truth.y).abs() < 1e-12);
+        assert!((m.theta + odom.theta - truth.theta).abs() < 1e-12);
+    }
+
+    #[test]
+    fn shapes_are_stamped_into_the_raster() {
+        let world =
+            World::new(2.0, 1.0, vec![Obstacle::cylinder([1.0, 0.5], 0.2).unwrap()]).unwrap();
+        let bytes = occupancy(&world).finish();
+        // 40 × 20 cells at 5 cm; the cylinder covers about π·0.2²/0.05² ≈ 50 of them.
+        let occupied = bytes[bytes.len() - 800..]
+            .iter()
+            .filter(|b| **b == 100)
+            .count();
+        assert!((44..=56).contains(&occupied), "{occupied}");
+    }
+}

@@ -1,0 +1,138 @@
+//! The files meant for other tools, opened by those tools: a `run --mcap` file decoded
+//! channel by channel with `mcap` and `mcap-ros2-support`, and a `bench` log turned into
+//! a database by OMPL's own `ompl_benchmark_statistics.py`, its `bench-runs.csv` read by
+//! pandas. The clients come from the Python named by `DIFFBOT_INTEROP_PYTHON` (`.ci/run`
+//! makes a venv with them and sets `DIFFBOT_INTEROP_REQUIRED`, so CI cannot skip them).
+
+use std::path::Path;
+
+use crate::util::{Dir, diffbot, root, scenario};
+
+/// The Python with the clients, if there is one; a panic when CI requires it.
+fn python() -> Option<std::ffi::OsString> {
+    let found = std::env::var_os("DIFFBOT_INTEROP_PYTHON");
+    if found.is_none() && std::env::var_os("DIFFBOT_INTEROP_REQUIRED").is_some() {
+        panic!("DIFFBOT_INTEROP_REQUIRED is set but DIFFBOT_INTEROP_PYTHON is not");
+    }
+    found
+}
+
+/// Runs `tests/interop/SCRIPT` with `args`; its JSON report.
+fn client(python: &std::ffi::OsStr, script: &str, args: &[&Path]) -> serde_json::Value {
+    let out = std::process::Command::new(python)
+        .arg(root().join("tests/interop").join(script))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{script}: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn a_run_as_mcap_decodes_channel_by_channel_and_export_rebuilds_it() {
+    let dir = Dir::new();
+    let s = scenario("seed-1");
+    let r = diffbot(&dir, &[&"run", &s, &"--out", &"a", &"--mcap"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stdout.contains("/tf (tf2_msgs/msg/TFMessage)"),
+        "{}",
+        r.stdout
+    );
+    let bag = dir.path("a/seed-1.mcap");
+    let bytes = std::fs::read(&bag).unwrap();
+    assert!(bytes.starts_with(b"\x89MCAP0\r\n"));
+    // The same bytes again from the run's files, without the run's memory.
+    std::fs::rename(&bag, dir.path("a/first.mcap")).unwrap();
+    let r = diffbot(&dir, &[&"export", &s, &"a"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(std::fs::read(&bag).unwrap(), bytes);
+    let rows = std::fs::read_to_string(dir.path("a/seed-1.track.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    let Some(python) = python() else {
+        return;
+    };
+    let report = client(
+        &python,
+        "check_mcap.py",
+        &[&bag, &dir.path("a/seed-1.track.csv")],
+    );
+    assert_eq!(report["/tf"]["messages"], rows);
+    assert_eq!(report["/map"]["schema"], "nav_msgs/msg/OccupancyGrid");
+}
+
+#[test]
+fn export_names_what_is_missing_or_broken() {
+    let dir = Dir::new();
+    let s = scenario("seed-1");
+    std::fs::create_dir(dir.path("empty")).unwrap();
+    let r = diffbot(&dir, &[&"export", &s, &"empty"]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("seed-1.track.csv") && r.stderr.contains("missing"),
+        "{}",
+        r.stderr
+    );
+    std::fs::write(dir.path("empty/seed-1.track.csv"), "t,x\n0,1\n").unwrap();
+    let r = diffbot(&dir, &[&"export", &s, &"empty"]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("line 1") && r.stderr.contains("no column \"y\""),
+        "{}",
+        r.stderr
+    );
+    assert!(!dir.path("empty/seed-1.mcap").exists());
+}
+
+#[test]
+fn ompls_own_script_reads_the_bench_log_and_pandas_the_runs() {
+    let dir = Dir::new();
+    // A name with a comma and a space: one field in the CSV all the same.
+    let text = std::fs::read_to_string(scenario("seed-2"))
+        .unwrap()
+        .replace("name = \"seed-2\"", "name = \"room A, v2\"");
+    assert!(text.contains("room A, v2"));
+    let s = dir.write("room.toml", &text);
+    let args: [&dyn AsRef<std::ffi::OsStr>; 9] = [
+        &"bench",
+        &s,
+        &"--seeds",
+        &"1..4",
+        &"--planners",
+        &"rrt,rrt-star,lattice",
+        &"--out",
+        &"b",
+        &"--budget-ms=20",
+    ];
+    let r = diffbot(&dir, &args);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let log = dir.path("b/bench-room_A__v2.log");
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert!(text.contains("lower_bound REAL = "), "{text}");
+    let Some(python) = python() else {
+        return;
+    };
+    let report = client(
+        &python,
+        "check_ompl.py",
+        &[&log, &dir.path("b/bench-runs.csv"), &dir.path("b/bench.db")],
+    );
+    assert_eq!(report["scenarios"], serde_json::json!(["room A, v2"]));
+    for p in ["rrt", "rrt-star", "lattice"] {
+        assert_eq!(report["planners"][p]["runs"], 4, "{report}");
+    }
+    assert!(
+        report["planners"]["rrt-star"]["progress samples"]
+            .as_u64()
+            .unwrap()
+            >= 4
+    );
+}

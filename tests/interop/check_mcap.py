@@ -1,0 +1,113 @@
+"""Decodes every channel of a diffbot MCAP file with the real clients (`mcap` and
+`mcap-ros2-support`) and checks it against the run's track log.
+
+usage: check_mcap.py RUN.mcap RUN.track.csv
+
+Prints one JSON object: per topic its schema and message count. Exits 1 with the reason
+on the first disagreement.
+"""
+import csv
+import json
+import math
+import sys
+
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+
+PER_STEP = {
+    "/odom": "nav_msgs/msg/Odometry",
+    "/ground_truth": "nav_msgs/msg/Odometry",
+    "/reference": "geometry_msgs/msg/PoseStamped",
+    "/cmd_vel": "geometry_msgs/msg/TwistStamped",
+    "/cmd_vel_actual": "geometry_msgs/msg/TwistStamped",
+    "/tf": "tf2_msgs/msg/TFMessage",
+    "/tracking_error": "diffbot_msgs/msg/TrackingError",
+}
+LATCHED = {
+    "/map": "nav_msgs/msg/OccupancyGrid",
+    "/plan": "nav_msgs/msg/Path",
+    "/obstacles": "visualization_msgs/msg/MarkerArray",
+    "/tree": "visualization_msgs/msg/MarkerArray",
+}
+
+
+def fail(why):
+    print(why, file=sys.stderr)
+    sys.exit(1)
+
+
+def yaw(q):
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def close(a, b, what, tol=1e-9):
+    if abs(a - b) > tol:
+        fail(f"{what}: {a} in the MCAP file, {b} in the track log")
+
+
+def same_angle(a, b, what):
+    close(math.atan2(math.sin(a - b), math.cos(a - b)), 0.0, what, 1e-9)
+
+
+def main():
+    bag, track = sys.argv[1], sys.argv[2]
+    with open(track, newline="") as f:
+        rows = list(csv.DictReader(f))
+    decoded = {}
+    with open(bag, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        header = reader.get_header()
+        if header.profile != "ros2":
+            fail(f"profile {header.profile!r}, not ros2")
+        for schema, channel, message, ros in reader.iter_decoded_messages():
+            if schema.encoding != "ros2msg" or channel.message_encoding != "cdr":
+                fail(f"{channel.topic}: {schema.encoding}/{channel.message_encoding}")
+            entry = decoded.setdefault(channel.topic, {"schema": schema.name, "messages": []})
+            entry["messages"].append((message.log_time, ros))
+    for topic, kind in {**PER_STEP, **LATCHED}.items():
+        if topic not in decoded:
+            fail(f"{topic}: missing")
+        if decoded[topic]["schema"] != kind:
+            fail(f"{topic}: schema {decoded[topic]['schema']}, expected {kind}")
+        want = len(rows) if topic in PER_STEP else 1
+        if len(decoded[topic]["messages"]) != want:
+            fail(f"{topic}: {len(decoded[topic]['messages'])} messages, expected {want}")
+    for k in (0, -1):
+        row = rows[k]
+        t_ns, truth = decoded["/ground_truth"]["messages"][k]
+        close(t_ns / 1e9, float(row["t"]), f"row {k} stamp", 1e-9)
+        stamp = truth.header.stamp.sec + truth.header.stamp.nanosec / 1e9
+        close(stamp, float(row["t"]), f"row {k} header stamp", 1e-9)
+        p = truth.pose.pose
+        close(p.position.x, float(row["x"]), f"row {k} /ground_truth x")
+        close(p.position.y, float(row["y"]), f"row {k} /ground_truth y")
+        same_angle(yaw(p.orientation), float(row["theta"]), f"row {k} /ground_truth theta")
+        _, odom = decoded["/odom"]["messages"][k]
+        o = odom.pose.pose
+        close(o.position.x, float(row["odom_x"]), f"row {k} /odom x")
+        close(o.position.y, float(row["odom_y"]), f"row {k} /odom y")
+        same_angle(yaw(o.orientation), float(row["odom_theta"]), f"row {k} /odom theta")
+        _, cmd = decoded["/cmd_vel"]["messages"][k]
+        close(cmd.twist.linear.x, float(row["v"]), f"row {k} /cmd_vel v")
+        close(cmd.twist.angular.z, float(row["omega"]), f"row {k} /cmd_vel omega")
+        _, err = decoded["/tracking_error"]["messages"][k]
+        close(err.position_error, float(row["position_error"]), f"row {k} position error", 1e-9)
+        # map -> odom composed with odom -> base_footprint is the truth.
+        _, tf = decoded["/tf"]["messages"][k]
+        frames = [(x.header.frame_id, x.child_frame_id) for x in tf.transforms]
+        if frames != [("map", "odom"), ("odom", "base_footprint")]:
+            fail(f"/tf frames {frames}")
+        m, b = tf.transforms[0].transform, tf.transforms[1].transform
+        a = yaw(m.rotation)
+        x = m.translation.x + math.cos(a) * b.translation.x - math.sin(a) * b.translation.y
+        y = m.translation.y + math.sin(a) * b.translation.x + math.cos(a) * b.translation.y
+        close(x, float(row["x"]), f"row {k} map->base x", 1e-9)
+        close(y, float(row["y"]), f"row {k} map->base y", 1e-9)
+    grid = decoded["/map"]["messages"][0][1]
+    if len(grid.data) != grid.info.width * grid.info.height or grid.info.width == 0:
+        fail("/map: data does not fill width x height")
+    print(json.dumps({t: {"schema": d["schema"], "messages": len(d["messages"])}
+                      for t, d in sorted(decoded.items())}))
+
+
+main()
