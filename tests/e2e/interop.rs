@@ -136,3 +136,82 @@ fn ompls_own_script_reads_the_bench_log_and_pandas_the_runs() {
             >= 4
     );
 }
+
+#[test]
+fn animate_writes_a_small_looping_gif_of_the_run() {
+    let dir = Dir::new();
+    let s = scenario("seed-2");
+    let r = diffbot(&dir, &[&"run", &s, &"--out", &"a"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let r = diffbot(&dir, &[&"animate", &s, &"a", &"--width", &"320"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let gif = std::fs::read(dir.path("a/seed-2.gif")).unwrap();
+    assert!(gif.starts_with(b"GIF89a"));
+    assert_eq!(u16::from_le_bytes([gif[6], gif[7]]), 320);
+    assert!(gif.windows(11).any(|w| w == b"NETSCAPE2.0"), "loops");
+    // One image descriptor (0x2c after a graphic control block) per frame: the tree's
+    // and the drive's.
+    let frames = gif.windows(2).filter(|w| w == &[0x00, 0x2c]).count();
+    assert!(frames >= 40, "{frames} frames");
+    assert!(gif.len() < 1 << 20, "{} bytes", gif.len());
+    let r = diffbot(&dir, &[&"animate", &s, &"a", &"--width", &"320"]);
+    assert_eq!(r.code, 0);
+    assert_eq!(std::fs::read(dir.path("a/seed-2.gif")).unwrap(), gif);
+    std::fs::create_dir(dir.path("empty")).unwrap();
+    let r = diffbot(&dir, &[&"animate", &s, &"empty"]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("to animate"), "{}", r.stderr);
+}
+
+#[test]
+fn every_command_lists_its_exit_codes_in_its_help() {
+    let dir = Dir::new();
+    for command in [
+        "plan", "track", "run", "bench", "episodes", "plot", "compare", "export", "animate",
+    ] {
+        let r = diffbot(&dir, &[&command, &"--help"]);
+        assert_eq!(r.code, 0, "{command}");
+        assert!(
+            r.stdout.contains("Exit codes:") && r.stdout.contains("  2    bad input"),
+            "{command}: {}",
+            r.stdout
+        );
+    }
+    let r = diffbot(&dir, &[&"--version"]);
+    assert!(r.stdout.starts_with("diffbot "), "{}", r.stdout);
+}
+
+/// The Foxglove layout in the repository names only topics a run file has, and fields
+/// their messages carry.
+#[test]
+fn the_foxglove_layout_refers_to_what_a_run_file_holds() {
+    let dir = Dir::new();
+    let s = scenario("seed-1");
+    let r = diffbot(&dir, &[&"run", &s, &"--out", &"a", &"--mcap"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let layout: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("foxglove/diffbot.json")).unwrap(),
+    )
+    .unwrap();
+    let panels = layout["configById"].as_object().unwrap();
+    let mut topics: Vec<String> = panels["3D!diffbot"]["topics"]
+        .as_object()
+        .unwrap()
+        .keys()
+        .cloned()
+        .collect();
+    for (_, p) in panels.iter().filter(|(id, _)| id.starts_with("Plot!")) {
+        for path in p["paths"].as_array().unwrap() {
+            let value = path["value"].as_str().unwrap();
+            topics.push(value.split('.').next().unwrap().to_string());
+        }
+    }
+    // The plotted fields are resolved on decoded messages by check_mcap.py.
+    for t in topics {
+        assert!(
+            r.stdout.contains(&format!("\n  {t} (")),
+            "{t} is not in the run file:\n{}",
+            r.stdout
+        );
+    }
+}

@@ -1,7 +1,10 @@
 """Decodes every channel of a diffbot MCAP file with the real clients (`mcap` and
 `mcap-ros2-support`) and checks it against the run's track log.
 
-usage: check_mcap.py RUN.mcap RUN.track.csv
+usage: check_mcap.py RUN.mcap RUN.track.csv [LAYOUT.json]
+
+With a Foxglove layout, every topic its 3D panel shows must be in the file and every
+plotted field (`/topic.a.b`) must be a number in that topic's decoded messages.
 
 Prints one JSON object: per topic its schema and message count. Exits 1 with the reason
 on the first disagreement.
@@ -47,6 +50,26 @@ def close(a, b, what, tol=1e-9):
 
 def same_angle(a, b, what):
     close(math.atan2(math.sin(a - b), math.cos(a - b)), 0.0, what, 1e-9)
+
+
+def check_layout(path, decoded):
+    with open(path) as f:
+        panels = json.load(f)["configById"]
+    for pid, panel in panels.items():
+        for topic in panel.get("topics", {}):
+            if topic not in decoded:
+                fail(f"layout {pid}: topic {topic} is not in the file")
+        for entry in panel.get("paths", []):
+            topic, *fields = entry["value"].split(".")
+            if topic not in decoded:
+                fail(f"layout {pid}: {entry['value']}: no topic {topic}")
+            value = decoded[topic]["messages"][-1][1]
+            for name in fields:
+                if not hasattr(value, name):
+                    fail(f"layout {pid}: {entry['value']}: no field {name}")
+                value = getattr(value, name)
+            if not isinstance(value, (int, float)):
+                fail(f"layout {pid}: {entry['value']} is not a number")
 
 
 def main():
@@ -103,6 +126,8 @@ def main():
         y = m.translation.y + math.sin(a) * b.translation.x + math.cos(a) * b.translation.y
         close(x, float(row["x"]), f"row {k} map->base x", 1e-9)
         close(y, float(row["y"]), f"row {k} map->base y", 1e-9)
+    if len(sys.argv) > 3:
+        check_layout(sys.argv[3], decoded)
     grid = decoded["/map"]["messages"][0][1]
     if len(grid.data) != grid.info.width * grid.info.height or grid.info.width == 0:
         fail("/map: data does not fill width x height")

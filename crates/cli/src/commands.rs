@@ -662,6 +662,20 @@ fn draw_into(
     stem: &str,
     outputs: &mut Outputs,
 ) -> anyhow::Result<usize> {
+    with_figures(s, data, dir, stem, |figures| {
+        stage_figures(figures, dir, stem, &plot::Kind::ALL, outputs)
+    })
+}
+
+/// Calls `f` with the figures of `data` (its tree file and track log parsed; an error
+/// names the file in `dir` that is broken).
+fn with_figures<T>(
+    s: &Scenario,
+    data: &RunData,
+    dir: &FsPath,
+    stem: &str,
+    f: impl FnOnce(&plot::Figures<'_>) -> anyhow::Result<T>,
+) -> anyhow::Result<T> {
     let at = |ext: &str| dir.join(format!("{stem}.{ext}"));
     let tree = data
         .tree
@@ -685,7 +699,37 @@ fn draw_into(
         controllers: &[],
         navigation: data.navigation.as_ref(),
     };
-    stage_figures(&figures, dir, stem, &plot::Kind::ALL, outputs)
+    f(&figures)
+}
+
+/// `diffbot animate SCENARIO DIR`: `NAME.gif` in DIR from the run's files there.
+pub fn animate(file: &FsPath, dir: &FsPath, width: u32) -> anyhow::Result<ExitCode> {
+    let s = load(file)?;
+    if !dir.is_dir() {
+        anyhow::bail!("{}: not a folder", dir.display());
+    }
+    let mut outputs = Outputs::new();
+    outputs.inputs(&[file])?;
+    let stem = file_stem(&s.name);
+    let data = RunData::read(&s, dir, &stem, &mut outputs)?;
+    if data.track.is_none() && data.tree.is_none() {
+        anyhow::bail!(
+            "{}: neither {stem}.track.csv nor {stem}.tree.csv is there to animate",
+            dir.display()
+        );
+    }
+    let gif = with_figures(&s, &data, dir, &stem, |f| Ok(f.animate(width)?))?;
+    let out = dir.join(format!("{stem}.gif"));
+    outputs.declare(&out)?;
+    outputs.put(&out, &gif)?;
+    outputs.commit()?;
+    println!(
+        "{}: {} ({} kB)",
+        crate::shown(&s.name),
+        out.display(),
+        gif.len().div_ceil(1024)
+    );
+    Ok(ExitCode::SUCCESS)
 }
 
 /// Renders `kinds` and stages each file in `dir`; returns how many files.

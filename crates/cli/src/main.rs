@@ -30,9 +30,17 @@ struct Cli {
     command: Command,
 }
 
+/// The exit codes of a command that writes files and either succeeds or refuses its input.
+const EXIT_TOOL: &str = "Exit codes:\n  0    done\n  2    bad input (scenario, files, arguments) or an output that could not be written\n  130  interrupted by SIGINT (143: SIGTERM); no output written";
+/// `plan`'s exit codes.
+const EXIT_PLAN: &str = "Exit codes:\n  0    path found\n  1    no path within the budget or the time limit, or the start and goal are not connected\n  2    bad input (scenario, arguments) or an output that could not be written\n  130  interrupted by SIGINT (143: SIGTERM); no output written";
+/// `track`'s and `run`'s exit codes.
+const EXIT_DRIVE: &str = "Exit codes:\n  0    goal reached without contact\n  1    no path found, or the goal not reached: collided, stopped by the watchdog, held by the monitor, or given up (the reason on stderr)\n  2    bad input (scenario, path file, arguments) or an output that could not be written\n  130  interrupted by SIGINT (143: SIGTERM); no output written";
+
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Plan a path (with the scenario's planner, or --planner) and write the path file.
+    #[command(after_help = EXIT_PLAN)]
     Plan {
         /// Scenario file (TOML).
         scenario: PathBuf,
@@ -55,6 +63,7 @@ enum Command {
         planner: commands::PlannerFlags,
     },
     /// Simulate tracking a path file; write the track log and summary.
+    #[command(after_help = EXIT_DRIVE)]
     Track {
         /// Scenario file (TOML).
         scenario: PathBuf,
@@ -80,6 +89,7 @@ enum Command {
         scans: Option<PathBuf>,
     },
     /// Benchmark planners over scenarios and seeds (in parallel): runs CSV, table, OMPL logs.
+    #[command(after_help = EXIT_TOOL)]
     Bench {
         /// Scenario files (TOML).
         #[arg(required = true)]
@@ -113,6 +123,7 @@ enum Command {
         pair_seed: u64,
     },
     /// Draw the position errors of several track logs (one per controller) in one figure.
+    #[command(after_help = EXIT_TOOL)]
     Compare {
         /// Scenario file (TOML).
         scenario: PathBuf,
@@ -124,6 +135,7 @@ enum Command {
         out: PathBuf,
     },
     /// Draw the figures of an earlier run from the files in its folder.
+    #[command(after_help = EXIT_TOOL)]
     Plot {
         /// Scenario file (TOML).
         scenario: PathBuf,
@@ -131,8 +143,21 @@ enum Command {
         /// the figures are written there.
         dir: PathBuf,
     },
+    /// Replay an earlier run as NAME.gif in its folder: the tree growing, then the robot
+    /// driving (odometry's ghost where it drifts).
+    #[command(after_help = EXIT_TOOL)]
+    Animate {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Folder of the run (NAME.track.csv, NAME.path.csv, NAME.tree.csv).
+        dir: PathBuf,
+        /// Width of the animation in pixels (64 to 2000).
+        #[arg(long, default_value_t = 480, value_parser = clap::value_parser!(u32).range(64..=2000))]
+        width: u32,
+    },
     /// Write an earlier run's files (NAME.track.csv, and NAME.path.csv and NAME.tree.csv
     /// when there) in DIR as NAME.mcap: ROS 2 messages for Foxglove and ros2 bag.
+    #[command(after_help = EXIT_TOOL)]
     Export {
         /// Scenario file (TOML).
         scenario: PathBuf,
@@ -142,8 +167,10 @@ enum Command {
     /// The navigation benchmark: seeded episodes with obstacles the map does not show
     /// dropped on the planned path (and people crossing it); the robot navigates each.
     /// Writes episodes.csv and episodes.md into --out.
+    #[command(after_help = EXIT_TOOL)]
     Episodes(episodes::Options),
     /// Plan, then track, writing every file and figure into a folder.
+    #[command(after_help = EXIT_DRIVE)]
     Run {
         /// Scenario file (TOML).
         scenario: PathBuf,
@@ -340,5 +367,10 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             (planner, drive, commands::Extras { scans, mcap }),
         ),
         Command::Export { scenario, dir } => export::export(&scenario, &dir),
+        Command::Animate {
+            scenario,
+            dir,
+            width,
+        } => commands::animate(&scenario, &dir, width),
     }
 }

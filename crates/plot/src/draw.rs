@@ -168,6 +168,8 @@ macro_rules! tri {
     };
 }
 
+mod animate;
+
 impl Figures<'_> {
     fn available(&self, kind: Kind) -> bool {
         match kind {
