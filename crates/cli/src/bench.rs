@@ -41,6 +41,61 @@ struct RunRecord {
     progress: Vec<(f64, f64)>,
 }
 
+/// `diffbot bench`'s arguments.
+#[derive(Debug, clap::Args)]
+pub struct Options {
+    /// Scenario files (TOML).
+    #[arg(required = true)]
+    pub scenarios: Vec<PathBuf>,
+    /// Planners to run, comma-separated (rrt-seed, rrt, rrt-star, lattice).
+    #[arg(long, value_delimiter = ',', value_parser = crate::parse_planner, default_value = "rrt-seed,rrt,rrt-star,lattice")]
+    pub planners: Vec<planning::Algorithm>,
+    /// Seeds, as A..B (inclusive) or one number [default: 1..100, or 1 with --pairs].
+    #[arg(long, value_parser = parse_seeds)]
+    pub seeds: Option<std::ops::RangeInclusive<u64>>,
+    /// Time budget of the anytime planners per run, in milliseconds.
+    #[arg(long, default_value_t = 50.0)]
+    pub budget_ms: f64,
+    /// Output folder.
+    #[arg(long, default_value = "out/bench")]
+    pub out: PathBuf,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Give up a run after this many seconds (default: each scenario's
+    /// `[planner] time_limit`, else 60).
+    #[arg(long, value_parser = crate::parse_time_limit)]
+    pub time_limit: Option<f64>,
+    /// Plan N start/goal pairs per scenario, drawn as Nav2's planner benchmark draws
+    /// them (free cells at least 3 m apart, random headings), instead of its own; with
+    /// it, --seeds defaults to 1.
+    #[arg(long, value_name = "N")]
+    pub pairs: Option<usize>,
+    /// Seed of the --pairs draw.
+    #[arg(long, default_value_t = 1, value_name = "S")]
+    pub pair_seed: u64,
+}
+
+/// `diffbot bench`: [`bench`] with the arguments' defaults.
+pub fn command(o: &Options) -> anyhow::Result<ExitCode> {
+    bench(
+        &o.scenarios,
+        &o.planners,
+        Limits {
+            // Many drawn pairs are the repetitions; one seed each, unless asked.
+            seeds: o
+                .seeds
+                .clone()
+                .unwrap_or(if o.pairs.is_some() { 1..=1 } else { 1..=100 }),
+            budget: budget(o.budget_ms)?,
+            jobs: o.jobs,
+            time_limit: o.time_limit,
+            pairs: o.pairs.map(|n| (n, o.pair_seed)),
+        },
+        &o.out,
+    )
+}
+
 /// Most seeds one benchmark runs per planner and scenario.
 pub const MAX_SEEDS: u64 = 100_000;
 /// Most runs of one benchmark (scenarios × planners × seeds).

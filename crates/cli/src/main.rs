@@ -90,38 +90,7 @@ enum Command {
     },
     /// Benchmark planners over scenarios and seeds (in parallel): runs CSV, table, OMPL logs.
     #[command(after_help = EXIT_TOOL)]
-    Bench {
-        /// Scenario files (TOML).
-        #[arg(required = true)]
-        scenarios: Vec<PathBuf>,
-        /// Planners to run, comma-separated (rrt-seed, rrt, rrt-star, lattice).
-        #[arg(long, value_delimiter = ',', value_parser = parse_planner, default_value = "rrt-seed,rrt,rrt-star,lattice")]
-        planners: Vec<planning::Algorithm>,
-        /// Seeds, as A..B (inclusive) or one number [default: 1..100, or 1 with --pairs].
-        #[arg(long, value_parser = bench::parse_seeds)]
-        seeds: Option<std::ops::RangeInclusive<u64>>,
-        /// Time budget of the anytime planners per run, in milliseconds.
-        #[arg(long, default_value_t = 50.0)]
-        budget_ms: f64,
-        /// Output folder.
-        #[arg(long, default_value = "out/bench")]
-        out: PathBuf,
-        /// Worker threads (default: one per core).
-        #[arg(long)]
-        jobs: Option<usize>,
-        /// Give up a run after this many seconds (default: each scenario's
-        /// `[planner] time_limit`, else 60).
-        #[arg(long, value_parser = parse_time_limit)]
-        time_limit: Option<f64>,
-        /// Plan N start/goal pairs per scenario, drawn as Nav2's planner benchmark draws
-        /// them (free cells at least 3 m apart, random headings), instead of its own; with
-        /// it, --seeds defaults to 1.
-        #[arg(long, value_name = "N")]
-        pairs: Option<usize>,
-        /// Seed of the --pairs draw.
-        #[arg(long, default_value_t = 1, value_name = "S")]
-        pair_seed: u64,
-    },
+    Bench(bench::Options),
     /// Draw the position errors of several track logs (one per controller) in one figure.
     #[command(after_help = EXIT_TOOL)]
     Compare {
@@ -326,29 +295,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             tracks,
             out,
         } => commands::compare(&scenario, &tracks, &out),
-        Command::Bench {
-            scenarios,
-            planners,
-            seeds,
-            budget_ms,
-            out,
-            jobs,
-            time_limit,
-            pairs,
-            pair_seed,
-        } => bench::bench(
-            &scenarios,
-            &planners,
-            bench::Limits {
-                // Many drawn pairs are the repetitions; one seed each, unless asked.
-                seeds: seeds.unwrap_or(if pairs.is_some() { 1..=1 } else { 1..=100 }),
-                budget: bench::budget(budget_ms)?,
-                jobs,
-                time_limit,
-                pairs: pairs.map(|n| (n, pair_seed)),
-            },
-            &out,
-        ),
+        Command::Bench(options) => bench::command(&options),
         Command::Episodes(options) => episodes::episodes(&options),
         Command::Run {
             scenario,

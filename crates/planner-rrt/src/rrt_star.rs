@@ -88,6 +88,20 @@ pub fn rrt_star<R: Rng + ?Sized>(
         }
     }
     progress.note(&deadline, &star.cost, &goal_edges);
+    let mut planned = finish(star, goal_edges, goal, iterations, first_solution)?;
+    planned.progress = progress.samples;
+    Ok(planned)
+}
+
+/// The tree with the goal hung from the cheapest of its connections (after all
+/// rewiring), and the path to it.
+fn finish(
+    star: Star<'_>,
+    goal_edges: Vec<(usize, Vec<Motion>, f64)>,
+    goal: Pose,
+    iterations: usize,
+    first_solution: f64,
+) -> Result<Planned, PlanError> {
     let Star { mut tree, cost, .. } = star;
     let Some((node, segs, l)) = goal_edges.into_iter().min_by(|a, b| {
         (cost[a.0] + a.2)
@@ -105,9 +119,7 @@ pub fn rrt_star<R: Rng + ?Sized>(
         edge: Edge::Curve(segs),
         length: l,
     });
-    let mut planned = extract::planned(tree, iterations, first_solution);
-    planned.progress = progress.samples;
-    Ok(planned)
+    Ok(extract::planned(tree, iterations, first_solution))
 }
 
 /// Iterations between looks at the best cost, besides every new connection to the goal.
