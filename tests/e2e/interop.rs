@@ -44,6 +44,7 @@ fn a_run_as_mcap_decodes_channel_by_channel_and_export_rebuilds_it() {
         "{}",
         r.stdout
     );
+    check_layout_topics(&r.stdout);
     let bag = dir.path("a/seed-1.mcap");
     let bytes = std::fs::read(&bag).unwrap();
     assert!(bytes.starts_with(b"\x89MCAP0\r\n"));
@@ -181,14 +182,9 @@ fn every_command_lists_its_exit_codes_in_its_help() {
     assert!(r.stdout.starts_with("diffbot "), "{}", r.stdout);
 }
 
-/// The Foxglove layout in the repository names only topics a run file has, and fields
-/// their messages carry.
-#[test]
-fn the_foxglove_layout_refers_to_what_a_run_file_holds() {
-    let dir = Dir::new();
-    let s = scenario("seed-1");
-    let r = diffbot(&dir, &[&"run", &s, &"--out", &"a", &"--mcap"]);
-    assert_eq!(r.code, 0, "{}", r.stderr);
+/// The Foxglove layout in the repository names only topics a run file has (the run's
+/// report `out`); its plotted fields are resolved on decoded messages by check_mcap.py.
+fn check_layout_topics(out: &str) {
     let layout: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(root().join("foxglove/diffbot.json")).unwrap(),
     )
@@ -206,12 +202,11 @@ fn the_foxglove_layout_refers_to_what_a_run_file_holds() {
             topics.push(value.split('.').next().unwrap().to_string());
         }
     }
-    // The plotted fields are resolved on decoded messages by check_mcap.py.
     for t in topics {
         assert!(
-            r.stdout.contains(&format!("\n  {t} (")),
+            out.contains(&format!("\n  {t} (")),
             "{t} is not in the run file:\n{}",
-            r.stdout
+            out
         );
     }
 }

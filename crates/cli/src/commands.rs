@@ -702,16 +702,43 @@ fn with_figures<T>(
     f(&figures)
 }
 
+/// An earlier run's files in its folder, read for a command that works from them (`plot`,
+/// `animate`, `export`), with the outputs it may stage beside them.
+pub(crate) struct EarlierRun {
+    pub(crate) s: Scenario,
+    pub(crate) outputs: Outputs,
+    pub(crate) stem: String,
+    pub(crate) data: RunData,
+}
+
+impl EarlierRun {
+    /// The scenario in `file` and its run's files in `dir`.
+    pub(crate) fn open(file: &FsPath, dir: &FsPath) -> anyhow::Result<Self> {
+        let s = load(file)?;
+        if !dir.is_dir() {
+            anyhow::bail!("{}: not a folder", dir.display());
+        }
+        let mut outputs = Outputs::new();
+        outputs.inputs(&[file])?;
+        let stem = file_stem(&s.name);
+        let data = RunData::read(&s, dir, &stem, &mut outputs)?;
+        Ok(Self {
+            s,
+            outputs,
+            stem,
+            data,
+        })
+    }
+}
+
 /// `diffbot animate SCENARIO DIR`: `NAME.gif` in DIR from the run's files there.
 pub fn animate(file: &FsPath, dir: &FsPath, width: u32) -> anyhow::Result<ExitCode> {
-    let s = load(file)?;
-    if !dir.is_dir() {
-        anyhow::bail!("{}: not a folder", dir.display());
-    }
-    let mut outputs = Outputs::new();
-    outputs.inputs(&[file])?;
-    let stem = file_stem(&s.name);
-    let data = RunData::read(&s, dir, &stem, &mut outputs)?;
+    let EarlierRun {
+        s,
+        mut outputs,
+        stem,
+        data,
+    } = EarlierRun::open(file, dir)?;
     if data.track.is_none() && data.tree.is_none() {
         anyhow::bail!(
             "{}: neither {stem}.track.csv nor {stem}.tree.csv is there to animate",
@@ -819,14 +846,12 @@ pub fn compare(file: &FsPath, tracks: &[String], out: &FsPath) -> anyhow::Result
 
 /// `diffbot plot`.
 pub fn plot(file: &FsPath, dir: &FsPath) -> anyhow::Result<ExitCode> {
-    let s = load(file)?;
-    if !dir.is_dir() {
-        anyhow::bail!("{}: not a folder", dir.display());
-    }
-    let mut outputs = Outputs::new();
-    outputs.inputs(&[file])?;
-    let stem = file_stem(&s.name);
-    let data = RunData::read(&s, dir, &stem, &mut outputs)?;
+    let EarlierRun {
+        s,
+        mut outputs,
+        stem,
+        data,
+    } = EarlierRun::open(file, dir)?;
     let n = draw_into(&s, &data, dir, &stem, &mut outputs)?;
     outputs.commit()?;
     println!(

@@ -4,11 +4,10 @@
 use std::path::Path as FsPath;
 use std::process::ExitCode;
 
-use atomic_write::Outputs;
 use model::{Path, integrate};
 
-use crate::commands::{RunData, file_stem};
-use crate::scenario::{Scenario, load};
+use crate::commands::EarlierRun;
+use crate::scenario::Scenario;
 
 /// Pieces of a tree edge's curve at most this long, for the tree's lines (m).
 const TREE_STEP: f64 = 0.05;
@@ -73,14 +72,12 @@ pub fn describe(file: &FsPath, topics: &[mcap_export::Topic]) -> String {
 /// `diffbot export SCENARIO DIR`: `NAME.mcap` from the run files in DIR (the track log
 /// needed; the path and tree when there).
 pub fn export(file: &FsPath, dir: &FsPath) -> anyhow::Result<ExitCode> {
-    let s = load(file)?;
-    if !dir.is_dir() {
-        anyhow::bail!("{}: not a folder", dir.display());
-    }
-    let stem = file_stem(&s.name);
-    let mut outputs = Outputs::new();
-    outputs.inputs(&[file])?;
-    let data = RunData::read(&s, dir, &stem, &mut outputs)?;
+    let EarlierRun {
+        s,
+        mut outputs,
+        stem,
+        data,
+    } = EarlierRun::open(file, dir)?;
     let track_file = dir.join(format!("{stem}.track.csv"));
     let Some(track) = &data.track else {
         anyhow::bail!(

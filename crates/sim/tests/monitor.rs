@@ -90,11 +90,7 @@ proptest! {
         let at = [p.x - side * p.theta.sin(), p.y + side * p.theta.cos()];
         prop_assume!((at[0] - goal.x).hypot(at[1] - goal.y) > 1.0);
         let person = geometry::Walker::new(0.25, 0.0, vec![at]).unwrap();
-        let truth = known.clone().with_walkers(vec![person]);
-        let mut config = if dynamic { SimConfig::DYNAMIC } else { SimConfig::KINEMATIC };
-        config.monitor = Some(MonitorConfig::LDS_01);
-        let tracker = planning::tracker_for(Algorithm::Rrt);
-        let run = simulate(&truth, &ROBOT, &plan.path, goal, &tracker, &config, seed);
+        let run = watched(&known, person, &plan.path, goal, dynamic, seed);
         let w = run.summary.walkers.unwrap();
         prop_assert_eq!(w.hit_while_moving + w.hit_while_stopped, 0, "touched; min gap {}", w.min_clearance);
         prop_assert!(w.min_clearance > 0.0);
@@ -120,13 +116,29 @@ proptest! {
         let p = s[((s.len() - 1) as f64 * along) as usize].pose;
         let across = p.theta + std::f64::consts::FRAC_PI_2 + angle;
         let person = geometry::Walker::across([p.x, p.y], across, reach, 0.25, speed).unwrap();
-        let truth = known.clone().with_walkers(vec![person]);
-        let mut config = if dynamic { SimConfig::DYNAMIC } else { SimConfig::KINEMATIC };
-        config.monitor = Some(MonitorConfig::LDS_01);
-        let tracker = planning::tracker_for(Algorithm::Rrt);
-        let run = simulate(&truth, &ROBOT, &plan.path, goal, &tracker, &config, seed);
+        let run = watched(&known, person, &plan.path, goal, dynamic, seed);
         let w = run.summary.walkers.unwrap();
         prop_assert_eq!(w.hit_while_moving, 0, "drove into the walker; min gap {}", w.min_clearance);
         prop_assert!(!run.summary.collided);
     }
+}
+
+/// `path` driven under the LDS-01 monitor in `known` with `person` walking in it.
+fn watched(
+    known: &World,
+    person: geometry::Walker,
+    path: &model::Path,
+    goal: Pose,
+    dynamic: bool,
+    seed: u64,
+) -> sim::Run {
+    let truth = known.clone().with_walkers(vec![person]);
+    let mut config = if dynamic {
+        SimConfig::DYNAMIC
+    } else {
+        SimConfig::KINEMATIC
+    };
+    config.monitor = Some(MonitorConfig::LDS_01);
+    let tracker = planning::tracker_for(Algorithm::Rrt);
+    simulate(&truth, &ROBOT, path, goal, &tracker, &config, seed)
 }
