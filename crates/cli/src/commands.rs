@@ -486,18 +486,17 @@ pub fn run(
     let at = |ext: &str| -> PathBuf { out.join(format!("{stem}.{ext}")) };
     let mut outputs = Outputs::new();
     outputs.inputs(&[file])?;
-    for ext in [
+    let scans_file = extras.scans.then(|| at("scans.csv"));
+    let mcap_file = extras.mcap.then(|| at("mcap"));
+    let always = [
         "path.csv",
         "tree.csv",
         "plan.json",
         "track.csv",
         "summary.json",
-    ] {
-        outputs.declare(&at(ext))?;
-    }
-    let scans_file = extras.scans.then(|| at("scans.csv"));
-    let mcap_file = extras.mcap.then(|| at("mcap"));
-    for f in scans_file.iter().chain(&mcap_file) {
+    ]
+    .map(at);
+    for f in always.iter().chain(&scans_file).chain(&mcap_file) {
         outputs.declare(f)?;
     }
     let seed = seed.unwrap_or(s.seed);
@@ -505,19 +504,7 @@ pub fn run(
         Ok(r) => r,
         Err(code) => return Ok(code),
     };
-    outputs.put(&at("path.csv"), planned.path.to_csv().as_bytes())?;
-    let tree = planned.planned.tree_csv();
-    outputs.put(&at("tree.csv"), tree.as_bytes())?;
-    let fig = plan_json(&figures(&s, seed, &planned))?;
-    outputs.put(&at("plan.json"), fig.as_bytes())?;
-    println!(
-        "{}: planned {:.2} m through {} tree nodes ({} iterations) in {:.1} ms",
-        crate::shown(&s.name),
-        planned.path.length(),
-        planned.planned.tree.len(),
-        planned.planned.iterations,
-        elapsed * 1e3
-    );
+    let tree = stage_plan(&s, seed, (&planned, elapsed), &at, &mut outputs)?;
     let (code, track, driven) = simulate_into(
         &s,
         &planned.path,
@@ -527,13 +514,17 @@ pub fn run(
         &at("summary.json"),
         scans_file.as_deref(),
     )?;
-    if let Some(f) = &mcap_file {
-        let rows = &driven.run.rows;
-        let (bytes, topics) =
-            crate::export::mcap_bytes(&s, Some(&planned.path), Some(&tree), rows)?;
-        outputs.put(f, &bytes)?;
-        println!("{}", crate::export::describe(f, &topics));
-    }
+    let written = mcap_file
+        .map(|f| {
+            let rows = &driven.run.rows;
+            crate::export::stage(
+                &s,
+                (Some(&planned.path), Some(&tree), rows),
+                &f,
+                &mut outputs,
+            )
+        })
+        .transpose()?;
     let data = RunData {
         path: Some(planned.path),
         tree: Some(tree),
@@ -543,12 +534,40 @@ pub fn run(
     let figures = draw_into(&s, &data, out, &stem, &mut outputs)?;
     outputs.commit()?;
     folder.keep();
+    if let Some(topics) = written {
+        println!("{topics}");
+    }
     println!(
         "{}: {figures} figures in {}",
         crate::shown(&s.name),
         out.display()
     );
     Ok(code)
+}
+
+/// Stages `run`'s path file, tree file and planning figures (`at` names each by its
+/// extension) and says what was planned; returns the tree file.
+fn stage_plan(
+    s: &Scenario,
+    seed: u64,
+    (planned, elapsed): (&planning::Plan, f64),
+    at: &dyn Fn(&str) -> PathBuf,
+    outputs: &mut Outputs,
+) -> anyhow::Result<String> {
+    outputs.put(&at("path.csv"), planned.path.to_csv().as_bytes())?;
+    let tree = planned.planned.tree_csv();
+    outputs.put(&at("tree.csv"), tree.as_bytes())?;
+    let fig = plan_json(&figures(s, seed, planned))?;
+    outputs.put(&at("plan.json"), fig.as_bytes())?;
+    println!(
+        "{}: planned {:.2} m through {} tree nodes ({} iterations) in {:.1} ms",
+        crate::shown(&s.name),
+        planned.path.length(),
+        planned.planned.tree.len(),
+        planned.planned.iterations,
+        elapsed * 1e3
+    );
+    Ok(tree)
 }
 
 /// An output folder made for this command: removed again (if still empty) unless the

@@ -57,6 +57,19 @@ pub fn mcap_bytes(
     Ok(mcap_export::write(&recording)?)
 }
 
+/// Stages the MCAP file of a run of `s` (its path, tree file and rows) as `file`; says
+/// what it holds.
+pub fn stage(
+    s: &Scenario,
+    (path, tree_csv, rows): (Option<&Path>, Option<&str>, &[sim::Row]),
+    file: &FsPath,
+    outputs: &mut atomic_write::Outputs,
+) -> anyhow::Result<String> {
+    let (bytes, topics) = mcap_bytes(s, path, tree_csv, rows)?;
+    outputs.put(file, &bytes)?;
+    Ok(describe(file, &topics))
+}
+
 /// What the file holds, a line per topic.
 pub fn describe(file: &FsPath, topics: &[mcap_export::Topic]) -> String {
     let mut out = format!("{}:", file.display());
@@ -90,10 +103,10 @@ pub fn export(file: &FsPath, dir: &FsPath) -> anyhow::Result<ExitCode> {
     let out = dir.join(format!("{stem}.mcap"));
     outputs.declare(&out)?;
     let tree_file = dir.join(format!("{stem}.tree.csv"));
-    let (bytes, topics) = mcap_bytes(&s, data.path.as_ref(), data.tree.as_deref(), &rows)
+    let run = (data.path.as_ref(), data.tree.as_deref(), &rows[..]);
+    let written = stage(&s, run, &out, &mut outputs)
         .map_err(|e| anyhow::anyhow!("{}: {e}", tree_file.display()))?;
-    outputs.put(&out, &bytes)?;
     outputs.commit()?;
-    println!("{}", describe(&out, &topics));
+    println!("{written}");
     Ok(ExitCode::SUCCESS)
 }
