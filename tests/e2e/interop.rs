@@ -70,6 +70,47 @@ fn a_run_as_mcap_decodes_channel_by_channel_and_export_rebuilds_it() {
     assert_eq!(report["/map"]["schema"], "nav_msgs/msg/OccupancyGrid");
 }
 
+/// A navigating run's scans travel as `sensor_msgs/LaserScan`, from the run and, with
+/// its scans file, from `export` alike.
+#[test]
+fn a_navigating_runs_scans_are_laser_scans_in_the_run_file() {
+    let dir = Dir::new();
+    let s = scenario("seed-2");
+    let args: [&dyn AsRef<std::ffi::OsStr>; 7] = [
+        &"run",
+        &s,
+        &"--out",
+        &"n",
+        &"--navigate",
+        &"--scans",
+        &"--mcap",
+    ];
+    let r = diffbot(&dir, &args);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stdout.contains("/scan (sensor_msgs/msg/LaserScan)"),
+        "{}",
+        r.stdout
+    );
+    let bag = dir.path("n/seed-2.mcap");
+    let bytes = std::fs::read(&bag).unwrap();
+    std::fs::remove_file(&bag).unwrap();
+    let r = diffbot(&dir, &[&"export", &s, &"n"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(std::fs::read(&bag).unwrap(), bytes);
+    let Some(python) = python() else {
+        return;
+    };
+    let track = dir.path("n/seed-2.track.csv");
+    let scans = dir.path("n/seed-2.scans.csv");
+    let flag = Path::new("--scans");
+    let report = client(&python, "check_mcap.py", &[&bag, &track, flag, &scans]);
+    assert!(
+        report["/scan"]["messages"].as_u64().unwrap() > 100,
+        "{report}"
+    );
+}
+
 #[test]
 fn export_names_what_is_missing_or_broken() {
     let dir = Dir::new();

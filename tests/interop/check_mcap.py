@@ -1,10 +1,13 @@
 """Decodes every channel of a diffbot MCAP file with the real clients (`mcap` and
 `mcap-ros2-support`) and checks it against the run's track log.
 
-usage: check_mcap.py RUN.mcap RUN.track.csv [LAYOUT.json]
+usage: check_mcap.py RUN.mcap RUN.track.csv [LAYOUT.json] [--scans RUN.scans.csv]
 
 With a Foxglove layout, every topic its 3D panel shows must be in the file and every
 plotted field (`/topic.a.b`) must be a number in that topic's decoded messages.
+
+With a scans file, `/scan` must hold one `sensor_msgs/LaserScan` per row, its stamp and
+ranges the row's.
 
 Prints one JSON object: per topic its schema and message count. Exits 1 with the reason
 on the first disagreement.
@@ -12,6 +15,7 @@ on the first disagreement.
 import csv
 import json
 import math
+import struct
 import sys
 
 from mcap.reader import make_reader
@@ -72,8 +76,42 @@ def check_layout(path, decoded):
                 fail(f"layout {pid}: {entry['value']} is not a number")
 
 
+def f32(x):
+    return struct.unpack("<f", struct.pack("<f", x))[0]
+
+
+def check_scans(path, decoded):
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if "/scan" not in decoded or decoded["/scan"]["schema"] != "sensor_msgs/msg/LaserScan":
+        fail("/scan: missing")
+    scans = decoded["/scan"]["messages"]
+    if len(scans) != len(rows):
+        fail(f"/scan: {len(scans)} messages, {len(rows)} rows in {path}")
+    for k in (0, -1):
+        _, scan = scans[k]
+        row = rows[k]
+        stamp = scan.header.stamp.sec + scan.header.stamp.nanosec / 1e9
+        close(stamp, float(row["t"]), f"scan {k} stamp", 1e-9)
+        # The file's ranges are float32, as the CSV's shortest round-trip text is.
+        ranges = [f32(float(row[f"range_{i}"])) for i in range(len(scan.ranges))]
+        if len(ranges) != len(scan.ranges) or f"range_{len(ranges)}" in row:
+            fail(f"scan {k}: {len(scan.ranges)} ranges")
+        for i, (a, b) in enumerate(zip(scan.ranges, ranges)):
+            if not (a == b or (math.isnan(a) and math.isnan(b))):
+                fail(f"scan {k} range {i}: {a} in the MCAP file, {b} in {path}")
+        if not scan.range_min < scan.range_max:
+            fail(f"scan {k}: range {scan.range_min}..{scan.range_max}")
+
+
 def main():
-    bag, track = sys.argv[1], sys.argv[2]
+    args = sys.argv[1:]
+    scans = None
+    if "--scans" in args:
+        i = args.index("--scans")
+        scans = args[i + 1]
+        del args[i:i + 2]
+    bag, track = args[0], args[1]
     with open(track, newline="") as f:
         rows = list(csv.DictReader(f))
     decoded = {}
@@ -126,8 +164,10 @@ def main():
         y = m.translation.y + math.sin(a) * b.translation.x + math.cos(a) * b.translation.y
         close(x, float(row["x"]), f"row {k} map->base x", 1e-9)
         close(y, float(row["y"]), f"row {k} map->base y", 1e-9)
-    if len(sys.argv) > 3:
-        check_layout(sys.argv[3], decoded)
+    if len(args) > 2:
+        check_layout(args[2], decoded)
+    if scans:
+        check_scans(scans, decoded)
     grid = decoded["/map"]["messages"][0][1]
     if len(grid.data) != grid.info.width * grid.info.height or grid.info.width == 0:
         fail("/map: data does not fill width x height")

@@ -517,12 +517,13 @@ pub fn run(
     let written = mcap_file
         .map(|f| {
             let rows = &driven.run.rows;
-            crate::export::stage(
-                &s,
-                (Some(&planned.path), Some(&tree), rows),
-                &f,
-                &mut outputs,
-            )
+            let run = crate::export::RunFiles {
+                path: Some(&planned.path),
+                tree_csv: Some(&tree),
+                rows,
+                scans: &driven.run.scans,
+            };
+            crate::export::stage(&s, run, &f, &mut outputs)
         })
         .transpose()?;
     let data = RunData {

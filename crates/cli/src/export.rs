@@ -1,5 +1,6 @@
 //! `diffbot export` and `run --mcap`: a run as an MCAP file of ROS 2 messages
-//! ([`mcap_export`]), from the run in memory or from the files of an earlier one.
+//! ([`mcap_export`]), from the run in memory or from the files of an earlier one (the
+//! track log, and the path, tree and scans files when there).
 
 use std::path::Path as FsPath;
 use std::process::ExitCode;
@@ -38,34 +39,58 @@ fn tree_segments(tree_csv: &str) -> anyhow::Result<Vec<[[f64; 2]; 2]>> {
     Ok(segments)
 }
 
+/// What a run file is made of, besides the scenario.
+#[derive(Debug, Clone, Copy)]
+pub struct RunFiles<'a> {
+    /// The planned path.
+    pub path: Option<&'a Path>,
+    /// The tree file's text.
+    pub tree_csv: Option<&'a str>,
+    /// The track log's rows.
+    pub rows: &'a [sim::Row],
+    /// The lidar's scans (none without a lidar).
+    pub scans: &'a [lidar::Scan],
+}
+
 /// The MCAP file of a run of `s`, and what each topic got.
 pub fn mcap_bytes(
     s: &Scenario,
-    path: Option<&Path>,
-    tree_csv: Option<&str>,
-    rows: &[sim::Row],
+    run: RunFiles<'_>,
 ) -> anyhow::Result<(Vec<u8>, Vec<mcap_export::Topic>)> {
-    let tree = tree_csv.map(tree_segments).transpose()?.unwrap_or_default();
+    let tree = run
+        .tree_csv
+        .map(tree_segments)
+        .transpose()?
+        .unwrap_or_default();
+    // The monitor's lidar, or the one navigation adds (sim::navigate).
+    let lidar = s
+        .sim
+        .monitor
+        .map_or(lidar::LidarConfig::LDS_01, |m| m.lidar);
     let recording = mcap_export::Recording {
         world: &s.world,
         hidden: &s.hidden,
         inflation: s.robot.inflation,
-        path,
+        path: run.path,
         tree: &tree,
-        rows,
+        rows: run.rows,
+        scans: (!run.scans.is_empty()).then_some(mcap_export::Scans {
+            scans: run.scans,
+            range: (lidar.range_min, lidar.range_max),
+            rate_hz: lidar.rate_hz,
+        }),
     };
     Ok(mcap_export::write(&recording)?)
 }
 
-/// Stages the MCAP file of a run of `s` (its path, tree file and rows) as `file`; says
-/// what it holds.
+/// Stages the MCAP file of `run` of `s` as `file`; says what it holds.
 pub fn stage(
     s: &Scenario,
-    (path, tree_csv, rows): (Option<&Path>, Option<&str>, &[sim::Row]),
+    run: RunFiles<'_>,
     file: &FsPath,
     outputs: &mut atomic_write::Outputs,
 ) -> anyhow::Result<String> {
-    let (bytes, topics) = mcap_bytes(s, path, tree_csv, rows)?;
+    let (bytes, topics) = mcap_bytes(s, run)?;
     outputs.put(file, &bytes)?;
     Ok(describe(file, &topics))
 }
@@ -100,10 +125,23 @@ pub fn export(file: &FsPath, dir: &FsPath) -> anyhow::Result<ExitCode> {
     };
     let rows =
         sim::rows_from_csv(track).map_err(|e| anyhow::anyhow!("{}: {e}", track_file.display()))?;
+    let scans_file = dir.join(format!("{stem}.scans.csv"));
+    let scans = if scans_file.exists() {
+        outputs.inputs(&[&scans_file])?;
+        let text = crate::files::read_text(&scans_file)?;
+        lidar::from_csv(&text).map_err(|e| anyhow::anyhow!("{}: {e}", scans_file.display()))?
+    } else {
+        Vec::new()
+    };
     let out = dir.join(format!("{stem}.mcap"));
     outputs.declare(&out)?;
     let tree_file = dir.join(format!("{stem}.tree.csv"));
-    let run = (data.path.as_ref(), data.tree.as_deref(), &rows[..]);
+    let run = RunFiles {
+        path: data.path.as_ref(),
+        tree_csv: data.tree.as_deref(),
+        rows: &rows,
+        scans: &scans,
+    };
     let written = stage(&s, run, &out, &mut outputs)
         .map_err(|e| anyhow::anyhow!("{}: {e}", tree_file.display()))?;
     outputs.commit()?;

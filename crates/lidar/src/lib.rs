@@ -184,6 +184,86 @@ pub fn to_csv(scans: &[Scan], beams: usize) -> String {
     out
 }
 
+/// What is wrong with a scans file, and where.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("line {line}: {problem}")]
+pub struct ScansCsvError {
+    /// The line (1 is the header).
+    pub line: usize,
+    /// The problem.
+    pub problem: String,
+}
+
+/// Most beams a scans file may give a scan.
+const MAX_CSV_BEAMS: usize = 1 << 16;
+
+/// The leading columns of a scans file.
+const SCAN_COLUMNS: [&str; 6] = ["t", "x", "y", "theta", "angle_min", "angle_increment"];
+
+/// Reads what [`to_csv`] wrote: the pose and angles must be finite, the ranges numbers
+/// (±∞ and NaN as REP 117 has them), as many on every row as the header names.
+///
+/// # Errors
+/// [`ScansCsvError`] naming the line.
+pub fn from_csv(text: &str) -> Result<Vec<Scan>, ScansCsvError> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let bad = |line: usize, problem: String| ScansCsvError { line, problem };
+    let named = header.len() >= 6
+        && header[..6] == SCAN_COLUMNS
+        && header.len() - 6 <= MAX_CSV_BEAMS
+        && header[6..]
+            .iter()
+            .enumerate()
+            .all(|(k, h)| *h == format!("range_{k}"));
+    if !named {
+        return Err(bad(
+            1,
+            format!(
+                "the header must be t,x,y,theta,angle_min,angle_increment then range_0… (at most {MAX_CSV_BEAMS})"
+            ),
+        ));
+    }
+    let mut scans = Vec::new();
+    for (k, l) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let line = k + 2;
+        let fields: Vec<&str> = l.split(',').map(str::trim).collect();
+        if fields.len() != header.len() {
+            let n = (fields.len(), header.len());
+            return Err(bad(
+                line,
+                format!("{} fields, the header names {}", n.0, n.1),
+            ));
+        }
+        let mut head = [0.0; 6];
+        for (i, v) in head.iter_mut().enumerate() {
+            let parsed = fields[i].parse::<f64>().ok().filter(|v| v.is_finite());
+            *v = parsed.ok_or_else(|| {
+                bad(
+                    line,
+                    format!("{}: {:?} is not a finite number", header[i], fields[i]),
+                )
+            })?;
+        }
+        let ranges = fields[6..]
+            .iter()
+            .enumerate()
+            .map(|(i, f)| {
+                f.parse::<f32>()
+                    .map_err(|_| bad(line, format!("range_{i}: {f:?} is not a range")))
+            })
+            .collect::<Result<Vec<f32>, _>>()?;
+        scans.push(Scan {
+            time: head[0],
+            pose: Pose::new(head[1], head[2], head[3]),
+            angle_min: head[4],
+            angle_increment: head[5],
+            ranges,
+        });
+    }
+    Ok(scans)
+}
+
 /// A lidar with its own seeded noise.
 #[derive(Debug, Clone)]
 pub struct Lidar {
@@ -312,6 +392,18 @@ mod tests {
                 assert!(back == *r || back.is_nan() && r.is_nan(), "{text} for {r}");
             }
         }
+        let back = from_csv(&csv).unwrap();
+        assert_eq!(back.len(), 2);
+        for (b, s) in back.iter().zip(&scans) {
+            assert_eq!((b.time, b.pose, b.angle_min), (s.time, s.pose, s.angle_min));
+            assert_eq!(b.angle_increment, s.angle_increment);
+            let same = |(x, y): (&f32, &f32)| x == y || x.is_nan() && y.is_nan();
+            assert!(b.ranges.iter().zip(&s.ranges).all(same));
+        }
+        assert_eq!(from_csv("t,x\n").unwrap_err().line, 1);
+        let two: Vec<&str> = csv.lines().take(2).collect();
+        let short = format!("{}\n{}", two[0], two[1].rsplit_once(',').unwrap().0);
+        assert_eq!(from_csv(&short).unwrap_err().line, 2);
         let kinds = |f: fn(&f32) -> bool| {
             scans
                 .iter()

@@ -15,6 +15,7 @@
 //! | `/cmd_vel_actual` | `geometry_msgs/msg/TwistStamped` | one per step: what the wheels did |
 //! | `/tf` | `tf2_msgs/msg/TFMessage` | one per step: map → odom → base_footprint |
 //! | `/tracking_error` | `diffbot_msgs/msg/TrackingError` | one per step |
+//! | `/scan` | `sensor_msgs/msg/LaserScan` | one per scan, when the run recorded them |
 //!
 //! `map → odom` is the truth composed with the inverse of odometry, so drift shows as the
 //! odom frame moving. The latched topics carry rosbag2's transient-local QoS.
@@ -22,7 +23,9 @@
 //! ```
 //! use geometry::World;
 //! let world = World::new(4.0, 3.0, vec![]).unwrap();
-//! let rec = mcap_export::Recording { world: &world, hidden: &[], inflation: 0.3, path: None, tree: &[], rows: &[] };
+//! let rec = mcap_export::Recording {
+//!     world: &world, hidden: &[], inflation: 0.3, path: None, tree: &[], rows: &[], scans: None,
+//! };
 //! let (bytes, topics) = mcap_export::write(&rec).unwrap();
 //! assert!(bytes.starts_with(b"\x89MCAP0\r\n"));
 //! assert_eq!(topics.iter().find(|t| t.name == "/map").unwrap().messages, 1);
@@ -58,6 +61,19 @@ pub struct Recording<'a> {
     pub tree: &'a [[[f64; 2]; 2]],
     /// The track log's rows.
     pub rows: &'a [Row],
+    /// The lidar's scans, if any; with its range (min, max; m) and scans per second.
+    pub scans: Option<Scans<'a>>,
+}
+
+/// A run's lidar scans and what the lidar was.
+#[derive(Debug, Clone, Copy)]
+pub struct Scans<'a> {
+    /// The scans, in time order.
+    pub scans: &'a [lidar::Scan],
+    /// Nearest and farthest range measured (m).
+    pub range: (f64, f64),
+    /// Scans per second.
+    pub rate_hz: f64,
 }
 
 /// One topic written.
@@ -166,6 +182,14 @@ pub fn write(rec: &Recording<'_>) -> Result<(Vec<u8>, Vec<Topic>), ExportError> 
     bag.put(obstacles, 0.0, obstacle_markers(rec))?;
     bag.put(tree, 0.0, tree_markers(rec.tree))?;
     write_rows(&mut bag, rec.rows)?;
+    if let Some(s) = rec.scans {
+        let topic = bag.open("/scan", "sensor_msgs/msg/LaserScan", false)?;
+        for scan in s.scans {
+            let mut c = Cdr::new();
+            msgs::laser_scan(&mut c, scan, "base_footprint", s.range, 1.0 / s.rate_hz);
+            bag.put(topic, scan.time, c)?;
+        }
+    }
     bag.finish()
 }
 

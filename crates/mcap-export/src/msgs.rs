@@ -78,6 +78,12 @@ const DEFINITIONS: &[(&str, &str)] = &[
         "std_msgs/Header header\nnav_msgs/MapMetaData info\nint8[] data\n",
     ),
     (
+        "sensor_msgs/LaserScan",
+        "std_msgs/Header header\nfloat32 angle_min\nfloat32 angle_max\nfloat32 angle_increment\n\
+         float32 time_increment\nfloat32 scan_time\nfloat32 range_min\nfloat32 range_max\n\
+         float32[] ranges\nfloat32[] intensities\n",
+    ),
+    (
         "sensor_msgs/CompressedImage",
         "std_msgs/Header header\nstring format\nuint8[] data\n",
     ),
@@ -268,6 +274,33 @@ pub(crate) fn marker(c: &mut Cdr, t: f64, m: &Marker) {
     c.string(""); // mesh_file
     c.bytes(&[]);
     c.bool(false);
+}
+
+/// `sensor_msgs/LaserScan` of `scan` in `frame`, taken over `scan_time` seconds with
+/// `range` = (min, max) metres.
+pub(crate) fn laser_scan(
+    c: &mut Cdr,
+    scan: &lidar::Scan,
+    frame: &str,
+    range: (f64, f64),
+    scan_time: f64,
+) {
+    header(c, scan.time, frame);
+    let n = scan.ranges.len();
+    let last = scan.angle_min + scan.angle_increment * n.saturating_sub(1) as f64;
+    for x in [scan.angle_min, last, scan.angle_increment] {
+        c.f32(x as f32);
+    }
+    // The beams are cast at one instant.
+    c.f32(0.0);
+    c.f32(scan_time as f32);
+    c.f32(range.0 as f32);
+    c.f32(range.1 as f32);
+    c.len(n);
+    for r in &scan.ranges {
+        c.f32(*r);
+    }
+    c.len(0);
 }
 
 #[cfg(test)]
