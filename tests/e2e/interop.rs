@@ -70,12 +70,15 @@ fn a_run_as_mcap_decodes_channel_by_channel_and_export_rebuilds_it() {
     assert_eq!(report["/map"]["schema"], "nav_msgs/msg/OccupancyGrid");
 }
 
-/// A navigating run's scans travel as `sensor_msgs/LaserScan`, from the run and, with
-/// its scans file, from `export` alike.
+/// A navigating run's scans travel as `sensor_msgs/LaserScan` and its walkers as
+/// markers, from the run and, with its scans file, from `export` alike.
 #[test]
 fn a_navigating_runs_scans_are_laser_scans_in_the_run_file() {
     let dir = Dir::new();
-    let s = scenario("seed-2");
+    let walker =
+        "\n[[walkers]]\nradius = 0.25\nspeed = 0.3\nwaypoints = [[8.5, 2.0], [8.5, 6.0]]\n";
+    let text = std::fs::read_to_string(scenario("seed-2")).unwrap() + walker;
+    let s = dir.write("walked.toml", &text);
     let args: [&dyn AsRef<std::ffi::OsStr>; 7] = [
         &"run",
         &s,

@@ -164,6 +164,10 @@ def main():
         y = m.translation.y + math.sin(a) * b.translation.x + math.cos(a) * b.translation.y
         close(x, float(row["x"]), f"row {k} map->base x", 1e-9)
         close(y, float(row["y"]), f"row {k} map->base y", 1e-9)
+    if "/walkers" in decoded:
+        people = decoded["/walkers"]["messages"]
+        if len(people) != len(rows) or not people[0][1].markers:
+            fail(f"/walkers: {len(people)} messages for {len(rows)} rows")
     if len(args) > 2:
         check_layout(args[2], decoded)
     if scans:

@@ -79,6 +79,7 @@ pub fn mcap_bytes(
             range: (lidar.range_min, lidar.range_max),
             rate_hz: lidar.rate_hz,
         }),
+        walkers: s.truth.walkers(),
     };
     Ok(mcap_export::write(&recording)?)
 }

@@ -16,6 +16,7 @@
 //! | `/tf` | `tf2_msgs/msg/TFMessage` | one per step: map → odom → base_footprint |
 //! | `/tracking_error` | `diffbot_msgs/msg/TrackingError` | one per step |
 //! | `/scan` | `sensor_msgs/msg/LaserScan` | one per scan, when the run recorded them |
+//! | `/walkers` | `visualization_msgs/msg/MarkerArray` | one per step, when people walk by |
 //!
 //! `map → odom` is the truth composed with the inverse of odometry, so drift shows as the
 //! odom frame moving. The latched topics carry rosbag2's transient-local QoS.
@@ -25,6 +26,7 @@
 //! let world = World::new(4.0, 3.0, vec![]).unwrap();
 //! let rec = mcap_export::Recording {
 //!     world: &world, hidden: &[], inflation: 0.3, path: None, tree: &[], rows: &[], scans: None,
+//!     walkers: &[],
 //! };
 //! let (bytes, topics) = mcap_export::write(&rec).unwrap();
 //! assert!(bytes.starts_with(b"\x89MCAP0\r\n"));
@@ -63,6 +65,8 @@ pub struct Recording<'a> {
     pub rows: &'a [Row],
     /// The lidar's scans, if any; with its range (min, max; m) and scans per second.
     pub scans: Option<Scans<'a>>,
+    /// People walking by (never told to the planner).
+    pub walkers: &'a [geometry::Walker],
 }
 
 /// A run's lidar scans and what the lidar was.
@@ -182,6 +186,12 @@ pub fn write(rec: &Recording<'_>) -> Result<(Vec<u8>, Vec<Topic>), ExportError> 
     bag.put(obstacles, 0.0, obstacle_markers(rec))?;
     bag.put(tree, 0.0, tree_markers(rec.tree))?;
     write_rows(&mut bag, rec.rows)?;
+    if !rec.walkers.is_empty() {
+        let topic = bag.open("/walkers", "visualization_msgs/msg/MarkerArray", false)?;
+        for r in rec.rows {
+            bag.put(topic, r.t, walker_markers(rec.walkers, r.t))?;
+        }
+    }
     if let Some(s) = rec.scans {
         let topic = bag.open("/scan", "sensor_msgs/msg/LaserScan", false)?;
         for scan in s.scans {
@@ -429,11 +439,36 @@ fn tree_markers(segments: &[[[f64; 2]; 2]]) -> Cdr {
     marker_array(&[tree])
 }
 
+/// `/walkers` at `t`: each person as a 1.7 m cylinder where they are then.
+fn walker_markers(walkers: &[geometry::Walker], t: f64) -> Cdr {
+    let markers: Vec<Marker> = walkers
+        .iter()
+        .enumerate()
+        .map(|(k, w)| {
+            let at = w.at(t);
+            Marker {
+                ns: "walkers",
+                id: i32::try_from(k).unwrap_or(i32::MAX),
+                shape: Shape::Cylinder,
+                pose: Pose::new(at[0], at[1], 0.0),
+                scale: [2.0 * w.radius(), 2.0 * w.radius(), 1.7],
+                color: PURPLE,
+                points: Vec::new(),
+            }
+        })
+        .collect();
+    marker_array_at(&markers, t)
+}
+
 fn marker_array(markers: &[Marker]) -> Cdr {
+    marker_array_at(markers, 0.0)
+}
+
+fn marker_array_at(markers: &[Marker], t: f64) -> Cdr {
     let mut c = Cdr::new();
     c.len(markers.len());
     for m in markers {
-        msgs::marker(&mut c, 0.0, m);
+        msgs::marker(&mut c, t, m);
     }
     c
 }
