@@ -76,7 +76,7 @@ pub struct Options {
     pub pair_seed: u64,
 }
 
-/// `diffbot bench`: [`bench`] with the arguments' defaults.
+/// `diffbot bench`: [`bench()`] with the arguments' defaults.
 pub fn command(o: &Options) -> anyhow::Result<ExitCode> {
     bench(
         &o.scenarios,
