@@ -82,7 +82,7 @@ pub fn episodes(options: &Options) -> anyhow::Result<ExitCode> {
         .build()
         .context("starting the worker threads")?;
     let results = pool.install(|| run_all(&setups, options.count));
-    outputs.put(&csv_path, episodes_csv(&setups, &results).as_bytes())?;
+    outputs.put(&csv_path, &episodes_csv(&setups, &results)?)?;
     let md = table(&setups, &results, options);
     outputs.put(&md_path, md.as_bytes())?;
     outputs.commit()?;
@@ -136,45 +136,58 @@ fn run_all(setups: &[(Scenario, Setup)], count: u64) -> Vec<Vec<Episode>> {
     results
 }
 
-/// A CSV field: quoted when it holds a comma, a quote or a line break (RFC 4180).
-fn field(text: &str) -> String {
-    if text.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", text.replace('"', "\"\""))
-    } else {
-        text.to_string()
-    }
-}
-
-/// `episodes.csv`: one line per episode.
-fn episodes_csv(setups: &[(Scenario, Setup)], results: &[Vec<Episode>]) -> String {
-    let mut out = String::from(
-        "scenario,episode,obstacles,walkers,reached,collided,hit_while_stopped,replans,failed_replans,recoveries,monitor_stops,min_clearance_unknown,min_clearance_walkers,duration,planning_ms_median,reason\n",
-    );
+/// `episodes.csv`: one line per episode, quoted where a field needs it (RFC 4180: a
+/// reason holds commas), through the csv crate as `bench-runs.csv` is.
+fn episodes_csv(setups: &[(Scenario, Setup)], results: &[Vec<Episode>]) -> anyhow::Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record([
+        "scenario",
+        "episode",
+        "obstacles",
+        "walkers",
+        "reached",
+        "collided",
+        "hit_while_stopped",
+        "replans",
+        "failed_replans",
+        "recoveries",
+        "monitor_stops",
+        "min_clearance_unknown",
+        "min_clearance_walkers",
+        "duration",
+        "planning_ms_median",
+        "reason",
+    ])?;
     for ((s, _), episodes) in setups.iter().zip(results) {
         for e in episodes {
-            let _ = writeln!(
-                out,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                field(&s.name),
-                e.index,
-                e.obstacles,
-                e.walkers,
-                e.reached,
-                e.collided,
-                e.hit_while_stopped,
-                e.replans,
-                e.failed_replans,
-                e.recoveries,
-                e.monitor_stops,
-                e.min_clearance_unknown,
-                e.min_clearance_walkers,
-                e.duration,
-                median(&e.planning_ms),
-                field(&e.reason)
+            let mut record = vec![s.name.clone(), e.index.to_string()];
+            record.extend([e.obstacles, e.walkers].map(|n| n.to_string()));
+            record.extend([e.reached, e.collided].map(|b| b.to_string()));
+            record.extend(
+                [
+                    e.hit_while_stopped,
+                    e.replans,
+                    e.failed_replans,
+                    e.recoveries,
+                    e.monitor_stops,
+                ]
+                .map(|n| n.to_string()),
             );
+            record.extend(
+                [
+                    e.min_clearance_unknown,
+                    e.min_clearance_walkers,
+                    e.duration,
+                    median(&e.planning_ms),
+                ]
+                .map(|x| x.to_string()),
+            );
+            record.push(e.reason.clone());
+            w.write_record(&record)?;
         }
     }
-    out
+    w.into_inner()
+        .map_err(|e| anyhow::anyhow!("episodes.csv: {e}"))
 }
 
 fn median(values: &[f64]) -> f64 {
