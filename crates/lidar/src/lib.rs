@@ -65,6 +65,24 @@ impl LidarConfig {
         dropout: 0.005,
     };
 
+    /// The beam nearest `bearing` (from the heading, rad) and its neighbours either
+    /// side, wrapped round a full circle; `None` when one of them is beyond either end
+    /// of a partial fan.
+    pub fn beams_around(&self, bearing: f64) -> Option<[usize; 3]> {
+        let n = self.beams as i64;
+        let full = self.beams as f64 * self.angle_increment.abs() >= std::f64::consts::TAU - 1e-9;
+        let mut k = ((bearing - self.angle_min) / self.angle_increment).round();
+        if full {
+            k = k.rem_euclid(self.beams as f64);
+        }
+        let k = k as i64;
+        let beam = |j: i64| {
+            let j = if full { j.rem_euclid(n) } else { j };
+            usize::try_from(j).ok().filter(|&j| j < self.beams)
+        };
+        Some([beam(k - 1)?, beam(k)?, beam(k + 1)?])
+    }
+
     /// Checks every field.
     ///
     /// # Errors
@@ -144,17 +162,28 @@ pub struct Scan {
 }
 
 impl Scan {
-    /// The points of the valid returns in the world frame.
-    pub fn points(&self) -> impl Iterator<Item = [f64; 2]> + '_ {
+    /// Beam `k`'s bearing from the heading (rad).
+    pub fn bearing(&self, k: usize) -> f64 {
+        self.angle_min + k as f64 * self.angle_increment
+    }
+
+    /// The valid returns as seen from `pose` (the truth's, or odometry's, which knows no
+    /// better), each with its beam.
+    pub fn points_from(&self, pose: Pose) -> impl Iterator<Item = (usize, [f64; 2])> + '_ {
         self.ranges
             .iter()
             .enumerate()
             .filter(|(_, r)| r.is_finite())
-            .map(|(k, &r)| {
-                let a = self.pose.theta + self.angle_min + k as f64 * self.angle_increment;
+            .map(move |(k, &r)| {
+                let a = pose.theta + self.bearing(k);
                 let r = f64::from(r);
-                [self.pose.x + r * a.cos(), self.pose.y + r * a.sin()]
+                (k, [pose.x + r * a.cos(), pose.y + r * a.sin()])
             })
+    }
+
+    /// The points of the valid returns in the world frame.
+    pub fn points(&self) -> impl Iterator<Item = [f64; 2]> + '_ {
+        self.points_from(self.pose).map(|(_, p)| p)
     }
 }
 
@@ -413,6 +442,23 @@ mod tests {
         };
         assert!(kinds(|r| r.is_nan()) > 0 && kinds(|r| *r == f32::INFINITY) > 0);
         assert!(kinds(|r| *r == f32::NEG_INFINITY) > 0);
+    }
+
+    #[test]
+    fn the_beams_around_a_bearing_wrap_round_a_full_circle_only() {
+        let full = LidarConfig::LDS_01;
+        assert_eq!(full.beams_around(0.0), Some([359, 0, 1]));
+        assert_eq!(full.beams_around(-(90f64).to_radians()), Some([269, 270, 271]));
+        assert_eq!(full.beams_around((359.6f64).to_radians()), Some([359, 0, 1]));
+        let fan = LidarConfig {
+            beams: 181,
+            angle_min: -std::f64::consts::FRAC_PI_2,
+            angle_increment: std::f64::consts::PI / 180.0,
+            ..LidarConfig::LDS_01
+        };
+        assert_eq!(fan.beams_around(0.0), Some([89, 90, 91]));
+        assert_eq!(fan.beams_around(-std::f64::consts::FRAC_PI_2), None);
+        assert_eq!(fan.beams_around(std::f64::consts::PI), None);
     }
 
     #[test]

@@ -99,7 +99,7 @@ impl LocalLayer {
         let origin = [odometry.x, odometry.y];
         let mut ends = Vec::with_capacity(scan.ranges.len());
         for (k, &r) in scan.ranges.iter().enumerate() {
-            let a = odometry.theta + scan.angle_min + k as f64 * scan.angle_increment;
+            let a = odometry.theta + scan.bearing(k);
             let dir = [a.cos(), a.sin()];
             let (reach, hit) = match r {
                 r if r.is_finite() => (f64::from(r), true),

@@ -139,18 +139,8 @@ impl Monitor {
         }
         self.next_scan = t + 1.0 / self.config.lidar.rate_hz;
         let scan = self.lidar.scan(world, truth, t);
-        let mut points = Vec::with_capacity(scan.ranges.len());
-        let mut beams = Vec::with_capacity(scan.ranges.len());
-        let c = scan.angle_increment;
-        for (k, r) in scan.ranges.iter().enumerate() {
-            if r.is_finite() {
-                // The same bearing from the odometry pose: the base knows no better.
-                let a = odom.theta + scan.angle_min + k as f64 * c;
-                let r = f64::from(*r);
-                points.push([odom.x + r * a.cos(), odom.y + r * a.sin()]);
-                beams.push(k);
-            }
-        }
+        // The same bearings from the odometry pose: the base knows no better.
+        let (beams, points): (Vec<usize>, Vec<[f64; 2]>) = scan.points_from(odom).unzip();
         self.moving = self.seen_moving(&points, &beams);
         self.points = points;
         self.scanned_from = odom;
@@ -204,18 +194,12 @@ impl Monitor {
         if r + margin >= lidar.range_max {
             return false;
         }
-        let bearing = (p[1] - from.y).atan2(p[0] - from.x) - from.theta - lidar.angle_min;
-        let turns = lidar.beams as f64 * lidar.angle_increment.abs();
-        let full = turns >= std::f64::consts::TAU - 1e-9;
-        let mut k = (bearing / lidar.angle_increment).round();
-        if full {
-            k = k.rem_euclid(lidar.beams as f64);
-        }
-        let k = k as i64;
-        let beams = lidar.beams as i64;
-        (k - 1..=k + 1).all(|j| {
-            let j = if full { j.rem_euclid(beams) } else { j };
-            let Some(range) = usize::try_from(j).ok().and_then(|j| previous.ranges.get(j)) else {
+        let bearing = (p[1] - from.y).atan2(p[0] - from.x) - from.theta;
+        let Some(beams) = lidar.beams_around(bearing) else {
+            return false;
+        };
+        beams.iter().all(|&j| {
+            let Some(range) = previous.ranges.get(j) else {
                 return false;
             };
             let range = f64::from(*range);
