@@ -448,8 +448,14 @@ mod tests {
     fn the_beams_around_a_bearing_wrap_round_a_full_circle_only() {
         let full = LidarConfig::LDS_01;
         assert_eq!(full.beams_around(0.0), Some([359, 0, 1]));
-        assert_eq!(full.beams_around(-(90f64).to_radians()), Some([269, 270, 271]));
-        assert_eq!(full.beams_around((359.6f64).to_radians()), Some([359, 0, 1]));
+        assert_eq!(
+            full.beams_around(-(90f64).to_radians()),
+            Some([269, 270, 271])
+        );
+        assert_eq!(
+            full.beams_around((359.6f64).to_radians()),
+            Some([359, 0, 1])
+        );
         let fan = LidarConfig {
             beams: 181,
             angle_min: -std::f64::consts::FRAC_PI_2,

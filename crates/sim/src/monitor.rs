@@ -82,17 +82,14 @@ pub(crate) struct Monitor {
     points: Vec<[f64; 2]>,
     /// Which of them were seen moving.
     moving: Vec<bool>,
-    /// The odometry pose the latest scan was taken from.
+    /// The odometry pose the latest scan was taken from (the scan keeps the true one and
+    /// its time).
     scanned_from: Pose,
     next_scan: f64,
     /// The drive's reaction time: latency and lag (s).
     react: f64,
     stopped: bool,
-    /// When the points were measured (s).
-    scanned_at: f64,
     pub report: MonitorReport,
-    /// Where the odometry frame sits in the true world at the latest scan: truth ∘ odom⁻¹.
-    truth_of_odom: (Pose, Pose),
     /// The latest scan, as the lidar gave it.
     last_scan: Option<lidar::Scan>,
 }
@@ -124,9 +121,7 @@ impl Monitor {
             next_scan: 0.0,
             react,
             stopped: false,
-            scanned_at: 0.0,
             report: MonitorReport::default(),
-            truth_of_odom: (Pose::new(0.0, 0.0, 0.0), Pose::new(0.0, 0.0, 0.0)),
             last_scan: None,
         })
     }
@@ -144,8 +139,6 @@ impl Monitor {
         self.moving = self.seen_moving(&points, &beams);
         self.points = points;
         self.scanned_from = odom;
-        self.truth_of_odom = (truth, odom);
-        self.scanned_at = t;
         self.last_scan = Some(scan);
         true
     }
@@ -224,7 +217,8 @@ impl Monitor {
             return command;
         }
         let radius = robot.footprint_radius + self.config.stop_margin;
-        let age = (t - self.scanned_at).max(0.0);
+        let scanned_at = self.last_scan.as_ref().map_or(0.0, |s| s.time);
+        let age = (t - scanned_at).max(0.0);
         let (free, mut near) = self.free_distance(odom, command, radius, false);
         let mut allowed = self.allowed_speed(free, age, self.config.obstacle_speed);
         let mut for_moving = false;
@@ -320,9 +314,15 @@ impl Monitor {
         (f64::INFINITY, None)
     }
 
-    /// A point of the odometry frame in the true world, as of the latest scan.
+    /// A point of the odometry frame in the true world, as of the latest scan: the
+    /// odometry frame sits at truth ∘ odometry⁻¹ there.
     fn to_truth(&self, p: [f64; 2]) -> [f64; 2] {
-        let (truth, odom) = self.truth_of_odom;
+        let (truth, odom) = (
+            self.last_scan
+                .as_ref()
+                .map_or(self.scanned_from, |s| s.pose),
+            self.scanned_from,
+        );
         let (dx, dy) = (p[0] - odom.x, p[1] - odom.y);
         let (s, c) = (truth.theta - odom.theta).sin_cos();
         [truth.x + c * dx - s * dy, truth.y + s * dx + c * dy]
