@@ -5,38 +5,26 @@
 use std::path::Path as FsPath;
 use std::process::ExitCode;
 
-use model::{Path, integrate};
+use model::Path;
 
 use crate::commands::EarlierRun;
 use crate::scenario::Scenario;
 
-/// Pieces of a tree edge's curve at most this long, for the tree's lines (m).
-const TREE_STEP: f64 = 0.05;
-
-/// The tree file's edges as line segments: each motion in pieces of [`TREE_STEP`].
+/// The tree file's edges as line segments, as the figures draw them
+/// ([`plot::TreeEdge::points`]); a turn in place draws none.
 fn tree_segments(tree_csv: &str) -> anyhow::Result<Vec<[[f64; 2]; 2]>> {
     let tree = plot::Tree::from_csv(tree_csv)?;
-    let mut segments = Vec::new();
-    for edge in &tree.edges {
-        let mut at = edge.from;
-        if edge.motions.is_empty() {
-            segments.push([[at.x, at.y], [edge.to.x, edge.to.y]]);
-        }
-        for m in &edge.motions {
-            let length = m.command.v.abs() * m.duration;
-            // A turn in place draws no line.
-            let n = (length / TREE_STEP).ceil() as usize;
-            for k in 1..=n {
-                let next = integrate(at, m.command, m.duration * k as f64 / n as f64);
-                let last = segments
-                    .last()
-                    .map_or([at.x, at.y], |s: &[[f64; 2]; 2]| s[1]);
-                segments.push([if k == 1 { [at.x, at.y] } else { last }, [next.x, next.y]]);
-            }
-            at = m.end(at);
-        }
-    }
-    Ok(segments)
+    Ok(tree
+        .edges
+        .iter()
+        .flat_map(|e| {
+            e.points()
+                .windows(2)
+                .filter(|w| w[0] != w[1])
+                .map(|w| [[w[0].0, w[0].1], [w[1].0, w[1].1]])
+                .collect::<Vec<_>>()
+        })
+        .collect())
 }
 
 /// What a run file is made of, besides the scenario.

@@ -1,4 +1,4 @@
-use model::{Command, Motion, Pose};
+use model::{Command, Motion, Pose, integrate};
 
 use crate::PlotError;
 
@@ -58,6 +58,31 @@ pub struct TreeEdge {
     pub motions: Vec<Motion>,
     /// Both ends lie on the extracted path.
     pub on_path: bool,
+}
+
+impl TreeEdge {
+    /// The edge as drawn: its motions' exact arcs, 2 cm apart (at most 200 pieces a
+    /// motion); a straight join when it has none.
+    pub fn points(&self) -> Vec<(f64, f64)> {
+        if self.motions.is_empty() {
+            return vec![(self.from.x, self.from.y), (self.to.x, self.to.y)];
+        }
+        let mut pose = self.from;
+        let mut out = vec![(pose.x, pose.y)];
+        for &Motion {
+            command: c,
+            duration: d,
+        } in &self.motions
+        {
+            let n = ((c.v.abs() * d / 0.02).ceil() as usize).clamp(1, 200);
+            for k in 1..=n {
+                let p = integrate(pose, c, d * k as f64 / n as f64);
+                out.push((p.x, p.y));
+            }
+            pose = integrate(pose, c, d);
+        }
+        out
+    }
 }
 
 /// The RRT as written by `diffbot` (`*.tree.csv`).

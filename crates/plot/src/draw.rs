@@ -2,7 +2,7 @@ use std::path::{Path as FsPath, PathBuf};
 use std::sync::Once;
 
 use geometry::World;
-use model::{Motion, Path, Pose, integrate};
+use model::{Path, Pose, integrate};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -723,7 +723,7 @@ fn draw_tree<DB: DrawingBackend>(
         chart.draw_series(
             tree.edges
                 .iter()
-                .map(|e| PathElement::new(edge_points(e), style))
+                .map(|e| PathElement::new(e.points(), style))
         )
     );
     if kind == Kind::Tree {
@@ -843,28 +843,6 @@ fn png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
         .write_image(rgb, w, h, image::ColorType::Rgb8)
         .map_err(|e| e.to_string())?;
     Ok(out)
-}
-
-/// Points along one tree edge: the primitive's arc, or the straight join.
-fn edge_points(e: &crate::TreeEdge) -> Vec<(f64, f64)> {
-    if e.motions.is_empty() {
-        return vec![(e.from.x, e.from.y), (e.to.x, e.to.y)];
-    }
-    let mut pose = e.from;
-    let mut out = vec![(pose.x, pose.y)];
-    for &Motion {
-        command: c,
-        duration: d,
-    } in &e.motions
-    {
-        let n = ((c.v.abs() * d / 0.02).ceil() as usize).clamp(1, 200);
-        for k in 1..=n {
-            let p = integrate(pose, c, d * k as f64 / n as f64);
-            out.push((p.x, p.y));
-        }
-        pose = integrate(pose, c, d);
-    }
-    out
 }
 
 /// The planned path as drawn: every segment's exact arc, 2 cm apart.
