@@ -247,6 +247,38 @@ impl Obstacle {
         if proj.is_inside { -d } else { d }
     }
 
+    /// The cells of a grid (`resolution`, lower-left `origin`, `[cols, rows]`, row by
+    /// row from the bottom) whose squares meet the bounding box of the outline grown by
+    /// `radius` (cylinders as 32-gons): each cell's index and centre. What a raster of
+    /// the shape need look at.
+    pub fn cells_near(
+        &self,
+        radius: f64,
+        resolution: f64,
+        origin: [f64; 2],
+        [cols, rows]: [usize; 2],
+    ) -> impl Iterator<Item = (usize, [f64; 2])> {
+        let (lo, hi) = self.outline(radius, 32).iter().fold(
+            ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+            |(lo, hi), p| {
+                (
+                    [lo[0].min(p[0]), lo[1].min(p[1])],
+                    [hi[0].max(p[0]), hi[1].max(p[1])],
+                )
+            },
+        );
+        let cell = |v: f64, o: f64, n: usize| (((v - o) / resolution).max(0.0) as usize).min(n - 1);
+        let (c0, c1) = (cell(lo[0], origin[0], cols), cell(hi[0], origin[0], cols));
+        let (r0, r1) = (cell(lo[1], origin[1], rows), cell(hi[1], origin[1], rows));
+        (r0..=r1).flat_map(move |r| {
+            (c0..=c1).map(move |c| {
+                let x = origin[0] + (c as f64 + 0.5) * resolution;
+                let y = origin[1] + (r as f64 + 0.5) * resolution;
+                (r * cols + c, [x, y])
+            })
+        })
+    }
+
     /// The outline as a closed polygon, cylinders with `segments` sides, optionally grown
     /// by `radius` (the C-obstacle's boundary: rounded corners, report fig. 2.1).
     pub fn outline(&self, radius: f64, segments: usize) -> Vec<[f64; 2]> {
@@ -519,25 +551,9 @@ impl World {
         let (s, [ox, oy]) = (g.resolution(), g.origin());
         let half = s * std::f64::consts::FRAC_1_SQRT_2;
         for o in &self.obstacles[..self.labelled] {
-            let outline = o.outline(radius, 32);
-            let (lo, hi) = outline.iter().fold(
-                ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
-                |(lo, hi), p| {
-                    (
-                        [lo[0].min(p[0]), lo[1].min(p[1])],
-                        [hi[0].max(p[0]), hi[1].max(p[1])],
-                    )
-                },
-            );
-            let cell = |v: f64, o: f64, n: usize| (((v - o) / s).max(0.0) as usize).min(n - 1);
-            let (c0, c1) = (cell(lo[0], ox, g.cols()), cell(hi[0], ox, g.cols()));
-            let (r0, r1) = (cell(lo[1], oy, g.rows()), cell(hi[1], oy, g.rows()));
-            for r in r0..=r1 {
-                for c in c0..=c1 {
-                    let (x, y) = (ox + (c as f64 + 0.5) * s, oy + (r as f64 + 0.5) * s);
-                    if o.signed_distance(x, y) + half < radius {
-                        open[r * g.cols() + c] = false;
-                    }
+            for (k, [x, y]) in o.cells_near(radius, s, [ox, oy], [g.cols(), g.rows()]) {
+                if o.signed_distance(x, y) + half < radius {
+                    open[k] = false;
                 }
             }
         }

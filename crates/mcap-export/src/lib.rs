@@ -305,32 +305,15 @@ fn occupancy(world: &World) -> Cdr {
     c
 }
 
-/// Marks the cells whose centre `o` covers, looking only within its bounding box.
+/// Marks the cells whose centre `o` covers, looking only near it.
 fn stamp_obstacle(
     o: &Obstacle,
     (res, cols, rows, origin): (f64, usize, usize, [f64; 2]),
     data: &mut [i8],
 ) {
-    let outline = o.outline(0.0, 32);
-    let (lo, hi) = outline.iter().fold(
-        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
-        |(lo, hi), p| {
-            (
-                [lo[0].min(p[0]), lo[1].min(p[1])],
-                [hi[0].max(p[0]), hi[1].max(p[1])],
-            )
-        },
-    );
-    let index = |v: f64, o: f64, n: usize| (((v - o) / res).floor().max(0.0) as usize).min(n - 1);
-    let (c0, c1) = (index(lo[0], origin[0], cols), index(hi[0], origin[0], cols));
-    let (r0, r1) = (index(lo[1], origin[1], rows), index(hi[1], origin[1], rows));
-    for r in r0..=r1 {
-        for col in c0..=c1 {
-            let x = origin[0] + (col as f64 + 0.5) * res;
-            let y = origin[1] + (r as f64 + 0.5) * res;
-            if o.signed_distance(x, y) <= 0.0 {
-                data[r * cols + col] = 100;
-            }
+    for (k, [x, y]) in o.cells_near(0.0, res, origin, [cols, rows]) {
+        if o.signed_distance(x, y) <= 0.0 {
+            data[k] = 100;
         }
     }
 }
