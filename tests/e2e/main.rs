@@ -13,6 +13,7 @@ mod hostile;
 mod identity;
 mod interop;
 mod maps;
+mod never_damaged;
 mod safety;
 mod seed;
 mod util;

@@ -36,22 +36,24 @@ use std::sync::Mutex;
 
 /// An output that could not be written; the destination is unchanged.
 #[derive(Debug, thiserror::Error)]
-#[error("{}: {what}: {source}", path.display())]
+// The reason is shown in the message and not also given as `source()`, so a report that
+// prints the chain (anyhow's `{:#}`) does not say it twice.
+#[error("{}: {what}: {cause}", path.display())]
 pub struct WriteError {
     /// The destination.
     pub path: PathBuf,
     /// Which step failed.
     pub what: &'static str,
     /// The system's reason.
-    pub source: std::io::Error,
+    pub cause: std::io::Error,
 }
 
 impl WriteError {
-    fn new(path: &Path, what: &'static str, source: std::io::Error) -> Self {
+    fn new(path: &Path, what: &'static str, cause: std::io::Error) -> Self {
         Self {
             path: path.to_path_buf(),
             what,
-            source,
+            cause,
         }
     }
 
@@ -297,40 +299,48 @@ impl Outputs {
         Ok(())
     }
 
-    /// Moves every staged output into place, in declaration order; outputs declared but
-    /// never staged are left alone. An interruption ([`abandon`]) waits for it.
+    /// Writes standard output and devices, then moves every staged file into place, in
+    /// declaration order; outputs declared but never staged are left alone. An interruption ([`abandon`]) waits for it.
     ///
     /// # Errors
     /// [`WriteError`] for the first output that could not be moved or written.
     pub fn commit(mut self) -> Result<(), WriteError> {
         let mut list = staged();
+        // Standard output and devices first: they are the writes that can fail (a closed
+        // pipe, a full disk), and while they do no file has been moved into place.
         for entry in &mut self.entries {
-            match (entry.staged.take(), &entry.target) {
-                (None, _) => {}
-                (Some(Staged::Temp(tmp)), Target::File(file)) => {
-                    list.retain(|p| p != &tmp);
-                    std::fs::rename(&tmp, file).map_err(|e| {
-                        let _ = std::fs::remove_file(&tmp);
-                        WriteError::new(&entry.dest, "cannot move into place", e)
-                    })?;
-                }
-                (Some(Staged::Bytes(bytes)), Target::Stdout) => {
-                    let mut out = std::io::stdout().lock();
-                    out.write_all(&bytes)
-                        .and_then(|()| out.flush())
-                        .map_err(|e| WriteError::new(&entry.dest, "cannot write", e))?;
-                }
-                (Some(Staged::Bytes(bytes)), Target::Special(path)) => {
-                    std::fs::OpenOptions::new()
-                        .write(true)
-                        .open(path)
-                        .and_then(|mut f| f.write_all(&bytes))
-                        .map_err(|e| WriteError::new(&entry.dest, "cannot write", e))?;
-                }
-                (Some(_), _) => unreachable!("staged by the kind of its target"),
+            if let Some(Staged::Bytes(bytes)) = &entry.staged {
+                write_direct(&entry.target, bytes)
+                    .map_err(|e| WriteError::new(&entry.dest, "cannot write", e))?;
+                entry.staged = None;
+            }
+        }
+        for entry in &mut self.entries {
+            if let (Some(Staged::Temp(tmp)), Target::File(file)) =
+                (entry.staged.take(), &entry.target)
+            {
+                list.retain(|p| p != &tmp);
+                std::fs::rename(&tmp, file).map_err(|e| {
+                    let _ = std::fs::remove_file(&tmp);
+                    WriteError::new(&entry.dest, "cannot move into place", e)
+                })?;
             }
         }
         Ok(())
+    }
+}
+
+/// Writes `bytes` to standard output or a device, flushed.
+fn write_direct(target: &Target, bytes: &[u8]) -> std::io::Result<()> {
+    match target {
+        Target::Stdout => {
+            let mut out = std::io::stdout().lock();
+            out.write_all(bytes).and_then(|()| out.flush())
+        }
+        Target::Special(path) | Target::File(path) => std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .and_then(|mut f| f.write_all(bytes)),
     }
 }
 

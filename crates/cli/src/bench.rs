@@ -306,7 +306,9 @@ pub fn bench(
     let cases = cases(&scenarios, files, pairs)?;
     let folder = OutputFolder::create(out)?;
     let mut outputs = Outputs::new();
-    outputs.inputs(&files.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
+    for s in &scenarios {
+        outputs.inputs(&s.inputs())?;
+    }
     let log_name = |s: &Scenario| out.join(format!("bench-{}.log", file_stem(&s.name)));
     outputs.declare(&out.join("bench-runs.csv"))?;
     outputs.declare(&out.join("bench.md"))?;
@@ -330,16 +332,16 @@ pub fn bench(
     let runs = pool.install(|| run_all(&plan));
     let total_s = started.elapsed().as_secs_f64();
     outputs.put(&out.join("bench-runs.csv"), &runs_csv(&plan, &runs)?)?;
-    let md = summary(&plan, &runs, total_s, pool.current_num_threads());
+    let mut md = summary(&plan, &runs, total_s, pool.current_num_threads());
+    md.push_str(&draw_paths(&plan, out, &mut outputs)?);
     outputs.put(&out.join("bench.md"), md.as_bytes())?;
-    draw_paths(&plan, out, &mut outputs)?;
     for (i, s) in plan.scenarios.iter().enumerate() {
         let log = ompl_log(&plan, i, &runs, &host);
         outputs.put(&log_name(s), log.as_bytes())?;
     }
+    crate::print::out(&md)?;
     outputs.commit()?;
     folder.keep();
-    print!("{md}");
     Ok(ExitCode::SUCCESS)
 }
 
@@ -506,21 +508,30 @@ fn summary(plan: &Bench<'_>, runs: &[RunRecord], total_s: f64, threads: usize) -
         if let [case] = cases.as_slice()
             && case.pair.is_none()
         {
-            let _ = writeln!(
-                md,
-                "- {name}: lower bound (shortest point path in C_free) {:.4} m",
-                case.bound.unwrap_or(f64::NAN)
-            );
+            let _ = match case.bound {
+                Some(b) => writeln!(
+                    md,
+                    "- {name}: lower bound (shortest point path in C_free) {b:.4} m"
+                ),
+                None => writeln!(
+                    md,
+                    "- {name}: no lower bound: the start and goal are not connected"
+                ),
+            };
         } else {
             let bounds = sorted(cases.iter().filter_map(|c| c.bound));
             let cut = cases.iter().filter(|c| !c.connected).count();
+            let median = if bounds.is_empty() {
+                "none (no pair connected)".to_string()
+            } else {
+                format!("median {:.3} m", quantile(&bounds, 0.5))
+            };
             let _ = writeln!(
                 md,
                 "- {name}: {} pairs drawn as Nav2's planner benchmark draws them, {cut} of them \
                  unreachable by the connectivity check (left out of success); lower bounds \
-                 median {:.3} m",
+                 {median}",
                 cases.len(),
-                quantile(&bounds, 0.5)
             );
         }
         if s.world.map().is_some() {
@@ -580,36 +591,45 @@ fn table(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
                     .map(|r| r.length / plan.cases[r.case].bound.unwrap_or(f64::NAN)),
             );
             let nodes = sorted(ok.iter().map(|r| r.tree_nodes as f64));
+            // No run solved (or no pair connected): a dash, never "NaN".
+            let f = |x: f64, digits: usize| {
+                if x.is_finite() {
+                    format!("{x:.digits$}")
+                } else {
+                    "–".to_string()
+                }
+            };
             let _ = writeln!(
                 table,
-                "| {} | {} | {:.0} % ({}/{}) | {:.3} ({:.3}) ms | {:.2} ms | {:.3} m | {:.4} ({:.4}) | {:.0} |",
+                "| {} | {} | {:.0} % ({}/{}) | {} ({}) ms | {} ms | {} m | {} ({}) | {} |",
                 crate::shown(&s.name),
                 p.name(),
                 100.0 * ok.len() as f64 / these.len().max(1) as f64,
                 ok.len(),
                 these.len(),
-                quantile(&first, 0.5),
-                quantile(&first, 0.95),
-                quantile(&total, 0.5),
-                quantile(&length, 0.5),
-                quantile(&gap, 0.5),
-                gap.last().copied().unwrap_or(f64::NAN),
-                quantile(&nodes, 0.5),
+                f(quantile(&first, 0.5), 3),
+                f(quantile(&first, 0.95), 3),
+                f(quantile(&total, 0.5), 2),
+                f(quantile(&length, 0.5), 3),
+                f(quantile(&gap, 0.5), 4),
+                f(gap.last().copied().unwrap_or(f64::NAN), 4),
+                f(quantile(&nodes, 0.5), 0),
             );
         }
     }
     table
 }
 
-/// One figure per scenario: every planner's path for the first seed.
-fn draw_paths(plan: &Bench<'_>, out: &FsPath, outputs: &mut Outputs) -> anyhow::Result<()> {
+/// One figure per scenario: every planner's path for the first seed, on the first pair
+/// whose start and goal are connected. Says which scenarios have none to draw.
+fn draw_paths(plan: &Bench<'_>, out: &FsPath, outputs: &mut Outputs) -> anyhow::Result<String> {
     let seed = *plan.seeds.start();
+    let mut missing = String::new();
     for (i, s) in plan.scenarios.iter().enumerate() {
-        let case = plan
-            .cases
-            .iter()
-            .find(|c| c.scenario == i)
-            .expect("every scenario has a case");
+        let mut cases = plan.cases.iter().filter(|c| c.scenario == i);
+        let Some(case) = cases.clone().find(|c| c.connected).or_else(|| cases.next()) else {
+            continue;
+        };
         let mut paths = Vec::new();
         for &p in plan.planners {
             if let Ok(o) = bench_plan(s, case, p, seed, plan.budget) {
@@ -630,9 +650,20 @@ fn draw_paths(plan: &Bench<'_>, out: &FsPath, outputs: &mut Outputs) -> anyhow::
         };
         // Only the comparison figure: the scenario figure is left to `diffbot run`.
         let stem = format!("bench-{}", file_stem(&s.name));
-        stage_figures(&figures, out, &stem, &[plot::Kind::Comparison], outputs)?;
+        if stage_figures(&figures, out, &stem, &[plot::Kind::Comparison], outputs)? == 0 {
+            let why = if case.connected {
+                format!("no planner found a path with seed {seed}")
+            } else {
+                "no pair has its start and goal connected".to_string()
+            };
+            let _ = writeln!(
+                missing,
+                "- {}: no planners figure: {why}",
+                crate::shown(&s.name)
+            );
+        }
     }
-    Ok(())
+    Ok(missing)
 }
 
 /// A value of an OMPL log's run line: empty where there is none (the parser reads an

@@ -12,7 +12,8 @@ use atomic_write::Outputs;
 use planning::{Algorithm, Plan};
 use serde::Serialize;
 
-use crate::files::{read_path, read_text};
+use crate::files::{read_path, read_text, read_track};
+use crate::print::{note, say};
 use crate::scenario::{self, Scenario};
 
 const FAILED: u8 = 1;
@@ -81,14 +82,14 @@ fn plan_scenario(
     let out = match planning::plan(&s.problem(), s.algorithm, &s.planner, seed) {
         Ok(out) => out,
         Err(e) if e.is_no_path() => {
-            eprintln!("diffbot: {}: {e}", crate::shown(&s.name));
+            note!("diffbot: {}: {e}", crate::shown(&s.name));
             return Ok(Err(ExitCode::from(FAILED)));
         }
         Err(e) => return Err(e).with_context(|| format!("{}", file.display())),
     };
     let elapsed = started.elapsed().as_secs_f64();
     for note in &out.notes {
-        eprintln!("note: {note}");
+        note!("note: {note}");
     }
     Ok(Ok((out, elapsed)))
 }
@@ -181,7 +182,7 @@ pub fn plan(
 ) -> anyhow::Result<ExitCode> {
     let s = flags.apply(load(file)?);
     let mut outputs = Outputs::new();
-    outputs.inputs(&[file])?;
+    outputs.inputs(&s.inputs())?;
     let to_stdout = [Some(files.path), files.tree, files.summary]
         .iter()
         .flatten()
@@ -208,11 +209,10 @@ pub fn plan(
     if let Some(summary) = files.summary {
         outputs.put(summary, plan_json(&fig)?.as_bytes())?;
     }
-    outputs.commit()?;
     if stats {
         let mut value = serde_json::to_value(&fig)?;
         value["planning_time_s"] = serde_json::json!(elapsed);
-        println!("{value}");
+        say!("{value}");
     } else {
         let line = format!(
             "{}: path of {:.2} m ({} samples, {:.1} s) from a tree of {} nodes in {} iterations, {:.1} ms -> {}",
@@ -227,11 +227,12 @@ pub fn plan(
         );
         // Standard output may be the path file itself.
         if to_stdout {
-            eprintln!("{line}");
+            note!("{line}");
         } else {
-            println!("{line}");
+            say!("{line}");
         }
     }
+    outputs.commit()?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -293,14 +294,14 @@ pub fn drive(s: &Scenario, path: &model::Path, seed: u64) -> Driven {
 /// monitor found the way blocked.
 fn explain(s: &Scenario, r: &sim::Summary) {
     if let Some(fault) = &r.fault {
-        eprintln!(
+        note!(
             "diffbot: {}: stopped at t = {:.2} s: {fault}",
             crate::shown(&s.name),
             r.fault_time.unwrap_or(f64::NAN)
         );
     }
     if let Some(why) = &r.gave_up {
-        eprintln!(
+        note!(
             "diffbot: {}: gave up at t = {:.2} s: {why}",
             crate::shown(&s.name),
             r.gave_up_time.unwrap_or(f64::NAN)
@@ -308,7 +309,7 @@ fn explain(s: &Scenario, r: &sim::Summary) {
     } else if !r.reached
         && let Some(near) = r.monitor.and_then(|m| m.last_stop_near)
     {
-        eprintln!(
+        note!(
             "diffbot: {}: goal blocked by an obstacle the collision monitor saw near ({:.2}, {:.2})",
             crate::shown(&s.name),
             near[0],
@@ -327,7 +328,7 @@ fn simulate_into(
     track: &FsPath,
     summary: &FsPath,
     scans: Option<&FsPath>,
-) -> anyhow::Result<(ExitCode, String, Driven)> {
+) -> anyhow::Result<(ExitCode, Driven)> {
     let rows = (path.duration() + s.sim.posture_timeout) * s.sim.rate_hz;
     if rows > MAX_ROWS {
         anyhow::bail!(
@@ -363,16 +364,17 @@ fn simulate_into(
         .iter()
         .flatten()
         .any(|p| p.as_os_str() == "-");
-    let say = |line: String| {
+    let say = |line: String| -> Result<(), crate::print::StdoutError> {
         if to_stdout {
-            eprintln!("{line}");
+            note!("{line}");
+            Ok(())
         } else {
-            println!("{line}");
+            crate::print::out(&format!("{line}\n"))
         }
     };
     explain(s, r);
     if let Some(n) = &driven.navigation {
-        say(navigation_line(s, n));
+        say(navigation_line(s, n))?;
     }
     say(format!(
         "{}: {} in {:.1} s; position error peak {:.3} m, mean {:.3} m, final {:.4} m; final heading error {:.3} rad; min clearance {:.3} m{}",
@@ -391,13 +393,13 @@ fn simulate_into(
         r.final_heading_error,
         r.min_clearance,
         if r.collided { "; COLLIDED" } else { "" }
-    ));
+    ))?;
     let code = if r.reached && !r.collided {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(FAILED)
     };
-    Ok((code, csv, driven))
+    Ok((code, driven))
 }
 
 /// What the navigator did, in a line: replans with their planning times, recoveries.
@@ -409,7 +411,7 @@ fn navigation_line(s: &Scenario, n: &navigation::NavReport) -> String {
         _ => String::new(),
     };
     format!(
-        "{}: navigated with {} replans{timing}, {} that found nothing, {} recoveries, {} cells seen that the map lacks",
+        "{}: navigated with {} replans{timing}, {} that found nothing, {} recoveries, {} cells the map lacks marked in the local layer at the end",
         crate::shown(&s.name),
         n.replans.len(),
         n.failed_replans,
@@ -433,7 +435,8 @@ pub fn track(
         check_scans_wanted(&s)?;
     }
     let mut outputs = Outputs::new();
-    outputs.inputs(&[file, path_file])?;
+    outputs.inputs(&s.inputs())?;
+    outputs.inputs(&[path_file])?;
     outputs.declare(output)?;
     outputs.declare(summary)?;
     if let Some(f) = scans {
@@ -451,7 +454,7 @@ pub fn track(
         );
     }
     let seed = seed.unwrap_or(s.seed);
-    let (code, _, _) = simulate_into(&s, &path, seed, &mut outputs, output, summary, scans)?;
+    let (code, _) = simulate_into(&s, &path, seed, &mut outputs, output, summary, scans)?;
     outputs.commit()?;
     Ok(code)
 }
@@ -485,7 +488,7 @@ pub fn run(
     let stem = file_stem(&s.name);
     let at = |ext: &str| -> PathBuf { out.join(format!("{stem}.{ext}")) };
     let mut outputs = Outputs::new();
-    outputs.inputs(&[file])?;
+    outputs.inputs(&s.inputs())?;
     let scans_file = extras.scans.then(|| at("scans.csv"));
     let mcap_file = extras.mcap.then(|| at("mcap"));
     let always = [
@@ -505,7 +508,7 @@ pub fn run(
         Err(code) => return Ok(code),
     };
     let tree = stage_plan(&s, seed, (&planned, elapsed), &at, &mut outputs)?;
-    let (code, track, driven) = simulate_into(
+    let (code, driven) = simulate_into(
         &s,
         &planned.path,
         seed,
@@ -526,23 +529,24 @@ pub fn run(
             crate::export::stage(&s, run, &f, &mut outputs)
         })
         .transpose()?;
+    let navigation = navigation_figure(&driven);
     let data = RunData {
         path: Some(planned.path),
         tree: Some(tree),
-        track: Some(track),
-        navigation: navigation_figure(&driven),
+        track: Some(driven.run.rows),
+        navigation,
     };
     let figures = draw_into(&s, &data, out, &stem, &mut outputs)?;
-    outputs.commit()?;
-    folder.keep();
     if let Some(topics) = written {
-        println!("{topics}");
+        say!("{topics}");
     }
-    println!(
+    say!(
         "{}: {figures} figures in {}",
         crate::shown(&s.name),
-        out.display()
+        crate::shown(&out.display().to_string())
     );
+    outputs.commit()?;
+    folder.keep();
     Ok(code)
 }
 
@@ -560,7 +564,7 @@ fn stage_plan(
     outputs.put(&at("tree.csv"), tree.as_bytes())?;
     let fig = plan_json(&figures(s, seed, planned))?;
     outputs.put(&at("plan.json"), fig.as_bytes())?;
-    println!(
+    say!(
         "{}: planned {:.2} m through {} tree nodes ({} iterations) in {:.1} ms",
         crate::shown(&s.name),
         planned.path.length(),
@@ -607,9 +611,31 @@ impl Drop for OutputFolder<'_> {
 pub(crate) struct RunData {
     pub(crate) path: Option<model::Path>,
     pub(crate) tree: Option<String>,
-    pub(crate) track: Option<String>,
+    /// The track log's rows.
+    pub(crate) track: Option<Vec<sim::Row>>,
     /// What a navigating run saw and replanned (only from a run, not from its files).
     navigation: Option<plot::Navigation>,
+}
+
+/// The series of a track log's rows that the figures draw.
+fn track_series(rows: &[sim::Row]) -> plot::Track {
+    let column = |f: fn(&sim::Row) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
+    plot::Track {
+        t: column(|r| r.t),
+        x: column(|r| r.pose.x),
+        y: column(|r| r.pose.y),
+        theta: column(|r| r.pose.theta),
+        v: column(|r| r.command.v),
+        omega: column(|r| r.command.omega),
+        position_error: column(sim::Row::position_error),
+        heading_error: column(sim::Row::heading_error),
+        posture: rows
+            .iter()
+            .map(|r| r.phase != control::Phase::Tracking)
+            .collect(),
+        odometry: Some((column(|r| r.odometry.x), column(|r| r.odometry.y))),
+        clearance: Some(column(|r| r.clearance)),
+    }
 }
 
 /// Figure 4's navigation layer: the replanned paths, what was seen, and the scan nearest
@@ -649,12 +675,10 @@ impl RunData {
         outputs: &mut Outputs,
     ) -> anyhow::Result<Self> {
         let at = |ext: &str| dir.join(format!("{stem}.{ext}"));
-        let read = |p: &FsPath| -> anyhow::Result<Option<String>> {
-            match std::fs::symlink_metadata(p) {
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-                _ => read_text(p).map(Some),
-            }
-        };
+        // Present when anything is there by the name, a dangling link included (so it
+        // is an error, not a file silently left out).
+        let present = |p: &FsPath| !matches!(std::fs::symlink_metadata(p), Err(e) if e.kind() == std::io::ErrorKind::NotFound);
+        let read = |p: &FsPath| present(p).then(|| read_text(p)).transpose();
         for ext in ["path.csv", "tree.csv", "track.csv"] {
             if at(ext).exists() {
                 outputs.inputs(&[&at(ext)])?;
@@ -668,7 +692,9 @@ impl RunData {
         Ok(Self {
             path,
             tree: read(&at("tree.csv"))?,
-            track: read(&at("track.csv"))?,
+            track: present(&at("track.csv"))
+                .then(|| read_track(&at("track.csv"), s))
+                .transpose()?,
             navigation: None,
         })
     }
@@ -703,12 +729,7 @@ fn with_figures<T>(
         .map(plot::Tree::from_csv)
         .transpose()
         .with_context(|| format!("{}: not a tree file", at("tree.csv").display()))?;
-    let track = data
-        .track
-        .as_deref()
-        .map(plot::Track::from_csv)
-        .transpose()
-        .with_context(|| format!("{}: not a track log", at("track.csv").display()))?;
+    let track = data.track.as_deref().map(track_series);
     let figures = plot::Figures {
         scene: scene(s),
         limits: limits(s),
@@ -739,7 +760,7 @@ impl EarlierRun {
             anyhow::bail!("{}: not a folder", dir.display());
         }
         let mut outputs = Outputs::new();
-        outputs.inputs(&[file])?;
+        outputs.inputs(&s.inputs())?;
         let stem = file_stem(&s.name);
         let data = RunData::read(&s, dir, &stem, &mut outputs)?;
         Ok(Self {
@@ -769,13 +790,13 @@ pub fn animate(file: &FsPath, dir: &FsPath, width: u32) -> anyhow::Result<ExitCo
     let out = dir.join(format!("{stem}.gif"));
     outputs.declare(&out)?;
     outputs.put(&out, &gif)?;
-    outputs.commit()?;
-    println!(
+    say!(
         "{}: {} ({} kB)",
         crate::shown(&s.name),
-        out.display(),
+        crate::shown(&out.display().to_string()),
         gif.len().div_ceil(1024)
     );
+    outputs.commit()?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -822,17 +843,15 @@ pub fn limits(s: &Scenario) -> plot::Limits {
 pub fn compare(file: &FsPath, tracks: &[String], out: &FsPath) -> anyhow::Result<ExitCode> {
     let s = load(file)?;
     let mut outputs = Outputs::new();
-    outputs.inputs(&[file])?;
+    outputs.inputs(&s.inputs())?;
     let mut logs = Vec::with_capacity(tracks.len());
     for spec in tracks {
         let (label, path) = spec
             .split_once('=')
             .with_context(|| format!("{spec}: expected LABEL=TRACK.csv"))?;
         outputs.inputs(&[FsPath::new(path)])?;
-        let text = read_text(FsPath::new(path))?;
-        let track =
-            plot::Track::from_csv(&text).with_context(|| format!("{path}: not a track log"))?;
-        logs.push((label.to_string(), track));
+        let rows = read_track(FsPath::new(path), &s)?;
+        logs.push((label.to_string(), track_series(&rows)));
     }
     let folder = OutputFolder::create(out)?;
     let figures = plot::Figures {
@@ -853,14 +872,12 @@ pub fn compare(file: &FsPath, tracks: &[String], out: &FsPath) -> anyhow::Result
         &[plot::Kind::Controllers],
         &mut outputs,
     )?;
+    for ext in ["svg", "png"] {
+        let figure = out.join(format!("{stem}.10-controllers.{ext}"));
+        say!("{}", crate::shown(&figure.display().to_string()));
+    }
     outputs.commit()?;
     folder.keep();
-    for ext in ["svg", "png"] {
-        println!(
-            "{}",
-            out.join(format!("{stem}.10-controllers.{ext}")).display()
-        );
-    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -873,11 +890,11 @@ pub fn plot(file: &FsPath, dir: &FsPath) -> anyhow::Result<ExitCode> {
         data,
     } = EarlierRun::open(file, dir)?;
     let n = draw_into(&s, &data, dir, &stem, &mut outputs)?;
-    outputs.commit()?;
-    println!(
+    say!(
         "{}: {n} figures in {}",
         crate::shown(&s.name),
-        dir.display()
+        crate::shown(&dir.display().to_string())
     );
+    outputs.commit()?;
     Ok(ExitCode::SUCCESS)
 }

@@ -3,7 +3,8 @@
 //! near the path (a way always left, never on the start or goal) and `--walkers` people
 //! crossing it; the robot navigates each in parallel. Writes every episode as CSV and a
 //! table (Markdown, also printed): reached, collisions the robot caused, walkers that ran
-//! into it standing, replans and their planning time.
+//! into it standing, replans. Both are the same bytes for the same inputs; the replans'
+//! wall time goes to `episodes-timing.csv` and standard output only.
 
 use std::fmt::Write as _;
 use std::path::{Path as FsPath, PathBuf};
@@ -73,10 +74,14 @@ pub fn episodes(options: &Options) -> anyhow::Result<ExitCode> {
         .collect::<anyhow::Result<Vec<_>>>()?;
     let folder = OutputFolder::create(out)?;
     let mut outputs = Outputs::new();
-    outputs.inputs(&files.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
+    for (s, _) in &setups {
+        outputs.inputs(&s.inputs())?;
+    }
     let (csv_path, md_path) = (out.join("episodes.csv"), out.join("episodes.md"));
-    outputs.declare(&csv_path)?;
-    outputs.declare(&md_path)?;
+    let timing_path = out.join("episodes-timing.csv");
+    for f in [&csv_path, &md_path, &timing_path] {
+        outputs.declare(f)?;
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.jobs.unwrap_or(0))
         .build()
@@ -85,9 +90,11 @@ pub fn episodes(options: &Options) -> anyhow::Result<ExitCode> {
     outputs.put(&csv_path, &episodes_csv(&setups, &results)?)?;
     let md = table(&setups, &results, options);
     outputs.put(&md_path, md.as_bytes())?;
+    outputs.put(&timing_path, &timing_csv(&setups, &results)?)?;
+    crate::print::out(&md)?;
+    crate::print::out(&timing_lines(&setups, &results))?;
     outputs.commit()?;
     folder.keep();
-    print!("{md}");
     Ok(ExitCode::SUCCESS)
 }
 
@@ -155,7 +162,6 @@ fn episodes_csv(setups: &[(Scenario, Setup)], results: &[Vec<Episode>]) -> anyho
         "min_clearance_unknown",
         "min_clearance_walkers",
         "duration",
-        "planning_ms_median",
         "reason",
     ])?;
     for ((s, _), episodes) in setups.iter().zip(results) {
@@ -174,13 +180,8 @@ fn episodes_csv(setups: &[(Scenario, Setup)], results: &[Vec<Episode>]) -> anyho
                 .map(|n| n.to_string()),
             );
             record.extend(
-                [
-                    e.min_clearance_unknown,
-                    e.min_clearance_walkers,
-                    e.duration,
-                    median(&e.planning_ms),
-                ]
-                .map(|x| x.to_string()),
+                [e.min_clearance_unknown, e.min_clearance_walkers, e.duration]
+                    .map(|x| x.to_string()),
             );
             record.push(e.reason.clone());
             w.write_record(&record)?;
@@ -190,8 +191,46 @@ fn episodes_csv(setups: &[(Scenario, Setup)], results: &[Vec<Episode>]) -> anyho
         .map_err(|e| anyhow::anyhow!("episodes.csv: {e}"))
 }
 
-fn median(values: &[f64]) -> f64 {
-    quantile(&sorted(values.iter().copied()), 0.5)
+/// `episodes-timing.csv`: the wall time of every replan, one row each. Kept apart from
+/// the results, which are the same bytes for the same inputs; these never are.
+fn timing_csv(setups: &[(Scenario, Setup)], results: &[Vec<Episode>]) -> anyhow::Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(["scenario", "episode", "replan", "planning_ms"])?;
+    for ((s, _), episodes) in setups.iter().zip(results) {
+        for e in episodes {
+            for (k, ms) in e.planning_ms.iter().enumerate() {
+                w.write_record([
+                    &s.name,
+                    &e.index.to_string(),
+                    &k.to_string(),
+                    &ms.to_string(),
+                ])?;
+            }
+        }
+    }
+    w.into_inner()
+        .map_err(|e| anyhow::anyhow!("episodes-timing.csv: {e}"))
+}
+
+/// The replan times per scenario, for standard output (wall time: not in the results).
+fn timing_lines(setups: &[(Scenario, Setup)], results: &[Vec<Episode>]) -> String {
+    let mut text = String::new();
+    for ((s, _), episodes) in setups.iter().zip(results) {
+        let times = sorted(episodes.iter().flat_map(|e| e.planning_ms.iter().copied()));
+        if times.is_empty() {
+            let _ = writeln!(text, "{}: no replans", crate::shown(&s.name));
+        } else {
+            let _ = writeln!(
+                text,
+                "{}: {} replans, planning time median {:.2} ms, p95 {:.2} ms (wall time)",
+                crate::shown(&s.name),
+                times.len(),
+                quantile(&times, 0.5),
+                quantile(&times, 0.95)
+            );
+        }
+    }
+    text
 }
 
 /// The Markdown table, one row per scenario.
@@ -200,8 +239,8 @@ fn table(setups: &[(Scenario, Setup)], results: &[Vec<Episode>], options: &Optio
         "# Navigation episodes\n\n{} episodes per scenario, 1 to 5 unknown obstacles on or near the path, {} walker(s) crossing at up to 0.5 m/s.\n\n",
         options.count, options.walkers
     );
-    md.push_str("| scenario | backend | episodes | reached | collisions (robot's) | hit while stopped | not reached | replans / episode | replan time median (p95) | recoveries | min clearance to unknown |\n");
-    md.push_str("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    md.push_str("| scenario | backend | episodes | reached | collisions (robot's) | hit while stopped | not reached | replans / episode | recoveries | min clearance to unknown |\n");
+    md.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
     for ((s, _), episodes) in setups.iter().zip(results) {
         let n = episodes.len() as f64;
         let reached = episodes.iter().filter(|e| e.reached).count();
@@ -210,21 +249,18 @@ fn table(setups: &[(Scenario, Setup)], results: &[Vec<Episode>], options: &Optio
         let missed = episodes.iter().filter(|e| !e.reached).count();
         let replans: usize = episodes.iter().map(|e| e.replans).sum();
         let recoveries: usize = episodes.iter().map(|e| e.recoveries).sum();
-        let times = sorted(episodes.iter().flat_map(|e| e.planning_ms.iter().copied()));
         let clearance = episodes
             .iter()
             .map(|e| e.min_clearance_unknown)
             .fold(f64::INFINITY, f64::min);
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {:.1} % | {collided} | {stopped_hits} | {missed} | {:.2} | {:.2} ({:.2}) ms | {recoveries} | {clearance:.3} m |",
+            "| {} | {} | {} | {:.1} % | {collided} | {stopped_hits} | {missed} | {:.2} | {recoveries} | {clearance:.3} m |",
             s.name.replace('|', "\\|"),
             s.sim.backend.as_str(),
             episodes.len(),
             100.0 * reached as f64 / n,
             replans as f64 / n,
-            quantile(&times, 0.5),
-            quantile(&times, 0.95),
         );
     }
     let failures: Vec<String> = setups

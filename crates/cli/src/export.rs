@@ -106,14 +106,12 @@ pub fn export(file: &FsPath, dir: &FsPath) -> anyhow::Result<ExitCode> {
         data,
     } = EarlierRun::open(file, dir)?;
     let track_file = dir.join(format!("{stem}.track.csv"));
-    let Some(track) = &data.track else {
+    let Some(rows) = &data.track else {
         anyhow::bail!(
             "{}: missing; export needs the run's track log",
             track_file.display()
         );
     };
-    let rows =
-        sim::rows_from_csv(track).map_err(|e| anyhow::anyhow!("{}: {e}", track_file.display()))?;
     let scans_file = dir.join(format!("{stem}.scans.csv"));
     let scans = if scans_file.exists() {
         outputs.inputs(&[&scans_file])?;
@@ -128,12 +126,12 @@ pub fn export(file: &FsPath, dir: &FsPath) -> anyhow::Result<ExitCode> {
     let run = RunFiles {
         path: data.path.as_ref(),
         tree_csv: data.tree.as_deref(),
-        rows: &rows,
+        rows,
         scans: &scans,
     };
     let written = stage(&s, run, &out, &mut outputs)
         .map_err(|e| anyhow::anyhow!("{}: {e}", tree_file.display()))?;
+    crate::print::say!("{written}");
     outputs.commit()?;
-    println!("{written}");
     Ok(ExitCode::SUCCESS)
 }

@@ -133,3 +133,42 @@ pub fn read_path(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Path> {
     }
     Ok(path)
 }
+
+/// Largest coordinate (m) a track log may hold: the scenario's own coordinate range.
+const MAX_COORDINATE: f64 = 1e6;
+
+/// Reads a track log with the one reader of the format ([`sim::rows_from_csv`]) and checks
+/// it belongs to `scenario`: its first row is at the start, and no pose lies beyond the
+/// coordinates a scenario may hold. Every command that reads a track log reads it here.
+pub fn read_track(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Vec<sim::Row>> {
+    let name = file.display();
+    let text = read_text(file)?;
+    let rows = sim::rows_from_csv(&text).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+    let first = rows[0].pose;
+    let s = scenario.start;
+    if first.distance(&s) > START_POSITION_TOLERANCE
+        || wrap_angle(first.theta - s.theta).abs() > START_HEADING_TOLERANCE
+    {
+        anyhow::bail!(
+            "{name}: line 2: the log starts at ({}, {}, {}), but the scenario's start is ({}, {}, {}): a log of another scenario",
+            first.x,
+            first.y,
+            first.theta,
+            s.x,
+            s.y,
+            s.theta
+        );
+    }
+    let far = |p: model::Pose| p.x.abs().max(p.y.abs()) > MAX_COORDINATE;
+    if let Some((i, _)) = rows
+        .iter()
+        .enumerate()
+        .find(|(_, r)| far(r.pose) || far(r.reference) || far(r.odometry))
+    {
+        anyhow::bail!(
+            "{name}: line {}: a pose beyond ±{MAX_COORDINATE:e} m, outside any scenario",
+            i + 2
+        );
+    }
+    Ok(rows)
+}

@@ -7,11 +7,13 @@
 //! | 0 | path found / goal reached |
 //! | 1 | no path found / goal not reached, or the robot collided |
 //! | 2 | bad input (scenario, path file, arguments) or an output that could not be written |
+//! | 141 | standard output was a pipe its reader closed (ended quietly, nothing written) |
 mod bench;
 mod commands;
 mod episodes;
 mod export;
 mod files;
+mod print;
 mod scenario;
 
 use std::path::PathBuf;
@@ -31,11 +33,11 @@ struct Cli {
 }
 
 /// The exit codes of a command that writes files and either succeeds or refuses its input.
-const EXIT_TOOL: &str = "Exit codes:\n  0    done\n  2    bad input (scenario, files, arguments) or an output that could not be written\n  130  interrupted by SIGINT (143: SIGTERM); no output written";
+const EXIT_TOOL: &str = "Exit codes:\n  0    done\n  2    bad input (scenario, files, arguments) or an output that could not be written\n  130  interrupted by SIGINT (143: SIGTERM); no output written\n  141  standard output was a pipe its reader closed: ended quietly, no output written";
 /// `plan`'s exit codes.
-const EXIT_PLAN: &str = "Exit codes:\n  0    path found\n  1    no path within the budget or the time limit, or the start and goal are not connected\n  2    bad input (scenario, arguments) or an output that could not be written\n  130  interrupted by SIGINT (143: SIGTERM); no output written";
+const EXIT_PLAN: &str = "Exit codes:\n  0    path found\n  1    no path within the budget or the time limit, or the start and goal are not connected\n  2    bad input (scenario, arguments) or an output that could not be written\n  130  interrupted by SIGINT (143: SIGTERM); no output written\n  141  standard output was a pipe its reader closed: ended quietly, no output written";
 /// `track`'s and `run`'s exit codes.
-const EXIT_DRIVE: &str = "Exit codes:\n  0    goal reached without contact\n  1    no path found, or the goal not reached: collided, stopped by the watchdog, held by the monitor, or given up (the reason on stderr)\n  2    bad input (scenario, path file, arguments) or an output that could not be written\n  130  interrupted by SIGINT (143: SIGTERM); no output written";
+const EXIT_DRIVE: &str = "Exit codes:\n  0    goal reached without contact\n  1    no path found, or the goal not reached: collided, stopped by the watchdog, held by the monitor, or given up (the reason on stderr)\n  2    bad input (scenario, path file, arguments) or an output that could not be written\n  130  interrupted by SIGINT (143: SIGTERM); no output written\n  141  standard output was a pipe its reader closed: ended quietly, no output written";
 
 #[derive(Debug, Subcommand)]
 enum Command {
@@ -135,7 +137,8 @@ enum Command {
     },
     /// The navigation benchmark: seeded episodes with obstacles the map does not show
     /// dropped on the planned path (and people crossing it); the robot navigates each.
-    /// Writes episodes.csv and episodes.md into --out.
+    /// Writes episodes.csv and episodes.md (the same bytes for the same inputs) and
+    /// episodes-timing.csv (each replan's wall time) into --out.
     #[command(after_help = EXIT_TOOL)]
     Episodes(episodes::Options),
     /// Plan, then track, writing every file and figure into a folder.
@@ -204,14 +207,25 @@ impl From<SimBackend> for sim::Backend {
     }
 }
 
-/// A name from a file as it is safe to print: control characters (NUL, newlines,
-/// escapes) shown escaped.
-pub fn shown(name: &str) -> String {
-    if name.chars().any(char::is_control) {
-        name.escape_debug().to_string()
-    } else {
-        name.to_string()
+/// The exit code of a command whose standard output was a pipe its reader closed: 128 +
+/// SIGPIPE, what a shell reports for a command the signal ended.
+pub const CLOSED_PIPE: u8 = 141;
+
+/// Text from a file or the command line as it is safe to print: control characters (NUL,
+/// newlines, escapes) shown escaped, everything else as it is.
+pub fn shown(text: &str) -> String {
+    if !text.chars().any(char::is_control) {
+        return text.to_string();
     }
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_debug().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }
 
 /// On SIGINT or SIGTERM: remove every staged output (a commit under way finishes first)
@@ -224,7 +238,7 @@ fn exit_cleanly_on_signals() {
     std::thread::spawn(move || {
         if let Some(signal) = signals.forever().next() {
             atomic_write::abandon();
-            eprintln!("diffbot: interrupted; no output written");
+            print::to_stderr("diffbot: interrupted; no output written");
             std::process::exit(128 + signal);
         }
     });
@@ -243,8 +257,10 @@ fn main() -> ExitCode {
     };
     match run(cli) {
         Ok(code) => code,
+        // A reader that closed the pipe wants no more: end quietly, as coreutils do.
+        Err(e) if print::closed_pipe(&e) => ExitCode::from(CLOSED_PIPE),
         Err(e) => {
-            eprintln!("diffbot: error: {e:#}");
+            print::to_stderr(&format!("diffbot: error: {e:#}"));
             ExitCode::from(2)
         }
     }

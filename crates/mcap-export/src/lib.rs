@@ -94,9 +94,16 @@ pub struct Topic {
 /// Why no file could be made.
 #[derive(Debug, thiserror::Error)]
 pub enum ExportError {
-    /// The MCAP writer failed.
+    /// The MCAP writer failed (its message; not also a `source()`, so a report that
+    /// prints the chain says it once).
     #[error("writing MCAP: {0}")]
-    Mcap(#[from] mcap::McapError),
+    Mcap(String),
+}
+
+impl From<mcap::McapError> for ExportError {
+    fn from(e: mcap::McapError) -> Self {
+        Self::Mcap(e.to_string())
+    }
 }
 
 /// Cells of the rasterized `/map` of a world without a map, at most.

@@ -206,72 +206,6 @@ pub struct Track {
     pub clearance: Option<Vec<f64>>,
 }
 
-impl Track {
-    /// Parses a track log by column name (SPEC §7 columns, plus `odom_x`, `odom_y` and
-    /// `clearance` when present).
-    ///
-    /// # Errors
-    /// [`PlotError::Csv`] naming the line.
-    pub fn from_csv(text: &str) -> Result<Self, PlotError> {
-        let mut lines = text.lines();
-        let header = lines.next().ok_or(PlotError::Csv {
-            line: 1,
-            problem: "empty file".into(),
-        })?;
-        let [it, ix, iy, ith, iv, iw, ipe, ihe, iph] = columns(
-            header,
-            [
-                "t",
-                "x",
-                "y",
-                "theta",
-                "v",
-                "omega",
-                "position_error",
-                "heading_error",
-                "phase",
-            ],
-        )?;
-        let odom = columns(header, ["odom_x", "odom_y"]).ok();
-        let clear = columns(header, ["clearance"]).ok();
-        let mut tr = Track {
-            odometry: odom.map(|_| (Vec::new(), Vec::new())),
-            clearance: clear.map(|_| Vec::new()),
-            ..Track::default()
-        };
-        for (k, l) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
-            let line = k + 2;
-            let f: Vec<&str> = l.split(',').collect();
-            tr.t.push(number(&f, it, line, "t")?);
-            tr.x.push(number(&f, ix, line, "x")?);
-            tr.y.push(number(&f, iy, line, "y")?);
-            tr.theta.push(number(&f, ith, line, "theta")?);
-            tr.v.push(number(&f, iv, line, "v")?);
-            tr.omega.push(number(&f, iw, line, "omega")?);
-            tr.position_error
-                .push(number(&f, ipe, line, "position_error")?);
-            tr.heading_error
-                .push(number(&f, ihe, line, "heading_error")?);
-            tr.posture
-                .push(f.get(iph).is_some_and(|p| p.trim() == "posture"));
-            if let (Some([ox, oy]), Some((xs, ys))) = (odom, tr.odometry.as_mut()) {
-                xs.push(number(&f, ox, line, "odom_x")?);
-                ys.push(number(&f, oy, line, "odom_y")?);
-            }
-            if let (Some([c]), Some(cs)) = (clear, tr.clearance.as_mut()) {
-                cs.push(number(&f, c, line, "clearance")?);
-            }
-        }
-        if tr.t.is_empty() {
-            return Err(PlotError::Csv {
-                line: 2,
-                problem: "no rows".into(),
-            });
-        }
-        Ok(tr)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -304,24 +238,6 @@ mod tests {
         assert!(matches!(
             Tree::from_csv(&bad),
             Err(PlotError::Csv { line: 3, .. })
-        ));
-    }
-
-    #[test]
-    fn track_columns_by_name() {
-        let text = "t,x,y,theta,x_ref,y_ref,theta_ref,v,omega,position_error,heading_error,phase,odom_x,odom_y,clearance\n\
-                    0,1,1,0,1,1,0,0.2,0,0,0,tracking,1,1,0.5\n\
-                    0.05,1.01,1,0,1.01,1,0,0,0,0,0,posture,1.01,1,0.5\n";
-        let tr = Track::from_csv(text).unwrap();
-        assert_eq!(tr.t, [0.0, 0.05]);
-        assert_eq!(tr.posture, [false, true]);
-        assert_eq!(tr.odometry.as_ref().unwrap().0, [1.0, 1.01]);
-        let no_odom =
-            "t,x,y,theta,v,omega,position_error,heading_error,phase\n0,1,1,0,0,0,0,0,tracking\n";
-        assert!(Track::from_csv(no_odom).unwrap().odometry.is_none());
-        assert!(matches!(
-            Track::from_csv("t,x\n1,2\n"),
-            Err(PlotError::Csv { line: 1, .. })
         ));
     }
 }

@@ -831,7 +831,7 @@ fn tri_present<DB: DrawingBackend>(root: &Area<DB>) -> Result<(), String> {
 fn write(dest: &FsPath, bytes: &[u8]) -> Result<(), PlotError> {
     atomic_write::write_atomic(dest, bytes).map_err(|e| PlotError::Io {
         path: dest.display().to_string(),
-        source: e.source,
+        cause: e.cause,
     })
 }
 

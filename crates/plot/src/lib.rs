@@ -14,8 +14,8 @@
 //! in the binary (`assets/`, Bitstream Vera licence), so a machine without fonts draws the
 //! same pictures.
 //!
-//! The tree file and track log are parsed here by column name ([`Tree::from_csv`],
-//! [`Track::from_csv`]); the planner and simulator write them. [`Figures::write`] draws
+//! The tree file is parsed here by column name ([`Tree::from_csv`]); a track log is read
+//! by its one reader, `sim::rows_from_csv`, and handed over as a [`Track`]'s series. [`Figures::write`] draws
 //! every figure whose data it has; [`Figures::write_only`] the [`Kind`]s asked for.
 //!
 //! ```
@@ -66,11 +66,11 @@ pub enum PlotError {
         message: String,
     },
     /// A figure could not be written.
-    #[error("{path}: {source}")]
+    #[error("{path}: {cause}")]
     Io {
         /// File being written.
         path: String,
-        /// The error.
-        source: std::io::Error,
+        /// The error (in the message, so not also a `source()`).
+        cause: std::io::Error,
     },
 }

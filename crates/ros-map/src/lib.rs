@@ -83,6 +83,15 @@ impl MapError {
 /// [`MapError`] naming the file and key: unreadable files, malformed YAML, a missing or
 /// out-of-range key, thresholds out of order, an image whose header or size is wrong.
 pub fn load(yaml: &Path) -> Result<OccupancyGrid, MapError> {
+    load_with_image(yaml).map(|(grid, _)| grid)
+}
+
+/// [`load`], also giving the image file the YAML names: an input of the command as much
+/// as the YAML is.
+///
+/// # Errors
+/// As [`load`].
+pub fn load_with_image(yaml: &Path) -> Result<(OccupancyGrid, PathBuf), MapError> {
     let text = read_capped(yaml, MAX_YAML_BYTES, "(file)")?;
     let text =
         String::from_utf8(text).map_err(|_| MapError::new(yaml, "(file)", "is not UTF-8 text"))?;
@@ -90,7 +99,7 @@ pub fn load(yaml: &Path) -> Result<OccupancyGrid, MapError> {
     // Four ASCII characters a pixel is the most a P2 file needs; PNG compresses.
     let bytes = read_capped(&meta.image, 4 * MAX_CELLS as u64 + (1 << 20), "image")?;
     let image = decode(&bytes, &meta.image)?;
-    grid(&meta, &image)
+    Ok((grid(&meta, &image)?, meta.image))
 }
 
 /// The grid `image` makes under `meta`'s thresholds and mode.

@@ -600,6 +600,8 @@ struct Loop {
     walker_contact: Option<f64>,
     /// Whether a walker touches the robot now (an encounter counts once).
     touching: bool,
+    /// Whether the robot drove into the walker it touches now.
+    drove_in: bool,
     /// When the current path began (s).
     path_started: f64,
     /// What the navigator asked for.
@@ -620,8 +622,8 @@ pub struct WalkerReport {
     /// Times a walker ran into the robot while it stood, backed off or passed: not the
     /// robot's doing.
     pub hit_while_stopped: usize,
-    /// Times the robot drove into a walker, faster than 5 cm/s towards it (also counted
-    /// as a collision).
+    /// Times the robot drove into a walker, faster than 5 cm/s towards it, however the
+    /// touch began, or started inside one (also counted as a collision).
     pub hit_while_moving: usize,
     /// Smallest gap between the footprint and any walker (m).
     pub min_clearance: f64,
@@ -651,6 +653,17 @@ impl Loop {
         // at t shows the commands sent that long ago.
         let dt = 1.0 / config.rate_hz;
         let lag = dt * (1.0 + f64::from(config.motor.latency_periods)) + config.motor.time_constant;
+        // A robot that starts inside a person is in contact from the first instant: never
+        // a success, whoever then moves.
+        let inside = world.walkers().iter().any(|w| {
+            let c = w.at(0.0);
+            (c[0] - start.x).hypot(c[1] - start.y) < w.radius() + robot.footprint_radius
+        });
+        let mut walkers = WalkerReport {
+            min_clearance: f64::INFINITY,
+            ..WalkerReport::default()
+        };
+        walkers.hit_while_moving = usize::from(inside);
         Self {
             plant,
             rng: ChaCha8Rng::seed_from_u64(seed),
@@ -668,12 +681,10 @@ impl Loop {
                 .map(|m| monitor::Monitor::new(m, lag, seed ^ MONITOR_SEED))
                 .transpose()
                 .expect("SimConfig::validate checks the lidar"),
-            walkers: WalkerReport {
-                min_clearance: f64::INFINITY,
-                ..WalkerReport::default()
-            },
-            walker_contact: None,
-            touching: false,
+            walkers,
+            walker_contact: inside.then_some(0.0),
+            touching: inside,
+            drove_in: inside,
             path_time: 0.0,
             period: dt,
             path_started: 0.0,
@@ -888,14 +899,19 @@ impl Loop {
             self.walkers.min_clearance = self.walkers.min_clearance.min(gap);
             let touching = gap < 0.0;
             if touching && !self.touching {
-                // The robot's doing when it was driving at the walker: a walker stepping
-                // into the side of a robot that stands, backs off or passes is not.
-                if mine > DRIVING_AT {
-                    self.walkers.hit_while_moving += 1;
-                    self.walker_contact.get_or_insert(tau);
-                } else {
+                self.drove_in = false;
+                // A walker stepping into the side of a robot that stands, backs off or
+                // passes is not the robot's doing.
+                if mine <= DRIVING_AT {
                     self.walkers.hit_while_stopped += 1;
                 }
+            }
+            // Judged at every instant, not by how the touch began: a robot that drives
+            // on into a body it already touches (or starts inside) collides with it.
+            if touching && mine > DRIVING_AT && !self.drove_in {
+                self.drove_in = true;
+                self.walkers.hit_while_moving += 1;
+                self.walker_contact.get_or_insert(tau);
             }
             self.touching = touching;
         }

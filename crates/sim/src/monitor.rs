@@ -135,7 +135,24 @@ impl Monitor {
         self.next_scan = t + 1.0 / self.config.lidar.rate_hz;
         let scan = self.lidar.scan(world, truth, t);
         // The same bearings from the odometry pose: the base knows no better.
-        let (beams, points): (Vec<usize>, Vec<[f64; 2]>) = scan.points_from(odom).unzip();
+        let mut seen: Vec<(usize, [f64; 2])> = scan.points_from(odom).collect();
+        // A return nearer than the lidar's minimum range is something inside the
+        // footprint (a person who walked into the robot and covers the lidar): held at the
+        // minimum range on its bearing, so the robot may back away from it but never drive
+        // on into it.
+        let near = self.config.lidar.range_min;
+        for (k, _) in scan
+            .ranges
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| **r == f32::NEG_INFINITY)
+        {
+            let a = odom.theta + scan.bearing(k);
+            seen.push((k, [odom.x + near * a.cos(), odom.y + near * a.sin()]));
+        }
+        // In beam order, as the bodies are joined by neighbouring beams.
+        seen.sort_by_key(|(k, _)| *k);
+        let (beams, points): (Vec<usize>, Vec<[f64; 2]>) = seen.into_iter().unzip();
         self.moving = self.seen_moving(&points, &beams);
         self.points = points;
         self.scanned_from = odom;

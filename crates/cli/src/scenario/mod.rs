@@ -67,6 +67,9 @@ pub struct Scenario {
     pub sim: SimConfig,
     /// Navigation (`[navigation]`, or `--navigate`): sense, replan, recover.
     pub navigation: Option<navigation::NavConfig>,
+    /// The files it was read from: the scenario, and a map's YAML and image. Inputs of
+    /// every command that loads it, which no output may replace.
+    pub files: Vec<PathBuf>,
     /// What the file's `[planner]` table set.
     settings: PlannerSettings,
     /// The file's `[controller]`, if it has one.
@@ -106,6 +109,11 @@ impl Scenario {
         self.navigation
             .get_or_insert_with(::navigation::NavConfig::default);
         self
+    }
+
+    /// The files it was read from, as [`atomic_write::Outputs::inputs`] takes them.
+    pub fn inputs(&self) -> Vec<&FsPath> {
+        self.files.iter().map(PathBuf::as_path).collect()
     }
 
     /// The planning problem this scenario poses. Start and goal were checked on load.
@@ -194,7 +202,12 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
         ),
     };
     let robot = obstacles::parse_robot(&top)?;
-    let (world, truth, hidden) = parse_room(&top, &robot)?;
+    let Room {
+        world,
+        truth,
+        hidden,
+        files: map_files,
+    } = parse_room(&top, &robot)?;
     let truth = truth.with_walkers(obstacles::parse_walkers(&top)?);
     let (start, goal, goal_tolerance) = parse_poses(&top)?;
     let settings = planner::parse_planner(&top, &robot, goal_tolerance)?;
@@ -216,6 +229,7 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
             return Err(top.error(field, format!("{e}{note}")));
         }
     }
+    check_walkers_clear_of_start(&top, &truth, &robot, start)?;
     // The default is the best pipeline; the report's (`rrt-seed`, with its controller and
     // flat-out timing) is one setting away.
     let algorithm = settings.algorithm.unwrap_or(Algorithm::Rrt);
@@ -234,6 +248,9 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
         tracker: Tracker::REPORT,
         sim,
         navigation,
+        files: std::iter::once(file.to_path_buf())
+            .chain(map_files)
+            .collect(),
         settings,
         controller,
     };
@@ -242,11 +259,21 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
 
 /// `[room]` or `[map]`, and `[[obstacles]]`: the world as the planner knows it, and the
 /// true one (every obstacle, `known = false` ones too).
-fn parse_room(
-    top: &Fields<'_>,
-    robot: &Robot,
-) -> Result<(World, World, Vec<planning::Obstacle>), ScenarioError> {
+/// The worlds a scenario describes, and the map files they came from.
+struct Room {
+    /// As the planner knows it.
+    world: World,
+    /// As it is, with the obstacles marked `known = false`.
+    truth: World,
+    /// The obstacles marked `known = false`.
+    hidden: Vec<planning::Obstacle>,
+    /// A map's YAML and image (none for a `[room]`).
+    files: Vec<PathBuf>,
+}
+
+fn parse_room(top: &Fields<'_>, robot: &Robot) -> Result<Room, ScenarioError> {
     let (obstacles, known): (Vec<_>, Vec<_>) = obstacles::parse_obstacles(top)?.into_iter().unzip();
+    let mut files = Vec::new();
     let world = if let Some(map) = top.sub("map")? {
         if top.sub("room")?.is_some() {
             return Err(top.error(
@@ -254,7 +281,9 @@ fn parse_room(
                 "a scenario with a [map] takes its room from the map's extent; remove [room]",
             ));
         }
-        parse_map(top.file, &map, obstacles)?
+        let (world, yaml, image) = parse_map(top.file, &map, obstacles)?;
+        files = vec![yaml, image];
+        world
     } else {
         let room = top.required_sub("room")?;
         room.only(&["width", "height"])?;
@@ -283,11 +312,41 @@ fn parse_room(
         ));
     }
     // Without unknown obstacles both are the one world (and share its caches).
-    Ok(if hidden.is_empty() {
-        (world.clone(), world, hidden)
+    let known = if hidden.is_empty() {
+        world.clone()
     } else {
-        (world.with_obstacles(seen), world, hidden)
+        world.with_obstacles(seen)
+    };
+    Ok(Room {
+        world: known,
+        truth: world,
+        hidden,
+        files,
     })
+}
+
+/// A run cannot begin inside a person: a walker overlapping the footprint at the start at
+/// t = 0 is refused, naming it.
+fn check_walkers_clear_of_start(
+    top: &Fields<'_>,
+    truth: &World,
+    robot: &Robot,
+    start: Pose,
+) -> Result<(), ScenarioError> {
+    for (i, w) in truth.walkers().iter().enumerate() {
+        let c = w.at(0.0);
+        let gap = (c[0] - start.x).hypot(c[1] - start.y) - w.radius() - robot.footprint_radius;
+        if gap < 0.0 {
+            return Err(top.error(
+                &format!("walkers[{i}]"),
+                format!(
+                    "at t = 0 it stands at ({}, {}) with radius {} m, overlapping the robot's footprint (radius {} m) at the start by {:.3} m; a run cannot begin inside a person",
+                    c[0], c[1], w.radius(), robot.footprint_radius, -gap
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// `[map]`: a map_server YAML file (relative to the scenario) and what unknown cells are.
@@ -295,7 +354,7 @@ fn parse_map(
     file: &FsPath,
     map: &Fields<'_>,
     obstacles: Vec<planning::Obstacle>,
-) -> Result<World, ScenarioError> {
+) -> Result<(World, PathBuf, PathBuf), ScenarioError> {
     map.only(&["yaml", "unknown"])?;
     let yaml = match map.string("yaml")? {
         Some(y) if !y.is_empty() => y,
@@ -312,15 +371,13 @@ fn parse_map(
         }
     };
     let path = file.parent().unwrap_or(FsPath::new("")).join(yaml);
-    let grid = ros_map::load(&path).map_err(|e| ScenarioError {
+    let (grid, image) = ros_map::load_with_image(&path).map_err(|e| ScenarioError {
         file: e.file,
         field: e.key,
         problem: e.problem,
     })?;
-    Ok(World::on_map(
-        planning::GridObstacles::new(grid, unknown_free),
-        obstacles,
-    ))
+    let world = World::on_map(planning::GridObstacles::new(grid, unknown_free), obstacles);
+    Ok((world, path, image))
 }
 
 /// `[start]` and `[goal]`: the two poses and the goal range.
