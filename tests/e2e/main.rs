@@ -8,6 +8,7 @@
 pub mod bad_input;
 mod faults;
 mod fuzz;
+mod fuzz_maps;
 mod hidden;
 mod hostile;
 mod identity;

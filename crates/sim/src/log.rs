@@ -127,6 +127,13 @@ impl Columns {
     }
 
     fn row(&self, f: &Fields<'_>) -> Result<Row, TrackLogError> {
+        // Every number must be one, the columns a row is rebuilt from and those derived
+        // from them (the errors, point B) alike.
+        for (name, &i) in TRACK_HEADER.split(',').zip(&self.required) {
+            if name != "phase" {
+                f.number(i)?;
+            }
+        }
         let n = |name: &str| f.number(self.at(name));
         let phase = match f.get(self.at("phase"))? {
             "tracking" => Phase::Tracking,
