@@ -376,7 +376,18 @@ fn simulate_into(
     if let Some(n) = &driven.navigation {
         say(navigation_line(s, n))?;
     }
-    say(format!(
+    say(outcome_line(s, r))?;
+    let code = if r.reached && !r.collided {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(FAILED)
+    };
+    Ok((code, driven))
+}
+
+/// How a run ended, in a line: reached or not, the errors, the clearance.
+fn outcome_line(s: &Scenario, r: &sim::Summary) -> String {
+    format!(
         "{}: {} in {:.1} s; position error peak {:.3} m, mean {:.3} m, final {:.4} m; final heading error {:.3} rad; min clearance {:.3} m{}",
         crate::shown(&s.name),
         if r.fault.is_some() {
@@ -393,13 +404,7 @@ fn simulate_into(
         r.final_heading_error,
         r.min_clearance,
         if r.collided { "; COLLIDED" } else { "" }
-    ))?;
-    let code = if r.reached && !r.collided {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(FAILED)
-    };
-    Ok((code, driven))
+    )
 }
 
 /// What the navigator did, in a line: replans with their planning times, recoveries.
