@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use crate::assert_code;
-use crate::util::{Dir, diffbot, json, root};
+use crate::util::{Dir, MAP_YAML, diffbot, json, map_pgm, root};
 
 fn map_scenario(name: &str) -> std::path::PathBuf {
     root().join("scenarios/maps").join(format!("{name}.toml"))
@@ -98,54 +98,41 @@ fn write_map(dir: &Dir, yaml: &str, image: &[u8]) -> std::path::PathBuf {
     )
 }
 
-const YAML: &str = "image: m.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
-
-/// A 5 m × 1 m free map, with a wall across at x = 2.5 m when `walled`.
-fn pgm(walled: bool) -> Vec<u8> {
-    let mut v = b"P5 50 10 255\n".to_vec();
-    for _ in 0..10 {
-        for c in 0..50 {
-            v.push(if walled && c == 25 { 0 } else { 254 });
-        }
-    }
-    v
-}
-
 #[test]
 fn malformed_maps_are_bad_input_naming_the_file_and_key() {
     for (yaml, image, file, key) in [
         (
-            YAML.replace("0.1", "-0.1"),
-            pgm(false),
+            MAP_YAML.replace("0.1", "-0.1"),
+            map_pgm(false),
             "m.yaml",
             "resolution",
         ),
         (
-            YAML.replace("0.65", "0.1"),
-            pgm(false),
+            MAP_YAML.replace("0.65", "0.1"),
+            map_pgm(false),
             "m.yaml",
             "free_thresh",
         ),
         (
-            YAML.replace("m.pgm", "gone.pgm"),
-            pgm(false),
+            MAP_YAML.replace("m.pgm", "gone.pgm"),
+            map_pgm(false),
             "m.yaml",
             "image",
         ),
         (
-            YAML.replace("0.0, 0.0, 0.0", "0.0, 0.0, 1.0"),
-            pgm(false),
+            MAP_YAML.replace("0.0, 0.0, 0.0", "0.0, 0.0, 1.0"),
+            map_pgm(false),
             "m.yaml",
             "origin",
         ),
         (
-            YAML.to_string(),
+            MAP_YAML.to_string(),
             b"P5 50 10 255\n\x00".to_vec(),
             "m.pgm",
             "pixels",
         ),
-        (YAML.to_string(), b"GIF89a".to_vec(), "m.pgm", "header"),
-        ("image: [".to_string(), pgm(false), "m.yaml", "(file)"),
+        (MAP_YAML.to_string(), b"GIF89a".to_vec(), "m.pgm", "header"),
+        ("image: [".to_string(), map_pgm(false), "m.yaml", "(file)"),
     ] {
         let dir = Dir::new();
         let s = write_map(&dir, &yaml, &image);
@@ -164,7 +151,7 @@ fn malformed_maps_are_bad_input_naming_the_file_and_key() {
 #[test]
 fn a_walled_off_goal_on_a_map_is_no_path_at_once() {
     let dir = Dir::new();
-    let s = write_map(&dir, YAML, &pgm(true));
+    let s = write_map(&dir, MAP_YAML, &map_pgm(true));
     for planner in ["rrt-seed", "rrt", "rrt-star", "lattice"] {
         let started = std::time::Instant::now();
         let r = diffbot(
@@ -185,7 +172,7 @@ fn a_walled_off_goal_on_a_map_is_no_path_at_once() {
 #[test]
 fn room_and_map_together_are_refused() {
     let dir = Dir::new();
-    let s = write_map(&dir, YAML, &pgm(false));
+    let s = write_map(&dir, MAP_YAML, &map_pgm(false));
     let text = std::fs::read_to_string(&s).unwrap() + "[room]\nwidth = 5.0\nheight = 1.0\n";
     std::fs::write(&s, text).unwrap();
     let r = diffbot(&dir, &[&"plan", &s, &"-o", &"p.csv"]);

@@ -7,25 +7,12 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 use crate::assert_code;
-use crate::util::{Dir, Run, diffbot, scenario};
-
-const YAML: &str = "image: m.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
-
-/// A 5 m × 1 m free map (a wall across at x = 2.5 m when `walled`) as PGM bytes.
-fn pgm(walled: bool) -> Vec<u8> {
-    let mut v = b"P5 50 10 255\n".to_vec();
-    for _ in 0..10 {
-        for c in 0..50 {
-            v.push(if walled && c == 25 { 0 } else { 254 });
-        }
-    }
-    v
-}
+use crate::util::{Dir, MAP_YAML, Run, diffbot, map_pgm, scenario};
 
 /// A map scenario named `name` in `dir`: its YAML `yaml_name`, naming image `image_name`.
 fn map_scenario(dir: &Dir, name: &str, yaml_name: &str, image_name: &str, walled: bool) -> PathBuf {
-    std::fs::write(dir.path(image_name), pgm(walled)).unwrap();
-    dir.write(yaml_name, &YAML.replace("m.pgm", image_name));
+    std::fs::write(dir.path(image_name), map_pgm(walled)).unwrap();
+    dir.write(yaml_name, &MAP_YAML.replace("m.pgm", image_name));
     dir.write(
         "s.toml",
         &format!(
@@ -97,7 +84,7 @@ fn a_run_whose_files_would_land_on_its_map_is_refused() {
         let s = map_scenario(&dir, "m", "m.yaml", image, false);
         assert_code!(diffbot(&dir, &[&"run", &s, &"--out", &"run"]), 0);
         std::fs::rename(dir.path(image), dir.path("run").join(image)).unwrap();
-        let yaml = YAML.replace("m.pgm", &format!("run/{image}"));
+        let yaml = MAP_YAML.replace("m.pgm", &format!("run/{image}"));
         dir.write("m.yaml", &yaml);
         let before = std::fs::read(dir.path("run").join(image)).unwrap();
         refused_as_input(&diffbot(&dir, &[&command, &s, &"run"]));

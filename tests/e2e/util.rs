@@ -80,3 +80,17 @@ macro_rules! assert_code {
 pub fn json(dir: &Dir, file: &str) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.path(file)).unwrap()).unwrap()
 }
+
+/// A map_server YAML of 10 cm cells naming the image `m.pgm`.
+pub const MAP_YAML: &str = "image: m.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+
+/// A 5 m × 1 m free map as PGM bytes, with a wall across at x = 2.5 m when `walled`.
+pub fn map_pgm(walled: bool) -> Vec<u8> {
+    let mut v = b"P5 50 10 255\n".to_vec();
+    for _ in 0..10 {
+        for c in 0..50 {
+            v.push(if walled && c == 25 { 0 } else { 254 });
+        }
+    }
+    v
+}

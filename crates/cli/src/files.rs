@@ -59,20 +59,20 @@ const START_HEADING_TOLERANCE: f64 = 1e-3;
 const KINEMATIC_POSITION_TOLERANCE: f64 = 0.01;
 const KINEMATIC_HEADING_TOLERANCE: f64 = 0.02;
 
-/// Reads a path file and checks that it belongs to `scenario`: it starts at the start pose,
-/// ends within the goal range, stays in the room and is consistent with the unicycle.
-pub fn read_path(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Path> {
-    let text = read_text(file)?;
-    let path =
-        Path::from_csv(&text).with_context(|| format!("{}: not a path file", file.display()))?;
-    let name = file.display();
-    let first = path.start();
-    let (s, g) = (scenario.start, scenario.goal);
+/// Checks that a file's first row (line 2), a `what`, is at the scenario's start pose.
+fn starts_at_start(
+    file: &FsPath,
+    what: &str,
+    first: model::Pose,
+    scenario: &Scenario,
+) -> anyhow::Result<()> {
+    let s = scenario.start;
     if first.distance(&s) > START_POSITION_TOLERANCE
         || wrap_angle(first.theta - s.theta).abs() > START_HEADING_TOLERANCE
     {
         anyhow::bail!(
-            "{name}: line 2: the path starts at ({}, {}, {}), but the scenario's start is ({}, {}, {})",
+            "{}: line 2: the {what} starts at ({}, {}, {}), but the scenario's start is ({}, {}, {}): a {what} of another scenario",
+            file.display(),
             first.x,
             first.y,
             first.theta,
@@ -81,6 +81,18 @@ pub fn read_path(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Path> {
             s.theta
         );
     }
+    Ok(())
+}
+
+/// Reads a path file and checks that it belongs to `scenario`: it starts at the start pose,
+/// ends within the goal range, stays in the room and is consistent with the unicycle.
+pub fn read_path(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Path> {
+    let text = read_text(file)?;
+    let path =
+        Path::from_csv(&text).with_context(|| format!("{}: not a path file", file.display()))?;
+    let name = file.display();
+    starts_at_start(file, "path", path.start(), scenario)?;
+    let g = scenario.goal;
     let tolerance = scenario.goal_tolerance;
     let end = path.end();
     if end.distance(&g) > tolerance + 1e-9 {
@@ -144,21 +156,7 @@ pub fn read_track(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Vec<sim:
     let name = file.display();
     let text = read_text(file)?;
     let rows = sim::rows_from_csv(&text).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
-    let first = rows[0].pose;
-    let s = scenario.start;
-    if first.distance(&s) > START_POSITION_TOLERANCE
-        || wrap_angle(first.theta - s.theta).abs() > START_HEADING_TOLERANCE
-    {
-        anyhow::bail!(
-            "{name}: line 2: the log starts at ({}, {}, {}), but the scenario's start is ({}, {}, {}): a log of another scenario",
-            first.x,
-            first.y,
-            first.theta,
-            s.x,
-            s.y,
-            s.theta
-        );
-    }
+    starts_at_start(file, "log", rows[0].pose, scenario)?;
     let far = |p: model::Pose| p.x.abs().max(p.y.abs()) > MAX_COORDINATE;
     if let Some((i, _)) = rows
         .iter()
