@@ -5,27 +5,46 @@ use std::path::Path;
 
 use crate::{MAX_CELLS, MapError};
 
-/// A decoded image: each pixel's grey level as a sum of channels over `scale`.
+/// A decoded image, each pixel's channels as map_server's image library hands them over:
+/// red, green and blue (a grey pixel is three equal ones) and, when the image has one,
+/// alpha.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Image {
     /// Pixels across.
     pub width: usize,
     /// Pixels down.
     pub height: usize,
-    /// Per pixel, row by row from the top: the sum of its colour channels.
+    /// Per pixel, row by row from the top: red + green + blue.
     pub level: Vec<u32>,
-    /// What a white pixel's `level` is (channels × maximum value).
-    pub scale: u32,
     /// The largest value of one channel (255 for 8-bit images).
     pub max: u32,
-    /// Per pixel, whether it is fully opaque; `None` without an alpha channel.
-    pub opaque: Option<Vec<bool>>,
+    /// Per pixel, its alpha (`max` is opaque); `None` without an alpha channel.
+    pub alpha: Option<Vec<u16>>,
 }
 
 impl Image {
-    /// Pixel `k`'s shade in [0, 1]: 0 black, 1 white.
+    /// Pixel `k`'s shade in [0, 1] from its colour alone (0 black, 1 white): the mean of
+    /// its three colour channels over the maximum.
     pub fn shade(&self, k: usize) -> f64 {
-        f64::from(self.level[k]) / f64::from(self.scale)
+        f64::from(self.level[k]) / 3.0 / f64::from(self.max)
+    }
+
+    /// Pixel `k`'s shade with its alpha averaged in as a fourth channel, as map_server does
+    /// in trinary mode (so a transparent white pixel is only three-quarters white); the
+    /// colour shade when there is no alpha. The arithmetic is the conformance checker's,
+    /// step for step, so that the two agree even where p lands exactly on a threshold.
+    pub fn shade_with_alpha(&self, k: usize) -> f64 {
+        match &self.alpha {
+            Some(a) => (3.0 * self.shade(k) + f64::from(a[k]) / f64::from(self.max)) / 4.0,
+            None => self.shade(k),
+        }
+    }
+
+    /// True when pixel `k` is fully opaque (always, without an alpha channel).
+    pub fn opaque(&self, k: usize) -> bool {
+        self.alpha
+            .as_ref()
+            .is_none_or(|a| u32::from(a[k]) == self.max)
     }
 }
 
@@ -79,10 +98,10 @@ fn pgm(bytes: &[u8], file: &Path) -> Result<Image, MapError> {
     Ok(Image {
         width,
         height,
-        level,
-        scale: max as u32,
+        // A grey pixel is three equal colour channels.
+        level: level.into_iter().map(|v| 3 * v).collect(),
         max: max as u32,
-        opaque: None,
+        alpha: None,
     })
 }
 
@@ -230,20 +249,22 @@ fn png(bytes: &[u8], file: &Path) -> Result<Image, MapError> {
     );
     let n = width * height;
     let mut level = Vec::with_capacity(n);
-    let mut opaque = has_alpha.then(|| Vec::with_capacity(n));
+    let mut alpha = has_alpha.then(|| Vec::with_capacity(n));
     for p in 0..n {
         let base = p * channels;
-        level.push((0..colours).map(|c| sample(base + c)).sum());
-        if let Some(o) = opaque.as_mut() {
-            o.push(sample(base + channels - 1) == max);
+        let sum: u32 = (0..colours).map(|c| sample(base + c)).sum();
+        // A grey pixel is three equal colour channels.
+        level.push(if colours == 1 { 3 * sum } else { sum });
+        if let Some(a) = alpha.as_mut() {
+            // A sample is at most 65535.
+            a.push(sample(base + channels - 1) as u16);
         }
     }
     Ok(Image {
         width,
         height,
         level,
-        scale: colours as u32 * max,
         max,
-        opaque,
+        alpha,
     })
 }

@@ -4,20 +4,29 @@
 //! The YAML keys are map_server's: `image` (relative to the YAML file), `resolution`,
 //! `origin` `[x, y, yaw]`, `negate`, `occupied_thresh`, `free_thresh` (all required, as
 //! Nav2 requires them) and `mode` (`trinary`, the default, `scale` or `raw`). Other keys
-//! are ignored. A pixel's shade s ∈ [0, 1] is its grey level (RGB averaged) over the
-//! maximum; its occupancy is p = 1 − s, or s with `negate: 1`. Then, as map_server does:
+//! are ignored. As map_server's yaml-cpp does, a leading UTF-8 byte-order mark is skipped
+//! and numbers may be quoted (`resolution: "0.05"`, `negate: "1"`). Aliases (`*name`) are
+//! refused anywhere in the file: expanding nested ones is how a few hundred bytes become
+//! gigabytes.
+//!
+//! The pixels are read as Nav2 Humble's map_server (`nav2_map_server/src/map_io.cpp`,
+//! `loadMapFromFile`) reads them. A pixel's shade s ∈ [0, 1] is the mean of its red, green
+//! and blue channels (a grey pixel is three equal ones) over the maximum; in `trinary` mode
+//! an image with an alpha channel has its alpha averaged in as a fourth channel, so a fully
+//! transparent white pixel has s = 0.75 (unknown at the usual thresholds). Its occupancy is
+//! p = 1 − s, or s with `negate: 1`. Then:
 //!
 //! - `trinary`: p > occupied_thresh is occupied, p < free_thresh free, the rest unknown;
-//! - `scale`: a pixel that is not opaque is unknown, otherwise as trinary, and the
-//!   in-between cells (map_server gives them a partial cost) count as unknown;
-//! - `raw`: the grey value v itself is the occupancy in percent: v ≤ 100 is classified
-//!   by the thresholds on v / 100, and v > 100 (255 is ROS's −1) is unknown.
-//!
-//! map_server's trinary mode also averages a PNG's alpha into the grey level, an artefact
-//! Nav2 keeps for old maps; diffbot ignores alpha outside `scale` mode.
+//! - `scale`: a pixel that is not fully opaque is unknown, otherwise as trinary (alpha
+//!   not averaged in), and the in-between cells (map_server gives them a partial cost)
+//!   count as unknown;
+//! - `raw`: the colour's grey value v (0–255, alpha and `negate` ignored) is the occupancy
+//!   in percent: v ≤ 100 is classified by the thresholds on v / 100, and v > 100 (255 is
+//!   ROS's −1) is unknown.
 //!
 //! A non-zero origin yaw is refused: map_server itself ignores it, and planning on a map
-//! turned under the robot would be silently wrong.
+//! turned under the robot would be silently wrong. So is a map larger than a room may be
+//! ([`MAX_EXTENT`] a side) or placed beyond [`MAX_ORIGIN`].
 //!
 //! ```
 //! let dir = tempfile::tempdir().unwrap();
@@ -46,11 +55,15 @@ use std::path::{Path, PathBuf};
 use geometry::{Cell, OccupancyGrid};
 
 pub use image::{Image, decode};
-pub use meta::{MapMeta, Mode, parse_meta};
+pub use meta::{MAX_ORIGIN, MapMeta, Mode, parse_meta};
 
 /// Largest map read, in cells: 2²⁷ (an 11 585-cell square, 580 m at 5 cm). Its distance
 /// transform needs about 13 bytes a cell.
 pub const MAX_CELLS: usize = 1 << 27;
+
+/// Largest side of a map (m), cells times resolution: the bound a room's side has. The
+/// planners, the smoother and the path file all scale with the extent, not the cells.
+pub const MAX_EXTENT: f64 = 1000.0;
 
 /// Largest YAML file read (bytes).
 pub const MAX_YAML_BYTES: u64 = 1 << 20;
@@ -96,9 +109,22 @@ pub fn load(yaml: &Path) -> Result<OccupancyGrid, MapError> {
 /// The grid `image` makes under `meta`'s thresholds and mode.
 ///
 /// # Errors
-/// When the grid's size is refused by [`OccupancyGrid::new`].
+/// When a side is longer than [`MAX_EXTENT`] (key `resolution`), or the grid's size is
+/// refused by [`OccupancyGrid::new`].
 pub fn grid(meta: &MapMeta, image: &Image) -> Result<OccupancyGrid, MapError> {
     let (w, h) = (image.width, image.height);
+    let (width, height) = (w as f64 * meta.resolution, h as f64 * meta.resolution);
+    if !(width <= MAX_EXTENT && height <= MAX_EXTENT) {
+        return Err(MapError::new(
+            &meta.yaml,
+            "resolution",
+            format!(
+                "{} m a cell over {w} × {h} pixels makes a map {width} m × {height} m; \
+                 a side may be at most {MAX_EXTENT} m, as a room's",
+                meta.resolution
+            ),
+        ));
+    }
     let mut cells = Vec::with_capacity(w * h);
     for row in 0..h {
         // Row 0 of the image is the top of the map.
@@ -137,8 +163,12 @@ fn classify(meta: &MapMeta, image: &Image, k: usize) -> Cell {
                 Cell::Unknown
             }
         }
-        Mode::Trinary | Mode::Scale => {
-            if meta.mode == Mode::Scale && image.opaque.as_ref().is_some_and(|o| !o[k]) {
+        Mode::Trinary => {
+            let shade = image.shade_with_alpha(k);
+            by_threshold(if meta.negate { shade } else { 1.0 - shade })
+        }
+        Mode::Scale => {
+            if !image.opaque(k) {
                 return Cell::Unknown;
             }
             by_threshold(if meta.negate { shade } else { 1.0 - shade })
@@ -285,7 +315,8 @@ mod tests {
                 ),
                 [Cell::Occupied, Cell::Unknown, Cell::Free],
             ),
-            // Alpha is ignored outside scale mode.
+            // Trinary mode averages alpha in: (3 · 205 + 255) / 4 = 217.5 is free
+            // (p = 0.147), (3 · 254 + 10) / 4 = 193 unknown (p = 0.243).
             (
                 png_bytes(
                     3,
@@ -294,7 +325,7 @@ mod tests {
                     BitDepth::Eight,
                     &[0, 0, 205, 255, 254, 10],
                 ),
-                [Cell::Occupied, Cell::Unknown, Cell::Free],
+                [Cell::Occupied, Cell::Free, Cell::Unknown],
             ),
             (
                 png_bytes(

@@ -2,9 +2,16 @@
 
 use std::path::{Path, PathBuf};
 
+use yaml_rust2::parser::{Event, Parser};
 use yaml_rust2::{Yaml, YamlLoader};
 
 use crate::MapError;
+
+/// Largest |x| and |y| of a map's origin (m): the bound start and goal coordinates have.
+pub const MAX_ORIGIN: f64 = 1e6;
+
+/// Deepest nesting of lists and mappings read; a map's YAML needs two levels.
+const MAX_DEPTH: usize = 32;
 
 /// How pixel values become occupancy (map_server's `mode`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -20,6 +27,8 @@ pub enum Mode {
 /// A map's metadata, checked.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MapMeta {
+    /// The YAML file it was read from (errors about its keys name it).
+    pub yaml: PathBuf,
     /// The image, resolved against the YAML file's folder.
     pub image: PathBuf,
     /// Cell side (m).
@@ -40,9 +49,13 @@ pub struct MapMeta {
 ///
 /// # Errors
 /// [`MapError`] naming the key: malformed YAML, a missing key, a value of the wrong type
-/// or out of range, thresholds out of order, a rotated origin.
+/// or out of range, thresholds out of order, a rotated origin or one beyond
+/// [`MAX_ORIGIN`], an alias (`*name`) anywhere in the file.
 pub fn parse_meta(text: &str, file: &Path) -> Result<MapMeta, MapError> {
     let err = |key: &str, problem: String| MapError::new(file, key, problem);
+    // yaml-cpp (map_server's reader) skips a UTF-8 byte-order mark; so does this.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    check_events(text).map_err(|p| err("(file)", p))?;
     let docs =
         YamlLoader::load_from_str(text).map_err(|e| err("(file)", format!("not YAML: {e}")))?;
     let doc = match docs.as_slice() {
@@ -79,11 +92,7 @@ pub fn parse_meta(text: &str, file: &Path) -> Result<MapMeta, MapError> {
         ));
     }
     let origin = origin(get("origin")?).map_err(|p| err("origin", p))?;
-    let negate = match get("negate")? {
-        Yaml::Integer(0) | Yaml::Boolean(false) => false,
-        Yaml::Integer(1) | Yaml::Boolean(true) => true,
-        _ => return Err(err("negate", "must be 0 or 1".into())),
-    };
+    let negate = negate(get("negate")?).ok_or_else(|| err("negate", "must be 0 or 1".into()))?;
     let threshold = |key: &str| -> Result<f64, MapError> {
         let v = number(get(key)?).ok_or_else(|| err(key, "must be a number".into()))?;
         if (0.0..=1.0).contains(&v) {
@@ -102,6 +111,7 @@ pub fn parse_meta(text: &str, file: &Path) -> Result<MapMeta, MapError> {
     }
     let mode = mode(&doc["mode"]).map_err(|p| err("mode", p))?;
     Ok(MapMeta {
+        yaml: file.to_path_buf(),
         image,
         resolution,
         origin,
@@ -126,10 +136,62 @@ fn mode(v: &Yaml) -> Result<Mode, String> {
     }
 }
 
+/// Walks the file's events before anything is built from them. An alias makes the loader
+/// copy its anchor's node, so a few hundred bytes of nested aliases would expand into
+/// gigabytes: aliases are refused (map files have no use for them), which keeps the loaded
+/// document no larger than its text. Nesting is bounded too, since the loader recurses.
+fn check_events(text: &str) -> Result<(), String> {
+    let mut parser = Parser::new_from_str(text);
+    let mut depth = 0usize;
+    loop {
+        let (event, mark) = parser.next_token().map_err(|e| format!("not YAML: {e}"))?;
+        let at = format!("line {} column {}", mark.line(), mark.col() + 1);
+        match event {
+            Event::StreamEnd => return Ok(()),
+            Event::Alias(_) => {
+                return Err(format!(
+                    "{at}: holds an alias (*name); aliases are not supported in map files, \
+                     write the value out"
+                ));
+            }
+            Event::SequenceStart(..) | Event::MappingStart(..) => {
+                depth += 1;
+                if depth > MAX_DEPTH {
+                    return Err(format!(
+                        "{at}: lists and mappings nest deeper than {MAX_DEPTH} levels"
+                    ));
+                }
+            }
+            Event::SequenceEnd | Event::MappingEnd => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+}
+
+/// A number, or a string holding one: yaml-cpp's `as<double>()` reads `"0.05"` as 0.05,
+/// so map_server accepts quoted numbers.
 fn number(v: &Yaml) -> Option<f64> {
     match v {
         Yaml::Integer(i) => Some(*i as f64),
         Yaml::Real(_) => v.as_f64(),
+        Yaml::String(s) => s.trim().parse().ok(),
+        _ => None,
+    }
+}
+
+/// `negate`: 0 or 1, as an integer, a boolean, or a string holding either (map_server
+/// tries yaml-cpp's `as<int>()`, then `as<bool>()`, both of which read quoted values).
+fn negate(v: &Yaml) -> Option<bool> {
+    match v {
+        Yaml::Integer(0) | Yaml::Boolean(false) => Some(false),
+        Yaml::Integer(1) | Yaml::Boolean(true) => Some(true),
+        Yaml::String(s) => match s.trim() {
+            "0" | "false" | "False" | "FALSE" | "no" | "No" | "NO" | "off" | "Off" | "OFF"
+            | "n" | "N" => Some(false),
+            "1" | "true" | "True" | "TRUE" | "yes" | "Yes" | "YES" | "on" | "On" | "ON" | "y"
+            | "Y" => Some(true),
+            _ => None,
+        },
         _ => None,
     }
 }
@@ -149,6 +211,12 @@ fn origin(v: &Yaml) -> Result<[f64; 3], String> {
         *o = number(item)
             .filter(|x| x.is_finite())
             .ok_or_else(|| "must hold three finite numbers".to_string())?;
+    }
+    if out[0].abs() > MAX_ORIGIN || out[1].abs() > MAX_ORIGIN {
+        return Err(format!(
+            "({}, {}) lies beyond ±{MAX_ORIGIN} m, the bound start and goal coordinates have",
+            out[0], out[1]
+        ));
     }
     if out[2] != 0.0 {
         return Err(format!(
