@@ -123,6 +123,25 @@ pub enum PlanError {
         /// Iterations (or expansions) run.
         iterations: usize,
     },
+    /// The path found would have more samples than a path file may hold.
+    #[error(
+        "the path found is too long to write: {samples} samples at a spacing of {spacing} m, \
+         more than the {max} a path may have"
+    )]
+    TooManySamples {
+        /// Samples the path would have.
+        samples: usize,
+        /// The sample spacing (m).
+        spacing: f64,
+        /// Samples allowed.
+        max: usize,
+    },
+    /// The path found could not be timed into samples a path file holds.
+    #[error("the path found cannot be timed: {problem}")]
+    Untimeable {
+        /// What went wrong.
+        problem: String,
+    },
     /// The budget ran out before the goal was reached.
     #[error("no path found in {iterations} iterations (tree of {tree_size} nodes)")]
     NoPath {
@@ -163,6 +182,19 @@ impl Deadline {
         self.started
     }
 
+    /// False once the limit has passed: the test a phase that cannot return early asks.
+    pub fn keep_going(&self) -> bool {
+        self.check(0).is_ok()
+    }
+
+    /// The [`PlanError::TimedOut`] of a phase [`Deadline::keep_going`] stopped.
+    pub fn timed_out(&self, iterations: usize) -> PlanError {
+        PlanError::TimedOut {
+            seconds: self.limit.map_or(f64::INFINITY, |l| l.as_secs_f64()),
+            iterations,
+        }
+    }
+
     /// [`PlanError::TimedOut`] once the limit has passed.
     ///
     /// # Errors
@@ -180,11 +212,16 @@ impl Deadline {
 
 impl PlanError {
     /// True when the problem was fine and no path came of it: none exists, or none was
-    /// found within the budget or the time limit. The rest are unusable inputs.
+    /// found within the budget or the time limit, or the one found is too long to write.
+    /// The rest are unusable inputs.
     pub fn is_no_path(&self) -> bool {
         matches!(
             self,
-            Self::NoPath { .. } | Self::TimedOut { .. } | Self::Unreachable { .. }
+            Self::NoPath { .. }
+                | Self::TimedOut { .. }
+                | Self::Unreachable { .. }
+                | Self::TooManySamples { .. }
+                | Self::Untimeable { .. }
         )
     }
 

@@ -34,11 +34,12 @@ pub use planner_core::{Edge, PlanError, Planned, Problem, TreeNode};
 pub use planner_lattice::LatticeConfig;
 pub use planner_rrt::{ReportConfig, SteeredConfig};
 pub use planner_visibility::{grid_lower_bound, shortest_point_path};
-pub use trajectory::{Profile, TimingNote};
+pub use trajectory::{MAX_SAMPLES, Profile, TimingNote};
 
-use planner_core::positive;
+use planner_core::{Deadline, positive};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use trajectory::TimingError;
 
 /// The planners, by the names the scenario file and `--planner` use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -218,10 +219,13 @@ pub struct Plan {
 }
 
 /// Plans `problem` with `algorithm`; `seed` drives every random choice, so the same
-/// inputs and seed give the same plan.
+/// inputs and seed give the same plan. The planner's time limit covers the whole
+/// pipeline: the search, the smoothing and the timing each stop when it has passed.
 ///
 /// # Errors
-/// [`PlanError::NoPath`] when the planner's budget runs out, [`PlanError::BadConfig`] for an
+/// [`PlanError::NoPath`] when the planner's budget runs out, [`PlanError::TimedOut`] when
+/// the time limit passes in any phase, [`PlanError::TooManySamples`] when the path would
+/// have more than [`trajectory::MAX_SAMPLES`] rows, [`PlanError::BadConfig`] for an
 /// unusable configuration.
 pub fn plan(
     problem: &Problem<'_>,
@@ -229,6 +233,11 @@ pub fn plan(
     config: &Config,
     seed: u64,
 ) -> Result<Plan, PlanError> {
+    let deadline = Deadline::start(match algorithm {
+        Algorithm::ReportRrt => config.report.time_limit,
+        Algorithm::Rrt | Algorithm::RrtStar => config.steered.time_limit,
+        Algorithm::Lattice => config.lattice.time_limit,
+    });
     config.validate_timing()?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let planned = match algorithm {
@@ -238,6 +247,8 @@ pub fn plan(
         Algorithm::Lattice => planner_lattice::plan(problem, &config.lattice)?,
     };
     let robot = problem.robot();
+    let timed_out = || deadline.timed_out(planned.iterations);
+    let mut keep_going = || deadline.keep_going();
     let mut motions = planned.motions(robot);
     let unsimplified_length = motions.iter().map(|m| m.command.v.abs() * m.duration).sum();
     let smoothing = std::time::Instant::now();
@@ -248,21 +259,39 @@ pub fn plan(
             config.rho(),
             problem.start(),
             &motions,
-        );
+            &mut keep_going,
+        )
+        .ok_or_else(timed_out)?;
     }
     let simplification_time = if config.smooth {
         smoothing.elapsed().as_secs_f64()
     } else {
         0.0
     };
-    let start = problem.start();
-    let (path, notes) = match &config.profile {
-        None => trajectory::time_path(start, &motions, robot, config.sample_spacing),
-        Some(profile) => (
-            trajectory::time_profiled(start, &motions, robot, config.sample_spacing, profile),
-            Vec::new(),
-        ),
+    let (start, spacing) = (problem.start(), config.sample_spacing);
+    let mut budget = trajectory::Budget::new(&mut keep_going);
+    let timed = match &config.profile {
+        None => trajectory::try_time_path(start, &motions, robot, spacing, &mut budget),
+        Some(profile) => trajectory::try_time_profiled_from(
+            start,
+            &motions,
+            robot,
+            spacing,
+            profile,
+            0.0,
+            &mut budget,
+        )
+        .map(|path| (path, Vec::new())),
     };
+    let (path, notes) = timed.map_err(|e| match e {
+        TimingError::TooManySamples { needed, max } => PlanError::TooManySamples {
+            samples: needed,
+            spacing,
+            max,
+        },
+        TimingError::Stopped => timed_out(),
+        TimingError::Invalid(problem) => PlanError::Untimeable { problem },
+    })?;
     Ok(Plan {
         planned,
         motions,

@@ -10,6 +10,10 @@
 //!
 //! Turns in place (v = 0) cannot be shortcut by a forward curve; they split the path into
 //! forward stretches that are smoothed one by one.
+//!
+//! The work grows with the path's length (waypoints times candidates, each a swept check),
+//! so the caller's clock is asked before every candidate: a long path cannot hold the
+//! planner past its time limit.
 
 use geometry::World;
 use model::{Dubins, Motion, Pose, integrate, length};
@@ -35,13 +39,21 @@ fn slice(motions: &[Motion], a: f64, b: f64) -> Vec<Motion> {
     out
 }
 
-fn shortcut_forward(
-    world: &World,
+/// What every shortcut is checked against: the room, the disk, the turning radius, and
+/// the clock (`false`: stop).
+struct Shortcuts<'a> {
+    world: &'a World,
     radius: f64,
     rho: f64,
+    keep_going: &'a mut dyn FnMut() -> bool,
+}
+
+/// Shortcuts one forward stretch; `None` when the clock stopped it.
+fn shortcut_forward(
+    ctx: &mut Shortcuts<'_>,
     start: Pose,
     motions: &[Motion],
-) -> Vec<Motion> {
+) -> Option<Vec<Motion>> {
     // Waypoints: (arc length, pose), every STEP metres and at the end.
     let total = length(motions);
     let mut points = vec![(0.0, start)];
@@ -72,16 +84,19 @@ fn shortcut_forward(
                 continue;
             }
             last = j;
+            if !(ctx.keep_going)() {
+                return None;
+            }
             let (si, pi) = points[i];
             let (sj, pj) = points[j];
-            let Some(d) = Dubins::shortest(pi, pj, rho) else {
+            let Some(d) = Dubins::shortest(pi, pj, ctx.rho) else {
                 continue;
             };
             if d.length() >= sj - si - 1e-9 {
                 continue;
             }
             let segs: Vec<Motion> = d.motions().collect();
-            if world.motions_free(pi, &segs, radius).is_some() {
+            if ctx.world.motions_free(pi, &segs, ctx.radius).is_some() {
                 out.extend(segs);
                 i = j;
                 jumped = true;
@@ -94,19 +109,27 @@ fn shortcut_forward(
         }
     }
     debug_assert!(length(&out) <= total + 1e-6);
-    out
+    Some(out)
 }
 
 /// Shortens `motions` (driven from `start`) by Dubins shortcuts of radius `rho`, keeping
 /// the disk of `radius` clear of everything. See the module documentation for what is
-/// guaranteed.
+/// guaranteed. `keep_going` is asked before every candidate shortcut; `None` when it said
+/// to stop.
 pub fn shortcut(
     world: &World,
     radius: f64,
     rho: f64,
     start: Pose,
     motions: &[Motion],
-) -> Vec<Motion> {
+    keep_going: &mut dyn FnMut() -> bool,
+) -> Option<Vec<Motion>> {
+    let mut ctx = Shortcuts {
+        world,
+        radius,
+        rho,
+        keep_going,
+    };
     let mut current: Vec<Motion> = motions
         .iter()
         .copied()
@@ -126,7 +149,7 @@ pub fn shortcut(
                 run.push(*seg);
             } else {
                 if !run.is_empty() {
-                    next.extend(shortcut_forward(world, radius, rho, run_start, &run));
+                    next.extend(shortcut_forward(&mut ctx, run_start, &run)?);
                     run.clear();
                 }
                 next.push(*seg);
@@ -134,7 +157,7 @@ pub fn shortcut(
             p = integrate(p, seg.command, seg.duration);
         }
         if !run.is_empty() {
-            next.extend(shortcut_forward(world, radius, rho, run_start, &run));
+            next.extend(shortcut_forward(&mut ctx, run_start, &run)?);
         }
         let after = length(&next);
         current = next;
@@ -142,5 +165,5 @@ pub fn shortcut(
             break;
         }
     }
-    current
+    Some(current)
 }

@@ -57,6 +57,99 @@ impl std::fmt::Display for TimingNote {
     }
 }
 
+/// The most rows a timed path may have. A row of six numbers in the path file takes at
+/// most about 150 bytes for the coordinates a map or room may have, so a million rows stay
+/// well inside what diffbot reads back (512 MiB); at the default 5 cm spacing it is a 50 km
+/// path, fifty times across the largest room.
+pub const MAX_SAMPLES: usize = 1_000_000;
+
+/// Why a path could not be timed within its [`Budget`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TimingError {
+    /// The path would have more rows than allowed.
+    #[error("the path needs {needed} samples, more than the {max} a path may have")]
+    TooManySamples {
+        /// Rows the path would have.
+        needed: usize,
+        /// Rows allowed.
+        max: usize,
+    },
+    /// The budget's clock said to stop.
+    #[error("timing stopped by the clock")]
+    Stopped,
+    /// The samples do not make a path (times not increasing: a path far too long).
+    #[error("the timed samples are not a path: {0}")]
+    Invalid(String),
+}
+
+/// What timing may spend: rows, and time as a clock asked every few thousand rows.
+pub struct Budget<'a> {
+    /// The most rows the path may have.
+    pub max_samples: usize,
+    /// Asked as the rows are made; `false` stops the timing. `None`: never stops.
+    pub keep_going: Option<&'a mut dyn FnMut() -> bool>,
+}
+
+impl std::fmt::Debug for Budget<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Budget")
+            .field("max_samples", &self.max_samples)
+            .field("clock", &self.keep_going.is_some())
+            .finish()
+    }
+}
+
+/// Rows made between two looks at the clock.
+const CLOCK_EVERY: usize = 4096;
+
+impl<'a> Budget<'a> {
+    /// No cap and no clock.
+    pub fn unlimited() -> Self {
+        Self {
+            max_samples: usize::MAX,
+            keep_going: None,
+        }
+    }
+
+    /// At most [`MAX_SAMPLES`] rows, stopped when `keep_going` says so.
+    pub fn new(keep_going: &'a mut dyn FnMut() -> bool) -> Self {
+        Self {
+            max_samples: MAX_SAMPLES,
+            keep_going: Some(keep_going),
+        }
+    }
+
+    fn go_on(&mut self) -> Result<(), TimingError> {
+        match self.keep_going.as_mut() {
+            Some(f) => {
+                if f() {
+                    Ok(())
+                } else {
+                    Err(TimingError::Stopped)
+                }
+            }
+            None => Ok(()),
+        }
+    }
+
+    fn admit(&mut self, rows: usize) -> Result<(), TimingError> {
+        if rows > self.max_samples {
+            return Err(TimingError::TooManySamples {
+                needed: rows,
+                max: self.max_samples,
+            });
+        }
+        self.go_on()
+    }
+
+    fn tick(&mut self, made: usize) -> Result<(), TimingError> {
+        if made > 0 && made.is_multiple_of(CLOCK_EVERY) {
+            self.go_on()?;
+        }
+        Ok(())
+    }
+}
+
 /// Spins in place are sampled at least this often (rad), so the reference heading moves
 /// in small steps even though the position does not.
 const SPIN_STEP: f64 = 0.2;
@@ -68,16 +161,32 @@ const HOLD: f64 = 0.1;
 /// highest speed at which the wheels can drive its curve (v and ω scaled together, so the
 /// geometry is the planner's), then split into steps no longer than `spacing` metres. The
 /// samples are produced by integrating the timed commands, so each row's (v, ω) carries
-/// it exactly to the next.
+/// it exactly to the next. Unbounded: [`try_time_path`] caps the rows and takes a clock.
 pub fn time_path(
     start: Pose,
     motions: &[Motion],
     robot: &Robot,
     spacing: f64,
 ) -> (Path, Vec<TimingNote>) {
-    let mut notes: Vec<TimingNote> = Vec::new();
-    let mut samples = Vec::new();
-    let (mut pose, mut t) = (start, 0.0);
+    match try_time_path(start, motions, robot, spacing, &mut Budget::unlimited()) {
+        Ok(timed) => timed,
+        // Without a cap or a clock nothing stops it; a hold is a path nonetheless.
+        Err(_) => (hold_path(start), Vec::new()),
+    }
+}
+
+/// [`time_path`] within `budget`: refused before anything is sampled when the path would
+/// have more rows than the budget allows, and stopped when its clock says so.
+///
+/// # Errors
+/// [`TimingError`].
+pub fn try_time_path(
+    start: Pose,
+    motions: &[Motion],
+    robot: &Robot,
+    spacing: f64,
+    budget: &mut Budget<'_>,
+) -> Result<(Path, Vec<TimingNote>), TimingError> {
     // A start already within the goal range has nothing to drive: the path holds still
     // for a moment, so it still has the two samples a path needs.
     let hold = [Motion::new(Command::ZERO, HOLD)];
@@ -86,45 +195,33 @@ pub fn time_path(
     } else {
         motions
     };
-    for seg in motions {
-        // A piece shorter than a nanometre and a nanoradian (Dubins words often carry
-        // one) would give two samples the same time; dropping it moves nothing.
-        if seg.duration * seg.command.v.abs().max(seg.command.omega.abs()) < 1e-9
-            && !samples.is_empty()
-        {
+    let timed: Vec<Option<(Command, f64, usize)>> = motions
+        .iter()
+        .enumerate()
+        .map(|(k, seg)| flat_out(seg, robot, spacing, k == 0))
+        .collect();
+    let rows = timed
+        .iter()
+        .flatten()
+        .fold(1usize, |n, &(_, _, steps)| n.saturating_add(steps));
+    budget.admit(rows)?;
+    let mut notes: Vec<TimingNote> = Vec::new();
+    let mut samples = Vec::with_capacity(rows);
+    let (mut pose, mut t) = (start, 0.0);
+    for (seg, timed) in motions.iter().zip(&timed) {
+        let Some((command, duration, steps)) = *timed else {
             continue;
-        }
-        let scale = robot.drivable_scale(seg.command);
-        let timed = seg.command.scaled(scale);
-        // Only a command the planner meant as a speed — within v_max and ω_max, outside
-        // the wheel diamond, like the report's turn — is worth a note; unit-speed curves
-        // are geometry, and are timed without comment.
-        let meant =
-            seg.command.v.abs() <= robot.v_max && seg.command.omega.abs() <= robot.omega_max;
-        if scale < 1.0 && meant && !notes.iter().any(|n| n.planned == seg.command) {
-            notes.push(TimingNote {
-                planned: seg.command,
-                timed,
-                rim_speed: robot.rim_speed(seg.command),
-            });
-        }
-        let duration = seg.duration / scale;
-        let length = timed.v.abs() * duration;
-        let turn = timed.omega.abs() * duration;
-        let steps = if timed.v == 0.0 {
-            (turn / SPIN_STEP).ceil()
-        } else {
-            (length / spacing).ceil()
         };
-        let steps = (steps as usize).max(1);
+        if let Some(note) = note(seg.command, command, robot)
+            && !notes.iter().any(|n| n.planned == seg.command)
+        {
+            notes.push(note);
+        }
         let dt = duration / steps as f64;
         for _ in 0..steps {
-            samples.push(PathSample {
-                t,
-                pose,
-                command: timed,
-            });
-            pose = integrate(pose, timed, dt);
+            budget.tick(samples.len())?;
+            samples.push(PathSample { t, pose, command });
+            pose = integrate(pose, command, dt);
             t += dt;
         }
     }
@@ -133,9 +230,58 @@ pub fn time_path(
         pose,
         command: Command::ZERO,
     });
-    // Times are sums of positive steps from 0 and poses are finite, so this holds.
-    let path = Path::new(samples).expect("a timed path is a valid path");
-    (path, notes)
+    let path = Path::new(samples).map_err(|e| TimingError::Invalid(e.to_string()))?;
+    Ok((path, notes))
+}
+
+/// One motion driven flat out: its command, duration and number of steps; `None` for a
+/// piece too small to drive (unless it is the first, which the path must start with).
+fn flat_out(
+    seg: &Motion,
+    robot: &Robot,
+    spacing: f64,
+    first: bool,
+) -> Option<(Command, f64, usize)> {
+    // A piece shorter than a nanometre and a nanoradian (Dubins words often carry one)
+    // would give two samples the same time; dropping it moves nothing.
+    if seg.duration * seg.command.v.abs().max(seg.command.omega.abs()) < 1e-9 && !first {
+        return None;
+    }
+    let scale = robot.drivable_scale(seg.command);
+    let timed = seg.command.scaled(scale);
+    let duration = seg.duration / scale;
+    let length = timed.v.abs() * duration;
+    let turn = timed.omega.abs() * duration;
+    let steps = if timed.v == 0.0 {
+        (turn / SPIN_STEP).ceil()
+    } else {
+        (length / spacing).ceil()
+    };
+    // `as` saturates: an absurd count is refused by the budget, not wrapped.
+    Some((timed, duration, (steps as usize).max(1)))
+}
+
+/// The note a planned command slowed to `timed` deserves, if any. Only a command the
+/// planner meant as a speed — within v_max and ω_max, outside the wheel diamond, like the
+/// report's turn — is worth one; unit-speed curves are geometry, and are timed without
+/// comment.
+fn note(planned: Command, timed: Command, robot: &Robot) -> Option<TimingNote> {
+    let meant = planned.v.abs() <= robot.v_max && planned.omega.abs() <= robot.omega_max;
+    (timed != planned && meant).then(|| TimingNote {
+        planned,
+        timed,
+        rim_speed: robot.rim_speed(planned),
+    })
+}
+
+/// A path that holds still at `pose` for a moment.
+fn hold_path(pose: Pose) -> Path {
+    let at = |t| PathSample {
+        t,
+        pose,
+        command: Command::ZERO,
+    };
+    Path::new(vec![at(0.0), at(HOLD)]).expect("two samples at rest, 0.1 s apart, are a path")
 }
 
 /// A velocity profile for a planned path: the trajectory a tracker can follow in time.
@@ -180,6 +326,8 @@ pub fn time_profiled(
 /// [`time_profiled`] for a robot already driving at `entry` m/s: the trajectory starts at
 /// that speed where the first piece's curvature and the stop at the end allow it, so that
 /// a path joined on the move does not ask for a jump in speed.
+///
+/// Unbounded: [`try_time_profiled_from`] caps the rows and takes a clock.
 pub fn time_profiled_from(
     start: Pose,
     motions: &[Motion],
@@ -188,12 +336,39 @@ pub fn time_profiled_from(
     profile: &Profile,
     entry: f64,
 ) -> Path {
-    let pieces = pieces(motions, spacing);
+    let mut budget = Budget::unlimited();
+    try_time_profiled_from(start, motions, robot, spacing, profile, entry, &mut budget)
+        // Without a cap or a clock nothing stops it; a hold is a path nonetheless.
+        .unwrap_or_else(|_| hold_path(start))
+}
+
+/// [`time_profiled_from`] within `budget`: refused before anything is sampled when the
+/// path would have more rows than the budget allows, and stopped when its clock says so.
+///
+/// # Errors
+/// [`TimingError`].
+pub fn try_time_profiled_from(
+    start: Pose,
+    motions: &[Motion],
+    robot: &Robot,
+    spacing: f64,
+    profile: &Profile,
+    entry: f64,
+    budget: &mut Budget<'_>,
+) -> Result<Path, TimingError> {
+    let splits: Vec<(Piece, usize)> = motions.iter().filter_map(|m| split(m, spacing)).collect();
+    let n = splits.iter().fold(0usize, |n, (_, k)| n.saturating_add(*k));
+    budget.admit(n.saturating_add(1).max(2))?;
+    let pieces: Vec<Piece> = splits
+        .iter()
+        .flat_map(|&(p, k)| std::iter::repeat_n(p, k))
+        .collect();
     let u = boundary_speeds(&pieces, robot, profile, entry.max(0.0));
-    sample(start, &pieces, &u, robot, profile)
+    sample(start, &pieces, &u, robot, profile, budget)
 }
 
 /// A stretch of constant curvature no longer than the sample spacing, or a spin.
+#[derive(Debug, Clone, Copy)]
 struct Piece {
     /// Curvature (1/m), `None` for a turn in place.
     kappa: Option<f64>,
@@ -203,38 +378,33 @@ struct Piece {
     sign: f64,
 }
 
-fn pieces(motions: &[Motion], spacing: f64) -> Vec<Piece> {
-    let mut pieces = Vec::new();
-    for seg in motions {
-        if seg.duration <= 0.0 {
-            continue;
-        }
-        if seg.command.v == 0.0 {
-            let turn = seg.command.omega * seg.duration;
-            if turn.abs() > 1e-12 {
-                pieces.push(Piece {
-                    kappa: None,
-                    amount: turn.abs(),
-                    sign: turn.signum(),
-                });
-            }
-            continue;
-        }
-        let length = seg.command.v.abs() * seg.duration;
-        if length < 1e-12 {
-            continue;
-        }
-        let kappa = seg.command.omega / seg.command.v;
-        let n = (length / spacing).ceil().max(1.0) as usize;
-        for _ in 0..n {
-            pieces.push(Piece {
-                kappa: Some(kappa),
-                amount: length / n as f64,
-                sign: seg.command.v.signum(),
-            });
-        }
+/// `seg` cut into pieces no longer than `spacing`: one of them and how many; `None` when
+/// it moves nothing.
+fn split(seg: &Motion, spacing: f64) -> Option<(Piece, usize)> {
+    if seg.duration <= 0.0 {
+        return None;
     }
-    pieces
+    if seg.command.v == 0.0 {
+        let turn = seg.command.omega * seg.duration;
+        let spin = Piece {
+            kappa: None,
+            amount: turn.abs(),
+            sign: turn.signum(),
+        };
+        return (turn.abs() > 1e-12).then_some((spin, 1));
+    }
+    let length = seg.command.v.abs() * seg.duration;
+    if length < 1e-12 {
+        return None;
+    }
+    // `as` saturates: an absurd count is refused by the budget, not wrapped.
+    let n = (length / spacing).ceil().max(1.0) as usize;
+    let piece = Piece {
+        kappa: Some(seg.command.omega / seg.command.v),
+        amount: length / n as f64,
+        sign: seg.command.v.signum(),
+    };
+    Some((piece, n))
 }
 
 /// Speeds at the pieces' boundaries, u[0..=n]: at rest at both ends and around every
@@ -295,7 +465,14 @@ fn speed_cap(k: f64, robot: &Robot, profile: &Profile) -> f64 {
 }
 
 /// The path: one row per piece at the mean of its boundary speeds, integrated exactly.
-fn sample(start: Pose, pieces: &[Piece], u: &[f64], robot: &Robot, profile: &Profile) -> Path {
+fn sample(
+    start: Pose,
+    pieces: &[Piece],
+    u: &[f64],
+    robot: &Robot,
+    profile: &Profile,
+    budget: &mut Budget<'_>,
+) -> Result<Path, TimingError> {
     let spin = profile.speed_factor * robot.omega_limit();
     let mut samples = Vec::with_capacity(pieces.len() + 1);
     let (mut pose, mut t) = (start, 0.0);
@@ -314,6 +491,7 @@ fn sample(start: Pose, pieces: &[Piece], u: &[f64], robot: &Robot, profile: &Pro
             None => p.amount / spin,
             Some(_) => p.amount / command.v.abs(),
         };
+        budget.tick(k)?;
         samples.push(PathSample { t, pose, command });
         pose = integrate(pose, command, duration);
         t += duration;
@@ -330,5 +508,5 @@ fn sample(start: Pose, pieces: &[Piece], u: &[f64], robot: &Robot, profile: &Pro
             command: Command::ZERO,
         });
     }
-    Path::new(samples).expect("a profiled path is a valid path")
+    Path::new(samples).map_err(|e| TimingError::Invalid(e.to_string()))
 }
