@@ -285,6 +285,18 @@ fn control_characters_in_file_names_are_printed_escaped() {
 }
 
 #[test]
+fn numbers_in_messages_are_readable() {
+    for resolution in ["1e-300", "1e300", "5e-324"] {
+        let dir = Dir::new();
+        let s = map_scenario(&dir, "m", "m.yaml", "m.pgm", false);
+        dir.write("m.yaml", &MAP_YAML.replace("0.1", resolution));
+        let r = diffbot(&dir, &[&"plan", &s, &"-o", &"p.csv"]);
+        assert_code!(r, 2);
+        assert!(r.stderr.len() < 400, "{resolution}: {}", r.stderr);
+    }
+}
+
+#[test]
 fn a_walker_over_the_start_is_refused() {
     let dir = Dir::new();
     let text = std::fs::read_to_string(scenario("seed-1")).unwrap()

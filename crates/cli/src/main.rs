@@ -35,7 +35,7 @@ struct Cli {
 /// The exit codes of a command that writes files and either succeeds or refuses its input.
 const EXIT_TOOL: &str = "Exit codes:\n  0    done\n  2    bad input (scenario, files, arguments) or an output that could not be written\n  130  interrupted by SIGINT (143: SIGTERM); no output written\n  141  standard output was a pipe its reader closed: ended quietly, no output written";
 /// `plan`'s exit codes.
-const EXIT_PLAN: &str = "Exit codes:\n  0    path found\n  1    no path within the budget or the time limit, or the start and goal are not connected\n  2    bad input (scenario, arguments) or an output that could not be written\n  130  interrupted by SIGINT (143: SIGTERM); no output written\n  141  standard output was a pipe its reader closed: ended quietly, no output written";
+const EXIT_PLAN: &str = "Exit codes:\n  0    path found\n  1    no path within the budget or the time limit, the start and goal not connected, or a path of more than 10^6 rows\n  2    bad input (scenario, arguments) or an output that could not be written\n  130  interrupted by SIGINT (143: SIGTERM); no output written\n  141  standard output was a pipe its reader closed: ended quietly, no output written";
 /// `track`'s and `run`'s exit codes.
 const EXIT_DRIVE: &str = "Exit codes:\n  0    goal reached without contact\n  1    no path found, or the goal not reached: collided, stopped by the watchdog, held by the monitor, or given up (the reason on stderr)\n  2    bad input (scenario, path file, arguments) or an output that could not be written\n  130  interrupted by SIGINT (143: SIGTERM); no output written\n  141  standard output was a pipe its reader closed: ended quietly, no output written";
 

@@ -29,3 +29,12 @@ pub use dubins::Dubins;
 pub use kinematics::{Command, Motion, Pose, drive, integrate, length, wrap_angle};
 pub use path::{PATH_HEADER, Path, PathError, PathSample, Reference};
 pub use robot::{Robot, RobotError};
+
+/// A number as a person reads it in a message: `1e308` and `1e-300`, not 309 digits.
+pub fn readable(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e6).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}

@@ -53,6 +53,7 @@ mod meta;
 use std::path::{Path, PathBuf};
 
 use geometry::{Cell, OccupancyGrid};
+use model::readable;
 
 pub use image::{Image, decode};
 pub use meta::{MAX_ORIGIN, MapMeta, Mode, parse_meta};
@@ -128,9 +129,11 @@ pub fn grid(meta: &MapMeta, image: &Image) -> Result<OccupancyGrid, MapError> {
             &meta.yaml,
             "resolution",
             format!(
-                "{} m a cell over {w} × {h} pixels makes a map {width} m × {height} m; \
+                "{} m a cell over {w} × {h} pixels makes a map {} m × {} m; \
                  a side may be at most {MAX_EXTENT} m, as a room's",
-                meta.resolution
+                readable(meta.resolution),
+                readable(width),
+                readable(height)
             ),
         ));
     }

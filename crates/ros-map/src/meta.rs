@@ -5,6 +5,8 @@ use std::path::{Path, PathBuf};
 use yaml_rust2::parser::{Event, Parser};
 use yaml_rust2::{Yaml, YamlLoader};
 
+use model::readable;
+
 use crate::MapError;
 
 /// Largest |x| and |y| of a map's origin (m): the bound start and goal coordinates have.
@@ -88,7 +90,10 @@ pub fn parse_meta(text: &str, file: &Path) -> Result<MapMeta, MapError> {
     if !(resolution.is_finite() && resolution > 0.0) {
         return Err(err(
             "resolution",
-            format!("must be a positive finite number, got {resolution}"),
+            format!(
+                "must be a positive finite number, got {}",
+                readable(resolution)
+            ),
         ));
     }
     let origin = origin(get("origin")?).map_err(|p| err("origin", p))?;
@@ -98,7 +103,7 @@ pub fn parse_meta(text: &str, file: &Path) -> Result<MapMeta, MapError> {
         if (0.0..=1.0).contains(&v) {
             Ok(v)
         } else {
-            Err(err(key, format!("must lie in [0, 1], got {v}")))
+            Err(err(key, format!("must lie in [0, 1], got {}", readable(v))))
         }
     };
     let occupied_thresh = threshold("occupied_thresh")?;
@@ -106,7 +111,11 @@ pub fn parse_meta(text: &str, file: &Path) -> Result<MapMeta, MapError> {
     if free_thresh >= occupied_thresh {
         return Err(err(
             "free_thresh",
-            format!("{free_thresh} must be below occupied_thresh {occupied_thresh}"),
+            format!(
+                "{} must be below occupied_thresh {}",
+                readable(free_thresh),
+                readable(occupied_thresh)
+            ),
         ));
     }
     let mode = mode(&doc["mode"]).map_err(|p| err("mode", p))?;
@@ -214,8 +223,10 @@ fn origin(v: &Yaml) -> Result<[f64; 3], String> {
     }
     if out[0].abs() > MAX_ORIGIN || out[1].abs() > MAX_ORIGIN {
         return Err(format!(
-            "({}, {}) lies beyond ±{MAX_ORIGIN} m, the bound start and goal coordinates have",
-            out[0], out[1]
+            "({}, {}) lies beyond ±{} m, the bound start and goal coordinates have",
+            readable(out[0]),
+            readable(out[1]),
+            readable(MAX_ORIGIN)
         ));
     }
     if out[2] != 0.0 {

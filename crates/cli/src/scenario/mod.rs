@@ -306,8 +306,10 @@ fn parse_room(top: &Fields<'_>, robot: &Robot) -> Result<Room, ScenarioError> {
         return Err(top.error(
             "robot.inflation",
             format!(
-                "{} m leaves no free space in a {width} × {height} m room",
-                robot.inflation
+                "{} m leaves no free space in a {} × {} m room",
+                robot.inflation,
+                model::readable(width),
+                model::readable(height)
             ),
         ));
     }

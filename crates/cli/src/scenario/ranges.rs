@@ -33,8 +33,8 @@ const fn closed(field: &'static str, lo: f64, hi: f64) -> Range {
     }
 }
 
-/// Largest room side (m): Nav2's large planner benchmark maps are 100 m.
-pub const MAX_ROOM: f64 = 1000.0;
+/// Largest room side (m), a map's too: Nav2's large planner benchmark maps are 100 m.
+pub const MAX_ROOM: f64 = ros_map::MAX_EXTENT;
 /// Most obstacles in one scenario.
 pub const MAX_OBSTACLES: usize = 10_000;
 /// Most vertices of one polygon (and waypoints of one walker).
@@ -157,7 +157,7 @@ impl Range {
         Err(format!(
             "must lie in {}, got {}",
             self.describe(),
-            readable(value)
+            model::readable(value)
         ))
     }
 
@@ -165,15 +165,6 @@ impl Range {
     pub fn describe(&self) -> String {
         let lo = if self.closed { '[' } else { '(' };
         format!("{lo}{}, {}]", number(self.lo), number(self.hi))
-    }
-}
-
-/// A value as a person reads it: 1e308, not 309 digits.
-pub fn readable(x: f64) -> String {
-    if x != 0.0 && !(1e-4..1e6).contains(&x.abs()) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
     }
 }
 
