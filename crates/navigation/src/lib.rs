@@ -25,6 +25,7 @@
 
 pub mod episodes;
 mod layer;
+mod mapped;
 
 use std::time::Instant;
 
@@ -597,6 +598,18 @@ impl Replanner {
 }
 
 impl Navigator for Replanner {
+    /// Within the range's noise (3σ) and a layer cell of a wall, shape or blocking cell
+    /// of the map, measured exactly.
+    fn on_map(&self, point: [f64; 2], range: f64) -> bool {
+        let lidar = &self.config.lidar;
+        let sigma = lidar.noise_abs.max(lidar.noise_rel * range);
+        mapped::within(
+            &self.known,
+            point,
+            3.0 * sigma + self.config.layer.resolution,
+        )
+    }
+
     fn decide(&mut self, s: &Sensing<'_>) -> Decision {
         self.take_in(s);
         if s.t > self.deadline {

@@ -697,7 +697,7 @@ impl Loop {
         let Some(m) = &mut self.monitor else {
             return false;
         };
-        let scanned = m.sense(world, truth, odom, t);
+        let scanned = m.sense(world, (truth, odom, t), navigator.as_deref());
         if scanned && let (Some(kept), Some(scan)) = (&mut self.scans, m.last_scan()) {
             kept.push(scan.clone());
         }

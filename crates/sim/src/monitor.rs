@@ -18,10 +18,18 @@
 //! within `moving_speed` × (the scan's age + the time to stop) by the time the robot has
 //! stopped, so for it the footprint is grown by that much, and a person stepping in from
 //! the side is allowed for, not only one coming head-on.
+//!
+//! A point a navigator's map holds (a wall the plan was made round, seen again) stands
+//! still: the gap to it is not shortened for things coming at the robot. Otherwise a
+//! path the planner proved free, say one that backs up to within the inflation of a
+//! mapped wall, is one the monitor will not let the robot drive, and only the map's
+//! walls hold it. What the map does not hold still counts as coming.
 
 use geometry::World;
 use lidar::{Lidar, LidarConfig};
 use model::{Command, Pose, Robot, integrate};
+
+use crate::navigation::Navigator;
 
 /// The monitor's numbers.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -82,6 +90,8 @@ pub(crate) struct Monitor {
     points: Vec<[f64; 2]>,
     /// Which of them were seen moving.
     moving: Vec<bool>,
+    /// Which of them, not moving, lie on what the navigator's map holds.
+    mapped: Vec<bool>,
     /// The odometry pose the latest scan was taken from (the scan keeps the true one and
     /// its time).
     scanned_from: Pose,
@@ -117,6 +127,7 @@ impl Monitor {
             config,
             points: Vec::new(),
             moving: Vec::new(),
+            mapped: Vec::new(),
             scanned_from: Pose::new(0.0, 0.0, 0.0),
             next_scan: 0.0,
             react,
@@ -126,9 +137,14 @@ impl Monitor {
         })
     }
 
-    /// Scans when one is due, from the true pose, keeping the points in the odometry frame;
-    /// says whether it did.
-    pub(crate) fn sense(&mut self, world: &World, truth: Pose, odom: Pose, t: f64) -> bool {
+    /// Scans when one is due, from the true pose, keeping the points in the odometry frame
+    /// and asking `navigator` which lie on its map; says whether it did.
+    pub(crate) fn sense(
+        &mut self,
+        world: &World,
+        (truth, odom, t): (Pose, Pose, f64),
+        navigator: Option<&dyn Navigator>,
+    ) -> bool {
         if t + 1e-9 < self.next_scan {
             return false;
         }
@@ -137,6 +153,14 @@ impl Monitor {
         // The same bearings from the odometry pose: the base knows no better.
         let (beams, points): (Vec<usize>, Vec<[f64; 2]>) = scan.points_from(odom).unzip();
         self.moving = self.seen_moving(&points, &beams);
+        self.mapped = points
+            .iter()
+            .zip(&self.moving)
+            .map(|(p, &moving)| {
+                let range = (p[0] - odom.x).hypot(p[1] - odom.y);
+                !moving && navigator.is_some_and(|n| n.on_map(*p, range))
+            })
+            .collect();
         self.points = points;
         self.scanned_from = odom;
         self.last_scan = Some(scan);
@@ -219,15 +243,23 @@ impl Monitor {
         let radius = robot.footprint_radius + self.config.stop_margin;
         let scanned_at = self.last_scan.as_ref().map_or(0.0, |s| s.time);
         let age = (t - scanned_at).max(0.0);
-        let (free, mut near) = self.free_distance(odom, command, radius, false);
+        let (free, mut near) = self.free_distance(odom, command, radius, &|k| !self.mapped[k]);
         let mut allowed = self.allowed_speed(free, age, self.config.obstacle_speed);
+        if self.mapped.contains(&true) {
+            // The map's walls stand still: only the stopping distance counts.
+            let (free, at) = self.free_distance(odom, command, radius, &|k| self.mapped[k]);
+            let still = self.allowed_speed(free, age, 0.0);
+            if still < allowed {
+                (allowed, near) = (still, at);
+            }
+        }
         let mut for_moving = false;
         if self.moving.contains(&true) {
             // Stopping from the commanded speed takes longest, so the growth it gives
             // covers every slower speed the monitor may allow.
             let stop_time = age + self.react + command.v.abs() / self.config.deceleration;
             let grown = radius + self.config.moving_speed * stop_time;
-            let (free, at) = self.free_distance(odom, command, grown, true);
+            let (free, at) = self.free_distance(odom, command, grown, &|k| self.moving[k]);
             let slower = self.allowed_speed(free, 0.0, 0.0);
             if slower < allowed {
                 (allowed, near, for_moving) = (slower, at, true);
@@ -268,25 +300,23 @@ impl Monitor {
     }
 
     /// How far the robot can drive on `command`'s curve before the disk of `radius`
-    /// touches a point (only those seen moving, if `moving`; ∞ beyond the horizon), and
-    /// the point it would touch.
+    /// touches a point (only those whose index `counts`; ∞ beyond the horizon), and the
+    /// point it would touch.
     fn free_distance(
         &self,
         odom: Pose,
         command: Command,
         radius: f64,
-        moving: bool,
+        counts: &dyn Fn(usize) -> bool,
     ) -> (f64, Option<[f64; 2]>) {
         let speed = command.v.abs();
         let reach = speed * self.config.horizon;
         let near: Vec<[f64; 2]> = self
             .points
             .iter()
-            .zip(&self.moving)
-            .filter(|(p, m)| {
-                (!moving || **m) && (p[0] - odom.x).hypot(p[1] - odom.y) <= reach + radius
-            })
-            .map(|(p, _)| *p)
+            .enumerate()
+            .filter(|(k, p)| counts(*k) && (p[0] - odom.x).hypot(p[1] - odom.y) <= reach + radius)
+            .map(|(_, p)| *p)
             .collect();
         let ahead = command.v.signum();
         // A point the disk already touches but is moving away from (a wall behind a
@@ -339,15 +369,15 @@ mod tests {
         let world = geometry::layouts::seed1();
         let mut m = Monitor::new(MonitorConfig::LDS_01, 0.1, 1).unwrap();
         let (a, b) = (Pose::new(1.0, 1.0, 0.3), Pose::new(1.05, 1.02, 0.33));
-        assert!(m.sense(&world, a, a, 0.0));
-        assert!(m.sense(&world, b, b, 0.2));
+        assert!(m.sense(&world, (a, a, 0.0), None));
+        assert!(m.sense(&world, (b, b, 0.2), None));
         assert!(!m.points.is_empty());
         assert!(!m.moving.contains(&true), "a static room seen twice moved");
         let at = [2.0, 1.4];
         assert!(world.clearance(at[0], at[1], 0.3) > 0.0);
         let person = Walker::new(0.25, 0.0, vec![at]).unwrap();
         let with = world.clone().with_walkers(vec![person]);
-        assert!(m.sense(&with, b, b, 0.4));
+        assert!(m.sense(&with, (b, b, 0.4), None));
         let moved: Vec<[f64; 2]> = m
             .points
             .iter()
@@ -360,5 +390,57 @@ mod tests {
             let d = (p[0] - at[0]).hypot(p[1] - at[1]);
             assert!(d < 0.25 + 0.05, "a point {d} m from the person moved");
         }
+    }
+
+    /// A navigator whose map holds the points `held` says it does.
+    struct MapOf(fn([f64; 2]) -> bool);
+
+    impl Navigator for MapOf {
+        fn decide(&mut self, _: &crate::Sensing<'_>) -> crate::Decision {
+            crate::Decision::Keep
+        }
+        fn on_map(&self, point: [f64; 2], _: f64) -> bool {
+            (self.0)(point)
+        }
+    }
+
+    #[test]
+    fn a_mapped_wall_is_neared_at_the_speed_that_stops_short_and_an_unmapped_one_is_not() {
+        let lidar = LidarConfig {
+            noise_abs: 0.0,
+            noise_rel: 0.0,
+            dropout: 0.0,
+            ..LidarConfig::LDS_01
+        };
+        let config = MonitorConfig {
+            lidar,
+            ..MonitorConfig::LDS_01
+        };
+        let (react, robot) = (0.1, Robot::TURTLEBOT3_WAFFLE);
+        let world = World::new(4.0, 4.0, vec![]).unwrap();
+        // Facing the wall at x = 4, 2 cm short of the stop margin's disk touching it.
+        let free = 0.02;
+        let pose = Pose::new(
+            4.0 - robot.footprint_radius - config.stop_margin - free,
+            2.0,
+            0.0,
+        );
+        let ahead = Command::new(0.2, 0.0);
+        let limited = |navigator: Option<&dyn Navigator>| {
+            let mut m = Monitor::new(config, react, 1).unwrap();
+            assert!(m.sense(&world, (pose, pose, 0.0), navigator));
+            m.limit(&robot, pose, ahead, 0.0)
+        };
+        // Without a map every point may be coming at 0.25 m/s: no room to move.
+        assert_eq!(limited(None), Command::ZERO);
+        // The far wall unmapped: the same.
+        assert_eq!(limited(Some(&MapOf(|p| p[0] < 3.9))), Command::ZERO);
+        // Mapped, it stands still: the robot may go as fast as stops within `free`.
+        let v = limited(Some(&MapOf(|_| true))).v;
+        let stopping = v * react + v * v / (2.0 * config.deceleration);
+        assert!(
+            v > 0.05 && (stopping - free).abs() < 1e-3,
+            "{v} m/s stops in {stopping} m"
+        );
     }
 }

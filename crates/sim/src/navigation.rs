@@ -46,6 +46,14 @@ pub enum Decision {
 pub trait Navigator {
     /// The decision for what `sensing` shows.
     fn decide(&mut self, sensing: &Sensing<'_>) -> Decision;
+
+    /// Whether a scan point (odometry frame), `range` metres from the robot, lies on what
+    /// the map this navigator plans on holds, within the range's noise: something its
+    /// plans already keep clear of, that stands still. The collision monitor does not
+    /// allow for such a point coming at the robot. None does, unless a navigator says so.
+    fn on_map(&self, _point: [f64; 2], _range: f64) -> bool {
+        false
+    }
 }
 
 /// What the robot was doing at a control instant, for the track log.
