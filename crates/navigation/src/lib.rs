@@ -23,6 +23,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod contact;
 pub mod episodes;
 mod layer;
 mod mapped;
@@ -340,6 +341,16 @@ impl Replanner {
         }
     }
 
+    /// What the layer holds as paths are checked against it: a mark lies somewhere in its
+    /// cell, so checks take the cell's middle half, within a quarter cell (1.8 cm at 5 cm
+    /// cells) of the truth, rather than fatten every obstacle seen by a whole cell and
+    /// close gaps the robot fits through.
+    fn seen(&self) -> Vec<geometry::Obstacle> {
+        self.layer.as_ref().map_or_else(Vec::new, |l| {
+            l.obstacles(-self.config.layer.resolution / 4.0)
+        })
+    }
+
     fn take_in(&mut self, s: &Sensing<'_>) {
         let layer = self
             .layer
@@ -412,7 +423,7 @@ impl Replanner {
     }
 
     /// Where a new path may start, best first. Driving along the path: `lead` ahead on
-    /// it, keeping the stretch to there, when that stretch is free in `checked`. Still
+    /// it, keeping the stretch to there, when nothing seen blocks that stretch. Still
     /// driving: where the robot stops braking along the arc it is on (a trajectory that
     /// started at rest under a coasting robot would leave it ahead of its reference).
     /// Last, the robot itself, at rest.
@@ -424,9 +435,9 @@ impl Replanner {
         let moving = s.command.v > STANDING && !s.monitor_stopped && on_path;
         let join = s.path_time + self.config.lead;
         if moving && join < s.path.duration() {
-            let free_to_join = checked
-                .path_contact(s.path, s.path_time, self.path_inflation)
-                .is_none_or(|(tb, _, _)| tb > join + 0.5);
+            let free_to_join =
+                contact::path_contact(&self.seen(), s.path, s.path_time, self.path_inflation)
+                    .is_none_or(|(tb, _, _)| tb > join + 0.5);
             if free_to_join {
                 starts.push(Start {
                     from: now.pose,
@@ -516,8 +527,8 @@ impl Replanner {
     ) -> Option<(Path, Replan)> {
         let head = &start.head;
         let begin = head.iter().fold(start.from, |p, m| m.end(p));
-        let clearance = world.signed_distance(begin.x, begin.y) - world.distance_slack();
-        let fits = clearance - 1e-3;
+        // The distance is a lower bound already, as the first plan's start had it.
+        let fits = world.signed_distance(begin.x, begin.y) - 1e-3;
         let least = self.robot.footprint_radius + self.config.tight;
         if fits.min(self.robot.inflation) < least {
             return None;
@@ -620,11 +631,10 @@ impl Navigator for Replanner {
             State::Recovering { .. } => Some(s.t - self.config.recovery_after / 2.0),
             State::Going { blocked_since } => blocked_since,
         };
-        // A mark lies somewhere in its cell: checks take the cell's middle half, within
-        // a quarter cell (1.8 cm at 5 cm cells) of the truth, rather than fatten every
-        // obstacle seen by a whole cell and close gaps the robot fits through.
-        let world = self.combined(-self.config.layer.resolution / 4.0);
-        let block = world.path_contact(s.path, s.path_time, self.path_inflation);
+        // The path was planned clear of the map: only what the map lacks blocks it.
+        let seen = self.seen();
+        let block = contact::path_contact(&seen, s.path, s.path_time, self.path_inflation);
+        let world = self.known.with_more_obstacles(seen);
         if let Some((_, _, at)) = block {
             self.blocked_near = self.nearest_seen(at).or(self.blocked_near);
         }

@@ -1,0 +1,108 @@
+//! Where a path first meets what was seen, the map left out.
+//!
+//! The path being followed was planned on the map (every replan too, on the map and what
+//! was seen): the planner proved it clear of the map at the inflation it used. Checking it
+//! against the map again proves nothing new and can refute the proof: on a map the
+//! distance is a lower bound up to a cell below the truth, and not a continuous one, so
+//! the same stretch stepped from other points may dip under the inflation the planner's
+//! steps stayed above. On coarse cells it does, and the robot held still on the path the
+//! planner gave it. So only what the map does not hold blocks the path.
+
+use geometry::{CONTACT_EPS, Obstacle};
+use model::{Path, Pose, integrate};
+
+/// Steps of conservative advancement a segment may take before it counts as touching.
+const MAX_STEPS: usize = 100_000;
+
+/// Where a disk of `radius` following `path` from its time `from` first comes within
+/// [`CONTACT_EPS`] of one of `shapes`: the time on the path, the segment and the pose,
+/// as [`geometry::World::path_contact`] gives them. `None` when it touches none.
+pub(crate) fn path_contact(
+    shapes: &[Obstacle],
+    path: &Path,
+    from: f64,
+    radius: f64,
+) -> Option<(f64, usize, Pose)> {
+    if shapes.is_empty() {
+        return None;
+    }
+    let samples = path.samples();
+    let first = path.reference_at(from);
+    let (mut pose, mut t) = (first.pose, from);
+    for k in first.segment..samples.len().saturating_sub(1) {
+        let (command, end) = (samples[k].command, samples[k + 1].t);
+        if end > t {
+            let clearance = |p: Pose| {
+                shapes
+                    .iter()
+                    .map(|o| o.signed_distance(p.x, p.y))
+                    .fold(f64::INFINITY, f64::min)
+                    - radius
+            };
+            if let Some(tc) = first_contact(pose, command, end - t, &clearance) {
+                return Some((t + tc, k, integrate(pose, command, tc)));
+            }
+        }
+        pose = samples[k + 1].pose;
+        t = end;
+    }
+    None
+}
+
+/// The first time in `[0, dt]` the `clearance` (exact, 1-Lipschitz) falls below
+/// [`CONTACT_EPS`] on the constant `command` from `pose`.
+fn first_contact(
+    pose: Pose,
+    command: model::Command,
+    dt: f64,
+    clearance: &dyn Fn(Pose) -> f64,
+) -> Option<f64> {
+    let speed = command.v.abs();
+    let mut tau = 0.0;
+    for _ in 0..MAX_STEPS {
+        let c = clearance(integrate(pose, command, tau));
+        if c.is_nan() || c < CONTACT_EPS {
+            return Some(tau);
+        }
+        if tau >= dt || speed == 0.0 {
+            return None;
+        }
+        tau = (tau + c / speed).min(dt);
+    }
+    Some(tau)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use geometry::World;
+    use model::{Command, Motion};
+
+    #[test]
+    fn agrees_with_the_world_on_shapes() {
+        let shapes = vec![
+            Obstacle::rectangle([4.0, 4.0], [0.4, 0.4], 0.3).unwrap(),
+            Obstacle::cylinder([6.0, 3.2], 0.2).unwrap(),
+        ];
+        let world = World::new(12.0, 8.0, shapes.clone()).unwrap();
+        // Through the box, round to the right past the cylinder, and down.
+        let motions = [
+            Motion::new(Command::new(1.0, 0.0), 4.0),
+            Motion::new(Command::new(1.0, -1.5), 1.0),
+            Motion::new(Command::new(1.0, 0.0), 2.0),
+        ];
+        let robot = model::Robot::TURTLEBOT3_WAFFLE;
+        let (path, _) = trajectory::time_path(Pose::new(1.0, 4.0, 0.0), &motions, &robot, 0.05);
+        let past_box = path.duration() * 0.7;
+        for (from, radius) in [(0.0, 0.3), (0.0, 0.05), (past_box, 0.3), (past_box, 0.05)] {
+            assert_eq!(
+                path_contact(&shapes, &path, from, radius),
+                world.path_contact(&path, from, radius),
+                "from {from}, radius {radius}"
+            );
+        }
+        assert!(path_contact(&shapes, &path, past_box, 0.05).is_none());
+        assert!(path_contact(&shapes, &path, past_box, 0.3).is_some());
+        assert_eq!(path_contact(&[], &path, 0.0, 0.3), None);
+    }
+}
