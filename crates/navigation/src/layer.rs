@@ -93,7 +93,9 @@ impl LocalLayer {
 
     /// Takes in a scan seen from `odometry`: clears the cells each beam crossed, then
     /// marks where it ended, unless `known` already has an obstacle within the range's
-    /// noise (3σ) and a cell of the end.
+    /// noise (3σ) and a cell of the end, measured exactly: on a coarse map the map's own
+    /// distance may be far short, and the slack that covered it let through whatever
+    /// stood within most of a cell of a mapped wall.
     pub fn update(&mut self, odometry: Pose, scan: &Scan, lidar: &LidarConfig, known: &World) {
         self.follow(odometry);
         let origin = [odometry.x, odometry.y];
@@ -115,10 +117,8 @@ impl LocalLayer {
                 ));
             }
         }
-        let slack = known.distance_slack() + self.config.resolution;
         for (p, r) in ends {
-            let sigma = lidar.noise_abs.max(lidar.noise_rel * r);
-            if known.signed_distance(p[0], p[1]) > slack + 3.0 * sigma {
+            if !crate::mapped::holds(known, p, r, lidar, self.config.resolution) {
                 self.mark(p);
             }
         }
@@ -306,5 +306,31 @@ mod tests {
         // Far away: the box is outside the window.
         layer.follow(Pose::new(15.0, 3.0, 0.0));
         assert_eq!(layer.marked(), 0);
+    }
+
+    #[test]
+    fn on_a_coarse_map_a_box_near_a_mapped_cell_is_marked_and_the_cell_is_not() {
+        use geometry::{Cell, GridObstacles, OccupancyGrid};
+        // 1 m cells, [4, 5] × [2, 3] blocked, and a box the map lacks 0.55 m from it.
+        let mut cells = vec![Cell::Free; 100];
+        cells[2 * 10 + 4] = Cell::Occupied;
+        let grid = OccupancyGrid::new(10, 10, 1.0, [0.0, 0.0], cells).unwrap();
+        let known = World::on_map(GridObstacles::new(grid, false), vec![]);
+        let boxed = Obstacle::rectangle([5.4, 2.5], [0.3, 0.3], 0.0).unwrap();
+        let truth = known.with_obstacles(vec![boxed.clone()]);
+        let pose = Pose::new(7.5, 2.5, std::f64::consts::PI);
+        let mut layer = LocalLayer::new(LayerConfig::DEFAULT, pose);
+        layer.update(pose, &scan_of(&truth, pose), &LidarConfig::LDS_01, &known);
+        let points = layer.points();
+        assert!(points.len() >= 4, "{points:?}");
+        for p in &points {
+            assert!(boxed.signed_distance(p[0], p[1]) < 0.05, "{p:?}");
+        }
+        // The cell was seen on either side of the box, and not marked.
+        let scan = scan_of(&truth, pose);
+        let on_cell = scan
+            .points_from(pose)
+            .filter(|(_, p)| (p[0] - 5.0).abs() < 1e-6);
+        assert!(on_cell.count() >= 4);
     }
 }

@@ -609,16 +609,10 @@ impl Replanner {
 }
 
 impl Navigator for Replanner {
-    /// Within the range's noise (3σ) and a layer cell of a wall, shape or blocking cell
-    /// of the map, measured exactly.
+    /// What the local layer would not mark ([`LocalLayer::update`]).
     fn on_map(&self, point: [f64; 2], range: f64) -> bool {
-        let lidar = &self.config.lidar;
-        let sigma = lidar.noise_abs.max(lidar.noise_rel * range);
-        mapped::within(
-            &self.known,
-            point,
-            3.0 * sigma + self.config.layer.resolution,
-        )
+        let (lidar, cell) = (&self.config.lidar, self.config.layer.resolution);
+        mapped::holds(&self.known, point, range, lidar, cell)
     }
 
     fn decide(&mut self, s: &Sensing<'_>) -> Decision {

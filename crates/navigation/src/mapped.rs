@@ -8,10 +8,25 @@
 //! cells near the point are measured one by one.
 
 use geometry::World;
+use lidar::LidarConfig;
 
 /// At most this many cells are measured for one point; beyond, the point is called off
 /// the map (the cautious answer for both the layer and the monitor).
 const MAX_CELLS: usize = 4096;
+
+/// Whether a beam's end `range` metres from the robot lies on what `known` holds: within
+/// the range's noise (3σ) and a layer cell of it (where in its cell a mark lies is not
+/// known finer, and the odometry frame the point is in drifts from the map's).
+pub(crate) fn holds(
+    known: &World,
+    point: [f64; 2],
+    range: f64,
+    lidar: &LidarConfig,
+    cell: f64,
+) -> bool {
+    let sigma = lidar.noise_abs.max(lidar.noise_rel * range);
+    within(known, point, 3.0 * sigma + cell)
+}
 
 /// Whether (x, y) is within `tolerance` of a wall, a shape or a blocking map cell of
 /// `world`.
