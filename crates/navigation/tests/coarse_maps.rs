@@ -276,3 +276,44 @@ fn a_robot_held_beside_a_coarse_wall_plans_with_the_clearance_the_first_plan_had
         "{decisions:?}"
     );
 }
+
+/// Unknown boxes on coarse maps, for the record (the benchmark's episodes, one per map,
+/// with and without a person crossing): `COARSE_MAPS=100 cargo test -p navigation --test
+/// coarse_maps hidden_survey -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn hidden_survey() {
+    let n = std::env::var("COARSE_MAPS").map_or(100, |v| v.parse().unwrap());
+    let robot = Robot::TURTLEBOT3_WAFFLE;
+    for walkers in [0, 1] {
+        let (mut episodes, mut reached, mut collided, mut stops) = (0, 0, 0, 0);
+        for seed in 0..n {
+            let Some(c) = case(seed, robot, Algorithm::Rrt) else {
+                continue;
+            };
+            let setup = navigation::episodes::Setup {
+                start: c.path.start(),
+                known: c.world,
+                robot,
+                goal: c.goal,
+                path: c.path,
+                tracker: planning::tracker_for(Algorithm::Rrt),
+                sim: sim::SimConfig::KINEMATIC,
+                nav: NavConfig::default(),
+                walkers,
+            };
+            let e = navigation::episodes::run(&setup, seed);
+            episodes += 1;
+            reached += usize::from(e.reached);
+            collided += usize::from(e.collided);
+            if e.collided {
+                println!("map {seed}: {e:?}");
+            }
+            stops += e.monitor_stops;
+        }
+        println!(
+            "{walkers} walkers: {reached} of {episodes} reached, {collided} collisions the \
+             robot caused, {stops} monitor stops"
+        );
+    }
+}
