@@ -7,7 +7,9 @@
 //! free exactly when that distance is at least r: the C-obstacle of a convex shape is its
 //! Minkowski sum with the disk (report §2.1, parry's "round shape"), and the distance to
 //! that sum is the distance to the shape minus r. So the planner (r = inflation) and the
-//! simulator's collision truth (r = footprint) share one query.
+//! simulator's collision truth (r = footprint) share one query. Among many shapes it,
+//! and every other query over them, walks a bounding-volume hierarchy (`index`): a few
+//! shapes near the point are measured, not all of them, with the same answer.
 //!
 //! [`World::first_contact`] checks a whole unicycle motion, not samples of it, by
 //! conservative advancement: at each point of the arc the clearance c says the robot can
@@ -28,6 +30,7 @@
 #![warn(missing_docs)]
 
 pub mod grid;
+mod index;
 pub mod layouts;
 mod ray;
 mod transform;
@@ -36,6 +39,7 @@ mod walker;
 use std::sync::Arc;
 
 pub use grid::{Cell, Components, GridObstacles, OccupancyGrid};
+use index::{Aabb, ShapeIndex};
 pub use walker::Walker;
 
 use model::{Command, Motion, Path, Pose, integrate};
@@ -50,6 +54,9 @@ pub const CONTACT_EPS: f64 = 1e-9;
 /// Step budget of one [`World::first_contact`] query; a motion that needs more is
 /// reported as touching at the point reached, which is conservative.
 const MAX_STEPS: usize = 100_000;
+
+/// Obstacles from which queries walk the index rather than scan them all.
+const INDEXED_FROM: usize = 4;
 
 /// What an obstacle is, as the scenario file describes it.
 #[derive(Debug, Clone, PartialEq)]
@@ -90,8 +97,8 @@ pub struct Obstacle {
     kind: ObstacleKind,
     shape: Shape,
     pose: Iso,
-    /// A circle holding the shape, `(centre, radius)`: `|p − c| − r` bounds the signed
-    /// distance from below everywhere, so most shapes need no exact query.
+    /// A circle holding the shape, `(centre, radius)`: a ray that misses it misses the
+    /// shape, so most shapes need no exact ray cast.
     bound: ([f64; 2], f64),
 }
 
@@ -222,11 +229,17 @@ impl Obstacle {
         &self.kind
     }
 
-    /// A lower bound on [`Obstacle::signed_distance`] from its bounding circle, cheap.
-    fn distance_bound(&self, x: f64, y: f64) -> f64 {
-        let ([cx, cy], r) = self.bound;
-        let (dx, dy) = (x - cx, y - cy);
-        (dx * dx + dy * dy).sqrt() - r
+    /// The smallest axis-aligned box holding the shape.
+    fn aabb(&self) -> Aabb {
+        match &self.kind {
+            ObstacleKind::Cylinder { center, radius } => Aabb {
+                lo: [center[0] - radius, center[1] - radius],
+                hi: [center[0] + radius, center[1] + radius],
+            },
+            ObstacleKind::Box { .. } | ObstacleKind::Polygon { .. } => {
+                Aabb::around(self.outline(0.0, 8))
+            }
+        }
     }
 
     /// Signed distance from (x, y) to the obstacle: positive outside, negative inside.
@@ -235,7 +248,16 @@ impl Obstacle {
         let proj = match &self.shape {
             Shape::Ball(s) => s.project_point(&self.pose, p, false),
             Shape::Cuboid(s) => s.project_point(&self.pose, p, false),
-            Shape::Polygon(s) => s.project_point(&self.pose, p, false),
+            Shape::Polygon(s) => {
+                let proj = s.project_point(&self.pose, p, true);
+                if let (true, ObstacleKind::Polygon { vertices }) = (proj.is_inside, &self.kind) {
+                    // parry finds the depth by EPA, which on or near an edge can answer
+                    // with a far vertex (−1 m for a point on a sliver's edge); a convex
+                    // polygon's depth is the distance to its nearest edge's line.
+                    return polygon_depth(vertices, x, y);
+                }
+                proj
+            }
         };
         let d = (proj.point - p).length();
         if d.is_nan()
@@ -334,6 +356,21 @@ fn circle(center: [f64; 2], r: f64, segments: usize) -> Vec<[f64; 2]> {
         .collect()
 }
 
+/// Signed distance from a point inside a convex counter-clockwise polygon to its
+/// boundary: the largest of the (negative) distances to its edges' lines, the nearest.
+/// Near the boundary on the outside it is a small positive lower bound.
+fn polygon_depth(v: &[[f64; 2]], x: f64, y: f64) -> f64 {
+    let n = v.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (v[i], v[(i + 1) % n]);
+            let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+            // (ey, −ex) points out of a counter-clockwise polygon.
+            ((x - a[0]) * ey - (y - a[1]) * ex) / ex.hypot(ey)
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
 fn signed_area(v: &[[f64; 2]]) -> f64 {
     let n = v.len();
     0.5 * (0..n)
@@ -392,6 +429,8 @@ pub struct World {
     width: f64,
     height: f64,
     obstacles: Vec<Obstacle>,
+    /// The hierarchy over `obstacles` every query walks (clones share it).
+    index: Arc<ShapeIndex>,
     map: Option<Arc<GridObstacles>>,
     /// A map's connectivity labels per radius, computed on first use (clones share them:
     /// they share the map and the shapes too), carving the first `labelled` obstacles.
@@ -440,6 +479,7 @@ impl World {
             width,
             height,
             labelled: obstacles.len(),
+            index: Arc::new(ShapeIndex::new(&obstacles)),
             obstacles,
             map: None,
             components: Arc::default(),
@@ -455,6 +495,7 @@ impl World {
             width: g.cols() as f64 * g.resolution(),
             height: g.rows() as f64 * g.resolution(),
             labelled: obstacles.len(),
+            index: Arc::new(ShapeIndex::new(&obstacles)),
             obstacles,
             map: Some(Arc::new(map)),
             components: Arc::default(),
@@ -467,6 +508,7 @@ impl World {
     pub fn with_obstacles(&self, obstacles: Vec<Obstacle>) -> Self {
         Self {
             labelled: obstacles.len(),
+            index: Arc::new(ShapeIndex::new(&obstacles)),
             obstacles,
             components: Arc::default(),
             ..self.clone()
@@ -482,6 +524,7 @@ impl World {
         let mut obstacles = self.obstacles.clone();
         obstacles.extend(extra);
         Self {
+            index: Arc::new(ShapeIndex::new(&obstacles)),
             obstacles,
             ..self.clone()
         }
@@ -587,6 +630,16 @@ impl World {
                 best = (d, Nearest::Map);
             }
         }
+        if best.0.is_nan() {
+            // Nothing compares below NaN: the scan would keep it too.
+            return best;
+        }
+        if self.indexed(x, y) {
+            return self
+                .index
+                .nearest(&self.obstacles, x, y, best.0)
+                .map_or(best, |(d, i)| (d, Nearest::Obstacle(i)));
+        }
         for (i, o) in self.obstacles.iter().enumerate() {
             let d = o.signed_distance(x, y);
             if d < best.0 {
@@ -596,40 +649,27 @@ impl World {
         best
     }
 
-    /// Signed distance from (x, y) to the nearest obstacle, map cell or wall. Shapes whose
-    /// bounding circle is farther than the nearest found so far cannot be nearer and are
-    /// skipped: the minimum is the same, at a fraction of the cost among many shapes.
+    /// Whether a query at (x, y) walks the index: among a few shapes a scan is as
+    /// quick, and a point that is not finite has no place in the tree (the scan's
+    /// answer, whatever NaN makes of it, stays the answer).
+    fn indexed(&self, x: f64, y: f64) -> bool {
+        self.obstacles.len() >= INDEXED_FROM && x.is_finite() && y.is_finite()
+    }
+
+    /// Signed distance from (x, y) to the nearest obstacle, map cell or wall. Among many
+    /// shapes only those the index cannot rule out are measured (the minimum is the
+    /// same: see the `index` module).
     pub fn signed_distance(&self, x: f64, y: f64) -> f64 {
         let mut d = self.wall_distance(x, y);
         if let Some(m) = &self.map {
             d = d.min(m.distance(x, y));
         }
-        if self.obstacles.len() < 4 {
-            return self
-                .obstacles
-                .iter()
-                .fold(d, |d, o| d.min(o.signed_distance(x, y)));
+        if self.indexed(x, y) {
+            return self.index.min_distance(&self.obstacles, x, y, d);
         }
-        // The shape with the nearest bound first: its exact distance prunes the rest.
-        let first = self
-            .obstacles
+        self.obstacles
             .iter()
-            .enumerate()
-            .map(|(i, o)| (o.distance_bound(x, y), i))
-            .min_by(|a, b| a.0.total_cmp(&b.0));
-        if let Some((b, i)) = first
-            && b < d
-        {
-            d = d.min(self.obstacles[i].signed_distance(x, y));
-        }
-        for o in &self.obstacles {
-            // NaN bounds (a point not finite) fall through to the exact query.
-            let b = o.distance_bound(x, y);
-            if b < d || b.is_nan() {
-                d = d.min(o.signed_distance(x, y));
-            }
-        }
-        d
+            .fold(d, |d, o| d.min(o.signed_distance(x, y)))
     }
 
     /// Clearance of a disk robot of `radius` centred at (x, y): how far its rim is from
@@ -800,6 +840,20 @@ mod tests {
         let expected = 0.5;
         let got = b.signed_distance(p[0], p[1]);
         assert!(got <= expected + 1e-12 && got > 0.0, "{got}");
+    }
+
+    #[test]
+    fn a_point_on_a_slivers_edge_is_on_its_surface() {
+        // parry's EPA put this point 1 m deep, at the far vertex.
+        let sliver =
+            Obstacle::polygon(&[[8.0, 1.5], [9.466328552093922, 1.5], [8.0, 1.51]]).unwrap();
+        let d = sliver.signed_distance(9.0, 1.5);
+        assert!(d.abs() < 1e-12, "{d}");
+        // Inside, the depth is to the nearest edge: here the long one, 1 mm below.
+        let d = sliver.signed_distance(8.5, 1.501);
+        assert!((d + 0.001).abs() < 1e-9, "{d}");
+        let sq = Obstacle::polygon(&[[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]).unwrap();
+        assert!((sq.signed_distance(0.5, 1.0) + 0.5).abs() < 1e-12);
     }
 
     #[test]

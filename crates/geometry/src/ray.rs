@@ -2,7 +2,8 @@
 //!
 //! - Walls: the ray's exit from the room rectangle, in closed form.
 //! - Shapes: parry2d's ray casts, skipping shapes whose bounding circle the ray misses
-//!   or reaches only beyond the nearest hit so far.
+//!   or reaches only beyond the nearest hit so far; among many, the index skips whole
+//!   groups of them whose box the ray misses or reaches beyond it.
 //! - A map: skipping ahead by the distance bound while it is large, then an exact grid
 //!   traversal (Amanatides and Woo), one cell boundary at a time, to the first blocked
 //!   cell; the range is where the ray enters it.
@@ -53,7 +54,15 @@ impl World {
         {
             best = Some(best.map_or(t, |b| b.min(t)));
         }
-        for o in self.obstacles() {
+        let obstacles = self.obstacles();
+        if obstacles.len() >= crate::INDEXED_FROM && dir[0].is_finite() && dir[1].is_finite() {
+            return self
+                .index
+                .first_hit(origin, dir, max_range, best, |i, reach| {
+                    shape_cast(&obstacles[i], origin, dir, reach)
+                });
+        }
+        for o in obstacles {
             if let Some(t) = shape_cast(o, origin, dir, reach(best)) {
                 best = Some(best.map_or(t, |b| b.min(t)));
             }
@@ -289,6 +298,31 @@ mod tests {
                         prop_assert!(at(max * f64::from(k) / 200.0) > -1e-9);
                     }
                 }
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        /// Through the index, a cast hits exactly where casting at every shape in order
+        /// (the code before the index) does.
+        #[test]
+        fn indexed_casts_are_the_scan(
+            shapes in crate::index::tests::crowd(),
+            rays in proptest::collection::vec((crate::index::tests::point(), -3.2f64..3.2, 0.0f64..30.0), 1..20),
+        ) {
+            let world = World::new(20.0, 20.0, shapes).unwrap();
+            for ((x, y), angle, max) in rays {
+                let (origin, dir) = ([x, y], [angle.cos(), angle.sin()]);
+                let reach = |b: Option<f64>| b.unwrap_or(max);
+                let mut want = world.wall_exit(origin, dir).filter(|&t| t <= max);
+                for o in world.obstacles() {
+                    if let Some(t) = shape_cast(o, origin, dir, reach(want)) {
+                        want = Some(want.map_or(t, |b| b.min(t)));
+                    }
+                }
+                let got = world.ray_cast_along(origin, dir, max);
+                prop_assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "from ({}, {}) at {}", x, y, angle);
             }
         }
     }
