@@ -98,12 +98,45 @@ impl std::fmt::Display for Fault {
     }
 }
 
-/// The watchdog of one run; call [`Watchdog::check`] once per control period.
+/// The watchdog of one run; call [`Watchdog::check`] once per control period, at times
+/// that increase from call to call.
+///
+/// Each check compares means over windows of fixed duration, so at a high control rate a
+/// window holds many periods. The sums behind the means slide with the windows (an entry
+/// is added once on entering and taken off once on leaving), so a check costs the same
+/// at any rate instead of growing with the number of periods in a window.
 #[derive(Debug, Clone)]
 pub struct Watchdog {
     config: WatchdogConfig,
     /// (t, odometry, command sent at t), oldest first, covering window + lag.
     history: VecDeque<(f64, Pose, Command)>,
+    /// Which entries each comparison covers, and their sums.
+    windows: Windows,
+}
+
+/// Below this many entries in the history the sums are recomputed from scratch at every
+/// check: a bounded cost, and exactly the sums, rounding and all, of adding the window
+/// up in order.
+const EXACT_UP_TO: usize = 64;
+
+/// The two windows over the history, as positions counted from the first entry pushed
+/// since the history was last cleared (popping the front moves none of them).
+#[derive(Debug, Clone, Copy, Default)]
+struct Windows {
+    /// Position of the history's front.
+    front: usize,
+    /// The commands compared: positions `[cmd_from, cmd_to)`.
+    cmd_from: usize,
+    cmd_to: usize,
+    /// Σ v and Σ ω over them.
+    cmd_sum: (f64, f64),
+    /// The odometry compared: positions `meas_from` to the back.
+    meas_from: usize,
+    /// Σ distance along the heading and Σ turn over its successive pairs.
+    meas_sum: (f64, f64),
+    /// Additions and removals since the sums were last computed from scratch: refreshing
+    /// them once per history length keeps rounding from accumulating over a long run.
+    slid: usize,
 }
 
 impl Watchdog {
@@ -112,6 +145,7 @@ impl Watchdog {
         Self {
             config,
             history: VecDeque::new(),
+            windows: Windows::default(),
         }
     }
 
@@ -119,6 +153,7 @@ impl Watchdog {
     /// overruled the command, so commands and motion no longer belong together.
     pub fn suspend(&mut self) {
         self.history.clear();
+        self.windows = Windows::default();
     }
 
     /// Checks the period at `t`: `odometry` is the pose the controller saw, `reference`
@@ -135,7 +170,7 @@ impl Watchdog {
         // Posture regulation is slow and, with the report's regulator, chatters faster
         // than the wheels can follow: the checks hold while the robot is on its path.
         if phase != Phase::Tracking {
-            self.history.clear();
+            self.suspend();
             return None;
         }
         let error = odometry.distance(&reference);
@@ -145,20 +180,29 @@ impl Watchdog {
                 bound: c.max_tracking_error,
             });
         }
-        self.history.push_back((t, odometry, sent));
+        // A clock that does not run forward starts the windows afresh.
+        if self.history.back().is_some_and(|&(tb, _, _)| !(t > tb)) {
+            self.suspend();
+        }
+        self.push((t, odometry, sent));
+        self.slide(t);
         while self
             .history
             .front()
             .is_some_and(|&(t0, _, _)| t - t0 > c.window + c.lag + 1e-9)
         {
-            self.history.pop_front();
+            self.pop();
         }
         let (t0, _, _) = *self.history.front()?;
         if t - t0 < c.window + c.lag - 1e-9 {
             return None;
         }
-        let measured = self.measured(t - c.window, t);
-        let commanded = self.commanded(t - c.window - c.lag, t - c.lag);
+        let len = self.history.len();
+        if len <= EXACT_UP_TO || self.windows.slid >= len {
+            self.refresh();
+        }
+        let measured = self.measured();
+        let commanded = self.commanded();
         let speed_ok = (measured.v - commanded.v).abs()
             <= c.speed_slack + c.relative_slack * commanded.v.abs();
         let turn_ok = (measured.omega - commanded.omega).abs()
@@ -169,23 +213,129 @@ impl Watchdog {
         })
     }
 
-    /// Mean signed speed and turn rate odometry shows between `from` and `to`.
-    fn measured(&self, from: f64, to: f64) -> Command {
-        let (mut along, mut turned) = (0.0, 0.0);
-        let mut span = (f64::INFINITY, f64::NEG_INFINITY);
-        let inside: Vec<&(f64, Pose, Command)> = self
-            .history
-            .iter()
-            .filter(|(t, _, _)| *t >= from - 1e-9 && *t <= to + 1e-9)
-            .collect();
-        for w in inside.windows(2) {
-            let (a, b) = (w[0].1, w[1].1);
-            let (s, c) = a.theta.sin_cos();
-            along += (b.x - a.x) * c + (b.y - a.y) * s;
-            turned += wrap_angle(b.theta - a.theta);
-            span = (span.0.min(w[0].0), span.1.max(w[1].0));
+    /// The entry at position `i` (one of the history's).
+    fn at(&self, i: usize) -> (f64, Pose, Command) {
+        self.history[i - self.windows.front]
+    }
+
+    /// One past the back's position.
+    fn end(&self) -> usize {
+        self.windows.front + self.history.len()
+    }
+
+    /// Odometry's motion from the entry at `i` to the next: along the heading, and turned.
+    fn pair(&self, i: usize) -> (f64, f64) {
+        let (a, b) = (self.at(i).1, self.at(i + 1).1);
+        let (s, c) = a.theta.sin_cos();
+        (
+            (b.x - a.x) * c + (b.y - a.y) * s,
+            wrap_angle(b.theta - a.theta),
+        )
+    }
+
+    fn push(&mut self, entry: (f64, Pose, Command)) {
+        self.history.push_back(entry);
+        let end = self.end();
+        // The new pair (back before, new back), when the old back is in the window.
+        if end >= 2 + self.windows.front && self.windows.meas_from + 2 <= end {
+            let (along, turned) = self.pair(end - 2);
+            let w = &mut self.windows;
+            w.meas_sum = (w.meas_sum.0 + along, w.meas_sum.1 + turned);
+            w.slid += 1;
         }
-        let duration = span.1 - span.0;
+    }
+
+    fn pop(&mut self) {
+        let front = self.windows.front;
+        if self.windows.cmd_from == front {
+            self.leave_commands();
+        }
+        if self.windows.meas_from == front {
+            self.leave_measured();
+        }
+        self.history.pop_front();
+        self.windows.front += 1;
+    }
+
+    /// Moves both windows to where they are at `t`: the commands sent in
+    /// `[t − window − lag, t − lag)`, the odometry from `t − window` on (give or take the
+    /// nanosecond that absorbs rounding of the times).
+    fn slide(&mut self, t: f64) {
+        let c = self.config;
+        let end = self.end();
+        let (to, from) = (t - c.lag, t - c.window - c.lag);
+        while self.windows.cmd_to < end && self.at(self.windows.cmd_to).0 < to - 1e-9 {
+            let sent = self.at(self.windows.cmd_to).2;
+            let w = &mut self.windows;
+            w.cmd_sum = (w.cmd_sum.0 + sent.v, w.cmd_sum.1 + sent.omega);
+            w.cmd_to += 1;
+            w.slid += 1;
+        }
+        while self.windows.cmd_from < end && self.at(self.windows.cmd_from).0 < from - 1e-9 {
+            self.leave_commands();
+        }
+        let from = t - c.window;
+        while self.windows.meas_from < end && self.at(self.windows.meas_from).0 < from - 1e-9 {
+            self.leave_measured();
+        }
+    }
+
+    /// The oldest command compared leaves the window.
+    fn leave_commands(&mut self) {
+        let i = self.windows.cmd_from;
+        if i < self.windows.cmd_to {
+            let sent = self.at(i).2;
+            let w = &mut self.windows;
+            w.cmd_sum = (w.cmd_sum.0 - sent.v, w.cmd_sum.1 - sent.omega);
+            w.slid += 1;
+        } else {
+            self.windows.cmd_to = i + 1;
+        }
+        self.windows.cmd_from = i + 1;
+    }
+
+    /// The oldest odometry compared leaves the window, and its pair with it.
+    fn leave_measured(&mut self) {
+        let i = self.windows.meas_from;
+        if i + 1 < self.end() {
+            let (along, turned) = self.pair(i);
+            let w = &mut self.windows;
+            w.meas_sum = (w.meas_sum.0 - along, w.meas_sum.1 - turned);
+            w.slid += 1;
+        }
+        self.windows.meas_from = i + 1;
+    }
+
+    /// Both sums added up afresh, in order.
+    fn refresh(&mut self) {
+        let w = self.windows;
+        let sent = (w.cmd_from..w.cmd_to).map(|i| self.at(i).2);
+        let cmd_sum = (
+            sent.clone().map(|c| c.v).sum::<f64>(),
+            sent.map(|c| c.omega).sum::<f64>(),
+        );
+        let (mut along, mut turned) = (0.0, 0.0);
+        for i in w.meas_from..self.end().saturating_sub(1) {
+            let (a, t) = self.pair(i);
+            along += a;
+            turned += t;
+        }
+        self.windows = Windows {
+            cmd_sum,
+            meas_sum: (along, turned),
+            slid: 0,
+            ..w
+        };
+    }
+
+    /// Mean signed speed and turn rate odometry shows over its window.
+    fn measured(&self) -> Command {
+        let (from, end) = (self.windows.meas_from, self.end());
+        if end < from + 2 {
+            return Command::ZERO;
+        }
+        let duration = self.at(end - 1).0 - self.at(from).0;
+        let (along, turned) = self.windows.meas_sum;
         if duration.is_finite() && duration > 0.0 {
             Command::new(along / duration, turned / duration)
         } else {
@@ -193,19 +343,11 @@ impl Watchdog {
         }
     }
 
-    /// Mean command sent between `from` and `to`.
-    fn commanded(&self, from: f64, to: f64) -> Command {
-        let sent: Vec<Command> = self
-            .history
-            .iter()
-            .filter(|(t, _, _)| *t >= from - 1e-9 && *t < to - 1e-9)
-            .map(|&(_, _, c)| c)
-            .collect();
-        let n = sent.len().max(1) as f64;
-        Command::new(
-            sent.iter().map(|c| c.v).sum::<f64>() / n,
-            sent.iter().map(|c| c.omega).sum::<f64>() / n,
-        )
+    /// Mean command sent over its window.
+    fn commanded(&self) -> Command {
+        let w = &self.windows;
+        let n = (w.cmd_to - w.cmd_from).max(1) as f64;
+        Command::new(w.cmd_sum.0 / n, w.cmd_sum.1 / n)
     }
 }
 
@@ -278,6 +420,155 @@ mod tests {
         assert_eq!(
             w.check(0.05, odom, reference, Phase::Posture, Command::ZERO),
             None
+        );
+    }
+
+    /// The watchdog before its sums slid: every check adds its windows up afresh from
+    /// the whole history. The reference the sliding sums must agree with: its means,
+    /// (commanded, measured), once the history covers window and lag.
+    struct Scan {
+        config: WatchdogConfig,
+        history: VecDeque<(f64, Pose, Command)>,
+    }
+
+    impl Scan {
+        fn check(&mut self, t: f64, odometry: Pose, sent: Command) -> Option<(Command, Command)> {
+            let c = self.config;
+            self.history.push_back((t, odometry, sent));
+            while self
+                .history
+                .front()
+                .is_some_and(|&(t0, _, _)| t - t0 > c.window + c.lag + 1e-9)
+            {
+                self.history.pop_front();
+            }
+            let (t0, _, _) = *self.history.front()?;
+            if t - t0 < c.window + c.lag - 1e-9 {
+                return None;
+            }
+            let inside: Vec<_> = self
+                .history
+                .iter()
+                .filter(|(s, _, _)| *s >= t - c.window - 1e-9 && *s <= t + 1e-9)
+                .collect();
+            let (mut along, mut turned) = (0.0, 0.0);
+            for w in inside.windows(2) {
+                let (a, b) = (w[0].1, w[1].1);
+                let (s, co) = a.theta.sin_cos();
+                along += (b.x - a.x) * co + (b.y - a.y) * s;
+                turned += wrap_angle(b.theta - a.theta);
+            }
+            let duration = inside.last().map_or(0.0, |l| l.0) - inside.first().map_or(0.0, |f| f.0);
+            let measured = if inside.len() >= 2 && duration > 0.0 {
+                Command::new(along / duration, turned / duration)
+            } else {
+                Command::ZERO
+            };
+            let (from, to) = (t - c.window - c.lag, t - c.lag);
+            let sent: Vec<Command> = self
+                .history
+                .iter()
+                .filter(|(s, _, _)| *s >= from - 1e-9 && *s < to - 1e-9)
+                .map(|&(_, _, c)| c)
+                .collect();
+            let n = sent.len().max(1) as f64;
+            let commanded = Command::new(
+                sent.iter().map(|c| c.v).sum::<f64>() / n,
+                sent.iter().map(|c| c.omega).sum::<f64>() / n,
+            );
+            Some((commanded, measured))
+        }
+    }
+
+    /// How far inside its slack each comparison is (negative: a fault).
+    fn margins(c: &WatchdogConfig, commanded: Command, measured: Command) -> (f64, f64) {
+        (
+            c.speed_slack + c.relative_slack * commanded.v.abs() - (measured.v - commanded.v).abs(),
+            c.turn_slack + c.relative_slack * commanded.omega.abs()
+                - (measured.omega - commanded.omega).abs(),
+        )
+    }
+
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(32))]
+        /// At any rate, the sliding sums give the means that adding the windows up afresh
+        /// gives (bit for bit while the history is short, as at 20 Hz; to rounding at
+        /// high rates), and so the same decisions.
+        #[test]
+        fn sliding_sums_are_the_scans(
+            rate in prop_oneof![Just(20.0), Just(400.0), Just(2000.0), 1.0f64..300.0],
+            steps in proptest::collection::vec((-0.3f64..0.3, -2.0f64..2.0, 0.0f64..1.5, 0u8..10), 1..8),
+        ) {
+            let config = WatchdogConfig { max_tracking_error: f64::INFINITY, ..config() };
+            let mut w = Watchdog::new(config);
+            let mut scan = Scan { config, history: VecDeque::new() };
+            let dt = 1.0 / rate;
+            let (mut pose, mut k) = (Pose::new(1.0, 1.0, 0.0), 0u64);
+            let exact = (config.window + config.lag) * rate + 2.0 <= EXACT_UP_TO as f64;
+            // Each drawn step holds a command, of which odometry shows a share, for up to
+            // 0.6 s; now and then the monitor suspends the watchdog.
+            for (v, omega, share, suspend) in steps {
+                let told = Command::new(v, omega);
+                let did = Command::new(v * share, omega * share);
+                if suspend == 0 {
+                    w.suspend();
+                    scan.history.clear();
+                }
+                for _ in 0..((0.6 * rate) as usize).clamp(1, 6000) {
+                    let t = k as f64 * dt;
+                    let got = w.check(t, pose, pose, Phase::Tracking, told);
+                    let want = scan.check(t, pose, told);
+                    pose = integrate(pose, did, dt);
+                    k += 1;
+                    let Some((commanded, measured)) = want else {
+                        prop_assert_eq!(got, None, "t = {}", t);
+                        continue;
+                    };
+                    let (c, m) = (w.commanded(), w.measured());
+                    if exact {
+                        prop_assert_eq!((c, m), (commanded, measured), "t = {}", t);
+                    } else {
+                        for (a, b) in [(c.v, commanded.v), (c.omega, commanded.omega), (m.v, measured.v), (m.omega, measured.omega)] {
+                            prop_assert!((a - b).abs() < 1e-9, "t = {}: {} vs {}", t, a, b);
+                        }
+                    }
+                    let (speed, turn) = margins(&config, commanded, measured);
+                    if speed.abs().min(turn.abs()) > 1e-9 || exact {
+                        prop_assert_eq!(got.is_some(), speed < 0.0 || turn < 0.0, "t = {}", t);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The cost of a check does not grow with the control rate: at 10 kHz a window holds
+    /// 6500 periods, and summing them afresh each period made a check ~100 times dearer
+    /// than at 20 Hz. Timing, so not run by default:
+    /// `cargo test -p control --release -- --ignored check_costs_the_same`.
+    #[test]
+    #[ignore = "timing"]
+    fn check_costs_the_same_at_any_rate() {
+        let per_check = |rate: f64| {
+            let mut w = Watchdog::new(config());
+            let c = Command::new(0.2, 0.3);
+            let mut pose = Pose::new(1.0, 1.0, 0.0);
+            let n = 200_000;
+            let start = std::time::Instant::now();
+            for k in 0..n {
+                let t = k as f64 / rate;
+                std::hint::black_box(w.check(t, pose, pose, Phase::Tracking, c));
+                pose = integrate(pose, c, 1.0 / rate);
+            }
+            start.elapsed().as_secs_f64() / f64::from(n)
+        };
+        let (slow, fast) = (per_check(20.0), per_check(10_000.0));
+        assert!(
+            fast < 4.0 * slow,
+            "{:.2} µs per check at 10 kHz, {:.2} µs at 20 Hz",
+            fast * 1e6,
+            slow * 1e6
         );
     }
 }
