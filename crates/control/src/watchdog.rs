@@ -181,7 +181,11 @@ impl Watchdog {
             });
         }
         // A clock that does not run forward starts the windows afresh.
-        if self.history.back().is_some_and(|&(tb, _, _)| !(t > tb)) {
+        if self
+            .history
+            .back()
+            .is_some_and(|&(tb, _, _)| t.partial_cmp(&tb) != Some(std::cmp::Ordering::Greater))
+        {
             self.suspend();
         }
         self.push((t, odometry, sent));
