@@ -1,8 +1,9 @@
-//! A full seed-1 tracking run on each backend, against real time. The path is a seed-1
+//! A full seed-1 tracking run on each backend, against real time; and the cost of one
+//! control period at 20 Hz and at 10 kHz, which should be the same. The path is a seed-1
 //! plan (`diffbot plan scenarios/seed-1.toml --seed 2`), checked in so the benchmark needs
 //! no planner.
 use control::Tracker;
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use geometry::layouts::seed1;
 use model::{Path, Pose, Robot};
 use sim::{SimConfig, simulate};
@@ -30,5 +31,43 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// The first 8 s of the seed-1 path, then a second of posture regulation, on the
+/// kinematic backend: per control period (criterion's "elements"), 20 Hz against
+/// 10 kHz. Equal costs mean nothing in the loop grows with the rate.
+fn period(c: &mut Criterion) {
+    let world = seed1();
+    let full = Path::from_csv(include_str!("seed-1.path.csv")).expect("the fixture is a path file");
+    let head: Vec<_> = full
+        .samples()
+        .iter()
+        .copied()
+        .take_while(|s| s.t <= 8.0)
+        .collect();
+    let path = Path::new(head).expect("a prefix of a path is a path");
+    let end = path.samples().last().expect("a path has samples").pose;
+    let robot = Robot::TURTLEBOT3_WAFFLE;
+    let mut group = c.benchmark_group("control_period");
+    group.sample_size(10);
+    for rate_hz in [20.0, 10_000.0] {
+        let config = SimConfig {
+            rate_hz,
+            posture_timeout: 1.0,
+            ..SimConfig::KINEMATIC
+        };
+        let rows = simulate(&world, &robot, &path, end, &Tracker::KANAYAMA, &config, 1)
+            .rows
+            .len();
+        group.throughput(Throughput::Elements(rows as u64));
+        group.bench_with_input(
+            BenchmarkId::new("kinematic", rate_hz),
+            &config,
+            |b, config| {
+                b.iter(|| simulate(&world, &robot, &path, end, &Tracker::KANAYAMA, config, 1))
+            },
+        );
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench, period);
 criterion_main!(benches);
