@@ -6,6 +6,7 @@ use control::Tracker;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use geometry::layouts::seed1;
 use model::{Path, Pose, Robot};
+use planning::{Algorithm, Config, Problem};
 use sim::{SimConfig, simulate};
 
 fn bench(c: &mut Criterion) {
@@ -31,39 +32,34 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-/// The first 8 s of the seed-1 path, then a second of posture regulation, on the
-/// kinematic backend: per control period (criterion's "elements"), 20 Hz against
-/// 10 kHz. Equal costs mean nothing in the loop grows with the rate.
+/// A whole seed-1 run on the kinematic backend, on a lattice plan (rest to rest, so it
+/// reaches the goal at either rate): per control period (criterion's "elements"), 20 Hz
+/// against 10 kHz. Equal costs mean nothing in the loop grows with the rate.
 fn period(c: &mut Criterion) {
     let world = seed1();
-    let full = Path::from_csv(include_str!("seed-1.path.csv")).expect("the fixture is a path file");
-    let head: Vec<_> = full
-        .samples()
-        .iter()
-        .copied()
-        .take_while(|s| s.t <= 8.0)
-        .collect();
-    let path = Path::new(head).expect("a prefix of a path is a path");
-    let end = path.samples().last().expect("a path has samples").pose;
     let robot = Robot::TURTLEBOT3_WAFFLE;
+    let goal = Pose::new(9.0, 9.0, 0.0);
+    let problem =
+        Problem::new(&world, robot, Pose::new(1.0, 1.0, 0.0), goal).expect("seed-1 is solvable");
+    let config = Config::for_algorithm(&robot, Algorithm::Lattice);
+    let path = planning::plan(&problem, Algorithm::Lattice, &config, 1)
+        .expect("a plan")
+        .path;
+    let tracker = planning::tracker_for(Algorithm::Lattice);
     let mut group = c.benchmark_group("control_period");
     group.sample_size(10);
     for rate_hz in [20.0, 10_000.0] {
         let config = SimConfig {
             rate_hz,
-            posture_timeout: 1.0,
             ..SimConfig::KINEMATIC
         };
-        let rows = simulate(&world, &robot, &path, end, &Tracker::KANAYAMA, &config, 1)
-            .rows
-            .len();
-        group.throughput(Throughput::Elements(rows as u64));
+        let run = simulate(&world, &robot, &path, goal, &tracker, &config, 1);
+        assert!(run.summary.reached, "{rate_hz} Hz: {:?}", run.summary);
+        group.throughput(Throughput::Elements(run.rows.len() as u64));
         group.bench_with_input(
             BenchmarkId::new("kinematic", rate_hz),
             &config,
-            |b, config| {
-                b.iter(|| simulate(&world, &robot, &path, end, &Tracker::KANAYAMA, config, 1))
-            },
+            |b, config| b.iter(|| simulate(&world, &robot, &path, goal, &tracker, config, 1)),
         );
     }
     group.finish();
