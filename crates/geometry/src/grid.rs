@@ -170,7 +170,7 @@ impl GridObstacles {
     }
 
     /// Distance (m) from fine vertex (i, j), half a cell apart, to the nearest square.
-    fn vertex(&self, i: usize, j: usize) -> f64 {
+    pub(crate) fn vertex(&self, i: usize, j: usize) -> f64 {
         match self.d2[j * (2 * self.grid.cols + 1) + i] {
             u32::MAX => f64::INFINITY,
             d => f64::from(d).sqrt() * self.grid.resolution * 0.5,

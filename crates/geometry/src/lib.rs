@@ -29,6 +29,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod exact;
 pub mod grid;
 mod index;
 pub mod layouts;
