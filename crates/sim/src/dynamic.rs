@@ -331,7 +331,7 @@ impl Plant for Dynamic {
                     .physics
                     .contact_pairs_with(self.collider)
                     .any(|c| c.has_any_active_contact());
-                if touching || world.clearance(p.x, p.y, self.robot.footprint_radius) < 0.0 {
+                if touching || world.exact_clearance(p.x, p.y, self.robot.footprint_radius) < 0.0 {
                     contact = Some((k + 1) as f64 * h);
                 }
             }

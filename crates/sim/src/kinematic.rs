@@ -102,13 +102,16 @@ impl Plant for Kinematic {
             self.pose = integrate(self.pose, ground, h);
         }
         // Nothing is reachable beyond the distance travelled: skip the exact check when
-        // the footprint starts farther than that from everything.
+        // the footprint starts farther than that from everything (the map's lower bound
+        // suffices to rule contact out).
         let clearance = world.clearance(start.x, start.y, self.robot.footprint_radius);
         let mut contact = None;
         if clearance <= travelled + geometry::CONTACT_EPS {
             let mut t0 = 0.0;
             for &(p, c, h) in &self.pieces {
-                if let Some(tc) = world.first_contact(p, c, h, self.robot.footprint_radius) {
+                // On a map the bound alone would call a robot a tenth of a metre clear of
+                // a coarse wall touching it: contact is confirmed exactly.
+                if let Some(tc) = world.first_contact_exact(p, c, h, self.robot.footprint_radius) {
                     contact = Some(t0 + tc);
                     break;
                 }

@@ -529,7 +529,9 @@ fn run_loop(
         // Held back by the monitor for too long: the run ends where the robot stands.
         let deadline = state.path_started + current.duration() + config.posture_timeout;
         let stalled = state.monitor.is_some() && t > deadline + STALL_LIMIT;
-        let clearance = world.clearance(pose.x, pose.y, robot.footprint_radius);
+        // Exact on a map too: the log and `min_clearance` report the truth, not the
+        // planners' bound.
+        let clearance = world.exact_clearance(pose.x, pose.y, robot.footprint_radius);
         if clearance < 0.0 && state.first_contact.is_none() {
             state.first_contact = Some(t);
         }
