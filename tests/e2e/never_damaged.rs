@@ -289,7 +289,10 @@ fn numbers_in_messages_are_readable() {
     for resolution in ["1e-300", "1e300", "5e-324"] {
         let dir = Dir::new();
         let s = map_scenario(&dir, "m", "m.yaml", "m.pgm", false);
-        dir.write("m.yaml", &MAP_YAML.replace("0.1", resolution));
+        dir.write(
+            "m.yaml",
+            &MAP_YAML.replace("resolution: 0.1", &format!("resolution: {resolution}")),
+        );
         let r = diffbot(&dir, &[&"plan", &s, &"-o", &"p.csv"]);
         assert_code!(r, 2);
         assert!(r.stderr.len() < 400, "{resolution}: {}", r.stderr);
@@ -336,4 +339,103 @@ fn bench_on_an_unreachable_pair_says_so_and_never_prints_nan() {
         md.contains("not connected") && md.contains("no planners figure"),
         "{md}"
     );
+    // A room cut in two: no connectivity labels, so the lower bound's search says it.
+    let room = dir.write(
+        "room.toml",
+        "name = \"cut\"\n[room]\nwidth = 10.0\nheight = 4.0\n[start]\nx = 1.0\ny = 2.0\n[goal]\nx = 9.0\ny = 2.0\n[[obstacles]]\nkind = \"box\"\ncenter = [5.0, 2.0]\nsize = [0.5, 4.0]\n",
+    );
+    let r = diffbot(
+        &dir,
+        &[
+            &"bench",
+            &room,
+            &"--planners",
+            &"lattice",
+            &"--seeds",
+            &"1..2",
+            &"--out",
+            &"room",
+        ],
+    );
+    assert_code!(r, 0);
+    for file in ["bench.md", "bench-runs.csv"] {
+        let text = std::fs::read_to_string(dir.path("room").join(file)).unwrap();
+        assert!(!text.contains("NaN"), "{file}: {text}");
+    }
+    let md = std::fs::read_to_string(dir.path("room/bench.md")).unwrap();
+    assert!(
+        md.contains("not connected") && md.contains("no pair has its start and goal connected"),
+        "{md}"
+    );
+}
+
+/// A walled 12 × 8-cell map of `resolution` m cells with a few random blocks inside, and
+/// a scenario across it, in `dir`.
+fn coarse_map(dir: &Dir, rng: &mut rand_chacha::ChaCha8Rng, resolution: f64) -> PathBuf {
+    use rand::RngExt as _;
+    let (w, h) = (12, 8);
+    let mut cells = vec![254u8; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            if x == 0 || y == 0 || x == w - 1 || y == h - 1 {
+                cells[y * w + x] = 0;
+            }
+        }
+    }
+    for _ in 0..4 {
+        cells[rng.random_range(1..7) * w + rng.random_range(3..9)] = 0;
+    }
+    let mut image = format!("P5 {w} {h} 255\n").into_bytes();
+    image.extend(cells);
+    std::fs::write(dir.path("m.pgm"), image).unwrap();
+    let yaml = MAP_YAML.replace("resolution: 0.1", &format!("resolution: {resolution}"));
+    dir.write("m.yaml", &yaml);
+    let (s, g) = (1.5 * resolution, [10.5 * resolution, 6.5 * resolution]);
+    dir.write(
+        "s.toml",
+        &format!(
+            "[map]\nyaml = \"m.yaml\"\n[robot]\ninflation = 0.3\n[start]\nx = {s}\ny = {s}\n[goal]\nx = {}\ny = {}\n",
+            g[0], g[1]
+        ),
+    )
+}
+
+#[test]
+fn track_takes_the_paths_plan_makes_on_coarse_maps() {
+    use rand::SeedableRng as _;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(18);
+    let mut tracked = 0;
+    for case in 0..12 {
+        let dir = Dir::new();
+        let resolution = [0.5, 0.6, 0.8, 1.0][case % 4];
+        let s = coarse_map(&dir, &mut rng, resolution);
+        for planner in ["lattice", "rrt"] {
+            let r = diffbot(
+                &dir,
+                &[&"plan", &s, &"-o", &"p.csv", &"--planner", &planner],
+            );
+            if r.code != 0 {
+                continue;
+            }
+            let r = diffbot(
+                &dir,
+                &[
+                    &"track",
+                    &s,
+                    &"p.csv",
+                    &"-o",
+                    &"t.csv",
+                    &"--summary",
+                    &"j.json",
+                ],
+            );
+            assert_ne!(
+                r.code, 2,
+                "case {case}, {planner}: diffbot refused its own path: {}",
+                r.stderr
+            );
+            tracked += 1;
+        }
+    }
+    assert!(tracked >= 8, "only {tracked} plans to track");
 }

@@ -373,13 +373,17 @@ fn cases(
         .map(|(scenario, pair, start, goal)| {
             let s = &scenarios[scenario];
             let problem = planning::Problem::new(&s.world, s.robot, start, goal).ok();
+            let bound = problem.as_ref().and_then(planning::lower_bound);
+            // A room has no connectivity labels; there the lower bound's search says
+            // whether any way joins the two.
+            let connected = bound.is_some() && problem.is_some_and(|p| p.region().is_ok());
             Case {
                 scenario,
                 pair,
                 start,
                 goal,
-                bound: problem.as_ref().and_then(planning::lower_bound),
-                connected: problem.is_some_and(|p| p.region().is_ok()),
+                bound,
+                connected,
             }
         })
         .collect())
@@ -475,9 +479,15 @@ fn runs_csv(plan: &Bench<'_>, runs: &[RunRecord]) -> anyhow::Result<Vec<u8>> {
             r.seed.to_string(),
             r.solved.to_string(),
         ];
-        record.extend(
-            [r.first_solution_ms, r.total_ms, r.length, lb, r.length / lb].map(|x| x.to_string()),
-        );
+        // Empty where there is no number (as pandas reads a missing value), never "NaN".
+        let cell = |x: f64| {
+            if x.is_finite() {
+                x.to_string()
+            } else {
+                String::new()
+            }
+        };
+        record.extend([r.first_solution_ms, r.total_ms, r.length, lb, r.length / lb].map(cell));
         record.extend([r.tree_nodes, r.iterations].map(|n| n.to_string()));
         record.push(case.pair.map_or_else(String::new, |k| k.to_string()));
         record.extend(
@@ -491,7 +501,7 @@ fn runs_csv(plan: &Bench<'_>, runs: &[RunRecord]) -> anyhow::Result<Vec<u8>> {
                 r.unsimplified_length,
                 r.simplification_ms,
             ]
-            .map(|x| x.to_string()),
+            .map(cell),
         );
         w.write_record(&record)?;
     }

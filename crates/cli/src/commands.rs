@@ -223,7 +223,7 @@ pub fn plan(
             fig.tree_nodes,
             fig.iterations,
             elapsed * 1e3,
-            files.path.display()
+            crate::shown(&files.path.display().to_string())
         );
         // Standard output may be the path file itself.
         if to_stdout {
@@ -353,6 +353,14 @@ fn simulate_into(
     let mut json = serde_json::to_string_pretty(&report)?;
     json.push('\n');
     let csv = run.to_csv();
+    // Never write a log diffbot would refuse to read back (plot, export, compare).
+    if csv.len() as u64 > crate::files::MAX_INPUT_BYTES {
+        anyhow::bail!(
+            "the track log would be {} MiB, more than the {} MiB diffbot reads back; lower [sim] rate_hz or shorten the run",
+            csv.len() >> 20,
+            crate::files::MAX_INPUT_BYTES >> 20
+        );
+    }
     outputs.put(track, csv.as_bytes())?;
     outputs.put(summary, json.as_bytes())?;
     if let Some(file) = scans {
@@ -451,7 +459,9 @@ pub fn track(
     // A path that enters the inflated obstacles is not a path for this scenario: it was
     // planned for another room, or by something that does not keep the margin.
     let inflation = s.robot.inflation;
-    if let Some((_, segment, _)) = s.world.path_contact(&path, 0.0, inflation) {
+    // Judged exactly: on a coarse map the planners' bound is up to most of a cell short,
+    // and would refuse their own paths.
+    if let Some((_, segment, _)) = s.world.path_contact_exact(&path, 0.0, inflation) {
         anyhow::bail!(
             "{}: line {}: the path comes closer than the inflation radius ({inflation} m) to an obstacle or wall of this scenario",
             path_file.display(),

@@ -256,7 +256,7 @@ fn table(setups: &[(Scenario, Setup)], results: &[Vec<Episode>], options: &Optio
         let _ = writeln!(
             md,
             "| {} | {} | {} | {:.1} % | {collided} | {stopped_hits} | {missed} | {:.2} | {recoveries} | {clearance:.3} m |",
-            s.name.replace('|', "\\|"),
+            crate::shown(&s.name).replace('|', "\\|"),
             s.sim.backend.as_str(),
             episodes.len(),
             100.0 * reached as f64 / n,
@@ -273,7 +273,7 @@ fn table(setups: &[(Scenario, Setup)], results: &[Vec<Episode>], options: &Optio
                 .map(move |e| {
                     format!(
                         "- {} episode {}: {}{}",
-                        s.name,
+                        crate::shown(&s.name),
                         e.index,
                         if e.collided { "COLLIDED; " } else { "" },
                         if e.reason.is_empty() {

@@ -86,7 +86,7 @@ pub fn stage(
 
 /// What the file holds, a line per topic.
 pub fn describe(file: &FsPath, topics: &[mcap_export::Topic]) -> String {
-    let mut out = format!("{}:", file.display());
+    let mut out = format!("{}:", crate::shown(&file.display().to_string()));
     for t in topics {
         out.push_str(&format!(
             "\n  {} ({}): {} messages",

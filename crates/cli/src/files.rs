@@ -6,13 +6,14 @@ use std::io::Read as _;
 use std::path::Path as FsPath;
 
 use anyhow::Context as _;
-use model::{Path, wrap_angle};
+use model::{Path, readable, wrap_angle};
 
 use crate::scenario::Scenario;
 
-/// Largest input file read (bytes): far above any scenario, path file or track log a run
-/// writes (a 24-hour log at 20 Hz is about 300 MB), far below this machine's memory.
-pub const MAX_INPUT_BYTES: u64 = 512 << 20;
+/// Largest input file read (bytes): above a 24-hour track log at 20 Hz (about 710 MB) and
+/// any path file (at most 10⁶ rows, about 82 MB), far below this machine's memory. A run
+/// whose track log would be larger is refused before it is written (`simulate_into`).
+pub const MAX_INPUT_BYTES: u64 = 1 << 30;
 
 /// The text of `file`, at most [`MAX_INPUT_BYTES`] long, valid UTF-8.
 ///
@@ -73,12 +74,12 @@ fn starts_at_start(
         anyhow::bail!(
             "{}: line 2: the {what} starts at ({}, {}, {}), but the scenario's start is ({}, {}, {}): a {what} of another scenario",
             file.display(),
-            first.x,
-            first.y,
-            first.theta,
-            s.x,
-            s.y,
-            s.theta
+            readable(first.x),
+            readable(first.y),
+            readable(first.theta),
+            readable(s.x),
+            readable(s.y),
+            readable(s.theta)
         );
     }
     Ok(())
@@ -99,11 +100,11 @@ pub fn read_path(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Path> {
         anyhow::bail!(
             "{name}: line {}: the path ends at ({}, {}), {:.4} m from the scenario's goal ({}, {}); the goal range is {tolerance} m",
             path.samples().len() + 1,
-            end.x,
-            end.y,
+            readable(end.x),
+            readable(end.y),
             end.distance(&g),
-            g.x,
-            g.y
+            readable(g.x),
+            readable(g.y)
         );
     }
     if let Some((i, p)) = path
@@ -115,8 +116,8 @@ pub fn read_path(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Path> {
         anyhow::bail!(
             "{name}: line {}: ({}, {}) is outside the scenario's room",
             i + 2,
-            p.pose.x,
-            p.pose.y
+            readable(p.pose.x),
+            readable(p.pose.y)
         );
     }
     let robot = &scenario.robot;
@@ -129,8 +130,8 @@ pub fn read_path(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Path> {
         anyhow::bail!(
             "{name}: line {}: (v, omega) = ({}, {}) asks a wheel for {:.4} m/s, above v_max = {} m/s (SPEC §2 wheel limit)",
             i + 2,
-            row.command.v,
-            row.command.omega,
+            readable(row.command.v),
+            readable(row.command.omega),
             robot.rim_speed(row.command),
             robot.v_max
         );
@@ -146,8 +147,9 @@ pub fn read_path(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Path> {
     Ok(path)
 }
 
-/// Largest coordinate (m) a track log may hold: the scenario's own coordinate range.
-const MAX_COORDINATE: f64 = 1e6;
+/// Largest coordinate (m) a track log may hold: a map's origin may lie 1e6 m out, and the
+/// map reach 1000 m beyond it.
+const MAX_COORDINATE: f64 = 1e6 + ros_map::MAX_EXTENT;
 
 /// Reads a track log with the one reader of the format ([`sim::rows_from_csv`]) and checks
 /// it belongs to `scenario`: its first row is at the start, and no pose lies beyond the
@@ -164,8 +166,9 @@ pub fn read_track(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Vec<sim:
         .find(|(_, r)| far(r.pose) || far(r.reference) || far(r.odometry))
     {
         anyhow::bail!(
-            "{name}: line {}: a pose beyond ±{MAX_COORDINATE:e} m, outside any scenario",
-            i + 2
+            "{name}: line {}: a pose beyond ±{} m, outside any scenario",
+            i + 2,
+            readable(MAX_COORDINATE)
         );
     }
     Ok(rows)

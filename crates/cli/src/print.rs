@@ -32,15 +32,18 @@ pub fn to_stderr(text: &str) {
     let _ = writeln!(stderr, "{}", crate::shown(text));
 }
 
-/// Whether `e` is, or was caused by, a pipe closed by its reader.
+/// Whether `e` is standard output's pipe closed by its reader (what the command printed,
+/// or an output of `-`). A FIFO given as an output file that closes early is an error
+/// like any other: its file was cut short.
 pub fn closed_pipe(e: &anyhow::Error) -> bool {
     e.chain().any(|cause| {
         let io = cause
-            .downcast_ref::<std::io::Error>()
-            .or_else(|| cause.downcast_ref::<StdoutError>().map(|s| &s.0))
+            .downcast_ref::<StdoutError>()
+            .map(|s| &s.0)
             .or_else(|| {
                 cause
                     .downcast_ref::<atomic_write::WriteError>()
+                    .filter(|w| w.path.as_os_str() == "-")
                     .map(|w| &w.cause)
             });
         io.is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)

@@ -727,13 +727,35 @@ impl World {
     /// at `from`): the time on the path, the segment (the index of the sample opening it)
     /// and the pose there. `None` when it touches nothing.
     pub fn path_contact(&self, path: &Path, from: f64, radius: f64) -> Option<(f64, usize, Pose)> {
+        self.path_contact_by(path, from, radius, Self::first_contact)
+    }
+
+    /// [`World::path_contact`] judged by the exact distance to a map's cells
+    /// ([`World::first_contact_exact`]): whether a path given to the robot keeps a margin,
+    /// where the planners' conservative bound would refuse paths that do.
+    pub fn path_contact_exact(
+        &self,
+        path: &Path,
+        from: f64,
+        radius: f64,
+    ) -> Option<(f64, usize, Pose)> {
+        self.path_contact_by(path, from, radius, Self::first_contact_exact)
+    }
+
+    fn path_contact_by(
+        &self,
+        path: &Path,
+        from: f64,
+        radius: f64,
+        contact: fn(&Self, Pose, Command, f64, f64) -> Option<f64>,
+    ) -> Option<(f64, usize, Pose)> {
         let samples = path.samples();
         let first = path.reference_at(from);
         let (mut pose, mut t) = (first.pose, from);
         for k in first.segment..samples.len().saturating_sub(1) {
             let (command, end) = (samples[k].command, samples[k + 1].t);
             if end > t
-                && let Some(tc) = self.first_contact(pose, command, end - t, radius)
+                && let Some(tc) = contact(self, pose, command, end - t, radius)
             {
                 return Some((t + tc, k, integrate(pose, command, tc)));
             }

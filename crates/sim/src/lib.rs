@@ -600,10 +600,10 @@ struct Loop {
     period: f64,
     /// When the robot, moving, first touched a walker.
     walker_contact: Option<f64>,
-    /// Whether a walker touches the robot now (an encounter counts once).
-    touching: bool,
-    /// Whether the robot drove into the walker it touches now.
-    drove_in: bool,
+    /// Whether each walker touches the robot now (an encounter counts once).
+    touching: Vec<bool>,
+    /// Whether the robot drove into each walker it touches now.
+    drove_in: Vec<bool>,
     /// When the current path began (s).
     path_started: f64,
     /// What the navigator asked for.
@@ -657,15 +657,19 @@ impl Loop {
         let lag = dt * (1.0 + f64::from(config.motor.latency_periods)) + config.motor.time_constant;
         // A robot that starts inside a person is in contact from the first instant: never
         // a success, whoever then moves.
-        let inside = world.walkers().iter().any(|w| {
-            let c = w.at(0.0);
-            (c[0] - start.x).hypot(c[1] - start.y) < w.radius() + robot.footprint_radius
-        });
+        let inside: Vec<bool> = world
+            .walkers()
+            .iter()
+            .map(|w| {
+                let c = w.at(0.0);
+                (c[0] - start.x).hypot(c[1] - start.y) < w.radius() + robot.footprint_radius
+            })
+            .collect();
         let mut walkers = WalkerReport {
             min_clearance: f64::INFINITY,
             ..WalkerReport::default()
         };
-        walkers.hit_while_moving = usize::from(inside);
+        walkers.hit_while_moving = inside.iter().filter(|&&i| i).count();
         Self {
             plant,
             rng: ChaCha8Rng::seed_from_u64(seed),
@@ -684,8 +688,8 @@ impl Loop {
                 .transpose()
                 .expect("SimConfig::validate checks the lidar"),
             walkers,
-            walker_contact: inside.then_some(0.0),
-            touching: inside,
+            walker_contact: inside.contains(&true).then_some(0.0),
+            touching: inside.clone(),
             drove_in: inside,
             path_time: 0.0,
             period: dt,
@@ -886,37 +890,37 @@ impl Loop {
                 before.y + f * (after.y - before.y),
             );
             let tau = t + f * dt;
-            let (gap, mine) = world
-                .walkers()
-                .iter()
-                .map(|w| {
-                    let c = w.at(tau);
-                    let (dx, dy) = (c[0] - x, c[1] - y);
-                    let d = dx.hypot(dy).max(1e-12);
-                    // How fast the robot closes the gap.
-                    let mine = (velocity[0] * dx + velocity[1] * dy) / d;
-                    (d - radius - w.radius(), mine)
-                })
-                .fold((f64::INFINITY, 0.0), |a, b| if b.0 < a.0 { b } else { a });
-            self.walkers.min_clearance = self.walkers.min_clearance.min(gap);
-            let touching = gap < 0.0;
-            if touching && !self.touching {
-                self.drove_in = false;
-                // A walker stepping into the side of a robot that stands, backs off or
-                // passes is not the robot's doing.
-                if mine <= DRIVING_AT {
-                    self.walkers.hit_while_stopped += 1;
-                }
+            for (i, w) in world.walkers().iter().enumerate() {
+                let c = w.at(tau);
+                let (dx, dy) = (c[0] - x, c[1] - y);
+                let d = dx.hypot(dy).max(1e-12);
+                // How fast the robot closes the gap.
+                let mine = (velocity[0] * dx + velocity[1] * dy) / d;
+                let gap = d - radius - w.radius();
+                self.walkers.min_clearance = self.walkers.min_clearance.min(gap);
+                self.meet(i, gap < 0.0, mine, tau);
             }
-            // Judged at every instant, not by how the touch began: a robot that drives
-            // on into a body it already touches (or starts inside) collides with it.
-            if touching && mine > DRIVING_AT && !self.drove_in {
-                self.drove_in = true;
-                self.walkers.hit_while_moving += 1;
-                self.walker_contact.get_or_insert(tau);
-            }
-            self.touching = touching;
         }
+    }
+
+    /// Walker `i` at one instant: touching or not, the robot closing on it at `mine` m/s.
+    fn meet(&mut self, i: usize, touching: bool, mine: f64, tau: f64) {
+        if touching && !self.touching[i] {
+            self.drove_in[i] = false;
+            // A walker stepping into the side of a robot that stands, backs off or passes
+            // is not the robot's doing.
+            if mine <= DRIVING_AT {
+                self.walkers.hit_while_stopped += 1;
+            }
+        }
+        // Judged at every instant, not by how the touch began: a robot that drives on into
+        // a body it already touches (or starts inside) collides with it.
+        if touching && mine > DRIVING_AT && !self.drove_in[i] {
+            self.drove_in[i] = true;
+            self.walkers.hit_while_moving += 1;
+            self.walker_contact.get_or_insert(tau);
+        }
+        self.touching[i] = touching;
     }
 
     /// One control period: the injected fault, the plant, the odometry.

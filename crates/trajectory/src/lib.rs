@@ -59,7 +59,7 @@ impl std::fmt::Display for TimingNote {
 
 /// The most rows a timed path may have. A row of six numbers in the path file takes at
 /// most about 150 bytes for the coordinates a map or room may have, so a million rows stay
-/// well inside what diffbot reads back (512 MiB); at the default 5 cm spacing it is a 50 km
+/// well inside what diffbot reads back (1 GiB); at the default 5 cm spacing it is a 50 km
 /// path, fifty times across the largest room.
 pub const MAX_SAMPLES: usize = 1_000_000;
 

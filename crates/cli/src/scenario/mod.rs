@@ -343,7 +343,11 @@ fn check_walkers_clear_of_start(
                 &format!("walkers[{i}]"),
                 format!(
                     "at t = 0 it stands at ({}, {}) with radius {} m, overlapping the robot's footprint (radius {} m) at the start by {:.3} m; a run cannot begin inside a person",
-                    c[0], c[1], w.radius(), robot.footprint_radius, -gap
+                    model::readable(c[0]),
+                    model::readable(c[1]),
+                    model::readable(w.radius()),
+                    robot.footprint_radius,
+                    -gap
                 ),
             ));
         }
