@@ -146,8 +146,9 @@ fn run(dir: &Dir, args: &[&str], stdout: Stdout) -> (i32, String) {
     )
 }
 
-/// The map checker's verdict on a path, when it is available and reads the map: `Err`
-/// only for a check that failed.
+/// The map checker's verdict on a path, when it is available (`.ci/run` sets it up) and
+/// reads the map: `Err` only for a check that failed. Without it the case still checks
+/// that diffbot takes its own path back.
 fn map_conforms(dir: &Dir, yaml: &Path, path: &Path) -> Result<(), String> {
     let Some(python) = std::env::var_os("DIFFBOT_CONFORMANCE_PYTHON") else {
         return Ok(());
@@ -201,6 +202,21 @@ fn check_map_case(case: u64) {
     match (stdout, code) {
         (Stdout::ClosedPipe, 141) | (_, 2) => assert!(!written, "output on exit {code}: {context}"),
         (Stdout::Captured, 0) => {
+            // diffbot takes back what it wrote, checker or none.
+            let track = [
+                "track",
+                "s.toml",
+                "p.csv",
+                "-o",
+                "t.csv",
+                "--summary",
+                "j.json",
+            ];
+            let (back, stderr) = run(&dir, &track, Stdout::Captured);
+            assert!(
+                matches!(back, 0 | 1),
+                "track refused the path: {stderr}\n{context}"
+            );
             let verdict = map_conforms(&dir, &dir.path("m.yaml"), &dir.path("p.csv"));
             assert!(verdict.is_ok(), "{context}\n{}", verdict.unwrap_err());
         }

@@ -312,6 +312,42 @@ fn query_slack(x: f64, y: f64) -> f64 {
     1e-9 * (1.0 + x.abs() + y.abs())
 }
 
+/// Shapes with their index, for a caller that measures against a set of obstacles apart
+/// from a world's walls and map (the navigator's check of a path against what it saw).
+#[derive(Debug, Clone)]
+pub struct Shapes {
+    obstacles: Vec<Obstacle>,
+    index: ShapeIndex,
+}
+
+impl Shapes {
+    /// The shapes, indexed.
+    pub fn new(obstacles: Vec<Obstacle>) -> Self {
+        let index = ShapeIndex::new(&obstacles);
+        Self { obstacles, index }
+    }
+
+    /// The shapes, given back.
+    pub fn into_obstacles(self) -> Vec<Obstacle> {
+        self.obstacles
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.obstacles.is_empty()
+    }
+
+    /// The smallest signed distance from (x, y) to the shapes (∞ with none, NaN for a
+    /// point that is not finite): the plain minimum over all of them, in O(log n).
+    pub fn signed_distance(&self, x: f64, y: f64) -> f64 {
+        if !(x.is_finite() && y.is_finite()) {
+            return f64::NAN;
+        }
+        self.index
+            .min_distance(&self.obstacles, x, y, f64::INFINITY)
+    }
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;

@@ -32,6 +32,7 @@
 mod exact;
 pub mod grid;
 mod index;
+pub use index::Shapes;
 pub mod layouts;
 mod ray;
 mod transform;

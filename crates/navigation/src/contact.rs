@@ -8,7 +8,7 @@
 //! steps stayed above. On coarse cells it does, and the robot held still on the path the
 //! planner gave it. So only what the map does not hold blocks the path.
 
-use geometry::{CONTACT_EPS, Obstacle};
+use geometry::{CONTACT_EPS, Shapes};
 use model::{Path, Pose, integrate};
 
 /// Steps of conservative advancement a segment may take before it counts as touching.
@@ -18,7 +18,7 @@ const MAX_STEPS: usize = 100_000;
 /// [`CONTACT_EPS`] of one of `shapes`: the time on the path, the segment and the pose,
 /// as [`geometry::World::path_contact`] gives them. `None` when it touches none.
 pub(crate) fn path_contact(
-    shapes: &[Obstacle],
+    shapes: &Shapes,
     path: &Path,
     from: f64,
     radius: f64,
@@ -32,13 +32,7 @@ pub(crate) fn path_contact(
     for k in first.segment..samples.len().saturating_sub(1) {
         let (command, end) = (samples[k].command, samples[k + 1].t);
         if end > t {
-            let clearance = |p: Pose| {
-                shapes
-                    .iter()
-                    .map(|o| o.signed_distance(p.x, p.y))
-                    .fold(f64::INFINITY, f64::min)
-                    - radius
-            };
+            let clearance = |p: Pose| shapes.signed_distance(p.x, p.y) - radius;
             if let Some(tc) = first_contact(pose, command, end - t, &clearance) {
                 return Some((t + tc, k, integrate(pose, command, tc)));
             }
@@ -75,7 +69,7 @@ fn first_contact(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use geometry::World;
+    use geometry::{Obstacle, World};
     use model::{Command, Motion};
 
     #[test]
@@ -96,13 +90,17 @@ mod tests {
         let past_box = path.duration() * 0.7;
         for (from, radius) in [(0.0, 0.3), (0.0, 0.05), (past_box, 0.3), (past_box, 0.05)] {
             assert_eq!(
-                path_contact(&shapes, &path, from, radius),
+                path_contact(&Shapes::new(shapes.clone()), &path, from, radius),
                 world.path_contact(&path, from, radius),
                 "from {from}, radius {radius}"
             );
         }
-        assert!(path_contact(&shapes, &path, past_box, 0.05).is_none());
-        assert!(path_contact(&shapes, &path, past_box, 0.3).is_some());
-        assert_eq!(path_contact(&[], &path, 0.0, 0.3), None);
+        let indexed = Shapes::new(shapes);
+        assert!(path_contact(&indexed, &path, past_box, 0.05).is_none());
+        assert!(path_contact(&indexed, &path, past_box, 0.3).is_some());
+        assert_eq!(
+            path_contact(&Shapes::new(Vec::new()), &path, 0.0, 0.3),
+            None
+        );
     }
 }

@@ -30,6 +30,7 @@ mod mapped;
 
 use std::time::Instant;
 
+use geometry::Shapes;
 pub use layer::{LayerConfig, LocalLayer};
 use lidar::LidarConfig;
 use model::{Command, Motion, Path, Pose, Robot};
@@ -295,8 +296,9 @@ impl Replanner {
             .map(|a| {
                 let mut c = Config::for_algorithm(&robot, a);
                 c.set_max_iterations(config.max_iterations);
-                // A safety net only: the iteration budget is what bounds a replan.
-                c.set_time_limit(Some(std::time::Duration::from_secs(2)));
+                // The iteration budget alone bounds a replan: a wall-clock limit would make
+                // a run's files depend on how busy the machine was.
+                c.set_time_limit(None);
                 (a, c)
             })
             .collect();
@@ -435,9 +437,13 @@ impl Replanner {
         let moving = s.command.v > STANDING && !s.monitor_stopped && on_path;
         let join = s.path_time + self.config.lead;
         if moving && join < s.path.duration() {
-            let free_to_join =
-                contact::path_contact(&self.seen(), s.path, s.path_time, self.path_inflation)
-                    .is_none_or(|(tb, _, _)| tb > join + 0.5);
+            let free_to_join = contact::path_contact(
+                &Shapes::new(self.seen()),
+                s.path,
+                s.path_time,
+                self.path_inflation,
+            )
+            .is_none_or(|(tb, _, _)| tb > join + 0.5);
             if free_to_join {
                 starts.push(Start {
                     from: now.pose,
@@ -557,7 +563,19 @@ impl Replanner {
                         .collect();
                     let spacing = config.sample_spacing;
                     let (from, entry) = (start.from, start.entry);
-                    trajectory::time_profiled_from(from, &motions, &robot, spacing, p, entry)
+                    // A replan that cannot be timed (too many rows) found nothing: never
+                    // a path that holds the robot where it is.
+                    let mut budget = trajectory::Budget::unlimited();
+                    trajectory::try_time_profiled_from(
+                        from,
+                        &motions,
+                        &robot,
+                        spacing,
+                        p,
+                        entry,
+                        &mut budget,
+                    )
+                    .ok()?
                 }
                 // An unprofiled path cannot carry a head or a rest.
                 None if !head.is_empty() || !rest.is_empty() => return None,
@@ -626,8 +644,9 @@ impl Navigator for Replanner {
             State::Going { blocked_since } => blocked_since,
         };
         // The path was planned clear of the map: only what the map lacks blocks it.
-        let seen = self.seen();
+        let seen = Shapes::new(self.seen());
         let block = contact::path_contact(&seen, s.path, s.path_time, self.path_inflation);
+        let seen = seen.into_obstacles();
         let world = self.known.with_more_obstacles(seen);
         if let Some((_, _, at)) = block {
             self.blocked_near = self.nearest_seen(at).or(self.blocked_near);
