@@ -8,9 +8,9 @@
 //! can be nearest: per column, two short runs of rows, not the whole disk. Planners keep
 //! the conservative queries; worlds without a map answer exactly as before.
 
-use model::{Command, Pose, integrate};
+use model::{Command, Pose};
 
-use crate::{CONTACT_EPS, GridObstacles, MAX_STEPS, World};
+use crate::{CONTACT_EPS, GridObstacles, World};
 
 /// Widens the annulus past rounding in the bounds (m): far below a cell, far above the
 /// error of a few float operations at map scale.
@@ -127,24 +127,15 @@ impl World {
         if self.map.is_none() {
             return self.first_contact(pose, command, dt, radius);
         }
-        let speed = command.v.abs();
-        let mut tau = 0.0;
-        for _ in 0..MAX_STEPS {
-            let p = integrate(pose, command, tau);
-            let mut c = self.clearance(p.x, p.y, radius);
+        crate::advance(pose, command, dt, |p| {
+            let c = self.clearance(p.x, p.y, radius);
             if c.is_nan() || c < CONTACT_EPS {
                 // Still NaN for a pose that is not finite: that counts as contact.
-                c = self.exact_clearance(p.x, p.y, radius);
+                self.exact_clearance(p.x, p.y, radius)
+            } else {
+                c
             }
-            if c.is_nan() || c < CONTACT_EPS {
-                return Some(tau);
-            }
-            if tau >= dt || speed == 0.0 {
-                return None;
-            }
-            tau = (tau + c / speed).min(dt);
-        }
-        Some(tau)
+        })
     }
 }
 

@@ -53,7 +53,36 @@ use parry2d_f64::shape::{Ball, ConvexPolygon, Cuboid};
 /// tolerance, and far above rounding in a 10 m room.
 pub const CONTACT_EPS: f64 = 1e-9;
 
-/// Step budget of one [`World::first_contact`] query; a motion that needs more is
+/// The first time in `[0, dt]` at which `clearance` (a disk's distance to what it may
+/// touch, 1-Lipschitz in the position) falls below [`CONTACT_EPS`] along the constant
+/// `command` from `pose`, by conservative advancement: each step is the clearance, and an
+/// arc is never shorter than its chord, so nothing is stepped over. `None` when the whole
+/// motion is free; a NaN clearance (a pose that is not finite) counts as contact. Every
+/// swept check — the world's, the exact one, the navigator's against what it saw — is
+/// this walk over its own clearance.
+pub fn advance(
+    pose: Pose,
+    command: Command,
+    dt: f64,
+    clearance: impl Fn(Pose) -> f64,
+) -> Option<f64> {
+    let speed = command.v.abs();
+    let mut tau = 0.0;
+    for _ in 0..MAX_STEPS {
+        let c = clearance(integrate(pose, command, tau));
+        if c.is_nan() || c < CONTACT_EPS {
+            return Some(tau);
+        }
+        if tau >= dt || speed == 0.0 {
+            // A disk spinning in place sweeps nothing new.
+            return None;
+        }
+        tau = (tau + c / speed).min(dt);
+    }
+    Some(tau)
+}
+
+/// Step budget of one [`advance`] (and so [`World::first_contact`]) query; a motion that needs more is
 /// reported as touching at the point reached, which is conservative.
 const MAX_STEPS: usize = 100_000;
 
@@ -689,22 +718,7 @@ impl World {
     /// constant `command`, comes within [`CONTACT_EPS`] of an obstacle or wall; `None` when
     /// the whole motion is free. Exact: see the crate documentation.
     pub fn first_contact(&self, pose: Pose, command: Command, dt: f64, radius: f64) -> Option<f64> {
-        let speed = command.v.abs();
-        let mut tau = 0.0;
-        for _ in 0..MAX_STEPS {
-            let p = integrate(pose, command, tau);
-            let c = self.clearance(p.x, p.y, radius);
-            // NaN (a pose that is not finite) counts as contact.
-            if c.is_nan() || c < CONTACT_EPS {
-                return Some(tau);
-            }
-            if tau >= dt || speed == 0.0 {
-                // A disk spinning in place sweeps nothing new.
-                return None;
-            }
-            tau = (tau + c / speed).min(dt);
-        }
-        Some(tau)
+        advance(pose, command, dt, |p| self.clearance(p.x, p.y, radius))
     }
 
     /// Where `motions` driven one after another from `start` end, if a disk of `radius`

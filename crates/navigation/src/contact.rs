@@ -8,11 +8,8 @@
 //! steps stayed above. On coarse cells it does, and the robot held still on the path the
 //! planner gave it. So only what the map does not hold blocks the path.
 
-use geometry::{CONTACT_EPS, Shapes};
+use geometry::Shapes;
 use model::{Path, Pose, integrate};
-
-/// Steps of conservative advancement a segment may take before it counts as touching.
-const MAX_STEPS: usize = 100_000;
 
 /// Where a disk of `radius` following `path` from its time `from` first comes within
 /// [`CONTACT_EPS`] of one of `shapes`: the time on the path, the segment and the pose,
@@ -33,7 +30,7 @@ pub(crate) fn path_contact(
         let (command, end) = (samples[k].command, samples[k + 1].t);
         if end > t {
             let clearance = |p: Pose| shapes.signed_distance(p.x, p.y) - radius;
-            if let Some(tc) = first_contact(pose, command, end - t, &clearance) {
+            if let Some(tc) = geometry::advance(pose, command, end - t, clearance) {
                 return Some((t + tc, k, integrate(pose, command, tc)));
             }
         }
@@ -41,29 +38,6 @@ pub(crate) fn path_contact(
         t = end;
     }
     None
-}
-
-/// The first time in `[0, dt]` the `clearance` (exact, 1-Lipschitz) falls below
-/// [`CONTACT_EPS`] on the constant `command` from `pose`.
-fn first_contact(
-    pose: Pose,
-    command: model::Command,
-    dt: f64,
-    clearance: &dyn Fn(Pose) -> f64,
-) -> Option<f64> {
-    let speed = command.v.abs();
-    let mut tau = 0.0;
-    for _ in 0..MAX_STEPS {
-        let c = clearance(integrate(pose, command, tau));
-        if c.is_nan() || c < CONTACT_EPS {
-            return Some(tau);
-        }
-        if tau >= dt || speed == 0.0 {
-            return None;
-        }
-        tau = (tau + c / speed).min(dt);
-    }
-    Some(tau)
 }
 
 #[cfg(test)]
