@@ -1,6 +1,6 @@
 //! The accepted range of every number a scenario file can hold: physically sensible for a
 //! mobile robot, and small enough that no accepted file asks for unbounded work. The
-//! README's table lists the same ranges; a test keeps the two in step.
+//! docs/reference.md table lists the same ranges; a test keeps the two in step.
 
 /// One field's range: `lo` to `hi`, `lo` itself allowed only when `closed`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -161,7 +161,7 @@ impl Range {
         ))
     }
 
-    /// The range as the README writes it: `(0, 10]` or `[1, 10]`.
+    /// The range as docs/reference.md writes it: `(0, 10]` or `[1, 10]`.
     pub fn describe(&self) -> String {
         let lo = if self.closed { '[' } else { '(' };
         format!("{lo}{}, {}]", number(self.lo), number(self.hi))
@@ -203,10 +203,10 @@ mod tests {
 
     #[test]
     fn the_readme_lists_every_range() {
-        let readme = include_str!("../../../../README.md");
+        let readme = include_str!("../../../../docs/reference.md");
         for r in RANGES {
             let row = format!("| `{}` | {} |", r.field, r.describe());
-            assert!(readme.contains(&row), "README lacks the row {row}");
+            assert!(readme.contains(&row), "docs/reference.md lacks the row {row}");
         }
     }
 }
