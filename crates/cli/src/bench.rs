@@ -18,8 +18,14 @@ use indicatif::{ProgressBar, ProgressStyle};
 use planning::{Algorithm, Plan, PlanError};
 use rayon::prelude::*;
 
-use crate::commands::{OutputFolder, file_stem, stage_figures};
+use crate::commands::{OutputFolder, file_stem};
+use crate::figures::stage_figures;
 use crate::scenario::{self, Scenario};
+
+mod markdown;
+mod ompl;
+use markdown::summary;
+use ompl::{Host, ompl_log};
 
 /// One planner run.
 #[derive(Debug, Clone)]
@@ -509,127 +515,6 @@ fn runs_csv(plan: &Bench<'_>, runs: &[RunRecord]) -> anyhow::Result<Vec<u8>> {
         .map_err(|e| anyhow::anyhow!("bench-runs.csv: {e}"))
 }
 
-/// `bench.md`: the lower bounds, the run's settings and the table.
-fn summary(plan: &Bench<'_>, runs: &[RunRecord], total_s: f64, threads: usize) -> String {
-    let mut md = String::from("# diffbot bench\n\n");
-    for (i, s) in plan.scenarios.iter().enumerate() {
-        let cases: Vec<&Case> = plan.cases.iter().filter(|c| c.scenario == i).collect();
-        let name = crate::shown(&s.name);
-        if let [case] = cases.as_slice()
-            && case.pair.is_none()
-        {
-            let _ = match case.bound {
-                Some(b) => writeln!(
-                    md,
-                    "- {name}: lower bound (shortest point path in C_free) {b:.4} m"
-                ),
-                None => writeln!(
-                    md,
-                    "- {name}: no lower bound: the start and goal are not connected"
-                ),
-            };
-        } else {
-            let bounds = sorted(cases.iter().filter_map(|c| c.bound));
-            let cut = cases.iter().filter(|c| !c.connected).count();
-            let median = if bounds.is_empty() {
-                "none (no pair connected)".to_string()
-            } else {
-                format!("median {:.3} m", quantile(&bounds, 0.5))
-            };
-            let _ = writeln!(
-                md,
-                "- {name}: {} pairs drawn as Nav2's planner benchmark draws them, {cut} of them \
-                 unreachable by the connectivity check (left out of success); lower bounds \
-                 {median}",
-                cases.len(),
-            );
-        }
-        if s.world.map().is_some() {
-            let (load, labels) = plan.load_s[i];
-            let _ = writeln!(
-                md,
-                "- {name}: map load {:.1} ms (parse and distance transform), connectivity labels {:.1} ms",
-                load * 1e3,
-                labels * 1e3
-            );
-        }
-    }
-    let _ = writeln!(
-        md,
-        "- seeds {}..{}, rrt-star budget {} ms, {} runs in {:.1} s on {threads} threads",
-        plan.seeds.start(),
-        plan.seeds.end(),
-        plan.budget.as_millis(),
-        runs.len(),
-        total_s,
-    );
-    if let Some(mb) = peak_rss_mb() {
-        let _ = writeln!(md, "- peak resident memory {mb:.0} MB");
-    }
-    md.push('\n');
-    md.push_str(&table(plan, runs));
-    md
-}
-
-/// The process's peak resident set (MB), where the system says (Linux's `VmHWM`).
-fn peak_rss_mb() -> Option<f64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb / 1024.0)
-}
-
-/// One row per scenario and planner: success (over the pairs the connectivity check lets
-/// through), medians and spreads.
-fn table(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
-    let mut table = String::from(
-        "| scenario | planner | success | first solution median (p95) | total time median | path length median | gap median (max) | tree nodes median |\n\
-         |---|---|---|---|---|---|---|---|\n",
-    );
-    for (i, s) in plan.scenarios.iter().enumerate() {
-        for &p in plan.planners {
-            let these: Vec<&RunRecord> = runs
-                .iter()
-                .filter(|r| r.scenario == i && r.planner == p && plan.cases[r.case].connected)
-                .collect();
-            let ok: Vec<&&RunRecord> = these.iter().filter(|r| r.solved).collect();
-            let first = sorted(ok.iter().map(|r| r.first_solution_ms));
-            let total = sorted(ok.iter().map(|r| r.total_ms));
-            let length = sorted(ok.iter().map(|r| r.length));
-            let gap = sorted(
-                ok.iter()
-                    .map(|r| r.length / plan.cases[r.case].bound.unwrap_or(f64::NAN)),
-            );
-            let nodes = sorted(ok.iter().map(|r| r.tree_nodes as f64));
-            // No run solved (or no pair connected): a dash, never "NaN".
-            let f = |x: f64, digits: usize| {
-                if x.is_finite() {
-                    format!("{x:.digits$}")
-                } else {
-                    "–".to_string()
-                }
-            };
-            let _ = writeln!(
-                table,
-                "| {} | {} | {:.0} % ({}/{}) | {} ({}) ms | {} ms | {} m | {} ({}) | {} |",
-                crate::shown(&s.name),
-                p.name(),
-                100.0 * ok.len() as f64 / these.len().max(1) as f64,
-                ok.len(),
-                these.len(),
-                f(quantile(&first, 0.5), 3),
-                f(quantile(&first, 0.95), 3),
-                f(quantile(&total, 0.5), 2),
-                f(quantile(&length, 0.5), 3),
-                f(quantile(&gap, 0.5), 4),
-                f(gap.last().copied().unwrap_or(f64::NAN), 4),
-                f(quantile(&nodes, 0.5), 0),
-            );
-        }
-    }
-    table
-}
-
 /// One figure per scenario: every planner's path for the first seed, on the first pair
 /// whose start and goal are connected. Says which scenarios have none to draw.
 fn draw_paths(plan: &Bench<'_>, out: &FsPath, outputs: &mut Outputs) -> anyhow::Result<String> {
@@ -646,11 +531,11 @@ fn draw_paths(plan: &Bench<'_>, out: &FsPath, outputs: &mut Outputs) -> anyhow::
                 paths.push((format!("{} (seed {seed})", p.name()), o.path));
             }
         }
-        let mut scene = crate::commands::scene(s);
+        let mut scene = crate::figures::scene(s);
         (scene.start, scene.goal) = (case.start, case.goal);
         let figures = plot::Figures {
             scene,
-            limits: crate::commands::limits(s),
+            limits: crate::figures::limits(s),
             tree: None,
             path: None,
             track: None,
@@ -674,197 +559,6 @@ fn draw_paths(plan: &Bench<'_>, out: &FsPath, outputs: &mut Outputs) -> anyhow::
         }
     }
     Ok(missing)
-}
-
-/// A value of an OMPL log's run line: empty where there is none (the parser reads an
-/// empty field as NULL).
-fn ompl_value(x: f64) -> String {
-    if x.is_finite() {
-        x.to_string()
-    } else {
-        String::new()
-    }
-}
-
-/// One planner's block of an OMPL log: its properties, one line per run, then the best
-/// cost over time of each run for an anytime planner (Planner Arena's progress plots).
-fn ompl_planner<'r>(log: &mut String, p: Algorithm, runs: impl Iterator<Item = &'r RunRecord>) {
-    let _ = writeln!(log, "diffbot_{}", p.name().replace('-', "_"));
-    let _ = writeln!(log, "0 common properties");
-    let props = [
-        "time REAL",
-        "solved BOOLEAN",
-        "solution length REAL",
-        "simplified solution length REAL",
-        "simplification time REAL",
-        "graph states INTEGER",
-        "iterations INTEGER",
-        "first solution time REAL",
-        "seed INTEGER",
-    ];
-    let _ = writeln!(log, "{} properties for each run", props.len());
-    for prop in props {
-        let _ = writeln!(log, "{prop}");
-    }
-    let these: Vec<&RunRecord> = runs.collect();
-    let _ = writeln!(log, "{} runs", these.len());
-    for r in &these {
-        let fields = [
-            ompl_value(r.total_ms / 1e3),
-            u8::from(r.solved).to_string(),
-            ompl_value(r.unsimplified_length),
-            ompl_value(r.length),
-            ompl_value(r.simplification_ms / 1e3),
-            r.tree_nodes.to_string(),
-            r.iterations.to_string(),
-            ompl_value(r.first_solution_ms / 1e3),
-            r.seed.to_string(),
-        ];
-        // OMPL ends every value with "; ", the last too.
-        for f in fields {
-            let _ = write!(log, "{f}; ");
-        }
-        log.push('\n');
-    }
-    if p == Algorithm::RrtStar {
-        let _ = writeln!(log, "2 progress properties\ntime REAL\nbest cost REAL");
-        let _ = writeln!(log, "{} runs", these.len());
-        for r in &these {
-            for (t, cost) in &r.progress {
-                let _ = write!(log, "{t},{cost},;");
-            }
-            log.push('\n');
-        }
-    }
-    let _ = writeln!(log, ".");
-}
-
-/// The OMPL benchmark log format (OMPL's documentation, "The benchmark logfile format",
-/// and what `ompl_benchmark_statistics.py` parses) for scenario `i`: its header, then
-/// one block per planner.
-fn ompl_log(plan: &Bench<'_>, i: usize, runs: &[RunRecord], host: &Host) -> String {
-    let s = &plan.scenarios[i];
-    let (seeds, budget) = (&plan.seeds, plan.budget);
-    // One bound per experiment: the scenario's own, or none for many drawn pairs.
-    let bound = match plan
-        .cases
-        .iter()
-        .filter(|c| c.scenario == i)
-        .collect::<Vec<_>>()[..]
-    {
-        [c] if c.pair.is_none() => c.bound.filter(|b| b.is_finite()),
-        _ => None,
-    };
-    let mut log = String::new();
-    let _ = writeln!(log, "diffbot version {}", crate::VERSION);
-    let _ = writeln!(
-        log,
-        "Experiment {}",
-        crate::shown(&s.name).replace(char::is_whitespace, "_")
-    );
-    // OMPL writes "name TYPE = value", and its parser splits on " = ".
-    match bound {
-        Some(b) => {
-            let _ = writeln!(log, "1 experiment properties\nlower_bound REAL = {b}");
-        }
-        None => log.push_str("0 experiment properties\n"),
-    }
-    let _ = writeln!(log, "Running on {}", host.name);
-    let _ = writeln!(log, "Starting at {}", host.started);
-    let _ = writeln!(
-        log,
-        "<<<|\nDubins/unicycle planning for a disk robot of radius {} m; room {} x {} m; {} obstacles\n|>>>",
-        s.robot.inflation,
-        s.world.width(),
-        s.world.height(),
-        s.world.obstacles().len()
-    );
-    let _ = writeln!(log, "<<<|\n{}\n|>>>", host.cpu);
-    let _ = writeln!(log, "{} is the random seed", seeds.start());
-    let _ = writeln!(log, "{} seconds per run", budget.as_secs_f64());
-    let _ = writeln!(log, "0 MB per run");
-    // Every case of the scenario (its own start and goal, or each drawn pair) per seed.
-    let cases = plan.cases.iter().filter(|c| c.scenario == i).count() as u64;
-    let _ = writeln!(
-        log,
-        "{} runs per planner",
-        cases * (seeds.end() - seeds.start() + 1)
-    );
-    let total: f64 = runs
-        .iter()
-        .filter(|r| r.scenario == i)
-        .map(|r| r.total_ms / 1e3)
-        .sum();
-    let _ = writeln!(log, "{total} seconds spent to collect the data");
-    let _ = writeln!(log, "{} planners", plan.planners.len());
-    for &p in plan.planners {
-        ompl_planner(
-            &mut log,
-            p,
-            runs.iter().filter(|r| r.scenario == i && r.planner == p),
-        );
-    }
-    log
-}
-
-/// The machine a benchmark ran on, as OMPL's log header names it.
-#[derive(Debug, Clone)]
-struct Host {
-    /// The host name.
-    name: String,
-    /// When the benchmark started (UTC), `YYYY-MM-DD HH:MM:SS`.
-    started: String,
-    /// The CPU: model and core count.
-    cpu: String,
-}
-
-impl Host {
-    /// This machine, now.
-    fn here() -> Self {
-        let read = |f: &str| std::fs::read_to_string(f).ok();
-        let name = read("/proc/sys/kernel/hostname")
-            .or_else(|| read("/etc/hostname"))
-            .map(|h| h.trim().to_string())
-            .filter(|h| !h.is_empty() && !h.contains(char::is_whitespace))
-            .unwrap_or_else(|| "localhost".to_string());
-        let info = read("/proc/cpuinfo").unwrap_or_default();
-        let model = info
-            .lines()
-            .find(|l| l.starts_with("model name"))
-            .and_then(|l| l.split_once(':'))
-            .map_or("unknown CPU", |(_, m)| m.trim())
-            .to_string();
-        let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-        Self {
-            name,
-            started: utc_now(),
-            cpu: format!("{model}; {cores} cores available"),
-        }
-    }
-}
-
-/// The current time, UTC, as `YYYY-MM-DD HH:MM:SS` (a proleptic Gregorian calendar from
-/// the Unix epoch: Howard Hinnant's days-to-civil).
-fn utc_now() -> String {
-    let secs = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_secs());
-    let (days, rest) = ((secs / 86_400) as i64, secs % 86_400);
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let day = doy - (153 * mp + 2) / 5 + 1;
-    let month = if mp < 10 { mp + 3 } else { mp - 9 };
-    let year = yoe + era * 400 + i64::from(month <= 2);
-    format!(
-        "{year:04}-{month:02}-{day:02} {:02}:{:02}:{:02}",
-        rest / 3600,
-        rest / 60 % 60,
-        rest % 60
-    )
 }
 
 #[cfg(test)]

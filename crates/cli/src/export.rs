@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use model::Path;
 
-use crate::commands::EarlierRun;
+use crate::figures::EarlierRun;
 use crate::scenario::Scenario;
 
 /// The tree file's edges as line segments, as the figures draw them

@@ -12,6 +12,7 @@ mod bench;
 mod commands;
 mod episodes;
 mod export;
+mod figures;
 mod files;
 mod print;
 mod scenario;
@@ -305,12 +306,12 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             sim.map(Into::into),
             (drive, scans.as_deref()),
         ),
-        Command::Plot { scenario, dir } => commands::plot(&scenario, &dir),
+        Command::Plot { scenario, dir } => figures::plot(&scenario, &dir),
         Command::Compare {
             scenario,
             tracks,
             out,
-        } => commands::compare(&scenario, &tracks, &out),
+        } => figures::compare(&scenario, &tracks, &out),
         Command::Bench(options) => bench::command(&options),
         Command::Episodes(options) => episodes::episodes(&options),
         Command::Run {
@@ -334,6 +335,6 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             scenario,
             dir,
             width,
-        } => commands::animate(&scenario, &dir, width),
+        } => figures::animate(&scenario, &dir, width),
     }
 }

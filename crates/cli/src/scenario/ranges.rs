@@ -206,7 +206,10 @@ mod tests {
         let readme = include_str!("../../../../docs/reference.md");
         for r in RANGES {
             let row = format!("| `{}` | {} |", r.field, r.describe());
-            assert!(readme.contains(&row), "docs/reference.md lacks the row {row}");
+            assert!(
+                readme.contains(&row),
+                "docs/reference.md lacks the row {row}"
+            );
         }
     }
 }

@@ -1,0 +1,131 @@
+//! `bench.md`: the lower bounds, the run's settings and one row per scenario and planner.
+
+use std::fmt::Write as _;
+
+use super::{Bench, Case, RunRecord, quantile, sorted};
+
+/// `bench.md`: the lower bounds, the run's settings and the table.
+pub(super) fn summary(
+    plan: &Bench<'_>,
+    runs: &[RunRecord],
+    total_s: f64,
+    threads: usize,
+) -> String {
+    let mut md = String::from("# diffbot bench\n\n");
+    for (i, s) in plan.scenarios.iter().enumerate() {
+        let cases: Vec<&Case> = plan.cases.iter().filter(|c| c.scenario == i).collect();
+        let name = crate::shown(&s.name);
+        if let [case] = cases.as_slice()
+            && case.pair.is_none()
+        {
+            let _ = match case.bound {
+                Some(b) => writeln!(
+                    md,
+                    "- {name}: lower bound (shortest point path in C_free) {b:.4} m"
+                ),
+                None => writeln!(
+                    md,
+                    "- {name}: no lower bound: the start and goal are not connected"
+                ),
+            };
+        } else {
+            let bounds = sorted(cases.iter().filter_map(|c| c.bound));
+            let cut = cases.iter().filter(|c| !c.connected).count();
+            let median = if bounds.is_empty() {
+                "none (no pair connected)".to_string()
+            } else {
+                format!("median {:.3} m", quantile(&bounds, 0.5))
+            };
+            let _ = writeln!(
+                md,
+                "- {name}: {} pairs drawn as Nav2's planner benchmark draws them, {cut} of them \
+                 unreachable by the connectivity check (left out of success); lower bounds \
+                 {median}",
+                cases.len(),
+            );
+        }
+        if s.world.map().is_some() {
+            let (load, labels) = plan.load_s[i];
+            let _ = writeln!(
+                md,
+                "- {name}: map load {:.1} ms (parse and distance transform), connectivity labels {:.1} ms",
+                load * 1e3,
+                labels * 1e3
+            );
+        }
+    }
+    let _ = writeln!(
+        md,
+        "- seeds {}..{}, rrt-star budget {} ms, {} runs in {:.1} s on {threads} threads",
+        plan.seeds.start(),
+        plan.seeds.end(),
+        plan.budget.as_millis(),
+        runs.len(),
+        total_s,
+    );
+    if let Some(mb) = peak_rss_mb() {
+        let _ = writeln!(md, "- peak resident memory {mb:.0} MB");
+    }
+    md.push('\n');
+    md.push_str(&table(plan, runs));
+    md
+}
+
+/// The process's peak resident set (MB), where the system says (Linux's `VmHWM`).
+fn peak_rss_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+/// One row per scenario and planner: success (over the pairs the connectivity check lets
+/// through), medians and spreads.
+fn table(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
+    let mut table = String::from(
+        "| scenario | planner | success | first solution median (p95) | total time median | path length median | gap median (max) | tree nodes median |\n\
+         |---|---|---|---|---|---|---|---|\n",
+    );
+    for (i, s) in plan.scenarios.iter().enumerate() {
+        for &p in plan.planners {
+            let these: Vec<&RunRecord> = runs
+                .iter()
+                .filter(|r| r.scenario == i && r.planner == p && plan.cases[r.case].connected)
+                .collect();
+            let ok: Vec<&&RunRecord> = these.iter().filter(|r| r.solved).collect();
+            let first = sorted(ok.iter().map(|r| r.first_solution_ms));
+            let total = sorted(ok.iter().map(|r| r.total_ms));
+            let length = sorted(ok.iter().map(|r| r.length));
+            let gap = sorted(
+                ok.iter()
+                    .map(|r| r.length / plan.cases[r.case].bound.unwrap_or(f64::NAN)),
+            );
+            let nodes = sorted(ok.iter().map(|r| r.tree_nodes as f64));
+            // No run solved (or no pair connected): a dash, never "NaN".
+            let f = |x: f64, digits: usize| {
+                if x.is_finite() {
+                    format!("{x:.digits$}")
+                } else {
+                    "–".to_string()
+                }
+            };
+            let _ = writeln!(
+                table,
+                "| {} | {} | {:.0} % ({}/{}) | {} ({}) ms | {} ms | {} m | {} ({}) | {} |",
+                crate::shown(&s.name),
+                p.name(),
+                100.0 * ok.len() as f64 / these.len().max(1) as f64,
+                ok.len(),
+                these.len(),
+                f(quantile(&first, 0.5), 3),
+                f(quantile(&first, 0.95), 3),
+                f(quantile(&total, 0.5), 2),
+                f(quantile(&length, 0.5), 3),
+                f(quantile(&gap, 0.5), 4),
+                f(gap.last().copied().unwrap_or(f64::NAN), 4),
+                f(quantile(&nodes, 0.5), 0),
+            );
+        }
+    }
+    table
+}
