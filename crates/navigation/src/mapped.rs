@@ -4,15 +4,11 @@
 //!
 //! The world's own distance on a map is a lower bound up to a cell below the truth:
 //! good for proving a disk free, useless for this question on coarse cells, where a
-//! point half a metre from every blocked cell may get a bound of zero. So the blocked
-//! cells near the point are measured one by one.
+//! point half a metre from every blocked cell may get a bound of zero. So the question is
+//! asked of geometry's exact distance to the cells' squares.
 
 use geometry::World;
 use lidar::LidarConfig;
-
-/// At most this many cells are measured for one point; beyond, the point is called off
-/// the map (the cautious answer for both the layer and the monitor).
-const MAX_CELLS: usize = 4096;
 
 /// Whether a beam's end `range` metres from the robot lies on what `known` holds: within
 /// the range's noise (3σ) and a layer cell of it (where in its cell a mark lies is not
@@ -29,60 +25,13 @@ pub(crate) fn holds(
 }
 
 /// Whether (x, y) is within `tolerance` of a wall, a shape or a blocking map cell of
-/// `world`.
+/// `world`, by [`World::exact_signed_distance`]; the world's lower bound, when it is
+/// beyond the tolerance already, settles it without measuring cells.
 pub(crate) fn within(world: &World, [x, y]: [f64; 2], tolerance: f64) -> bool {
-    if !(x.is_finite() && y.is_finite()) {
-        return false;
-    }
-    if world.wall_distance(x, y) <= tolerance
-        || world
-            .obstacles()
-            .iter()
-            .any(|o| o.signed_distance(x, y) <= tolerance)
-    {
-        return true;
-    }
-    let Some(map) = world.map() else {
-        return false;
-    };
-    // A lower bound beyond the tolerance settles it; so does a cell corner near enough.
-    if map.distance(x, y) > tolerance {
-        return false;
-    }
-    let g = map.grid();
-    let (s, [ox, oy]) = (g.resolution(), g.origin());
-    let (u, w) = ((x - ox) / s, (y - oy) / s);
-    let (ci, cj) = (u.round(), w.round());
-    if (0.0..=g.cols() as f64).contains(&ci) && (0.0..=g.rows() as f64).contains(&cj) {
-        let corner = map.vertex_distance(ci as usize, cj as usize);
-        if corner + (u - ci).hypot(w - cj) * s <= tolerance {
-            return true;
-        }
-    }
-    let span = |lo: f64, hi: f64, n: usize| -> Option<(usize, usize)> {
-        let (a, b) = ((lo / s).floor(), (hi / s).floor());
-        (b >= 0.0 && a < n as f64).then(|| (a.max(0.0) as usize, (b as usize).min(n - 1)))
-    };
-    let (Some((c0, c1)), Some((r0, r1))) = (
-        span(x - ox - tolerance, x - ox + tolerance, g.cols()),
-        span(y - oy - tolerance, y - oy + tolerance, g.rows()),
-    ) else {
-        return false;
-    };
-    if (c1 - c0 + 1).saturating_mul(r1 - r0 + 1) > MAX_CELLS {
-        return false;
-    }
-    (r0..=r1).any(|r| {
-        (c0..=c1).any(|c| {
-            if !map.blocks(c, r) {
-                return false;
-            }
-            let (x0, y0) = (ox + c as f64 * s, oy + r as f64 * s);
-            let dx = (x0 - x).max(x - x0 - s).max(0.0);
-            let dy = (y0 - y).max(y - y0 - s).max(0.0);
-            dx.hypot(dy) <= tolerance
-        })
-    })
+    x.is_finite()
+        && y.is_finite()
+        && world.signed_distance(x, y) <= tolerance
+        && world.exact_signed_distance(x, y) <= tolerance
 }
 
 #[cfg(test)]
