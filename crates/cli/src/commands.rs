@@ -9,11 +9,12 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use atomic_write::Outputs;
-use planning::{Algorithm, Plan};
+use planning::Plan;
 use serde::Serialize;
 
 use crate::figures::{RunData, draw_into, navigation_figure};
 use crate::files::read_path;
+pub use crate::flags::{DriveFlags, Extras, PlannerFlags};
 use crate::print::{note, say};
 use crate::scenario::{self, Scenario};
 
@@ -95,48 +96,6 @@ fn plan_scenario(
     Ok(Ok((out, elapsed)))
 }
 
-/// The planner flags of `plan` and `run`.
-#[derive(Debug, Clone, Copy, clap::Args)]
-pub struct PlannerFlags {
-    /// Planner, overriding the scenario's `[planner] algorithm`: rrt-seed (the report's),
-    /// rrt, rrt-star or lattice.
-    #[arg(long, value_parser = crate::parse_planner)]
-    pub planner: Option<Algorithm>,
-    /// Give up planning after this many seconds (default: the scenario's
-    /// `[planner] time_limit`, else 60); exit 1 when it runs out.
-    #[arg(long, value_parser = crate::parse_time_limit)]
-    pub time_limit: Option<f64>,
-}
-
-/// The extra files `run` may write.
-#[derive(Debug, Clone, Copy)]
-pub struct Extras {
-    /// NAME.scans.csv.
-    pub scans: bool,
-    /// NAME.mcap.
-    pub mcap: bool,
-}
-
-/// The driving flags of `track` and `run`.
-#[derive(Debug, Clone, Copy, clap::Args)]
-pub struct DriveFlags {
-    /// Navigate: sense with the lidar, keep a local obstacle layer, replan when the path
-    /// is blocked, back up when stuck (the scenario's `[navigation]`, else its defaults).
-    #[arg(long)]
-    pub navigate: bool,
-}
-
-impl DriveFlags {
-    /// `s` with the flags applied.
-    fn apply(&self, s: Scenario) -> Scenario {
-        if self.navigate {
-            s.with_navigation()
-        } else {
-            s
-        }
-    }
-}
-
 /// The scans of a run that has a lidar (a monitor, or navigation), else the error that
 /// `--scans` asks for what is not there.
 fn check_scans_wanted(s: &Scenario) -> anyhow::Result<()> {
@@ -147,19 +106,6 @@ fn check_scans_wanted(s: &Scenario) -> anyhow::Result<()> {
         );
     }
     Ok(())
-}
-
-impl PlannerFlags {
-    /// `s` with the flags applied.
-    fn apply(&self, mut s: Scenario) -> Scenario {
-        if let Some(a) = self.planner {
-            s = s.with_algorithm(a);
-        }
-        if let Some(t) = self.time_limit {
-            s = s.with_time_limit(t);
-        }
-        s
-    }
 }
 
 /// Where `plan` writes.

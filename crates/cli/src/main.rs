@@ -14,6 +14,7 @@ mod episodes;
 mod export;
 mod figures;
 mod files;
+mod flags;
 mod print;
 mod scenario;
 
