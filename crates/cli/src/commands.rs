@@ -218,9 +218,8 @@ pub fn drive(s: &Scenario, path: &model::Path, seed: u64) -> Driven {
             navigation: None,
         };
     };
-    let trip = navigation::Trip {
-        known: &s.world,
-        truth: &s.truth,
+    let trip = sim::Trip {
+        world: &s.truth,
         robot: s.robot,
         path,
         goal: s.goal,
@@ -230,7 +229,7 @@ pub fn drive(s: &Scenario, path: &model::Path, seed: u64) -> Driven {
         record_scans: true,
         ..s.sim
     };
-    let (run, report) = navigation::drive(&trip, &config, nav, seed);
+    let (run, report) = mission::navigate(&trip, &s.world, &config, nav, seed);
     Driven {
         run,
         navigation: Some(report),
@@ -294,7 +293,7 @@ fn simulate_into(
         goal: [s.goal.x, s.goal.y, s.goal.theta],
         summary: &run.summary,
         min_clearance_unknown: (!s.hidden.is_empty())
-            .then(|| navigation::clearance_to(&s.hidden, &run.rows, s.robot.footprint_radius)),
+            .then(|| mission::clearance_to(&s.hidden, &run.rows, s.robot.footprint_radius)),
         navigation: driven.navigation.as_ref(),
     };
     let mut json = serde_json::to_string_pretty(&report)?;

@@ -13,7 +13,7 @@ use std::process::ExitCode;
 use anyhow::Context as _;
 use atomic_write::Outputs;
 use indicatif::{ProgressBar, ProgressStyle};
-use navigation::episodes::{self, Episode, Setup};
+use mission::episodes::{self, Episode, Setup};
 use rayon::prelude::*;
 
 use crate::bench::{quantile, sorted};

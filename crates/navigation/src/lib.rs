@@ -1,32 +1,39 @@
-//! Navigating a world that is not the map: the robot senses (the simulator's lidar), keeps
+//! Navigating a world that is not the map: at each lidar scan the [`Replanner`] keeps
 //! what it saw in a rolling [`LocalLayer`], checks the path ahead against the map and the
-//! layer at every scan with the exact swept check, replans when it is blocked, joining the
-//! new path on the move, and when no way opens backs up and tries again, then gives up with
-//! the reason. The collision monitor below it (`sim`) keeps every motion safe whatever
-//! this layer decides.
+//! layer with the exact swept check, replans when it is blocked, joining the new path on
+//! the move, and when no way opens backs up and tries again, then gives up with the
+//! reason. It is a [`Navigator`]: `onboard`'s pilot asks it at every scan, and its
+//! collision monitor keeps every motion safe whatever this layer decides.
 //!
 //! ```
-//! use navigation::{NavConfig, Replanner};
+//! use model::Command;
+//! use navigation::{Decision, NavConfig, Navigator, Replanner, Sensing};
 //! use planning::{Algorithm, Config, Obstacle, Pose, Problem, Robot, World};
 //! let known = World::new(8.0, 4.0, vec![]).unwrap();
 //! // A box the map does not show, on the straight way.
 //! let truth = known.with_obstacles(vec![Obstacle::rectangle([4.0, 2.0], [0.5, 0.5], 0.0).unwrap()]);
 //! let robot = Robot::TURTLEBOT3_WAFFLE;
-//! let (start, goal) = (Pose::new(1.0, 2.0, 0.0), Pose::new(7.0, 2.0, 0.0));
+//! let (start, goal) = (Pose::new(2.0, 2.0, 0.0), Pose::new(7.0, 2.0, 0.0));
 //! let config = Config::for_algorithm(&robot, Algorithm::Lattice);
 //! let plan = planning::plan(&Problem::new(&known, robot, start, goal).unwrap(), Algorithm::Lattice, &config, 1).unwrap();
 //! let mut nav = Replanner::new(&known, robot, goal, NavConfig::default(), plan.path.duration(), 1);
-//! let tracker = planning::tracker_for(Algorithm::Lattice);
-//! let run = sim::navigate(&truth, &robot, &plan.path, goal, &tracker, &sim::SimConfig::KINEMATIC, 1, &mut nav);
-//! assert!(run.summary.reached && !run.summary.collided);
-//! assert!(!nav.report().replans.is_empty());
+//! // The robot at the start sees the box 1.75 m ahead, within its 5 m window.
+//! let mut lidar = lidar::Lidar::new(lidar::LidarConfig::LDS_01, 1).unwrap();
+//! let scan = lidar.scan(&truth, start, 0.0);
+//! let sensing = Sensing {
+//!     t: 0.0, odometry: start, scan: &scan, path: &plan.path, path_time: 0.0,
+//!     command: Command::ZERO, monitor_stopped: false,
+//! };
+//! let Decision::Follow(detour) = nav.decide(&sensing) else { panic!("kept a blocked path") };
+//! assert!(detour.duration() > plan.path.duration());
+//! assert_eq!(nav.report().replans[0].reason, "path blocked");
 //! ```
 #![warn(missing_docs)]
 
 mod contact;
-pub mod episodes;
 mod layer;
 mod mapped;
+mod navigator;
 mod replan;
 
 use std::time::Instant;
@@ -35,9 +42,9 @@ use geometry::Shapes;
 pub use layer::{LayerConfig, LocalLayer};
 use lidar::LidarConfig;
 use model::{Command, Motion, Path, Pose, Robot};
-use planning::{Algorithm, Config, Problem, Tracker, World};
+pub use navigator::{Decision, Navigator, Sensing};
+use planning::{Algorithm, Config, Problem, World};
 use serde::Serialize;
-use sim::{Decision, Navigator, Sensing};
 
 /// The navigator's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -98,66 +105,6 @@ impl Default for NavConfig {
             timeout_factor: 3.0,
         }
     }
-}
-
-/// One navigation: the world the planner knows and the one the robot drives in, the
-/// robot, the planned path and the goal, and the controller.
-#[derive(Debug, Clone, Copy)]
-pub struct Trip<'a> {
-    /// The world as the planner knows it.
-    pub known: &'a World,
-    /// The world as it is.
-    pub truth: &'a World,
-    /// The robot.
-    pub robot: Robot,
-    /// The planned path, on `known`.
-    pub path: &'a Path,
-    /// The goal.
-    pub goal: Pose,
-    /// The controller.
-    pub tracker: Tracker,
-}
-
-/// Drives `trip` with a [`Replanner`] under `nav` in the simulator set by `sim`; `seed`
-/// drives the simulator's noise and the replans.
-pub fn drive(
-    trip: &Trip<'_>,
-    sim: &sim::SimConfig,
-    nav: NavConfig,
-    seed: u64,
-) -> (sim::Run, NavReport) {
-    let mut navigator = Replanner::new(
-        trip.known,
-        trip.robot,
-        trip.goal,
-        nav,
-        trip.path.duration(),
-        seed,
-    );
-    let run = sim::navigate(
-        trip.truth,
-        &trip.robot,
-        trip.path,
-        trip.goal,
-        &trip.tracker,
-        sim,
-        seed,
-        &mut navigator,
-    );
-    (run, navigator.into_report())
-}
-
-/// The smallest clearance of a footprint of `radius` to `obstacles` over a run's rows
-/// (m; ∞ without obstacles).
-pub fn clearance_to(obstacles: &[geometry::Obstacle], rows: &[sim::Row], radius: f64) -> f64 {
-    rows.iter()
-        .flat_map(|r| {
-            obstacles
-                .iter()
-                .map(move |o| o.signed_distance(r.pose.x, r.pose.y))
-        })
-        .fold(f64::INFINITY, f64::min)
-        - radius
 }
 
 /// One replan.
@@ -222,7 +169,7 @@ enum State {
     Recovering { until: f64 },
 }
 
-/// A [`sim::Navigator`] that replans with diffbot's planners.
+/// A [`Navigator`] that replans with diffbot's planners.
 #[derive(Debug)]
 pub struct Replanner {
     known: World,

@@ -3,9 +3,10 @@
 //! monitor: how often the robot drives into the walker, how often the walker walks into
 //! the waiting robot, how often the goal is reached.
 //! `cargo run --release -p sim --example walker_episodes`.
+use onboard::MonitorConfig;
 use planning::{Algorithm, Config, Pose, Problem, Robot};
 use rand::{RngExt, SeedableRng};
-use sim::{MonitorConfig, SimConfig, simulate};
+use sim::{SimConfig, simulate};
 fn main() {
     let robot = Robot::TURTLEBOT3_WAFFLE;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);

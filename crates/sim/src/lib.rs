@@ -42,10 +42,9 @@ mod dynamic;
 mod faults;
 mod kinematic;
 mod log;
-mod monitor;
-mod navigation;
 mod odometry;
 mod output;
+mod walkers;
 
 use std::fmt::Write as _;
 
@@ -54,18 +53,18 @@ use output::summarize;
 
 pub use actuator::MotorConfig;
 pub use control::Phase;
-use control::{Controller, Step, Tracker, Watchdog, WatchdogConfig};
+use control::Tracker;
 pub use dynamic::DynamicConfig;
 pub use faults::{BASE_TIMEOUT, FaultInjection, FaultKind, Wheel};
 use geometry::World;
 pub use log::{TrackLogError, rows_from_csv};
 use model::{Command, Path, Pose, Robot, wrap_angle};
-pub use monitor::{MonitorConfig, MonitorReport};
-pub use navigation::{Activity, Decision, Navigator, Sensing};
 pub use odometry::OdometryConfig;
+use onboard::{Activity, MonitorConfig, MonitorReport, Navigator};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
+pub use walkers::WalkerReport;
 
 /// Which model moves the robot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -242,24 +241,7 @@ impl SimConfig {
             });
         }
         if let Some(m) = &self.monitor {
-            for (field, value) in [
-                ("monitor_horizon", m.horizon),
-                ("monitor_deceleration", m.deceleration),
-            ] {
-                if !(value.is_finite() && value > 0.0) {
-                    return Err(SimError::NotPositive { field, value });
-                }
-            }
-            for (field, value) in [
-                ("monitor_margin", m.stop_margin),
-                ("monitor_obstacle_speed", m.obstacle_speed),
-                ("monitor_moving_speed", m.moving_speed),
-            ] {
-                if !(value.is_finite() && value >= 0.0) {
-                    return Err(SimError::Negative { field, value });
-                }
-            }
-            m.lidar.validate().map_err(SimError::Lidar)?;
+            m.validate().map_err(SimError::Monitor)?;
         }
         Ok(self)
     }
@@ -300,9 +282,9 @@ pub enum SimError {
         /// The largest accepted.
         max: f64,
     },
-    /// A lidar setting that cannot work.
+    /// A collision monitor setting that cannot work.
     #[error(transparent)]
-    Lidar(lidar::LidarError),
+    Monitor(onboard::PilotError),
 }
 
 /// One control instant.
@@ -451,13 +433,29 @@ fn plant(world: &World, robot: &Robot, start: Pose, config: &SimConfig) -> Box<d
     }
 }
 
+/// What the simulator drives: the robot, its path to the goal and the controller, in a
+/// world (the true one: obstacles the map lacks, people walking by).
+#[derive(Debug, Clone, Copy)]
+pub struct Trip<'a> {
+    /// The world as it is.
+    pub world: &'a World,
+    /// The robot.
+    pub robot: Robot,
+    /// The path to follow.
+    pub path: &'a Path,
+    /// The goal.
+    pub goal: Pose,
+    /// The controller.
+    pub tracker: Tracker,
+}
+
 /// Simulates `tracker` following `path` and then regulating to `goal`; `seed` drives the
-/// simulator's noise (encoders, slip).
+/// simulator's noise (encoders, slip, the lidar).
 ///
 /// Time advances in whole control periods (t = k / rate, not a running sum, so a long run
 /// does not drift). The run ends when the stop rule holds on odometry during the posture
 /// phase, or `posture_timeout` after the path ends; `reached` is then judged on the true
-/// pose, by the controller's stop rule relaxed to SPEC §4's where it is finer.
+/// pose, by the controller's stop rule relaxed to contract §4's where it is finer.
 pub fn simulate(
     world: &World,
     robot: &Robot,
@@ -467,48 +465,26 @@ pub fn simulate(
     config: &SimConfig,
     seed: u64,
 ) -> Run {
-    run_loop(world, robot, path, goal, tracker, config, seed, None)
+    let trip = Trip {
+        world,
+        robot: *robot,
+        path,
+        goal,
+        tracker: *tracker,
+    };
+    run_loop(&trip, config, seed, None)
 }
 
 /// [`simulate`], with `navigator` deciding at every scan whether to keep the path, take a
 /// new one, drive a recovery or give up. It needs a lidar: without a monitor in `config`
 /// the LDS-01 monitor ([`MonitorConfig::LDS_01`]) is used.
-#[allow(clippy::too_many_arguments)]
 pub fn navigate(
-    world: &World,
-    robot: &Robot,
-    path: &Path,
-    goal: Pose,
-    tracker: &Tracker,
+    trip: &Trip<'_>,
     config: &SimConfig,
     seed: u64,
     navigator: &mut dyn Navigator,
 ) -> Run {
-    let mut config = *config;
-    config.monitor.get_or_insert(MonitorConfig::LDS_01);
-    run_loop(
-        world,
-        robot,
-        path,
-        goal,
-        tracker,
-        &config,
-        seed,
-        Some(navigator),
-    )
-}
-
-/// What happened between the robot and the people walking by.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct WalkerReport {
-    /// Times a walker ran into the robot while it stood, backed off or passed: not the
-    /// robot's doing.
-    pub hit_while_stopped: usize,
-    /// Times the robot drove into a walker, faster than 5 cm/s towards it, however the
-    /// touch began, or started inside one (also counted as a collision).
-    pub hit_while_moving: usize,
-    /// Smallest gap between the footprint and any walker (m).
-    pub min_clearance: f64,
+    run_loop(trip, config, seed, Some(navigator))
 }
 
 #[cfg(test)]

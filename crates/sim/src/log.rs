@@ -5,8 +5,8 @@
 use control::Phase;
 use model::{Command, Pose};
 
-use crate::navigation::Activity;
 use crate::{Row, TRACK_HEADER};
+use onboard::Activity;
 
 /// What is wrong with a track log, and where.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

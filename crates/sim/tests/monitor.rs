@@ -1,9 +1,10 @@
 //! The collision monitor makes contact with anything the lidar sees impossible from the
 //! robot's own motion: random obstacles the planner was not told of, dropped on its path,
 //! on both backends, never touched.
+use onboard::MonitorConfig;
 use planning::{Algorithm, Config, Obstacle, Pose, Problem, Robot, World};
 use proptest::prelude::*;
-use sim::{MonitorConfig, SimConfig, simulate};
+use sim::{SimConfig, simulate};
 
 const ROBOT: Robot = Robot::TURTLEBOT3_WAFFLE;
 

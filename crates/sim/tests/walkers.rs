@@ -2,8 +2,9 @@
 //! the touch began: a robot that drives on into a person it already touches (or starts
 //! inside) has collided, and a run that did so is never a success.
 use geometry::Walker;
+use onboard::MonitorConfig;
 use planning::{Algorithm, Config, Pose, Problem, Robot, World};
-use sim::{MonitorConfig, SimConfig, simulate};
+use sim::{SimConfig, simulate};
 
 const ROBOT: Robot = Robot::TURTLEBOT3_WAFFLE;
 

@@ -64,7 +64,7 @@ pub(super) fn parse_sim(
     sim.monitor = s
         .boolean("monitor")?
         .unwrap_or(false)
-        .then_some(::sim::MonitorConfig::LDS_01);
+        .then_some(onboard::MonitorConfig::LDS_01);
     sim.fault = parse_fault(&s)?;
     sim.validate().map_err(|e| match e {
         sim::SimError::NotPositive { field, .. }

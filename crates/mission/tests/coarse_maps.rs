@@ -9,7 +9,7 @@
 
 use std::path::Path;
 
-use navigation::{NavConfig, Trip};
+use navigation::NavConfig;
 use planning::{Algorithm, Config, GridObstacles, Pose, Problem, Robot, World};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -122,15 +122,14 @@ fn navigate_and_count(seeds: std::ops::Range<u64>) -> (usize, Vec<String>, [f64;
             continue;
         }
         eligible += 1;
-        let trip = Trip {
-            known: &c.world,
-            truth: &c.world,
+        let trip = sim::Trip {
+            world: &c.world,
             robot,
             path: &c.path,
             goal: c.goal,
             tracker,
         };
-        let (run, report) = navigation::drive(&trip, &sim, NavConfig::default(), seed);
+        let (run, report) = mission::navigate(&trip, &c.world, &sim, NavConfig::default(), seed);
         let s = &run.summary;
         let stops = s.monitor.map_or(0, |m| m.stops);
         sums[0] += stops as f64;
@@ -192,8 +191,8 @@ fn standing<'a>(
     pose: Pose,
     t: f64,
     held: bool,
-) -> sim::Sensing<'a> {
-    sim::Sensing {
+) -> navigation::Sensing<'a> {
+    navigation::Sensing {
         t,
         odometry: pose,
         scan,
@@ -228,10 +227,10 @@ fn a_plan_is_not_blocked_by_the_map_it_was_planned_on() {
             navigation::Replanner::new(&c.world, robot, c.goal, NavConfig::default(), duration, 1);
         let scan = lidar.scan(&c.world, start, 0.0);
         let decision =
-            sim::Navigator::decide(&mut nav, &standing(&scan, &c.path, start, 0.0, false));
+            navigation::Navigator::decide(&mut nav, &standing(&scan, &c.path, start, 0.0, false));
         assert_eq!(
             decision,
-            sim::Decision::Keep,
+            navigation::Decision::Keep,
             "seed {seed}: {:?}",
             nav.report()
         );
@@ -261,7 +260,7 @@ fn a_robot_held_beside_a_coarse_wall_plans_with_the_clearance_the_first_plan_had
         let t = f64::from(k) * 0.2;
         let scan = lidar.scan(&world, start, t);
         let sensing = standing(&scan, &plan.path, start, t, true);
-        decisions.push(sim::Navigator::decide(&mut nav, &sensing));
+        decisions.push(navigation::Navigator::decide(&mut nav, &sensing));
     }
     let replans = &nav.report().replans;
     assert_eq!(nav.report().failed_replans, 0, "{decisions:?}");
@@ -272,7 +271,7 @@ fn a_robot_held_beside_a_coarse_wall_plans_with_the_clearance_the_first_plan_had
         "{replans:?}"
     );
     assert!(
-        matches!(decisions.last(), Some(sim::Decision::Keep)),
+        matches!(decisions.last(), Some(navigation::Decision::Keep)),
         "{decisions:?}"
     );
 }
@@ -291,7 +290,7 @@ fn hidden_survey() {
             let Some(c) = case(seed, robot, Algorithm::Rrt) else {
                 continue;
             };
-            let setup = navigation::episodes::Setup {
+            let setup = mission::episodes::Setup {
                 start: c.path.start(),
                 known: c.world,
                 robot,
@@ -302,7 +301,7 @@ fn hidden_survey() {
                 nav: NavConfig::default(),
                 walkers,
             };
-            let e = navigation::episodes::run(&setup, seed);
+            let e = mission::episodes::run(&setup, seed);
             episodes += 1;
             reached += usize::from(e.reached);
             collided += usize::from(e.collided);

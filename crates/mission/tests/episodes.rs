@@ -2,8 +2,8 @@
 //! crossing: the robot never causes a collision, and an episode it does not finish ends
 //! with a reason.
 
+use mission::episodes::{self, Setup};
 use navigation::NavConfig;
-use navigation::episodes::{self, Setup};
 use planning::{Algorithm, Config, Pose, Problem, Robot, World};
 
 fn setup(known: World, backend: sim::SimConfig, walkers: usize) -> Setup {

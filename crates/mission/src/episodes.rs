@@ -12,7 +12,9 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use sim::SimConfig;
 
-use crate::{NavConfig, Trip, clearance_to};
+use navigation::NavConfig;
+
+use crate::clearance_to;
 
 /// What every episode of one scenario shares.
 #[derive(Debug, Clone)]
@@ -88,15 +90,14 @@ pub fn run(setup: &Setup, index: u64) -> Episode {
         .known
         .with_more_obstacles(hidden.iter().cloned())
         .with_walkers(walkers);
-    let trip = Trip {
-        known: &setup.known,
-        truth: &truth,
+    let trip = sim::Trip {
+        world: &truth,
         robot: setup.robot,
         path: &setup.path,
         goal: setup.goal,
         tracker: setup.tracker,
     };
-    let (run, report) = crate::drive(&trip, &setup.sim, setup.nav, index);
+    let (run, report) = crate::navigate(&trip, &setup.known, &setup.sim, setup.nav, index);
     let s = &run.summary;
     let min_clearance_unknown = clearance_to(&hidden, &run.rows, setup.robot.footprint_radius);
     let reason = match (&s.gave_up, s.reached, &s.fault) {

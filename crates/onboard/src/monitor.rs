@@ -25,11 +25,9 @@
 //! mapped wall, is one the monitor will not let the robot drive, and only the map's
 //! walls hold it. What the map does not hold still counts as coming.
 
-use geometry::World;
-use lidar::{Lidar, LidarConfig};
+use lidar::{LidarConfig, Scan};
 use model::{Command, Pose, Robot, integrate};
-
-use crate::navigation::Navigator;
+use navigation::Navigator;
 
 /// The monitor's numbers.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,11 +79,11 @@ pub struct MonitorReport {
     pub last_stop_near: Option<[f64; 2]>,
 }
 
-/// The collision monitor's state.
+/// The collision monitor: fed each scan as it arrives ([`Monitor::observe`]), asked each
+/// period what the motors may have ([`Monitor::limit`]).
 #[derive(Debug, Clone)]
-pub(crate) struct Monitor {
+pub struct Monitor {
     config: MonitorConfig,
-    lidar: Lidar,
     /// The latest scan's points, in the odometry frame.
     points: Vec<[f64; 2]>,
     /// Which of them were seen moving.
@@ -95,13 +93,12 @@ pub(crate) struct Monitor {
     /// The odometry pose the latest scan was taken from (the scan keeps the true one and
     /// its time).
     scanned_from: Pose,
-    next_scan: f64,
     /// The drive's reaction time: latency and lag (s).
     react: f64,
     stopped: bool,
-    pub report: MonitorReport,
+    report: MonitorReport,
     /// The latest scan, as the lidar gave it.
-    last_scan: Option<lidar::Scan>,
+    last_scan: Option<Scan>,
 }
 
 /// The footprint is within this of a point: touching (m).
@@ -117,19 +114,19 @@ const BODY_GAP: f64 = 0.15;
 const SEEN_THROUGH: f64 = 0.08;
 
 impl Monitor {
-    pub(crate) fn new(
-        config: MonitorConfig,
-        react: f64,
-        seed: u64,
-    ) -> Result<Self, lidar::LidarError> {
+    /// A monitor reading the lidar `config` names, on a drive that takes `react` seconds
+    /// (latency and lag) to act on a command.
+    ///
+    /// # Errors
+    /// [`lidar::LidarError`] for a lidar that cannot work.
+    pub fn new(config: MonitorConfig, react: f64) -> Result<Self, lidar::LidarError> {
+        config.lidar.validate()?;
         Ok(Self {
-            lidar: Lidar::new(config.lidar, seed)?,
             config,
             points: Vec::new(),
             moving: Vec::new(),
             mapped: Vec::new(),
             scanned_from: Pose::new(0.0, 0.0, 0.0),
-            next_scan: 0.0,
             react,
             stopped: false,
             report: MonitorReport::default(),
@@ -137,19 +134,9 @@ impl Monitor {
         })
     }
 
-    /// Scans when one is due, from the true pose, keeping the points in the odometry frame
-    /// and asking `navigator` which lie on its map; says whether it did.
-    pub(crate) fn sense(
-        &mut self,
-        world: &World,
-        (truth, odom, t): (Pose, Pose, f64),
-        navigator: Option<&dyn Navigator>,
-    ) -> bool {
-        if t + 1e-9 < self.next_scan {
-            return false;
-        }
-        self.next_scan = t + 1.0 / self.config.lidar.rate_hz;
-        let scan = self.lidar.scan(world, truth, t);
+    /// Takes in `scan`, taken from `odom` (the pose the robot believes it has), keeping
+    /// its points in the odometry frame and asking `navigator` which lie on its map.
+    pub fn observe(&mut self, scan: &Scan, odom: Pose, navigator: Option<&dyn Navigator>) {
         // The same bearings from the odometry pose: the base knows no better.
         let mut seen: Vec<(usize, [f64; 2])> = scan.points_from(odom).collect();
         // A return nearer than the lidar's minimum range is something inside the
@@ -180,8 +167,7 @@ impl Monitor {
             .collect();
         self.points = points;
         self.scanned_from = odom;
-        self.last_scan = Some(scan);
-        true
+        self.last_scan = Some(scan.clone());
     }
 
     /// Which of the new points stand where the previous scan saw through, together with
@@ -219,7 +205,7 @@ impl Monitor {
 
     /// Whether the previous scan's beams around `p`'s bearing all reached well beyond it:
     /// the space was empty then. A beam lost or too near says nothing.
-    fn seen_through(&self, previous: &lidar::Scan, p: [f64; 2]) -> bool {
+    fn seen_through(&self, previous: &Scan, p: [f64; 2]) -> bool {
         let lidar = &self.config.lidar;
         let from = self.scanned_from;
         let r = (p[0] - from.x).hypot(p[1] - from.y);
@@ -243,17 +229,22 @@ impl Monitor {
     }
 
     /// The latest scan, if there has been one.
-    pub(crate) fn last_scan(&self) -> Option<&lidar::Scan> {
+    pub fn last_scan(&self) -> Option<&Scan> {
         self.last_scan.as_ref()
     }
 
     /// Whether the monitor holds the robot still now.
-    pub(crate) fn is_stopped(&self) -> bool {
+    pub fn is_stopped(&self) -> bool {
         self.stopped
     }
 
+    /// What it has done so far.
+    pub fn report(&self) -> &MonitorReport {
+        &self.report
+    }
+
     /// The command the motors may have at `t`.
-    pub(crate) fn limit(&mut self, robot: &Robot, odom: Pose, command: Command, t: f64) -> Command {
+    pub fn limit(&mut self, robot: &Robot, odom: Pose, command: Command, t: f64) -> Command {
         if command.v == 0.0 {
             return command;
         }
@@ -361,8 +352,9 @@ impl Monitor {
         (f64::INFINITY, None)
     }
 
-    /// A point of the odometry frame in the true world, as of the latest scan: the
-    /// odometry frame sits at truth ∘ odometry⁻¹ there.
+    /// A point of the odometry frame in the world frame of the latest scan's pose (the
+    /// simulator gives it the true pose): the odometry frame sits at scan pose ∘
+    /// odometry⁻¹ there.
     fn to_truth(&self, p: [f64; 2]) -> [f64; 2] {
         let (truth, odom) = (
             self.last_scan
@@ -379,22 +371,37 @@ impl Monitor {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use geometry::Walker;
+    use geometry::{Walker, World};
+    use lidar::Lidar;
+    use navigation::{Decision, Sensing};
+
+    /// A scan of `world` from `pose` at `t`, fed to the monitor.
+    fn sense(
+        m: &mut Monitor,
+        lidar: &mut Lidar,
+        world: &World,
+        (pose, t): (Pose, f64),
+        navigator: Option<&dyn Navigator>,
+    ) {
+        let scan = lidar.scan(world, pose, t);
+        m.observe(&scan, pose, navigator);
+    }
 
     #[test]
     fn walls_seen_again_stand_still_and_a_person_stepping_in_moves() {
         let world = geometry::layouts::seed1();
-        let mut m = Monitor::new(MonitorConfig::LDS_01, 0.1, 1).unwrap();
+        let mut m = Monitor::new(MonitorConfig::LDS_01, 0.1).unwrap();
+        let mut lidar = Lidar::new(LidarConfig::LDS_01, 1).unwrap();
         let (a, b) = (Pose::new(1.0, 1.0, 0.3), Pose::new(1.05, 1.02, 0.33));
-        assert!(m.sense(&world, (a, a, 0.0), None));
-        assert!(m.sense(&world, (b, b, 0.2), None));
+        sense(&mut m, &mut lidar, &world, (a, 0.0), None);
+        sense(&mut m, &mut lidar, &world, (b, 0.2), None);
         assert!(!m.points.is_empty());
         assert!(!m.moving.contains(&true), "a static room seen twice moved");
         let at = [2.0, 1.4];
         assert!(world.clearance(at[0], at[1], 0.3) > 0.0);
         let person = Walker::new(0.25, 0.0, vec![at]).unwrap();
         let with = world.clone().with_walkers(vec![person]);
-        assert!(m.sense(&with, (b, b, 0.4), None));
+        sense(&mut m, &mut lidar, &with, (b, 0.4), None);
         let moved: Vec<[f64; 2]> = m
             .points
             .iter()
@@ -413,8 +420,8 @@ mod tests {
     struct MapOf(fn([f64; 2]) -> bool);
 
     impl Navigator for MapOf {
-        fn decide(&mut self, _: &crate::Sensing<'_>) -> crate::Decision {
-            crate::Decision::Keep
+        fn decide(&mut self, _: &Sensing<'_>) -> Decision {
+            Decision::Keep
         }
         fn on_map(&self, point: [f64; 2], _: f64) -> bool {
             (self.0)(point)
@@ -444,8 +451,9 @@ mod tests {
         );
         let ahead = Command::new(0.2, 0.0);
         let limited = |navigator: Option<&dyn Navigator>| {
-            let mut m = Monitor::new(config, react, 1).unwrap();
-            assert!(m.sense(&world, (pose, pose, 0.0), navigator));
+            let mut m = Monitor::new(config, react).unwrap();
+            let mut lidar = Lidar::new(lidar, 1).unwrap();
+            sense(&mut m, &mut lidar, &world, (pose, 0.0), navigator);
             m.limit(&robot, pose, ahead, 0.0)
         };
         // Without a map every point may be coming at 0.25 m/s: no room to move.

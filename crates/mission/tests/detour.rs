@@ -2,7 +2,7 @@
 //! past what blocks it, the rest of the old path kept. The mended path is one trajectory
 //! the unicycle drives, it ends where the old one did, and the robot gets there.
 
-use navigation::{NavConfig, Trip};
+use navigation::NavConfig;
 use planning::{Algorithm, Config, Obstacle, Pose, Problem, Robot, World};
 
 #[test]
@@ -16,16 +16,20 @@ fn a_box_in_a_long_hall_is_passed_by_a_detour_that_rejoins_the_path() {
     let plan = planning::plan(&problem, algorithm, &config, 1).unwrap();
     let hidden = Obstacle::rectangle([8.0, 2.0], [0.4, 1.2], 0.0).unwrap();
     let truth = known.with_more_obstacles([hidden.clone()]);
-    let trip = Trip {
-        known: &known,
-        truth: &truth,
+    let trip = sim::Trip {
+        world: &truth,
         robot,
         path: &plan.path,
         goal,
         tracker: planning::tracker_for(algorithm),
     };
-    let (run, report) =
-        navigation::drive(&trip, &sim::SimConfig::KINEMATIC, NavConfig::default(), 1);
+    let (run, report) = mission::navigate(
+        &trip,
+        &known,
+        &sim::SimConfig::KINEMATIC,
+        NavConfig::default(),
+        1,
+    );
     assert!(run.summary.reached, "{:?}", run.summary);
     assert!(!run.summary.collided);
     let detours: Vec<_> = report.replans.iter().filter(|r| r.rejoined).collect();
@@ -47,5 +51,5 @@ fn a_box_in_a_long_hall_is_passed_by_a_detour_that_rejoins_the_path() {
             .path_contact(last, 0.0, robot.footprint_radius)
             .is_none()
     );
-    assert!(navigation::clearance_to(&[hidden], &run.rows, robot.footprint_radius) > 0.05);
+    assert!(mission::clearance_to(&[hidden], &run.rows, robot.footprint_radius) > 0.05);
 }

@@ -1,7 +1,7 @@
-//! The hook a navigator plugs into the loop: at each scan it is shown what the robot knows
-//! (its odometry, the scan, the path it follows) and decides whether to keep going, follow
-//! a new path, drive a recovery motion, hold still, or give up. The simulator knows no
-//! planner; the `navigation` crate implements [`Navigator`] with one.
+//! The hook a navigator plugs into the robot's loop (`onboard`'s pilot): at each scan it is
+//! shown what the robot knows (its odometry, the scan, the path it follows) and decides
+//! whether to keep going, follow a new path, drive a recovery motion, hold still, or give
+//! up. [`crate::Replanner`] is diffbot's; the loop takes any.
 
 use lidar::Scan;
 use model::{Command, Path, Pose};
@@ -9,10 +9,11 @@ use model::{Command, Path, Pose};
 /// What a navigator is shown at a scan: only what a real robot would know.
 #[derive(Debug, Clone, Copy)]
 pub struct Sensing<'a> {
-    /// Simulation time (s).
+    /// Time (s) on the robot's clock.
     pub t: f64,
     /// The pose the robot believes it has (odometry): the scan's origin as the robot
-    /// knows it. The scan's own `pose` is the truth and is not for a navigator's use.
+    /// knows it. The scan's own `pose` is the body's (in the simulator, the truth) and is
+    /// not for a navigator's use.
     pub odometry: Pose,
     /// The scan just taken: bearings from the robot's heading, REP 117 ranges.
     pub scan: &'a Scan,
@@ -54,38 +55,4 @@ pub trait Navigator {
     fn on_map(&self, _point: [f64; 2], _range: f64) -> bool {
         false
     }
-}
-
-/// What the robot was doing at a control instant, for the track log.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Activity {
-    /// Following the path.
-    #[default]
-    Following,
-    /// Took a new path at this instant.
-    Replanned,
-    /// Held still: by the collision monitor, or waiting for a way.
-    Stopped,
-    /// Driving a recovery motion.
-    Recovering,
-}
-
-impl Activity {
-    /// The track log's spelling.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Activity::Following => "follow",
-            Activity::Replanned => "replan",
-            Activity::Stopped => "stopped",
-            Activity::Recovering => "recovery",
-        }
-    }
-}
-
-/// How the loop is driven between decisions.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum Mode {
-    Follow,
-    Drive(Command),
-    Hold,
 }

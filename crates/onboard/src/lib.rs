@@ -1,0 +1,150 @@
+//! What runs on the robot every control period, whatever the body: the [`Pilot`] takes
+//! what a real robot gives — the time, odometry (pose and twist), lidar scans — and
+//! returns the wheel command. Inside it the controller (`control`) tracks the path and
+//! regulates to the goal, the watchdog stops a robot that does not do what it is told, the
+//! collision monitor ([`Monitor`]) limits every command to what the robot can stop from
+//! before anything its lidar sees, and a navigator (`navigation`'s [`Navigator`], such as
+//! its [`navigation::Replanner`] with its local layer, replans, detours and recoveries)
+//! decides at each scan whether to keep the path.
+//!
+//! It knows no simulator. `sim` is one body that feeds it (truth, plant, sensors, people
+//! walking by); a ROS 2 node is another; the tests drive it with a hand-written one.
+//!
+//! ```
+//! use model::{Command, Path, PathSample, Pose, Robot, integrate};
+//! use onboard::{Odometry, Pilot, PilotConfig};
+//! // One metre straight on at 0.2 m/s, on a body that does exactly what it is told.
+//! let (start, goal) = (Pose::new(0.0, 0.0, 0.0), Pose::new(1.0, 0.0, 0.0));
+//! let path = Path::new(vec![
+//!     PathSample { t: 0.0, pose: start, command: Command::new(0.2, 0.0) },
+//!     PathSample { t: 5.0, pose: goal, command: Command::ZERO },
+//! ]).unwrap();
+//! let robot = Robot::TURTLEBOT3_WAFFLE;
+//! let config = PilotConfig { reaction: 0.05, ..PilotConfig::DEFAULT };
+//! let mut pilot = Pilot::new(robot, control::Tracker::KANAYAMA, path, goal, config, None).unwrap();
+//! let (mut pose, mut twist) = (start, Command::ZERO);
+//! for k in 0..2000 {
+//!     let tick = pilot.tick(Odometry { t: k as f64 * 0.05, pose, twist });
+//!     if tick.done { break; }
+//!     pose = integrate(pose, tick.command, 0.05);
+//!     twist = tick.command;
+//! }
+//! assert!(pilot.reached(pose));
+//! ```
+#![warn(missing_docs)]
+
+mod monitor;
+mod pilot;
+
+pub use monitor::{Monitor, MonitorConfig, MonitorReport};
+pub use navigation::{Decision, Navigator, Sensing};
+pub use pilot::{Odometry, Pilot, PilotConfig, PilotReport, Tick};
+
+/// What the robot was doing at a control instant, for the track log.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Activity {
+    /// Following the path.
+    #[default]
+    Following,
+    /// Took a new path at this instant.
+    Replanned,
+    /// Held still: by the collision monitor, or waiting for a way.
+    Stopped,
+    /// Driving a recovery motion.
+    Recovering,
+}
+
+impl Activity {
+    /// The track log's spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Activity::Following => "follow",
+            Activity::Replanned => "replan",
+            Activity::Stopped => "stopped",
+            Activity::Recovering => "recovery",
+        }
+    }
+}
+
+/// A pilot setting that cannot work.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PilotError {
+    /// A setting that must be positive and finite.
+    #[error("{field} must be a positive finite number, got {value}")]
+    NotPositive {
+        /// Field name, as in the scenario file.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A setting that must be zero or more, and finite.
+    #[error("{field} must be a finite number of at least 0, got {value}")]
+    Negative {
+        /// Field name, as in the scenario file.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A lidar setting that cannot work.
+    #[error(transparent)]
+    Lidar(lidar::LidarError),
+}
+
+/// `value` positive and finite.
+fn positive(field: &'static str, value: f64) -> Result<(), PilotError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(PilotError::NotPositive { field, value })
+    }
+}
+
+/// `value` zero or more, and finite.
+fn at_least_zero(field: &'static str, value: f64) -> Result<(), PilotError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(PilotError::Negative { field, value })
+    }
+}
+
+impl MonitorConfig {
+    /// Checks every setting.
+    ///
+    /// # Errors
+    /// [`PilotError`] naming the field (as the scenario file spells it).
+    pub fn validate(&self) -> Result<(), PilotError> {
+        positive("monitor_horizon", self.horizon)?;
+        positive("monitor_deceleration", self.deceleration)?;
+        at_least_zero("monitor_margin", self.stop_margin)?;
+        at_least_zero("monitor_obstacle_speed", self.obstacle_speed)?;
+        at_least_zero("monitor_moving_speed", self.moving_speed)?;
+        self.lidar.validate().map_err(PilotError::Lidar)
+    }
+}
+
+impl PilotConfig {
+    /// 20 Hz, a minute for the posture phase, the watchdog on, no monitor; `reaction` is
+    /// the body's to say (zero here).
+    pub const DEFAULT: Self = Self {
+        rate_hz: 20.0,
+        posture_timeout: 60.0,
+        watchdog: true,
+        reaction: 0.0,
+        monitor: None,
+    };
+
+    /// Checks every setting.
+    ///
+    /// # Errors
+    /// [`PilotError`] naming the field.
+    pub fn validate(&self) -> Result<(), PilotError> {
+        positive("rate_hz", self.rate_hz)?;
+        positive("posture_timeout", self.posture_timeout)?;
+        at_least_zero("reaction", self.reaction)?;
+        self.monitor
+            .as_ref()
+            .map_or(Ok(()), MonitorConfig::validate)
+    }
+}

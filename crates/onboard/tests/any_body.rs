@@ -1,0 +1,124 @@
+//! The pilot on a body that is not `sim`: a hand-written unicycle whose wheels answer a
+//! command with a first-order lag, whose odometry drifts by a fixed scale error, and whose
+//! lidar scans a world holding a box the map does not show. The pilot, with diffbot's
+//! navigator, must reach the goal round the box without touching it.
+
+use geometry::Obstacle;
+use lidar::{Lidar, LidarConfig};
+use model::{Command, Pose, Robot, integrate};
+use navigation::{NavConfig, Replanner};
+use onboard::{Activity, Odometry, Pilot, PilotConfig};
+use planning::{Algorithm, Config, Problem, World};
+
+/// A differential-drive body: truth, lagging wheels, odometry 1 % short on distance.
+struct Body {
+    truth: Pose,
+    twist: Command,
+    odometry: Pose,
+}
+
+impl Body {
+    /// `dt` seconds on `command`, the wheels closing 60 % of the gap each period.
+    fn drive(&mut self, command: Command, dt: f64) {
+        self.twist = Command::new(
+            self.twist.v + 0.6 * (command.v - self.twist.v),
+            self.twist.omega + 0.6 * (command.omega - self.twist.omega),
+        );
+        self.truth = integrate(self.truth, self.twist, dt);
+        let believed = Command::new(0.99 * self.twist.v, self.twist.omega);
+        self.odometry = integrate(self.odometry, believed, dt);
+    }
+}
+
+#[test]
+fn a_hand_written_body_reaches_the_goal_round_a_box_the_map_lacks() {
+    let known = World::new(9.0, 5.0, vec![]).unwrap();
+    let hidden = Obstacle::rectangle([4.5, 2.5], [0.6, 0.6], 0.0).unwrap();
+    let truth = known.with_obstacles(vec![hidden.clone()]);
+    let robot = Robot::TURTLEBOT3_WAFFLE;
+    let (start, goal) = (Pose::new(1.0, 2.5, 0.0), Pose::new(8.0, 2.5, 0.0));
+    let algorithm = Algorithm::Lattice;
+    let problem = Problem::new(&known, robot, start, goal).unwrap();
+    let config = Config::for_algorithm(&robot, algorithm);
+    let plan = planning::plan(&problem, algorithm, &config, 1).unwrap();
+    let mut navigator = Replanner::new(
+        &known,
+        robot,
+        goal,
+        NavConfig::default(),
+        plan.path.duration(),
+        1,
+    );
+    let (rate, lidar_rate) = (20.0, 5.0);
+    let pilot_config = PilotConfig {
+        rate_hz: rate,
+        reaction: 2.0 / rate,
+        ..PilotConfig::DEFAULT
+    };
+    let tracker = planning::tracker_for(algorithm);
+    let mut pilot = Pilot::new(
+        robot,
+        tracker,
+        plan.path.clone(),
+        goal,
+        pilot_config,
+        Some(&mut navigator),
+    )
+    .unwrap();
+    let lidar_config = LidarConfig {
+        rate_hz: lidar_rate,
+        ..LidarConfig::LDS_01
+    };
+    let mut lidar = Lidar::new(lidar_config, 7).unwrap();
+    let mut body = Body {
+        truth: start,
+        twist: Command::ZERO,
+        odometry: start,
+    };
+    let dt = 1.0 / rate;
+    let (mut replanned, mut closest) = (false, f64::INFINITY);
+    let mut done = false;
+    for k in 0..20_000 {
+        let t = f64::from(k) * dt;
+        if k % (rate / lidar_rate) as i32 == 0 {
+            let scan = lidar.scan(&truth, body.truth, t);
+            pilot.scan(&scan, body.odometry);
+        }
+        let tick = pilot.tick(Odometry {
+            t,
+            pose: body.odometry,
+            twist: body.twist,
+        });
+        replanned |= tick.activity == Activity::Replanned;
+        closest = closest.min(hidden.signed_distance(body.truth.x, body.truth.y));
+        if tick.done {
+            done = true;
+            break;
+        }
+        body.drive(tick.command, dt);
+    }
+    assert!(done, "the mission never ended");
+    assert!(replanned, "the box the map lacks was never planned round");
+    assert!(
+        closest > robot.footprint_radius,
+        "the footprint touched the box: {closest} m from its edge"
+    );
+    // Odometry 1 % short drifts: the pilot stops where it believes the goal is, so the
+    // truth is judged with the drift allowed for.
+    let believed = body.odometry;
+    assert!(
+        pilot.reached(believed),
+        "stopped at {believed:?} by odometry"
+    );
+    let report = pilot.finish();
+    assert!(
+        report.fault.is_none() && report.gave_up.is_none(),
+        "{report:?}"
+    );
+    assert!(
+        body.truth.distance(&goal) < 0.15,
+        "truth {:?} is far from the goal",
+        body.truth
+    );
+    assert!(!navigator.report().replans.is_empty());
+}
