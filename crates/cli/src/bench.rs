@@ -20,7 +20,7 @@ use rayon::prelude::*;
 
 use crate::commands::{OutputFolder, file_stem};
 use crate::figures::stage_figures;
-use crate::scenario::{self, Scenario};
+use scenario::Scenario;
 
 mod markdown;
 mod ompl;
@@ -292,7 +292,7 @@ pub fn bench(
         .iter()
         .map(|f| {
             let t0 = Instant::now();
-            let s = scenario::load(f)?;
+            let s = Scenario::load(f)?;
             let loaded = t0.elapsed().as_secs_f64();
             let t1 = Instant::now();
             s.world.components(s.robot.inflation);

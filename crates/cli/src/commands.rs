@@ -16,7 +16,7 @@ use crate::figures::{RunData, draw_into, navigation_figure};
 use crate::files::read_path;
 pub use crate::flags::{DriveFlags, Extras, PlannerFlags};
 use crate::print::{note, say};
-use crate::scenario::{self, Scenario};
+use scenario::Scenario;
 
 const FAILED: u8 = 1;
 
@@ -24,11 +24,11 @@ const FAILED: u8 = 1;
 const MAX_ROWS: f64 = 2e7;
 
 pub(crate) fn load(file: &FsPath) -> anyhow::Result<Scenario> {
-    Ok(scenario::load(file)?)
+    Ok(Scenario::load(file)?)
 }
 
 fn load_with(file: &FsPath, backend: Option<sim::Backend>) -> anyhow::Result<Scenario> {
-    Ok(scenario::load_with(file, backend)?)
+    Ok(Scenario::load_with(file, backend)?)
 }
 
 /// Planning figures, as written next to the path (deterministic: no wall time).

@@ -18,7 +18,7 @@ use rayon::prelude::*;
 
 use crate::bench::{quantile, sorted};
 use crate::commands::OutputFolder;
-use crate::scenario::{self, Scenario};
+use scenario::Scenario;
 
 /// Most episodes per scenario.
 pub const MAX_EPISODES: u64 = 100_000;
@@ -100,7 +100,7 @@ pub fn episodes(options: &Options) -> anyhow::Result<ExitCode> {
 
 /// A scenario, its planned path and the navigator's settings.
 fn setup(file: &FsPath, options: &Options) -> anyhow::Result<(Scenario, Setup)> {
-    let s = scenario::load_with(file, options.sim.map(Into::into))?.with_navigation();
+    let s = Scenario::load_with(file, options.sim.map(Into::into))?.with_navigation();
     let plan = planning::plan(&s.problem(), s.algorithm, &s.planner, s.seed)
         .with_context(|| format!("{}: no path to drop obstacles on", file.display()))?;
     let setup = Setup {

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use model::Path;
 
 use crate::figures::EarlierRun;
-use crate::scenario::Scenario;
+use scenario::Scenario;
 
 /// The tree file's edges as line segments, as the figures draw them
 /// ([`plot::TreeEdge::points`]); a turn in place draws none.

@@ -10,7 +10,7 @@ use atomic_write::Outputs;
 use crate::commands::{Driven, OutputFolder, file_stem, load};
 use crate::files::{read_path, read_text, read_track};
 use crate::print::say;
-use crate::scenario::Scenario;
+use scenario::Scenario;
 
 /// What the figures of a run are drawn from: the path, the tree file as text and the track
 /// log's rows.

@@ -1,14 +1,13 @@
-//! Reading inputs: every file is read up to a size cap (so `/dev/zero` or a runaway
-//! file is refused, not read until memory runs out), and path files are checked against
-//! their scenario. (Outputs are written by the `atomic-write` crate.)
+//! Reading inputs: every file is read up to a size cap (with the scenario reader's
+//! [`scenario::read_capped`], so `/dev/zero` or a runaway file is refused, not read until
+//! memory runs out), and path files and track logs are checked against their scenario.
+//! (Outputs are written by the `atomic-write` crate.)
 
-use std::io::Read as _;
 use std::path::Path as FsPath;
 
 use anyhow::Context as _;
 use model::{Path, readable, wrap_angle};
-
-use crate::scenario::Scenario;
+use scenario::{Scenario, read_capped};
 
 /// Largest input file read (bytes): above a 24-hour track log at 20 Hz (about 710 MB) and
 /// any path file (at most 10⁶ rows, about 82 MB), far below this machine's memory. A run
@@ -22,31 +21,6 @@ pub const MAX_INPUT_BYTES: u64 = 1 << 30;
 pub fn read_text(file: &FsPath) -> anyhow::Result<String> {
     read_capped(file, MAX_INPUT_BYTES)
         .map_err(|problem| anyhow::anyhow!("{}: {problem}", file.display()))
-}
-
-/// The text of `file`, refused when longer than `cap` bytes; the error says what is wrong.
-pub fn read_capped(file: &FsPath, cap: u64) -> Result<String, String> {
-    let handle = std::fs::File::open(file).map_err(|e| format!("cannot read: {e}"))?;
-    if handle.metadata().is_ok_and(|m| m.is_dir()) {
-        return Err("cannot read: is a folder".into());
-    }
-    let mut bytes = Vec::new();
-    handle
-        .take(cap + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| format!("cannot read: {e}"))?;
-    if bytes.len() as u64 > cap {
-        return Err(format!(
-            "larger than {} MiB, more than diffbot reads",
-            cap >> 20
-        ));
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        format!(
-            "not text (invalid UTF-8 at byte {})",
-            e.utf8_error().valid_up_to()
-        )
-    })
 }
 
 /// How far above the wheel limit a row may ask, relative: rounding in the file, no more.

@@ -2,7 +2,7 @@
 
 use planning::Algorithm;
 
-use crate::scenario::Scenario;
+use scenario::Scenario;
 
 /// The planner flags of `plan` and `run`.
 #[derive(Debug, Clone, Copy, clap::Args)]

@@ -16,7 +16,6 @@ mod figures;
 mod files;
 mod flags;
 mod print;
-mod scenario;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -213,22 +212,9 @@ impl From<SimBackend> for sim::Backend {
 /// SIGPIPE, what a shell reports for a command the signal ended.
 pub const CLOSED_PIPE: u8 = 141;
 
-/// Text from a file or the command line as it is safe to print: control characters (NUL,
-/// newlines, escapes) shown escaped, everything else as it is.
-pub fn shown(text: &str) -> String {
-    if !text.chars().any(char::is_control) {
-        return text.to_string();
-    }
-    text.chars()
-        .map(|c| {
-            if c.is_control() {
-                c.escape_debug().to_string()
-            } else {
-                c.to_string()
-            }
-        })
-        .collect()
-}
+/// How every command prints a name from a file or the command line (one implementation,
+/// the scenario reader's).
+pub use scenario::shown;
 
 /// On SIGINT or SIGTERM: remove every staged output (a commit under way finishes first)
 /// and exit 128 + the signal, as a shell reports it.

@@ -1,9 +1,24 @@
-//! Scenario files (SPEC §7): TOML read into a table, every field checked by name, then
-//! turned into the validated types the libraries take. Errors name the file, the field
-//! (as a dotted path such as `obstacles[2].radius`) and what is wrong.
+//! The mission as a library: scenario files (TOML) read into a checked [`Scenario`],
+//! everything the planner, controller, simulator and navigator need. Every field is checked
+//! by name (an unknown one is an error) and against its range ([`ranges`]); the defaults
+//! are decided here, once. An error names the file, the field (as a dotted path such as
+//! `obstacles[2].radius`, or a line and column for bad TOML) and what is wrong.
 //!
-//! One module per part of the file: [`fields`] reads values, [`obstacles`] the robot and
-//! the obstacles, [`planner`], [`controller`] and [`sim`] their tables.
+//! ```
+//! use scenario::Scenario;
+//!
+//! let file = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/seed-1.toml");
+//! let s = Scenario::load(file.as_ref())?;
+//! assert_eq!((s.goal.x, s.goal.y), (9.0, 9.0));
+//! // The planning problem it poses, ready for `planning::plan`.
+//! let _problem = s.problem();
+//! # Ok::<(), scenario::ScenarioError>(())
+//! ```
+//!
+//! One module per part of the file: `fields` reads values, `obstacles` the robot and the
+//! obstacles, `planner`, `controller`, `sim` and `nav` their tables. [`text`] holds the
+//! bounded file read and the safe printing of names that the cli shares.
+#![warn(missing_docs)]
 
 mod controller;
 mod fields;
@@ -12,6 +27,7 @@ mod obstacles;
 mod planner;
 pub mod ranges;
 mod sim;
+pub mod text;
 
 use std::path::{Path as FsPath, PathBuf};
 
@@ -22,6 +38,7 @@ use toml::Table;
 
 use fields::Fields;
 pub use planner::PlannerSettings;
+pub use text::{ReadError, read_capped, shown};
 
 /// A scenario that cannot be used, located to the field.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -111,7 +128,7 @@ impl Scenario {
         self
     }
 
-    /// The files it was read from, as [`atomic_write::Outputs::inputs`] takes them.
+    /// The files it was read from, as `atomic_write::Outputs::inputs` takes them.
     pub fn inputs(&self) -> Vec<&FsPath> {
         self.files.iter().map(PathBuf::as_path).collect()
     }
@@ -126,49 +143,57 @@ impl Scenario {
 /// Largest scenario file read (bytes): thousands of obstacles fit in far less.
 pub const MAX_SCENARIO_BYTES: u64 = 4 << 20;
 
-/// Reads and checks a scenario file.
-///
-/// # Errors
-/// [`ScenarioError`] for an unreadable file, bad TOML, a missing, unknown or out-of-range
-/// field, or a start or goal outside the room or inside a C-obstacle.
-pub fn load(file: &FsPath) -> Result<Scenario, ScenarioError> {
-    load_with(file, None)
+impl Scenario {
+    /// Reads and checks a scenario file.
+    ///
+    /// # Errors
+    /// [`ScenarioError`] for an unreadable file, bad TOML, a missing, unknown or
+    /// out-of-range field, or a start or goal outside the room or inside a C-obstacle.
+    pub fn load(file: &FsPath) -> Result<Scenario, ScenarioError> {
+        Self::load_with(file, None)
+    }
+
+    /// [`Scenario::load`], with the simulator backend forced to `backend` (the `--sim`
+    /// flag): the backend's defaults apply, then whatever the `[sim]` table sets.
+    ///
+    /// # Errors
+    /// As [`Scenario::load`].
+    pub fn load_with(file: &FsPath, backend: Option<Backend>) -> Result<Scenario, ScenarioError> {
+        let err = |field: &str, problem: String| ScenarioError {
+            file: file.to_path_buf(),
+            field: field.to_string(),
+            problem,
+        };
+        let text = read_capped(file, MAX_SCENARIO_BYTES)
+            .map_err(|problem| err("(file)", problem.to_string()))?;
+        let table: Table = text.parse().map_err(|e: toml::de::Error| {
+            err(
+                "(file)",
+                format!(
+                    "not valid TOML: {}{}",
+                    toml_at(&text, &e),
+                    e.message().trim()
+                ),
+            )
+        })?;
+        parse(file, &table, backend)
+    }
 }
 
-/// [`load`], with the simulator backend forced to `backend` (the `--sim` flag): the
-/// backend's defaults apply, then whatever the `[sim]` table sets.
-///
-/// # Errors
-/// As [`load`].
-pub fn load_with(file: &FsPath, backend: Option<Backend>) -> Result<Scenario, ScenarioError> {
-    let err = |field: &str, problem: String| ScenarioError {
-        file: file.to_path_buf(),
-        field: field.to_string(),
-        problem,
-    };
-    let text = crate::files::read_capped(file, MAX_SCENARIO_BYTES)
-        .map_err(|problem| err("(file)", problem))?;
-    let table: Table = text.parse().map_err(|e: toml::de::Error| {
-        let at = e.span().map_or_else(String::new, |span| {
-            let before = &text[..span.start.min(text.len())];
-            let line = before.matches('\n').count() + 1;
-            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-            let what = text.get(span).unwrap_or_default().trim();
-            if what.is_empty() || what.len() > 40 || what.contains('\n') {
-                format!("line {line}, column {column}: ")
-            } else {
-                format!(
-                    "line {line}, column {column}, at `{}`: ",
-                    crate::shown(what)
-                )
-            }
-        });
-        err(
-            "(file)",
-            format!("not valid TOML: {at}{}", e.message().trim()),
-        )
-    })?;
-    parse(file, &table, backend)
+/// Where in `text` a TOML error lies, as `line L, column C: ` (with the offending text
+/// when it is short and on one line), or nothing when the parser gives no place.
+fn toml_at(text: &str, e: &toml::de::Error) -> String {
+    e.span().map_or_else(String::new, |span| {
+        let before = &text[..span.start.min(text.len())];
+        let line = before.matches('\n').count() + 1;
+        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        let what = text.get(span).unwrap_or_default().trim();
+        if what.is_empty() || what.len() > 40 || what.contains('\n') {
+            format!("line {line}, column {column}: ")
+        } else {
+            format!("line {line}, column {column}, at `{}`: ", shown(what))
+        }
+    })
 }
 
 const TOP_LEVEL: [&str; 12] = [
@@ -372,7 +397,7 @@ fn parse_map(
         Some(other) => {
             return Err(map.error(
                 "unknown",
-                format!("{:?} is not \"occupied\" or \"free\"", crate::shown(other)),
+                format!("{:?} is not \"occupied\" or \"free\"", shown(other)),
             ));
         }
     };
@@ -423,7 +448,7 @@ mod tests {
             ("scenarios/seed-1.toml", geometry::layouts::seed1()),
             ("scenarios/seed-2.toml", geometry::layouts::seed2()),
         ] {
-            let s = load(&repo(file)).unwrap();
+            let s = Scenario::load(&repo(file)).unwrap();
             let kinds = |w: &World| {
                 w.obstacles()
                     .iter()
@@ -453,7 +478,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let f = dir.path().join("tiny.toml");
         std::fs::write(&f, "[room]\nwidth = 3\nheight = 2\n[start]\nx = 0.5\ny = 0.5\n[goal]\nx = 2.5\ny = 1.5\ntheta = 1\n").unwrap();
-        let s = load(&f).unwrap();
+        let s = Scenario::load(&f).unwrap();
         assert_eq!(s.name, "tiny");
         assert_eq!(s.goal, Pose::new(2.5, 1.5, 1.0));
         assert_eq!(s.goal_tolerance, 0.1);

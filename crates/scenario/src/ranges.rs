@@ -203,7 +203,7 @@ mod tests {
 
     #[test]
     fn the_readme_lists_every_range() {
-        let readme = include_str!("../../../../docs/reference.md");
+        let readme = include_str!("../../../docs/reference.md");
         for r in RANGES {
             let row = format!("| `{}` | {} |", r.field, r.describe());
             assert!(
