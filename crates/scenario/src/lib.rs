@@ -121,7 +121,7 @@ impl Scenario {
     }
 
     /// The scenario navigating (the `--navigate` flag): its `[navigation]` settings, else
-    /// the defaults (`sim::navigate` adds the monitor's lidar it senses with).
+    /// the defaults (the pilot adds the monitor's lidar it senses with, `onboard::Pilot::new`).
     pub fn with_navigation(mut self) -> Self {
         self.navigation
             .get_or_insert_with(::navigation::NavConfig::default);
