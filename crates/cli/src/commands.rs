@@ -10,7 +10,6 @@ use std::time::Instant;
 use anyhow::Context as _;
 use atomic_write::Outputs;
 use planning::Plan;
-use serde::Serialize;
 
 use crate::figures::{RunData, draw_into, navigation_figure};
 use crate::files::read_path;
@@ -20,9 +19,6 @@ use scenario::Scenario;
 
 const FAILED: u8 = 1;
 
-/// Longest simulation accepted, in control steps (a few GB of log at most).
-const MAX_ROWS: f64 = 2e7;
-
 pub(crate) fn load(file: &FsPath) -> anyhow::Result<Scenario> {
     Ok(Scenario::load(file)?)
 }
@@ -31,48 +27,6 @@ fn load_with(file: &FsPath, backend: Option<sim::Backend>) -> anyhow::Result<Sce
     Ok(Scenario::load_with(file, backend)?)
 }
 
-/// Planning figures, as written next to the path (deterministic: no wall time).
-#[derive(Debug, Serialize)]
-struct PlanFigures<'a> {
-    scenario: &'a str,
-    planner: &'static str,
-    smoothed: bool,
-    seed: u64,
-    iterations: usize,
-    tree_nodes: usize,
-    path_nodes: usize,
-    path_length: f64,
-    path_duration: f64,
-    path_samples: usize,
-    astar_expanded: usize,
-    notes: Vec<String>,
-}
-
-fn figures<'a>(s: &'a Scenario, seed: u64, out: &Plan) -> PlanFigures<'a> {
-    PlanFigures {
-        scenario: &s.name,
-        planner: s.algorithm.name(),
-        smoothed: s.planner.smooth,
-        seed,
-        iterations: out.planned.iterations,
-        tree_nodes: out.planned.tree.len(),
-        path_nodes: out.planned.path_nodes.len(),
-        path_length: out.path.length(),
-        path_duration: out.path.duration(),
-        path_samples: out.path.samples().len(),
-        astar_expanded: out.planned.astar_expanded,
-        notes: out.notes.iter().map(ToString::to_string).collect(),
-    }
-}
-
-/// The plan.json file.
-fn plan_json(figures: &PlanFigures<'_>) -> anyhow::Result<String> {
-    let mut json = serde_json::to_string_pretty(figures)?;
-    json.push('\n');
-    Ok(json)
-}
-
-/// Plans; on success returns the output and the wall time in seconds.
 /// Plans `s` (from `file`) with `seed`, with the wall time it took; when no path came of
 /// it, says why and gives the exit code instead. Other planner errors are bad input.
 fn plan_scenario(
@@ -81,7 +35,7 @@ fn plan_scenario(
     seed: u64,
 ) -> anyhow::Result<Result<(Plan, f64), ExitCode>> {
     let started = Instant::now();
-    let out = match planning::plan(&s.problem(), s.algorithm, &s.planner, seed) {
+    let out = match mission::plan(s, seed) {
         Ok(out) => out,
         Err(e) if e.is_no_path() => {
             note!("diffbot: {}: {e}", crate::shown(&s.name));
@@ -152,9 +106,9 @@ pub fn plan(
     if let Some(tree) = files.tree {
         outputs.put(tree, out.planned.tree_csv().as_bytes())?;
     }
-    let fig = figures(&s, seed, &out);
+    let fig = mission::PlanReport::new(&s, seed, &out);
     if let Some(summary) = files.summary {
-        outputs.put(summary, plan_json(&fig)?.as_bytes())?;
+        outputs.put(summary, fig.to_json().as_bytes())?;
     }
     if stats {
         let mut value = serde_json::to_value(&fig)?;
@@ -181,59 +135,6 @@ pub fn plan(
     }
     outputs.commit()?;
     Ok(ExitCode::SUCCESS)
-}
-
-#[derive(Debug, Serialize)]
-struct TrackReport<'a> {
-    scenario: &'a str,
-    controller: &'static str,
-    goal: [f64; 3],
-    #[serde(flatten)]
-    summary: &'a sim::Summary,
-    /// Smallest footprint clearance to the obstacles the planner was not told of (m).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    min_clearance_unknown: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    navigation: Option<&'a navigation::NavReport>,
-}
-
-/// A finished run of a scenario: the simulation and, when it navigated, what the
-/// navigator did.
-pub struct Driven {
-    pub run: sim::Run,
-    pub navigation: Option<navigation::NavReport>,
-}
-
-/// Drives `path` in the true world of `s`: blind along it, or navigating when the
-/// scenario asks for it.
-pub fn drive(s: &Scenario, path: &model::Path, seed: u64) -> Driven {
-    let Some(nav) = s.navigation else {
-        // A monitor's scans are kept for --scans.
-        let config = sim::SimConfig {
-            record_scans: s.sim.monitor.is_some(),
-            ..s.sim
-        };
-        return Driven {
-            run: sim::simulate(&s.truth, &s.robot, path, s.goal, &s.tracker, &config, seed),
-            navigation: None,
-        };
-    };
-    let trip = sim::Trip {
-        world: &s.truth,
-        robot: s.robot,
-        path,
-        goal: s.goal,
-        tracker: s.tracker,
-    };
-    let config = sim::SimConfig {
-        record_scans: true,
-        ..s.sim
-    };
-    let (run, report) = mission::navigate(&trip, &s.world, &config, nav, seed);
-    Driven {
-        run,
-        navigation: Some(report),
-    }
 }
 
 /// Why a run ended as it did, on stderr: the watchdog's fault, or where the collision
@@ -274,30 +175,10 @@ fn simulate_into(
     track: &FsPath,
     summary: &FsPath,
     scans: Option<&FsPath>,
-) -> anyhow::Result<(ExitCode, Driven)> {
-    let rows = (path.duration() + s.sim.posture_timeout) * s.sim.rate_hz;
-    if rows > MAX_ROWS {
-        anyhow::bail!(
-            "the path lasts {:.0} s and [sim] posture_timeout is {} s; at [sim] rate_hz = {} that is {rows:.3e} control steps, more than the {MAX_ROWS:e} diffbot simulates",
-            path.duration(),
-            s.sim.posture_timeout,
-            s.sim.rate_hz
-        );
-    }
-    // The robot drives in the true world; the planner knew only `s.world`.
-    let driven = drive(s, path, seed);
+) -> anyhow::Result<(ExitCode, mission::Driven)> {
+    let driven = mission::drive(s, path, seed)?;
     let run = &driven.run;
-    let report = TrackReport {
-        scenario: &s.name,
-        controller: s.tracker.name(),
-        goal: [s.goal.x, s.goal.y, s.goal.theta],
-        summary: &run.summary,
-        min_clearance_unknown: (!s.hidden.is_empty())
-            .then(|| mission::clearance_to(&s.hidden, &run.rows, s.robot.footprint_radius)),
-        navigation: driven.navigation.as_ref(),
-    };
-    let mut json = serde_json::to_string_pretty(&report)?;
-    json.push('\n');
+    let json = driven.report.to_json();
     let csv = run.to_csv();
     // Never write a log diffbot would refuse to read back (plot, export, compare).
     if csv.len() as u64 > crate::files::MAX_INPUT_BYTES {
@@ -331,7 +212,7 @@ fn simulate_into(
         say(navigation_line(s, n))?;
     }
     say(outcome_line(s, r))?;
-    let code = if r.reached && !r.collided {
+    let code = if driven.succeeded() {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(FAILED)
@@ -402,17 +283,11 @@ pub fn track(
         outputs.declare(f)?;
     }
     let path = read_path(path_file, &s)?;
-    // A path that enters the inflated obstacles is not a path for this scenario: it was
-    // planned for another room, or by something that does not keep the margin.
-    let inflation = s.robot.inflation;
-    // Judged exactly: on a coarse map the planners' bound is up to most of a cell short,
-    // and would refuse their own paths.
-    if let Some((_, segment, _)) = s.world.path_contact_exact(&path, 0.0, inflation) {
-        anyhow::bail!(
-            "{}: line {}: the path comes closer than the inflation radius ({inflation} m) to an obstacle or wall of this scenario",
-            path_file.display(),
-            segment + 2,
-        );
+    if let Err(e) = mission::check_path(&s, &path) {
+        let mission::MissionError::TooClose { segment, .. } = e else {
+            return Err(e.into());
+        };
+        anyhow::bail!("{}: line {}: {e}", path_file.display(), segment + 2);
     }
     let seed = seed.unwrap_or(s.seed);
     let (code, _) = simulate_into(&s, &path, seed, &mut outputs, output, summary, scans)?;
@@ -523,7 +398,7 @@ fn stage_plan(
     outputs.put(&at("path.csv"), planned.path.to_csv().as_bytes())?;
     let tree = planned.planned.tree_csv();
     outputs.put(&at("tree.csv"), tree.as_bytes())?;
-    let fig = plan_json(&figures(s, seed, planned))?;
+    let fig = mission::PlanReport::new(s, seed, planned).to_json();
     outputs.put(&at("plan.json"), fig.as_bytes())?;
     say!(
         "{}: planned {:.2} m through {} tree nodes ({} iterations) in {:.1} ms",

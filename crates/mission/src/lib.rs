@@ -22,6 +22,11 @@
 #![warn(missing_docs)]
 
 pub mod episodes;
+mod run;
+
+pub use run::{
+    Driven, MAX_ROWS, Mission, MissionError, PlanReport, RunReport, check_path, drive, plan, run,
+};
 
 use navigation::{NavConfig, NavReport, Replanner};
 use planning::World;
