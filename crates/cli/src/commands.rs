@@ -16,7 +16,7 @@ use crate::figures::{RunData, draw_into, navigation_figure};
 use crate::files::read_path;
 pub use crate::flags::{DriveFlags, Extras, PlannerFlags};
 use crate::print::{note, say};
-use scenario::Scenario;
+use scenario::{Scenario, file_stem};
 
 const FAILED: u8 = 1;
 
@@ -419,19 +419,6 @@ pub fn track(
     let (code, _) = simulate_into(&s, &path, seed, &mut outputs, output, summary, scans)?;
     outputs.commit()?;
     Ok(code)
-}
-
-/// A file name made from a scenario name: letters, digits, `.`, `-` and `_` kept.
-pub fn file_stem(name: &str) -> String {
-    name.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || "._-".contains(c) {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
 }
 
 /// `diffbot run`.

@@ -16,8 +16,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use navigation::episodes::{self, Episode, Setup};
 use rayon::prelude::*;
 
-use crate::bench::{quantile, sorted};
 use crate::commands::OutputFolder;
+use benchmark::stats::{quantile, sorted};
 use scenario::Scenario;
 
 /// Most episodes per scenario.
@@ -64,9 +64,9 @@ pub fn episodes(options: &Options) -> anyhow::Result<ExitCode> {
         );
     }
     if let Some(j) = options.jobs
-        && !(1..=crate::bench::MAX_JOBS).contains(&j)
+        && !(1..=benchmark::MAX_JOBS).contains(&j)
     {
-        anyhow::bail!("--jobs must lie in 1..={}, got {j}", crate::bench::MAX_JOBS);
+        anyhow::bail!("--jobs must lie in 1..={}, got {j}", benchmark::MAX_JOBS);
     }
     let setups = files
         .iter()

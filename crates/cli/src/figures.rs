@@ -7,10 +7,10 @@ use std::process::ExitCode;
 use anyhow::Context as _;
 use atomic_write::Outputs;
 
-use crate::commands::{Driven, OutputFolder, file_stem, load};
+use crate::commands::{Driven, OutputFolder, load};
 use crate::files::{read_path, read_text, read_track};
 use crate::print::say;
-use scenario::Scenario;
+use scenario::{Scenario, file_stem};
 
 /// What the figures of a run are drawn from: the path, the tree file as text and the track
 /// log's rows.

@@ -38,7 +38,7 @@ use toml::Table;
 
 use fields::Fields;
 pub use planner::PlannerSettings;
-pub use text::{ReadError, read_capped, shown};
+pub use text::{ReadError, file_stem, read_capped, shown};
 
 /// A scenario that cannot be used, located to the field.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -1,7 +1,7 @@
 //! Text in and out: a file read up to a size cap (so `/dev/zero` or a runaway file is
 //! refused, not read until memory runs out), and text from a file made safe to print.
 //! The scenario reader needs both; the cli reads its path files and track logs, and
-//! prints every name, with these same two.
+//! prints every name, with these same two. And a scenario's name made a file name.
 
 use std::io::Read as _;
 use std::path::Path as FsPath;
@@ -68,6 +68,20 @@ pub fn shown(text: &str) -> String {
         .collect()
 }
 
+/// A file name made from a scenario name: letters, digits, `.`, `-` and `_` kept, every
+/// other character `_`, so a name never reaches outside the folder it is written in.
+pub fn file_stem(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "._-".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -115,6 +129,13 @@ mod tests {
     fn control_characters_are_escaped_and_the_rest_kept() {
         assert_eq!(shown("plain ü name"), "plain ü name");
         assert_eq!(shown("a\nb\0c\u{1b}[31m"), "a\\nb\\0c\\u{1b}[31m");
+    }
+
+    #[test]
+    fn a_file_stem_is_one_plain_component() {
+        assert_eq!(file_stem("seed-1"), "seed-1");
+        assert_eq!(file_stem("x/../../escaped\nline"), "x_.._.._escaped_line");
+        assert_eq!(file_stem("room A, v2 ü"), "room_A__v2__");
     }
 
     proptest::proptest! {

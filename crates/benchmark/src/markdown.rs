@@ -2,11 +2,16 @@
 
 use std::fmt::Write as _;
 
-use super::{Bench, Case, RunRecord, quantile, sorted};
+use scenario::shown;
+
+use crate::cases::Case;
+use crate::runs::RunRecord;
+use crate::stats::{quantile, sorted};
+use crate::{Benchmark, PathsFigure};
 
 /// `bench.md`: the lower bounds, the run's settings and the table.
-pub(super) fn summary(
-    plan: &Bench<'_>,
+pub(crate) fn summary(
+    plan: &Benchmark,
     runs: &[RunRecord],
     total_s: f64,
     threads: usize,
@@ -14,7 +19,7 @@ pub(super) fn summary(
     let mut md = String::from("# diffbot bench\n\n");
     for (i, s) in plan.scenarios.iter().enumerate() {
         let cases: Vec<&Case> = plan.cases.iter().filter(|c| c.scenario == i).collect();
-        let name = crate::shown(&s.name);
+        let name = shown(&s.name);
         if let [case] = cases.as_slice()
             && case.pair.is_none()
         {
@@ -81,13 +86,13 @@ fn peak_rss_mb() -> Option<f64> {
 
 /// One row per scenario and planner: success (over the pairs the connectivity check lets
 /// through), medians and spreads.
-fn table(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
+fn table(plan: &Benchmark, runs: &[RunRecord]) -> String {
     let mut table = String::from(
         "| scenario | planner | success | first solution median (p95) | total time median | path length median | gap median (max) | tree nodes median |\n\
          |---|---|---|---|---|---|---|---|\n",
     );
     for (i, s) in plan.scenarios.iter().enumerate() {
-        for &p in plan.planners {
+        for &p in &plan.planners {
             let these: Vec<&RunRecord> = runs
                 .iter()
                 .filter(|r| r.scenario == i && r.planner == p && plan.cases[r.case].connected)
@@ -112,7 +117,7 @@ fn table(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
             let _ = writeln!(
                 table,
                 "| {} | {} | {:.0} % ({}/{}) | {} ({}) ms | {} ms | {} m | {} ({}) | {} |",
-                crate::shown(&s.name),
+                shown(&s.name),
                 p.name(),
                 100.0 * ok.len() as f64 / these.len().max(1) as f64,
                 ok.len(),
@@ -128,4 +133,24 @@ fn table(plan: &Bench<'_>, runs: &[RunRecord]) -> String {
         }
     }
     table
+}
+
+/// One line per figure with no path to draw, saying why.
+pub(crate) fn missing_figures(plan: &Benchmark, figures: &[PathsFigure]) -> String {
+    let seed = *plan.seeds.start();
+    let mut missing = String::new();
+    for f in figures.iter().filter(|f| f.paths.is_empty()) {
+        let connected = plan
+            .cases
+            .iter()
+            .any(|c| c.scenario == f.scenario && c.connected);
+        let why = if connected {
+            format!("no planner found a path with seed {seed}")
+        } else {
+            "no pair has its start and goal connected".to_string()
+        };
+        let name = shown(&plan.scenarios[f.scenario].name);
+        let _ = writeln!(missing, "- {name}: no planners figure: {why}");
+    }
+    missing
 }

@@ -5,8 +5,11 @@
 use std::fmt::Write as _;
 
 use planning::Algorithm;
+use scenario::shown;
 
-use super::{Bench, RunRecord};
+use crate::Benchmark;
+use crate::host::Host;
+use crate::runs::RunRecord;
 
 /// A value of an OMPL log's run line: empty where there is none (the parser reads an
 /// empty field as NULL).
@@ -74,7 +77,7 @@ fn ompl_planner<'r>(log: &mut String, p: Algorithm, runs: impl Iterator<Item = &
 /// The OMPL benchmark log format (OMPL's documentation, "The benchmark logfile format",
 /// and what `ompl_benchmark_statistics.py` parses) for scenario `i`: its header, then
 /// one block per planner.
-pub(super) fn ompl_log(plan: &Bench<'_>, i: usize, runs: &[RunRecord], host: &Host) -> String {
+pub(crate) fn ompl_log(plan: &Benchmark, i: usize, runs: &[RunRecord], host: &Host) -> String {
     let s = &plan.scenarios[i];
     let (seeds, budget) = (&plan.seeds, plan.budget);
     // One bound per experiment: the scenario's own, or none for many drawn pairs.
@@ -88,11 +91,11 @@ pub(super) fn ompl_log(plan: &Bench<'_>, i: usize, runs: &[RunRecord], host: &Ho
         _ => None,
     };
     let mut log = String::new();
-    let _ = writeln!(log, "diffbot version {}", crate::VERSION);
+    let _ = writeln!(log, "diffbot version {}", plan.version);
     let _ = writeln!(
         log,
         "Experiment {}",
-        crate::shown(&s.name).replace(char::is_whitespace, "_")
+        shown(&s.name).replace(char::is_whitespace, "_")
     );
     // OMPL writes "name TYPE = value", and its parser splits on " = ".
     match bound {
@@ -129,7 +132,7 @@ pub(super) fn ompl_log(plan: &Bench<'_>, i: usize, runs: &[RunRecord], host: &Ho
         .sum();
     let _ = writeln!(log, "{total} seconds spent to collect the data");
     let _ = writeln!(log, "{} planners", plan.planners.len());
-    for &p in plan.planners {
+    for &p in &plan.planners {
         ompl_planner(
             &mut log,
             p,
@@ -137,64 +140,4 @@ pub(super) fn ompl_log(plan: &Bench<'_>, i: usize, runs: &[RunRecord], host: &Ho
         );
     }
     log
-}
-
-/// The machine a benchmark ran on, as OMPL's log header names it.
-#[derive(Debug, Clone)]
-pub(super) struct Host {
-    /// The host name.
-    name: String,
-    /// When the benchmark started (UTC), `YYYY-MM-DD HH:MM:SS`.
-    started: String,
-    /// The CPU: model and core count.
-    cpu: String,
-}
-
-impl Host {
-    /// This machine, now.
-    pub(super) fn here() -> Self {
-        let read = |f: &str| std::fs::read_to_string(f).ok();
-        let name = read("/proc/sys/kernel/hostname")
-            .or_else(|| read("/etc/hostname"))
-            .map(|h| h.trim().to_string())
-            .filter(|h| !h.is_empty() && !h.contains(char::is_whitespace))
-            .unwrap_or_else(|| "localhost".to_string());
-        let info = read("/proc/cpuinfo").unwrap_or_default();
-        let model = info
-            .lines()
-            .find(|l| l.starts_with("model name"))
-            .and_then(|l| l.split_once(':'))
-            .map_or("unknown CPU", |(_, m)| m.trim())
-            .to_string();
-        let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-        Self {
-            name,
-            started: utc_now(),
-            cpu: format!("{model}; {cores} cores available"),
-        }
-    }
-}
-
-/// The current time, UTC, as `YYYY-MM-DD HH:MM:SS` (a proleptic Gregorian calendar from
-/// the Unix epoch: Howard Hinnant's days-to-civil).
-fn utc_now() -> String {
-    let secs = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_secs());
-    let (days, rest) = ((secs / 86_400) as i64, secs % 86_400);
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let day = doy - (153 * mp + 2) / 5 + 1;
-    let month = if mp < 10 { mp + 3 } else { mp - 9 };
-    let year = yoe + era * 400 + i64::from(month <= 2);
-    format!(
-        "{year:04}-{month:02}-{day:02} {:02}:{:02}:{:02}",
-        rest / 3600,
-        rest / 60 % 60,
-        rest % 60
-    )
 }

@@ -1,0 +1,191 @@
+//! The timed runs: one record per (case, planner, seed), the runs CSV, and the replanned
+//! paths each scenario's figure draws.
+
+use std::time::{Duration, Instant};
+
+use planning::{Algorithm, Plan, PlanError};
+use rayon::prelude::*;
+use scenario::{Scenario, file_stem};
+
+use crate::cases::Case;
+use crate::{Benchmark, PathsFigure, Progress};
+
+/// One planner run.
+#[derive(Debug, Clone)]
+pub(crate) struct RunRecord {
+    pub scenario: usize,
+    pub case: usize,
+    pub planner: Algorithm,
+    pub seed: u64,
+    pub solved: bool,
+    pub first_solution_ms: f64,
+    pub total_ms: f64,
+    pub length: f64,
+    /// The length before smoothing (m).
+    pub unsimplified_length: f64,
+    pub simplification_ms: f64,
+    pub tree_nodes: usize,
+    pub iterations: usize,
+    /// An anytime planner's best cost over time: (s, cost).
+    pub progress: Vec<(f64, f64)>,
+}
+
+/// One benchmark run: the scenario with `planner`'s defaults, the anytime planner bounded
+/// by `budget` of wall time as OMPL's benchmarks bound them.
+fn bench_plan(
+    s: &Scenario,
+    case: &Case,
+    planner: Algorithm,
+    seed: u64,
+    budget: Duration,
+) -> Result<Plan, PlanError> {
+    // No copy of the scenario: the timed run measures planning, not cloning the world.
+    let config = s.config_for(planner).anytime(budget);
+    planning::plan(&case.problem(s)?, planner, &config, seed)
+}
+
+/// Every (case, planner, seed), in parallel (on the caller's pool), telling `progress`.
+pub(crate) fn run_all(plan: &Benchmark, progress: &dyn Progress) -> Vec<RunRecord> {
+    let mut work: Vec<(usize, Algorithm, u64)> = Vec::new();
+    for i in 0..plan.cases.len() {
+        for &a in &plan.planners {
+            work.extend(plan.seeds.clone().map(|s| (i, a, s)));
+        }
+    }
+    progress.start(work.len() as u64);
+    let runs = work
+        .par_iter()
+        .map(|&(i, planner, seed)| {
+            let case = &plan.cases[i];
+            let s = &plan.scenarios[case.scenario];
+            let t0 = Instant::now();
+            let result = bench_plan(s, case, planner, seed, plan.budget);
+            let total_ms = t0.elapsed().as_secs_f64() * 1e3;
+            progress.advance();
+            let mut record = RunRecord {
+                scenario: case.scenario,
+                case: i,
+                planner,
+                seed,
+                solved: false,
+                first_solution_ms: f64::NAN,
+                total_ms,
+                length: f64::NAN,
+                unsimplified_length: f64::NAN,
+                simplification_ms: f64::NAN,
+                tree_nodes: 0,
+                iterations: 0,
+                progress: Vec::new(),
+            };
+            if let Ok(o) = result {
+                record.solved = true;
+                record.first_solution_ms = o.planned.first_solution_time * 1e3;
+                record.length = o.path.length();
+                record.unsimplified_length = o.unsimplified_length;
+                record.simplification_ms = o.simplification_time * 1e3;
+                record.tree_nodes = o.planned.tree.len();
+                record.iterations = o.planned.iterations;
+                record.progress = o.planned.progress;
+            }
+            record
+        })
+        .collect();
+    progress.finish();
+    runs
+}
+
+/// `bench-runs.csv`'s header.
+const RUNS_HEADER: [&str; 20] = [
+    "scenario",
+    "planner",
+    "seed",
+    "solved",
+    "first_solution_ms",
+    "total_ms",
+    "length",
+    "lower_bound",
+    "gap",
+    "tree_nodes",
+    "iterations",
+    "pair",
+    "start_x",
+    "start_y",
+    "start_theta",
+    "goal_x",
+    "goal_y",
+    "goal_theta",
+    "unsimplified_length",
+    "simplification_ms",
+];
+
+/// `bench-runs.csv`: one line per run, quoted where a field needs it (RFC 4180), so a
+/// scenario named `room A, v2` stays one field in pandas.
+pub(crate) fn runs_csv(plan: &Benchmark, runs: &[RunRecord]) -> Vec<u8> {
+    // Writing to memory cannot fail, and every record has the header's length.
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(RUNS_HEADER).expect("a write to memory");
+    for r in runs {
+        let case = &plan.cases[r.case];
+        let lb = case.bound.unwrap_or(f64::NAN);
+        let (a, b) = (case.start, case.goal);
+        let mut record = vec![
+            plan.scenarios[r.scenario].name.clone(),
+            r.planner.name().to_string(),
+            r.seed.to_string(),
+            r.solved.to_string(),
+        ];
+        // Empty where there is no number (as pandas reads a missing value), never "NaN".
+        let cell = |x: f64| {
+            if x.is_finite() {
+                x.to_string()
+            } else {
+                String::new()
+            }
+        };
+        record.extend([r.first_solution_ms, r.total_ms, r.length, lb, r.length / lb].map(cell));
+        record.extend([r.tree_nodes, r.iterations].map(|n| n.to_string()));
+        record.push(case.pair.map_or_else(String::new, |k| k.to_string()));
+        record.extend(
+            [
+                a.x,
+                a.y,
+                a.theta,
+                b.x,
+                b.y,
+                b.theta,
+                r.unsimplified_length,
+                r.simplification_ms,
+            ]
+            .map(cell),
+        );
+        w.write_record(&record).expect("a write to memory");
+    }
+    w.into_inner().expect("a flush to memory")
+}
+
+/// Per scenario with a case: every planner's path for the first seed, on the first case
+/// whose start and goal are connected (else its first).
+pub(crate) fn figures(plan: &Benchmark) -> Vec<PathsFigure> {
+    let seed = *plan.seeds.start();
+    let mut figures = Vec::new();
+    for (i, s) in plan.scenarios.iter().enumerate() {
+        let mut cases = plan.cases.iter().filter(|c| c.scenario == i);
+        let Some(case) = cases.clone().find(|c| c.connected).or_else(|| cases.next()) else {
+            continue;
+        };
+        let mut paths = Vec::new();
+        for &p in &plan.planners {
+            if let Ok(o) = bench_plan(s, case, p, seed, plan.budget) {
+                paths.push((format!("{} (seed {seed})", p.name()), o.path));
+            }
+        }
+        figures.push(PathsFigure {
+            scenario: i,
+            stem: format!("bench-{}", file_stem(&s.name)),
+            start: case.start,
+            goal: case.goal,
+            paths,
+        });
+    }
+    figures
+}
