@@ -7,11 +7,11 @@ use std::process::ExitCode;
 use anyhow::Context as _;
 use atomic_write::Outputs;
 
-use crate::commands::{OutputFolder, file_stem, load};
+use crate::commands::{OutputFolder, load};
 use crate::files::{read_path, read_text, read_track};
 use crate::print::say;
 use mission::Driven;
-use scenario::Scenario;
+use scenario::{Scenario, file_stem};
 
 /// What the figures of a run are drawn from: the path, the tree file as text and the track
 /// log's rows.
