@@ -2,7 +2,9 @@
 //! the lower bound of [`planning::shortest_point_path`]. It returns what `diffbot bench`
 //! writes: the runs as CSV (`bench-runs.csv`), a summary table (`bench.md`, Markdown) and one
 //! OMPL benchmark log per scenario (`bench-NAME.log`), so the results load into Planner
-//! Arena beside OMPL's planners; and per scenario the paths its figure draws.
+//! Arena beside OMPL's planners; and per scenario the paths its figure draws. The
+//! navigation benchmark, random episodes with obstacles the map lacks and people walking
+//! by, is [`episodes`].
 //!
 //! Timings are wall-clock and depend on the machine and on what else runs; everything
 //! else is deterministic except `rrt-star`, whose work is bounded by the time budget.
@@ -23,6 +25,7 @@
 #![warn(missing_docs)]
 
 mod cases;
+pub mod episodes;
 mod host;
 mod markdown;
 mod ompl;

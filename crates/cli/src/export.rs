@@ -50,11 +50,8 @@ pub fn mcap_bytes(
         .map(tree_segments)
         .transpose()?
         .unwrap_or_default();
-    // The monitor's lidar, or the one navigation adds (sim::navigate).
-    let lidar = s
-        .sim
-        .monitor
-        .map_or(lidar::LidarConfig::LDS_01, |m| m.lidar);
+    // The monitor's lidar, or the one the pilot adds for a navigator (onboard::Pilot::new).
+    let lidar = s.sim.monitor.unwrap_or(onboard::MonitorConfig::LDS_01).lidar;
     let recording = mcap_export::Recording {
         world: &s.world,
         hidden: &s.hidden,

@@ -1,6 +1,6 @@
 //! A mission from the library: a planned path driven in the simulator, blind or with the
 //! navigator (`navigation`'s [`Replanner`] inside `onboard`'s pilot) replanning round
-//! what the map lacks; and the navigation benchmark's random [`episodes`].
+//! what the map lacks: what `diffbot plan`, `track` and `run` do, files aside ([`run`]).
 //!
 //! ```
 //! use navigation::NavConfig;
@@ -21,7 +21,6 @@
 //! ```
 #![warn(missing_docs)]
 
-pub mod episodes;
 mod run;
 
 pub use run::{

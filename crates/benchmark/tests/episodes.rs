@@ -2,7 +2,7 @@
 //! crossing: the robot never causes a collision, and an episode it does not finish ends
 //! with a reason.
 
-use mission::episodes::{self, Setup};
+use benchmark::episodes::{self, Setup};
 use navigation::NavConfig;
 use planning::{Algorithm, Config, Pose, Problem, Robot, World};
 

@@ -14,7 +14,14 @@ use sim::SimConfig;
 
 use navigation::NavConfig;
 
-use crate::clearance_to;
+use mission::clearance_to;
+
+mod files;
+
+pub use files::{
+    DEFAULT_COUNT, MAX_EPISODES, MAX_WALKERS, Results, episodes_csv, run_all, table, timing_csv,
+    timing_lines,
+};
 
 /// What every episode of one scenario shares.
 #[derive(Debug, Clone)]
@@ -37,6 +44,31 @@ pub struct Setup {
     pub nav: NavConfig,
     /// People crossing the path, per episode.
     pub walkers: usize,
+}
+
+impl Setup {
+    /// `s`'s setup: its path planned with its planner and seed, its navigator's settings
+    /// (the defaults when it has no `[navigation]`), and `walkers` people per episode.
+    ///
+    /// # Errors
+    /// [`planning::PlanError`] when the scenario has no path to drop obstacles on.
+    pub fn from_scenario(
+        s: &scenario::Scenario,
+        walkers: usize,
+    ) -> Result<Self, planning::PlanError> {
+        let plan = mission::plan(s, s.seed)?;
+        Ok(Self {
+            known: s.world.clone(),
+            robot: s.robot,
+            start: s.start,
+            goal: s.goal,
+            path: plan.path,
+            tracker: s.tracker,
+            sim: s.sim,
+            nav: s.navigation.unwrap_or_default(),
+            walkers,
+        })
+    }
 }
 
 /// One episode's outcome.
@@ -97,7 +129,7 @@ pub fn run(setup: &Setup, index: u64) -> Episode {
         goal: setup.goal,
         tracker: setup.tracker,
     };
-    let (run, report) = crate::navigate(&trip, &setup.known, &setup.sim, setup.nav, index);
+    let (run, report) = mission::navigate(&trip, &setup.known, &setup.sim, setup.nav, index);
     let s = &run.summary;
     let min_clearance_unknown = clearance_to(&hidden, &run.rows, setup.robot.footprint_radius);
     let reason = match (&s.gave_up, s.reached, &s.fault) {

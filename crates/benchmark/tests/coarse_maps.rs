@@ -290,7 +290,7 @@ fn hidden_survey() {
             let Some(c) = case(seed, robot, Algorithm::Rrt) else {
                 continue;
             };
-            let setup = mission::episodes::Setup {
+            let setup = benchmark::episodes::Setup {
                 start: c.path.start(),
                 known: c.world,
                 robot,
@@ -301,7 +301,7 @@ fn hidden_survey() {
                 nav: NavConfig::default(),
                 walkers,
             };
-            let e = mission::episodes::run(&setup, seed);
+            let e = benchmark::episodes::run(&setup, seed);
             episodes += 1;
             reached += usize::from(e.reached);
             collided += usize::from(e.collided);

@@ -1,6 +1,6 @@
 //! Navigation episodes on a seed scenario: unknown obstacles on the path, optionally a
 //! walker. `cargo run --release -p navigation --example episodes -- [COUNT] [WALKERS]`.
-use mission::episodes::{self, Setup};
+use benchmark::episodes::{self, Setup};
 use planning::{Algorithm, Config, Pose, Problem, Robot};
 
 fn main() {
