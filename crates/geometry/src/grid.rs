@@ -146,7 +146,8 @@ impl GridObstacles {
     /// Blocks the occupied cells, and the unknown ones unless `unknown_free`, and computes
     /// the distance transform.
     pub fn new(grid: OccupancyGrid, unknown_free: bool) -> Self {
-        let d2 = crate::transform::vertex_transform(&grid, unknown_free);
+        let (nx, ny) = (2 * grid.cols + 1, 2 * grid.rows + 1);
+        let d2 = crate::transform::vertex_transform(seed_lattice(&grid, unknown_free), nx, ny);
         Self {
             grid,
             unknown_free,
@@ -260,12 +261,30 @@ impl GridObstacles {
     }
 }
 
-pub(crate) fn blocks(cell: Cell, unknown_free: bool) -> bool {
+fn blocks(cell: Cell, unknown_free: bool) -> bool {
     match cell {
         Cell::Free => false,
         Cell::Occupied => true,
         Cell::Unknown => !unknown_free,
     }
+}
+
+/// The half-cell lattice, `(2 cols + 1) × (2 rows + 1)` row by row, marking the vertices
+/// that touch a blocking square: the seeds of the distance transform.
+fn seed_lattice(grid: &OccupancyGrid, unknown_free: bool) -> Vec<bool> {
+    let (nx, ny) = (2 * grid.cols + 1, 2 * grid.rows + 1);
+    let mut seed = vec![false; nx * ny];
+    for row in 0..grid.rows {
+        for col in 0..grid.cols {
+            if blocks(grid.cell(col, row), unknown_free) {
+                for dj in 0..=2 {
+                    let base = (2 * row + dj) * nx + 2 * col;
+                    seed[base..base + 3].fill(true);
+                }
+            }
+        }
+    }
+    seed
 }
 
 /// Per cell, whether some point of it may be a free disk centre: its upper bound on the

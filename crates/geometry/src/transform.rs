@@ -1,6 +1,7 @@
-//! The exact Euclidean distance transform of a grid's blocking squares, on the half-cell
-//! lattice (see [`crate::grid`]), in linear time: Meijster, Roerdink and Hesselink's
-//! two-phase algorithm in integer arithmetic. Phase one finds, per lattice column, the
+//! The exact Euclidean distance transform of a lattice of seed points (the grid's
+//! half-cell lattice, seeded where a blocking square touches it), in linear time:
+//! Meijster, Roerdink and Hesselink's two-phase algorithm in integer arithmetic. It knows
+//! nothing of cells, so the grid depends on it and not the other way round. Phase one finds, per lattice column, the
 //! distance along it to the nearest seed; phase two takes, per row, the lower envelope of
 //! the parabolas those distances define. Rows are independent in phase two and column
 //! strips in phase one, so both run on every core; the result does not depend on how
@@ -8,17 +9,13 @@
 
 use rayon::prelude::*;
 
-use crate::grid::{OccupancyGrid, blocks};
-
 /// No seed in the column: farther than any distance on a grid.
 const FAR: u32 = u32::MAX / 4;
 
-/// Squared distances (in half-cells²) from every vertex of the half-cell lattice to the
-/// nearest blocking square, `(2 cols + 1) × (2 rows + 1)` row by row; `u32::MAX` when
-/// nothing blocks.
-pub(crate) fn vertex_transform(grid: &OccupancyGrid, unknown_free: bool) -> Vec<u32> {
-    let (nx, ny) = (2 * grid.cols() + 1, 2 * grid.rows() + 1);
-    let seeds = seed_rows(grid, unknown_free);
+/// Squared distances (in lattice steps²) from every vertex of the `nx × ny` lattice to the
+/// nearest seed, row by row; `u32::MAX` when there is no seed. `seeds` is the lattice row
+/// by row, taken by value so that it is freed before phase two.
+pub(crate) fn vertex_transform(seeds: Vec<bool>, nx: usize, ny: usize) -> Vec<u32> {
     // Zeroed memory comes from the system untouched; phase one writes every entry, so
     // its pages are first touched by the workers, in parallel.
     let mut g = vec![0; nx * ny];
@@ -39,23 +36,6 @@ pub(crate) fn vertex_transform(grid: &OccupancyGrid, unknown_free: bool) -> Vec<
         },
     );
     g
-}
-
-/// Per lattice row, which vertices touch a blocking square (one byte each).
-fn seed_rows(grid: &OccupancyGrid, unknown_free: bool) -> Vec<bool> {
-    let (nx, ny) = (2 * grid.cols() + 1, 2 * grid.rows() + 1);
-    let mut seed = vec![false; nx * ny];
-    for row in 0..grid.rows() {
-        for col in 0..grid.cols() {
-            if blocks(grid.cell(col, row), unknown_free) {
-                for dj in 0..=2 {
-                    let base = (2 * row + dj) * nx + 2 * col;
-                    seed[base..base + 3].fill(true);
-                }
-            }
-        }
-    }
-    seed
 }
 
 /// Phase one: `g[j][i]` = distance along column i from row j to the nearest seed, or
