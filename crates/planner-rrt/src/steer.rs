@@ -1,4 +1,5 @@
-//! Steering on Dubins curves, shared by [`crate::rrt`] and [`crate::rrt_star`].
+//! Steering on Dubins curves: what the steered planners (`rrt` and `rrt-star`) share. It
+//! names neither, so they depend on it and not the other way round.
 //!
 //! Both steer with the exact shortest Dubins curve of radius ρ from a tree node towards
 //! the sample, driven until it would touch something or has gone `extend` metres, sample
