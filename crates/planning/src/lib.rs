@@ -18,10 +18,13 @@
 //! let problem = Problem::new(&world, robot, start, goal).unwrap();
 //! let config = Config::for_algorithm(&robot, Algorithm::Rrt);
 //! let plan = plan(&problem, Algorithm::Rrt, &config, 1).unwrap();
-//! let tracker = tracker_for(Algorithm::Rrt);
-//! let run = sim::simulate(&world, &robot, &plan.path, goal, &tracker, &sim::SimConfig::KINEMATIC, 1);
-//! assert!(run.summary.reached && !run.summary.collided);
+//! assert!(plan.path.end().distance(&goal) < 1e-6);
+//! assert!(plan.path.length() >= 8.0 * 2f64.sqrt()); // never shorter than the straight line
+//! let tracker = tracker_for(Algorithm::Rrt); // the controller to follow it with
 //! ```
+//!
+//! Tracking the plan is `sim`'s job: `crates/sim/examples/plan_and_track.rs` plans and
+//! tracks a room from the libraries alone.
 #![warn(missing_docs)]
 
 pub mod pairs;
