@@ -146,6 +146,29 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
+        /// The whole transform against its definition, on lattices of any shape with seeds
+        /// anywhere or nowhere: it needs no grid, only the seeds.
+        #[test]
+        fn the_transform_is_the_nearest_seed(
+            nx in 1usize..12,
+            ny in 1usize..12,
+            bits in proptest::collection::vec(prop_oneof![4 => Just(false), 1 => Just(true)], 144),
+        ) {
+            let seeds = bits[..nx * ny].to_vec();
+            let got = vertex_transform(seeds.clone(), nx, ny);
+            for (k, &d) in got.iter().enumerate() {
+                let (x, y) = ((k % nx) as i64, (k / nx) as i64);
+                let truth = seeds
+                    .iter()
+                    .enumerate()
+                    .filter(|&(_, &s)| s)
+                    .map(|(m, _)| ((m % nx) as i64 - x).pow(2) + ((m / nx) as i64 - y).pow(2))
+                    .min()
+                    .map_or(u32::MAX, |t| t as u32);
+                prop_assert_eq!(d, truth, "vertex ({}, {})", x, y);
+            }
+        }
+
         /// Phase two against its definition, on rows with seeds anywhere or nowhere.
         #[test]
         fn the_envelope_is_the_minimum(g in proptest::collection::vec(prop_oneof![Just(FAR), 0u32..50], 1..60)) {
