@@ -114,71 +114,108 @@ where
     FH: FnMut(&N) -> C,
     FS: FnMut(&N) -> bool,
 {
-    // Nodes live in `nodes`; the map gives each its index. Per node: best g, parent index.
-    let mut nodes: Vec<N> = vec![start.clone()];
-    let mut best: Vec<(C, usize)> = vec![(C::default(), usize::MAX)];
-    let mut index: HashMap<N, usize> = HashMap::default();
-    index.insert(start.clone(), 0);
-    let mut open = BinaryHeap::new();
-    let mut order = 0;
-    open.push(Open {
-        f: heuristic(start),
-        g: C::default(),
-        order,
-        index: 0,
-    });
-    let mut stats = Stats {
-        expanded: 0,
-        discovered: 1,
-    };
-
-    while let Some(Open { g, index: i, .. }) = open.pop() {
-        if g > best[i].0 {
+    let mut search = Search::new(start, heuristic(start));
+    while let Some(Open { g, index: i, .. }) = search.open.pop() {
+        if g > search.best[i].0 {
             continue; // a stale entry: this node was reached more cheaply since
         }
-        if success(&nodes[i]) {
-            let mut path = vec![nodes[i].clone()];
-            let mut k = i;
-            while best[k].1 != usize::MAX {
-                k = best[k].1;
-                path.push(nodes[k].clone());
-            }
-            path.reverse();
-            return (Some((path, g)), stats);
+        if success(&search.nodes[i]) {
+            let path = search.path_to(i);
+            return (Some((path, g)), search.stats);
         }
-        stats.expanded += 1;
-        let here = nodes[i].clone();
+        search.stats.expanded += 1;
+        let here = search.nodes[i].clone();
         for (next, cost) in successors(&here) {
             let g_next = g + cost;
-            let j = match index.entry(next) {
-                Entry::Vacant(e) => {
-                    let j = nodes.len();
-                    nodes.push(e.key().clone());
-                    e.insert(j);
-                    best.push((g_next, i));
-                    stats.discovered += 1;
-                    j
-                }
-                Entry::Occupied(e) => {
-                    let j = *e.get();
-                    if g_next >= best[j].0 {
-                        continue;
-                    }
-                    best[j] = (g_next, i);
-                    j
-                }
-            };
-            order += 1;
-            let f = g_next + heuristic(&nodes[j]);
-            open.push(Open {
-                f,
-                g: g_next,
-                order,
-                index: j,
-            });
+            if let Some(j) = search.reach(next, g_next, i) {
+                let f = g_next + heuristic(&search.nodes[j]);
+                search.push(j, g_next, f);
+            }
         }
     }
-    (None, stats)
+    (None, search.stats)
+}
+
+/// One search's memory: nodes live in `nodes` and the map gives each its index; per
+/// node, the best g found and its parent's index (`usize::MAX` for the start).
+struct Search<N, C> {
+    nodes: Vec<N>,
+    best: Vec<(C, usize)>,
+    index: HashMap<N, usize>,
+    open: BinaryHeap<Open<C>>,
+    /// Entries pushed so far: the tie-break that keeps the search deterministic.
+    order: usize,
+    stats: Stats,
+}
+
+impl<N: Eq + Hash + Clone, C: Cost> Search<N, C> {
+    fn new(start: &N, h: C) -> Self {
+        let mut index: HashMap<N, usize> = HashMap::default();
+        index.insert(start.clone(), 0);
+        let mut open = BinaryHeap::new();
+        open.push(Open {
+            f: h,
+            g: C::default(),
+            order: 0,
+            index: 0,
+        });
+        Self {
+            nodes: vec![start.clone()],
+            best: vec![(C::default(), usize::MAX)],
+            index,
+            open,
+            order: 0,
+            stats: Stats {
+                expanded: 0,
+                discovered: 1,
+            },
+        }
+    }
+
+    /// Records that `next` is reached at cost `g` from node `parent`: its index, or `None`
+    /// when it was already reached at least as cheaply.
+    fn reach(&mut self, next: N, g: C, parent: usize) -> Option<usize> {
+        match self.index.entry(next) {
+            Entry::Vacant(e) => {
+                let j = self.nodes.len();
+                self.nodes.push(e.key().clone());
+                e.insert(j);
+                self.best.push((g, parent));
+                self.stats.discovered += 1;
+                Some(j)
+            }
+            Entry::Occupied(e) => {
+                let j = *e.get();
+                if g >= self.best[j].0 {
+                    return None;
+                }
+                self.best[j] = (g, parent);
+                Some(j)
+            }
+        }
+    }
+
+    fn push(&mut self, index: usize, g: C, f: C) {
+        self.order += 1;
+        self.open.push(Open {
+            f,
+            g,
+            order: self.order,
+            index,
+        });
+    }
+
+    /// The nodes from the start to node `i`, both included.
+    fn path_to(&self, i: usize) -> Vec<N> {
+        let mut path = vec![self.nodes[i].clone()];
+        let mut k = i;
+        while self.best[k].1 != usize::MAX {
+            k = self.best[k].1;
+            path.push(self.nodes[k].clone());
+        }
+        path.reverse();
+        path
+    }
 }
 
 #[cfg(test)]
