@@ -49,7 +49,7 @@ use model::{Command, Dubins, Motion, Pose, Robot};
 use ordered_float::OrderedFloat;
 use planner_core::turning::{time_cost, turn_drive_turn};
 use planner_core::{Deadline, Edge, PlanError, Planned, Problem, TreeNode, positive};
-use planner_visibility::GridDistances;
+use planner_visibility::{GridDistances, StopAt};
 
 /// The lattice planner's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -321,7 +321,10 @@ impl<'a> Lattice<'a> {
                 problem.radius(),
                 cfg.cell,
                 [problem.goal().x, problem.goal().y],
-                Some(([problem.start().x, problem.start().y], 1.3)),
+                Some(StopAt {
+                    point: [problem.start().x, problem.start().y],
+                    margin: 1.3,
+                }),
                 &mut || deadline.check(0).is_ok(),
             )
             .ok_or_else(|| deadline.check(0).expect_err("stopped by the clock"))?,

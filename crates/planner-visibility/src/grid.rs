@@ -27,6 +27,16 @@ pub const MOVES: [(i32, i32); 16] = [
 /// The most a 16-connected grid path overstates the length of a curve it follows.
 pub const GRID_STRETCH: f64 = 1.0275;
 
+/// Where a search from the goal may stop early: once the grid point nearest `point` is
+/// settled and the search has gone `margin` times as far again.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StopAt {
+    /// The point whose distance is wanted (m).
+    pub point: [f64; 2],
+    /// How far beyond it, as a multiple of its distance, the search goes on.
+    pub margin: f64,
+}
+
 /// Grid distances to a goal, from a Dijkstra search that may have stopped early.
 #[derive(Debug, Clone)]
 pub struct GridDistances {
@@ -69,15 +79,15 @@ impl GridDistances {
     /// Dijkstra from `goal` over the 16-connected points `origin + (i, j)·cell` covering
     /// `world`, each standing for the square of side `cell` around it; a square is
     /// blocked only when even its farthest corner is inside a C-obstacle of `radius`, so
-    /// every free point's square is open. It stops once the point nearest `stop_at` is
-    /// settled and the search has gone `margin` times as far again (`None`: search all).
+    /// every free point's square is open. It stops early where `stop_at` says (`None`:
+    /// it searches every point it reaches).
     /// `None` once `keep_going` says stop (asked first and every 65 536 pops).
     pub fn from_goal(
         world: &World,
         radius: f64,
         cell: f64,
         goal: [f64; 2],
-        stop_at: Option<([f64; 2], f64)>,
+        stop_at: Option<StopAt>,
         keep_going: &mut dyn FnMut() -> bool,
     ) -> Option<Self> {
         let nx = (world.width() / cell).floor() as i32 + 1;
@@ -85,32 +95,26 @@ impl GridDistances {
         if !keep_going() {
             return None;
         }
-        let mut open = OpenPoints::new(world, radius, cell, (nx, ny));
+        let mut search = Dijkstra::new(OpenPoints::new(world, radius, cell, nx, ny), nx, ny);
         let origin = world.origin();
         let index = |p: [f64; 2]| {
             let i = (((p[0] - origin[0]) / cell).round() as i32).clamp(0, nx - 1);
             let j = (((p[1] - origin[1]) / cell).round() as i32).clamp(0, ny - 1);
             (j * nx + i) as usize
         };
-        let mut dist = vec![u32::MAX; (nx * ny) as usize];
-        let mut queue = Buckets::default();
         let g = index(goal);
-        dist[g] = 0;
-        queue.push(0, g);
-        let stop = stop_at.map(|(p, margin)| (index(p), margin));
+        search.dist[g] = 0;
+        search.queue.push(0, g);
+        let stop = stop_at.map(|s| (index(s.point), s.margin));
         let mut limit = u32::MAX;
         let mut popped = 0usize;
         let mut beyond = 0.0;
-        let weights: Vec<u32> = MOVES
-            .iter()
-            .map(|&(di, dj)| (UNIT * f64::from(di * di + dj * dj).sqrt()).floor() as u32)
-            .collect();
-        while let Some((d, k)) = queue.pop() {
+        while let Some((d, k)) = search.queue.pop() {
             popped += 1;
             if popped.is_multiple_of(1 << 16) && !keep_going() {
                 return None;
             }
-            if d > dist[k] {
+            if d > search.dist[k] {
                 continue;
             }
             if d > limit {
@@ -123,35 +127,67 @@ impl GridDistances {
             {
                 limit = (f64::from(d) * margin + 8.0 * UNIT).min(f64::from(u32::MAX / 2)) as u32;
             }
-            let (i, j) = (k as i32 % nx, k as i32 / nx);
-            for (&(di, dj), &w) in MOVES.iter().zip(&weights) {
-                let (a, b) = (i + di, j + dj);
-                if a < 0 || b < 0 || a >= nx || b >= ny || !open.open((b * nx + a) as usize) {
-                    continue;
-                }
-                // A knight's move crosses two cells between its ends; both must be open.
-                if di.abs() + dj.abs() == 3 {
-                    let c1 = ((j + dj / 2) * nx + i + di / 2) as usize;
-                    let c2 = ((j + dj - dj / 2) * nx + i + di - di / 2) as usize;
-                    if !open.open(c1) || !open.open(c2) {
-                        continue;
-                    }
-                }
-                let m = (b * nx + a) as usize;
-                if d + w < dist[m] {
-                    dist[m] = d + w;
-                    queue.push(d + w, m);
-                }
-            }
+            search.relax(k, d);
         }
         Some(Self {
             origin,
             cell,
             nx,
             ny,
-            dist,
+            dist: search.dist,
             beyond,
         })
+    }
+}
+
+/// The state of [`GridDistances::from_goal`]'s search: the points' distances so far (in
+/// [`UNIT`]s) and the queue of those still to settle.
+struct Dijkstra<'w> {
+    open: OpenPoints<'w>,
+    nx: i32,
+    ny: i32,
+    dist: Vec<u32>,
+    queue: Buckets,
+    /// Each move's length in [`UNIT`]s, rounded down, in the order of [`MOVES`].
+    weights: [u32; 16],
+}
+
+impl<'w> Dijkstra<'w> {
+    fn new(open: OpenPoints<'w>, nx: i32, ny: i32) -> Self {
+        Self {
+            open,
+            nx,
+            ny,
+            dist: vec![u32::MAX; (nx * ny) as usize],
+            queue: Buckets::default(),
+            weights: MOVES
+                .map(|(di, dj)| (UNIT * f64::from(di * di + dj * dj).sqrt()).floor() as u32),
+        }
+    }
+
+    /// Offers every open neighbour of point `k`, settled at distance `d`, the way through it.
+    fn relax(&mut self, k: usize, d: u32) {
+        let nx = self.nx;
+        let (i, j) = (k as i32 % nx, k as i32 / nx);
+        for (&(di, dj), &w) in MOVES.iter().zip(&self.weights) {
+            let (a, b) = (i + di, j + dj);
+            if a < 0 || b < 0 || a >= nx || b >= self.ny || !self.open.open((b * nx + a) as usize) {
+                continue;
+            }
+            // A knight's move crosses two cells between its ends; both must be open.
+            if di.abs() + dj.abs() == 3 {
+                let c1 = ((j + dj / 2) * nx + i + di / 2) as usize;
+                let c2 = ((j + dj - dj / 2) * nx + i + di - di / 2) as usize;
+                if !self.open.open(c1) || !self.open.open(c2) {
+                    continue;
+                }
+            }
+            let m = (b * nx + a) as usize;
+            if d + w < self.dist[m] {
+                self.dist[m] = d + w;
+                self.queue.push(d + w, m);
+            }
+        }
     }
 }
 
@@ -170,7 +206,7 @@ struct OpenPoints<'w> {
 }
 
 impl<'w> OpenPoints<'w> {
-    fn new(world: &'w World, radius: f64, cell: f64, (nx, ny): (i32, i32)) -> Self {
+    fn new(world: &'w World, radius: f64, cell: f64, nx: i32, ny: i32) -> Self {
         Self {
             world,
             radius,
@@ -260,8 +296,11 @@ pub fn grid_lower_bound(
     // Finer than the map's cells where there is room: the ends' offsets shrink with them.
     let fine = world.map().map_or(0.05, |m| m.grid().resolution() / 2.0);
     let cell = fine.max((area / BOUND_POINTS).sqrt());
-    let grid =
-        GridDistances::from_goal(world, radius, cell, goal, Some((start, 1.0)), &mut || true)?;
+    let stop = StopAt {
+        point: start,
+        margin: 1.0,
+    };
+    let grid = GridDistances::from_goal(world, radius, cell, goal, Some(stop), &mut || true)?;
     let straight = (goal[0] - start[0]).hypot(goal[1] - start[1]);
     let d = grid.at(start[0], start[1]);
     if d == 0.0 && straight > 2.0 * std::f64::consts::SQRT_2 * cell {

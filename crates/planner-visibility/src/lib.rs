@@ -23,7 +23,7 @@
 
 mod grid;
 
-pub use grid::{GRID_STRETCH, GridDistances, MOVES, grid_lower_bound};
+pub use grid::{GRID_STRETCH, GridDistances, MOVES, StopAt, grid_lower_bound};
 
 use ordered_float::OrderedFloat;
 
