@@ -105,78 +105,137 @@ impl Tree {
             line: 1,
             problem: "empty file".into(),
         })?;
-        let isegs = columns(header, ["segments"]).ok().map(|[k]| k);
-        let [ip, ix, iy, it, ie, iv, iw, id, io] = columns(
+        let columns = TreeColumns::of(header)?;
+        let rows = lines
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty())
+            .map(|(k, l)| columns.row(l, k + 2))
+            .collect::<Result<Vec<_>, _>>()?;
+        let nodes: Vec<Pose> = rows.iter().map(|r| r.pose).collect();
+        let edges = link(&nodes, &rows)?;
+        Ok(Self { edges, nodes })
+    }
+}
+
+/// Where a tree file's columns are; `segments` only in files with curved edges.
+struct TreeColumns {
+    parent: usize,
+    pose: [usize; 3],
+    edge: usize,
+    motion: [usize; 3],
+    on_path: usize,
+    segments: Option<usize>,
+}
+
+/// One line of a tree file, read; the parent is checked once every node is known.
+struct TreeRow {
+    pose: Pose,
+    parent: f64,
+    motions: Vec<Motion>,
+    on_path: bool,
+    line: usize,
+}
+
+impl TreeColumns {
+    fn of(header: &str) -> Result<Self, PlotError> {
+        let segments = columns(header, ["segments"]).ok().map(|[k]| k);
+        let [parent, x, y, theta, edge, v, omega, duration, on_path] = columns(
             header,
             [
                 "parent", "x", "y", "theta", "edge", "v", "omega", "duration", "on_path",
             ],
         )?;
-        let mut nodes = Vec::new();
-        let mut raw = Vec::new();
-        for (k, l) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
-            let line = k + 2;
-            let f: Vec<&str> = l.split(',').collect();
-            let pose = Pose::new(
-                number(&f, ix, line, "x")?,
-                number(&f, iy, line, "y")?,
-                number(&f, it, line, "theta")?,
-            );
-            let parent = number(&f, ip, line, "parent")?;
-            let edge = f.get(ie).copied().unwrap_or("").trim().to_string();
-            let listed = isegs
-                .and_then(|k| f.get(k))
-                .map(|t| t.trim())
-                .filter(|t| !t.is_empty());
-            let motions = match (edge.as_str(), listed) {
-                (_, Some(list)) => list
-                    .split(';')
-                    .map(|piece| {
-                        let v: Vec<&str> = piece.split(':').collect();
-                        if v.len() != 3 {
-                            return Err(PlotError::Csv {
-                                line,
-                                problem: format!("segment {piece:?} is not v:omega:duration"),
-                            });
-                        }
-                        Ok(Motion::new(
-                            Command::new(number(&v, 0, line, "v")?, number(&v, 1, line, "omega")?),
-                            number(&v, 2, line, "duration")?,
-                        ))
-                    })
-                    .collect::<Result<Vec<_>, _>>()?,
-                ("motion", None) => vec![Motion::new(
+        Ok(Self {
+            parent,
+            pose: [x, y, theta],
+            edge,
+            motion: [v, omega, duration],
+            on_path,
+            segments,
+        })
+    }
+
+    /// Line `l`, number `line` in the file.
+    fn row(&self, l: &str, line: usize) -> Result<TreeRow, PlotError> {
+        let f: Vec<&str> = l.split(',').collect();
+        let [ix, iy, it] = self.pose;
+        let pose = Pose::new(
+            number(&f, ix, line, "x")?,
+            number(&f, iy, line, "y")?,
+            number(&f, it, line, "theta")?,
+        );
+        let parent = number(&f, self.parent, line, "parent")?;
+        let edge = f.get(self.edge).copied().unwrap_or("").trim();
+        let listed = self
+            .segments
+            .and_then(|k| f.get(k))
+            .map(|t| t.trim())
+            .filter(|t| !t.is_empty());
+        let motions = match (edge, listed) {
+            (_, Some(list)) => segments(list, line)?,
+            ("motion", None) => {
+                let [iv, iw, id] = self.motion;
+                vec![Motion::new(
                     Command::new(number(&f, iv, line, "v")?, number(&f, iw, line, "omega")?),
                     number(&f, id, line, "duration")?,
-                )],
-                _ => Vec::new(),
-            };
-            let on_path = number(&f, io, line, "on_path")? != 0.0;
-            nodes.push(pose);
-            raw.push((parent, motions, on_path, line));
-        }
-        let mut edges = Vec::new();
-        for (i, (parent, motions, on_path, line)) in raw.iter().enumerate() {
-            let (parent, on_path, line) = (*parent, *on_path, *line);
-            if parent < 0.0 {
-                continue;
+                )]
             }
-            let p = parent as usize;
-            if p >= nodes.len() || p as f64 != parent {
+            _ => Vec::new(),
+        };
+        let on_path = number(&f, self.on_path, line, "on_path")? != 0.0;
+        Ok(TreeRow {
+            pose,
+            parent,
+            motions,
+            on_path,
+            line,
+        })
+    }
+}
+
+/// A curved edge's motions, `v:omega:duration` separated by `;`.
+fn segments(list: &str, line: usize) -> Result<Vec<Motion>, PlotError> {
+    list.split(';')
+        .map(|piece| {
+            let v: Vec<&str> = piece.split(':').collect();
+            if v.len() != 3 {
                 return Err(PlotError::Csv {
                     line,
-                    problem: format!("parent {parent} is not a node"),
+                    problem: format!("segment {piece:?} is not v:omega:duration"),
                 });
             }
-            edges.push(TreeEdge {
-                from: nodes[p],
-                to: nodes[i],
-                motions: motions.clone(),
-                on_path: on_path && raw[p].2,
+            Ok(Motion::new(
+                Command::new(number(&v, 0, line, "v")?, number(&v, 1, line, "omega")?),
+                number(&v, 2, line, "duration")?,
+            ))
+        })
+        .collect()
+}
+
+/// Every row's edge from its parent (the root has none); an edge is on the path when
+/// both its ends are.
+fn link(nodes: &[Pose], rows: &[TreeRow]) -> Result<Vec<TreeEdge>, PlotError> {
+    let mut edges = Vec::new();
+    for (i, row) in rows.iter().enumerate() {
+        let parent = row.parent;
+        if parent < 0.0 {
+            continue;
+        }
+        let p = parent as usize;
+        if p >= nodes.len() || p as f64 != parent {
+            return Err(PlotError::Csv {
+                line: row.line,
+                problem: format!("parent {parent} is not a node"),
             });
         }
-        Ok(Self { edges, nodes })
+        edges.push(TreeEdge {
+            from: nodes[p],
+            to: nodes[i],
+            motions: row.motions.clone(),
+            on_path: row.on_path && rows[p].on_path,
+        });
     }
+    Ok(edges)
 }
 
 /// The series of a track log (`*.track.csv`) that the figures use.
