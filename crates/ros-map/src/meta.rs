@@ -54,71 +54,15 @@ pub struct MapMeta {
 /// or out of range, thresholds out of order, a rotated origin or one beyond
 /// [`MAX_ORIGIN`], an alias (`*name`) anywhere in the file.
 pub fn parse_meta(text: &str, file: &Path) -> Result<MapMeta, MapError> {
-    let err = |key: &str, problem: String| MapError::new(file, key, problem);
-    // yaml-cpp (map_server's reader) skips a UTF-8 byte-order mark; so does this.
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    check_events(text).map_err(|p| err("(file)", p))?;
-    let docs =
-        YamlLoader::load_from_str(text).map_err(|e| err("(file)", format!("not YAML: {e}")))?;
-    let doc = match docs.as_slice() {
-        [d @ Yaml::Hash(_)] => d,
-        _ => {
-            return Err(err(
-                "(file)",
-                "must be one YAML mapping of keys to values".into(),
-            ));
-        }
-    };
-    let get = |key: &str| match &doc[key] {
-        Yaml::BadValue => Err(err(key, "is missing".into())),
-        v => Ok(v),
-    };
-    let image = match get("image")? {
-        Yaml::String(s) if !s.is_empty() => s.clone(),
-        _ => return Err(err("image", "must be a file name".into())),
-    };
-    let folder = file.parent().unwrap_or(Path::new(""));
-    let image = folder.join(image);
-    if !image.is_file() {
-        return Err(err(
-            "image",
-            format!("{} is not a readable file", image.display()),
-        ));
-    }
-    let resolution =
-        number(get("resolution")?).ok_or_else(|| err("resolution", "must be a number".into()))?;
-    if !(resolution.is_finite() && resolution > 0.0) {
-        return Err(err(
-            "resolution",
-            format!(
-                "must be a positive finite number, got {}",
-                readable(resolution)
-            ),
-        ));
-    }
-    let origin = origin(get("origin")?).map_err(|p| err("origin", p))?;
-    let negate = negate(get("negate")?).ok_or_else(|| err("negate", "must be 0 or 1".into()))?;
-    let threshold = |key: &str| -> Result<f64, MapError> {
-        let v = number(get(key)?).ok_or_else(|| err(key, "must be a number".into()))?;
-        if (0.0..=1.0).contains(&v) {
-            Ok(v)
-        } else {
-            Err(err(key, format!("must lie in [0, 1], got {}", readable(v))))
-        }
-    };
-    let occupied_thresh = threshold("occupied_thresh")?;
-    let free_thresh = threshold("free_thresh")?;
-    if free_thresh >= occupied_thresh {
-        return Err(err(
-            "free_thresh",
-            format!(
-                "{} must be below occupied_thresh {}",
-                readable(free_thresh),
-                readable(occupied_thresh)
-            ),
-        ));
-    }
-    let mode = mode(&doc["mode"]).map_err(|p| err("mode", p))?;
+    let doc = document(text, file)?;
+    let keys = Keys { doc: &doc, file };
+    let image = keys.image()?;
+    let resolution = keys.resolution()?;
+    let origin = origin(keys.get("origin")?).map_err(|p| keys.err("origin", p))?;
+    let negate =
+        negate(keys.get("negate")?).ok_or_else(|| keys.err("negate", "must be 0 or 1".into()))?;
+    let [occupied_thresh, free_thresh] = keys.thresholds()?;
+    let mode = mode(&doc["mode"]).map_err(|p| keys.err("mode", p))?;
     Ok(MapMeta {
         yaml: file.to_path_buf(),
         image,
@@ -129,6 +73,95 @@ pub fn parse_meta(text: &str, file: &Path) -> Result<MapMeta, MapError> {
         free_thresh,
         mode,
     })
+}
+
+/// The file's one YAML mapping, checked for aliases and depth before it is built.
+fn document(text: &str, file: &Path) -> Result<Yaml, MapError> {
+    let err = |problem: String| MapError::new(file, "(file)", problem);
+    // yaml-cpp (map_server's reader) skips a UTF-8 byte-order mark; so does this.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    check_events(text).map_err(err)?;
+    let docs = YamlLoader::load_from_str(text).map_err(|e| err(format!("not YAML: {e}")))?;
+    match <[Yaml; 1]>::try_from(docs) {
+        Ok([d @ Yaml::Hash(_)]) => Ok(d),
+        _ => Err(err("must be one YAML mapping of keys to values".into())),
+    }
+}
+
+/// The keys of the YAML file `file`, and errors that name them.
+struct Keys<'a> {
+    doc: &'a Yaml,
+    file: &'a Path,
+}
+
+impl Keys<'_> {
+    fn err(&self, key: &str, problem: String) -> MapError {
+        MapError::new(self.file, key, problem)
+    }
+
+    fn get(&self, key: &str) -> Result<&Yaml, MapError> {
+        match &self.doc[key] {
+            Yaml::BadValue => Err(self.err(key, "is missing".into())),
+            v => Ok(v),
+        }
+    }
+
+    /// `image`, resolved against the YAML file's folder: it must be there.
+    fn image(&self) -> Result<PathBuf, MapError> {
+        let image = match self.get("image")? {
+            Yaml::String(s) if !s.is_empty() => s,
+            _ => return Err(self.err("image", "must be a file name".into())),
+        };
+        let image = self.file.parent().unwrap_or(Path::new("")).join(image);
+        if !image.is_file() {
+            return Err(self.err(
+                "image",
+                format!("{} is not a readable file", image.display()),
+            ));
+        }
+        Ok(image)
+    }
+
+    fn resolution(&self) -> Result<f64, MapError> {
+        let resolution = number(self.get("resolution")?)
+            .ok_or_else(|| self.err("resolution", "must be a number".into()))?;
+        if !(resolution.is_finite() && resolution > 0.0) {
+            return Err(self.err(
+                "resolution",
+                format!(
+                    "must be a positive finite number, got {}",
+                    readable(resolution)
+                ),
+            ));
+        }
+        Ok(resolution)
+    }
+
+    /// `[occupied_thresh, free_thresh]`, each in [0, 1], free below occupied.
+    fn thresholds(&self) -> Result<[f64; 2], MapError> {
+        let threshold = |key: &str| -> Result<f64, MapError> {
+            let v =
+                number(self.get(key)?).ok_or_else(|| self.err(key, "must be a number".into()))?;
+            if (0.0..=1.0).contains(&v) {
+                Ok(v)
+            } else {
+                Err(self.err(key, format!("must lie in [0, 1], got {}", readable(v))))
+            }
+        };
+        let occupied = threshold("occupied_thresh")?;
+        let free = threshold("free_thresh")?;
+        if free >= occupied {
+            return Err(self.err(
+                "free_thresh",
+                format!(
+                    "{} must be below occupied_thresh {}",
+                    readable(free),
+                    readable(occupied)
+                ),
+            ));
+        }
+        Ok([occupied, free])
+    }
 }
 
 /// `mode`: absent is trinary.
