@@ -30,124 +30,148 @@ pub fn report<R: Rng + ?Sized>(
     config.validate()?;
     // The report samples the whole room; on a map only the connectivity check applies.
     problem.region()?;
-    let world = problem.world();
-    let radius = problem.radius();
-    let goal = problem.goal();
-    let mut tree = vec![TreeNode::root(problem.start())];
-    let mut index = KdTree::new();
-    index.insert([problem.start().x, problem.start().y], 0);
-    let turn_left = config.turn.command;
-    let turn_right = Command::new(config.turn.command.v, -config.turn.command.omega);
-    let forward = config.forward.command;
-    let dup2 = config.duplicate_distance * config.duplicate_distance;
-
+    let mut growth = Growth::new(problem.start());
     let mut reached = false;
     let mut iterations = 0;
     while iterations < config.max_iterations && !reached {
         deadline.check(iterations)?;
         iterations += 1;
+        let (near, primitive) = growth.draw(problem.world(), config, rng);
+        reached = growth.extend(problem, config, near, primitive);
+    }
+    if !reached {
+        return Err(PlanError::NoPath {
+            iterations,
+            tree_size: growth.tree.len(),
+        });
+    }
+
+    Ok(extract::planned(
+        growth.tree,
+        iterations,
+        deadline.elapsed(),
+    ))
+}
+
+/// The report's tree as it grows, and the index of its nodes' positions.
+struct Growth {
+    tree: Vec<TreeNode>,
+    index: KdTree,
+}
+
+impl Growth {
+    fn new(start: Pose) -> Self {
+        let mut index = KdTree::new();
+        index.insert([start.x, start.y], 0);
+        Self {
+            tree: vec![TreeNode::root(start)],
+            index,
+        }
+    }
+
+    /// One iteration's draws, in the report's order: q_rand uniformly in the room (its
+    /// nearest node is the one extended), then the primitive by the two coin flips.
+    fn draw<R: Rng + ?Sized>(
+        &self,
+        world: &World,
+        config: &ReportConfig,
+        rng: &mut R,
+    ) -> (usize, Motion) {
         let q = [
             world.origin()[0] + rng.random::<f64>() * world.width(),
             world.origin()[1] + rng.random::<f64>() * world.height(),
         ];
-        let (near, _) = index.nearest(q).expect("the tree always holds its root");
-        let (command, duration) = if rng.random_bool(config.p_forward) {
-            (forward, config.forward.duration)
+        let (near, _) = self
+            .index
+            .nearest(q)
+            .expect("the tree always holds its root");
+        let turn = config.turn.command;
+        let primitive = if rng.random_bool(config.p_forward) {
+            config.forward
         } else if rng.random_bool(0.5) {
-            (turn_left, config.turn.duration)
+            config.turn
         } else {
-            (turn_right, config.turn.duration)
+            Motion::new(Command::new(turn.v, -turn.omega), config.turn.duration)
         };
-        let from = tree[near].pose;
+        (near, primitive)
+    }
+
+    /// Extends node `near` by `primitive` unless that touches something or ends on an
+    /// existing node; true when the extension reached the goal and the tree now ends there.
+    fn extend(
+        &mut self,
+        problem: &Problem<'_>,
+        config: &ReportConfig,
+        near: usize,
+        primitive: Motion,
+    ) -> bool {
+        let (world, radius, goal) = (problem.world(), problem.radius(), problem.goal());
+        let Motion { command, duration } = primitive;
+        let from = self.tree[near].pose;
         if world
             .first_contact(from, command, duration, radius)
             .is_some()
         {
-            continue;
+            return false;
         }
         let end = integrate(from, command, duration);
-        if index
+        let dup2 = config.duplicate_distance * config.duplicate_distance;
+        if self
+            .index
             .nearest([end.x, end.y])
             .is_some_and(|(_, d2)| d2 < dup2)
         {
-            continue;
+            return false;
         }
         let (tau, miss) = closest_approach(from, command, duration, goal);
         if miss <= config.goal_tolerance
             && join_is_free(world, integrate(from, command, tau), goal, radius)
         {
-            join_goal(&mut tree, &mut index, near, command, tau, miss, goal);
-            reached = true;
-            continue;
+            self.join_goal(near, command, tau, miss, goal);
+            return true;
         }
-        push(
-            &mut tree,
-            &mut index,
+        self.push(
             end,
             near,
-            Edge::Motion(Motion::new(command, duration)),
+            Edge::Motion(primitive),
             command.v.abs() * duration,
         );
+        false
     }
-    if !reached {
-        return Err(PlanError::NoPath {
-            iterations,
-            tree_size: tree.len(),
+
+    /// Ends the tree at the goal: the extension from `near` cut at `tau`, where it passes
+    /// `miss` metres from the goal, then the straight join.
+    fn join_goal(&mut self, near: usize, command: Command, tau: f64, miss: f64, goal: Pose) {
+        let cut = integrate(self.tree[near].pose, command, tau);
+        let mut parent = near;
+        if tau > 0.0 {
+            parent = self.push(
+                cut,
+                near,
+                Edge::Motion(Motion::new(command, tau)),
+                command.v.abs() * tau,
+            );
+        }
+        let heading = (goal.y - cut.y).atan2(goal.x - cut.x);
+        let goal_pose = if miss > 0.0 {
+            Pose::new(goal.x, goal.y, heading)
+        } else {
+            Pose::new(goal.x, goal.y, cut.theta)
+        };
+        self.push(goal_pose, parent, Edge::Join, miss);
+    }
+
+    fn push(&mut self, pose: Pose, parent: usize, edge: Edge, length: f64) -> usize {
+        let i = self.tree.len();
+        self.tree.push(TreeNode {
+            pose,
+            parent: Some(parent),
+            edge,
+            length,
         });
+        self.index.insert([pose.x, pose.y], i);
+        i
     }
-
-    Ok(extract::planned(tree, iterations, deadline.elapsed()))
-}
-
-/// Ends the tree at the goal: the extension from `near` cut at `tau`, where it passes
-/// `miss` metres from the goal, then the straight join.
-fn join_goal(
-    tree: &mut Vec<TreeNode>,
-    index: &mut KdTree,
-    near: usize,
-    command: Command,
-    tau: f64,
-    miss: f64,
-    goal: Pose,
-) {
-    let cut = integrate(tree[near].pose, command, tau);
-    let mut parent = near;
-    if tau > 0.0 {
-        parent = push(
-            tree,
-            index,
-            cut,
-            near,
-            Edge::Motion(Motion::new(command, tau)),
-            command.v.abs() * tau,
-        );
-    }
-    let heading = (goal.y - cut.y).atan2(goal.x - cut.x);
-    let goal_pose = if miss > 0.0 {
-        Pose::new(goal.x, goal.y, heading)
-    } else {
-        Pose::new(goal.x, goal.y, cut.theta)
-    };
-    push(tree, index, goal_pose, parent, Edge::Join, miss);
-}
-
-fn push(
-    tree: &mut Vec<TreeNode>,
-    index: &mut KdTree,
-    pose: Pose,
-    parent: usize,
-    edge: Edge,
-    length: f64,
-) -> usize {
-    let i = tree.len();
-    tree.push(TreeNode {
-        pose,
-        parent: Some(parent),
-        edge,
-        length,
-    });
-    index.insert([pose.x, pose.y], i);
-    i
 }
 
 /// The straight join from `cut` to `goal` (a turn in place sweeps nothing for a disk).

@@ -26,34 +26,20 @@ pub fn rrt_star<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> Result<Planned, PlanError> {
     let deadline = Deadline::start(config.time_limit);
-    let started = deadline.started();
     config.validate()?;
     let sampler = Sampler::new(problem)?;
-    let world = problem.world();
-    let radius = problem.radius();
-    let (start, goal) = (problem.start(), problem.goal());
+    let goal = problem.goal();
     let mut star = Star::new(problem, config.rho);
-    // Candidate final edges: (node, curve to the goal, its length); the best is chosen
-    // by the node's cost at the end, after all rewiring.
-    let mut goal_edges: Vec<(usize, Vec<Motion>, f64)> = Vec::new();
-    let mut first_solution = f64::NAN;
-    if let Some(segs) = connect(world, radius, config.rho, start, goal) {
-        let l = planner_core::turning::time_cost(&segs, config.rho);
-        goal_edges.push((0, segs, l));
-        first_solution = deadline.elapsed();
-    }
+    let mut goals = Goals::new();
+    goals.try_connect(&star, 0, goal, &deadline);
     let (mut iterations, mut improving) = (0, 0);
-    let gamma = sampler.rewire_gamma(world);
-    let mut progress = Progress::default();
-    progress.note(&deadline, &star.cost, &goal_edges);
+    let gamma = sampler.rewire_gamma(problem.world());
+    goals.note(&deadline, &star.cost);
     loop {
         // The improvement budget counts from the first solution; until then the search is
         // bounded as `rrt`'s is.
-        let solved = !goal_edges.is_empty();
-        if (solved && improving >= config.star_iterations)
-            || (!solved && iterations >= config.max_iterations)
-            || config.time_budget.is_some_and(|b| started.elapsed() >= b)
-        {
+        let solved = !goals.edges.is_empty();
+        if spent(config, &deadline, solved, iterations, improving) {
             break;
         }
         if let Err(e) = deadline.check(iterations) {
@@ -67,46 +53,51 @@ pub fn rrt_star<R: Rng + ?Sized>(
         let Some(ext) = extend(problem, config, &star.tree, &star.index, &sampler, rng) else {
             continue;
         };
-        // Neighbours within the shrinking RRT* radius (in the plane; Dubins cost ≥ it).
-        let n = star.tree.len() as f64;
-        let r = (gamma * (n.ln().max(1.0) / n).sqrt()).min(3.0 * config.extend);
-        let end = ext.end;
-        let neighbours = star.index.within([end.x, end.y], r * r);
-        let (p, s, c) = star.choose_parent(ext, &neighbours);
-        let new = star.add(end, p, s, c);
-        star.rewire(new, &neighbours);
-        if let Some(s) = connect(world, radius, config.rho, end, goal) {
-            let l = planner_core::turning::time_cost(&s, config.rho);
-            goal_edges.push((new, s, l));
-            if first_solution.is_nan() {
-                first_solution = deadline.elapsed();
-            }
-            progress.note(&deadline, &star.cost, &goal_edges);
-        } else if iterations.is_multiple_of(PROGRESS_EVERY) {
-            // Rewiring lowers the cost of goal edges already found.
-            progress.note(&deadline, &star.cost, &goal_edges);
+        let new = star.insert(ext, gamma, 3.0 * config.extend);
+        // Rewiring lowers the cost of goal edges already found, so the best cost is looked
+        // at now and then besides at each new connection.
+        if goals.try_connect(&star, new, goal, &deadline)
+            || iterations.is_multiple_of(PROGRESS_EVERY)
+        {
+            goals.note(&deadline, &star.cost);
         }
     }
-    progress.note(&deadline, &star.cost, &goal_edges);
-    let mut planned = finish(star, goal_edges, goal, iterations, first_solution)?;
-    planned.progress = progress.samples;
+    goals.note(&deadline, &star.cost);
+    let progress = std::mem::take(&mut goals.progress.samples);
+    let mut planned = finish(star, goals, goal, iterations)?;
+    planned.progress = progress;
     Ok(planned)
+}
+
+/// True once the budget is spent: the improvement iterations after a first solution, the
+/// iterations before one, or the time budget.
+fn spent(
+    config: &SteeredConfig,
+    deadline: &Deadline,
+    solved: bool,
+    iterations: usize,
+    improving: usize,
+) -> bool {
+    (solved && improving >= config.star_iterations)
+        || (!solved && iterations >= config.max_iterations)
+        || config
+            .time_budget
+            .is_some_and(|b| deadline.started().elapsed() >= b)
 }
 
 /// The tree with the goal hung from the cheapest of its connections (after all
 /// rewiring), and the path to it.
 fn finish(
     star: Star<'_>,
-    goal_edges: Vec<(usize, Vec<Motion>, f64)>,
+    goals: Goals,
     goal: Pose,
     iterations: usize,
-    first_solution: f64,
 ) -> Result<Planned, PlanError> {
     let Star { mut tree, cost, .. } = star;
-    let Some((node, segs, l)) = goal_edges.into_iter().min_by(|a, b| {
-        (cost[a.0] + a.2)
-            .total_cmp(&(cost[b.0] + b.2))
-            .then(a.0.cmp(&b.0))
+    let Some(best) = goals.edges.into_iter().min_by(|a, b| {
+        (cost[a.node] + a.length)
+            .total_cmp(&(cost[b.node] + b.length))
+            .then(a.node.cmp(&b.node))
     }) else {
         return Err(PlanError::NoPath {
             iterations,
@@ -115,15 +106,70 @@ fn finish(
     };
     tree.push(TreeNode {
         pose: goal,
-        parent: Some(node),
-        edge: Edge::Curve(segs),
-        length: l,
+        parent: Some(best.node),
+        edge: Edge::Curve(best.curve),
+        length: best.length,
     });
-    Ok(extract::planned(tree, iterations, first_solution))
+    Ok(extract::planned(tree, iterations, goals.first_solution))
 }
 
 /// Iterations between looks at the best cost, besides every new connection to the goal.
 const PROGRESS_EVERY: usize = 32;
+
+/// A candidate final edge: from `node`, the curve to the goal pose and its length. The
+/// best is chosen by the node's cost at the end, after all rewiring.
+struct GoalEdge {
+    node: usize,
+    curve: Vec<Motion>,
+    length: f64,
+}
+
+/// Every connection to the goal found so far, when the first was, and the best cost
+/// over time.
+struct Goals {
+    edges: Vec<GoalEdge>,
+    /// Seconds from the start to the first connection; NaN until there is one.
+    first_solution: f64,
+    progress: Progress,
+}
+
+impl Goals {
+    fn new() -> Self {
+        Self {
+            edges: Vec::new(),
+            first_solution: f64::NAN,
+            progress: Progress::default(),
+        }
+    }
+
+    /// Tries the exact Dubins curve from `node` to the goal pose; true when it is free.
+    fn try_connect(
+        &mut self,
+        star: &Star<'_>,
+        node: usize,
+        goal: Pose,
+        deadline: &Deadline,
+    ) -> bool {
+        let from = star.tree[node].pose;
+        let Some(curve) = connect(star.world, star.radius, star.rho, from, goal) else {
+            return false;
+        };
+        let length = planner_core::turning::time_cost(&curve, star.rho);
+        self.edges.push(GoalEdge {
+            node,
+            curve,
+            length,
+        });
+        if self.first_solution.is_nan() {
+            self.first_solution = deadline.elapsed();
+        }
+        true
+    }
+
+    fn note(&mut self, deadline: &Deadline, cost: &[f64]) {
+        self.progress.note(deadline, cost, &self.edges);
+    }
+}
 
 /// The best cost over time: a sample at each improvement found.
 #[derive(Debug, Default)]
@@ -132,15 +178,10 @@ struct Progress {
 }
 
 impl Progress {
-    fn note(
-        &mut self,
-        deadline: &Deadline,
-        cost: &[f64],
-        goal_edges: &[(usize, Vec<Motion>, f64)],
-    ) {
+    fn note(&mut self, deadline: &Deadline, cost: &[f64], goal_edges: &[GoalEdge]) {
         let best = goal_edges
             .iter()
-            .map(|(n, _, l)| cost[*n] + l)
+            .map(|e| cost[e.node] + e.length)
             .fold(f64::INFINITY, f64::min);
         let t = deadline.elapsed();
         let better = self
@@ -151,6 +192,13 @@ impl Progress {
             self.samples.push((t, best));
         }
     }
+}
+
+/// The parent a new node hangs from: the curve from it and the cost through it.
+struct Parent {
+    node: usize,
+    curve: Vec<Motion>,
+    cost: f64,
 }
 
 /// The growing tree with each node's cost from the root and its children (for rewiring).
@@ -180,11 +228,29 @@ impl<'w> Star<'w> {
         }
     }
 
+    /// Adds the extension's end as a node: hung from the cheapest collision-free of its
+    /// neighbours within the shrinking RRT* radius (`gamma`, at most `max_radius`; in the
+    /// plane, which Dubins cost is never below), which are then rewired through it.
+    fn insert(&mut self, ext: Extension, gamma: f64, max_radius: f64) -> usize {
+        let n = self.tree.len() as f64;
+        let r = (gamma * (n.ln().max(1.0) / n).sqrt()).min(max_radius);
+        let end = ext.end;
+        let neighbours = self.index.within([end.x, end.y], r * r);
+        let parent = self.choose_parent(ext, &neighbours);
+        let new = self.add(end, parent);
+        self.rewire(new, &neighbours);
+        new
+    }
+
     /// The cheapest collision-free parent among `neighbours` for the extension's end, by
-    /// exact forward Dubins length: (parent, curve, cost through it).
-    fn choose_parent(&self, ext: Extension, neighbours: &[usize]) -> (usize, Vec<Motion>, f64) {
+    /// exact forward Dubins length.
+    fn choose_parent(&self, ext: Extension, neighbours: &[usize]) -> Parent {
         let (near, end) = (ext.near, ext.end);
-        let mut parent = (near, ext.segs, self.cost[near] + ext.length);
+        let mut parent = Parent {
+            node: near,
+            curve: ext.segs,
+            cost: self.cost[near] + ext.length,
+        };
         let mut candidates: Vec<(f64, usize, Dubins)> = neighbours
             .iter()
             .filter(|&&k| k != near)
@@ -192,7 +258,7 @@ impl<'w> Star<'w> {
                 Dubins::shortest(self.tree[k].pose, end, self.rho)
                     .map(|d| (self.cost[k] + d.length(), k, d))
             })
-            .filter(|(c, _, _)| *c < parent.2)
+            .filter(|(c, _, _)| *c < parent.cost)
             .collect();
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         for (c, k, d) in candidates {
@@ -202,26 +268,30 @@ impl<'w> Star<'w> {
                 .motions_free(self.tree[k].pose, &s, self.radius)
                 .is_some()
             {
-                parent = (k, s, c);
+                parent = Parent {
+                    node: k,
+                    curve: s,
+                    cost: c,
+                };
                 break;
             }
         }
         parent
     }
 
-    /// Adds a node at `end` hanging from `parent` by `curve`, at cost `cost`.
-    fn add(&mut self, end: Pose, parent: usize, curve: Vec<Motion>, cost: f64) -> usize {
+    /// Adds a node at `end` hanging from `parent`.
+    fn add(&mut self, end: Pose, parent: Parent) -> usize {
         let new = self.tree.len();
-        let edge_len = planner_core::turning::time_cost(&curve, self.rho);
+        let edge_len = planner_core::turning::time_cost(&parent.curve, self.rho);
         self.tree.push(TreeNode {
             pose: end,
-            parent: Some(parent),
-            edge: Edge::Curve(curve),
+            parent: Some(parent.node),
+            edge: Edge::Curve(parent.curve),
             length: edge_len,
         });
-        self.cost.push(cost);
+        self.cost.push(parent.cost);
         self.children.push(Vec::new());
-        self.children[parent].push(new);
+        self.children[parent.node].push(new);
         self.index.insert([end.x, end.y], new);
         new
     }
