@@ -242,17 +242,10 @@ pub fn plan(
         Algorithm::Lattice => config.lattice.time_limit,
     });
     config.validate_timing()?;
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let planned = match algorithm {
-        Algorithm::ReportRrt => planner_rrt::report(problem, &config.report, &mut rng)?,
-        Algorithm::Rrt => planner_rrt::rrt(problem, &config.steered, &mut rng)?,
-        Algorithm::RrtStar => planner_rrt::rrt_star(problem, &config.steered, &mut rng)?,
-        Algorithm::Lattice => planner_lattice::plan(problem, &config.lattice)?,
-    };
-    let robot = problem.robot();
+    let planned = search(problem, algorithm, config, seed)?;
     let timed_out = || deadline.timed_out(planned.iterations);
     let mut keep_going = || deadline.keep_going();
-    let mut motions = planned.motions(robot);
+    let mut motions = planned.motions(problem.robot());
     let unsimplified_length = motions.iter().map(|m| m.command.v.abs() * m.duration).sum();
     let smoothing = std::time::Instant::now();
     if config.smooth {
@@ -271,25 +264,10 @@ pub fn plan(
     } else {
         0.0
     };
-    let (start, spacing) = (problem.start(), config.sample_spacing);
-    let mut budget = trajectory::Budget::new(&mut keep_going);
-    let timed = match &config.profile {
-        None => trajectory::try_time_path(start, &motions, robot, spacing, &mut budget),
-        Some(profile) => trajectory::try_time_profiled_from(
-            start,
-            &motions,
-            robot,
-            spacing,
-            profile,
-            0.0,
-            &mut budget,
-        )
-        .map(|path| (path, Vec::new())),
-    };
-    let (path, notes) = timed.map_err(|e| match e {
+    let (path, notes) = time(problem, config, &motions, &mut keep_going).map_err(|e| match e {
         TimingError::TooManySamples { needed, max } => PlanError::TooManySamples {
             samples: needed,
-            spacing,
+            spacing: config.sample_spacing,
             max,
         },
         TimingError::Stopped => timed_out(),
@@ -303,6 +281,47 @@ pub fn plan(
         unsimplified_length,
         simplification_time,
     })
+}
+
+/// The planner's search alone: the tree and the path through it, untimed.
+fn search(
+    problem: &Problem<'_>,
+    algorithm: Algorithm,
+    config: &Config,
+    seed: u64,
+) -> Result<Planned, PlanError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    match algorithm {
+        Algorithm::ReportRrt => planner_rrt::report(problem, &config.report, &mut rng),
+        Algorithm::Rrt => planner_rrt::rrt(problem, &config.steered, &mut rng),
+        Algorithm::RrtStar => planner_rrt::rrt_star(problem, &config.steered, &mut rng),
+        Algorithm::Lattice => planner_lattice::plan(problem, &config.lattice),
+    }
+}
+
+/// Times `motions` from the start as `config` asks: flat out (with a note wherever a
+/// motion had to slow down), or as its velocity profile from rest to rest.
+fn time(
+    problem: &Problem<'_>,
+    config: &Config,
+    motions: &[Motion],
+    keep_going: &mut dyn FnMut() -> bool,
+) -> Result<(Path, Vec<TimingNote>), TimingError> {
+    let (start, robot, spacing) = (problem.start(), problem.robot(), config.sample_spacing);
+    let mut budget = trajectory::Budget::new(keep_going);
+    match &config.profile {
+        None => trajectory::try_time_path(start, motions, robot, spacing, &mut budget),
+        Some(profile) => trajectory::try_time_profiled_from(
+            start,
+            motions,
+            robot,
+            spacing,
+            profile,
+            0.0,
+            &mut budget,
+        )
+        .map(|path| (path, Vec::new())),
+    }
 }
 
 /// A lower bound (m) on the length of any path `problem` has, for optimality gaps: the
