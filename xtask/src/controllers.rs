@@ -2,7 +2,7 @@
 //! both backends, one table side by side.
 
 use crate::run::{
-    BACKENDS, arg_value, diffbot, median, push_metrics, range, root, run_case, scenarios,
+    BACKENDS, Case, Ran, arg_value, diffbot, median, push_metrics, range, root, run_case, scenarios,
 };
 
 /// The summary figures of the table, in its order.
@@ -61,9 +61,15 @@ pub fn controllers(args: &[String]) -> anyhow::Result<String> {
                 let (mut runs, mut good) = (0, 0);
                 for seed in seeds.clone() {
                     let dir = work.join(format!("{name}-{backend}-{k}-{seed}"));
-                    let Some((code, v)) =
-                        run_case(&bin, &scenario, &dir, &name, seed, planner, Some(backend))?
-                    else {
+                    let case = Case {
+                        scenario: &scenario,
+                        dir: &dir,
+                        name: &name,
+                        seed,
+                        planner,
+                        backend: Some(backend),
+                    };
+                    let Some(Ran { code, summary: v }) = run_case(&bin, &case)? else {
                         continue; // no path for this seed
                     };
                     runs += 1;

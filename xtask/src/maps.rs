@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::bail;
 
-use crate::run::{BACKENDS, metric, root, run_case, step};
+use crate::run::{BACKENDS, Case, Ran, metric, root, run_case, step};
 
 /// The map scenarios, by name.
 pub fn map_scenarios() -> anyhow::Result<Vec<(String, PathBuf)>> {
@@ -40,7 +40,15 @@ pub fn maps_section(bin: &Path, work: &Path, figures: &Path) -> anyhow::Result<S
     for (name, file) in map_scenarios()? {
         for backend in BACKENDS {
             let dir = work.join(format!("maps/{name}-{backend}"));
-            let Some((_, s)) = run_case(bin, &file, &dir, &name, 1, "rrt", Some(backend))? else {
+            let case = Case {
+                scenario: &file,
+                dir: &dir,
+                name: &name,
+                seed: 1,
+                planner: "rrt",
+                backend: Some(backend),
+            };
+            let Some(Ran { summary: s, .. }) = run_case(bin, &case)? else {
                 bail!("{name}: no path");
             };
             let plan = crate::run::json(&dir.join(format!("{name}.plan.json")))?;

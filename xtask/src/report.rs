@@ -11,8 +11,8 @@ use anyhow::bail;
 use crate::controllers::{CONTROLLERS, controllers};
 use crate::demo::report;
 use crate::run::{
-    BACKENDS, DEMO_RESTARTS, diffbot, median, metric, plan_one, push_metrics, root, run_case,
-    scenarios, step,
+    BACKENDS, Case, DEMO_RESTARTS, Ran, diffbot, median, metric, plan_one, push_metrics, root,
+    run_case, scenarios, step,
 };
 
 /// The runs of the results page: label, file key, backend, and the `[sim]` table that
@@ -119,7 +119,8 @@ fn variants_table(
     let mut table = String::from(
         "| run | peak position error | mean position error | final position error | final heading error | min clearance | odometry drift (final) | peak tyre slip | reached |\n|---|---|---|---|---|---|---|---|---|\n",
     );
-    if let Some((p, m, f, h)) = report(name) {
+    if let Some(r) = report(name) {
+        let (p, m, f, h) = (r.peak, r.mean, r.final_position, r.final_heading);
         table.push_str(&format!(
             "| report (Gazebo) | {p} m | {m} m | {f} m | {h} rad | | | | yes |\n"
         ));
@@ -136,16 +137,15 @@ fn variants_table(
             f
         };
         let dir = at.work.join(format!("{name}-{key}"));
-        let Some((code, s)) = run_case(
-            &at.bin,
-            &scenario,
-            &dir,
+        let case = Case {
+            scenario: &scenario,
+            dir: &dir,
             name,
             seed,
-            "rrt-seed",
-            Some(backend),
-        )?
-        else {
+            planner: "rrt-seed",
+            backend: Some(backend),
+        };
+        let Some(Ran { code, summary: s }) = run_case(&at.bin, &case)? else {
             bail!("{name} {label}: no path for planner seed {seed}");
         };
         ok &= code == 0 || !sim_table.is_empty();
@@ -227,9 +227,15 @@ fn sweep_table(at: &Places, file: &Path, name: &str) -> anyhow::Result<String> {
         let (mut runs, mut good) = (0, 0);
         for s in 1..=20u64 {
             let dir = at.work.join(format!("sweep/{name}-{backend}-{s}"));
-            let Some((code, v)) =
-                run_case(&at.bin, file, &dir, name, s, "rrt-seed", Some(backend))?
-            else {
+            let case = Case {
+                scenario: file,
+                dir: &dir,
+                name,
+                seed: s,
+                planner: "rrt-seed",
+                backend: Some(backend),
+            };
+            let Some(Ran { code, summary: v }) = run_case(&at.bin, &case)? else {
                 continue;
             };
             runs += 1;

@@ -165,22 +165,30 @@ pub fn median(v: &mut [f64]) -> f64 {
 
 pub const BACKENDS: [&str; 2] = ["kinematic", "dynamic"];
 
-/// One `diffbot run` of `scenario` into `dir` with the given seed, planner and (optional)
-/// backend: `None` when the planner found no path, else the exit code and the summary.
-/// Bad input (exit 2) is an error.
-pub fn run_case(
-    bin: &Path,
-    scenario: &Path,
-    dir: &Path,
-    name: &str,
-    seed: u64,
-    planner: &str,
-    backend: Option<&str>,
-) -> anyhow::Result<Option<(i32, Value)>> {
+/// One `diffbot run`: `scenario` (called `name`) into `dir` with a seed, a planner and,
+/// unless the scenario's own, a simulator backend.
+pub struct Case<'a> {
+    pub scenario: &'a Path,
+    pub dir: &'a Path,
+    pub name: &'a str,
+    pub seed: u64,
+    pub planner: &'a str,
+    pub backend: Option<&'a str>,
+}
+
+/// A run that planned: its exit code and the track summary it wrote.
+pub struct Ran {
+    pub code: i32,
+    pub summary: Value,
+}
+
+/// Runs `case`: `None` when the planner found no path. Bad input (exit 2) is an error.
+pub fn run_case(bin: &Path, case: &Case<'_>) -> anyhow::Result<Option<Ran>> {
+    let (name, planner) = (case.name, case.planner);
     let (scenario, dir, seed) = (
-        scenario.display().to_string(),
-        dir.display().to_string(),
-        seed.to_string(),
+        case.scenario.display().to_string(),
+        case.dir.display().to_string(),
+        case.seed.to_string(),
     );
     let mut args = vec![
         "run",
@@ -192,7 +200,7 @@ pub fn run_case(
         "--planner",
         planner,
     ];
-    if let Some(b) = backend {
+    if let Some(b) = case.backend {
         args.extend(["--sim", b]);
     }
     let r = step(bin, &args)?;
@@ -203,7 +211,10 @@ pub fn run_case(
     if !out.join(format!("{name}.summary.json")).exists() {
         return Ok(None);
     }
-    Ok(Some((r.code, summary_of(out, name)?)))
+    Ok(Some(Ran {
+        code: r.code,
+        summary: summary_of(out, name)?,
+    }))
 }
 
 /// The track summary `diffbot` wrote in `dir`.
