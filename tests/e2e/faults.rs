@@ -38,7 +38,7 @@ fn every_injected_fault_ends_in_a_safe_stop() {
             assert!(summary["fault"].is_string(), "{what}");
             let track = std::fs::read_to_string(dir.path("o/seed-1.track.csv")).unwrap();
             let last = track.lines().last().unwrap();
-            // SPEC §7's phases only: the stop is logged as the run's last phase.
+            // contract §7's phases only: the stop is logged as the run's last phase.
             assert!(last.contains(",posture,"), "{what}: {last}");
             let cmd: Vec<f64> = last
                 .split(',')

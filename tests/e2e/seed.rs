@@ -21,7 +21,7 @@ fn num(s: &str) -> f64 {
     s.parse().unwrap()
 }
 
-/// Checks the three files of one run against SPEC §7 and the robot's limits.
+/// Checks the three files of one run against contract §7 and the robot's limits.
 fn check_run(dir: &Dir, name: &str) -> serde_json::Value {
     let path = std::fs::read_to_string(dir.path(&format!("{name}.path.csv"))).unwrap();
     let (header, rows) = csv(&path);

@@ -1,5 +1,5 @@
 //! `cargo xtask demo [--seed N]`: plan, then track, every `seed-*` scenario as two steps
-//! over files, one line each with the SPEC §5 figures beside the report's.
+//! over files, one line each with the contract §5 figures beside the report's.
 
 use std::path::Path;
 
@@ -20,7 +20,7 @@ pub struct ReportFigures {
 }
 
 pub fn report(name: &str) -> Option<ReportFigures> {
-    // SPEC §5: peak, mean, final position error, final heading error.
+    // contract §5: peak, mean, final position error, final heading error.
     let figures = |peak, mean, final_position, final_heading| ReportFigures {
         peak,
         mean,

@@ -5,7 +5,7 @@
 //! - `cargo xtask plan [--seed N]`: plan every scenario into `out/NAME/`;
 //! - `cargo xtask track`: track every planned path in `out/NAME/`;
 //! - `cargo xtask demo [--seed N]`: both halves for every `seed-*` scenario, one line each
-//!   with the SPEC §5 figures beside the report's;
+//!   with the contract §5 figures beside the report's;
 //! - `cargo xtask stats [--seeds A..B] [--track-seeds A..B]`: planner success rate, median
 //!   planning time, tree size and path length over many seeds, and tracking figures;
 //! - `cargo xtask controllers [--seeds A..B]`: every controller on both seed scenarios and

@@ -64,7 +64,7 @@ pub fn report_page() -> anyhow::Result<bool> {
     std::fs::create_dir_all(&at.work)?;
     let mut page = String::from(
         "# Results\n\nWritten by `cargo xtask report` from `diffbot run` on the seed scenarios \
-         (SPEC §3) with the report profile (the report's planner and controller), on both \
+         ([contract §3](contract.md#the-two-seed-scenarios)) with the report profile (the report's planner and controller), on both \
          simulator backends. Errors and clearances are measured on the true pose; the \
          controller sees odometry.\n\n",
     );

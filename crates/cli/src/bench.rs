@@ -8,8 +8,8 @@ use std::process::ExitCode;
 use atomic_write::Outputs;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::commands::OutputFolder;
 use crate::figures::stage_figures;
+use crate::files::OutputFolder;
 
 /// `diffbot bench`'s arguments (the library's [`benchmark::Options`]).
 #[derive(Debug, clap::Args)]

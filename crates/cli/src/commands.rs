@@ -12,16 +12,12 @@ use atomic_write::Outputs;
 use planning::Plan;
 
 use crate::figures::{RunData, draw_into, navigation_figure};
-use crate::files::read_path;
+use crate::files::{OutputFolder, load, read_path};
 pub use crate::flags::{DriveFlags, Extras, PlannerFlags};
 use crate::print::{note, say};
 use scenario::{Scenario, file_stem};
 
 const FAILED: u8 = 1;
-
-pub(crate) fn load(file: &FsPath) -> anyhow::Result<Scenario> {
-    Ok(Scenario::load(file)?)
-}
 
 fn load_with(file: &FsPath, backend: Option<sim::Backend>) -> anyhow::Result<Scenario> {
     Ok(Scenario::load_with(file, backend)?)
@@ -396,35 +392,4 @@ fn stage_plan(
         elapsed * 1e3
     );
     Ok(tree)
-}
-
-/// An output folder made for this command: removed again (if still empty) unless the
-/// command's files were committed into it.
-pub struct OutputFolder<'a> {
-    path: &'a FsPath,
-    created: bool,
-}
-
-impl<'a> OutputFolder<'a> {
-    /// Creates `path` (and its parents) if missing.
-    pub fn create(path: &'a FsPath) -> anyhow::Result<Self> {
-        let created = !path.exists();
-        std::fs::create_dir_all(path)
-            .with_context(|| format!("{}: cannot create the output folder", path.display()))?;
-        Ok(Self { path, created })
-    }
-
-    /// The command's files are in it: keep it.
-    pub fn keep(mut self) {
-        self.created = false;
-    }
-}
-
-impl Drop for OutputFolder<'_> {
-    fn drop(&mut self) {
-        if self.created {
-            // Only an empty folder goes; anything else in it is not ours to remove.
-            let _ = std::fs::remove_dir(self.path);
-        }
-    }
 }

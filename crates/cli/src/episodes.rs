@@ -14,7 +14,7 @@ use atomic_write::Outputs;
 use benchmark::episodes::{self, MAX_EPISODES, MAX_WALKERS, Results, Setup};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::commands::OutputFolder;
+use crate::files::OutputFolder;
 use scenario::Scenario;
 
 /// The arguments of `diffbot episodes`.

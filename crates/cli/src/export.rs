@@ -51,7 +51,11 @@ pub fn mcap_bytes(
         .transpose()?
         .unwrap_or_default();
     // The monitor's lidar, or the one the pilot adds for a navigator (onboard::Pilot::new).
-    let lidar = s.sim.monitor.unwrap_or(onboard::MonitorConfig::LDS_01).lidar;
+    let lidar = s
+        .sim
+        .monitor
+        .unwrap_or(onboard::MonitorConfig::LDS_01)
+        .lidar;
     let recording = mcap_export::Recording {
         world: &s.world,
         hidden: &s.hidden,

@@ -7,8 +7,7 @@ use std::process::ExitCode;
 use anyhow::Context as _;
 use atomic_write::Outputs;
 
-use crate::commands::{OutputFolder, load};
-use crate::files::{read_path, read_text, read_track};
+use crate::files::{OutputFolder, load, read_path, read_text, read_track};
 use crate::print::say;
 use mission::Driven;
 use scenario::{Scenario, file_stem};

@@ -102,7 +102,7 @@ pub fn read_path(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Path> {
         .find(|(_, row)| !robot.is_drivable(row.command, WHEEL_SLACK))
     {
         anyhow::bail!(
-            "{name}: line {}: (v, omega) = ({}, {}) asks a wheel for {:.4} m/s, above v_max = {} m/s (SPEC §2 wheel limit)",
+            "{name}: line {}: (v, omega) = ({}, {}) asks a wheel for {:.4} m/s, above v_max = {} m/s (contract §2, the wheel limit)",
             i + 2,
             readable(row.command.v),
             readable(row.command.omega),
@@ -146,4 +146,40 @@ pub fn read_track(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Vec<sim:
         );
     }
     Ok(rows)
+}
+
+/// Reads and checks a scenario file.
+pub(crate) fn load(file: &FsPath) -> anyhow::Result<Scenario> {
+    Ok(Scenario::load(file)?)
+}
+
+/// An output folder made for this command: removed again (if still empty) unless the
+/// command's files were committed into it.
+pub struct OutputFolder<'a> {
+    path: &'a FsPath,
+    created: bool,
+}
+
+impl<'a> OutputFolder<'a> {
+    /// Creates `path` (and its parents) if missing.
+    pub fn create(path: &'a FsPath) -> anyhow::Result<Self> {
+        let created = !path.exists();
+        std::fs::create_dir_all(path)
+            .with_context(|| format!("{}: cannot create the output folder", path.display()))?;
+        Ok(Self { path, created })
+    }
+
+    /// The command's files are in it: keep it.
+    pub fn keep(mut self) {
+        self.created = false;
+    }
+}
+
+impl Drop for OutputFolder<'_> {
+    fn drop(&mut self) {
+        if self.created {
+            // Only an empty folder goes; anything else in it is not ours to remove.
+            let _ = std::fs::remove_dir(self.path);
+        }
+    }
 }

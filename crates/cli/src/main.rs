@@ -1,6 +1,6 @@
 //! `diffbot`: the command line over the libraries. It parses arguments, loads and checks
 //! files, calls the planner and simulator, writes results atomically and maps outcomes to
-//! the exit codes of SPEC §6:
+//! the exit codes of contract §6:
 //!
 //! | code | meaning |
 //! |---|---|

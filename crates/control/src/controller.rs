@@ -127,7 +127,7 @@ impl<'p> Controller<'p> {
         }
     }
 
-    /// Whether the true pose `truth` counts as having reached the goal: within SPEC §4's
+    /// Whether the true pose `truth` counts as having reached the goal: within contract §4's
     /// tolerance (0.05 m, 0.15 rad), whatever the tracker's stop rule. A controller aiming
     /// finer is not failed by odometry noise below that; one stopping coarser is not
     /// credited with a goal it did not reach.

@@ -58,7 +58,7 @@ pub struct Tracker {
 }
 
 impl Tracker {
-    /// The report's controller and gains (SPEC §4).
+    /// The report's controller and gains (contract §4).
     pub const REPORT: Self = Self {
         law: Law::IoLinearization(IoLinearization::REPORT),
         saturation: Saturation::Clip,

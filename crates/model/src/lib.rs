@@ -7,10 +7,10 @@
 //!   a straight line when ω = 0 — which every other crate uses, so that the planner, the
 //!   path file and the simulator agree to rounding;
 //! - [`Robot`]: physical numbers (TurtleBot3 Waffle preset), the wheel mapping both ways
-//!   (report §1.1.1) and the wheel-speed limit of SPEC §2;
+//!   (report §1.1.1) and the wheel-speed limit of contract §2;
 //! - [`Dubins`]: shortest forward paths between poses for a given turning radius;
 //! - [`Path`]: a timed sequence of poses with the command that carries each sample to the
-//!   next, and its CSV file format (SPEC §7).
+//!   next, and its CSV file format (contract §7).
 //!
 //! ```
 //! use model::{integrate, Command, Pose};

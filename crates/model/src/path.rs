@@ -2,7 +2,7 @@ use std::fmt::Write as _;
 
 use crate::{Command, Pose, integrate, wrap_angle};
 
-/// The header line of a path file (SPEC §7).
+/// The header line of a path file (contract §7).
 pub const PATH_HEADER: &str = "t,x,y,theta,v,omega";
 
 /// One row of a path file: at time `t` the reference is at `pose`, and `command` carries
@@ -148,7 +148,7 @@ impl Path {
         Ok(Self { samples })
     }
 
-    /// Parses a path file (SPEC §7). Blank lines at the end are allowed; a last line
+    /// Parses a path file (contract §7). Blank lines at the end are allowed; a last line
     /// without its line ending is treated as a truncated write.
     ///
     /// # Errors

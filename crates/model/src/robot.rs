@@ -114,7 +114,7 @@ impl Robot {
     }
 
     /// True when the base can execute `command`: |v| ≤ v_max, |ω| ≤ ω_max and both rims
-    /// within v_max (the diamond of SPEC §2). `slack` absorbs rounding (m/s).
+    /// within v_max (the diamond of contract §2). `slack` absorbs rounding (m/s).
     pub fn is_drivable(&self, command: Command, slack: f64) -> bool {
         command.v.abs() <= self.v_max + slack
             && command.omega.abs() <= self.omega_max + slack
@@ -191,7 +191,7 @@ mod tests {
 
     #[test]
     fn report_turning_primitive_overdrives_the_outer_wheel() {
-        // SPEC §2: v = 0.26 with ω = 1.82 asks the outer rim for about 0.52 m/s.
+        // contract §2: v = 0.26 with ω = 1.82 asks the outer rim for about 0.52 m/s.
         let c = Command::new(0.26, 1.82);
         assert!((W.rim_speed(c) - (0.26 + 1.82 * 0.1435)).abs() < 1e-15);
         assert!(!W.is_drivable(c, 1e-9));

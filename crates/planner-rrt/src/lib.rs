@@ -39,7 +39,7 @@ pub use rrt_star::rrt_star;
 use model::{Command, Motion, Robot};
 use planner_core::positive;
 
-/// The report's RRT (SPEC §4). [`ReportConfig::for_robot`] gives the report's numbers.
+/// The report's RRT (contract §4). [`ReportConfig::for_robot`] gives the report's numbers.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReportConfig {
     /// Iteration budget (report: 10 000).

@@ -1,4 +1,4 @@
-//! The report's RRT (§2.3, SPEC §4): one iteration draws q_rand uniformly in the room,
+//! The report's RRT (§2.3, contract §4): one iteration draws q_rand uniformly in the room,
 //! takes the tree node nearest to it in (x, y) (a k-d tree), and extends that node with one
 //! primitive — forward with probability `p_forward`, otherwise left or right with equal
 //! odds (the report's two coin flips). The extension is rejected if the disk of the

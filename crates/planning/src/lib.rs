@@ -107,7 +107,7 @@ pub struct Config {
 }
 
 impl Config {
-    /// The report's pipeline (SPEC §4): its RRT, no smoothing, every motion flat out.
+    /// The report's pipeline (contract §4): its RRT, no smoothing, every motion flat out.
     pub fn report(robot: &Robot) -> Self {
         Self {
             report: ReportConfig::for_robot(robot),

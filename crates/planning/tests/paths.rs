@@ -1,4 +1,4 @@
-//! Invariants of every planned path, over many seeds and both seed layouts (SPEC §3), plus
+//! Invariants of every planned path, over many seeds and both seed layouts (contract §3), plus
 //! randomly generated rooms.
 use geometry::layouts::{seed1, seed2};
 use model::{integrate, wrap_angle};
@@ -9,7 +9,7 @@ const ROBOT: Robot = Robot::TURTLEBOT3_WAFFLE;
 const START: Pose = Pose::new(1.0, 1.0, 0.0);
 const GOAL: Pose = Pose::new(9.0, 9.0, 0.0);
 
-/// Checks a plan against the contract of SPEC §4 and §7 with checks independent of the
+/// Checks a plan against the contract of contract §4 and §7 with checks independent of the
 /// planner's own: dense sampling for clearance, re-integration for consistency.
 fn check(world: &World, start: Pose, goal: Pose, out: &Plan, tolerance: f64, smoothed: bool) {
     let samples = out.path.samples();
@@ -26,7 +26,7 @@ fn check(world: &World, start: Pose, goal: Pose, out: &Plan, tolerance: f64, smo
         // Row k's command carries sample k to sample k + 1.
         let p = integrate(a.pose, a.command, dt);
         assert!(p.distance(&b.pose) < 1e-9 && wrap_angle(p.theta - b.pose.theta).abs() < 1e-9);
-        // Drivable by the base (SPEC §2 diamond), forward only.
+        // Drivable by the base (contract §2 diamond), forward only.
         assert!(ROBOT.is_drivable(a.command, 1e-12), "{:?}", a.command);
         assert!(a.command.v >= 0.0);
         // In C_free along the whole arc: exact check, and 2 mm sampling as a second opinion.

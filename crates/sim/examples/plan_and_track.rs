@@ -1,4 +1,4 @@
-//! Plans and tracks the seed-1 scenario (SPEC §3) from the libraries alone: a room with two
+//! Plans and tracks the seed-1 scenario (contract §3) from the libraries alone: a room with two
 //! cylinders and a box, the default planner with its defaults, the controller that goes
 //! with it, and the kinematic simulator with the Waffle's motors and encoders.
 //!

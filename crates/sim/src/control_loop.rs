@@ -38,68 +38,66 @@ pub(crate) fn run_loop(
     let mut reached = false;
     for k in 0usize.. {
         let t = k as f64 * dt;
-        let pose = body.plant.pose();
-        let odom = if perfect { pose } else { body.odom_pose };
-        if let Some(scan) = body.scan_due(world, pose, t) {
-            pilot.scan(&scan, odom);
-        }
-        let actual = body.plant.velocity();
-        let tick = pilot.tick(Odometry {
-            t,
-            pose: odom,
-            twist: actual,
-        });
-        // Exact on a map too: the log and `min_clearance` report the truth, not the
-        // planners' bound.
-        let clearance = world.exact_clearance(pose.x, pose.y, robot.footprint_radius);
-        if clearance < 0.0 && body.first_contact.is_none() {
-            body.first_contact = Some(t);
-        }
-        rows.push(Row {
-            t,
-            pose,
-            reference: tick.reference,
-            command: tick.command,
-            requested: tick.requested,
-            actual,
-            phase: tick.phase,
-            b: tick.b,
-            odometry: odom,
-            clearance,
-            activity: tick.activity,
-            monitor_scale: tick.monitor_scale,
-        });
-        if tick.done {
-            reached = pilot.reached(pose);
+        let (row, done) = body.period(world, &mut pilot, t, perfect);
+        rows.push(row);
+        if done {
+            reached = pilot.reached(row.pose);
             break;
         }
-        body.advance(world, robot.footprint_radius, tick.command, t, dt);
+        body.advance(world, row.command, t, dt);
     }
-    let mut summary = summarize(
-        &rows,
-        goal,
+    let summary = Conclusion {
+        rows: &rows,
+        trip,
         reached,
-        body.first_contact,
-        body.travelled,
-        path.duration(),
-        config.rate_hz,
-    );
-    let scans = std::mem::take(&mut body.scans).unwrap_or_default();
-    body.finish(world, &mut summary, config, seed);
-    let report = pilot.finish();
-    if let Some((fault, at)) = report.fault {
-        summary.fault = Some(fault.to_string());
-        summary.fault_time = Some(at);
+        config,
+        seed,
     }
-    summary.monitor = report.monitor;
-    if let Some((reason, at)) = report.gave_up {
-        summary.gave_up = Some(reason);
-        summary.gave_up_time = Some(at);
-    }
+    .summary(&mut body, pilot);
+    let scans = body.scans.take().unwrap_or_default();
     Run {
         rows,
         scans,
         summary,
+    }
+}
+
+/// What a run's summary is made of, once the pilot says the mission is over.
+struct Conclusion<'a> {
+    rows: &'a [Row],
+    trip: &'a Trip<'a>,
+    reached: bool,
+    config: &'a SimConfig,
+    seed: u64,
+}
+
+impl Conclusion<'_> {
+    /// The summary: the rows' figures, the body's and the pilot's.
+    fn summary(self, body: &mut Body, pilot: Pilot<'_>) -> Summary {
+        let mut summary = summarize(
+            self.rows,
+            self.trip.goal,
+            self.reached,
+            body.first_contact,
+            body.travelled,
+            self.trip.path.duration(),
+            self.config.rate_hz,
+        );
+        summary.backend = self.config.backend;
+        summary.seed = self.seed;
+        (summary.peak_slip_speed, summary.peak_skid_speed) = body.plant.peak_slip();
+        body.encounters.finish(self.trip.world, &mut summary);
+        let report = pilot.finish();
+        if let Some((fault, at)) = report.fault {
+            summary.fault = Some(fault.to_string());
+            summary.fault_time = Some(at);
+        }
+        summary.monitor = report.monitor;
+        if let Some((reason, at)) = report.gave_up {
+            summary.gave_up = Some(reason);
+            summary.gave_up_time = Some(at);
+        }
+        summary
     }
 }
 
@@ -134,6 +132,8 @@ struct Body {
     /// The scans kept, when they are to be.
     scans: Option<Vec<lidar::Scan>>,
     encounters: Encounters,
+    /// The footprint's radius (m).
+    radius: f64,
 }
 
 impl Body {
@@ -158,7 +158,51 @@ impl Body {
             lidar,
             scans: (config.record_scans && monitor.is_some()).then(Vec::new),
             encounters: Encounters::new(trip.world, trip.robot.footprint_radius, start),
+            radius: trip.robot.footprint_radius,
         }
+    }
+
+    /// The control instant `t`: a scan when one is due, the odometry, the pilot's
+    /// command; the row the track log keeps, and whether the mission is over.
+    fn period(
+        &mut self,
+        world: &World,
+        pilot: &mut Pilot<'_>,
+        t: f64,
+        perfect: bool,
+    ) -> (Row, bool) {
+        let pose = self.plant.pose();
+        let odom = if perfect { pose } else { self.odom_pose };
+        if let Some(scan) = self.scan_due(world, pose, t) {
+            pilot.scan(&scan, odom);
+        }
+        let actual = self.plant.velocity();
+        let tick = pilot.tick(Odometry {
+            t,
+            pose: odom,
+            twist: actual,
+        });
+        // Exact on a map too: the log and `min_clearance` report the truth, not the
+        // planners' bound.
+        let clearance = world.exact_clearance(pose.x, pose.y, self.radius);
+        if clearance < 0.0 && self.first_contact.is_none() {
+            self.first_contact = Some(t);
+        }
+        let row = Row {
+            t,
+            pose,
+            reference: tick.reference,
+            command: tick.command,
+            requested: tick.requested,
+            actual,
+            phase: tick.phase,
+            b: tick.b,
+            odometry: odom,
+            clearance,
+            activity: tick.activity,
+            monitor_scale: tick.monitor_scale,
+        };
+        (row, tick.done)
     }
 
     /// A scan from the true pose, when one is due at `t`.
@@ -175,16 +219,8 @@ impl Body {
         Some(scan)
     }
 
-    /// The summary's parts the body holds.
-    fn finish(self, world: &World, summary: &mut Summary, config: &SimConfig, seed: u64) {
-        summary.backend = config.backend;
-        summary.seed = seed;
-        (summary.peak_slip_speed, summary.peak_skid_speed) = self.plant.peak_slip();
-        self.encounters.finish(world, summary);
-    }
-
     /// One control period: the injected fault, the plant, the walkers, the odometry.
-    fn advance(&mut self, world: &World, robot_radius: f64, command: Command, t: f64, dt: f64) {
+    fn advance(&mut self, world: &World, command: Command, t: f64, dt: f64) {
         let delivered = self.injector.deliver(t, command);
         self.plant.set_drive_faults(self.injector.drive_faults(t));
         let before = self.plant.pose();
@@ -195,7 +231,7 @@ impl Body {
         let after = self.plant.pose();
         self.travelled += before.distance(&after);
         self.encounters
-            .meet(world, robot_radius, [before, after], t, dt);
+            .meet(world, self.radius, [before, after], t, dt);
         let angles = self.plant.wheel_angles();
         if self.injector.encoders_count(t) {
             self.odom_pose = self.odometry.update(angles, dt, &mut self.rng);

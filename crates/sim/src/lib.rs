@@ -16,7 +16,7 @@
 //! Every period checks the true footprint (a disk of `footprint_radius`) against the real
 //! obstacles and walls along the whole motion ([`geometry::World::first_contact`]), so a
 //! collision between two control instants is not missed. The result is a [`Run`]: one
-//! [`Row`] per control instant (the SPEC §7 track log) and a [`Summary`]. All randomness
+//! [`Row`] per control instant (the contract §7 track log) and a [`Summary`]. All randomness
 //! comes from the seed passed in.
 //!
 //! The controller's phase logic (track, regulate, stop) is `control`'s
@@ -317,18 +317,18 @@ pub struct Row {
 }
 
 impl Row {
-    /// |(x, y) − (x_ref, y_ref)| (SPEC §7).
+    /// |(x, y) − (x_ref, y_ref)| (contract §7).
     pub fn position_error(&self) -> f64 {
         self.pose.distance(&self.reference)
     }
 
-    /// wrap(θ_ref − θ) (SPEC §7).
+    /// wrap(θ_ref − θ) (contract §7).
     pub fn heading_error(&self) -> f64 {
         wrap_angle(self.reference.theta - self.pose.theta)
     }
 }
 
-/// The figures of a run (SPEC §7 summary, plus context).
+/// The figures of a run (contract §7 summary, plus context).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
     /// The posture regulator's stop rule held at the end.
@@ -405,7 +405,7 @@ pub struct Run {
     pub summary: Summary,
 }
 
-/// The track log's leading columns (SPEC §7); diffbot's own follow.
+/// The track log's leading columns (contract §7); diffbot's own follow.
 pub const TRACK_HEADER: &str = "t,x,y,theta,x_ref,y_ref,theta_ref,v,omega,position_error,heading_error,phase,\
 v_requested,omega_requested,v_actual,omega_actual,b,point_b_x,point_b_y,odom_x,odom_y,odom_theta,clearance";
 

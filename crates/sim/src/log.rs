@@ -18,7 +18,7 @@ pub struct TrackLogError {
     pub problem: String,
 }
 
-/// The rows of a track log (SPEC §7 and diffbot's own columns, the monitor's when
+/// The rows of a track log (contract §7 and diffbot's own columns, the monitor's when
 /// present), by column name. Values must be finite, the phase and activity known, and
 /// time must run from 0 on, forward.
 ///

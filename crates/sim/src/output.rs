@@ -60,7 +60,7 @@ impl Run {
         lidar::to_csv(&self.scans, beams)
     }
 
-    /// The track log (SPEC §7): [`TRACK_HEADER`], then one line per row, numbers in
+    /// The track log (contract §7): [`TRACK_HEADER`], then one line per row, numbers in
     /// shortest round-trip form. Under a collision monitor, [`MONITOR_COLUMNS`] follow:
     /// what the robot was doing and how the monitor scaled the command.
     pub fn to_csv(&self) -> String {
@@ -92,7 +92,7 @@ impl Run {
                 r.command.omega,
                 r.position_error(),
                 r.heading_error(),
-                // SPEC §7 knows two phases; after a fault the robot is brought to rest,
+                // contract §7 knows two phases; after a fault the robot is brought to rest,
                 // the last phase of a run (the summary names the fault).
                 if r.phase == Phase::Fault {
                     Phase::Posture.as_str()

@@ -110,7 +110,7 @@ impl Encounters {
     }
 
     /// The summary's walker report, and a walker driven into as a collision.
-    pub(crate) fn finish(self, world: &World, summary: &mut Summary) {
+    pub(crate) fn finish(&self, world: &World, summary: &mut Summary) {
         if world.walkers().is_empty() {
             return;
         }
