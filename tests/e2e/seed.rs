@@ -619,3 +619,22 @@ fn compare_draws_one_line_per_controller() {
     );
     assert_code!(r, 2);
 }
+
+#[test]
+fn plan_writes_its_report_under_the_new_and_the_old_flag_alike() {
+    let dir = Dir::new();
+    let s = scenario("seed-1");
+    for (flag, file) in [("--report", "new.json"), ("--summary", "old.json")] {
+        assert_code!(
+            diffbot(
+                &dir,
+                &[&"plan", &s, &"-o", &format!("{file}.csv"), &flag, &file]
+            ),
+            0
+        );
+    }
+    let (new, old) = (dir.path("new.json"), dir.path("old.json"));
+    let report = std::fs::read_to_string(new).unwrap();
+    assert!(report.contains("\"planner\""), "{report}");
+    assert_eq!(report, std::fs::read_to_string(old).unwrap());
+}

@@ -13,7 +13,7 @@ use planning::Plan;
 
 use crate::figures::{RunData, draw_into, navigation_figure};
 use crate::files::{OutputFolder, load, read_path};
-pub use crate::flags::{DriveFlags, Extras, PlannerFlags};
+use crate::flags::{PlanArgs, RunArgs, TrackArgs};
 use crate::print::{note, say};
 use scenario::{Scenario, file_stem};
 
@@ -58,55 +58,44 @@ fn check_scans_wanted(s: &Scenario) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Where `plan` writes.
-#[derive(Debug, Clone, Copy)]
-pub struct PlanFiles<'a> {
-    /// The path file (`-`: standard output).
-    pub path: &'a FsPath,
-    /// The tree file, if asked for.
-    pub tree: Option<&'a FsPath>,
-    /// The planning figures, if asked for.
-    pub summary: Option<&'a FsPath>,
-}
-
 /// `diffbot plan`.
-pub fn plan(
-    file: &FsPath,
-    files: PlanFiles<'_>,
-    seed: Option<u64>,
-    stats: bool,
-    flags: PlannerFlags,
-) -> anyhow::Result<ExitCode> {
-    let s = flags.apply(load(file)?);
+pub fn plan(args: &PlanArgs) -> anyhow::Result<ExitCode> {
+    let file = args.scenario.as_path();
+    let (path_file, tree_file, report_file) = (
+        args.output.as_path(),
+        args.tree.as_deref(),
+        args.report.as_deref(),
+    );
+    let s = args.planner.apply(load(file)?);
     let mut outputs = Outputs::new();
     outputs.inputs(&s.inputs())?;
-    let to_stdout = [Some(files.path), files.tree, files.summary]
+    let to_stdout = [Some(path_file), tree_file, report_file]
         .iter()
         .flatten()
         .any(|p| p.as_os_str() == "-");
-    if stats && to_stdout {
+    if args.stats && to_stdout {
         anyhow::bail!("--stats prints to standard output, which an output of - already uses");
     }
-    for dest in [Some(files.path), files.tree, files.summary]
+    for dest in [Some(path_file), tree_file, report_file]
         .into_iter()
         .flatten()
     {
         outputs.declare(dest)?;
     }
-    let seed = seed.unwrap_or(s.seed);
+    let seed = args.seed.unwrap_or(s.seed);
     let (out, elapsed) = match plan_scenario(file, &s, seed)? {
         Ok(r) => r,
         Err(code) => return Ok(code),
     };
-    outputs.put(files.path, out.path.to_csv().as_bytes())?;
-    if let Some(tree) = files.tree {
+    outputs.put(path_file, out.path.to_csv().as_bytes())?;
+    if let Some(tree) = tree_file {
         outputs.put(tree, out.planned.tree_csv().as_bytes())?;
     }
     let fig = mission::PlanReport::new(&s, seed, &out);
-    if let Some(summary) = files.summary {
-        outputs.put(summary, fig.to_json().as_bytes())?;
+    if let Some(report) = report_file {
+        outputs.put(report, fig.to_json().as_bytes())?;
     }
-    if stats {
+    if args.stats {
         let mut value = serde_json::to_value(&fig)?;
         value["planning_time_s"] = serde_json::json!(elapsed);
         say!("{value}");
@@ -120,7 +109,7 @@ pub fn plan(
             fig.tree_nodes,
             fig.iterations,
             elapsed * 1e3,
-            crate::shown(&files.path.display().to_string())
+            crate::shown(&path_file.display().to_string())
         );
         // Standard output may be the path file itself.
         if to_stdout {
@@ -168,10 +157,13 @@ fn simulate_into(
     path: &model::Path,
     seed: u64,
     outputs: &mut Outputs,
-    track: &FsPath,
-    summary: &FsPath,
-    scans: Option<&FsPath>,
+    files: DriveFiles<'_>,
 ) -> anyhow::Result<(ExitCode, mission::Driven)> {
+    let DriveFiles {
+        track,
+        summary,
+        scans,
+    } = files;
     let driven = mission::drive(s, path, seed)?;
     let run = &driven.run;
     let json = driven.report.to_json();
@@ -257,16 +249,16 @@ fn navigation_line(s: &Scenario, n: &navigation::NavReport) -> String {
 }
 
 /// `diffbot track`.
-pub fn track(
-    file: &FsPath,
-    path_file: &FsPath,
-    output: &FsPath,
-    summary: &FsPath,
-    seed: Option<u64>,
-    backend: Option<sim::Backend>,
-    (drive, scans): (DriveFlags, Option<&FsPath>),
-) -> anyhow::Result<ExitCode> {
-    let s = drive.apply(load_with(file, backend)?);
+pub fn track(args: &TrackArgs) -> anyhow::Result<ExitCode> {
+    let (path_file, output, summary) = (
+        args.path.as_path(),
+        args.output.as_path(),
+        args.summary.as_path(),
+    );
+    let scans = args.scans.as_deref();
+    let s = args
+        .drive
+        .apply(load_with(&args.scenario, args.sim.map(Into::into))?);
     if scans.is_some() {
         check_scans_wanted(&s)?;
     }
@@ -285,22 +277,23 @@ pub fn track(
         };
         anyhow::bail!("{}: line {}: {e}", path_file.display(), segment + 2);
     }
-    let seed = seed.unwrap_or(s.seed);
-    let (code, _) = simulate_into(&s, &path, seed, &mut outputs, output, summary, scans)?;
+    let seed = args.seed.unwrap_or(s.seed);
+    let files = DriveFiles {
+        track: output,
+        summary,
+        scans,
+    };
+    let (code, _) = simulate_into(&s, &path, seed, &mut outputs, files)?;
     outputs.commit()?;
     Ok(code)
 }
 
 /// `diffbot run`.
-pub fn run(
-    file: &FsPath,
-    out: &FsPath,
-    seed: Option<u64>,
-    backend: Option<sim::Backend>,
-    (flags, drive, extras): (PlannerFlags, DriveFlags, Extras),
-) -> anyhow::Result<ExitCode> {
-    let s = drive.apply(flags.apply(load_with(file, backend)?));
-    if extras.scans {
+pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
+    let (file, out) = (args.scenario.as_path(), args.out.as_path());
+    let loaded = load_with(file, args.sim.map(Into::into))?;
+    let s = args.drive.apply(args.planner.apply(loaded));
+    if args.scans {
         check_scans_wanted(&s)?;
     }
     let folder = OutputFolder::create(out)?;
@@ -308,8 +301,8 @@ pub fn run(
     let at = |ext: &str| -> PathBuf { out.join(format!("{stem}.{ext}")) };
     let mut outputs = Outputs::new();
     outputs.inputs(&s.inputs())?;
-    let scans_file = extras.scans.then(|| at("scans.csv"));
-    let mcap_file = extras.mcap.then(|| at("mcap"));
+    let scans_file = args.scans.then(|| at("scans.csv"));
+    let mcap_file = args.mcap.then(|| at("mcap"));
     let always = [
         "path.csv",
         "tree.csv",
@@ -321,52 +314,59 @@ pub fn run(
     for f in always.iter().chain(&scans_file).chain(&mcap_file) {
         outputs.declare(f)?;
     }
-    let seed = seed.unwrap_or(s.seed);
+    let seed = args.seed.unwrap_or(s.seed);
     let (planned, elapsed) = match plan_scenario(file, &s, seed)? {
         Ok(r) => r,
         Err(code) => return Ok(code),
     };
-    let tree = stage_plan(&s, seed, (&planned, elapsed), &at, &mut outputs)?;
-    let (code, driven) = simulate_into(
-        &s,
-        &planned.path,
-        seed,
-        &mut outputs,
-        &at("track.csv"),
-        &at("summary.json"),
-        scans_file.as_deref(),
-    )?;
-    let written = mcap_file
-        .map(|f| {
-            let rows = &driven.run.rows;
+    let tree = stage_plan(&s, seed, &planned, elapsed, &at, &mut outputs)?;
+    let files = DriveFiles {
+        track: &at("track.csv"),
+        summary: &at("summary.json"),
+        scans: scans_file.as_deref(),
+    };
+    let (code, driven) = simulate_into(&s, &planned.path, seed, &mut outputs, files)?;
+    let written = match mcap_file {
+        Some(f) => {
             let run = crate::export::RunFiles {
                 path: Some(&planned.path),
                 tree_csv: Some(&tree),
-                rows,
+                rows: &driven.run.rows,
                 scans: &driven.run.scans,
             };
-            crate::export::stage(&s, run, &f, &mut outputs)
-        })
-        .transpose()?;
-    let navigation = navigation_figure(&driven);
+            Some(crate::export::stage(&s, run, &f, &mut outputs)?)
+        }
+        None => None,
+    };
     let data = RunData {
         path: Some(planned.path),
         tree: Some(tree),
+        navigation: navigation_figure(&driven),
         track: Some(driven.run.rows),
-        navigation,
     };
     let figures = draw_into(&s, &data, out, &stem, &mut outputs)?;
     if let Some(topics) = written {
         say!("{topics}");
     }
-    say!(
-        "{}: {figures} figures in {}",
+    let (name, folder_name) = (
         crate::shown(&s.name),
-        crate::shown(&out.display().to_string())
+        crate::shown(&out.display().to_string()),
     );
+    say!("{name}: {figures} figures in {folder_name}");
     outputs.commit()?;
     folder.keep();
     Ok(code)
+}
+
+/// Where a drive's files go.
+#[derive(Debug, Clone, Copy)]
+struct DriveFiles<'a> {
+    /// The track log.
+    track: &'a FsPath,
+    /// The run summary.
+    summary: &'a FsPath,
+    /// The lidar's scans, if asked for.
+    scans: Option<&'a FsPath>,
 }
 
 /// Stages `run`'s path file, tree file and planning figures (`at` names each by its
@@ -374,7 +374,8 @@ pub fn run(
 fn stage_plan(
     s: &Scenario,
     seed: u64,
-    (planned, elapsed): (&planning::Plan, f64),
+    planned: &planning::Plan,
+    elapsed: f64,
     at: &dyn Fn(&str) -> PathBuf,
     outputs: &mut Outputs,
 ) -> anyhow::Result<String> {

@@ -43,23 +43,7 @@ pub struct Options {
 /// `diffbot episodes`.
 pub fn episodes(options: &Options) -> anyhow::Result<ExitCode> {
     let (files, out) = (options.scenarios.as_slice(), options.out.as_path());
-    if !(1..=MAX_EPISODES).contains(&options.count) {
-        anyhow::bail!(
-            "--count must lie in 1..={MAX_EPISODES}, got {}",
-            options.count
-        );
-    }
-    if options.walkers > MAX_WALKERS {
-        anyhow::bail!(
-            "--walkers must be at most {MAX_WALKERS}, got {}",
-            options.walkers
-        );
-    }
-    if let Some(j) = options.jobs
-        && !(1..=benchmark::MAX_JOBS).contains(&j)
-    {
-        anyhow::bail!("--jobs must lie in 1..={}, got {j}", benchmark::MAX_JOBS);
-    }
+    check(options)?;
     let setups = files
         .iter()
         .map(|f| {
@@ -111,4 +95,26 @@ pub fn episodes(options: &Options) -> anyhow::Result<ExitCode> {
     outputs.commit()?;
     folder.keep();
     Ok(ExitCode::SUCCESS)
+}
+
+/// The counts within their ranges.
+fn check(options: &Options) -> anyhow::Result<()> {
+    if !(1..=MAX_EPISODES).contains(&options.count) {
+        anyhow::bail!(
+            "--count must lie in 1..={MAX_EPISODES}, got {}",
+            options.count
+        );
+    }
+    if options.walkers > MAX_WALKERS {
+        anyhow::bail!(
+            "--walkers must be at most {MAX_WALKERS}, got {}",
+            options.walkers
+        );
+    }
+    if let Some(j) = options.jobs
+        && !(1..=benchmark::MAX_JOBS).contains(&j)
+    {
+        anyhow::bail!("--jobs must lie in 1..={}, got {j}", benchmark::MAX_JOBS);
+    }
+    Ok(())
 }

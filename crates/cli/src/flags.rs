@@ -1,5 +1,7 @@
 //! The flags `plan`, `track` and `run` share, and what each does to a scenario.
 
+use std::path::PathBuf;
+
 use planning::Algorithm;
 
 use scenario::Scenario;
@@ -15,15 +17,6 @@ pub struct PlannerFlags {
     /// `[planner] time_limit`, else 60); exit 1 when it runs out.
     #[arg(long, value_parser = crate::parse_time_limit)]
     pub time_limit: Option<f64>,
-}
-
-/// The extra files `run` may write.
-#[derive(Debug, Clone, Copy)]
-pub struct Extras {
-    /// NAME.scans.csv.
-    pub scans: bool,
-    /// NAME.mcap.
-    pub mcap: bool,
 }
 
 /// The driving flags of `track` and `run`.
@@ -57,4 +50,83 @@ impl PlannerFlags {
         }
         s
     }
+}
+
+/// `diffbot plan`'s arguments.
+#[derive(Debug, Clone, clap::Args)]
+pub struct PlanArgs {
+    /// Scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Path file to write (CSV); `-` for standard output.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Planner seed; overrides the scenario's `[planner] seed`.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Also write the RRT (one row per node) to this CSV file.
+    #[arg(long)]
+    pub tree: Option<PathBuf>,
+    /// Also write the plan report (`run`'s NAME.plan.json) to this JSON file; `--summary`
+    /// is its old spelling.
+    #[arg(long, alias = "summary", value_name = "PLAN.json")]
+    pub report: Option<PathBuf>,
+    /// Print the planning figures as one JSON object on stdout (includes wall time).
+    #[arg(long)]
+    pub stats: bool,
+    #[command(flatten)]
+    pub planner: PlannerFlags,
+}
+
+/// `diffbot track`'s arguments.
+#[derive(Debug, Clone, clap::Args)]
+pub struct TrackArgs {
+    /// Scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Path file (CSV) from `diffbot plan`.
+    pub path: PathBuf,
+    /// Track log to write (CSV).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Summary to write (JSON).
+    #[arg(long)]
+    pub summary: PathBuf,
+    /// Seed of the simulator's noise (encoders, slip); default the scenario's seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Simulator backend, overriding the scenario's `[sim] backend`.
+    #[arg(long, value_enum)]
+    pub sim: Option<crate::SimBackend>,
+    #[command(flatten)]
+    pub drive: DriveFlags,
+    /// Also write the lidar's scans to this CSV file (needs a lidar: `[sim] monitor
+    /// = true` or --navigate).
+    #[arg(long, value_name = "FILE")]
+    pub scans: Option<PathBuf>,
+}
+
+/// `diffbot run`'s arguments.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RunArgs {
+    /// Scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Planner and simulator seed; overrides the scenario's `[planner] seed`.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Simulator backend, overriding the scenario's `[sim] backend`.
+    #[arg(long, value_enum)]
+    pub sim: Option<crate::SimBackend>,
+    #[command(flatten)]
+    pub planner: PlannerFlags,
+    #[command(flatten)]
+    pub drive: DriveFlags,
+    /// Also write the lidar's scans as NAME.scans.csv (needs a lidar: `[sim] monitor =
+    /// true` or --navigate).
+    #[arg(long)]
+    pub scans: bool,
+    /// Also write the run as NAME.mcap: ROS 2 messages for Foxglove and ros2 bag.
+    #[arg(long)]
+    pub mcap: bool,
 }

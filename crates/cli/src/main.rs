@@ -44,53 +44,10 @@ const EXIT_DRIVE: &str = "Exit codes:\n  0    goal reached without contact\n  1 
 enum Command {
     /// Plan a path (with the scenario's planner, or --planner) and write the path file.
     #[command(after_help = EXIT_PLAN)]
-    Plan {
-        /// Scenario file (TOML).
-        scenario: PathBuf,
-        /// Path file to write (CSV); `-` for standard output.
-        #[arg(short, long)]
-        output: PathBuf,
-        /// Planner seed; overrides the scenario's `[planner] seed`.
-        #[arg(long)]
-        seed: Option<u64>,
-        /// Also write the RRT (one row per node) to this CSV file.
-        #[arg(long)]
-        tree: Option<PathBuf>,
-        /// Also write the planning figures (`run`'s NAME.plan.json) to this JSON file.
-        #[arg(long)]
-        summary: Option<PathBuf>,
-        /// Print the planning figures as one JSON object on stdout (includes wall time).
-        #[arg(long)]
-        stats: bool,
-        #[command(flatten)]
-        planner: commands::PlannerFlags,
-    },
+    Plan(flags::PlanArgs),
     /// Simulate tracking a path file; write the track log and summary.
     #[command(after_help = EXIT_DRIVE)]
-    Track {
-        /// Scenario file (TOML).
-        scenario: PathBuf,
-        /// Path file (CSV) from `diffbot plan`.
-        path: PathBuf,
-        /// Track log to write (CSV).
-        #[arg(short, long)]
-        output: PathBuf,
-        /// Summary to write (JSON).
-        #[arg(long)]
-        summary: PathBuf,
-        /// Seed of the simulator's noise (encoders, slip); default the scenario's seed.
-        #[arg(long)]
-        seed: Option<u64>,
-        /// Simulator backend, overriding the scenario's `[sim] backend`.
-        #[arg(long, value_enum)]
-        sim: Option<SimBackend>,
-        #[command(flatten)]
-        drive: commands::DriveFlags,
-        /// Also write the lidar's scans to this CSV file (needs a lidar: `[sim] monitor
-        /// = true` or --navigate).
-        #[arg(long, value_name = "FILE")]
-        scans: Option<PathBuf>,
-    },
+    Track(flags::TrackArgs),
     /// Benchmark planners over scenarios and seeds (in parallel): runs CSV, table, OMPL logs.
     #[command(after_help = EXIT_TOOL)]
     Bench(bench::Options),
@@ -144,30 +101,7 @@ enum Command {
     Episodes(episodes::Options),
     /// Plan, then track, writing every file and figure into a folder.
     #[command(after_help = EXIT_DRIVE)]
-    Run {
-        /// Scenario file (TOML).
-        scenario: PathBuf,
-        /// Output folder (created if missing).
-        #[arg(long)]
-        out: PathBuf,
-        /// Planner and simulator seed; overrides the scenario's `[planner] seed`.
-        #[arg(long)]
-        seed: Option<u64>,
-        /// Simulator backend, overriding the scenario's `[sim] backend`.
-        #[arg(long, value_enum)]
-        sim: Option<SimBackend>,
-        #[command(flatten)]
-        planner: commands::PlannerFlags,
-        #[command(flatten)]
-        drive: commands::DriveFlags,
-        /// Also write the lidar's scans as NAME.scans.csv (needs a lidar: `[sim] monitor =
-        /// true` or --navigate).
-        #[arg(long)]
-        scans: bool,
-        /// Also write the run as NAME.mcap: ROS 2 messages for Foxglove and ros2 bag.
-        #[arg(long)]
-        mcap: bool,
-    },
+    Run(flags::RunArgs),
 }
 
 /// `--time-limit`: seconds, within the scenario field's range.
@@ -192,7 +126,7 @@ pub fn parse_planner(name: &str) -> Result<planning::Algorithm, String> {
 
 /// The `--sim` values.
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
-enum SimBackend {
+pub(crate) enum SimBackend {
     /// Exact unicycle behind the motor model.
     Kinematic,
     /// Rigid body on rapier2d with slipping tyres.
@@ -256,43 +190,8 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
-        Command::Plan {
-            scenario,
-            output,
-            seed,
-            tree,
-            summary,
-            stats,
-            planner,
-        } => commands::plan(
-            &scenario,
-            commands::PlanFiles {
-                path: &output,
-                tree: tree.as_deref(),
-                summary: summary.as_deref(),
-            },
-            seed,
-            stats,
-            planner,
-        ),
-        Command::Track {
-            scenario,
-            path,
-            output,
-            summary,
-            seed,
-            sim,
-            drive,
-            scans,
-        } => commands::track(
-            &scenario,
-            &path,
-            &output,
-            &summary,
-            seed,
-            sim.map(Into::into),
-            (drive, scans.as_deref()),
-        ),
+        Command::Plan(args) => commands::plan(&args),
+        Command::Track(args) => commands::track(&args),
         Command::Plot { scenario, dir } => figures::plot(&scenario, &dir),
         Command::Compare {
             scenario,
@@ -301,22 +200,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         } => figures::compare(&scenario, &tracks, &out),
         Command::Bench(options) => bench::command(&options),
         Command::Episodes(options) => episodes::episodes(&options),
-        Command::Run {
-            scenario,
-            out,
-            seed,
-            sim,
-            planner,
-            drive,
-            scans,
-            mcap,
-        } => commands::run(
-            &scenario,
-            &out,
-            seed,
-            sim.map(Into::into),
-            (planner, drive, commands::Extras { scans, mcap }),
-        ),
+        Command::Run(args) => commands::run(&args),
         Command::Export { scenario, dir } => export::export(&scenario, &dir),
         Command::Animate {
             scenario,

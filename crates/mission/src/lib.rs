@@ -21,8 +21,10 @@
 //! ```
 #![warn(missing_docs)]
 
+mod inputs;
 mod run;
 
+pub use inputs::{MAX_COORDINATE, Mismatch, check_path_file, check_track_log};
 pub use run::{
     Driven, MAX_ROWS, Mission, MissionError, PlanReport, RunReport, check_path, drive, plan, run,
 };

@@ -187,28 +187,9 @@ impl Replanner {
         self.planning.iter().find_map(|&(algorithm, config)| {
             let plan = planning::plan(&problem, algorithm, &config, seed).ok()?;
             let path = match &config.profile {
-                Some(p) => {
-                    let motions: Vec<Motion> = head
-                        .iter()
-                        .chain(&plan.motions)
-                        .chain(rest)
-                        .copied()
-                        .collect();
-                    let spacing = config.sample_spacing;
-                    let (from, entry) = (start.from, start.entry);
-                    // A replan that cannot be timed (too many rows) found nothing: never
-                    // a path that holds the robot where it is.
-                    let mut budget = trajectory::Budget::unlimited();
-                    trajectory::try_time_profiled_from(
-                        from,
-                        &motions,
-                        &robot,
-                        spacing,
-                        p,
-                        entry,
-                        &mut budget,
-                    )
-                    .ok()?
+                Some(profile) => {
+                    let motions = [&head[..], &plan.motions, rest].concat();
+                    timed(start, &motions, &robot, config.sample_spacing, profile)?
                 }
                 // An unprofiled path cannot carry a head or a rest.
                 None if !head.is_empty() || !rest.is_empty() => return None,
@@ -229,6 +210,29 @@ impl Replanner {
             Some((path, replan))
         })
     }
+}
+
+/// `motions` driven from `start` as one trajectory under `profile`, entered at the start's
+/// speed. A replan that cannot be timed (too many rows) found nothing: never a path that
+/// holds the robot where it is.
+fn timed(
+    start: &Start,
+    motions: &[Motion],
+    robot: &Robot,
+    spacing: f64,
+    profile: &trajectory::Profile,
+) -> Option<Path> {
+    let mut budget = trajectory::Budget::unlimited();
+    trajectory::try_time_profiled_from(
+        start.from,
+        motions,
+        robot,
+        spacing,
+        profile,
+        start.entry,
+        &mut budget,
+    )
+    .ok()
 }
 
 /// Where a new path may start: `from`, entered at `entry` m/s, then `head` driven.
