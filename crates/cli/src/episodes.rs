@@ -27,10 +27,10 @@ pub struct Options {
     #[arg(long, default_value_t = episodes::DEFAULT_COUNT)]
     pub count: u64,
     /// People crossing the path in each episode.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = episodes::DEFAULT_WALKERS)]
     pub walkers: usize,
     /// Output folder.
-    #[arg(long, default_value = "out/episodes")]
+    #[arg(long, default_value = episodes::DEFAULT_OUT)]
     pub out: PathBuf,
     /// Worker threads (default: one per core).
     #[arg(long)]

@@ -81,7 +81,7 @@ enum Command {
         /// Folder of the run (NAME.track.csv, NAME.path.csv, NAME.tree.csv).
         dir: PathBuf,
         /// Width of the animation in pixels (64 to 2000).
-        #[arg(long, default_value_t = 480, value_parser = clap::value_parser!(u32).range(64..=2000))]
+        #[arg(long, default_value_t = plot::DEFAULT_GIF_WIDTH, value_parser = clap::value_parser!(u32).range(i64::from(plot::GIF_WIDTHS.0)..=i64::from(plot::GIF_WIDTHS.1)))]
         width: u32,
     },
     /// Write an earlier run's files (NAME.track.csv, and NAME.path.csv and NAME.tree.csv

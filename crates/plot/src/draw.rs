@@ -52,6 +52,7 @@ macro_rules! tri {
 }
 
 mod animate;
+pub use animate::{DEFAULT_GIF_WIDTH, GIF_WIDTHS};
 mod parts;
 
 use parts::{

@@ -43,7 +43,7 @@ mod data;
 mod draw;
 
 pub use data::{Track, Tree, TreeEdge};
-pub use draw::{Figures, Kind, Limits, Navigation, Scene};
+pub use draw::{DEFAULT_GIF_WIDTH, Figures, GIF_WIDTHS, Kind, Limits, Navigation, Scene};
 
 /// Why a figure could not be made.
 #[derive(Debug, thiserror::Error)]

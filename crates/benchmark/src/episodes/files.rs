@@ -10,6 +10,10 @@ use scenario::shown;
 use super::{Episode, Setup, run};
 use crate::stats::{quantile, sorted};
 
+/// People crossing the path per episode unless told otherwise.
+pub const DEFAULT_WALKERS: usize = 0;
+/// Where the files go unless told otherwise.
+pub const DEFAULT_OUT: &str = "out/episodes";
 /// Episodes per scenario unless told otherwise.
 pub const DEFAULT_COUNT: u64 = 500;
 /// Most episodes per scenario.

@@ -19,8 +19,8 @@ use mission::clearance_to;
 mod files;
 
 pub use files::{
-    DEFAULT_COUNT, MAX_EPISODES, MAX_WALKERS, Results, episodes_csv, run_all, table, timing_csv,
-    timing_lines,
+    DEFAULT_COUNT, DEFAULT_OUT, DEFAULT_WALKERS, MAX_EPISODES, MAX_WALKERS, Results, episodes_csv,
+    run_all, table, timing_csv, timing_lines,
 };
 
 /// What every episode of one scenario shares.

@@ -19,6 +19,12 @@ const LAST_DELAY: u16 = 250;
 /// Odometry's ghost is drawn once it is this far from the truth (m).
 const GHOST: f64 = 0.01;
 
+/// The replay's width unless told otherwise (pixels): small enough for a README.
+pub const DEFAULT_GIF_WIDTH: u32 = 480;
+
+/// The smallest and largest side of a replay's frame (pixels).
+pub const GIF_WIDTHS: (u32, u32) = (64, 2000);
+
 /// What one frame shows.
 #[derive(Debug, Clone, Copy)]
 enum Moment {
@@ -38,7 +44,10 @@ impl Figures<'_> {
         let moments = self.moments();
         let (fw, fh) = self.size(Kind::Trajectory);
         let height = (f64::from(width) * f64::from(fh) / f64::from(fw)).round() as u32;
-        let (w, h) = (width.clamp(64, 2000), height.clamp(64, 2000));
+        let (w, h) = (
+            width.clamp(GIF_WIDTHS.0, GIF_WIDTHS.1),
+            height.clamp(GIF_WIDTHS.0, GIF_WIDTHS.1),
+        );
         let err = draw_err(Kind::Trajectory);
         let mut out = Vec::new();
         {
