@@ -103,11 +103,11 @@ pub fn command(o: &Options) -> anyhow::Result<ExitCode> {
     }
     for f in &report.figures {
         let s = &bench.scenarios()[f.scenario];
-        let mut scene = crate::figures::scene(s);
+        let mut scene = mission::figures::scene(s);
         (scene.start, scene.goal) = (f.start, f.goal);
         let figures = plot::Figures {
             scene,
-            limits: crate::figures::limits(s),
+            limits: mission::figures::limits(s),
             tree: None,
             path: None,
             track: None,

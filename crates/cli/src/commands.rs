@@ -11,10 +11,11 @@ use anyhow::Context as _;
 use atomic_write::Outputs;
 use planning::Plan;
 
-use crate::figures::{RunData, draw_into, navigation_figure};
+use crate::figures::{RunData, draw_into};
 use crate::files::{OutputFolder, load, read_path};
 use crate::flags::{PlanArgs, RunArgs, TrackArgs};
 use crate::print::{note, say};
+use mission::figures::navigation_figure;
 use scenario::{Scenario, file_stem};
 
 const FAILED: u8 = 1;

@@ -21,6 +21,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod figures;
 mod inputs;
 mod run;
 
