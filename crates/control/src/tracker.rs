@@ -135,7 +135,7 @@ impl Tracker {
     ///
     /// # Errors
     /// [`ControlError::NotPositive`] naming the field.
-    pub fn validate(self) -> Result<Self, ControlError> {
+    pub fn validate(&self) -> Result<(), ControlError> {
         let law: Vec<(&'static str, f64)> = match self.law {
             Law::IoLinearization(io) => vec![
                 ("io_k1", io.k1),
@@ -170,7 +170,7 @@ impl Tracker {
                 value: self.posture.k3,
             });
         }
-        Ok(self)
+        Ok(())
     }
 
     /// The tracking command at time `t` from `pose`: the reference there, the b used (0

@@ -61,7 +61,7 @@ impl Robot {
     ///
     /// # Errors
     /// [`RobotError`] naming the first quantity that is wrong.
-    pub fn validate(self) -> Result<Self, RobotError> {
+    pub fn validate(&self) -> Result<(), RobotError> {
         for (field, value) in [
             ("wheel_radius", self.wheel_radius),
             ("wheel_separation", self.wheel_separation),
@@ -80,7 +80,7 @@ impl Robot {
                 footprint: self.footprint_radius,
             });
         }
-        Ok(self)
+        Ok(())
     }
 
     /// Wheel angular speeds (ω_r, ω_l) in rad/s that produce `command` (report §1.1.1,
@@ -167,7 +167,7 @@ mod tests {
 
     #[test]
     fn waffle_is_valid() {
-        assert_eq!(W.validate(), Ok(W));
+        assert_eq!(W.validate(), Ok(()));
         let bad = Robot {
             inflation: 0.1,
             ..W

@@ -50,7 +50,7 @@ pub(super) fn parse_controller(top: &Fields<'_>) -> Result<Option<Tracker>, Scen
         position: c.positive("position_tolerance", Some(t.tolerance.position))?,
         heading: c.positive("heading_tolerance", Some(t.tolerance.heading))?,
     };
-    t.validate().map(Some).map_err(|e| match e {
+    t.validate().map(|()| Some(t)).map_err(|e| match e {
         control::ControlError::NotPositive { field, .. } => c.error(field, e.to_string()),
         _ => c.error("(controller)", e.to_string()),
     })

@@ -37,7 +37,7 @@ pub(super) fn parse_robot(top: &Fields<'_>) -> Result<Robot, ScenarioError> {
         wheel_radius: r.positive("wheel_radius", Some(base.wheel_radius))?,
         wheel_separation: r.positive("wheel_separation", Some(base.wheel_separation))?,
     };
-    robot.validate().map_err(|e| match e {
+    robot.validate().map(|()| robot).map_err(|e| match e {
         model::RobotError::InflationBelowFootprint { .. } => r.error("inflation", e.to_string()),
         model::RobotError::NotPositive { field, .. } => r.error(field, e.to_string()),
         _ => r.error("(robot)", e.to_string()),

@@ -66,7 +66,7 @@ pub(super) fn parse_sim(
         .unwrap_or(false)
         .then_some(onboard::MonitorConfig::LDS_01);
     sim.fault = parse_fault(&s)?;
-    sim.validate().map_err(|e| match e {
+    sim.validate().map(|()| sim).map_err(|e| match e {
         sim::SimError::NotPositive { field, .. }
         | sim::SimError::Negative { field, .. }
         | sim::SimError::TooHigh { field, .. } => s.error(field, e.to_string()),

@@ -201,7 +201,7 @@ impl SimConfig {
     ///
     /// # Errors
     /// [`SimError`] naming the field.
-    pub fn validate(self) -> Result<Self, SimError> {
+    pub fn validate(&self) -> Result<(), SimError> {
         for (field, value) in [
             ("rate_hz", self.rate_hz),
             ("physics_hz", self.physics_hz),
@@ -243,7 +243,7 @@ impl SimConfig {
         if let Some(m) = &self.monitor {
             m.validate().map_err(SimError::Monitor)?;
         }
-        Ok(self)
+        Ok(())
     }
 
     /// Sub-steps per control period.
