@@ -18,6 +18,13 @@
 //! falls below [`CONTACT_EPS`], which makes it exact to a nanometre, with few steps where
 //! the robot is far from everything.
 //!
+//! One convention for every check: an `Option` it returns is `Some` for what was found —
+//! a contact, a hit — and `None` when the way is clear. [`World::first_contact`] gives the
+//! time of contact along one motion; [`World::motions_contact`] (a chain of motions),
+//! [`World::path_contact`] and [`World::path_contact_exact`] (a timed path) give a
+//! [`PathContact`]: when, on which segment, at which pose; [`World::ray_cast`] gives the
+//! distance to the first thing a ray hits.
+//!
 //! ```
 //! use geometry::{Obstacle, World};
 //! use model::{Command, Pose};
@@ -39,7 +46,7 @@ pub(crate) use obstacle::Shape;
 pub use obstacle::{Obstacle, ObstacleKind};
 mod ray;
 mod sweep;
-pub use sweep::advance;
+pub use sweep::{PathContact, advance};
 mod transform;
 mod walker;
 
@@ -49,7 +56,7 @@ pub use grid::{Cell, Components, GridObstacles, OccupancyGrid};
 use index::{Aabb, ShapeIndex};
 pub use walker::Walker;
 
-use model::{Command, Motion, Pose, integrate};
+use model::{Command, Pose, integrate};
 use parry2d_f64::math::{Pose as Iso, Vector};
 use parry2d_f64::query::PointQuery;
 use parry2d_f64::shape::{Ball, ConvexPolygon, Cuboid};
@@ -381,22 +388,6 @@ impl World {
         advance(pose, command, dt, |p| self.clearance(p.x, p.y, radius))
     }
 
-    /// Where `motions` driven one after another from `start` end, if a disk of `radius`
-    /// touches nothing on the way ([`World::first_contact`] on each); `None` otherwise.
-    pub fn motions_free(&self, start: Pose, motions: &[Motion], radius: f64) -> Option<Pose> {
-        let mut p = start;
-        for m in motions {
-            if self
-                .first_contact(p, m.command, m.duration, radius)
-                .is_some()
-            {
-                return None;
-            }
-            p = m.end(p);
-        }
-        Some(p)
-    }
-
     /// The smallest clearance of a disk of `radius` along a motion, to within
     /// `resolution` metres of travel (the exact minimum is at most `resolution` lower).
     /// Used for reporting; [`World::first_contact`] decides collisions.
@@ -444,14 +435,21 @@ mod tests {
             sample(15.0, 4.0, 0.0),
         ])
         .unwrap();
-        let (t, segment, at) = world.path_contact(&path, 0.0, 0.3).unwrap();
+        let PathContact {
+            t,
+            segment,
+            pose: at,
+        } = world.path_contact(&path, 0.0, 0.3).unwrap();
         assert_eq!(segment, 1);
         assert!(
             (at.x - 2.7).abs() < 1e-3 && (t - 8.5).abs() < 1e-2,
             "{t} {at:?}"
         );
         // From halfway along the first segment, the same contact; short of it, none.
-        assert_eq!(world.path_contact(&path, 2.5, 0.3).map(|c| c.1), Some(1));
+        assert_eq!(
+            world.path_contact(&path, 2.5, 0.3).map(|c| c.segment),
+            Some(1)
+        );
         let wide = World::new(10.0, 4.0, vec![]).unwrap();
         assert_eq!(wide.path_contact(&path, 0.0, 0.3), None);
     }

@@ -119,7 +119,10 @@ pub fn plan(s: &Scenario, seed: u64) -> Result<Plan, PlanError> {
 pub fn check_path(s: &Scenario, path: &Path) -> Result<(), MissionError> {
     let inflation = s.robot.inflation;
     match s.world.path_contact_exact(path, 0.0, inflation) {
-        Some((_, segment, _)) => Err(MissionError::TooClose { inflation, segment }),
+        Some(contact) => Err(MissionError::TooClose {
+            inflation,
+            segment: contact.segment,
+        }),
         None => Ok(()),
     }
 }

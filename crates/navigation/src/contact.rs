@@ -8,18 +8,18 @@
 //! steps stayed above. On coarse cells it does, and the robot held still on the path the
 //! planner gave it. So only what the map does not hold blocks the path.
 
-use geometry::Shapes;
+use geometry::{PathContact, Shapes};
 use model::{Path, Pose, integrate};
 
 /// Where a disk of `radius` following `path` from its time `from` first comes within
-/// [`CONTACT_EPS`] of one of `shapes`: the time on the path, the segment and the pose,
-/// as [`geometry::World::path_contact`] gives them. `None` when it touches none.
+/// [`CONTACT_EPS`] of one of `shapes`, as [`geometry::World::path_contact`] gives it.
+/// `None` when it touches none.
 pub(crate) fn path_contact(
     shapes: &Shapes,
     path: &Path,
     from: f64,
     radius: f64,
-) -> Option<(f64, usize, Pose)> {
+) -> Option<PathContact> {
     if shapes.is_empty() {
         return None;
     }
@@ -31,7 +31,11 @@ pub(crate) fn path_contact(
         if end > t {
             let clearance = |p: Pose| shapes.signed_distance(p.x, p.y) - radius;
             if let Some(tc) = geometry::advance(pose, command, end - t, clearance) {
-                return Some((t + tc, k, integrate(pose, command, tc)));
+                return Some(PathContact {
+                    t: t + tc,
+                    segment: k,
+                    pose: integrate(pose, command, tc),
+                });
             }
         }
         pose = samples[k + 1].pose;

@@ -375,8 +375,8 @@ impl Navigator for Replanner {
         let block = contact::path_contact(&seen, s.path, s.path_time, self.path_inflation);
         let seen = seen.into_obstacles();
         let world = self.known.with_more_obstacles(seen);
-        if let Some((_, _, at)) = block {
-            self.blocked_near = self.nearest_seen(at).or(self.blocked_near);
+        if let Some(block) = block {
+            self.blocked_near = self.nearest_seen(block.pose).or(self.blocked_near);
         }
         // Held by the monitor on a free path (something too near for the path's check):
         // give it time to pass, then plan anew, then back up.

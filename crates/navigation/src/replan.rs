@@ -76,7 +76,7 @@ impl Replanner {
                 s.path_time,
                 self.path_inflation,
             )
-            .is_none_or(|(tb, _, _)| tb > join + 0.5);
+            .is_none_or(|block| block.t > join + 0.5);
             if free_to_join {
                 starts.push(Start {
                     from: now.pose,
@@ -99,7 +99,10 @@ impl Replanner {
                 stopping / speed,
             );
             let radius = self.path_inflation.min(self.robot.inflation);
-            if checked.motions_free(s.odometry, &[head], radius).is_some() {
+            if checked
+                .motions_contact(s.odometry, &[head], radius)
+                .is_none()
+            {
                 starts.push(Start {
                     from: s.odometry,
                     entry: speed,

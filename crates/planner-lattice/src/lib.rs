@@ -344,7 +344,7 @@ impl<'a> Lattice<'a> {
         let a = self.pose(from);
         self.connections(a, self.pose(to))
             .into_iter()
-            .find(|segs| self.world.motions_free(a, segs, self.radius).is_some())
+            .find(|segs| self.world.motions_contact(a, segs, self.radius).is_none())
     }
 
     /// The ways from `a` to the pose `b` off the lattice, cheapest first: the shortest
@@ -426,7 +426,7 @@ impl<'a> Lattice<'a> {
         match self.curve(from, to) {
             Some(segs) => {
                 model::length(&segs) < clearance
-                    || self.world.motions_free(a, &segs, self.radius).is_some()
+                    || self.world.motions_contact(a, &segs, self.radius).is_none()
             }
             None => false,
         }

@@ -265,8 +265,8 @@ impl<'w> Star<'w> {
             let s: Vec<Motion> = d.motions().collect();
             if self
                 .world
-                .motions_free(self.tree[k].pose, &s, self.radius)
-                .is_some()
+                .motions_contact(self.tree[k].pose, &s, self.radius)
+                .is_none()
             {
                 parent = Parent {
                     node: k,
@@ -313,7 +313,7 @@ impl<'w> Star<'w> {
                 continue;
             }
             let s: Vec<Motion> = d.motions().collect();
-            if self.world.motions_free(end, &s, self.radius).is_none() {
+            if self.world.motions_contact(end, &s, self.radius).is_some() {
                 continue;
             }
             let old = self.tree[k].parent.expect("not the root");

@@ -145,7 +145,7 @@ pub(crate) fn connect(
     options.sort_by(|a, b| cost(a, rho).total_cmp(&cost(b, rho)));
     options
         .into_iter()
-        .find(|segs| world.motions_free(from, segs, radius).is_some())
+        .find(|segs| world.motions_contact(from, segs, radius).is_none())
 }
 
 /// One accepted extension of a steered tree.

@@ -96,7 +96,7 @@ fn shortcut_forward(
                 continue;
             }
             let segs: Vec<Motion> = d.motions().collect();
-            if ctx.world.motions_free(pi, &segs, ctx.radius).is_some() {
+            if ctx.world.motions_contact(pi, &segs, ctx.radius).is_none() {
                 out.extend(segs);
                 i = j;
                 jumped = true;
