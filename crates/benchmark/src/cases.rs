@@ -52,7 +52,7 @@ pub(crate) fn cases(
                     drawn
                         .into_iter()
                         .enumerate()
-                        .map(|(k, (a, b))| (i, Some(k), a, b)),
+                        .map(|(k, pair)| (i, Some(k), pair.start, pair.goal)),
                 );
             }
         }

@@ -103,8 +103,13 @@ impl<'p> Controller<'p> {
     /// The decision at time `t` for the believed pose `odometry`.
     pub fn step(&self, odometry: Pose, t: f64) -> Step {
         let (phase, reference, b, requested) = if t < self.path.duration() {
-            let (r, b, c) = self.tracker.track(odometry, self.path, t);
-            (Phase::Tracking, r.pose, b, c)
+            let tracking = self.tracker.track(odometry, self.path, t);
+            (
+                Phase::Tracking,
+                tracking.reference.pose,
+                tracking.b,
+                tracking.command,
+            )
         } else {
             let c = self.tracker.regulate(odometry, self.goal);
             (Phase::Posture, self.goal, 0.0, c)

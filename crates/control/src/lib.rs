@@ -43,7 +43,7 @@ pub use io::{IoLinearization, PointB, Target, point_b_velocity};
 pub use kanayama::Kanayama;
 pub use posture::{GoalTolerance, PostureRegulator};
 pub use pursuit::PurePursuit;
-pub use tracker::{Law, Saturation, Tracker};
+pub use tracker::{Law, Saturation, Tracker, Tracking};
 pub use watchdog::{Fault, Watchdog, WatchdogConfig};
 
 /// A controller configuration that cannot work.

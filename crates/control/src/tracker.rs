@@ -173,17 +173,29 @@ impl Tracker {
         Ok(())
     }
 
-    /// The tracking command at time `t` from `pose`: the reference there, the b used (0
-    /// for the laws without a point B), and the (unsaturated) command.
-    pub fn track(&self, pose: Pose, path: &Path, t: f64) -> (Reference, f64, Command) {
+    /// The tracking command at time `t` from `pose`.
+    pub fn track(&self, pose: Pose, path: &Path, t: f64) -> Tracking {
         let reference = path.reference_at(t);
-        match self.law {
-            Law::Kanayama(k) => (reference, 0.0, k.command(pose, &reference)),
-            Law::PurePursuit(p) => (reference, 0.0, p.command(pose, path, t)),
-            Law::IoLinearization(io) => {
-                let (b, command) = io.track(pose, path, &reference);
-                (reference, b, command)
-            }
+        let (b, command) = match self.law {
+            Law::Kanayama(k) => (0.0, k.command(pose, &reference)),
+            Law::PurePursuit(p) => (0.0, p.command(pose, path, t)),
+            Law::IoLinearization(io) => io.track(pose, path, &reference),
+        };
+        Tracking {
+            reference,
+            b,
+            command,
         }
     }
+}
+
+/// One tracking decision ([`Tracker::track`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tracking {
+    /// The path's reference at the time asked.
+    pub reference: Reference,
+    /// The point-B offset used (m); 0 for the laws without a point B.
+    pub b: f64,
+    /// The command the law asks for, before saturation.
+    pub command: Command,
 }

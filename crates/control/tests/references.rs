@@ -35,8 +35,9 @@ fn late_error(tracker: &Tracker, path: &Path, start: Pose) -> f64 {
     let mut worst: f64 = 0.0;
     let mut t = 0.0;
     while t < end {
-        let (r, _, c) = tracker.track(pose, path, t);
-        let c = robot.saturate(tracker.saturation.apply(&robot, c));
+        let tracking = tracker.track(pose, path, t);
+        let r = tracking.reference;
+        let c = robot.saturate(tracker.saturation.apply(&robot, tracking.command));
         if t > end - 5.0 {
             worst = worst
                 .max(pose.distance(&r.pose))

@@ -109,7 +109,7 @@ impl OccupancyGrid {
         &self.cells
     }
 
-    /// The cell holding (x, y), if the point is on the grid.
+    /// The cell holding (x, y) as (column, row), if the point is on the grid.
     pub fn locate(&self, x: f64, y: f64) -> Option<(usize, usize)> {
         locate(self.origin, self.resolution, [self.cols, self.rows], x, y)
     }

@@ -19,6 +19,15 @@ const SIDE_BUFFER: usize = 100;
 /// instead of hanging.
 const DRAWS_PER_PAIR: usize = 100_000;
 
+/// One drawn start and goal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pair {
+    /// Where the robot starts.
+    pub start: Pose,
+    /// Where it is to go.
+    pub goal: Pose,
+}
+
 /// Why pairs could not be drawn.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error(
@@ -38,12 +47,7 @@ pub struct PairsError {
 ///
 /// # Errors
 /// [`PairsError`] when the draws run out.
-pub fn draw(
-    world: &World,
-    radius: f64,
-    n: usize,
-    seed: u64,
-) -> Result<Vec<(Pose, Pose)>, PairsError> {
+pub fn draw(world: &World, radius: f64, n: usize, seed: u64) -> Result<Vec<Pair>, PairsError> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (cell, cols, rows) = match world.map() {
         Some(m) => (m.grid().resolution(), m.grid().cols(), m.grid().rows()),
@@ -73,15 +77,15 @@ pub fn draw(
     };
     let mut out = Vec::with_capacity(n);
     while out.len() < n {
-        let (Some(s), Some(g)) = (draw_one(&mut used), draw_one(&mut used)) else {
+        let (Some(start), Some(goal)) = (draw_one(&mut used), draw_one(&mut used)) else {
             return Err(PairsError {
                 wanted: n,
                 drawn: out.len(),
                 tries,
             });
         };
-        if s.distance(&g) >= MIN_SEPARATION {
-            out.push((s, g));
+        if start.distance(&goal) >= MIN_SEPARATION {
+            out.push(Pair { start, goal });
         }
     }
     Ok(out)
@@ -97,7 +101,7 @@ mod tests {
         let a = draw(&world, 0.3, 20, 7).unwrap();
         assert_eq!(a, draw(&world, 0.3, 20, 7).unwrap());
         assert_ne!(a, draw(&world, 0.3, 20, 8).unwrap());
-        for (s, g) in &a {
+        for Pair { start: s, goal: g } in &a {
             assert!(s.distance(g) >= MIN_SEPARATION);
             assert!(world.is_free(s.x, s.y, 0.3) && world.is_free(g.x, g.y, 0.3));
         }

@@ -67,7 +67,7 @@ proptest! {
         let Ok(drawn) = pairs::draw(&world, ROBOT.inflation, 1, seed) else {
             return Ok(());
         };
-        let (start, goal) = drawn[0];
+        let pairs::Pair { start, goal } = drawn[0];
         let problem = Problem::new(&world, ROBOT, start, goal).unwrap();
         let bound = lower_bound(&problem);
         let mut solved = Vec::new();
