@@ -135,7 +135,7 @@ impl Tracker {
     ///
     /// # Errors
     /// [`ControlError::NotPositive`] naming the field.
-    pub fn validate(self) -> Result<Self, ControlError> {
+    pub fn validate(&self) -> Result<(), ControlError> {
         let law: Vec<(&'static str, f64)> = match self.law {
             Law::IoLinearization(io) => vec![
                 ("io_k1", io.k1),
@@ -170,20 +170,32 @@ impl Tracker {
                 value: self.posture.k3,
             });
         }
-        Ok(self)
+        Ok(())
     }
 
-    /// The tracking command at time `t` from `pose`: the reference there, the b used (0
-    /// for the laws without a point B), and the (unsaturated) command.
-    pub fn track(&self, pose: Pose, path: &Path, t: f64) -> (Reference, f64, Command) {
+    /// The tracking command at time `t` from `pose`.
+    pub fn track(&self, pose: Pose, path: &Path, t: f64) -> Tracking {
         let reference = path.reference_at(t);
-        match self.law {
-            Law::Kanayama(k) => (reference, 0.0, k.command(pose, &reference)),
-            Law::PurePursuit(p) => (reference, 0.0, p.command(pose, path, t)),
-            Law::IoLinearization(io) => {
-                let (b, command) = io.track(pose, path, &reference);
-                (reference, b, command)
-            }
+        let (b, command) = match self.law {
+            Law::Kanayama(k) => (0.0, k.command(pose, &reference)),
+            Law::PurePursuit(p) => (0.0, p.command(pose, path, t)),
+            Law::IoLinearization(io) => io.track(pose, path, &reference),
+        };
+        Tracking {
+            reference,
+            b,
+            command,
         }
     }
+}
+
+/// One tracking decision ([`Tracker::track`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tracking {
+    /// The path's reference at the time asked.
+    pub reference: Reference,
+    /// The point-B offset used (m); 0 for the laws without a point B.
+    pub b: f64,
+    /// The command the law asks for, before saturation.
+    pub command: Command,
 }
