@@ -21,7 +21,7 @@ fn main() {
         start,
         goal,
         path: plan.path,
-        tracker: planning::tracker_for(Algorithm::Lattice),
+        controller: planning::controller_for(Algorithm::Lattice),
         sim: sim::SimConfig::KINEMATIC,
         nav: navigation::NavConfig::default(),
         walkers,

@@ -104,7 +104,7 @@ fn navigate_and_count(seeds: std::ops::Range<u64>) -> (usize, Vec<String>, [f64;
     let mut sums = [0.0; 3];
     let robot = Robot::TURTLEBOT3_WAFFLE;
     let algorithm = Algorithm::Rrt;
-    let tracker = planning::tracker_for(algorithm);
+    let controller = planning::controller_for(algorithm);
     let sim = sim::SimConfig::KINEMATIC;
     let (mut eligible, mut failures) = (0, Vec::new());
     for seed in seeds {
@@ -117,7 +117,7 @@ fn navigate_and_count(seeds: std::ops::Range<u64>) -> (usize, Vec<String>, [f64;
         {
             continue;
         }
-        let blind = sim::simulate(&c.world, &robot, &c.path, c.goal, &tracker, &sim, seed);
+        let blind = sim::simulate(&c.world, &robot, &c.path, c.goal, &controller, &sim, seed);
         if !blind.summary.reached || blind.summary.collided {
             continue;
         }
@@ -127,7 +127,7 @@ fn navigate_and_count(seeds: std::ops::Range<u64>) -> (usize, Vec<String>, [f64;
             robot,
             path: &c.path,
             goal: c.goal,
-            tracker,
+            controller,
         };
         let (run, report) = mission::navigate(&trip, &c.world, &sim, NavConfig::default(), seed);
         let s = &run.summary;
@@ -296,7 +296,7 @@ fn hidden_survey() {
                 robot,
                 goal: c.goal,
                 path: c.path,
-                tracker: planning::tracker_for(Algorithm::Rrt),
+                controller: planning::controller_for(Algorithm::Rrt),
                 sim: sim::SimConfig::KINEMATIC,
                 nav: NavConfig::default(),
                 walkers,

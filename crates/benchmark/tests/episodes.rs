@@ -18,7 +18,7 @@ fn setup(known: World, backend: sim::SimConfig, walkers: usize) -> Setup {
         start,
         goal,
         path: plan.path,
-        tracker: planning::tracker_for(Algorithm::Rrt),
+        controller: planning::controller_for(Algorithm::Rrt),
         sim: backend,
         nav: NavConfig::default(),
         walkers,

@@ -4,7 +4,7 @@
 
 use model::{Command, Path, Pose, Robot};
 
-use crate::{GoalTolerance, Tracker};
+use crate::{ControllerConfig, GoalTolerance};
 
 /// Which controller produced a command.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -39,17 +39,17 @@ pub struct Step {
     pub b: f64,
     /// The command the law asked for (zero once stopped).
     pub requested: Command,
-    /// The command to send to the base: `requested` after the tracker's saturation.
+    /// The command to send to the base: `requested` after the controller's saturation.
     pub command: Command,
     /// The run is over: the stop rule holds, or the posture phase ran out of time.
     pub done: bool,
 }
 
-/// A [`Tracker`] following one path to one goal: call [`Controller::step`] once per
+/// A [`ControllerConfig`] following one path to one goal: call [`Controller::step`] once per
 /// control period with the pose the robot believes it has (odometry) and the time.
 ///
 /// ```
-/// use control::{Controller, Tracker};
+/// use control::{Controller, ControllerConfig};
 /// use model::{Command, Path, PathSample, Pose, Robot, integrate};
 /// // One metre straight on at 0.2 m/s.
 /// let (a, b) = (Pose::new(0.0, 0.0, 0.0), Pose::new(1.0, 0.0, 0.0));
@@ -58,7 +58,7 @@ pub struct Step {
 ///     PathSample { t: 5.0, pose: b, command: Command::ZERO },
 /// ]).unwrap();
 /// let robot = Robot::TURTLEBOT3_WAFFLE;
-/// let controller = Controller::new(Tracker::KANAYAMA, robot, &path, b, 30.0);
+/// let controller = Controller::new(ControllerConfig::KANAYAMA, robot, &path, b, 30.0);
 /// let (mut pose, dt) = (a, 0.05);
 /// for k in 0.. {
 ///     let step = controller.step(pose, k as f64 * dt);
@@ -69,7 +69,7 @@ pub struct Step {
 /// ```
 #[derive(Debug, Clone, Copy)]
 pub struct Controller<'p> {
-    tracker: Tracker,
+    controller: ControllerConfig,
     robot: Robot,
     path: &'p Path,
     goal: Pose,
@@ -77,17 +77,17 @@ pub struct Controller<'p> {
 }
 
 impl<'p> Controller<'p> {
-    /// `tracker` along `path` to `goal`; the posture phase may last `posture_timeout`
+    /// `controller` along `path` to `goal`; the posture phase may last `posture_timeout`
     /// seconds after the path ends.
     pub fn new(
-        tracker: Tracker,
+        controller: ControllerConfig,
         robot: Robot,
         path: &'p Path,
         goal: Pose,
         posture_timeout: f64,
     ) -> Self {
         Self {
-            tracker,
+            controller,
             robot,
             path,
             goal,
@@ -95,15 +95,15 @@ impl<'p> Controller<'p> {
         }
     }
 
-    /// The tracker.
-    pub fn tracker(&self) -> &Tracker {
-        &self.tracker
+    /// The controller.
+    pub fn config(&self) -> &ControllerConfig {
+        &self.controller
     }
 
     /// The decision at time `t` for the believed pose `odometry`.
     pub fn step(&self, odometry: Pose, t: f64) -> Step {
         let (phase, reference, b, requested) = if t < self.path.duration() {
-            let tracking = self.tracker.track(odometry, self.path, t);
+            let tracking = self.controller.track(odometry, self.path, t);
             (
                 Phase::Tracking,
                 tracking.reference.pose,
@@ -111,15 +111,15 @@ impl<'p> Controller<'p> {
                 tracking.command,
             )
         } else {
-            let c = self.tracker.regulate(odometry, self.goal);
+            let c = self.controller.regulate(odometry, self.goal);
             (Phase::Posture, self.goal, 0.0, c)
         };
         let done = phase == Phase::Posture
-            && (self.tracker.tolerance.reached(odometry, self.goal) || t >= self.deadline);
+            && (self.controller.tolerance.reached(odometry, self.goal) || t >= self.deadline);
         let (requested, command) = if done {
             (Command::ZERO, Command::ZERO)
         } else {
-            let sent = self.tracker.saturation.apply(&self.robot, requested);
+            let sent = self.controller.saturation.apply(&self.robot, requested);
             (requested, sent)
         };
         Step {
@@ -133,7 +133,7 @@ impl<'p> Controller<'p> {
     }
 
     /// Whether the true pose `truth` counts as having reached the goal: within contract §4's
-    /// tolerance (0.05 m, 0.15 rad), whatever the tracker's stop rule. A controller aiming
+    /// tolerance (0.05 m, 0.15 rad), whatever the controller's stop rule. A controller aiming
     /// finer is not failed by odometry noise below that; one stopping coarser is not
     /// credited with a goal it did not reach.
     pub fn reached(&self, truth: Pose) -> bool {
@@ -168,7 +168,7 @@ mod tests {
         let path = line();
         let goal = path.end();
         let c = Controller::new(
-            Tracker::KANAYAMA,
+            ControllerConfig::KANAYAMA,
             Robot::TURTLEBOT3_WAFFLE,
             &path,
             goal,
@@ -194,7 +194,7 @@ mod tests {
     fn saturation_keeps_the_curve() {
         let path = line();
         let robot = Robot::TURTLEBOT3_WAFFLE;
-        let c = Controller::new(Tracker::KANAYAMA, robot, &path, path.end(), 2.0);
+        let c = Controller::new(ControllerConfig::KANAYAMA, robot, &path, path.end(), 2.0);
         // Far off the path the law asks for more than the wheels give; Scale keeps v/ω.
         let s = c.step(Pose::new(0.0, -0.5, 0.0), 1.0);
         assert!(robot.is_drivable(s.command, 1e-12), "{s:?}");

@@ -108,7 +108,7 @@ pub enum Target {
     ReferencePose,
 }
 
-/// How the tracker chooses b, the distance of point B ahead of the axle.
+/// How the controller chooses b, the distance of point B ahead of the axle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PointB {
     /// The report's choice: the distance between the two path samples around the current

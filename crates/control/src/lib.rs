@@ -11,7 +11,7 @@
 //! - [`PurePursuit`]: regulated pure pursuit (Nav2's controller) on the timed path.
 //!
 //! At the goal, [`PostureRegulator`] (report §3.2, eq. 3.6) in polar coordinates, in the
-//! goal's frame so any goal heading works, until [`GoalTolerance`] holds. A [`Tracker`]
+//! goal's frame so any goal heading works, until [`GoalTolerance`] holds. A [`ControllerConfig`]
 //! bundles one law with the regulator, the saturation and the stop rule; a [`Controller`]
 //! runs it along one path to one goal and decides, each period, which phase runs and when
 //! the run is over, so a loop needs nothing else; a [`Watchdog`] stops it when the robot
@@ -35,7 +35,7 @@ mod io;
 mod kanayama;
 mod posture;
 mod pursuit;
-mod tracker;
+mod settings;
 mod watchdog;
 
 pub use controller::{Controller, Phase, Step};
@@ -43,7 +43,7 @@ pub use io::{IoLinearization, PointB, Target, point_b_velocity};
 pub use kanayama::Kanayama;
 pub use posture::{GoalTolerance, PostureRegulator};
 pub use pursuit::PurePursuit;
-pub use tracker::{Law, Saturation, Tracker, Tracking};
+pub use settings::{ControllerConfig, Law, Saturation, Tracking};
 pub use watchdog::{Fault, Watchdog, WatchdogConfig};
 
 /// A controller configuration that cannot work.
@@ -133,12 +133,12 @@ mod tests {
 
     #[test]
     fn validation_names_the_field() {
-        let bad = Tracker {
+        let bad = ControllerConfig {
             law: Law::IoLinearization(IoLinearization {
                 k1: -1.0,
                 ..IoLinearization::REPORT
             }),
-            ..Tracker::REPORT
+            ..ControllerConfig::REPORT
         };
         assert_eq!(
             bad.validate(),
@@ -147,19 +147,19 @@ mod tests {
                 value: -1.0
             })
         );
-        let bad_b = Tracker {
+        let bad_b = ControllerConfig {
             law: Law::IoLinearization(IoLinearization {
                 b: PointB::Fixed(0.0),
                 ..IoLinearization::REPORT
             }),
-            ..Tracker::REPORT
+            ..ControllerConfig::REPORT
         };
-        let bad_k2 = Tracker {
+        let bad_k2 = ControllerConfig {
             law: Law::IoLinearization(IoLinearization {
                 k2: f64::NAN,
                 ..IoLinearization::REPORT
             }),
-            ..Tracker::REPORT
+            ..ControllerConfig::REPORT
         };
         assert!(matches!(
             bad_k2.validate(),
@@ -169,6 +169,6 @@ mod tests {
             bad_b.validate(),
             Err(ControlError::NotPositive { field: "b", .. })
         ));
-        assert!(Tracker::REPORT.validate().is_ok());
+        assert!(ControllerConfig::REPORT.validate().is_ok());
     }
 }

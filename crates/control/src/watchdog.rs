@@ -15,7 +15,7 @@ use std::collections::VecDeque;
 
 use model::{Command, Pose, Robot, wrap_angle};
 
-use crate::{Phase, Tracker};
+use crate::{ControllerConfig, Phase};
 
 /// The watchdog's bounds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,14 +41,14 @@ impl WatchdogConfig {
         Self { lag, ..self }
     }
 
-    /// The bounds for `tracker` on `robot`: the tracking bound is the inflation margin for
-    /// the accurate trackers, and 0.5 m for the report's controller, whose ordinary errors
+    /// The bounds for `controller` on `robot`: the tracking bound is the inflation margin for
+    /// the accurate controllers, and 0.5 m for the report's controller, whose ordinary errors
     /// reach 0.33 m (report §4).
-    pub fn for_tracker(tracker: &Tracker, robot: &Robot) -> Self {
+    pub fn for_controller(controller: &ControllerConfig, robot: &Robot) -> Self {
         let margin = (robot.inflation - robot.footprint_radius).max(0.01);
         // The report's timing switches primitives flat out, so its wheels lag its commands
         // by more than a profiled trajectory's do.
-        let report = *tracker == Tracker::REPORT;
+        let report = *controller == ControllerConfig::REPORT;
         Self {
             max_tracking_error: if report { margin.max(0.5) } else { margin },
             window: 0.5,
@@ -361,7 +361,7 @@ mod tests {
     use model::integrate;
 
     fn config() -> WatchdogConfig {
-        WatchdogConfig::for_tracker(&Tracker::KANAYAMA, &Robot::TURTLEBOT3_WAFFLE)
+        WatchdogConfig::for_controller(&ControllerConfig::KANAYAMA, &Robot::TURTLEBOT3_WAFFLE)
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! Every tracking law converges on analytic references — a straight line, a circle and a
 //! figure eight — from perturbed starts, with the robot's limits applied.
-use control::{Law, Target, Tracker};
+use control::{ControllerConfig, Law, Target};
 use model::{Command, Path, PathSample, Pose, Robot, integrate, wrap_angle};
 
 /// A reference driven by `command(t)` from `start`, sampled every 0.1 s for `duration`.
@@ -27,7 +27,7 @@ fn reference(start: Pose, duration: f64, command: impl Fn(f64) -> Command) -> Pa
 }
 
 /// Tracks `path` from `start` at 50 Hz; returns the position error over the last 5 s.
-fn late_error(tracker: &Tracker, path: &Path, start: Pose) -> f64 {
+fn late_error(controller: &ControllerConfig, path: &Path, start: Pose) -> f64 {
     let robot = Robot::TURTLEBOT3_WAFFLE;
     let dt = 0.02;
     let mut pose = start;
@@ -35,9 +35,9 @@ fn late_error(tracker: &Tracker, path: &Path, start: Pose) -> f64 {
     let mut worst: f64 = 0.0;
     let mut t = 0.0;
     while t < end {
-        let tracking = tracker.track(pose, path, t);
+        let tracking = controller.track(pose, path, t);
         let r = tracking.reference;
-        let c = robot.saturate(tracker.saturation.apply(&robot, tracking.command));
+        let c = robot.saturate(controller.saturation.apply(&robot, tracking.command));
         if t > end - 5.0 {
             worst = worst
                 .max(pose.distance(&r.pose))
@@ -49,11 +49,11 @@ fn late_error(tracker: &Tracker, path: &Path, start: Pose) -> f64 {
     worst
 }
 
-fn trackers() -> Vec<(&'static str, Tracker)> {
+fn controllers() -> Vec<(&'static str, ControllerConfig)> {
     vec![
-        ("kanayama", Tracker::KANAYAMA),
-        ("io-linearization", Tracker::CORRECTED),
-        ("pure-pursuit", Tracker::PURE_PURSUIT),
+        ("kanayama", ControllerConfig::KANAYAMA),
+        ("io-linearization", ControllerConfig::CORRECTED),
+        ("pure-pursuit", ControllerConfig::PURE_PURSUIT),
     ]
 }
 
@@ -81,11 +81,11 @@ fn straight_line_circle_and_figure_eight() {
             }),
         ),
     ];
-    for (name, tracker) in trackers() {
+    for (name, controller) in controllers() {
         for (shape, path) in &cases {
             for (dx, dy, dth) in [(0.1, -0.1, 0.3), (-0.15, 0.1, -0.5), (0.0, 0.2, 0.0)] {
                 let perturbed = Pose::new(start.x + dx, start.y + dy, start.theta + dth);
-                let e = late_error(&tracker, path, perturbed);
+                let e = late_error(&controller, path, perturbed);
                 assert!(
                     e < 5e-3,
                     "{name} on the {shape} from {perturbed:?}: error {e} at the end"
@@ -101,16 +101,16 @@ fn the_reports_controller_does_not_converge_this_far() {
     // 1.5 cm sample spacing and a next-sample target, ends centimetres off the same line.
     let start = Pose::new(2.0, 2.0, 0.3);
     let line = reference(start, 30.0, |_| Command::new(0.15, 0.0));
-    let e = late_error(&Tracker::REPORT, &line, Pose::new(2.1, 1.9, 0.6));
+    let e = late_error(&ControllerConfig::REPORT, &line, Pose::new(2.1, 1.9, 0.6));
     assert!(e > 5e-3, "{e}");
 }
 
 #[test]
 fn the_next_sample_target_is_the_reports() {
-    let Law::IoLinearization(io) = Tracker::REPORT.law else {
+    let Law::IoLinearization(io) = ControllerConfig::REPORT.law else {
         panic!("the report's law is the I/O linearization");
     };
     assert_eq!(io.target, Target::NextSample);
-    assert_eq!(Tracker::REPORT.name(), "io-linearization-seed");
-    assert_eq!(Tracker::KANAYAMA.name(), "kanayama");
+    assert_eq!(ControllerConfig::REPORT.name(), "io-linearization-seed");
+    assert_eq!(ControllerConfig::KANAYAMA.name(), "kanayama");
 }

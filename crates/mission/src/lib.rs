@@ -13,7 +13,7 @@
 //! let (start, goal) = (Pose::new(1.0, 2.0, 0.0), Pose::new(7.0, 2.0, 0.0));
 //! let config = Config::for_algorithm(&robot, Algorithm::Lattice);
 //! let plan = planning::plan(&Problem::new(&known, robot, start, goal).unwrap(), Algorithm::Lattice, &config, 1).unwrap();
-//! let trip = sim::Trip { world: &truth, robot, path: &plan.path, goal, tracker: planning::tracker_for(Algorithm::Lattice) };
+//! let trip = sim::Trip { world: &truth, robot, path: &plan.path, goal, controller: planning::controller_for(Algorithm::Lattice) };
 //! let (run, report) = mission::navigate(&trip, &known, &sim::SimConfig::KINEMATIC, NavConfig::default(), 1);
 //! assert!(run.summary.reached && !run.summary.collided);
 //! assert!(!report.replans.is_empty());

@@ -196,7 +196,15 @@ pub fn drive(s: &Scenario, path: &Path, seed: u64) -> Result<Driven, MissionErro
     // The robot drives in the true world; the planner knew only `s.world`.
     let (run, navigation) = match s.navigation {
         None => {
-            let run = sim::simulate(&s.truth, &s.robot, path, s.goal, &s.tracker, &config, seed);
+            let run = sim::simulate(
+                &s.truth,
+                &s.robot,
+                path,
+                s.goal,
+                &s.controller,
+                &config,
+                seed,
+            );
             (run, None)
         }
         Some(nav) => {
@@ -205,7 +213,7 @@ pub fn drive(s: &Scenario, path: &Path, seed: u64) -> Result<Driven, MissionErro
                 robot: s.robot,
                 path,
                 goal: s.goal,
-                tracker: s.tracker,
+                controller: s.controller,
             };
             let (run, report) = crate::navigate(&trip, &s.world, &config, nav, seed);
             (run, Some(report))
@@ -213,7 +221,7 @@ pub fn drive(s: &Scenario, path: &Path, seed: u64) -> Result<Driven, MissionErro
     };
     let report = RunReport {
         scenario: s.name.clone(),
-        controller: s.tracker.name(),
+        controller: s.controller.name(),
         goal: [s.goal.x, s.goal.y, s.goal.theta],
         summary: run.summary.clone(),
         min_clearance_unknown: (!s.hidden.is_empty())

@@ -21,7 +21,7 @@ fn a_box_in_a_long_hall_is_passed_by_a_detour_that_rejoins_the_path() {
         robot,
         path: &plan.path,
         goal,
-        tracker: planning::tracker_for(algorithm),
+        controller: planning::controller_for(algorithm),
     };
     let (run, report) = mission::navigate(
         &trip,

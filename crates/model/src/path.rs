@@ -17,7 +17,7 @@ pub struct PathSample {
     pub command: Command,
 }
 
-/// The reference at one instant, as a tracker sees it.
+/// The reference at one instant, as a controller sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reference {
     /// Reference pose.

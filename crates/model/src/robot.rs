@@ -4,7 +4,7 @@ use crate::Command;
 ///
 /// The footprint radius is the truth a simulated run is judged by (did it touch?); the
 /// inflation radius is the larger radius the planner grows obstacles by (report §2.2), so
-/// the tracker has `inflation − footprint_radius` of room for error.
+/// the controller has `inflation − footprint_radius` of room for error.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Robot {
     /// Wheel radius r (m).

@@ -21,7 +21,7 @@
 //! ]).unwrap();
 //! let robot = Robot::TURTLEBOT3_WAFFLE;
 //! let config = PilotConfig { reaction: 0.05, ..PilotConfig::DEFAULT };
-//! let mut pilot = Pilot::new(robot, control::Tracker::KANAYAMA, path, goal, config, None).unwrap();
+//! let mut pilot = Pilot::new(robot, control::ControllerConfig::KANAYAMA, path, goal, config, None).unwrap();
 //! let (mut pose, mut twist) = (start, Command::ZERO);
 //! for k in 0..2000 {
 //!     let tick = pilot.tick(Odometry { t: k as f64 * 0.05, pose, twist });

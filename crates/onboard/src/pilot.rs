@@ -3,7 +3,7 @@
 //! the navigator has chosen otherwise, limited by the collision monitor, overruled by the
 //! watchdog.
 
-use control::{Controller, Fault, Phase, Tracker, Watchdog, WatchdogConfig};
+use control::{Controller, ControllerConfig, Fault, Phase, Watchdog, WatchdogConfig};
 use lidar::Scan;
 use model::{Command, Path, Pose, Robot};
 use navigation::{Decision, Navigator, Sensing};
@@ -88,7 +88,7 @@ const FAULT_STOP: f64 = 5.0;
 /// body's sensors and its motors. It knows nothing of how the body moves.
 pub struct Pilot<'n> {
     robot: Robot,
-    tracker: Tracker,
+    controller: ControllerConfig,
     goal: Pose,
     config: PilotConfig,
     /// The path followed: the planned one, then each the navigator gives.
@@ -126,7 +126,7 @@ impl std::fmt::Debug for Pilot<'_> {
 }
 
 impl<'n> Pilot<'n> {
-    /// A pilot for `robot` driving `path` to `goal` with `tracker`; with a `navigator`,
+    /// A pilot for `robot` driving `path` to `goal` with `controller`; with a `navigator`,
     /// which needs the monitor's lidar: without a monitor in `config` the LDS-01 one
     /// ([`MonitorConfig::LDS_01`]) is used.
     ///
@@ -134,7 +134,7 @@ impl<'n> Pilot<'n> {
     /// [`PilotError`] for a rate, timeout or monitor setting that cannot work.
     pub fn new(
         robot: Robot,
-        tracker: Tracker,
+        controller: ControllerConfig,
         path: Path,
         goal: Pose,
         mut config: PilotConfig,
@@ -149,11 +149,13 @@ impl<'n> Pilot<'n> {
             None => None,
         };
         let watchdog = config.watchdog.then(|| {
-            Watchdog::new(WatchdogConfig::for_tracker(&tracker, &robot).with_lag(config.reaction))
+            Watchdog::new(
+                WatchdogConfig::for_controller(&controller, &robot).with_lag(config.reaction),
+            )
         });
         Ok(Self {
             robot,
-            tracker,
+            controller,
             goal,
             config,
             path,
@@ -273,7 +275,7 @@ impl<'n> Pilot<'n> {
 
     fn controller(&self) -> Controller<'_> {
         Controller::new(
-            self.tracker,
+            self.controller,
             self.robot,
             &self.path,
             self.goal,

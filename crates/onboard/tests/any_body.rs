@@ -55,10 +55,10 @@ fn a_hand_written_body_reaches_the_goal_round_a_box_the_map_lacks() {
         reaction: 2.0 / rate,
         ..PilotConfig::DEFAULT
     };
-    let tracker = planning::tracker_for(algorithm);
+    let controller = planning::controller_for(algorithm);
     let mut pilot = Pilot::new(
         robot,
-        tracker,
+        controller,
         plan.path.clone(),
         goal,
         pilot_config,

@@ -1,5 +1,5 @@
 //! diffbot's planners behind one call: pick an [`Algorithm`], take its defaults from
-//! [`Config::for_algorithm`], and [`plan`] returns a timed [`Path`] a tracker can follow,
+//! [`Config::for_algorithm`], and [`plan`] returns a timed [`Path`] a controller can follow,
 //! with the tree and the work behind it. This is the one crate a library user needs to
 //! plan: it re-exports the types a caller names ([`World`], [`Pose`], [`Robot`], …), and
 //! randomness is a `u64` seed.
@@ -7,11 +7,11 @@
 //! The pipeline, for every planner: grow a tree (or search a lattice) and extract the path
 //! with A* ([`planner_rrt`], [`planner_lattice`]); optionally shorten it by exact Dubins
 //! shortcuts ([`smooth::shortcut`]); time it ([`trajectory`]): flat out as the report did,
-//! or as a velocity profile from rest to rest. [`tracker_for`] names the controller each
+//! or as a velocity profile from rest to rest. [`controller_for`] names the controller each
 //! planner's trajectories are tracked with by default.
 //!
 //! ```
-//! use planning::{Algorithm, Config, Obstacle, Pose, Problem, Robot, World, plan, tracker_for};
+//! use planning::{Algorithm, Config, Obstacle, Pose, Problem, Robot, World, plan, controller_for};
 //! let world = World::new(10.0, 10.0, vec![Obstacle::cylinder([4.0, 4.0], 0.5).unwrap()]).unwrap();
 //! let robot = Robot::TURTLEBOT3_WAFFLE;
 //! let (start, goal) = (Pose::new(1.0, 1.0, 0.0), Pose::new(9.0, 9.0, 0.0));
@@ -20,7 +20,7 @@
 //! let plan = plan(&problem, Algorithm::Rrt, &config, 1).unwrap();
 //! assert!(plan.path.end().distance(&goal) < 1e-6);
 //! assert!(plan.path.length() >= 8.0 * 2f64.sqrt()); // never shorter than the straight line
-//! let tracker = tracker_for(Algorithm::Rrt); // the controller to follow it with
+//! let controller = controller_for(Algorithm::Rrt); // the controller to follow it with
 //! ```
 //!
 //! Tracking the plan is `sim`'s job: `crates/sim/examples/plan_and_track.rs` plans and
@@ -30,7 +30,7 @@
 pub mod pairs;
 pub mod smooth;
 
-pub use control::Tracker;
+pub use control::ControllerConfig;
 pub use geometry::{Cell, GridObstacles, Obstacle, OccupancyGrid, World};
 pub use model::{Command, Motion, Path, Pose, Robot};
 pub use planner_core::{Edge, PlanError, Planned, Problem, TreeNode};
@@ -342,11 +342,11 @@ pub fn lower_bound(problem: &Problem<'_>) -> Option<f64> {
 /// for: the report's planner with the report's controller (its flat-out timing is what
 /// that controller was tuned on); every other planner's paths run along the C-obstacles'
 /// edges, where the report controller's 0.2 m errors would touch, so they get the most
-/// accurate tracker measured (`cargo xtask controllers`), Kanayama's.
-pub fn tracker_for(algorithm: Algorithm) -> Tracker {
+/// accurate controller measured (`cargo xtask controllers`), Kanayama's.
+pub fn controller_for(algorithm: Algorithm) -> ControllerConfig {
     if algorithm == Algorithm::ReportRrt {
-        Tracker::REPORT
+        ControllerConfig::REPORT
     } else {
-        Tracker::KANAYAMA
+        ControllerConfig::KANAYAMA
     }
 }

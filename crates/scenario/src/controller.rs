@@ -1,7 +1,8 @@
 //! The `[controller]` table: a preset by `kind`, then its gains field by field.
 
 use control::{
-    GoalTolerance, IoLinearization, Kanayama, Law, PointB, PostureRegulator, PurePursuit, Tracker,
+    ControllerConfig, GoalTolerance, IoLinearization, Kanayama, Law, PointB, PostureRegulator,
+    PurePursuit,
 };
 
 use super::ScenarioError;
@@ -9,13 +10,15 @@ use super::fields::Fields;
 
 /// The file's controller, or `None` when it has no `[controller]` table (the planner's
 /// default then applies).
-pub(super) fn parse_controller(top: &Fields<'_>) -> Result<Option<Tracker>, ScenarioError> {
+pub(super) fn parse_controller(
+    top: &Fields<'_>,
+) -> Result<Option<ControllerConfig>, ScenarioError> {
     let Some(c) = top.sub("controller")? else {
         return Ok(None);
     };
     let kind = c.string("kind")?.unwrap_or("io-linearization-seed");
-    let mut t = Tracker::preset(kind).ok_or_else(|| {
-        let known: Vec<&str> = Tracker::PRESETS.iter().map(|(n, _)| *n).collect();
+    let mut t = ControllerConfig::preset(kind).ok_or_else(|| {
+        let known: Vec<&str> = ControllerConfig::PRESETS.iter().map(|(n, _)| *n).collect();
         c.error(
             "kind",
             format!("unknown controller {kind:?} ({})", known.join(", ")),

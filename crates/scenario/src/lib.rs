@@ -32,7 +32,7 @@ pub mod text;
 use std::path::{Path as FsPath, PathBuf};
 
 use ::sim::{Backend, SimConfig};
-use control::Tracker;
+use control::ControllerConfig;
 use planning::{Algorithm, Config, PlanError, Pose, Problem, Robot, World};
 use toml::Table;
 
@@ -79,7 +79,7 @@ pub struct Scenario {
     /// Planner seed (`[planner] seed`, default 1).
     pub seed: u64,
     /// Controller: the file's, else the algorithm's default.
-    pub tracker: Tracker,
+    pub controller: ControllerConfig,
     /// Simulator.
     pub sim: SimConfig,
     /// Navigation (`[navigation]`, or `--navigate`): sense, replan, recover.
@@ -90,7 +90,7 @@ pub struct Scenario {
     /// What the file's `[planner]` table set.
     settings: PlannerSettings,
     /// The file's `[controller]`, if it has one.
-    controller: Option<Tracker>,
+    file_controller: Option<ControllerConfig>,
 }
 
 impl Scenario {
@@ -99,9 +99,9 @@ impl Scenario {
     pub fn with_algorithm(mut self, algorithm: Algorithm) -> Self {
         self.algorithm = algorithm;
         self.planner = self.config_for(algorithm);
-        self.tracker = self
-            .controller
-            .unwrap_or_else(|| planning::tracker_for(algorithm));
+        self.controller = self
+            .file_controller
+            .unwrap_or_else(|| planning::controller_for(algorithm));
         self
     }
 
@@ -270,14 +270,14 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
         algorithm,
         planner: Config::report(&robot),
         seed: settings.seed.unwrap_or(1),
-        tracker: Tracker::REPORT,
+        controller: ControllerConfig::REPORT,
         sim,
         navigation,
         files: std::iter::once(file.to_path_buf())
             .chain(map_files)
             .collect(),
         settings,
-        controller,
+        file_controller: controller,
     };
     Ok(scenario.with_algorithm(algorithm))
 }
@@ -461,14 +461,14 @@ mod tests {
             assert_eq!(s.goal, Pose::new(9.0, 9.0, 0.0));
             assert_eq!(s.robot, Robot::TURTLEBOT3_WAFFLE);
             assert_eq!(s.algorithm, Algorithm::Rrt);
-            assert_eq!(s.tracker, Tracker::KANAYAMA);
+            assert_eq!(s.controller, ControllerConfig::KANAYAMA);
             // The report profile is the report's planner, controller and timing.
             let report = s.clone().with_algorithm(Algorithm::ReportRrt);
             // The files set the report's 10 000 iterations, which bound every planner.
             let mut expected = Config::report(&report.robot);
             expected.set_max_iterations(10_000);
             assert_eq!(report.planner, expected);
-            assert_eq!(report.tracker, Tracker::REPORT);
+            assert_eq!(report.controller, ControllerConfig::REPORT);
             assert_eq!(s.seed, 1);
         }
     }

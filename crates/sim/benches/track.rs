@@ -2,7 +2,7 @@
 //! control period at 20 Hz and at 10 kHz, which should be the same. The path is a seed-1
 //! plan (`diffbot plan scenarios/seed-1.toml --seed 2`), checked in so the benchmark needs
 //! no planner.
-use control::Tracker;
+use control::ControllerConfig;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use geometry::layouts::seed1;
 use model::{Path, Pose, Robot};
@@ -21,12 +21,30 @@ fn bench(c: &mut Criterion) {
         ("kinematic", SimConfig::KINEMATIC),
         ("dynamic", SimConfig::DYNAMIC),
     ] {
-        let simulated = simulate(&world, &robot, &path, goal, &Tracker::REPORT, &config, 1)
-            .summary
-            .duration;
+        let simulated = simulate(
+            &world,
+            &robot,
+            &path,
+            goal,
+            &ControllerConfig::REPORT,
+            &config,
+            1,
+        )
+        .summary
+        .duration;
         println!("simulate_seed1/{name}: {simulated:.1} s of simulated time per run");
         group.bench_function(name, |b| {
-            b.iter(|| simulate(&world, &robot, &path, goal, &Tracker::REPORT, &config, 1))
+            b.iter(|| {
+                simulate(
+                    &world,
+                    &robot,
+                    &path,
+                    goal,
+                    &ControllerConfig::REPORT,
+                    &config,
+                    1,
+                )
+            })
         });
     }
     group.finish();
@@ -45,7 +63,7 @@ fn period(c: &mut Criterion) {
     let path = planning::plan(&problem, Algorithm::Lattice, &config, 1)
         .expect("a plan")
         .path;
-    let tracker = planning::tracker_for(Algorithm::Lattice);
+    let controller = planning::controller_for(Algorithm::Lattice);
     let mut group = c.benchmark_group("control_period");
     group.sample_size(10);
     for rate_hz in [20.0, 10_000.0] {
@@ -53,13 +71,13 @@ fn period(c: &mut Criterion) {
             rate_hz,
             ..SimConfig::KINEMATIC
         };
-        let run = simulate(&world, &robot, &path, goal, &tracker, &config, 1);
+        let run = simulate(&world, &robot, &path, goal, &controller, &config, 1);
         assert!(run.summary.reached, "{rate_hz} Hz: {:?}", run.summary);
         group.throughput(Throughput::Elements(run.rows.len() as u64));
         group.bench_with_input(
             BenchmarkId::new("kinematic", rate_hz),
             &config,
-            |b, config| b.iter(|| simulate(&world, &robot, &path, goal, &tracker, config, 1)),
+            |b, config| b.iter(|| simulate(&world, &robot, &path, goal, &controller, config, 1)),
         );
     }
     group.finish();

@@ -43,20 +43,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         plan.planned.iterations
     );
 
-    let tracker = planning::tracker_for(algorithm);
+    let controller = planning::controller_for(algorithm);
     let run = sim::simulate(
         &world,
         &robot,
         &plan.path,
         goal,
-        &tracker,
+        &controller,
         &sim::SimConfig::KINEMATIC,
         seed,
     );
     let s = &run.summary;
     println!(
         "{}: {} in {:.1} s; position error peak {:.3} m, final {:.4} m; min clearance {:.3} m",
-        tracker.name(),
+        controller.name(),
         if s.reached && !s.collided {
             "reached the goal"
         } else {

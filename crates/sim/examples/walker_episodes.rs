@@ -33,15 +33,15 @@ fn main() {
         let speed = rng.random_range(0.1..0.5);
         let w = geometry::Walker::across([p.x, p.y], a, reach, 0.25, speed).unwrap();
         let truth = known.clone().with_walkers(vec![w]);
-        let tracker = planning::tracker_for(Algorithm::Rrt);
+        let controller = planning::controller_for(Algorithm::Rrt);
         let mut config = if ep % 4 < 2 {
             SimConfig::KINEMATIC
         } else {
             SimConfig::DYNAMIC
         };
-        let blind = simulate(&truth, &robot, &plan.path, goal, &tracker, &config, ep);
+        let blind = simulate(&truth, &robot, &plan.path, goal, &controller, &config, ep);
         config.monitor = Some(MonitorConfig::LDS_01);
-        let run = simulate(&truth, &robot, &plan.path, goal, &tracker, &config, ep);
+        let run = simulate(&truth, &robot, &plan.path, goal, &controller, &config, ep);
         let (b, m) = (blind.summary.walkers.unwrap(), run.summary.walkers.unwrap());
         n += 1;
         blind_hits += usize::from(b.hit_while_moving > 0);

@@ -18,12 +18,12 @@ pub(crate) fn run_loop(
         robot,
         path,
         goal,
-        tracker,
+        controller,
     } = trip;
     let dt = 1.0 / config.rate_hz;
     let mut pilot = Pilot::new(
         robot,
-        tracker,
+        controller,
         path.clone(),
         goal,
         pilot_config(config),

@@ -29,8 +29,8 @@
 //! let goal = Pose::new(5.0, 3.0, 1.5);
 //! let problem = Problem::new(&world, robot, Pose::new(1.0, 1.0, 0.0), goal).unwrap();
 //! let plan = planning::plan(&problem, Algorithm::Lattice, &Config::for_algorithm(&robot, Algorithm::Lattice), 1).unwrap();
-//! let tracker = planning::tracker_for(Algorithm::Lattice);
-//! let run = sim::simulate(&world, &robot, &plan.path, goal, &tracker, &sim::SimConfig::DYNAMIC, 7);
+//! let controller = planning::controller_for(Algorithm::Lattice);
+//! let run = sim::simulate(&world, &robot, &plan.path, goal, &controller, &sim::SimConfig::DYNAMIC, 7);
 //! assert!(run.summary.reached && !run.summary.collided);
 //! println!("peak error {:.3} m, odometry drift {:.4} m", run.summary.peak_position_error, run.summary.final_odometry_drift);
 //! ```
@@ -52,8 +52,8 @@ use control_loop::run_loop;
 use output::summarize;
 
 pub use actuator::MotorConfig;
+use control::ControllerConfig;
 pub use control::Phase;
-use control::Tracker;
 pub use dynamic::DynamicConfig;
 pub use faults::{BASE_TIMEOUT, FaultInjection, FaultKind, Wheel};
 use geometry::World;
@@ -446,10 +446,10 @@ pub struct Trip<'a> {
     /// The goal.
     pub goal: Pose,
     /// The controller.
-    pub tracker: Tracker,
+    pub controller: ControllerConfig,
 }
 
-/// Simulates `tracker` following `path` and then regulating to `goal`; `seed` drives the
+/// Simulates `controller` following `path` and then regulating to `goal`; `seed` drives the
 /// simulator's noise (encoders, slip, the lidar).
 ///
 /// Time advances in whole control periods (t = k / rate, not a running sum, so a long run
@@ -461,7 +461,7 @@ pub fn simulate(
     robot: &Robot,
     path: &Path,
     goal: Pose,
-    tracker: &Tracker,
+    controller: &ControllerConfig,
     config: &SimConfig,
     seed: u64,
 ) -> Run {
@@ -470,7 +470,7 @@ pub fn simulate(
         robot: *robot,
         path,
         goal,
-        tracker: *tracker,
+        controller: *controller,
     };
     run_loop(&trip, config, seed, None)
 }
@@ -493,14 +493,14 @@ mod tests {
     use model::PathSample;
 
     /// The report's gains with the exact reference pose as target.
-    fn report_law_on_the_reference(b: control::PointB) -> Tracker {
-        Tracker {
+    fn report_law_on_the_reference(b: control::PointB) -> ControllerConfig {
+        ControllerConfig {
             law: control::Law::IoLinearization(control::IoLinearization {
                 b,
                 target: control::Target::ReferencePose,
                 ..control::IoLinearization::REPORT
             }),
-            ..Tracker::REPORT
+            ..ControllerConfig::REPORT
         }
     }
 
@@ -528,9 +528,9 @@ mod tests {
                 monitor,
                 ..SimConfig::KINEMATIC
             };
-            let tracker = Tracker::KANAYAMA;
+            let controller = ControllerConfig::KANAYAMA;
             let robot = Robot::TURTLEBOT3_WAFFLE;
-            let run = simulate(&world, &robot, &path, path.end(), &tracker, &config, 3);
+            let run = simulate(&world, &robot, &path, path.end(), &controller, &config, 3);
             let back = rows_from_csv(&run.to_csv()).unwrap();
             // Shortest round-trip numbers read back exactly.
             assert_eq!(back, run.rows);
@@ -543,14 +543,14 @@ mod tests {
     }
 
     fn run_log_with(world: &World, path: &Path) -> String {
-        let tracker = Tracker::KANAYAMA;
+        let controller = ControllerConfig::KANAYAMA;
         let robot = Robot::TURTLEBOT3_WAFFLE;
         simulate(
             world,
             &robot,
             path,
             path.end(),
-            &tracker,
+            &controller,
             &SimConfig::KINEMATIC,
             1,
         )
@@ -561,13 +561,13 @@ mod tests {
     fn a_clean_straight_run_reaches_the_goal() {
         let world = World::new(10.0, 10.0, vec![]).unwrap();
         let path = straight(3.0);
-        let tracker = report_law_on_the_reference(control::PointB::Fixed(0.1));
+        let controller = report_law_on_the_reference(control::PointB::Fixed(0.1));
         let run = simulate(
             &world,
             &Robot::TURTLEBOT3_WAFFLE,
             &path,
             path.end(),
-            &tracker,
+            &controller,
             &SimConfig::IDEAL,
             1,
         );
@@ -607,7 +607,7 @@ mod tests {
             &Robot::TURTLEBOT3_WAFFLE,
             &path,
             path.end(),
-            &Tracker::REPORT,
+            &ControllerConfig::REPORT,
             &SimConfig::IDEAL,
             1,
         );
@@ -667,10 +667,18 @@ mod tests {
     fn the_actuator_model_costs_accuracy_and_slip_makes_odometry_drift() {
         let world = World::new(20.0, 10.0, vec![]).unwrap();
         let path = winding();
-        let tracker = report_law_on_the_reference(control::PointB::Fixed(0.1));
+        let controller = report_law_on_the_reference(control::PointB::Fixed(0.1));
         let robot = Robot::TURTLEBOT3_WAFFLE;
         let run = |config: SimConfig, seed| {
-            simulate(&world, &robot, &path, path.end(), &tracker, &config, seed)
+            simulate(
+                &world,
+                &robot,
+                &path,
+                path.end(),
+                &controller,
+                &config,
+                seed,
+            )
         };
         let ideal = run(SimConfig::IDEAL, 1).summary;
         let real = run(SimConfig::KINEMATIC, 1).summary;
@@ -709,13 +717,13 @@ mod tests {
         // body cannot pass, so the robot ends near there, not at the goal beyond.
         let world = World::new(2.0, 10.0, vec![]).unwrap();
         let path = straight(3.0);
-        let tracker = report_law_on_the_reference(control::PointB::REPORT);
+        let controller = report_law_on_the_reference(control::PointB::REPORT);
         let run = simulate(
             &world,
             &Robot::TURTLEBOT3_WAFFLE,
             &path,
             path.end(),
-            &tracker,
+            &controller,
             &SimConfig::DYNAMIC,
             1,
         );
@@ -734,14 +742,14 @@ mod tests {
     fn dynamic_backend_tracks_like_the_kinematic_one_but_slips() {
         let world = World::new(20.0, 10.0, vec![]).unwrap();
         let path = winding();
-        let tracker = report_law_on_the_reference(control::PointB::Fixed(0.1));
+        let controller = report_law_on_the_reference(control::PointB::Fixed(0.1));
         let robot = Robot::TURTLEBOT3_WAFFLE;
         let kin = simulate(
             &world,
             &robot,
             &path,
             path.end(),
-            &tracker,
+            &controller,
             &SimConfig::KINEMATIC,
             1,
         )
@@ -751,7 +759,7 @@ mod tests {
             &robot,
             &path,
             path.end(),
-            &tracker,
+            &controller,
             &SimConfig::DYNAMIC,
             1,
         );
@@ -778,7 +786,7 @@ mod tests {
             },
             ..SimConfig::DYNAMIC
         };
-        let w = simulate(&world, &robot, &path, path.end(), &tracker, &worn, 1).summary;
+        let w = simulate(&world, &robot, &path, path.end(), &controller, &worn, 1).summary;
         assert!(
             w.final_odometry_drift > 0.02 && w.final_odometry_drift > 10.0 * d.final_odometry_drift,
             "{w:?}"
@@ -789,7 +797,7 @@ mod tests {
             &robot,
             &path,
             path.end(),
-            &tracker,
+            &controller,
             &SimConfig::DYNAMIC,
             1,
         );

@@ -40,13 +40,13 @@ fn a_drive_nine_centimetres_from_a_coarse_wall_touches_nothing() {
         .map(|k| world.clearance(1.0 + 0.01 * f64::from(k), y, ROBOT.footprint_radius))
         .fold(f64::INFINITY, f64::min);
     assert!(bound < 0.0, "{bound}");
-    let tracker = planning::tracker_for(planning::Algorithm::Lattice);
+    let controller = planning::controller_for(planning::Algorithm::Lattice);
     for (name, config) in [
         ("ideal", SimConfig::IDEAL),
         ("kinematic", SimConfig::KINEMATIC),
         ("dynamic", SimConfig::DYNAMIC),
     ] {
-        let run = simulate(&world, &ROBOT, &path, path.end(), &tracker, &config, 1);
+        let run = simulate(&world, &ROBOT, &path, path.end(), &controller, &config, 1);
         let s = &run.summary;
         assert!(
             !s.collided && s.first_contact_time.is_none(),
@@ -63,7 +63,7 @@ fn a_drive_nine_centimetres_from_a_coarse_wall_touches_nothing() {
         &ROBOT,
         &path,
         path.end(),
-        &tracker,
+        &controller,
         &SimConfig::IDEAL,
         1,
     );

@@ -35,8 +35,8 @@ proptest! {
         prop_assume!(truth.clearance(goal.x, goal.y, ROBOT.footprint_radius + 0.6) > 0.0);
         let mut config = if dynamic { SimConfig::DYNAMIC } else { SimConfig::KINEMATIC };
         config.monitor = Some(MonitorConfig::LDS_01);
-        let tracker = planning::tracker_for(Algorithm::Rrt);
-        let run = simulate(&truth, &ROBOT, &plan.path, goal, &tracker, &config, seed);
+        let controller = planning::controller_for(Algorithm::Rrt);
+        let run = simulate(&truth, &ROBOT, &plan.path, goal, &controller, &config, seed);
         prop_assert!(!run.summary.collided, "touched at {:?}", run.summary.first_contact_time);
         prop_assert!(run.summary.min_clearance > 0.0);
         let report = run.summary.monitor.unwrap();
@@ -56,19 +56,19 @@ fn with_nothing_hidden_the_monitor_lets_the_run_be() {
         1,
     )
     .unwrap();
-    let tracker = planning::tracker_for(Algorithm::Rrt);
+    let controller = planning::controller_for(Algorithm::Rrt);
     let plain = simulate(
         &world,
         &ROBOT,
         &plan.path,
         goal,
-        &tracker,
+        &controller,
         &SimConfig::KINEMATIC,
         1,
     );
     let mut config = SimConfig::KINEMATIC;
     config.monitor = Some(MonitorConfig::LDS_01);
-    let watched = simulate(&world, &ROBOT, &plan.path, goal, &tracker, &config, 1);
+    let watched = simulate(&world, &ROBOT, &plan.path, goal, &controller, &config, 1);
     assert!(watched.summary.reached);
     assert_eq!(watched.summary.monitor.unwrap().stops, 0);
     assert_eq!(watched.rows.len(), plain.rows.len());
@@ -140,6 +140,6 @@ fn watched(
         SimConfig::KINEMATIC
     };
     config.monitor = Some(MonitorConfig::LDS_01);
-    let tracker = planning::tracker_for(Algorithm::Rrt);
-    simulate(&truth, &ROBOT, path, goal, &tracker, &config, seed)
+    let controller = planning::controller_for(Algorithm::Rrt);
+    simulate(&truth, &ROBOT, path, goal, &controller, &config, seed)
 }

@@ -18,7 +18,7 @@ fn a_period_costs_the_same_at_20_hz_and_at_10_khz() {
     let problem = Problem::new(&world, robot, Pose::new(1.0, 1.0, 0.0), goal).unwrap();
     let config = Config::for_algorithm(&robot, Algorithm::Lattice);
     let plan = planning::plan(&problem, Algorithm::Lattice, &config, 1).unwrap();
-    let tracker = planning::tracker_for(Algorithm::Lattice);
+    let controller = planning::controller_for(Algorithm::Lattice);
     // The best of a few runs: the least disturbed by whatever else the machine runs.
     let per_period = |rate_hz: f64, runs: usize| {
         let config = SimConfig {
@@ -28,7 +28,7 @@ fn a_period_costs_the_same_at_20_hz_and_at_10_khz() {
         (0..runs)
             .map(|_| {
                 let start = Instant::now();
-                let run = simulate(&world, &robot, &plan.path, goal, &tracker, &config, 1);
+                let run = simulate(&world, &robot, &plan.path, goal, &controller, &config, 1);
                 assert!(
                     run.summary.reached && run.summary.fault.is_none(),
                     "{rate_hz} Hz: {:?}",

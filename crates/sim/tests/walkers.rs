@@ -25,8 +25,8 @@ fn drive(person: Walker, monitor: bool) -> sim::Run {
     if monitor {
         config.monitor = Some(MonitorConfig::LDS_01);
     }
-    let tracker = planning::tracker_for(Algorithm::Lattice);
-    simulate(&truth, &ROBOT, &path, goal, &tracker, &config, 1)
+    let controller = planning::controller_for(Algorithm::Lattice);
+    simulate(&truth, &ROBOT, &path, goal, &controller, &config, 1)
 }
 
 #[test]

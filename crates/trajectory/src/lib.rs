@@ -1,6 +1,6 @@
 //! From a planned curve to the path file: timing. A planner hands over the geometry it
 //! chose as [`Motion`]s; this crate decides how fast the robot drives them and samples the
-//! result into a [`model::Path`] a tracker can follow in time. It knows nothing of rooms,
+//! result into a [`model::Path`] a controller can follow in time. It knows nothing of rooms,
 //! obstacles or planners.
 //!
 //! - [`time_path`]: the report's timing: every motion driven as fast as the wheels allow
@@ -284,7 +284,7 @@ fn hold_path(pose: Pose) -> Path {
     Path::new(vec![at(0.0), at(HOLD)]).expect("two samples at rest, 0.1 s apart, are a path")
 }
 
-/// A velocity profile for a planned path: the trajectory a tracker can follow in time.
+/// A velocity profile for a planned path: the trajectory a controller can follow in time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Profile {
     /// Share of the drivable speed to plan for (≤ 1), leaving the controller room to

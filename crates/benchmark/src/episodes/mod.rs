@@ -6,7 +6,7 @@
 
 use geometry::{Obstacle, Walker};
 use model::{Path, Pose, Robot};
-use planning::{Algorithm, Config, Problem, Tracker, World};
+use planning::{Algorithm, Config, ControllerConfig, Problem, World};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -37,7 +37,7 @@ pub struct Setup {
     /// The planned path, on `known`.
     pub path: Path,
     /// The controller.
-    pub tracker: Tracker,
+    pub controller: ControllerConfig,
     /// The simulator (a monitor is added if it has none).
     pub sim: SimConfig,
     /// The navigator.
@@ -63,7 +63,7 @@ impl Setup {
             start: s.start,
             goal: s.goal,
             path: plan.path,
-            tracker: s.tracker,
+            controller: s.controller,
             sim: s.sim,
             nav: s.navigation.unwrap_or_default(),
             walkers,
@@ -127,7 +127,7 @@ pub fn run(setup: &Setup, index: u64) -> Episode {
         robot: setup.robot,
         path: &setup.path,
         goal: setup.goal,
-        tracker: setup.tracker,
+        controller: setup.controller,
     };
     let (run, report) = mission::navigate(&trip, &setup.known, &setup.sim, setup.nav, index);
     let s = &run.summary;

@@ -1,4 +1,4 @@
-//! A tracker: one path-tracking law, then posture regulation at the goal, with the
+//! A controller: one path-tracking law, then posture regulation at the goal, with the
 //! saturation and stop rule that go with them.
 
 use model::{Command, Path, Pose, Reference, Robot, wrap_angle};
@@ -7,7 +7,7 @@ use crate::{
     ControlError, GoalTolerance, IoLinearization, Kanayama, PointB, PostureRegulator, PurePursuit,
 };
 
-/// The path-tracking law of a [`Tracker`], each with its own parameters.
+/// The path-tracking law of a [`ControllerConfig`], each with its own parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Law {
     /// Input/output linearization about point B.
@@ -42,7 +42,7 @@ impl Saturation {
 /// A controller configuration: a tracking law along the path, then posture regulation at
 /// its end. [`crate::Controller`] runs one in a loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Tracker {
+pub struct ControllerConfig {
     /// Path tracking.
     pub law: Law,
     /// How a command beyond the robot's limits is brought back within them.
@@ -57,7 +57,7 @@ pub struct Tracker {
     pub tolerance: GoalTolerance,
 }
 
-impl Tracker {
+impl ControllerConfig {
     /// The report's controller and gains (contract §4).
     pub const REPORT: Self = Self {
         law: Law::IoLinearization(IoLinearization::REPORT),
@@ -86,7 +86,7 @@ impl Tracker {
         ..Self::FINE
     };
 
-    /// What the corrected trackers share.
+    /// What the corrected controllers share.
     const FINE: Self = Self {
         law: Law::Kanayama(Kanayama::DEFAULT),
         saturation: Saturation::Scale,
@@ -96,7 +96,7 @@ impl Tracker {
     };
 
     /// Every preset, by the name the scenario file gives it.
-    pub const PRESETS: [(&'static str, Tracker); 4] = [
+    pub const PRESETS: [(&'static str, ControllerConfig); 4] = [
         ("io-linearization-seed", Self::REPORT),
         ("io-linearization", Self::CORRECTED),
         ("kanayama", Self::KANAYAMA),
@@ -189,7 +189,7 @@ impl Tracker {
     }
 }
 
-/// One tracking decision ([`Tracker::track`]).
+/// One tracking decision ([`ControllerConfig::track`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tracking {
     /// The path's reference at the time asked.
