@@ -24,11 +24,13 @@ pub mod dubins;
 mod kinematics;
 mod path;
 mod robot;
+mod setting;
 
 pub use dubins::Dubins;
 pub use kinematics::{Command, Motion, Pose, drive, integrate, length, wrap_angle};
 pub use path::{PATH_HEADER, Path, PathError, PathSample, Reference};
 pub use robot::{Robot, RobotError};
+pub use setting::{SettingError, at_least_zero, positive};
 
 /// A number as a person reads it in a message: `1e308` and `1e-300`, not 309 digits.
 pub fn readable(x: f64) -> String {

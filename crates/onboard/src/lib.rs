@@ -40,6 +40,8 @@ pub use monitor::{Monitor, MonitorConfig, MonitorReport};
 pub use navigation::{Decision, Navigator, Sensing};
 pub use pilot::{Odometry, Pilot, PilotConfig, PilotReport, Tick};
 
+use model::{SettingError, at_least_zero, positive};
+
 /// What the robot was doing at a control instant, for the track log.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Activity {
@@ -70,43 +72,12 @@ impl Activity {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum PilotError {
-    /// A setting that must be positive and finite.
-    #[error("{field} must be a positive finite number, got {value}")]
-    NotPositive {
-        /// Field name, as in the scenario file.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
-    /// A setting that must be zero or more, and finite.
-    #[error("{field} must be a finite number of at least 0, got {value}")]
-    Negative {
-        /// Field name, as in the scenario file.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
+    /// A number outside what works.
+    #[error(transparent)]
+    Setting(#[from] SettingError),
     /// A lidar setting that cannot work.
     #[error(transparent)]
     Lidar(lidar::LidarError),
-}
-
-/// `value` positive and finite.
-fn positive(field: &'static str, value: f64) -> Result<(), PilotError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(PilotError::NotPositive { field, value })
-    }
-}
-
-/// `value` zero or more, and finite.
-fn at_least_zero(field: &'static str, value: f64) -> Result<(), PilotError> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(PilotError::Negative { field, value })
-    }
 }
 
 impl MonitorConfig {

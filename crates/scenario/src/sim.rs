@@ -67,9 +67,8 @@ pub(super) fn parse_sim(
         .then_some(onboard::MonitorConfig::LDS_01);
     sim.fault = parse_fault(&s)?;
     sim.validate().map(|()| sim).map_err(|e| match e {
-        sim::SimError::NotPositive { field, .. }
-        | sim::SimError::Negative { field, .. }
-        | sim::SimError::TooHigh { field, .. } => s.error(field, e.to_string()),
+        sim::SimError::Setting(ref setting) => s.error(setting.field(), e.to_string()),
+        sim::SimError::TooHigh { field, .. } => s.error(field, e.to_string()),
         _ => s.error("(sim)", e.to_string()),
     })
 }

@@ -202,15 +202,9 @@ impl SimConfig {
     /// # Errors
     /// [`SimError`] naming the field.
     pub fn validate(&self) -> Result<(), SimError> {
-        for (field, value) in [
-            ("rate_hz", self.rate_hz),
-            ("physics_hz", self.physics_hz),
-            ("posture_timeout", self.posture_timeout),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(SimError::NotPositive { field, value });
-            }
-        }
+        model::positive("rate_hz", self.rate_hz)?;
+        model::positive("physics_hz", self.physics_hz)?;
+        model::positive("posture_timeout", self.posture_timeout)?;
         if self.rate_hz > Self::MAX_RATE_HZ {
             return Err(SimError::TooHigh {
                 field: "rate_hz",
@@ -225,20 +219,17 @@ impl SimConfig {
                 max: Self::MAX_PHYSICS_HZ,
             });
         }
-        for (field, value) in [
-            ("motor_time_constant", self.motor.time_constant),
-            ("encoder_noise", self.odometry.encoder_noise),
-            ("slip", self.odometry.slip),
-        ] {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(SimError::Negative { field, value });
-            }
-        }
-        if self.motor.wheel_acceleration.is_nan() || self.motor.wheel_acceleration <= 0.0 {
-            return Err(SimError::NotPositive {
+        model::at_least_zero("motor_time_constant", self.motor.time_constant)?;
+        model::at_least_zero("encoder_noise", self.odometry.encoder_noise)?;
+        model::at_least_zero("slip", self.odometry.slip)?;
+        // Infinite acceleration is the ideal drive's: instant wheels.
+        let a = self.motor.wheel_acceleration;
+        if a.is_nan() || a <= 0.0 {
+            let e = model::SettingError::NotPositive {
                 field: "wheel_acceleration",
-                value: self.motor.wheel_acceleration,
-            });
+                value: a,
+            };
+            return Err(e.into());
         }
         if let Some(m) = &self.monitor {
             m.validate().map_err(SimError::Monitor)?;
@@ -256,22 +247,9 @@ impl SimConfig {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SimError {
-    /// A setting that must be positive and finite.
-    #[error("{field} must be a positive finite number, got {value}")]
-    NotPositive {
-        /// Field name, as in the scenario file.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
-    /// A setting that must be zero or more, and finite.
-    #[error("{field} must be a finite number of at least 0, got {value}")]
-    Negative {
-        /// Field name, as in the scenario file.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
+    /// A number outside what works.
+    #[error(transparent)]
+    Setting(#[from] model::SettingError),
     /// A rate above what diffbot simulates.
     #[error("{field} must be at most {max} Hz, got {value}")]
     TooHigh {
