@@ -21,31 +21,13 @@ fn bench(c: &mut Criterion) {
         ("kinematic", SimConfig::KINEMATIC),
         ("dynamic", SimConfig::DYNAMIC),
     ] {
-        let simulated = simulate(
-            &world,
-            &robot,
-            &path,
-            goal,
-            &ControllerConfig::REPORT,
-            &config,
-            1,
-        )
-        .summary
-        .duration;
+        let run = || {
+            let controller = ControllerConfig::REPORT;
+            simulate(&world, &robot, &path, goal, &controller, &config, 1)
+        };
+        let simulated = run().summary.duration;
         println!("simulate_seed1/{name}: {simulated:.1} s of simulated time per run");
-        group.bench_function(name, |b| {
-            b.iter(|| {
-                simulate(
-                    &world,
-                    &robot,
-                    &path,
-                    goal,
-                    &ControllerConfig::REPORT,
-                    &config,
-                    1,
-                )
-            })
-        });
+        group.bench_function(name, |b| b.iter(run));
     }
     group.finish();
 }
