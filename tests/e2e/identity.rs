@@ -47,7 +47,35 @@ fn cases() -> Vec<(String, String, Vec<&'static str>)> {
         text("seed-1"),
         vec!["--planner", "lattice", "--sim", "dynamic"],
     ));
+    out.extend(onboard_cases(&text));
     out
+}
+
+/// Runs through the robot's loop beyond the controller: navigating round a box the map
+/// lacks (two replans, the scans kept), the monitor with a person crossing, and the
+/// watchdog stopping a robot whose encoders fail.
+fn onboard_cases(text: &dyn Fn(&str) -> String) -> Vec<(String, String, Vec<&'static str>)> {
+    let hidden =
+        "\n[[obstacles]]\nkind = \"box\"\ncenter = [5.0, 6.4]\nsize = [0.5, 0.5]\nknown = false\n";
+    let walker = "\n[sim]\nmonitor = true\n\n[[walkers]]\nradius = 0.25\nspeed = 0.4\nwaypoints = [[5.0, 1.0], [5.0, 9.0]]\n";
+    let fault = "\n[sim]\nfault = \"encoder-dropout\"\nfault_at = 10.0\n";
+    vec![
+        (
+            "seed-1 lattice navigate hidden".to_string(),
+            text("seed-1") + hidden,
+            vec!["--planner", "lattice", "--navigate", "--scans"],
+        ),
+        (
+            "seed-2 rrt monitor walker".to_string(),
+            text("seed-2") + walker,
+            vec!["--planner", "rrt", "--seed", "1", "--scans"],
+        ),
+        (
+            "seed-1 lattice encoder fault".to_string(),
+            text("seed-1") + fault,
+            vec!["--planner", "lattice"],
+        ),
+    ]
 }
 
 #[test]

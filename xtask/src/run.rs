@@ -124,7 +124,7 @@ pub fn plan_one(
     ];
     let summary = dir.join(format!("{name}.plan.json"));
     args.extend(["--tree".into(), tree.display().to_string()]);
-    args.extend(["--summary".into(), summary.display().to_string()]);
+    args.extend(["--report".into(), summary.display().to_string()]);
     if let Some(s) = seed {
         args.extend(["--seed".into(), s.to_string()]);
     }

@@ -50,7 +50,7 @@ fn plan_scenario(
 /// The scans of a run that has a lidar (a monitor, or navigation), else the error that
 /// `--scans` asks for what is not there.
 fn check_scans_wanted(s: &Scenario) -> anyhow::Result<()> {
-    if s.sim.monitor.is_none() && s.navigation.is_none() {
+    if s.monitor().is_none() {
         anyhow::bail!(
             "--scans: {} has no lidar to record; set [sim] monitor = true or pass --navigate",
             crate::shown(&s.name)
@@ -370,7 +370,7 @@ struct DriveFiles<'a> {
     scans: Option<&'a FsPath>,
 }
 
-/// Stages `run`'s path file, tree file and planning figures (`at` names each by its
+/// Stages `run`'s path file, tree file and plan report (`at` names each by its
 /// extension) and says what was planned; returns the tree file.
 fn stage_plan(
     s: &Scenario,

@@ -50,11 +50,10 @@ pub fn mcap_bytes(
         .map(tree_segments)
         .transpose()?
         .unwrap_or_default();
-    // The monitor's lidar, or the one the pilot adds for a navigator (onboard::Pilot::new).
-    let lidar = s
-        .sim
-        .monitor
-        .unwrap_or(onboard::MonitorConfig::LDS_01)
+    // The run's lidar; a run whose scans came from `--navigate` on a scenario without
+    // one read the monitor the pilot adds for navigation.
+    let lidar = onboard::MonitorConfig::running(s.monitor(), true)
+        .expect("a navigating pilot has a monitor")
         .lidar;
     let recording = mcap_export::Recording {
         world: &s.world,

@@ -70,7 +70,7 @@ pub struct PlanArgs {
     /// is its old spelling.
     #[arg(long, alias = "summary", value_name = "PLAN.json")]
     pub report: Option<PathBuf>,
-    /// Print the planning figures as one JSON object on stdout (includes wall time).
+    /// Print the plan report as one JSON object on stdout (with the wall time).
     #[arg(long)]
     pub stats: bool,
     #[command(flatten)]

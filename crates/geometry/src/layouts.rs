@@ -1,6 +1,6 @@
 //! The two seed layouts of contract §3 (report §2.2), for tests and benchmarks. The
 //! scenario files `scenarios/seed-1.toml` and `scenarios/seed-2.toml` are the source of
-//! truth; a test in `cli` checks that they load to exactly these worlds.
+//! truth; a test in `scenario` checks that they load to exactly these worlds.
 
 use std::f64::consts::FRAC_PI_4;
 

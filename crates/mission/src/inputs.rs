@@ -99,7 +99,7 @@ pub fn check_path_file(path: &Path, scenario: &Scenario) -> Result<(), Mismatch>
         return Err(mismatch(
             i + 2,
             format!(
-                "(v, omega) = ({}, {}) asks a wheel for {:.4} m/s, above v_max = {} m/s (contract §2, the wheel limit)",
+                "(v, omega) = ({}, {}) asks a wheel for {:.4} m/s, above v_max = {} m/s (the wheel limit, docs/contract.md §2)",
                 readable(row.command.v),
                 readable(row.command.omega),
                 robot.rim_speed(row.command),

@@ -46,7 +46,7 @@ pub enum MissionError {
     },
 }
 
-/// The planning figures written next to the path (`NAME.plan.json`): deterministic, no
+/// The plan report written next to the path (`NAME.plan.json`): deterministic, no
 /// wall time.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlanReport {
@@ -190,7 +190,7 @@ pub fn drive(s: &Scenario, path: &Path, seed: u64) -> Result<Driven, MissionErro
         });
     }
     let config = sim::SimConfig {
-        record_scans: s.sim.monitor.is_some() || s.navigation.is_some(),
+        record_scans: s.monitor().is_some(),
         ..s.sim
     };
     // The robot drives in the true world; the planner knew only `s.world`.

@@ -81,6 +81,13 @@ pub enum PilotError {
 }
 
 impl MonitorConfig {
+    /// The monitor a pilot runs, given the one configured: that one, or, for a pilot
+    /// with a navigator (which senses with the lidar), the LDS-01 monitor; none otherwise.
+    /// The one rule for which lidar a run reads.
+    pub fn running(configured: Option<Self>, navigating: bool) -> Option<Self> {
+        configured.or(navigating.then_some(Self::LDS_01))
+    }
+
     /// Checks every setting.
     ///
     /// # Errors

@@ -140,9 +140,7 @@ impl<'n> Pilot<'n> {
         mut config: PilotConfig,
         navigator: Option<&'n mut dyn Navigator>,
     ) -> Result<Self, PilotError> {
-        if navigator.is_some() {
-            config.monitor.get_or_insert(MonitorConfig::LDS_01);
-        }
+        config.monitor = MonitorConfig::running(config.monitor, navigator.is_some());
         config.validate()?;
         let monitor = match config.monitor {
             Some(m) => Some(Monitor::new(m, config.reaction).map_err(PilotError::Lidar)?),
@@ -208,12 +206,14 @@ impl<'n> Pilot<'n> {
             command: self.last_command,
             monitor_stopped: monitor.is_stopped(),
         });
+        let took_path = matches!(decision, Decision::Follow(_));
         self.mode = match decision {
             Decision::Keep => return false,
             Decision::Follow(new) => {
                 self.path = new;
                 self.path_time = 0.0;
                 self.path_started = t;
+                // Reported by the next tick, however many scans come before it.
                 self.replanned = true;
                 Mode::Follow
             }
@@ -224,7 +224,7 @@ impl<'n> Pilot<'n> {
                 Mode::Hold
             }
         };
-        self.replanned
+        took_path
     }
 
     /// The command for the control period that starts at `odometry.t`.

@@ -122,3 +122,69 @@ fn a_hand_written_body_reaches_the_goal_round_a_box_the_map_lacks() {
     );
     assert!(!navigator.report().replans.is_empty());
 }
+
+/// A navigator that gives a path at its first scan and holds at every one after.
+struct FollowThenHold {
+    path: model::Path,
+    calls: usize,
+}
+
+impl navigation::Navigator for FollowThenHold {
+    fn decide(&mut self, _: &navigation::Sensing<'_>) -> navigation::Decision {
+        self.calls += 1;
+        if self.calls == 1 {
+            navigation::Decision::Follow(self.path.clone())
+        } else {
+            navigation::Decision::Hold
+        }
+    }
+}
+
+#[test]
+fn a_scan_says_whether_it_took_a_path_and_the_next_tick_reports_it_once() {
+    let robot = Robot::TURTLEBOT3_WAFFLE;
+    let (start, goal) = (Pose::new(1.0, 1.0, 0.0), Pose::new(2.0, 1.0, 0.0));
+    let path = model::Path::new(vec![
+        model::PathSample {
+            t: 0.0,
+            pose: start,
+            command: Command::new(0.2, 0.0),
+        },
+        model::PathSample {
+            t: 5.0,
+            pose: goal,
+            command: Command::ZERO,
+        },
+    ])
+    .unwrap();
+    let mut nav = FollowThenHold {
+        path: path.clone(),
+        calls: 0,
+    };
+    let config = PilotConfig {
+        reaction: 0.1,
+        ..PilotConfig::DEFAULT
+    };
+    let controller = planning::controller_for(Algorithm::Lattice);
+    let mut pilot = Pilot::new(robot, controller, path, goal, config, Some(&mut nav)).unwrap();
+    let world = World::new(4.0, 2.0, vec![]).unwrap();
+    let mut lidar = Lidar::new(LidarConfig::LDS_01, 1).unwrap();
+    // Two scans before a tick, as a lidar faster than the control rate gives them.
+    assert!(pilot.scan(&lidar.scan(&world, start, 0.0), start));
+    assert!(
+        !pilot.scan(&lidar.scan(&world, start, 0.01), start),
+        "a hold is no new path"
+    );
+    let odometry = Odometry {
+        t: 0.02,
+        pose: start,
+        twist: Command::ZERO,
+    };
+    assert_eq!(pilot.tick(odometry).activity, Activity::Replanned);
+    let odometry = Odometry {
+        t: 0.07,
+        pose: start,
+        twist: Command::ZERO,
+    };
+    assert_eq!(pilot.tick(odometry).activity, Activity::Stopped);
+}

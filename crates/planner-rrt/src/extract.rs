@@ -1,7 +1,7 @@
 //! The report's second step (§2.4): A* over the graph the tree spans, from the root to the
 //! goal node (the tree's last), with the straight-line distance to the goal as heuristic.
 //! On a tree A* retraces parent pointers; it is kept because it is the report's method and
-//! its expansion count is part of the planning figures.
+//! its expansion count is part of the plan report.
 
 use ordered_float::OrderedFloat;
 use planner_core::{Planned, TreeNode};

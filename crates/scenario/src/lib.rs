@@ -128,6 +128,12 @@ impl Scenario {
         self
     }
 
+    /// The collision monitor its runs have, and so the lidar they read: the `[sim]`
+    /// one, or the one the pilot adds for navigation ([`onboard::MonitorConfig::running`]).
+    pub fn monitor(&self) -> Option<onboard::MonitorConfig> {
+        onboard::MonitorConfig::running(self.sim.monitor, self.navigation.is_some())
+    }
+
     /// The files it was read from, as `atomic_write::Outputs::inputs` takes them.
     pub fn inputs(&self) -> Vec<&FsPath> {
         self.files.iter().map(PathBuf::as_path).collect()

@@ -45,7 +45,7 @@ impl std::fmt::Display for TimingNote {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "primitive v = {} m/s, omega = {} rad/s asks a wheel for {:.3} m/s, above v_max (contract §2, the wheel limit); \
+            "primitive v = {} m/s, omega = {} rad/s asks a wheel for {:.3} m/s, above v_max (the wheel limit, docs/contract.md §2); \
              its arc (radius {:.4} m) is driven at v = {:.4} m/s, omega = {:.4} rad/s",
             self.planned.v,
             self.planned.omega,
