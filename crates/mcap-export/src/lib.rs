@@ -34,8 +34,8 @@
 //! ```
 #![warn(missing_docs)]
 
-mod cdr;
 mod msgs;
+mod schema;
 
 use std::collections::BTreeMap;
 use std::io::Cursor;
@@ -44,9 +44,13 @@ use geometry::{Cell, Obstacle, ObstacleKind, World};
 use model::{Path, Pose};
 use sim::Row;
 
-use cdr::Cdr;
-pub use msgs::schema;
-use msgs::{Marker, Shape};
+use msgs::{Marker, Shape, TrackingError};
+use ros2_msgs::Message;
+use ros2_msgs::geometry_msgs::TwistStamped;
+use ros2_msgs::nav_msgs::{MapMetaData, OccupancyGrid};
+use ros2_msgs::tf2_msgs::TFMessage;
+use ros2_msgs::visualization_msgs::MarkerArray;
+pub use schema::schema;
 
 /// What a run file holds.
 #[derive(Debug, Clone, Copy)]
@@ -98,6 +102,15 @@ pub enum ExportError {
     /// prints the chain says it once).
     #[error("writing MCAP: {0}")]
     Mcap(String),
+    /// A message could not be encoded (a sequence of 2³² elements or more).
+    #[error("encoding a message: {0}")]
+    Cdr(ros2_msgs::CdrError),
+}
+
+impl From<ros2_msgs::CdrError> for ExportError {
+    fn from(e: ros2_msgs::CdrError) -> Self {
+        Self::Cdr(e)
+    }
 }
 
 impl From<mcap::McapError> for ExportError {
@@ -155,18 +168,18 @@ impl Bag {
         Ok(self.topics.len() - 1)
     }
 
-    fn put(&mut self, topic: usize, t: f64, message: Cdr) -> Result<(), ExportError> {
+    fn put(&mut self, topic: usize, t: f64, message: &impl Message) -> Result<(), ExportError> {
+        let bytes = message.to_cdr()?;
         let (info, channel) = &mut self.topics[topic];
-        let (sec, ns) = msgs::stamp(t);
-        let time = u64::try_from(sec).unwrap_or(0) * 1_000_000_000 + u64::from(ns);
+        let stamp = msgs::time(t);
+        let time = u64::try_from(stamp.sec).unwrap_or(0) * 1_000_000_000 + u64::from(stamp.nanosec);
         let header = mcap::records::MessageHeader {
             channel_id: *channel,
             sequence: u32::try_from(info.messages).unwrap_or(u32::MAX),
             log_time: time,
             publish_time: time,
         };
-        self.writer
-            .write_to_known_channel(&header, &message.finish())?;
+        self.writer.write_to_known_channel(&header, &bytes)?;
         info.messages += 1;
         Ok(())
     }
@@ -188,23 +201,22 @@ pub fn write(rec: &Recording<'_>) -> Result<(Vec<u8>, Vec<Topic>), ExportError> 
     let plan = bag.open("/plan", "nav_msgs/msg/Path", true)?;
     let obstacles = bag.open("/obstacles", "visualization_msgs/msg/MarkerArray", true)?;
     let tree = bag.open("/tree", "visualization_msgs/msg/MarkerArray", true)?;
-    bag.put(map, 0.0, occupancy(rec.world))?;
-    bag.put(plan, 0.0, path(rec.path))?;
-    bag.put(obstacles, 0.0, obstacle_markers(rec))?;
-    bag.put(tree, 0.0, tree_markers(rec.tree))?;
+    bag.put(map, 0.0, &occupancy(rec.world))?;
+    bag.put(plan, 0.0, &path(rec.path))?;
+    bag.put(obstacles, 0.0, &obstacle_markers(rec))?;
+    bag.put(tree, 0.0, &tree_markers(rec.tree))?;
     write_rows(&mut bag, rec.rows)?;
     if !rec.walkers.is_empty() {
         let topic = bag.open("/walkers", "visualization_msgs/msg/MarkerArray", false)?;
         for r in rec.rows {
-            bag.put(topic, r.t, walker_markers(rec.walkers, r.t))?;
+            bag.put(topic, r.t, &walker_markers(rec.walkers, r.t))?;
         }
     }
     if let Some(s) = rec.scans {
         let topic = bag.open("/scan", "sensor_msgs/msg/LaserScan", false)?;
         for scan in s.scans {
-            let mut c = Cdr::new();
-            msgs::laser_scan(&mut c, scan, "base_footprint", s.range, 1.0 / s.rate_hz);
-            bag.put(topic, scan.time, c)?;
+            let m = msgs::laser_scan(scan, "base_footprint", s.range, 1.0 / s.rate_hz);
+            bag.put(topic, scan.time, &m)?;
         }
     }
     bag.finish()
@@ -222,38 +234,33 @@ fn write_rows(bag: &mut Bag, rows: &[Row]) -> Result<(), ExportError> {
     for r in rows {
         let t = r.t;
         let moving = (r.actual.v, r.actual.omega);
-        let mut c = Cdr::new();
-        msgs::odometry(&mut c, t, ("odom", "base_footprint"), r.odometry, moving);
-        bag.put(odom, t, c)?;
-        let mut c = Cdr::new();
-        msgs::odometry(&mut c, t, ("map", "base_footprint"), r.pose, moving);
-        bag.put(truth, t, c)?;
-        let mut c = Cdr::new();
-        msgs::header(&mut c, t, "map");
-        msgs::pose(&mut c, r.reference);
-        bag.put(reference, t, c)?;
+        let m = msgs::odometry(t, ("odom", "base_footprint"), r.odometry, moving);
+        bag.put(odom, t, &m)?;
+        let m = msgs::odometry(t, ("map", "base_footprint"), r.pose, moving);
+        bag.put(truth, t, &m)?;
+        bag.put(reference, t, &msgs::pose_stamped(t, "map", r.reference))?;
         for (topic, twist) in [(cmd, r.command), (actual, r.actual)] {
-            let mut c = Cdr::new();
-            msgs::header(&mut c, t, "base_footprint");
-            msgs::twist(&mut c, twist.v, twist.omega);
-            bag.put(topic, t, c)?;
+            let m = TwistStamped {
+                header: msgs::header(t, "base_footprint"),
+                twist: msgs::twist(twist.v, twist.omega),
+            };
+            bag.put(topic, t, &m)?;
         }
-        let mut c = Cdr::new();
-        c.len(2);
-        msgs::transform(&mut c, t, "map", "odom", map_to_odom(r.pose, r.odometry));
-        msgs::transform(&mut c, t, "odom", "base_footprint", r.odometry);
-        bag.put(tf, t, c)?;
-        let mut c = Cdr::new();
-        msgs::header(&mut c, t, "map");
-        for x in [
-            r.position_error(),
-            r.heading_error(),
-            r.clearance,
-            r.monitor_scale,
-        ] {
-            c.f64(x);
-        }
-        bag.put(error, t, c)?;
+        let m = TFMessage {
+            transforms: vec![
+                msgs::transform(t, "map", "odom", map_to_odom(r.pose, r.odometry)),
+                msgs::transform(t, "odom", "base_footprint", r.odometry),
+            ],
+        };
+        bag.put(tf, t, &m)?;
+        let m = TrackingError {
+            header: msgs::header(t, "map"),
+            position_error: r.position_error(),
+            heading_error: r.heading_error(),
+            clearance: r.clearance,
+            monitor_scale: r.monitor_scale,
+        };
+        bag.put(error, t, &m)?;
     }
     Ok(())
 }
@@ -272,7 +279,7 @@ fn map_to_odom(truth: Pose, odometry: Pose) -> Pose {
 
 /// `/map`: the map's cells (occupied 100, free 0, unknown −1), the shapes on top of it
 /// occupied; without a map, the room at 5 cm (coarser in a room of more than 4 M cells).
-fn occupancy(world: &World) -> Cdr {
+fn occupancy(world: &World) -> OccupancyGrid {
     let (resolution, cols, rows, origin, mut data) = match world.map() {
         Some(m) => {
             let g = m.grid();
@@ -298,18 +305,17 @@ fn occupancy(world: &World) -> Cdr {
     for o in world.obstacles() {
         stamp_obstacle(o, (resolution, cols, rows, origin), &mut data);
     }
-    let mut c = Cdr::new();
-    msgs::header(&mut c, 0.0, "map");
-    msgs::time(&mut c, 0.0);
-    c.f32(resolution as f32);
-    c.u32(u32::try_from(cols).unwrap_or(u32::MAX));
-    c.u32(u32::try_from(rows).unwrap_or(u32::MAX));
-    msgs::pose(&mut c, Pose::new(origin[0], origin[1], 0.0));
-    c.len(data.len());
-    for d in data {
-        c.i8(d);
+    OccupancyGrid {
+        header: msgs::header(0.0, "map"),
+        info: MapMetaData {
+            map_load_time: msgs::time(0.0),
+            resolution: resolution as f32,
+            width: u32::try_from(cols).unwrap_or(u32::MAX),
+            height: u32::try_from(rows).unwrap_or(u32::MAX),
+            origin: msgs::pose(Pose::new(origin[0], origin[1], 0.0)),
+        },
+        data,
     }
-    c
 }
 
 /// Marks the cells whose centre `o` covers, looking only near it.
@@ -326,16 +332,15 @@ fn stamp_obstacle(
 }
 
 /// `/plan`: every sample of the path, in the map frame.
-fn path(p: Option<&Path>) -> Cdr {
-    let mut c = Cdr::new();
-    msgs::header(&mut c, 0.0, "map");
+fn path(p: Option<&Path>) -> ros2_msgs::nav_msgs::Path {
     let samples = p.map_or(&[][..], |p| p.samples());
-    c.len(samples.len());
-    for s in samples {
-        msgs::header(&mut c, s.t, "map");
-        msgs::pose(&mut c, s.pose);
+    ros2_msgs::nav_msgs::Path {
+        header: msgs::header(0.0, "map"),
+        poses: samples
+            .iter()
+            .map(|s| msgs::pose_stamped(s.t, "map", s.pose))
+            .collect(),
     }
-    c
 }
 
 const GREY: [f32; 4] = [0.35, 0.35, 0.4, 1.0];
@@ -346,7 +351,7 @@ const GREEN: [f32; 4] = [0.2, 0.7, 0.3, 0.6];
 /// `/obstacles`: each shape as a solid (an outline for polygons) and its inflation as a
 /// line, the known ones under `obstacles`, the ones the planner was not told of under
 /// `unknown`.
-fn obstacle_markers(rec: &Recording<'_>) -> Cdr {
+fn obstacle_markers(rec: &Recording<'_>) -> MarkerArray {
     let mut markers = Vec::new();
     let groups = [
         (rec.world.obstacles(), "obstacles", GREY),
@@ -415,7 +420,7 @@ fn closed(mut points: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
 }
 
 /// `/tree`: one line list of every edge.
-fn tree_markers(segments: &[[[f64; 2]; 2]]) -> Cdr {
+fn tree_markers(segments: &[[[f64; 2]; 2]]) -> MarkerArray {
     let points = segments.iter().flatten().copied().collect();
     let tree = Marker {
         ns: "tree",
@@ -430,7 +435,7 @@ fn tree_markers(segments: &[[[f64; 2]; 2]]) -> Cdr {
 }
 
 /// `/walkers` at `t`: each person as a 1.7 m cylinder where they are then.
-fn walker_markers(walkers: &[geometry::Walker], t: f64) -> Cdr {
+fn walker_markers(walkers: &[geometry::Walker], t: f64) -> MarkerArray {
     let markers: Vec<Marker> = walkers
         .iter()
         .enumerate()
@@ -450,17 +455,14 @@ fn walker_markers(walkers: &[geometry::Walker], t: f64) -> Cdr {
     marker_array_at(&markers, t)
 }
 
-fn marker_array(markers: &[Marker]) -> Cdr {
+fn marker_array(markers: &[Marker]) -> MarkerArray {
     marker_array_at(markers, 0.0)
 }
 
-fn marker_array_at(markers: &[Marker], t: f64) -> Cdr {
-    let mut c = Cdr::new();
-    c.len(markers.len());
-    for m in markers {
-        msgs::marker(&mut c, t, m);
+fn marker_array_at(markers: &[Marker], t: f64) -> MarkerArray {
+    MarkerArray {
+        markers: markers.iter().map(|m| msgs::marker(t, m)).collect(),
     }
-    c
 }
 
 #[cfg(test)]
@@ -482,12 +484,10 @@ mod tests {
     fn shapes_are_stamped_into_the_raster() {
         let world =
             World::new(2.0, 1.0, vec![Obstacle::cylinder([1.0, 0.5], 0.2).unwrap()]).unwrap();
-        let bytes = occupancy(&world).finish();
+        let grid = occupancy(&world);
         // 40 × 20 cells at 5 cm; the cylinder covers about π·0.2²/0.05² ≈ 50 of them.
-        let occupied = bytes[bytes.len() - 800..]
-            .iter()
-            .filter(|b| **b == 100)
-            .count();
+        assert_eq!((grid.info.width, grid.info.height), (40, 20));
+        let occupied = grid.data.iter().filter(|b| **b == 100).count();
         assert!((44..=56).contains(&occupied), "{occupied}");
     }
 }
