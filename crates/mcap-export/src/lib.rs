@@ -490,4 +490,56 @@ mod tests {
         let occupied = grid.data.iter().filter(|b| **b == 100).count();
         assert!((44..=56).contains(&occupied), "{occupied}");
     }
+
+    /// What the file carries reads back as the typed messages, through the MCAP reader:
+    /// the codec both ways on real output.
+    #[test]
+    fn the_latched_topics_decode_as_their_types() {
+        let box_ = Obstacle::cylinder([1.0, 0.5], 0.2).unwrap();
+        let world = World::new(2.0, 1.0, vec![box_.clone()]).unwrap();
+        let hidden = [box_];
+        let rec = Recording {
+            world: &world,
+            hidden: &hidden,
+            inflation: 0.3,
+            path: None,
+            tree: &[[[0.0, 0.0], [1.0, 1.0]]],
+            rows: &[],
+            scans: None,
+            walkers: &[],
+        };
+        let (bytes, _) = write(&rec).unwrap();
+        let mut seen = Vec::new();
+        for m in mcap::MessageStream::new(&bytes).unwrap() {
+            let m = m.unwrap();
+            let data = &m.data[..];
+            match m.channel.topic.as_str() {
+                "/map" => {
+                    let g = OccupancyGrid::from_cdr(data).unwrap();
+                    assert_eq!((g.header.frame_id.as_str(), g.data.len()), ("map", 800));
+                }
+                "/obstacles" => {
+                    let a = MarkerArray::from_cdr(data).unwrap();
+                    let ns: Vec<_> = a.markers.iter().map(|m| m.ns.as_str()).collect();
+                    assert_eq!(
+                        ns,
+                        ["obstacles", "inflation", "unknown", "unknown_inflation"]
+                    );
+                    assert_eq!(a.markers[0].r#type, Shape::Cylinder as i32);
+                    assert_eq!(a.markers[1].points.len(), 49);
+                }
+                "/tree" => {
+                    let a = MarkerArray::from_cdr(data).unwrap();
+                    assert_eq!(a.markers[0].points.len(), 2);
+                }
+                "/plan" => {
+                    let p = ros2_msgs::nav_msgs::Path::from_cdr(data).unwrap();
+                    assert!(p.poses.is_empty());
+                }
+                other => panic!("unexpected topic {other}"),
+            }
+            seen.push(m.channel.topic.clone());
+        }
+        assert_eq!(seen.len(), 4);
+    }
 }
