@@ -109,13 +109,13 @@ impl Field for String {
 impl<T: Field> Field for Vec<T> {
     const WIRE_MIN: usize = 4;
     fn encode(&self, w: &mut Writer) {
-        w.len(self.len());
+        w.sequence_len(self.len());
         T::encode_all(self, w);
     }
     fn decode(r: &mut Reader<'_>) -> Result<Self, CdrError> {
         // Every element takes a byte at least, even one of an empty message (ROS 2
         // gives those a dummy `uint8`).
-        let n = r.len(T::WIRE_MIN.max(1))?;
+        let n = r.sequence_len(T::WIRE_MIN.max(1))?;
         T::decode_all(r, n)
     }
 }

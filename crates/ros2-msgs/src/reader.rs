@@ -136,7 +136,7 @@ impl<'a> Reader<'a> {
     ///
     /// # Errors
     /// [`CdrError::Truncated`] or [`CdrError::LengthTooLarge`].
-    pub fn len(&mut self, min_size: usize) -> Result<usize, CdrError> {
+    pub fn sequence_len(&mut self, min_size: usize) -> Result<usize, CdrError> {
         let count = self.u32()?;
         let needed = u64::from(count) * min_size as u64;
         if needed > self.remaining() as u64 {
@@ -157,7 +157,7 @@ impl<'a> Reader<'a> {
     /// [`CdrError::Truncated`], [`CdrError::LengthTooLarge`], [`CdrError::MissingNul`]
     /// or [`CdrError::NotUtf8`].
     pub fn string(&mut self) -> Result<String, CdrError> {
-        let n = self.len(1)?;
+        let n = self.sequence_len(1)?;
         let at = self.pos;
         let bytes = self.take(n)?;
         let Some((0, text)) = bytes.split_last() else {
@@ -172,7 +172,7 @@ impl<'a> Reader<'a> {
     /// # Errors
     /// [`CdrError::Truncated`] or [`CdrError::LengthTooLarge`].
     pub fn bytes(&mut self) -> Result<Vec<u8>, CdrError> {
-        let n = self.len(1)?;
+        let n = self.sequence_len(1)?;
         Ok(self.take(n)?.to_vec())
     }
 }

@@ -94,7 +94,7 @@ impl Writer {
     }
 
     /// A sequence's element count.
-    pub fn len(&mut self, n: usize) {
+    pub fn sequence_len(&mut self, n: usize) {
         let v = u32::try_from(n).unwrap_or_else(|_| {
             self.too_long.get_or_insert(n);
             u32::MAX
@@ -102,21 +102,16 @@ impl Writer {
         self.u32(v);
     }
 
-    /// Whether nothing but the header has been written.
-    pub fn is_empty(&self) -> bool {
-        self.buf.len() == HEADER_LE.len()
-    }
-
     /// A `string`: its length counting the NUL, its bytes, the NUL.
     pub fn string(&mut self, s: &str) {
-        self.len(s.len() + 1);
+        self.sequence_len(s.len() + 1);
         self.buf.extend(s.as_bytes());
         self.buf.push(0);
     }
 
     /// A byte sequence (`uint8[]`, `int8[]` as bytes).
     pub fn bytes(&mut self, b: &[u8]) {
-        self.len(b.len());
+        self.sequence_len(b.len());
         self.raw(b);
     }
 
@@ -148,5 +143,17 @@ mod tests {
         assert_eq!(body[23], 0);
         assert_eq!(&body[24..28], &(-1i32).to_le_bytes());
         assert_eq!(body.len(), 28);
+    }
+
+    #[cfg(target_pointer_width = "64")]
+    #[test]
+    fn a_length_past_u32_is_an_error_not_a_wrapped_count() {
+        let mut w = Writer::new();
+        w.sequence_len(1 << 32);
+        w.string("fine");
+        assert_eq!(w.finish(), Err(CdrError::TooLong(1 << 32)));
+        let mut w = Writer::new();
+        w.sequence_len(u32::MAX as usize);
+        assert!(w.finish().is_ok());
     }
 }

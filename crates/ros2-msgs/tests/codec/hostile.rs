@@ -83,8 +83,8 @@ fn a_count_of_doubles_is_checked_against_their_size() {
     // 2 positions claimed, 12 bytes present: more than 2 bytes, fewer than 16.
     let mut w = Writer::new();
     Header::default().encode(&mut w);
-    w.len(0); // no names
-    w.len(2);
+    w.sequence_len(0); // no names
+    w.sequence_len(2);
     for _ in 0..3 {
         w.u32(0);
     }
