@@ -45,6 +45,7 @@ use model::{Path, Pose};
 use sim::Row;
 
 use msgs::{Marker, Shape, TrackingError};
+use ros2_bridge::Frames;
 use ros2_msgs::Message;
 use ros2_msgs::geometry_msgs::TwistStamped;
 use ros2_msgs::nav_msgs::{MapMetaData, OccupancyGrid};
@@ -171,7 +172,7 @@ impl Bag {
     fn put(&mut self, topic: usize, t: f64, message: &impl Message) -> Result<(), ExportError> {
         let bytes = message.to_cdr()?;
         let (info, channel) = &mut self.topics[topic];
-        let stamp = msgs::time(t);
+        let stamp = ros2_msgs::builtin_interfaces::Time::from_secs_f64(t);
         let time = u64::try_from(stamp.sec).unwrap_or(0) * 1_000_000_000 + u64::from(stamp.nanosec);
         let header = mcap::records::MessageHeader {
             channel_id: *channel,
@@ -215,7 +216,7 @@ pub fn write(rec: &Recording<'_>) -> Result<(Vec<u8>, Vec<Topic>), ExportError> 
     if let Some(s) = rec.scans {
         let topic = bag.open("/scan", "sensor_msgs/msg/LaserScan", false)?;
         for scan in s.scans {
-            let m = msgs::laser_scan(scan, "base_footprint", s.range, 1.0 / s.rate_hz);
+            let m = ros2_bridge::scan_to_ros(scan, "base_footprint", s.range, 1.0 / s.rate_hz);
             bag.put(topic, scan.time, &m)?;
         }
     }
@@ -233,28 +234,36 @@ fn write_rows(bag: &mut Bag, rows: &[Row]) -> Result<(), ExportError> {
     let error = bag.open("/tracking_error", "diffbot_msgs/msg/TrackingError", false)?;
     for r in rows {
         let t = r.t;
-        let moving = (r.actual.v, r.actual.omega);
-        let m = msgs::odometry(t, ("odom", "base_footprint"), r.odometry, moving);
+        let moving = r.actual;
+        let m = ros2_bridge::odometry(t, Frames::TURTLEBOT3, r.odometry, moving);
         bag.put(odom, t, &m)?;
-        let m = msgs::odometry(t, ("map", "base_footprint"), r.pose, moving);
+        let in_map = Frames {
+            parent: "map",
+            child: "base_footprint",
+        };
+        let m = ros2_bridge::odometry(t, in_map, r.pose, moving);
         bag.put(truth, t, &m)?;
-        bag.put(reference, t, &msgs::pose_stamped(t, "map", r.reference))?;
+        bag.put(
+            reference,
+            t,
+            &ros2_bridge::pose_stamped(t, "map", r.reference),
+        )?;
         for (topic, twist) in [(cmd, r.command), (actual, r.actual)] {
             let m = TwistStamped {
-                header: msgs::header(t, "base_footprint"),
-                twist: msgs::twist(twist.v, twist.omega),
+                header: ros2_bridge::header(t, "base_footprint"),
+                twist: ros2_bridge::twist(twist),
             };
             bag.put(topic, t, &m)?;
         }
         let m = TFMessage {
             transforms: vec![
-                msgs::transform(t, "map", "odom", map_to_odom(r.pose, r.odometry)),
-                msgs::transform(t, "odom", "base_footprint", r.odometry),
+                ros2_bridge::transform(t, "map", "odom", map_to_odom(r.pose, r.odometry)),
+                ros2_bridge::transform(t, "odom", "base_footprint", r.odometry),
             ],
         };
         bag.put(tf, t, &m)?;
         let m = TrackingError {
-            header: msgs::header(t, "map"),
+            header: ros2_bridge::header(t, "map"),
             position_error: r.position_error(),
             heading_error: r.heading_error(),
             clearance: r.clearance,
@@ -306,13 +315,13 @@ fn occupancy(world: &World) -> OccupancyGrid {
         stamp_obstacle(o, (resolution, cols, rows, origin), &mut data);
     }
     OccupancyGrid {
-        header: msgs::header(0.0, "map"),
+        header: ros2_bridge::header(0.0, "map"),
         info: MapMetaData {
-            map_load_time: msgs::time(0.0),
+            map_load_time: ros2_msgs::builtin_interfaces::Time::from_secs_f64(0.0),
             resolution: resolution as f32,
             width: u32::try_from(cols).unwrap_or(u32::MAX),
             height: u32::try_from(rows).unwrap_or(u32::MAX),
-            origin: msgs::pose(Pose::new(origin[0], origin[1], 0.0)),
+            origin: ros2_bridge::pose_to_ros(Pose::new(origin[0], origin[1], 0.0)),
         },
         data,
     }
@@ -335,10 +344,10 @@ fn stamp_obstacle(
 fn path(p: Option<&Path>) -> ros2_msgs::nav_msgs::Path {
     let samples = p.map_or(&[][..], |p| p.samples());
     ros2_msgs::nav_msgs::Path {
-        header: msgs::header(0.0, "map"),
+        header: ros2_bridge::header(0.0, "map"),
         poses: samples
             .iter()
-            .map(|s| msgs::pose_stamped(s.t, "map", s.pose))
+            .map(|s| ros2_bridge::pose_stamped(s.t, "map", s.pose))
             .collect(),
     }
 }

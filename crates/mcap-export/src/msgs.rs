@@ -1,88 +1,19 @@
-//! The ROS 2 messages of a run, built from diffbot's types: planar poses and twists
-//! (z = 0, rotation about z only), simulation-time stamps, zero covariance (not
-//! estimated). `ros2_msgs` encodes them.
+//! The ROS 2 messages of a run that only a recording has: the obstacles, walkers and
+//! tree as markers, and the tracking error. Poses, twists, odometry, transforms and scans
+//! come from `ros2-bridge`, as the ROS 2 node's do; `ros2_msgs` encodes them all.
 
 use model::Pose;
-use ros2_msgs::builtin_interfaces::{Duration, Time};
-use ros2_msgs::geometry_msgs::{
-    self as geo, Point, PoseWithCovariance, Quaternion, TransformStamped, Twist, Vector3,
-};
-use ros2_msgs::nav_msgs::Odometry;
-use ros2_msgs::sensor_msgs::{CompressedImage, LaserScan};
+use ros2_msgs::builtin_interfaces::Duration;
+use ros2_msgs::geometry_msgs::{Point, Vector3};
+use ros2_msgs::sensor_msgs::CompressedImage;
 use ros2_msgs::std_msgs::{ColorRGBA, Header};
 use ros2_msgs::visualization_msgs::{self as viz, MeshFile};
 use ros2_msgs::{CdrError, Field, Message, Reader, Writer};
 
-/// `builtin_interfaces/Time` of `t` seconds of simulation time (≥ 0).
-pub(crate) fn time(t: f64) -> Time {
-    Time::from_secs_f64(t)
-}
-
-pub(crate) fn header(t: f64, frame: &str) -> Header {
-    Header::new(time(t), frame)
-}
-
-/// A planar pose: z = 0, the yaw as a quaternion about z.
-pub(crate) fn pose(p: Pose) -> geo::Pose {
-    geo::Pose {
-        position: Point {
-            x: p.x,
-            y: p.y,
-            z: 0.0,
-        },
-        orientation: Quaternion::from_yaw(p.theta),
-    }
-}
-
-pub(crate) fn pose_stamped(t: f64, frame: &str, p: Pose) -> geo::PoseStamped {
-    geo::PoseStamped {
-        header: header(t, frame),
-        pose: pose(p),
-    }
-}
+pub(crate) use ros2_bridge::{header, pose_to_ros as pose};
 
 fn vector3([x, y, z]: [f64; 3]) -> Vector3 {
     Vector3 { x, y, z }
-}
-
-/// A planar twist: v along x, ω about z.
-pub(crate) fn twist(v: f64, omega: f64) -> Twist {
-    Twist {
-        linear: vector3([v, 0.0, 0.0]),
-        angular: vector3([0.0, 0.0, omega]),
-    }
-}
-
-/// `nav_msgs/Odometry` at `p` in `frames.0`, moving at `vw` in `frames.1`.
-pub(crate) fn odometry(t: f64, frames: (&str, &str), p: Pose, vw: (f64, f64)) -> Odometry {
-    Odometry {
-        header: header(t, frames.0),
-        child_frame_id: frames.1.to_string(),
-        pose: PoseWithCovariance {
-            pose: pose(p),
-            ..Default::default()
-        },
-        twist: geo::TwistWithCovariance {
-            twist: twist(vw.0, vw.1),
-            ..Default::default()
-        },
-    }
-}
-
-/// `geometry_msgs/TransformStamped` of `child` in `parent` at planar pose `p`.
-pub(crate) fn transform(t: f64, parent: &str, child: &str, p: Pose) -> TransformStamped {
-    let geo::Pose {
-        position,
-        orientation,
-    } = pose(p);
-    TransformStamped {
-        header: header(t, parent),
-        child_frame_id: child.to_string(),
-        transform: geo::Transform {
-            translation: vector3([position.x, position.y, position.z]),
-            rotation: orientation,
-        },
-    }
 }
 
 fn color([r, g, b, a]: [f32; 4]) -> ColorRGBA {
@@ -146,31 +77,6 @@ pub(crate) fn marker(t: f64, m: &Marker) -> viz::Marker {
     }
 }
 
-/// `sensor_msgs/LaserScan` of `scan` in `frame`, taken over `scan_time` seconds with
-/// `range` = (min, max) metres.
-pub(crate) fn laser_scan(
-    scan: &lidar::Scan,
-    frame: &str,
-    range: (f64, f64),
-    scan_time: f64,
-) -> LaserScan {
-    let n = scan.ranges.len();
-    let last = scan.angle_min + scan.angle_increment * n.saturating_sub(1) as f64;
-    LaserScan {
-        header: header(scan.time, frame),
-        angle_min: scan.angle_min as f32,
-        angle_max: last as f32,
-        angle_increment: scan.angle_increment as f32,
-        // The beams are cast at one instant.
-        time_increment: 0.0,
-        scan_time: scan_time as f32,
-        range_min: range.0 as f32,
-        range_max: range.1 as f32,
-        ranges: scan.ranges.clone(),
-        intensities: Vec::new(),
-    }
-}
-
 /// `diffbot_msgs/TrackingError`: how far the robot is from its reference, and the
 /// monitor's speed scale, at a step.
 #[derive(Debug, Clone, PartialEq)]
@@ -213,11 +119,12 @@ impl Message for TrackingError {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ros2_msgs::builtin_interfaces::Time;
 
     #[test]
     fn stamps_split_into_seconds_and_nanoseconds() {
         let s = |t| {
-            let Time { sec, nanosec } = time(t);
+            let Time { sec, nanosec } = Time::from_secs_f64(t);
             (sec, nanosec)
         };
         assert_eq!(s(0.0), (0, 0));
