@@ -2,7 +2,7 @@
 //! robot) and the simulator as a ROS 2 body exchange them: a planar [`model::Pose`] is a
 //! `geometry_msgs/Pose` with its heading as a rotation about z, a [`model::Command`] a
 //! `geometry_msgs/Twist`, odometry a `nav_msgs/Odometry`, and a [`lidar::Scan`] a
-//! `sensor_msgs/LaserScan` with REP 117's ranges.
+//! `sensor_msgs/LaserScan` with REP 117's ranges, and a map a `nav_msgs/OccupancyGrid`.
 //!
 //! ```
 //! use model::{Command, Pose};
@@ -14,6 +14,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod map;
 mod scan;
 
 use model::{Command, Pose};
@@ -22,6 +23,7 @@ use ros2_msgs::geometry_msgs as geo;
 use ros2_msgs::nav_msgs::Odometry;
 use ros2_msgs::std_msgs::Header;
 
+pub use map::{MapError, Thresholds, map_from_ros, map_to_ros};
 pub use scan::{ScanError, scan_from_ros, scan_to_ros};
 
 /// A planar pose as a ROS pose: z = 0, the heading a rotation about z.

@@ -99,3 +99,60 @@ fn a_drivers_scan_is_brought_to_rep_117() {
     assert!(e.to_string().contains("angle_increment"));
     assert!(scan_from_ros(&msg, Pose::new(0.0, 0.0, 0.0)).is_err());
 }
+
+#[test]
+fn a_map_served_and_read_back_is_the_same_grid() {
+    use geometry::{Cell, OccupancyGrid};
+    use ros2_bridge::{MapError, Thresholds, map_from_ros, map_to_ros};
+    let cells: Vec<Cell> = (0..12)
+        .map(|k| match k % 3 {
+            0 => Cell::Free,
+            1 => Cell::Occupied,
+            _ => Cell::Unknown,
+        })
+        .collect();
+    let grid = OccupancyGrid::new(4, 3, 0.05, [-1.5, 2.25], cells).unwrap();
+    let msg = map_to_ros(&grid, 0.0, "map");
+    assert_eq!(&msg.data[..3], &[0, 100, -1]);
+    // Through CDR, latched on /map as map_server sends it.
+    let msg = ros2_msgs::nav_msgs::OccupancyGrid::from_cdr(&msg.to_cdr().unwrap()).unwrap();
+    assert_eq!(map_from_ros(&msg, Thresholds::MAP_SERVER).unwrap(), grid);
+    // Scale-mode values: above 65 % blocks, below 25 % is free, between is unknown.
+    let mut scaled = msg.clone();
+    scaled.data = vec![66, 65, 24, 25, 50, -1, 0, 100, 30, 10, 90, -5];
+    let read = map_from_ros(&scaled, Thresholds::MAP_SERVER).unwrap();
+    let want = [
+        Cell::Occupied,
+        Cell::Unknown,
+        Cell::Free,
+        Cell::Unknown,
+        Cell::Unknown,
+        Cell::Unknown,
+        Cell::Free,
+        Cell::Occupied,
+        Cell::Unknown,
+        Cell::Free,
+        Cell::Occupied,
+        Cell::Unknown,
+    ];
+    assert_eq!(read.cells(), &want);
+    // Hostile: a size that does not match the cells (no allocation for the claim), a
+    // turned origin, a resolution of zero.
+    let mut huge = msg.clone();
+    huge.info.width = u32::MAX;
+    huge.info.height = u32::MAX;
+    assert!(matches!(
+        map_from_ros(&huge, Thresholds::MAP_SERVER),
+        Err(MapError::Size { .. })
+    ));
+    let mut turned = msg.clone();
+    turned.info.origin = pose_to_ros(Pose::new(-1.5, 2.25, 0.3));
+    assert!(matches!(
+        map_from_ros(&turned, Thresholds::MAP_SERVER),
+        Err(MapError::Turned { .. })
+    ));
+    let mut flat = msg;
+    flat.info.resolution = 0.0;
+    let e = map_from_ros(&flat, Thresholds::MAP_SERVER).unwrap_err();
+    assert!(e.to_string().contains("resolution"), "{e}");
+}
