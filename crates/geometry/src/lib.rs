@@ -46,7 +46,7 @@ pub(crate) use obstacle::Shape;
 pub use obstacle::{Obstacle, ObstacleKind};
 mod ray;
 mod sweep;
-pub use sweep::{PathContact, advance};
+pub use sweep::{PathContact, advance, path_contact_along};
 mod transform;
 mod walker;
 

@@ -46,46 +46,50 @@ pub struct PathContact {
     pub pose: Pose,
 }
 
+/// Where something following `path` from its time `from` on first meets what `contact`
+/// finds on a constant-command stretch (`contact(pose, command, dt)`: the time into it, as
+/// [`advance`] gives it), the first stretch from the reference at `from`. The one walk
+/// along a path every path check shares, whatever it checks against.
+pub fn path_contact_along(
+    path: &Path,
+    from: f64,
+    contact: impl Fn(Pose, Command, f64) -> Option<f64>,
+) -> Option<PathContact> {
+    let samples = path.samples();
+    let first = path.reference_at(from);
+    let (mut pose, mut t) = (first.pose, from);
+    for k in first.segment..samples.len().saturating_sub(1) {
+        let (command, end) = (samples[k].command, samples[k + 1].t);
+        if end > t
+            && let Some(tc) = contact(pose, command, end - t)
+        {
+            return Some(PathContact {
+                t: t + tc,
+                segment: k,
+                pose: integrate(pose, command, tc),
+            });
+        }
+        pose = samples[k + 1].pose;
+        t = end;
+    }
+    None
+}
+
 impl World {
     /// Where a disk of `radius` following `path` from its time `from` on first touches
     /// something ([`World::first_contact`] on each segment, the first from the reference
     /// at `from`). `None` when it touches nothing.
     pub fn path_contact(&self, path: &Path, from: f64, radius: f64) -> Option<PathContact> {
-        self.path_contact_by(path, from, radius, Self::first_contact)
+        path_contact_along(path, from, |p, c, dt| self.first_contact(p, c, dt, radius))
     }
 
     /// [`World::path_contact`] judged by the exact distance to a map's cells
     /// ([`World::first_contact_exact`]): whether a path given to the robot keeps a margin,
     /// where the planners' conservative bound would refuse paths that do.
     pub fn path_contact_exact(&self, path: &Path, from: f64, radius: f64) -> Option<PathContact> {
-        self.path_contact_by(path, from, radius, Self::first_contact_exact)
-    }
-
-    fn path_contact_by(
-        &self,
-        path: &Path,
-        from: f64,
-        radius: f64,
-        contact: fn(&Self, Pose, Command, f64, f64) -> Option<f64>,
-    ) -> Option<PathContact> {
-        let samples = path.samples();
-        let first = path.reference_at(from);
-        let (mut pose, mut t) = (first.pose, from);
-        for k in first.segment..samples.len().saturating_sub(1) {
-            let (command, end) = (samples[k].command, samples[k + 1].t);
-            if end > t
-                && let Some(tc) = contact(self, pose, command, end - t, radius)
-            {
-                return Some(PathContact {
-                    t: t + tc,
-                    segment: k,
-                    pose: integrate(pose, command, tc),
-                });
-            }
-            pose = samples[k + 1].pose;
-            t = end;
-        }
-        None
+        path_contact_along(path, from, |p, c, dt| {
+            self.first_contact_exact(p, c, dt, radius)
+        })
     }
 
     /// Where a disk of `radius` driving `motions` one after another from `start` first

@@ -9,7 +9,7 @@
 //! planner gave it. So only what the map does not hold blocks the path.
 
 use geometry::{PathContact, Shapes};
-use model::{Path, Pose, integrate};
+use model::{Path, Pose};
 
 /// Where a disk of `radius` following `path` from its time `from` first comes within
 /// [`CONTACT_EPS`] of one of `shapes`, as [`geometry::World::path_contact`] gives it.
@@ -23,25 +23,10 @@ pub(crate) fn path_contact(
     if shapes.is_empty() {
         return None;
     }
-    let samples = path.samples();
-    let first = path.reference_at(from);
-    let (mut pose, mut t) = (first.pose, from);
-    for k in first.segment..samples.len().saturating_sub(1) {
-        let (command, end) = (samples[k].command, samples[k + 1].t);
-        if end > t {
-            let clearance = |p: Pose| shapes.signed_distance(p.x, p.y) - radius;
-            if let Some(tc) = geometry::advance(pose, command, end - t, clearance) {
-                return Some(PathContact {
-                    t: t + tc,
-                    segment: k,
-                    pose: integrate(pose, command, tc),
-                });
-            }
-        }
-        pose = samples[k + 1].pose;
-        t = end;
-    }
-    None
+    let clearance = |p: Pose| shapes.signed_distance(p.x, p.y) - radius;
+    geometry::path_contact_along(path, from, |pose, command, dt| {
+        geometry::advance(pose, command, dt, clearance)
+    })
 }
 
 #[cfg(test)]
