@@ -40,7 +40,7 @@ mod schema;
 use std::collections::BTreeMap;
 use std::io::Cursor;
 
-use geometry::{Cell, Obstacle, ObstacleKind, World};
+use geometry::{Obstacle, ObstacleKind, World};
 use model::{Path, Pose};
 use sim::Row;
 
@@ -295,11 +295,7 @@ fn occupancy(world: &World) -> OccupancyGrid {
             let data = g
                 .cells()
                 .iter()
-                .map(|c| match c {
-                    Cell::Free => 0,
-                    Cell::Occupied => 100,
-                    Cell::Unknown => -1,
-                })
+                .map(|&c| ros2_bridge::occupancy(c))
                 .collect();
             (g.resolution(), g.cols(), g.rows(), g.origin(), data)
         }

@@ -92,6 +92,15 @@ pub fn map_from_ros(msg: &GridMsg, thresholds: Thresholds) -> Result<OccupancyGr
     Ok(grid)
 }
 
+/// A cell as map_server publishes it: 100 occupied, 0 free, −1 unknown.
+pub fn occupancy(cell: Cell) -> i8 {
+    match cell {
+        Cell::Free => 0,
+        Cell::Occupied => 100,
+        Cell::Unknown => -1,
+    }
+}
+
 /// An `f32` as the decimal it was most likely written as (its shortest round-trip
 /// form): a map's 0.05 m resolution is 0.05, not 0.0500000007, which would put the far
 /// edge of a 1000-cell map most of a micrometre off.
@@ -112,14 +121,6 @@ pub fn map_to_ros(grid: &OccupancyGrid, t: f64, frame: &str) -> GridMsg {
             height: u32::try_from(grid.rows()).unwrap_or(u32::MAX),
             origin: pose_to_ros(model::Pose::new(x, y, 0.0)),
         },
-        data: grid
-            .cells()
-            .iter()
-            .map(|c| match c {
-                Cell::Free => 0,
-                Cell::Occupied => 100,
-                Cell::Unknown => -1,
-            })
-            .collect(),
+        data: grid.cells().iter().map(|&c| occupancy(c)).collect(),
     }
 }
