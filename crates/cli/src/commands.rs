@@ -167,7 +167,7 @@ fn simulate_into(
     } = files;
     let driven = mission::drive(s, path, seed)?;
     let run = &driven.run;
-    let json = driven.report.to_json();
+    let json = driven.report(s).to_json();
     let csv = run.to_csv();
     // Never write a log diffbot would refuse to read back (plot, export, compare).
     if csv.len() as u64 > crate::files::MAX_INPUT_BYTES {

@@ -66,7 +66,7 @@ fn main() -> ExitCode {
         summary.distance_travelled,
         mission
             .driven
-            .report
+            .report(&scenario)
             .min_clearance_unknown
             .unwrap_or(f64::INFINITY)
     );

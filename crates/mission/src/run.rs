@@ -134,8 +134,6 @@ pub struct Driven {
     pub run: sim::Run,
     /// What the navigator did, when the scenario navigated.
     pub navigation: Option<navigation::NavReport>,
-    /// The summary file's figures.
-    pub report: RunReport,
 }
 
 impl Driven {
@@ -143,31 +141,44 @@ impl Driven {
     pub fn succeeded(&self) -> bool {
         self.run.summary.reached && !self.run.summary.collided
     }
+
+    /// The summary file's figures for this drive of `s` (the scenario it drove).
+    pub fn report<'a>(&'a self, s: &'a Scenario) -> RunReport<'a> {
+        RunReport {
+            scenario: &s.name,
+            controller: s.controller.name(),
+            goal: [s.goal.x, s.goal.y, s.goal.theta],
+            summary: &self.run.summary,
+            min_clearance_unknown: (!s.hidden.is_empty())
+                .then(|| clearance_to(&s.hidden, &self.run.rows, s.robot.footprint_radius)),
+            navigation: self.navigation.as_ref(),
+        }
+    }
 }
 
 /// What the summary file (`NAME.summary.json`) holds: the run's summary with the scenario,
 /// the controller and the goal, the clearance to what the map lacked, and the navigator's
 /// report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RunReport {
+pub struct RunReport<'a> {
     /// The scenario's name.
-    pub scenario: String,
+    pub scenario: &'a str,
     /// The controller.
     pub controller: &'static str,
     /// The goal (x, y, θ).
     pub goal: [f64; 3],
     /// The simulator's figures.
     #[serde(flatten)]
-    pub summary: sim::Summary,
+    pub summary: &'a sim::Summary,
     /// Smallest footprint clearance to the obstacles the planner was not told of (m).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub min_clearance_unknown: Option<f64>,
     /// What the navigator did.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub navigation: Option<navigation::NavReport>,
+    pub navigation: Option<&'a navigation::NavReport>,
 }
 
-impl RunReport {
+impl RunReport<'_> {
     /// The summary file.
     pub fn to_json(&self) -> String {
         json(self)
@@ -219,20 +230,7 @@ pub fn drive(s: &Scenario, path: &Path, seed: u64) -> Result<Driven, MissionErro
             (run, Some(report))
         }
     };
-    let report = RunReport {
-        scenario: s.name.clone(),
-        controller: s.controller.name(),
-        goal: [s.goal.x, s.goal.y, s.goal.theta],
-        summary: run.summary.clone(),
-        min_clearance_unknown: (!s.hidden.is_empty())
-            .then(|| clearance_to(&s.hidden, &run.rows, s.robot.footprint_radius)),
-        navigation: navigation.clone(),
-    };
-    Ok(Driven {
-        run,
-        navigation,
-        report,
-    })
+    Ok(Driven { run, navigation })
 }
 
 /// A whole mission: the plan and the drive along it.
