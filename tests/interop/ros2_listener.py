@@ -94,12 +94,11 @@ def reader_qos(topic):
 class TopicCheck:
     """The observations of one topic."""
 
-    def __init__(self, dp, expect, hidden=False):
+    def __init__(self, expect, reader, hidden=False):
         self.expect = expect
+        self.reader = reader
         # A /tf or /tf_static read only for --tf: not reported as a topic of its own.
         self.hidden = hidden
-        topic = Topic(dp, r.dds_topic(expect.topic), expect.cls)
-        self.reader = DataReader(dp, topic, qos=reader_qos(expect.topic))
         self.count = 0
         self.first = self.last = None
         self.frames = []
@@ -204,13 +203,17 @@ def stamped_parts(msg):
 
 
 def make_checks(dp, args):
-    checks = [TopicCheck(dp, e) for e in args.expect]
+    def check(e, hidden=False):
+        topic = Topic(dp, r.dds_topic(e.topic), e.cls)
+        return TopicCheck(e, DataReader(dp, topic, qos=reader_qos(e.topic)), hidden)
+
+    checks = [check(e) for e in args.expect]
     if args.tf:
         listed = {e.topic for e in args.expect}
         for topic in TF_TOPICS:
             if topic not in listed:
                 e = Expect(topic, "tf2_msgs/msg/TFMessage", r.TFMessage, None, 0.0, None)
-                checks.append(TopicCheck(dp, e, hidden=True))
+                checks.append(check(e, hidden=True))
     return checks
 
 

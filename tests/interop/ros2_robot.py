@@ -94,7 +94,6 @@ class Endpoints:
         def reader(name, cls, qos):
             return DataReader(dp, Topic(dp, r.dds_topic(name), cls), qos=qos)
 
-        self.twist_stamped = twist_stamped
         cmd_type = r.TwistStamped if twist_stamped else r.Twist
         self.cmd_vel = reader("/cmd_vel", cmd_type, r.qos_default())
         # Depth 10 so that quick changes ("accepted" then "following") are all seen.
