@@ -37,6 +37,7 @@
 #![warn(missing_docs)]
 
 mod actuator;
+mod body;
 mod control_loop;
 mod dynamic;
 mod faults;
@@ -52,6 +53,7 @@ use control_loop::run_loop;
 use output::summarize;
 
 pub use actuator::MotorConfig;
+pub use body::Body;
 use control::ControllerConfig;
 pub use control::Phase;
 pub use dynamic::DynamicConfig;
@@ -61,7 +63,6 @@ pub use log::{TrackLogError, rows_from_csv};
 use model::{Command, Path, Pose, Robot, wrap_angle};
 pub use odometry::OdometryConfig;
 use onboard::{Activity, MonitorConfig, MonitorReport, Navigator};
-use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 pub use walkers::WalkerReport;
@@ -263,6 +264,9 @@ pub enum SimError {
     /// A collision monitor setting that cannot work.
     #[error(transparent)]
     Monitor(onboard::PilotError),
+    /// A lidar setting that cannot work.
+    #[error(transparent)]
+    Lidar(lidar::LidarError),
 }
 
 /// One control instant.

@@ -109,6 +109,11 @@ impl Encounters {
         self.touching[i] = touching;
     }
 
+    /// The report and when the robot first drove into a walker; none without walkers.
+    pub(crate) fn report(&self) -> Option<(WalkerReport, Option<f64>)> {
+        (!self.touching.is_empty()).then_some((self.report, self.contact))
+    }
+
     /// The summary's walker report, and a walker driven into as a collision.
     pub(crate) fn finish(&self, world: &World, summary: &mut Summary) {
         if world.walkers().is_empty() {

@@ -1,0 +1,359 @@
+//! The node's brain, free of DDS: fed the map, the frames, odometry, scans and goals as
+//! they arrive, with the time on the node's clock, it plans, hands the mission to
+//! `onboard`'s pilot (controller, watchdog, collision monitor, the navigator's replans
+//! and recoveries, exactly as in simulation) and returns, each control period, the
+//! command and what changed. It stops the robot when an input goes stale.
+
+use lidar::Scan;
+use model::{Command, Path, Pose};
+use navigation::{NavConfig, Replanner};
+use onboard::{Activity, Odometry, Pilot};
+use planning::{Problem, World};
+
+use crate::frames::{compose, inverse, is_identity, recentre};
+use crate::{NodeConfig, Status};
+
+/// How a goal ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// Reached (by the robot's own estimate of where it is).
+    Reached,
+    /// Given up, refused or unreachable, for this reason.
+    GaveUp(String),
+}
+
+/// What the node publishes after a control period.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Output {
+    /// The command for `/cmd_vel`, when one is to be sent (none while idle, so that a
+    /// node without a goal does not fight a joystick).
+    pub command: Option<Command>,
+    /// The status, when it changed.
+    pub status: Option<Status>,
+    /// A new path to follow (map frame), for `/plan`.
+    pub path: Option<Path>,
+    /// How the goal ended, when it ended in this period.
+    pub outcome: Option<Outcome>,
+}
+
+/// The latest odometry: when it arrived (node clock, s), the pose in the odometry frame,
+/// the twist.
+#[derive(Debug, Clone, Copy)]
+struct Fix {
+    at: f64,
+    pose: Pose,
+    twist: Command,
+}
+
+/// A goal being driven to.
+struct Drive {
+    pilot: Pilot<'static>,
+    /// When it began (node clock, s): the pilot's clock starts at zero there.
+    started: f64,
+    /// Replans reported so far.
+    replans: usize,
+}
+
+/// The navigator node's state between its inputs and its commands.
+pub struct Brain {
+    config: NodeConfig,
+    world: Option<World>,
+    map_to_odom: Pose,
+    mount: Pose,
+    odom: Option<Fix>,
+    scan_at: Option<f64>,
+    drive: Option<Drive>,
+    status: Status,
+    /// The status changed and is not yet published.
+    changed: bool,
+    /// A path to publish.
+    new_path: Option<Path>,
+    /// An outcome to report.
+    outcome: Option<Outcome>,
+    /// The robot was stopped for a stale input (and told so once).
+    stale: bool,
+}
+
+impl std::fmt::Debug for Brain {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Brain")
+            .field("status", &self.status)
+            .field("map_to_odom", &self.map_to_odom)
+            .field("driving", &self.drive.is_some())
+            .finish_non_exhaustive()
+    }
+}
+
+impl Brain {
+    /// A brain with `config`, waiting for a map, odometry and a goal.
+    pub fn new(config: NodeConfig) -> Self {
+        Self {
+            config,
+            world: None,
+            map_to_odom: Pose::new(0.0, 0.0, 0.0),
+            mount: Pose::new(0.0, 0.0, 0.0),
+            odom: None,
+            scan_at: None,
+            drive: None,
+            status: Status::Waiting("no map".into()),
+            changed: true,
+            new_path: None,
+            outcome: None,
+            stale: false,
+        }
+    }
+
+    /// Its settings.
+    pub fn config(&self) -> &NodeConfig {
+        &self.config
+    }
+
+    /// The status now.
+    pub fn status(&self) -> &Status {
+        &self.status
+    }
+
+    /// Whether a goal is being driven to.
+    pub fn driving(&self) -> bool {
+        self.drive.is_some()
+    }
+
+    /// The pilot driving the goal, if any: its path, its navigator's layer.
+    pub fn pilot(&self) -> Option<&Pilot<'static>> {
+        self.drive.as_ref().map(|d| &d.pilot)
+    }
+
+    /// Whether it has a map to plan on.
+    pub fn has_map(&self) -> bool {
+        self.world.is_some()
+    }
+
+    /// The map to plan the next goals on (the goal being driven keeps the one it began
+    /// with).
+    pub fn set_map(&mut self, world: World) {
+        self.world = Some(world);
+        if matches!(self.status, Status::Waiting(_)) {
+            self.say(Status::Waiting("no goal".into()));
+        }
+    }
+
+    /// Where the odometry frame lies in the map (a localizer's map → odom).
+    pub fn set_map_to_odom(&mut self, map_to_odom: Pose) {
+        self.map_to_odom = map_to_odom;
+    }
+
+    /// Where the lidar is on the robot (base_footprint → the scan's frame).
+    pub fn set_mount(&mut self, mount: Pose) {
+        self.mount = mount;
+    }
+
+    /// The robot is at `pose` in the map (RViz's "2D Pose Estimate"): map → odom is set
+    /// so that the current odometry lands there. Ignored before any odometry.
+    pub fn set_initial_pose(&mut self, pose: Pose) {
+        if let Some(fix) = self.odom {
+            self.map_to_odom = compose(pose, inverse(fix.pose));
+        }
+    }
+
+    /// Where the robot believes it is in the map: map → odom ∘ odometry.
+    pub fn pose(&self) -> Option<Pose> {
+        self.odom.map(|f| compose(self.map_to_odom, f.pose))
+    }
+
+    /// Odometry arrived at `now`: the pose in the odometry frame, the body twist.
+    pub fn odometry(&mut self, now: f64, pose: Pose, twist: Command) {
+        if pose.is_finite() && twist.v.is_finite() && twist.omega.is_finite() {
+            self.odom = Some(Fix {
+                at: now,
+                pose,
+                twist,
+            });
+        }
+    }
+
+    /// A scan arrived at `now`, in the lidar's frame: the pilot's monitor keeps its points
+    /// and the navigator decides on it.
+    pub fn scan(&mut self, now: f64, scan: &Scan) {
+        self.scan_at = Some(now);
+        let Some(pose) = self.pose() else { return };
+        let Some(drive) = &mut self.drive else { return };
+        let mut scan = if is_identity(self.mount) {
+            scan.clone()
+        } else {
+            recentre(scan, self.mount)
+        };
+        // The pilot's clock: the drive's, which the ticks share.
+        scan.time = now - drive.started;
+        if drive.pilot.scan(&scan, pose) {
+            self.new_path = Some(drive.pilot.path().clone());
+        }
+    }
+
+    /// A new goal in the map frame: planned from where the robot is, driven from the next
+    /// period on. It pre-empts the goal being driven.
+    pub fn goal(&mut self, now: f64, goal: Pose) {
+        self.drive = None;
+        match self.plan(now, goal) {
+            Ok(drive) => {
+                self.new_path = Some(drive.pilot.path().clone());
+                self.drive = Some(drive);
+                self.say(Status::Accepted(goal));
+            }
+            Err(reason) => self.end(Outcome::GaveUp(reason)),
+        }
+    }
+
+    fn plan(&self, now: f64, goal: Pose) -> Result<Drive, String> {
+        let world = self.world.as_ref().ok_or("no map yet")?;
+        let start = self.pose().ok_or("no odometry yet")?;
+        let c = &self.config;
+        let problem =
+            Problem::new(world, c.robot, start, goal).map_err(|e| format!("cannot plan: {e}"))?;
+        let plan = planning::plan(&problem, c.planner, &c.planning, c.seed)
+            .map_err(|e| format!("no path: {e}"))?;
+        let navigator: NavConfig = c.navigation;
+        let replanner = Replanner::new(
+            world,
+            c.robot,
+            goal,
+            navigator,
+            plan.path.duration(),
+            c.seed,
+        );
+        let pilot = Pilot::new(
+            c.robot,
+            c.controller,
+            plan.path,
+            goal,
+            c.pilot,
+            Some(Box::new(replanner)),
+        )
+        .map_err(|e| format!("cannot drive: {e}"))?;
+        Ok(Drive {
+            pilot,
+            started: now,
+            replans: 0,
+        })
+    }
+
+    /// Stops the robot for good and says why (a signal, the node shutting down).
+    pub fn stop(&mut self, reason: &str) -> Output {
+        self.drive = None;
+        self.say(Status::Stopped(reason.to_string()));
+        let mut out = self.take_output();
+        out.command = Some(Command::ZERO);
+        out
+    }
+
+    /// The control period starting at `now`: the command and what changed.
+    pub fn tick(&mut self, now: f64) -> Output {
+        let Some(fix) = self.odom.filter(|_| self.drive.is_some()) else {
+            return self.take_output();
+        };
+        if let Some(why) = self.stale_input(now, fix) {
+            if !self.stale {
+                self.stale = true;
+                self.say(Status::Stopped(why));
+            }
+            let mut out = self.take_output();
+            out.command = Some(Command::ZERO);
+            return out;
+        }
+        self.stale = false;
+        let pose = compose(self.map_to_odom, fix.pose);
+        let drive = self.drive.as_mut().expect("checked above");
+        let t = now - drive.started;
+        let tick = drive.pilot.tick(Odometry {
+            t,
+            pose,
+            twist: fix.twist,
+        });
+        let status = self.activity_status(tick.activity);
+        let mut command = tick.command;
+        if tick.done {
+            command = Command::ZERO;
+            let outcome = self.finish(pose);
+            self.end(outcome);
+        } else if let Some(s) = status {
+            self.say(s);
+        }
+        let mut out = self.take_output();
+        out.command = Some(command);
+        out
+    }
+
+    /// Why the robot may not move on what it has: odometry or scans too old.
+    fn stale_input(&self, now: f64, fix: Fix) -> Option<String> {
+        let limit = self.config.stale_after;
+        let odom_age = now - fix.at;
+        if odom_age > limit {
+            return Some(format!("odometry stale ({odom_age:.2} s)"));
+        }
+        let drive = self.drive.as_ref()?;
+        // Scans are needed once the drive has had time to get its first.
+        let since = self.scan_at.unwrap_or(drive.started).max(drive.started);
+        let scan_age = now - since;
+        (drive.pilot.config().monitor.is_some() && scan_age > limit)
+            .then(|| format!("scans stale ({scan_age:.2} s)"))
+    }
+
+    /// The status the pilot's activity calls for, when it differs from the one said.
+    fn activity_status(&mut self, activity: Activity) -> Option<Status> {
+        let drive = self.drive.as_mut()?;
+        let report = drive.pilot.navigator().and_then(|n| n.report());
+        let replans = report.map_or(0, |r| r.replans.len());
+        let status = if replans > drive.replans {
+            drive.replans = replans;
+            let reason = report.and_then(|r| r.replans.last()).map_or("", |r| r.reason);
+            Status::Replanning(reason.to_string())
+        } else {
+            match activity {
+                Activity::Following | Activity::Replanned => Status::Following,
+                Activity::Stopped => Status::Blocked("held by the collision monitor".into()),
+                Activity::Recovering => Status::Blocked("recovering: backing up".into()),
+            }
+        };
+        // Replanning is said once; then following again.
+        let same = std::mem::discriminant(&status) == std::mem::discriminant(&self.status);
+        (!same || matches!(status, Status::Replanning(_))).then_some(status)
+    }
+
+    /// The goal's end, judged by the pilot on where the robot believes it is.
+    fn finish(&mut self, pose: Pose) -> Outcome {
+        let drive = self.drive.take().expect("a drive ended");
+        if drive.pilot.reached(pose) {
+            return Outcome::Reached;
+        }
+        let report = drive.pilot.finish();
+        let reason = match (report.gave_up, report.fault) {
+            (Some((reason, _)), _) => reason,
+            (None, Some((fault, _))) => format!("stopped by the watchdog: {fault}"),
+            (None, None) => "did not reach the goal in time".to_string(),
+        };
+        Outcome::GaveUp(reason)
+    }
+
+    fn end(&mut self, outcome: Outcome) {
+        self.say(match &outcome {
+            Outcome::Reached => Status::Reached,
+            Outcome::GaveUp(reason) => Status::GaveUp(reason.clone()),
+        });
+        self.outcome = Some(outcome);
+    }
+
+    fn say(&mut self, status: Status) {
+        if status != self.status {
+            self.status = status;
+            self.changed = true;
+        }
+    }
+
+    fn take_output(&mut self) -> Output {
+        Output {
+            command: None,
+            status: std::mem::take(&mut self.changed).then(|| self.status.clone()),
+            path: self.new_path.take(),
+            outcome: self.outcome.take(),
+        }
+    }
+}

@@ -1,0 +1,147 @@
+//! diffbot live on ROS 2. Two halves, each a library first and a command second:
+//!
+//! - the navigator as a ROS 2 node ([`run_node`], `diffbot node`): its [`Brain`] takes what
+//!   a ROS 2 base gives (`/map`, `/odom`, `/scan`, `/tf`, `/goal_pose`, `/initialpose`),
+//!   plans, and drives the goal through `onboard`'s pilot (controller, watchdog, collision
+//!   monitor, the navigator's replans and recoveries) exactly as in simulation, returning
+//!   `/cmd_vel`, `/plan`, the local layer and a status;
+//! - diffbot's simulator as a ROS 2 robot ([`run_robot`], `diffbot robot`): `sim`'s body
+//!   publishing what Gazebo's TurtleBot3 publishes and following `/cmd_vel`, with the
+//!   truth kept to judge the run.
+//!
+//! The brain knows no DDS, so it is driven here by hand, as a test drives it:
+//!
+//! ```
+//! use model::{Command, Pose, integrate};
+//! use planning::{Algorithm, World};
+//! use ros2_node::{Brain, NodeConfig, Outcome};
+//! let world = World::new(6.0, 4.0, vec![]).unwrap();
+//! let mut brain = Brain::new(NodeConfig::turtlebot3(Algorithm::Lattice));
+//! brain.set_map(world.clone());
+//! let mut lidar = lidar::Lidar::new(lidar::LidarConfig::LDS_01, 1).unwrap();
+//! let (mut pose, mut twist) = (Pose::new(1.0, 2.0, 0.0), Command::ZERO);
+//! brain.odometry(0.0, pose, twist);
+//! brain.goal(0.0, Pose::new(4.5, 2.0, 0.0));
+//! let mut outcome = None;
+//! for k in 0..2000 {
+//!     let t = k as f64 * 0.05;
+//!     brain.odometry(t, pose, twist);
+//!     if k % 4 == 0 {
+//!         brain.scan(t, &lidar.scan(&world, pose, t));
+//!     }
+//!     let out = brain.tick(t);
+//!     if let Some(o) = out.outcome { outcome = Some(o); break; }
+//!     twist = out.command.unwrap_or(Command::ZERO);
+//!     pose = integrate(pose, twist, 0.05);
+//! }
+//! assert_eq!(outcome, Some(Outcome::Reached));
+//! ```
+#![warn(missing_docs)]
+
+mod brain;
+pub mod frames;
+pub mod messages;
+mod node;
+mod robot;
+mod status;
+pub mod timing;
+
+pub use brain::{Brain, Outcome, Output};
+pub use node::{Ended, NodeOptions, NodeRun, run_node};
+pub use robot::{CMD_TIMEOUT, LiveRow, LiveRun, LiveSummary, RobotOptions, run_robot};
+pub use ros2_dds::Network;
+pub use status::Status;
+pub use timing::Timing;
+
+/// What stops a node or a robot on the wire.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum NodeError {
+    /// The DDS participant, a topic, or a write failed.
+    #[error(transparent)]
+    Dds(#[from] ros2_dds::DdsError),
+    /// A simulator setting that cannot work.
+    #[error(transparent)]
+    Sim(#[from] sim::SimError),
+}
+
+use control::ControllerConfig;
+use model::Robot;
+use navigation::NavConfig;
+use onboard::{MonitorConfig, PilotConfig};
+use planning::{Algorithm, Config};
+
+/// The navigator node's settings: the robot, how it plans, tracks and navigates, and when
+/// it stops for stale inputs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NodeConfig {
+    /// The robot.
+    pub robot: Robot,
+    /// The planner of each goal's first path.
+    pub planner: Algorithm,
+    /// Its settings.
+    pub planning: Config,
+    /// The controller.
+    pub controller: ControllerConfig,
+    /// The navigator's settings (replans, the local layer, recoveries).
+    pub navigation: NavConfig,
+    /// The pilot's: control rate, posture timeout, watchdog, monitor, reaction time.
+    pub pilot: PilotConfig,
+    /// Odometry or scans older than this stop the robot (s).
+    pub stale_after: f64,
+    /// The planners' seed.
+    pub seed: u64,
+}
+
+/// How long a ROS 2 base takes to act on a command (s), beyond a control period: the
+/// wire, the base controller's period, the motors' lag.
+pub const BASE_REACTION: f64 = 0.1;
+
+/// Odometry or scans older than this stop the robot by default (s).
+pub const STALE_AFTER: f64 = 0.5;
+
+impl NodeConfig {
+    /// A TurtleBot3 Waffle planned with `planner` (its defaults for the Waffle), tracked by
+    /// that planner's controller, navigating with the default navigator, at 20 Hz with the
+    /// LDS-01 collision monitor, stopping for inputs older than [`STALE_AFTER`].
+    pub fn turtlebot3(planner: Algorithm) -> Self {
+        let robot = Robot::TURTLEBOT3_WAFFLE;
+        let pilot = PilotConfig {
+            reaction: 1.0 / PilotConfig::DEFAULT.rate_hz + BASE_REACTION,
+            monitor: Some(MonitorConfig::LDS_01),
+            ..PilotConfig::DEFAULT
+        };
+        Self {
+            robot,
+            planner,
+            planning: Config::for_algorithm(&robot, planner),
+            controller: planning::controller_for(planner),
+            navigation: NavConfig::default(),
+            pilot,
+            stale_after: STALE_AFTER,
+            seed: 1,
+        }
+    }
+
+    /// What a scenario says of the robot, its planner, controller, navigator, control rate
+    /// and monitor (its world, start and goal are not the node's).
+    pub fn from_scenario(s: &scenario::Scenario) -> Self {
+        let pilot = PilotConfig {
+            rate_hz: s.sim.rate_hz,
+            posture_timeout: s.sim.posture_timeout,
+            watchdog: s.sim.watchdog,
+            reaction: 1.0 / s.sim.rate_hz + BASE_REACTION,
+            monitor: MonitorConfig::running(s.sim.monitor, true),
+        };
+        Self {
+            robot: s.robot,
+            planner: s.algorithm,
+            planning: s.planner.clone(),
+            controller: s.controller,
+            navigation: s.navigation.unwrap_or_default(),
+            pilot,
+            stale_after: STALE_AFTER,
+            seed: s.seed,
+        }
+    }
+}
