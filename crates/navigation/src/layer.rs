@@ -177,6 +177,15 @@ impl LocalLayer {
         self.marked.iter().filter(|m| **m).count()
     }
 
+    /// The window as a grid: its lower-left corner (m), its cells per side, the side of a
+    /// cell (m), and whether each cell is marked, row by row from the bottom (a ROS
+    /// occupancy grid's order).
+    pub fn grid(&self) -> ([f64; 2], usize, f64, &[bool]) {
+        let s = self.config.resolution;
+        let corner = [self.corner.0 as f64 * s, self.corner.1 as f64 * s];
+        (corner, self.n, s, &self.marked)
+    }
+
     /// The centres of the marked cells.
     pub fn points(&self) -> Vec<[f64; 2]> {
         let s = self.config.resolution;

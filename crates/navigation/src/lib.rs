@@ -360,6 +360,14 @@ impl Navigator for Replanner {
         mapped::holds(&self.known, point, range, lidar, cell)
     }
 
+    fn report(&self) -> Option<&NavReport> {
+        Some(&self.report)
+    }
+
+    fn layer(&self) -> Option<&LocalLayer> {
+        self.layer.as_ref()
+    }
+
     fn decide(&mut self, s: &Sensing<'_>) -> Decision {
         self.take_in(s);
         if s.t > self.deadline {

@@ -55,4 +55,34 @@ pub trait Navigator {
     fn on_map(&self, _point: [f64; 2], _range: f64) -> bool {
         false
     }
+
+    /// What it did so far, for a body that reports it live; none unless a navigator keeps
+    /// one.
+    fn report(&self) -> Option<&crate::NavReport> {
+        None
+    }
+
+    /// What it has seen that the map lacks, for a body that shows it live.
+    fn layer(&self) -> Option<&crate::LocalLayer> {
+        None
+    }
+}
+
+/// A navigator lent to the loop is one.
+impl<N: Navigator + ?Sized> Navigator for &mut N {
+    fn decide(&mut self, sensing: &Sensing<'_>) -> Decision {
+        (**self).decide(sensing)
+    }
+
+    fn on_map(&self, point: [f64; 2], range: f64) -> bool {
+        (**self).on_map(point, range)
+    }
+
+    fn report(&self) -> Option<&crate::NavReport> {
+        (**self).report()
+    }
+
+    fn layer(&self) -> Option<&crate::LocalLayer> {
+        (**self).layer()
+    }
 }

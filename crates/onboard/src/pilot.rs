@@ -93,7 +93,7 @@ pub struct Pilot<'n> {
     config: PilotConfig,
     /// The path followed: the planned one, then each the navigator gives.
     path: Path,
-    navigator: Option<&'n mut dyn Navigator>,
+    navigator: Option<Box<dyn Navigator + 'n>>,
     monitor: Option<Monitor>,
     watchdog: Option<Watchdog>,
     fault: Option<(Fault, f64)>,
@@ -126,9 +126,10 @@ impl std::fmt::Debug for Pilot<'_> {
 }
 
 impl<'n> Pilot<'n> {
-    /// A pilot for `robot` driving `path` to `goal` with `controller`; with a `navigator`,
-    /// which needs the monitor's lidar: without a monitor in `config` the LDS-01 one
-    /// ([`MonitorConfig::LDS_01`]) is used.
+    /// A pilot for `robot` driving `path` to `goal` with `controller`; with a `navigator`
+    /// (its own, or one lent as `Box::new(&mut navigator)`), which needs the monitor's
+    /// lidar: without a monitor in `config` the LDS-01 one ([`MonitorConfig::LDS_01`]) is
+    /// used.
     ///
     /// # Errors
     /// [`PilotError`] for a rate, timeout or monitor setting that cannot work.
@@ -138,7 +139,7 @@ impl<'n> Pilot<'n> {
         path: Path,
         goal: Pose,
         mut config: PilotConfig,
-        navigator: Option<&'n mut dyn Navigator>,
+        navigator: Option<Box<dyn Navigator + 'n>>,
     ) -> Result<Self, PilotError> {
         config.monitor = MonitorConfig::running(config.monitor, navigator.is_some());
         config.validate()?;
@@ -182,6 +183,16 @@ impl<'n> Pilot<'n> {
         &self.path
     }
 
+    /// The navigator, if it has one: what it did and saw so far.
+    pub fn navigator(&self) -> Option<&dyn Navigator> {
+        self.navigator.as_deref().map(|n| n as &dyn Navigator)
+    }
+
+    /// The goal driven to.
+    pub fn goal(&self) -> Pose {
+        self.goal
+    }
+
     /// Takes in a scan, taken from `odom` (the pose the robot believed it had then) at the
     /// scan's time: the monitor keeps its points and the navigator decides on it. Says
     /// whether the navigator took a new path. Without a monitor, scans are ignored.
@@ -189,7 +200,11 @@ impl<'n> Pilot<'n> {
         let Some(monitor) = &mut self.monitor else {
             return false;
         };
-        monitor.observe(scan, odom, self.navigator.as_deref());
+        monitor.observe(
+            scan,
+            odom,
+            self.navigator.as_deref().map(|n| n as &dyn Navigator),
+        );
         let Some(navigator) = self.navigator.as_deref_mut() else {
             return false;
         };

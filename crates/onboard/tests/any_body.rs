@@ -62,7 +62,7 @@ fn a_hand_written_body_reaches_the_goal_round_a_box_the_map_lacks() {
         plan.path.clone(),
         goal,
         pilot_config,
-        Some(&mut navigator),
+        Some(Box::new(&mut navigator)),
     )
     .unwrap();
     let lidar_config = LidarConfig {
@@ -166,7 +166,15 @@ fn a_scan_says_whether_it_took_a_path_and_the_next_tick_reports_it_once() {
         ..PilotConfig::DEFAULT
     };
     let controller = planning::controller_for(Algorithm::Lattice);
-    let mut pilot = Pilot::new(robot, controller, path, goal, config, Some(&mut nav)).unwrap();
+    let mut pilot = Pilot::new(
+        robot,
+        controller,
+        path,
+        goal,
+        config,
+        Some(Box::new(&mut nav)),
+    )
+    .unwrap();
     let world = World::new(4.0, 2.0, vec![]).unwrap();
     let mut lidar = Lidar::new(LidarConfig::LDS_01, 1).unwrap();
     // Two scans before a tick, as a lidar faster than the control rate gives them.
