@@ -48,7 +48,6 @@ use msgs::{Marker, Shape, TrackingError};
 use ros2_bridge::Frames;
 use ros2_msgs::Message;
 use ros2_msgs::geometry_msgs::TwistStamped;
-use ros2_msgs::nav_msgs::{MapMetaData, OccupancyGrid};
 use ros2_msgs::tf2_msgs::TFMessage;
 use ros2_msgs::visualization_msgs::MarkerArray;
 pub use schema::schema;
@@ -119,9 +118,6 @@ impl From<mcap::McapError> for ExportError {
         Self::Mcap(e.to_string())
     }
 }
-
-/// Cells of the rasterized `/map` of a world without a map, at most.
-const MAX_RASTER_CELLS: f64 = 4e6;
 
 /// rosbag2's QoS of a latched topic: keep last, reliable, transient local.
 const LATCHED_QOS: &str = "- history: 1\n  depth: 1\n  reliability: 1\n  durability: 1\n  deadline:\n    sec: 2147483647\n    nsec: 4294967295\n  lifespan:\n    sec: 2147483647\n    nsec: 4294967295\n  liveliness: 1\n  liveliness_lease_duration:\n    sec: 2147483647\n    nsec: 4294967295\n  avoid_ros_namespace_conventions: false\n";
@@ -202,7 +198,7 @@ pub fn write(rec: &Recording<'_>) -> Result<(Vec<u8>, Vec<Topic>), ExportError> 
     let plan = bag.open("/plan", "nav_msgs/msg/Path", true)?;
     let obstacles = bag.open("/obstacles", "visualization_msgs/msg/MarkerArray", true)?;
     let tree = bag.open("/tree", "visualization_msgs/msg/MarkerArray", true)?;
-    bag.put(map, 0.0, &occupancy(rec.world))?;
+    bag.put(map, 0.0, &ros2_bridge::world_to_ros(rec.world))?;
     bag.put(plan, 0.0, &path(rec.path))?;
     bag.put(obstacles, 0.0, &obstacle_markers(rec))?;
     bag.put(tree, 0.0, &tree_markers(rec.tree))?;
@@ -284,56 +280,6 @@ fn map_to_odom(truth: Pose, odometry: Pose) -> Pose {
         truth.y - (s * odometry.x + c * odometry.y),
         turn,
     )
-}
-
-/// `/map`: the map's cells (occupied 100, free 0, unknown −1), the shapes on top of it
-/// occupied; without a map, the room at 5 cm (coarser in a room of more than 4 M cells).
-fn occupancy(world: &World) -> OccupancyGrid {
-    let (resolution, cols, rows, origin, mut data) = match world.map() {
-        Some(m) => {
-            let g = m.grid();
-            let data = g
-                .cells()
-                .iter()
-                .map(|&c| ros2_bridge::occupancy(c))
-                .collect();
-            (g.resolution(), g.cols(), g.rows(), g.origin(), data)
-        }
-        None => {
-            let area = world.width() * world.height();
-            let res = (area / MAX_RASTER_CELLS).sqrt().max(0.05);
-            let cols = (world.width() / res).ceil().max(1.0) as usize;
-            let rows = (world.height() / res).ceil().max(1.0) as usize;
-            (res, cols, rows, world.origin(), vec![0i8; cols * rows])
-        }
-    };
-    for o in world.obstacles() {
-        stamp_obstacle(o, (resolution, cols, rows, origin), &mut data);
-    }
-    OccupancyGrid {
-        header: ros2_bridge::header(0.0, "map"),
-        info: MapMetaData {
-            map_load_time: ros2_msgs::builtin_interfaces::Time::from_secs_f64(0.0),
-            resolution: resolution as f32,
-            width: u32::try_from(cols).unwrap_or(u32::MAX),
-            height: u32::try_from(rows).unwrap_or(u32::MAX),
-            origin: ros2_bridge::pose_to_ros(Pose::new(origin[0], origin[1], 0.0)),
-        },
-        data,
-    }
-}
-
-/// Marks the cells whose centre `o` covers, looking only near it.
-fn stamp_obstacle(
-    o: &Obstacle,
-    (res, cols, rows, origin): (f64, usize, usize, [f64; 2]),
-    data: &mut [i8],
-) {
-    for (k, [x, y]) in o.cells_near(0.0, res, origin, [cols, rows]) {
-        if o.signed_distance(x, y) <= 0.0 {
-            data[k] = 100;
-        }
-    }
 }
 
 /// `/plan`: every sample of the path, in the map frame.
@@ -489,7 +435,7 @@ mod tests {
     fn shapes_are_stamped_into_the_raster() {
         let world =
             World::new(2.0, 1.0, vec![Obstacle::cylinder([1.0, 0.5], 0.2).unwrap()]).unwrap();
-        let grid = occupancy(&world);
+        let grid = ros2_bridge::world_to_ros(&world);
         // 40 × 20 cells at 5 cm; the cylinder covers about π·0.2²/0.05² ≈ 50 of them.
         assert_eq!((grid.info.width, grid.info.height), (40, 20));
         let occupied = grid.data.iter().filter(|b| **b == 100).count();
@@ -520,7 +466,7 @@ mod tests {
             let data = &m.data[..];
             match m.channel.topic.as_str() {
                 "/map" => {
-                    let g = OccupancyGrid::from_cdr(data).unwrap();
+                    let g = ros2_msgs::nav_msgs::OccupancyGrid::from_cdr(data).unwrap();
                     assert_eq!((g.header.frame_id.as_str(), g.data.len()), ("map", 800));
                 }
                 "/obstacles" => {

@@ -23,7 +23,7 @@ use ros2_msgs::geometry_msgs as geo;
 use ros2_msgs::nav_msgs::Odometry;
 use ros2_msgs::std_msgs::Header;
 
-pub use map::{MapError, Thresholds, map_from_ros, map_to_ros, occupancy};
+pub use map::{MapError, Thresholds, map_from_ros, map_to_ros, occupancy, world_to_ros};
 pub use scan::{ScanError, scan_from_ros, scan_to_ros};
 
 /// A planar pose as a ROS pose: z = 0, the heading a rotation about z.

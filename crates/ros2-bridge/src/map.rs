@@ -2,10 +2,11 @@
 //! into the grid the planners use, and a grid served as map_server serves one (100
 //! occupied, 0 free, −1 unknown).
 
-use geometry::{Cell, OccupancyGrid};
+use geometry::{Cell, Obstacle, OccupancyGrid, World};
 use ros2_msgs::nav_msgs::{MapMetaData, OccupancyGrid as GridMsg};
 
 use crate::{header, pose_to_ros};
+use model::Pose;
 
 /// How a cell's occupancy (−1, or 0…100 percent) is read: above `occupied` it blocks,
 /// below `free` it is free, anything else (−1 included) is unknown, as map_server's
@@ -122,5 +123,55 @@ pub fn map_to_ros(grid: &OccupancyGrid, t: f64, frame: &str) -> GridMsg {
             origin: pose_to_ros(model::Pose::new(x, y, 0.0)),
         },
         data: grid.cells().iter().map(|&c| occupancy(c)).collect(),
+    }
+}
+
+/// Cells of the rasterized map of a world without a map, at most.
+const MAX_RASTER_CELLS: f64 = 4e6;
+
+/// `world` as map_server would serve it, in the `map` frame: the map's cells (occupied
+/// 100, free 0, unknown −1), the shapes on top of it occupied; without a map, the room at
+/// 5 cm (coarser in a room of more than 4 M cells).
+pub fn world_to_ros(world: &World) -> GridMsg {
+    let (resolution, cols, rows, origin, mut data) = match world.map() {
+        Some(m) => {
+            let g = m.grid();
+            let data = g.cells().iter().map(|&c| occupancy(c)).collect();
+            (g.resolution(), g.cols(), g.rows(), g.origin(), data)
+        }
+        None => {
+            let area = world.width() * world.height();
+            let res = (area / MAX_RASTER_CELLS).sqrt().max(0.05);
+            let cols = (world.width() / res).ceil().max(1.0) as usize;
+            let rows = (world.height() / res).ceil().max(1.0) as usize;
+            (res, cols, rows, world.origin(), vec![0i8; cols * rows])
+        }
+    };
+    for o in world.obstacles() {
+        stamp_obstacle(o, (resolution, cols, rows, origin), &mut data);
+    }
+    GridMsg {
+        header: header(0.0, "map"),
+        info: MapMetaData {
+            map_load_time: ros2_msgs::builtin_interfaces::Time::from_secs_f64(0.0),
+            resolution: resolution as f32,
+            width: u32::try_from(cols).unwrap_or(u32::MAX),
+            height: u32::try_from(rows).unwrap_or(u32::MAX),
+            origin: pose_to_ros(Pose::new(origin[0], origin[1], 0.0)),
+        },
+        data,
+    }
+}
+
+/// Marks the cells whose centre `o` covers, looking only near it.
+fn stamp_obstacle(
+    o: &Obstacle,
+    (res, cols, rows, origin): (f64, usize, usize, [f64; 2]),
+    data: &mut [i8],
+) {
+    for (k, [x, y]) in o.cells_near(0.0, res, origin, [cols, rows]) {
+        if o.signed_distance(x, y) <= 0.0 {
+            data[k] = 100;
+        }
     }
 }
