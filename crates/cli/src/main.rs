@@ -15,6 +15,7 @@ mod export;
 mod figures;
 mod files;
 mod flags;
+mod live;
 mod print;
 
 use std::path::PathBuf;
@@ -102,7 +103,23 @@ enum Command {
     /// Plan, then track, writing every file and figure into a folder.
     #[command(after_help = EXIT_DRIVE)]
     Run(flags::RunArgs),
+    /// The navigator as a ROS 2 node: plans to each /goal_pose on /map (or --map,
+    /// --scenario) and drives the robot on /cmd_vel from /odom and /scan, replanning round
+    /// what the map lacks, until SIGINT or SIGTERM (docs/ros2.md).
+    #[command(after_help = EXIT_NODE)]
+    Node(live::NodeArgs),
+    /// The simulator as a ROS 2 robot: publishes what Gazebo's TurtleBot3 does (/odom,
+    /// /scan, /tf, /tf_static, /joint_states, /clock) and follows /cmd_vel, in the
+    /// scenario's true world, until SIGINT, SIGTERM, --duration or --until-goal.
+    #[command(after_help = EXIT_ROBOT)]
+    Robot(live::RobotArgs),
 }
+
+/// `node`'s exit codes.
+const EXIT_NODE: &str = "Exit codes:\n  0    stopped by SIGINT or SIGTERM (a zero command sent first), --max-time reached, or (--once) the goal reached\n  1    (--once) the goal given up: no path, blocked, stopped by the watchdog\n  2    bad input (scenario, map, arguments) or DDS could not start";
+
+/// `robot`'s exit codes.
+const EXIT_ROBOT: &str = "Exit codes:\n  0    ended (SIGINT, SIGTERM, --duration, --until-goal) without contact, and (--until-goal) at the goal; files written\n  1    a contact, or (--until-goal) not at the goal; files written\n  2    bad input (scenario, arguments), DDS could not start, or an output that could not be written";
 
 /// `--time-limit`: seconds, within the scenario field's range.
 pub fn parse_time_limit(text: &str) -> Result<f64, String> {
@@ -167,7 +184,6 @@ fn exit_cleanly_on_signals() {
 }
 
 fn main() -> ExitCode {
-    exit_cleanly_on_signals();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -177,6 +193,10 @@ fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
+    // The live commands stop cleanly on a signal themselves.
+    if !matches!(cli.command, Command::Node(_) | Command::Robot(_)) {
+        exit_cleanly_on_signals();
+    }
     match run(cli) {
         Ok(code) => code,
         // A reader that closed the pipe wants no more: end quietly, as coreutils do.
@@ -201,6 +221,8 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Bench(options) => bench::command(&options),
         Command::Episodes(options) => episodes::episodes(&options),
         Command::Run(args) => commands::run(&args),
+        Command::Node(args) => live::node(&args),
+        Command::Robot(args) => live::robot(&args),
         Command::Export { scenario, dir } => export::export(&scenario, &dir),
         Command::Animate {
             scenario,

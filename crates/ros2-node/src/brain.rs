@@ -28,8 +28,9 @@ pub struct Output {
     /// The command for `/cmd_vel`, when one is to be sent (none while idle, so that a
     /// node without a goal does not fight a joystick).
     pub command: Option<Command>,
-    /// The status, when it changed.
-    pub status: Option<Status>,
+    /// Each status said since the last output, in order (a goal accepted and followed in
+    /// one period says both).
+    pub statuses: Vec<Status>,
     /// A new path to follow (map frame), for `/plan`.
     pub path: Option<Path>,
     /// How the goal ended, when it ended in this period.
@@ -64,8 +65,8 @@ pub struct Brain {
     scan_at: Option<f64>,
     drive: Option<Drive>,
     status: Status,
-    /// The status changed and is not yet published.
-    changed: bool,
+    /// Statuses said and not yet published.
+    said: Vec<Status>,
     /// A path to publish.
     new_path: Option<Path>,
     /// An outcome to report.
@@ -96,7 +97,7 @@ impl Brain {
             scan_at: None,
             drive: None,
             status: Status::Waiting("no map".into()),
-            changed: true,
+            said: vec![Status::Waiting("no map".into())],
             new_path: None,
             outcome: None,
             stale: false,
@@ -304,7 +305,9 @@ impl Brain {
         let replans = report.map_or(0, |r| r.replans.len());
         let status = if replans > drive.replans {
             drive.replans = replans;
-            let reason = report.and_then(|r| r.replans.last()).map_or("", |r| r.reason);
+            let reason = report
+                .and_then(|r| r.replans.last())
+                .map_or("", |r| r.reason);
             Status::Replanning(reason.to_string())
         } else {
             match activity {
@@ -342,16 +345,20 @@ impl Brain {
     }
 
     fn say(&mut self, status: Status) {
+        // A bounded backlog: a caller that never takes the output keeps the latest.
         if status != self.status {
+            if self.said.len() >= 64 {
+                self.said.remove(0);
+            }
+            self.said.push(status.clone());
             self.status = status;
-            self.changed = true;
         }
     }
 
     fn take_output(&mut self) -> Output {
         Output {
             command: None,
-            status: std::mem::take(&mut self.changed).then(|| self.status.clone()),
+            statuses: std::mem::take(&mut self.said),
             path: self.new_path.take(),
             outcome: self.outcome.take(),
         }

@@ -102,11 +102,15 @@ pub fn recentre(scan: &Scan, mount: Pose) -> Scan {
             continue;
         };
         let range = p[0].hypot(p[1]) as f32;
-        if !(ranges[j] <= range) {
+        // NaN (no return placed yet) or farther: the nearer return wins.
+        if ranges[j].is_nan() || range < ranges[j] {
             ranges[j] = range;
         }
     }
-    Scan { ranges, ..scan.clone() }
+    Scan {
+        ranges,
+        ..scan.clone()
+    }
 }
 
 /// The beam nearest `bearing`, if the scan covers it.
@@ -137,7 +141,10 @@ mod tests {
             assert!(is_identity(compose(inverse(p), p)), "{p:?}");
         }
         // A point a metre ahead of a robot at (1, 2) facing +y is at (1, 3).
-        let q = compose(Pose::new(1.0, 2.0, std::f64::consts::FRAC_PI_2), Pose::new(1.0, 0.0, 0.0));
+        let q = compose(
+            Pose::new(1.0, 2.0, std::f64::consts::FRAC_PI_2),
+            Pose::new(1.0, 0.0, 0.0),
+        );
         assert!((q.x - 1.0).abs() < 1e-12 && (q.y - 3.0).abs() < 1e-12);
     }
 

@@ -136,7 +136,7 @@ impl NodeConfig {
         Self {
             robot: s.robot,
             planner: s.algorithm,
-            planning: s.planner.clone(),
+            planning: s.planner,
             controller: s.controller,
             navigation: s.navigation.unwrap_or_default(),
             pilot,

@@ -18,7 +18,7 @@ pub fn path(now: f64, path: &Path) -> PathMsg {
         .step_by(step)
         .map(|s| ros2_bridge::pose_stamped(now, "map", s.pose))
         .collect();
-    if (samples.len() - 1) % step != 0
+    if !(samples.len() - 1).is_multiple_of(step)
         && let Some(last) = samples.last()
     {
         poses.push(ros2_bridge::pose_stamped(now, "map", last.pose));
@@ -54,7 +54,10 @@ pub fn layer(now: f64, layer: &LocalLayer) -> OccupancyGrid {
 /// [`ros2_bridge::MapError`] for a map that cannot be read.
 pub fn world(msg: &OccupancyGrid, unknown_is_free: bool) -> Result<World, ros2_bridge::MapError> {
     let grid = ros2_bridge::map_from_ros(msg, ros2_bridge::Thresholds::MAP_SERVER)?;
-    Ok(World::on_map(GridObstacles::new(grid, unknown_is_free), vec![]))
+    Ok(World::on_map(
+        GridObstacles::new(grid, unknown_is_free),
+        vec![],
+    ))
 }
 
 #[cfg(test)]

@@ -210,7 +210,11 @@ pub fn run_node(
             Network::Loopback => "loopback only",
             Network::All => "all interfaces",
         },
-        if options.use_sim_time { "following /clock" } else { "wall clock" }
+        if options.use_sim_time {
+            "following /clock"
+        } else {
+            "wall clock"
+        }
     ));
     let ended = node.run(&mut topics, stop, log)?;
     Ok(NodeRun {
@@ -277,7 +281,11 @@ impl Loop<'_> {
             return Ok(None);
         }
         // A clock that jumped (or a loop held up) resumes from now, without a burst.
-        self.next_tick = Some(if now - due > period { now + period } else { due + period });
+        self.next_tick = Some(if now - due > period {
+            now + period
+        } else {
+            due + period
+        });
         if let Some(goal) = self.pending_goal
             && self.brain.has_map()
             && self.brain.pose().is_some()
@@ -285,8 +293,8 @@ impl Loop<'_> {
             self.pending_goal = None;
             self.brain.goal(now, goal);
         }
-        let stale_clock =
-            self.clock.use_sim && self.clock.sim_moved.elapsed().as_secs_f64() > self.brain.config().stale_after;
+        let stale_clock = self.clock.use_sim
+            && self.clock.sim_moved.elapsed().as_secs_f64() > self.brain.config().stale_after;
         let out = if stale_clock && self.brain.driving() {
             self.brain.stop("/clock stale")
         } else {
@@ -328,7 +336,7 @@ impl Loop<'_> {
         if let Some(path) = &out.path {
             topics.plan.publish(&messages::path(now, path))?;
         }
-        if let Some(status) = &out.status {
+        for status in &out.statuses {
             log(&format!("status: {status}"));
             topics.status.publish(&StringMsg {
                 data: status.to_string(),
@@ -397,7 +405,8 @@ impl Loop<'_> {
                     msg.header.frame_id
                 ));
             }
-            self.brain.set_mount(mount.unwrap_or(Pose::new(0.0, 0.0, 0.0)));
+            self.brain
+                .set_mount(mount.unwrap_or(Pose::new(0.0, 0.0, 0.0)));
             self.scan_frame = Some(msg.header.frame_id.clone());
         }
         match ros2_bridge::scan_from_ros(msg, Pose::new(0.0, 0.0, 0.0)) {
@@ -433,7 +442,9 @@ impl Loop<'_> {
         }
         if !localized && !self.said_identity && self.brain.pose().is_some() {
             self.said_identity = true;
-            log("no map → odom on /tf yet: taken as the identity until a localizer or /initialpose gives it");
+            log(
+                "no map → odom on /tf yet: taken as the identity until a localizer or /initialpose gives it",
+            );
         }
     }
 
@@ -444,14 +455,19 @@ impl Loop<'_> {
                     .set_initial_pose(ros2_bridge::pose_from_ros(&p.pose.pose));
                 log("initial pose set: map → odom moved to match");
             } else {
-                log(&format!("initial pose in frame {:?} ignored: it must be in map", p.header.frame_id));
+                log(&format!(
+                    "initial pose in frame {:?} ignored: it must be in map",
+                    p.header.frame_id
+                ));
             }
         }
         if let Some(g) = topics.goal.take().pop() {
             let goal = ros2_bridge::pose_from_ros(&g.pose);
             match g.header.frame_id.as_str() {
                 "map" | "" => self.brain.goal(now, goal),
-                other => log(&format!("goal in frame {other:?} ignored: it must be in map")),
+                other => log(&format!(
+                    "goal in frame {other:?} ignored: it must be in map"
+                )),
             }
         }
     }

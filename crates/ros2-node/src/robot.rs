@@ -155,8 +155,9 @@ impl LiveRun {
     /// The rows as CSV: `t,x,y,theta,x_odom,y_odom,theta_odom,v_cmd,omega_cmd,v,omega,clearance`.
     pub fn to_csv(&self) -> String {
         use std::fmt::Write;
-        let mut out =
-            String::from("t,x,y,theta,x_odom,y_odom,theta_odom,v_cmd,omega_cmd,v,omega,clearance\n");
+        let mut out = String::from(
+            "t,x,y,theta,x_odom,y_odom,theta_odom,v_cmd,omega_cmd,v,omega,clearance\n",
+        );
         for r in &self.rows {
             let _ = writeln!(
                 out,
@@ -209,7 +210,10 @@ impl Commands {
             }
             Commands::Stamped(s) => {
                 let all = s.take();
-                (all.len(), all.last().map(|m| ros2_bridge::command(&m.twist)))
+                (
+                    all.len(),
+                    all.last().map(|m| ros2_bridge::command(&m.twist)),
+                )
             }
         }
     }
@@ -271,7 +275,14 @@ pub fn run_robot(
     let participant = Participant::new(options.domain, options.network)?;
     let topics = Topics::new(&participant, s, options)?;
     let lidar = s.monitor().map_or(lidar::LidarConfig::LDS_01, |m| m.lidar);
-    let body = sim::Body::new(&s.truth, s.robot, s.start, &s.sim, Some(lidar), options.seed)?;
+    let body = sim::Body::new(
+        &s.truth,
+        s.robot,
+        s.start,
+        &s.sim,
+        Some(lidar),
+        options.seed,
+    )?;
     log(&format!(
         "diffbot robot {}: domain {}, {} at {}× real time",
         scenario::shown(&s.name),
@@ -354,7 +365,8 @@ impl Live<'_> {
         let pose = self.body.truth();
         let clearance = self.body.clearance(&self.s.truth, t);
         let at_goal = control::GoalTolerance::REPORT.reached(pose, self.s.goal);
-        let standing = self.body.velocity().v.abs() < 1e-3 && self.body.velocity().omega.abs() < 1e-2;
+        let standing =
+            self.body.velocity().v.abs() < 1e-3 && self.body.velocity().omega.abs() < 1e-2;
         if at_goal && standing {
             self.at_goal_since.get_or_insert(t);
             self.reached_time.get_or_insert(t);
@@ -407,7 +419,9 @@ impl Live<'_> {
         let speeds = self
             .last_wheels
             .replace(wheels)
-            .map_or((0.0, 0.0), |(l, r)| ((wheels.0 - l) / dt, (wheels.1 - r) / dt));
+            .map_or((0.0, 0.0), |(l, r)| {
+                ((wheels.0 - l) / dt, (wheels.1 - r) / dt)
+            });
         self.topics.joints.publish(&JointState {
             header: ros2_bridge::header(t, ""),
             name: vec!["wheel_left_joint".into(), "wheel_right_joint".into()],
@@ -416,8 +430,17 @@ impl Live<'_> {
             effort: vec![],
         })?;
         if let Some(scan) = self.body.scan_due(&self.s.truth, t) {
-            let l = self.body.lidar().copied().unwrap_or(lidar::LidarConfig::LDS_01);
-            let msg = ros2_bridge::scan_to_ros(&scan, "base_scan", (l.range_min, l.range_max), 1.0 / l.rate_hz);
+            let l = self
+                .body
+                .lidar()
+                .copied()
+                .unwrap_or(lidar::LidarConfig::LDS_01);
+            let msg = ros2_bridge::scan_to_ros(
+                &scan,
+                "base_scan",
+                (l.range_min, l.range_max),
+                1.0 / l.rate_hz,
+            );
             self.topics.scan.publish(&msg)?;
         }
         Ok(())
@@ -425,7 +448,11 @@ impl Live<'_> {
 
     fn finish(self, t_end: f64) -> LiveRun {
         let last = self.rows.last().map_or(self.s.start, |r| r.pose);
-        let min_clearance = self.rows.iter().map(|r| r.clearance).fold(f64::INFINITY, f64::min);
+        let min_clearance = self
+            .rows
+            .iter()
+            .map(|r| r.clearance)
+            .fold(f64::INFINITY, f64::min);
         let walkers = self.body.walkers();
         let walker_contact = walkers.and_then(|w| w.1);
         let first_contact_time = match (self.body.first_contact(), walker_contact) {
@@ -436,7 +463,12 @@ impl Live<'_> {
         let min_clearance_unknown = (!self.s.hidden.is_empty()).then(|| {
             self.rows
                 .iter()
-                .flat_map(|r| self.s.hidden.iter().map(move |o| o.signed_distance(r.pose.x, r.pose.y)))
+                .flat_map(|r| {
+                    self.s
+                        .hidden
+                        .iter()
+                        .map(move |o| o.signed_distance(r.pose.x, r.pose.y))
+                })
                 .fold(f64::INFINITY, f64::min)
                 - radius
         });

@@ -45,7 +45,9 @@ impl std::fmt::Display for Status {
         let word = self.word();
         match self {
             Status::Following | Status::Reached => f.write_str(word),
-            Status::Accepted(g) => write!(f, "{word}: goal ({:.2}, {:.2}, {:.2})", g.x, g.y, g.theta),
+            Status::Accepted(g) => {
+                write!(f, "{word}: goal ({:.2}, {:.2}, {:.2})", g.x, g.y, g.theta)
+            }
             Status::Waiting(d)
             | Status::Replanning(d)
             | Status::Blocked(d)
