@@ -53,6 +53,8 @@ struct Drive {
     started: f64,
     /// Replans reported so far.
     replans: usize,
+    /// When the odometry the pilot last saw arrived (node clock), and the command it gave.
+    last: Option<(f64, Command)>,
 }
 
 /// The navigator node's state between its inputs and its commands.
@@ -234,6 +236,7 @@ impl Brain {
             pilot,
             started: now,
             replans: 0,
+            last: None,
         })
     }
 
@@ -263,12 +266,22 @@ impl Brain {
         self.stale = false;
         let pose = compose(self.map_to_odom, fix.pose);
         let drive = self.drive.as_mut().expect("checked above");
+        // No odometry since the last period: the base keeps the last command, and the
+        // pilot is not shown a robot that seems not to move.
+        if let Some((at, command)) = drive.last
+            && at == fix.at
+        {
+            let mut out = self.take_output();
+            out.command = Some(command);
+            return out;
+        }
         let t = now - drive.started;
         let tick = drive.pilot.tick(Odometry {
             t,
             pose,
             twist: fix.twist,
         });
+        drive.last = Some((fix.at, tick.command));
         let status = self.activity_status(tick.activity);
         let mut command = tick.command;
         if tick.done {
