@@ -13,6 +13,7 @@ mod hidden;
 mod hostile;
 mod identity;
 mod interop;
+mod live;
 mod maps;
 mod never_damaged;
 mod safety;

@@ -334,6 +334,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
                 tree_csv: Some(&tree),
                 rows: &driven.run.rows,
                 scans: &driven.run.scans,
+                tracked: true,
             };
             Some(crate::export::stage(&s, run, &f, &mut outputs)?)
         }

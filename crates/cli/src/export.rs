@@ -38,6 +38,8 @@ pub struct RunFiles<'a> {
     pub rows: &'a [sim::Row],
     /// The lidar's scans (none without a lidar).
     pub scans: &'a [lidar::Scan],
+    /// Whether the rows carry the controller's reference: false for a live robot's run.
+    pub tracked: bool,
 }
 
 /// The MCAP file of a run of `s`, and what each topic got.
@@ -68,6 +70,7 @@ pub fn mcap_bytes(
             rate_hz: lidar.rate_hz,
         }),
         walkers: s.truth.walkers(),
+        tracked: run.tracked,
     };
     Ok(mcap_export::write(&recording)?)
 }
@@ -128,6 +131,7 @@ pub fn export(file: &FsPath, dir: &FsPath) -> anyhow::Result<ExitCode> {
         tree_csv: data.tree.as_deref(),
         rows,
         scans: &scans,
+        tracked: true,
     };
     let written = stage(&s, run, &out, &mut outputs)
         .map_err(|e| anyhow::anyhow!("{}: {e}", tree_file.display()))?;

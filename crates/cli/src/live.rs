@@ -100,6 +100,10 @@ pub struct RobotArgs {
     /// Write NAME.live.json (the run judged on the truth) and NAME.live.csv here.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Also write the run as NAME.mcap (ROS 2 messages: truth, odometry, commands,
+    /// scans, the map), with --out.
+    #[arg(long, requires = "out")]
+    pub mcap: bool,
 }
 
 fn positive_seconds(text: &str) -> Result<f64, String> {
@@ -236,8 +240,14 @@ fn timing_json(t: &ros2_node::Timing) -> String {
         "scan_processing_ms": {"median": q(&t.scan_processing, 0.5), "p99": q(&t.scan_processing, 0.99)},
         "scan_to_command_ms": {"median": q(&t.scan_to_command, 0.5), "p99": q(&t.scan_to_command, 0.99)},
         "command_period_ms": {"median": q(&t.command_periods, 0.5), "p01": q(&t.command_periods, 0.01), "p99": q(&t.command_periods, 0.99)},
+        "commands_sent": t.commands_sent,
+        "received": {"odometry": arrivals(&t.odometry), "scans": arrivals(&t.scans)},
     })
     .to_string()
+}
+
+fn arrivals(a: &ros2_node::timing::Arrivals) -> serde_json::Value {
+    serde_json::json!({"count": a.count, "first_stamp": a.first, "last_stamp": a.last})
 }
 
 /// `diffbot robot`.
@@ -258,6 +268,14 @@ pub fn robot(args: &RobotArgs) -> anyhow::Result<ExitCode> {
         outputs.declare(json)?;
         outputs.declare(csv)?;
     }
+    let mcap_file = args
+        .out
+        .as_ref()
+        .filter(|_| args.mcap)
+        .map(|dir| dir.join(format!("{name}.mcap")));
+    if let Some(f) = &mcap_file {
+        outputs.declare(f)?;
+    }
     let options = RobotOptions {
         network: network(args.loopback),
         rate: args.rate,
@@ -267,6 +285,7 @@ pub fn robot(args: &RobotArgs) -> anyhow::Result<ExitCode> {
         cmd_timeout: args.cmd_timeout,
         twist_stamped: args.twist_stamped,
         serve_map: args.serve_map,
+        record_scans: args.mcap,
         ..RobotOptions::new(domain)
     };
     let stop = stop_flag()?;
@@ -286,6 +305,17 @@ pub fn robot(args: &RobotArgs) -> anyhow::Result<ExitCode> {
     if let Some((json, csv)) = &files {
         outputs.put(json, summary.to_json().as_bytes())?;
         outputs.put(csv, run.to_csv().as_bytes())?;
+        if let Some(f) = &mcap_file {
+            let rows = run.track_rows();
+            let files = crate::export::RunFiles {
+                path: None,
+                tree_csv: None,
+                rows: &rows,
+                scans: &run.scans,
+                tracked: false,
+            };
+            log(&crate::export::stage(&s, files, f, &mut outputs)?);
+        }
         outputs.commit()?;
         if let Some(f) = folder {
             f.keep();

@@ -18,6 +18,9 @@
 //! | `/scan` | `sensor_msgs/msg/LaserScan` | one per scan, when the run recorded them |
 //! | `/walkers` | `visualization_msgs/msg/MarkerArray` | one per step, when people walk by |
 //!
+//! A live robot's run (`tracked: false`) has no `/plan`, `/tree`, `/reference` or
+//! `/tracking_error`: those lived in the node that drove it.
+//!
 //! `map → odom` is the truth composed with the inverse of odometry, so drift shows as the
 //! odom frame moving. The latched topics carry rosbag2's transient-local QoS.
 //!
@@ -26,7 +29,7 @@
 //! let world = World::new(4.0, 3.0, vec![]).unwrap();
 //! let rec = mcap_export::Recording {
 //!     world: &world, hidden: &[], inflation: 0.3, path: None, tree: &[], rows: &[], scans: None,
-//!     walkers: &[],
+//!     walkers: &[], tracked: true,
 //! };
 //! let (bytes, topics) = mcap_export::write(&rec).unwrap();
 //! assert!(bytes.starts_with(b"\x89MCAP0\r\n"));
@@ -71,6 +74,10 @@ pub struct Recording<'a> {
     pub scans: Option<Scans<'a>>,
     /// People walking by (never told to the planner).
     pub walkers: &'a [geometry::Walker],
+    /// Whether the rows carry the controller's reference (a simulated run): false for
+    /// a live robot's, whose plan and reference lived in the node, and then `/plan`,
+    /// `/tree`, `/reference` and `/tracking_error` are left out.
+    pub tracked: bool,
 }
 
 /// A run's lidar scans and what the lidar was.
@@ -194,15 +201,27 @@ impl Bag {
 /// [`ExportError`] when the writer fails.
 pub fn write(rec: &Recording<'_>) -> Result<(Vec<u8>, Vec<Topic>), ExportError> {
     let mut bag = Bag::new()?;
+    // Opened before any message is written, in this order, so that a simulated run's
+    // file keeps its bytes.
     let map = bag.open("/map", "nav_msgs/msg/OccupancyGrid", true)?;
-    let plan = bag.open("/plan", "nav_msgs/msg/Path", true)?;
+    let plan = rec
+        .tracked
+        .then(|| bag.open("/plan", "nav_msgs/msg/Path", true))
+        .transpose()?;
     let obstacles = bag.open("/obstacles", "visualization_msgs/msg/MarkerArray", true)?;
-    let tree = bag.open("/tree", "visualization_msgs/msg/MarkerArray", true)?;
+    let tree = rec
+        .tracked
+        .then(|| bag.open("/tree", "visualization_msgs/msg/MarkerArray", true))
+        .transpose()?;
     bag.put(map, 0.0, &ros2_bridge::world_to_ros(rec.world))?;
-    bag.put(plan, 0.0, &path(rec.path))?;
+    if let Some(plan) = plan {
+        bag.put(plan, 0.0, &path(rec.path))?;
+    }
     bag.put(obstacles, 0.0, &obstacle_markers(rec))?;
-    bag.put(tree, 0.0, &tree_markers(rec.tree))?;
-    write_rows(&mut bag, rec.rows)?;
+    if let Some(tree) = tree {
+        bag.put(tree, 0.0, &tree_markers(rec.tree))?;
+    }
+    write_rows(&mut bag, rec.rows, rec.tracked)?;
     if !rec.walkers.is_empty() {
         let topic = bag.open("/walkers", "visualization_msgs/msg/MarkerArray", false)?;
         for r in rec.rows {
@@ -220,14 +239,18 @@ pub fn write(rec: &Recording<'_>) -> Result<(Vec<u8>, Vec<Topic>), ExportError> 
 }
 
 /// The per-step topics.
-fn write_rows(bag: &mut Bag, rows: &[Row]) -> Result<(), ExportError> {
+fn write_rows(bag: &mut Bag, rows: &[Row], tracked: bool) -> Result<(), ExportError> {
     let odom = bag.open("/odom", "nav_msgs/msg/Odometry", false)?;
     let truth = bag.open("/ground_truth", "nav_msgs/msg/Odometry", false)?;
-    let reference = bag.open("/reference", "geometry_msgs/msg/PoseStamped", false)?;
+    let reference = tracked
+        .then(|| bag.open("/reference", "geometry_msgs/msg/PoseStamped", false))
+        .transpose()?;
     let cmd = bag.open("/cmd_vel", "geometry_msgs/msg/TwistStamped", false)?;
     let actual = bag.open("/cmd_vel_actual", "geometry_msgs/msg/TwistStamped", false)?;
     let tf = bag.open("/tf", "tf2_msgs/msg/TFMessage", false)?;
-    let error = bag.open("/tracking_error", "diffbot_msgs/msg/TrackingError", false)?;
+    let error = tracked
+        .then(|| bag.open("/tracking_error", "diffbot_msgs/msg/TrackingError", false))
+        .transpose()?;
     for r in rows {
         let t = r.t;
         let moving = r.actual;
@@ -239,11 +262,13 @@ fn write_rows(bag: &mut Bag, rows: &[Row]) -> Result<(), ExportError> {
         };
         let m = ros2_bridge::odometry(t, in_map, r.pose, moving);
         bag.put(truth, t, &m)?;
-        bag.put(
-            reference,
-            t,
-            &ros2_bridge::pose_stamped(t, "map", r.reference),
-        )?;
+        if let Some(reference) = reference {
+            bag.put(
+                reference,
+                t,
+                &ros2_bridge::pose_stamped(t, "map", r.reference),
+            )?;
+        }
         for (topic, twist) in [(cmd, r.command), (actual, r.actual)] {
             let m = TwistStamped {
                 header: ros2_bridge::header(t, "base_footprint"),
@@ -258,14 +283,16 @@ fn write_rows(bag: &mut Bag, rows: &[Row]) -> Result<(), ExportError> {
             ],
         };
         bag.put(tf, t, &m)?;
-        let m = TrackingError {
-            header: ros2_bridge::header(t, "map"),
-            position_error: r.position_error(),
-            heading_error: r.heading_error(),
-            clearance: r.clearance,
-            monitor_scale: r.monitor_scale,
-        };
-        bag.put(error, t, &m)?;
+        if let Some(error) = error {
+            let m = TrackingError {
+                header: ros2_bridge::header(t, "map"),
+                position_error: r.position_error(),
+                heading_error: r.heading_error(),
+                clearance: r.clearance,
+                monitor_scale: r.monitor_scale,
+            };
+            bag.put(error, t, &m)?;
+        }
     }
     Ok(())
 }
@@ -458,6 +485,7 @@ mod tests {
             rows: &[],
             scans: None,
             walkers: &[],
+            tracked: true,
         };
         let (bytes, _) = write(&rec).unwrap();
         let mut seen = Vec::new();
@@ -492,5 +520,47 @@ mod tests {
             seen.push(m.channel.topic.clone());
         }
         assert_eq!(seen.len(), 4);
+    }
+
+    /// A live robot's run carries what the robot knew: no plan, tree or reference.
+    #[test]
+    fn a_live_run_leaves_out_what_the_node_held() {
+        let world = World::new(2.0, 1.0, vec![]).unwrap();
+        let pose = Pose::new(0.5, 0.5, 0.0);
+        let row = Row {
+            t: 0.0,
+            pose,
+            reference: pose,
+            command: model::Command::ZERO,
+            requested: model::Command::ZERO,
+            actual: model::Command::ZERO,
+            phase: sim::Phase::Tracking,
+            b: 0.0,
+            odometry: pose,
+            clearance: 0.2,
+            activity: Default::default(),
+            monitor_scale: 1.0,
+        };
+        let mut rec = Recording {
+            world: &world,
+            hidden: &[],
+            inflation: 0.3,
+            path: None,
+            tree: &[],
+            rows: &[row],
+            scans: None,
+            walkers: &[],
+            tracked: false,
+        };
+        let names = |rec: &Recording<'_>| -> Vec<&'static str> {
+            write(rec).unwrap().1.iter().map(|t| t.name).collect()
+        };
+        let live = names(&rec);
+        for gone in ["/plan", "/tree", "/reference", "/tracking_error"] {
+            assert!(!live.contains(&gone), "{gone} in {live:?}");
+        }
+        assert!(live.contains(&"/ground_truth") && live.contains(&"/cmd_vel"));
+        rec.tracked = true;
+        assert_eq!(names(&rec).len(), live.len() + 4);
     }
 }

@@ -188,6 +188,15 @@ impl<M: Message> Publisher<M> {
                 reason: e.to_string(),
             })
     }
+
+    /// Waits at most `max_wait` for the reliable readers matched to acknowledge all that
+    /// was sent; whether they did. A last message (a zero command before the process
+    /// exits) is then on its way before the writer goes.
+    pub fn flush(&self, max_wait: std::time::Duration) -> bool {
+        self.writer
+            .wait_for_acknowledgments(max_wait)
+            .unwrap_or(false)
+    }
 }
 
 /// Receives `M` from one topic.

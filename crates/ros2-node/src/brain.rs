@@ -41,6 +41,8 @@ pub struct Output {
 /// the twist.
 #[derive(Debug, Clone, Copy)]
 struct Fix {
+    /// Which sample it is, counted from the first.
+    sample: u64,
     at: f64,
     pose: Pose,
     twist: Command,
@@ -53,8 +55,8 @@ struct Drive {
     started: f64,
     /// Replans reported so far.
     replans: usize,
-    /// When the odometry the pilot last saw arrived (node clock), and the command it gave.
-    last: Option<(f64, Command)>,
+    /// Which odometry sample the pilot last saw, and the command it gave.
+    last: Option<(u64, Command)>,
 }
 
 /// The navigator node's state between its inputs and its commands.
@@ -121,6 +123,13 @@ impl Brain {
         self.drive.is_some()
     }
 
+    /// Whether odometry came that the pilot has not seen: a period ticked without it
+    /// only repeats the last command.
+    pub fn fresh_odometry(&self) -> bool {
+        let seen = self.drive.as_ref().and_then(|d| d.last).map(|(s, _)| s);
+        self.odom.is_some_and(|f| seen != Some(f.sample))
+    }
+
     /// The pilot driving the goal, if any: its path, its navigator's layer.
     pub fn pilot(&self) -> Option<&Pilot<'static>> {
         self.drive.as_ref().map(|d| &d.pilot)
@@ -166,7 +175,9 @@ impl Brain {
     /// Odometry arrived at `now`: the pose in the odometry frame, the body twist.
     pub fn odometry(&mut self, now: f64, pose: Pose, twist: Command) {
         if pose.is_finite() && twist.v.is_finite() && twist.omega.is_finite() {
+            let sample = self.odom.map_or(0, |f| f.sample + 1);
             self.odom = Some(Fix {
+                sample,
                 at: now,
                 pose,
                 twist,
@@ -268,8 +279,8 @@ impl Brain {
         let drive = self.drive.as_mut().expect("checked above");
         // No odometry since the last period: the base keeps the last command, and the
         // pilot is not shown a robot that seems not to move.
-        if let Some((at, command)) = drive.last
-            && at == fix.at
+        if let Some((sample, command)) = drive.last
+            && sample == fix.sample
         {
             let mut out = self.take_output();
             out.command = Some(command);
@@ -281,7 +292,7 @@ impl Brain {
             pose,
             twist: fix.twist,
         });
-        drive.last = Some((fix.at, tick.command));
+        drive.last = Some((fix.sample, tick.command));
         let status = self.activity_status(tick.activity);
         let mut command = tick.command;
         if tick.done {

@@ -93,9 +93,34 @@ pub struct NodeConfig {
     pub seed: u64,
 }
 
-/// How long a ROS 2 base takes to act on a command (s), beyond a control period: the
-/// wire, the base controller's period, the motors' lag.
+/// How long a ROS 2 base takes to act on a command (s), beyond two control periods (the
+/// node's, and the base's before it applies the command): the wire and the motors' lag.
 pub const BASE_REACTION: f64 = 0.1;
+
+/// The drive's reaction time the watchdog and the monitor allow at `rate_hz`: a command
+/// leaves at the node's period, the base takes it up at its own next one, and odometry
+/// shows it a period later at best, plus [`BASE_REACTION`].
+fn reaction(rate_hz: f64) -> f64 {
+    2.0 / rate_hz + BASE_REACTION
+}
+
+/// The finest stop rule a live loop is given: 2 cm and 0.05 rad. Nearer the goal than
+/// that, the posture regulator's turn rate swings with the bearing to the goal, and a
+/// base that shows it two or three periods late turns it into an oscillation that ends
+/// farther off than it began (measured: 0.2 rad past the goal heading with 5 mm and 0.02
+/// rad). Still well inside contract §4's 5 cm and 0.15 rad, by which a run is judged.
+pub const LIVE_TOLERANCE: control::GoalTolerance = control::GoalTolerance {
+    position: 0.02,
+    heading: 0.05,
+};
+
+/// `controller` with its stop rule no finer than [`LIVE_TOLERANCE`].
+fn live(mut controller: ControllerConfig) -> ControllerConfig {
+    let t = &mut controller.tolerance;
+    t.position = t.position.max(LIVE_TOLERANCE.position);
+    t.heading = t.heading.max(LIVE_TOLERANCE.heading);
+    controller
+}
 
 /// Odometry or scans older than this stop the robot by default (s).
 pub const STALE_AFTER: f64 = 0.5;
@@ -107,7 +132,7 @@ impl NodeConfig {
     pub fn turtlebot3(planner: Algorithm) -> Self {
         let robot = Robot::TURTLEBOT3_WAFFLE;
         let pilot = PilotConfig {
-            reaction: 1.0 / PilotConfig::DEFAULT.rate_hz + BASE_REACTION,
+            reaction: reaction(PilotConfig::DEFAULT.rate_hz),
             monitor: Some(MonitorConfig::LDS_01),
             ..PilotConfig::DEFAULT
         };
@@ -115,7 +140,7 @@ impl NodeConfig {
             robot,
             planner,
             planning: Config::for_algorithm(&robot, planner),
-            controller: planning::controller_for(planner),
+            controller: live(planning::controller_for(planner)),
             navigation: NavConfig::default(),
             pilot,
             stale_after: STALE_AFTER,
@@ -130,14 +155,14 @@ impl NodeConfig {
             rate_hz: s.sim.rate_hz,
             posture_timeout: s.sim.posture_timeout,
             watchdog: s.sim.watchdog,
-            reaction: 1.0 / s.sim.rate_hz + BASE_REACTION,
+            reaction: reaction(s.sim.rate_hz),
             monitor: MonitorConfig::running(s.sim.monitor, true),
         };
         Self {
             robot: s.robot,
             planner: s.algorithm,
             planning: s.planner,
-            controller: s.controller,
+            controller: live(s.controller),
             navigation: s.navigation.unwrap_or_default(),
             pilot,
             stale_after: STALE_AFTER,

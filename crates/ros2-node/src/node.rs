@@ -107,6 +107,18 @@ enum Commands {
     Stamped(Publisher<TwistStamped>),
 }
 
+impl Commands {
+    fn flush(&self, max_wait: Duration) -> bool {
+        match self {
+            Commands::Twist(p) => p.flush(max_wait),
+            Commands::Stamped(p) => p.flush(max_wait),
+        }
+    }
+}
+
+/// Longest the node waits, as it ends, for its last messages to be acknowledged.
+const LINGER: Duration = Duration::from_millis(500);
+
 /// Best effort, so that reliable and best-effort writers both match.
 const ANY_WRITER: Qos = Qos {
     reliable: false,
@@ -198,6 +210,7 @@ pub fn run_node(
         scan_frame: None,
         pending_goal: options.goal,
         next_tick: None,
+        due_since: None,
         next_layer: 0.0,
         timing: Timing::default(),
         said_identity: false,
@@ -217,6 +230,14 @@ pub fn run_node(
         }
     ));
     let ended = node.run(&mut topics, stop, log)?;
+    // The last command (a zero) reaches the base before the writer goes with the process.
+    // rustdds hands a write to its own thread, which may not have queued it when asked
+    // for acknowledgments at once: give it a moment first.
+    std::thread::sleep(Duration::from_millis(50));
+    if !topics.cmd.flush(LINGER) {
+        log("the last command may not have reached the robot: no acknowledgment");
+    }
+    topics.status.flush(LINGER);
     Ok(NodeRun {
         ended,
         timing: node.timing,
@@ -232,6 +253,8 @@ struct Loop<'a> {
     scan_frame: Option<String>,
     pending_goal: Option<Pose>,
     next_tick: Option<f64>,
+    /// When (on the wall) the period due began waiting for its odometry.
+    due_since: Option<Instant>,
     next_layer: f64,
     timing: Timing,
     said_identity: bool,
@@ -280,6 +303,16 @@ impl Loop<'_> {
         if now + 1e-9 < due {
             return Ok(None);
         }
+        // A period whose odometry is not in yet waits for it up to half a period of the
+        // wall, so that the pilot sees every sample of a base publishing at its rate
+        // rather than skip one and hold a command a period too long.
+        if self.brain.driving() && !self.brain.fresh_odometry() {
+            let since = *self.due_since.get_or_insert_with(Instant::now);
+            if since.elapsed().as_secs_f64() < period / 2.0 {
+                return Ok(None);
+            }
+        }
+        self.due_since = None;
         // A clock that jumped (or a loop held up) resumes from now, without a burst.
         self.next_tick = Some(if now - due > period {
             now + period
@@ -387,6 +420,9 @@ impl Loop<'_> {
         let Some(now) = self.clock.now() else { return };
         self.take_goals(topics, now, log);
         for o in topics.odom.take() {
+            self.timing
+                .odometry
+                .arrived(ros2_bridge::seconds(&o.header.stamp));
             let (pose, twist) = ros2_bridge::from_odometry(&o);
             self.brain.odometry(now, pose, twist);
         }
@@ -397,6 +433,9 @@ impl Loop<'_> {
 
     fn take_scan(&mut self, msg: &LaserScan, now: f64, log: &mut dyn FnMut(&str)) {
         let arrived = Instant::now();
+        self.timing
+            .scans
+            .arrived(ros2_bridge::seconds(&msg.header.stamp));
         if self.scan_frame.as_deref() != Some(msg.header.frame_id.as_str()) {
             let mount = self.frames.pose_in("base_footprint", &msg.header.frame_id);
             if mount.is_none() {
@@ -464,6 +503,12 @@ impl Loop<'_> {
         if let Some(g) = topics.goal.take().pop() {
             let goal = ros2_bridge::pose_from_ros(&g.pose);
             match g.header.frame_id.as_str() {
+                // A goal that comes before the map or the first odometry (a goal sender
+                // started first) waits for them, as --goal does.
+                "map" | "" if !self.brain.has_map() || self.brain.pose().is_none() => {
+                    log("goal kept until the map and odometry are in");
+                    self.pending_goal = Some(goal);
+                }
                 "map" | "" => self.brain.goal(now, goal),
                 other => log(&format!(
                     "goal in frame {other:?} ignored: it must be in map"

@@ -40,6 +40,8 @@ pub struct RobotOptions {
     pub twist_stamped: bool,
     /// Publish the scenario's map (as the planner knows it) on `/map`, latched.
     pub serve_map: bool,
+    /// Keep the scans published (for a bag of the run), at most [`MAX_SCANS`].
+    pub record_scans: bool,
 }
 
 impl RobotOptions {
@@ -56,6 +58,7 @@ impl RobotOptions {
             cmd_timeout: CMD_TIMEOUT,
             twist_stamped: false,
             serve_map: false,
+            record_scans: false,
         }
     }
 }
@@ -128,6 +131,10 @@ pub struct LiveSummary {
     pub commands: usize,
     /// Times the command timed out to zero.
     pub command_timeouts: usize,
+    /// Odometry messages published (one a period).
+    pub odometry_published: usize,
+    /// Scans published.
+    pub scans_published: usize,
     /// The people walking by, when there were any.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub walkers: Option<sim::WalkerReport>,
@@ -147,11 +154,35 @@ impl LiveSummary {
 pub struct LiveRun {
     /// One row per control period.
     pub rows: Vec<LiveRow>,
+    /// The scans published, when [`RobotOptions::record_scans`] asked for them.
+    pub scans: Vec<lidar::Scan>,
     /// Its figures.
     pub summary: LiveSummary,
 }
 
 impl LiveRun {
+    /// The rows as a simulated run's track rows, for a bag: the reference, which lived
+    /// in the node, is the pose itself, and the pilot's activity is not known here.
+    pub fn track_rows(&self) -> Vec<sim::Row> {
+        self.rows
+            .iter()
+            .map(|r| sim::Row {
+                t: r.t,
+                pose: r.pose,
+                reference: r.pose,
+                command: r.command,
+                requested: r.command,
+                actual: r.actual,
+                phase: control::Phase::Tracking,
+                b: 0.0,
+                odometry: r.odometry,
+                clearance: r.clearance,
+                activity: onboard::Activity::Following,
+                monitor_scale: 1.0,
+            })
+            .collect()
+    }
+
     /// The rows as CSV: `t,x,y,theta,x_odom,y_odom,theta_odom,v_cmd,omega_cmd,v,omega,clearance`.
     pub fn to_csv(&self) -> String {
         use std::fmt::Write;
@@ -182,6 +213,9 @@ impl LiveRun {
 
 /// Most rows a live run keeps: a day at 20 Hz.
 const MAX_ROWS: usize = 2_000_000;
+
+/// Most scans a live run keeps for its bag: 5.5 hours of an LDS-01 (about 300 MB).
+pub const MAX_SCANS: usize = 100_000;
 
 struct Topics {
     clock: Publisher<Clock>,
@@ -299,6 +333,8 @@ pub fn run_robot(
         body,
         topics,
         rows: Vec::new(),
+        scans: Vec::new(),
+        scans_published: 0,
         command: Command::ZERO,
         commanded_at: f64::NEG_INFINITY,
         commands: 0,
@@ -318,6 +354,8 @@ struct Live<'a> {
     body: sim::Body,
     topics: Topics,
     rows: Vec<LiveRow>,
+    scans: Vec<lidar::Scan>,
+    scans_published: usize,
     command: Command,
     commanded_at: f64,
     commands: usize,
@@ -442,6 +480,10 @@ impl Live<'_> {
                 1.0 / l.rate_hz,
             );
             self.topics.scan.publish(&msg)?;
+            self.scans_published += 1;
+            if self.options.record_scans && self.scans.len() < MAX_SCANS {
+                self.scans.push(scan);
+            }
         }
         Ok(())
     }
@@ -489,10 +531,13 @@ impl Live<'_> {
             travelled: self.body.travelled(),
             commands: self.commands,
             command_timeouts: self.timeouts,
+            odometry_published: self.rows.len(),
+            scans_published: self.scans_published,
             walkers: walkers.map(|w| w.0),
         };
         LiveRun {
             rows: self.rows,
+            scans: self.scans,
             summary,
         }
     }

@@ -1,6 +1,7 @@
 //! How fast the node answers, measured on the wall clock: from a scan's arrival to the
 //! next command sent (what the scan changed reaches the base then), the scan's own
-//! processing, and the spacing of the commands.
+//! processing, and the spacing of the commands; and what came and went, to count what
+//! was lost on the way.
 
 use std::time::{Duration, Instant};
 
@@ -16,7 +17,40 @@ pub struct Timing {
     pub scan_processing: Vec<f64>,
     /// Between consecutive commands.
     pub command_periods: Vec<f64>,
+    /// Odometry messages taken in, by their stamps.
+    pub odometry: Arrivals,
+    /// Scans taken in, by their stamps.
+    pub scans: Arrivals,
+    /// Commands published.
+    pub commands_sent: usize,
     waiting: Vec<Instant>,
+}
+
+/// Messages of one topic that arrived: how many, and the stamps of the first and last,
+/// so that a publisher of known rate shows what it sent in between.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Arrivals {
+    /// Messages.
+    pub count: usize,
+    /// The first stamp (s).
+    pub first: Option<f64>,
+    /// The last stamp (s).
+    pub last: Option<f64>,
+}
+
+impl Arrivals {
+    pub(crate) fn arrived(&mut self, stamp: f64) {
+        self.count += 1;
+        self.first.get_or_insert(stamp);
+        self.last = Some(stamp);
+    }
+
+    /// Messages missing between the first and the last, from a publisher of `rate_hz`.
+    pub fn lost(&self, rate_hz: f64) -> Option<i64> {
+        let span = self.last? - self.first?;
+        let sent = (span * rate_hz).round() as i64 + 1;
+        Some(sent - self.count as i64)
+    }
 }
 
 fn push(v: &mut Vec<f64>, d: Duration) {
@@ -34,6 +68,7 @@ impl Timing {
     }
 
     pub(crate) fn command_sent(&mut self) {
+        self.commands_sent += 1;
         for arrived in std::mem::take(&mut self.waiting) {
             push(&mut self.scan_to_command, arrived.elapsed());
         }
@@ -66,5 +101,16 @@ mod tests {
         assert_eq!(quantile(&v, 0.99), Some(99.0));
         assert_eq!(quantile(&v, 1.0), Some(100.0));
         assert_eq!(quantile(&[], 0.5), None);
+    }
+
+    #[test]
+    fn arrivals_count_what_a_steady_publisher_did_not_deliver() {
+        let mut a = Arrivals::default();
+        assert_eq!(a.lost(20.0), None);
+        for k in (0..100).filter(|k| k % 10 != 3) {
+            a.arrived(5.0 + f64::from(k) * 0.05);
+        }
+        assert_eq!(a.count, 90);
+        assert_eq!(a.lost(20.0), Some(10));
     }
 }

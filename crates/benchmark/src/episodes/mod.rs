@@ -110,14 +110,21 @@ pub struct Episode {
 /// Draws at most this many obstacle sets before settling for fewer obstacles.
 const DRAWS: usize = 30;
 
-/// Runs episode `index` of `setup`.
-pub fn run(setup: &Setup, index: u64) -> Episode {
+/// What episode `index` of `setup` hides from the planner: the obstacles the map lacks,
+/// and the people crossing. A live run (`diffbot robot`) can put them in its world.
+pub fn draw(setup: &Setup, index: u64) -> (Vec<Obstacle>, Vec<Walker>) {
     let mut rng = ChaCha8Rng::seed_from_u64(index ^ 0x0065_7069_736f_6465);
     let count = rng.random_range(1..=5usize);
     let hidden = draw_obstacles(setup, count, &mut rng);
     let walkers: Vec<Walker> = (0..setup.walkers)
         .map(|_| draw_walker(&setup.path, &mut rng))
         .collect();
+    (hidden, walkers)
+}
+
+/// Runs episode `index` of `setup`.
+pub fn run(setup: &Setup, index: u64) -> Episode {
+    let (hidden, walkers) = draw(setup, index);
     let truth = setup
         .known
         .with_more_obstacles(hidden.iter().cloned())
