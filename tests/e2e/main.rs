@@ -14,6 +14,7 @@ mod hostile;
 mod identity;
 mod interop;
 mod live;
+mod live_long;
 mod maps;
 mod never_damaged;
 mod safety;

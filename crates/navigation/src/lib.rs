@@ -82,6 +82,10 @@ pub struct NavConfig {
     /// Longest a navigation may take, as a multiple of the planned path's duration, plus
     /// a minute.
     pub timeout_factor: f64,
+    /// A wall-clock bound on each planner of a replan, for a live loop, where a command
+    /// late by a long replan costs more than a replan that found nothing this time. None
+    /// (the default) keeps a run's files independent of how busy the machine was.
+    pub replan_time_limit: Option<std::time::Duration>,
 }
 
 impl Default for NavConfig {
@@ -103,6 +107,7 @@ impl Default for NavConfig {
             backup_speed: 0.1,
             max_recoveries: 3,
             timeout_factor: 3.0,
+            replan_time_limit: None,
         }
     }
 }
@@ -244,9 +249,9 @@ impl Replanner {
             .map(|a| {
                 let mut c = Config::for_algorithm(&robot, a);
                 c.set_max_iterations(config.max_iterations);
-                // The iteration budget alone bounds a replan: a wall-clock limit would make
-                // a run's files depend on how busy the machine was.
-                c.set_time_limit(None);
+                // The iteration budget alone bounds a replan unless a live loop asks for
+                // more: a wall-clock limit makes a run depend on how busy the machine was.
+                c.set_time_limit(config.replan_time_limit);
                 (a, c)
             })
             .collect();

@@ -13,10 +13,13 @@ impl Replanner {
         reason: &'static str,
     ) -> Option<Path> {
         let started = Instant::now();
+        // A live loop's bound is on the whole replan, not only each planner's search: the
+        // worlds, starts and targets tried would add up.
+        let deadline = self.config.replan_time_limit.map(|l| started + l);
         let roomy = self.combined(self.config.plan_margin);
         let found = [&roomy, checked]
             .into_iter()
-            .find_map(|world| self.replan_in(world, checked, s, reason));
+            .find_map(|world| self.replan_in(world, checked, s, reason, deadline));
         let ms = started.elapsed().as_secs_f64() * 1e3;
         self.report.planning_ms.push(ms);
         self.last_attempt = s.t;
@@ -43,17 +46,27 @@ impl Replanner {
         checked: &World,
         s: &Sensing<'_>,
         reason: &'static str,
+        deadline: Option<Instant>,
     ) -> Option<(Path, Replan)> {
+        if deadline.is_some_and(|d| Instant::now() >= d) {
+            return None;
+        }
         // Near the goal a whole plan is as cheap, and free to find the best way round.
         let far = s.odometry.distance(&self.goal) > DETOUR_BEYOND;
         let rejoin = far
             .then(|| self.rejoin(world, s.path, s.path_time))
             .flatten();
+        let in_time = || deadline.is_none_or(|d| Instant::now() < d);
         self.starts(checked, s).iter().find_map(|start| {
             rejoin
                 .as_ref()
+                .filter(|_| in_time())
                 .and_then(|r| self.plan_from(world, start, Some(r), s.t, reason))
-                .or_else(|| self.plan_from(world, start, None, s.t, reason))
+                .or_else(|| {
+                    in_time()
+                        .then(|| self.plan_from(world, start, None, s.t, reason))
+                        .flatten()
+                })
         })
     }
 

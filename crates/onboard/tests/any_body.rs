@@ -30,8 +30,19 @@ impl Body {
     }
 }
 
-#[test]
-fn a_hand_written_body_reaches_the_goal_round_a_box_the_map_lacks() {
+/// How a drive round a box the map lacks, with the navigator set as `nav`, went.
+struct RoundTheBox {
+    done: bool,
+    replanned: bool,
+    /// Least distance of the truth from the box's edge (m).
+    closest: f64,
+    body: Body,
+    reached: bool,
+    pilot: onboard::PilotReport,
+    navigator: navigation::NavReport,
+}
+
+fn drive_round_the_box(nav: NavConfig) -> RoundTheBox {
     let known = World::new(9.0, 5.0, vec![]).unwrap();
     let hidden = Obstacle::rectangle([4.5, 2.5], [0.6, 0.6], 0.0).unwrap();
     let truth = known.with_obstacles(vec![hidden.clone()]);
@@ -41,14 +52,7 @@ fn a_hand_written_body_reaches_the_goal_round_a_box_the_map_lacks() {
     let problem = Problem::new(&known, robot, start, goal).unwrap();
     let config = Config::for_algorithm(&robot, algorithm);
     let plan = planning::plan(&problem, algorithm, &config, 1).unwrap();
-    let mut navigator = Replanner::new(
-        &known,
-        robot,
-        goal,
-        NavConfig::default(),
-        plan.path.duration(),
-        1,
-    );
+    let mut navigator = Replanner::new(&known, robot, goal, nav, plan.path.duration(), 1);
     let (rate, lidar_rate) = (20.0, 5.0);
     let pilot_config = PilotConfig {
         rate_hz: rate,
@@ -76,8 +80,7 @@ fn a_hand_written_body_reaches_the_goal_round_a_box_the_map_lacks() {
         odometry: start,
     };
     let dt = 1.0 / rate;
-    let (mut replanned, mut closest) = (false, f64::INFINITY);
-    let mut done = false;
+    let (mut replanned, mut closest, mut done) = (false, f64::INFINITY, false);
     for k in 0..20_000 {
         let t = f64::from(k) * dt;
         if k % (rate / lidar_rate) as i32 == 0 {
@@ -97,30 +100,75 @@ fn a_hand_written_body_reaches_the_goal_round_a_box_the_map_lacks() {
         }
         body.drive(tick.command, dt);
     }
-    assert!(done, "the mission never ended");
-    assert!(replanned, "the box the map lacks was never planned round");
-    assert!(
-        closest > robot.footprint_radius,
-        "the footprint touched the box: {closest} m from its edge"
-    );
     // Odometry 1 % short drifts: the pilot stops where it believes the goal is, so the
     // truth is judged with the drift allowed for.
-    let believed = body.odometry;
+    let reached = pilot.reached(body.odometry);
+    let pilot = pilot.finish();
+    RoundTheBox {
+        done,
+        replanned,
+        closest,
+        body,
+        reached,
+        pilot,
+        navigator: navigator.report().clone(),
+    }
+}
+
+#[test]
+fn a_hand_written_body_reaches_the_goal_round_a_box_the_map_lacks() {
+    let run = drive_round_the_box(NavConfig::default());
+    let radius = Robot::TURTLEBOT3_WAFFLE.footprint_radius;
+    assert!(run.done, "the mission never ended");
     assert!(
-        pilot.reached(believed),
-        "stopped at {believed:?} by odometry"
+        run.replanned,
+        "the box the map lacks was never planned round"
     );
-    let report = pilot.finish();
+    assert!(
+        run.closest > radius,
+        "the footprint touched the box: {} m from its edge",
+        run.closest
+    );
+    assert!(
+        run.reached,
+        "stopped at {:?} by odometry",
+        run.body.odometry
+    );
+    let report = &run.pilot;
     assert!(
         report.fault.is_none() && report.gave_up.is_none(),
         "{report:?}"
     );
+    let goal = Pose::new(8.0, 2.5, 0.0);
     assert!(
-        body.truth.distance(&goal) < 0.15,
+        run.body.truth.distance(&goal) < 0.15,
         "truth {:?} is far from the goal",
-        body.truth
+        run.body.truth
     );
-    assert!(!navigator.report().replans.is_empty());
+    assert!(!run.navigator.replans.is_empty());
+}
+
+/// A live loop's bound on a replan's wall time holds for the whole replan: with none
+/// left, every replan gives up at once (and the robot stays off the box), where without
+/// one the first replan finds the way.
+#[test]
+fn a_replan_past_its_wall_time_bound_finds_nothing_and_the_robot_stays_clear() {
+    let run = drive_round_the_box(NavConfig {
+        replan_time_limit: Some(std::time::Duration::ZERO),
+        ..NavConfig::default()
+    });
+    assert!(
+        run.navigator.replans.is_empty(),
+        "{:?}",
+        run.navigator.replans
+    );
+    assert!(run.navigator.failed_replans > 0);
+    assert!(!run.reached);
+    assert!(
+        run.closest > Robot::TURTLEBOT3_WAFFLE.footprint_radius,
+        "{}",
+        run.closest
+    );
 }
 
 /// A navigator that gives a path at its first scan and holds at every one after.

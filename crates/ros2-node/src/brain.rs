@@ -77,6 +77,8 @@ pub struct Brain {
     outcome: Option<Outcome>,
     /// The robot was stopped for a stale input (and told so once).
     stale: bool,
+    /// Robot seconds per wall second.
+    time_scale: f64,
 }
 
 impl std::fmt::Debug for Brain {
@@ -105,6 +107,7 @@ impl Brain {
             new_path: None,
             outcome: None,
             stale: false,
+            time_scale: 1.0,
         }
     }
 
@@ -118,9 +121,22 @@ impl Brain {
         &self.status
     }
 
+    /// The robot's clock runs `scale` times as fast as the wall (a simulator at R× on
+    /// `/clock`): the next goal's replans get that much less wall time.
+    pub fn set_time_scale(&mut self, scale: f64) {
+        if scale.is_finite() && scale > 0.0 {
+            self.time_scale = scale;
+        }
+    }
+
     /// Whether a goal is being driven to.
     pub fn driving(&self) -> bool {
         self.drive.is_some()
+    }
+
+    /// When (node clock) the latest odometry arrived.
+    pub fn odometry_arrived(&self) -> Option<f64> {
+        self.odom.map(|f| f.at)
     }
 
     /// Whether odometry came that the pilot has not seen: a period ticked without it
@@ -225,7 +241,12 @@ impl Brain {
             Problem::new(world, c.robot, start, goal).map_err(|e| format!("cannot plan: {e}"))?;
         let plan = planning::plan(&problem, c.planner, &c.planning, c.seed)
             .map_err(|e| format!("no path: {e}"))?;
-        let navigator: NavConfig = c.navigation;
+        let mut navigator: NavConfig = c.navigation;
+        // A replan's wall-clock bound is in the robot's time: a robot run faster than
+        // real time (a simulator at R×) has R times less wall for it.
+        navigator.replan_time_limit = navigator
+            .replan_time_limit
+            .map(|l| l.div_f64(self.time_scale.max(1.0)));
         let replanner = Replanner::new(
             world,
             c.robot,

@@ -94,8 +94,10 @@ pub struct NodeConfig {
 }
 
 /// How long a ROS 2 base takes to act on a command (s), beyond two control periods (the
-/// node's, and the base's before it applies the command): the wire and the motors' lag.
-pub const BASE_REACTION: f64 = 0.1;
+/// node's, and the base's before it applies the command): the wire, the motors' lag, and
+/// their acceleration limit (a TurtleBot3's 30 rad/s² at the wheels takes 0.2 s to
+/// reverse a 1.5 rad/s turn), and a replan's time on the wall.
+pub const BASE_REACTION: f64 = 0.15;
 
 /// The drive's reaction time the watchdog and the monitor allow at `rate_hz`: a command
 /// leaves at the node's period, the base takes it up at its own next one, and odometry
@@ -114,8 +116,35 @@ pub const LIVE_TOLERANCE: control::GoalTolerance = control::GoalTolerance {
     heading: 0.05,
 };
 
-/// `controller` with its stop rule no finer than [`LIVE_TOLERANCE`].
+/// The goal regulator of a live loop: the report's (k1 = 2, k2 = 1, k3 = 3) turns at up
+/// to k1 + k2 + k1·k3 = 9 rad/s per radian off near the goal, which a loop that sees the
+/// robot 0.25 s late cannot hold (phase margin π/2 − 9 · 0.25 < 0: it swings, and stops
+/// past the goal heading). These gains sum to 2 (45° of margin up to 0.39 s of delay);
+/// the approach is slower, well within the posture phase's minute.
+pub const LIVE_POSTURE: control::PostureRegulator = control::PostureRegulator {
+    k1: 0.6,
+    k2: 0.5,
+    k3: 1.5,
+};
+
+/// The longest a live replan may take on the wall: at 20 Hz half a period, so that a
+/// replan that would take longer (the lattice's p95 on seed-1's episodes is 159 ms)
+/// gives up until the next scan instead of leaving the base on its last command for
+/// several periods.
+pub const LIVE_REPLAN_LIMIT: std::time::Duration = std::time::Duration::from_millis(25);
+
+/// `navigation` with replans bounded by [`LIVE_REPLAN_LIMIT`] on the wall.
+fn live_navigation(navigation: NavConfig) -> NavConfig {
+    NavConfig {
+        replan_time_limit: Some(LIVE_REPLAN_LIMIT),
+        ..navigation
+    }
+}
+
+/// `controller` with its stop rule no finer than [`LIVE_TOLERANCE`], regulating to the
+/// goal with [`LIVE_POSTURE`].
 fn live(mut controller: ControllerConfig) -> ControllerConfig {
+    controller.posture = LIVE_POSTURE;
     let t = &mut controller.tolerance;
     t.position = t.position.max(LIVE_TOLERANCE.position);
     t.heading = t.heading.max(LIVE_TOLERANCE.heading);
@@ -141,7 +170,7 @@ impl NodeConfig {
             planner,
             planning: Config::for_algorithm(&robot, planner),
             controller: live(planning::controller_for(planner)),
-            navigation: NavConfig::default(),
+            navigation: live_navigation(NavConfig::default()),
             pilot,
             stale_after: STALE_AFTER,
             seed: 1,
@@ -163,7 +192,7 @@ impl NodeConfig {
             planner: s.algorithm,
             planning: s.planner,
             controller: live(s.controller),
-            navigation: s.navigation.unwrap_or_default(),
+            navigation: live_navigation(s.navigation.unwrap_or_default()),
             pilot,
             stale_after: STALE_AFTER,
             seed: s.seed,

@@ -83,6 +83,9 @@ pub struct NodeRun {
 /// How often the loop looks for what arrived (s of wall time).
 const POLL: Duration = Duration::from_millis(1);
 
+/// Most a period is moved to lock onto the odometry's arrivals (s).
+const PHASE_STEP: f64 = 0.002;
+
 /// How often the local layer is published (s, node clock).
 const LAYER_PERIOD: f64 = 1.0;
 
@@ -171,9 +174,32 @@ struct NodeClock {
     use_sim: bool,
     /// When `/clock` last moved (wall).
     sim_moved: Instant,
+    /// The wall and `/clock` a second or more ago, to gauge how fast `/clock` runs.
+    anchor: Option<(Instant, f64)>,
+    /// `/clock` seconds per wall second, as last gauged.
+    scale: f64,
 }
 
 impl NodeClock {
+    /// `/clock` said `t`.
+    fn observe(&mut self, t: f64) {
+        if self.sim != Some(t) {
+            self.sim = Some(t);
+            self.sim_moved = Instant::now();
+        }
+        match self.anchor {
+            Some((wall, sim)) if wall.elapsed() >= Duration::from_secs(1) => {
+                let scale = (t - sim) / wall.elapsed().as_secs_f64();
+                if scale.is_finite() && scale > 0.0 {
+                    self.scale = scale;
+                }
+                self.anchor = Some((Instant::now(), t));
+            }
+            Some(_) => {}
+            None => self.anchor = Some((Instant::now(), t)),
+        }
+    }
+
     fn now(&self) -> Option<f64> {
         if self.use_sim {
             self.sim
@@ -205,6 +231,8 @@ pub fn run_node(
             sim: None,
             use_sim: options.use_sim_time,
             sim_moved: Instant::now(),
+            anchor: None,
+            scale: 1.0,
         },
         frames: StaticFrames::default(),
         scan_frame: None,
@@ -303,10 +331,11 @@ impl Loop<'_> {
         if now + 1e-9 < due {
             return Ok(None);
         }
-        // A period whose odometry is not in yet waits for it up to half a period of the
-        // wall, so that the pilot sees every sample of a base publishing at its rate
-        // rather than skip one and hold a command a period too long.
-        if self.brain.driving() && !self.brain.fresh_odometry() {
+        // On /clock, a period whose odometry is not in yet waits for it up to half a
+        // period of the wall, so that the pilot sees every sample of a base stepping at
+        // its rate rather than skip one and hold a command a period too long. (On the
+        // wall clock the periods lock onto the odometry instead, below, and keep time.)
+        if self.clock.use_sim && self.brain.driving() && !self.brain.fresh_odometry() {
             let since = *self.due_since.get_or_insert_with(Instant::now);
             if since.elapsed().as_secs_f64() < period / 2.0 {
                 return Ok(None);
@@ -314,11 +343,24 @@ impl Loop<'_> {
         }
         self.due_since = None;
         // A clock that jumped (or a loop held up) resumes from now, without a burst.
-        self.next_tick = Some(if now - due > period {
+        let mut next = if now - due > period {
             now + period
         } else {
             due + period
-        });
+        };
+        // On the wall clock the periods lock onto the base's odometry: they drift, by at
+        // most PHASE_STEP a period, to begin a poll after a sample arrives, so that the
+        // sample, and a scan sent with it, are in when the command is computed rather
+        // than wait most of a period; the arrivals' jitter does not reach the periods.
+        // (On /clock the periods are the base's steps already.)
+        if !self.clock.use_sim
+            && let Some(at) = self.brain.odometry_arrived()
+            && now - at < period
+        {
+            let target = at + period + 2.0 * POLL.as_secs_f64();
+            next += (target - next).clamp(-PHASE_STEP, PHASE_STEP);
+        }
+        self.next_tick = Some(next);
         if let Some(goal) = self.pending_goal
             && self.brain.has_map()
             && self.brain.pose().is_some()
@@ -365,6 +407,8 @@ impl Loop<'_> {
                 })?,
             }
             self.timing.command_sent();
+        } else {
+            self.timing.no_command();
         }
         if let Some(path) = &out.path {
             topics.plan.publish(&messages::path(now, path))?;
@@ -396,11 +440,8 @@ impl Loop<'_> {
         if let Some(clock) = &mut topics.clock
             && let Some(last) = clock.take().last()
         {
-            let t = ros2_bridge::seconds(&last.clock);
-            if self.clock.sim != Some(t) {
-                self.clock.sim = Some(t);
-                self.clock.sim_moved = Instant::now();
-            }
+            self.clock.observe(ros2_bridge::seconds(&last.clock));
+            self.brain.set_time_scale(self.clock.scale);
         }
         if let Some(map) = &mut topics.map
             && let Some(grid) = map.take().pop()

@@ -74,6 +74,11 @@ impl Timing {
         }
     }
 
+    /// A period sent no command (no goal): the scans waiting for one are not late.
+    pub(crate) fn no_command(&mut self) {
+        self.waiting.clear();
+    }
+
     pub(crate) fn period(&mut self, since_last: Duration) {
         push(&mut self.command_periods, since_last);
     }

@@ -34,7 +34,7 @@ impl Body {
         let t = k as f64 * DT;
         let odom = compose(inverse(self.odom_in_map), self.pose);
         brain.odometry(t, odom, self.twist);
-        if k % 4 == 0 {
+        if k.is_multiple_of(4) {
             let scan = self.lidar.scan(&self.truth, self.pose, t);
             brain.scan(t, &scan);
         }
