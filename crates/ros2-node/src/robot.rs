@@ -40,7 +40,7 @@ pub struct RobotOptions {
     pub twist_stamped: bool,
     /// Publish the scenario's map (as the planner knows it) on `/map`, latched.
     pub serve_map: bool,
-    /// Keep the scans published (for a bag of the run), at most [`MAX_SCANS`].
+    /// Keep the scans published (for a bag of the run), at most 100 000 (`MAX_SCANS`).
     pub record_scans: bool,
 }
 
