@@ -297,16 +297,16 @@ impl Brain {
         }
         self.stale = false;
         let pose = compose(self.map_to_odom, fix.pose);
-        let drive = self.drive.as_mut().expect("checked above");
         // No odometry since the last period: the base keeps the last command, and the
         // pilot is not shown a robot that seems not to move.
-        if let Some((sample, command)) = drive.last
-            && sample == fix.sample
+        if !self.fresh_odometry()
+            && let Some((_, command)) = self.drive.as_ref().and_then(|d| d.last)
         {
             let mut out = self.take_output();
             out.command = Some(command);
             return out;
         }
+        let drive = self.drive.as_mut().expect("checked above");
         let t = now - drive.started;
         let tick = drive.pilot.tick(Odometry {
             t,
