@@ -33,6 +33,27 @@ impl Pose {
     pub fn is_finite(&self) -> bool {
         self.x.is_finite() && self.y.is_finite() && self.theta.is_finite()
     }
+
+    /// `self ∘ b`: the pose `b`, given in the frame `self` places, in `self`'s parent
+    /// frame (map → odom composed with odom → base is map → base).
+    pub fn compose(&self, b: Pose) -> Pose {
+        let (s, c) = self.theta.sin_cos();
+        Pose::new(
+            self.x + c * b.x - s * b.y,
+            self.y + s * b.x + c * b.y,
+            wrap_angle(self.theta + b.theta),
+        )
+    }
+
+    /// The pose that undoes this one: `a.compose(a.inverse())` is the identity.
+    pub fn inverse(&self) -> Pose {
+        let (s, c) = self.theta.sin_cos();
+        Pose::new(
+            -c * self.x - s * self.y,
+            s * self.x - c * self.y,
+            -self.theta,
+        )
+    }
 }
 
 /// The unicycle's inputs: driving velocity v (m/s) and steering velocity ω (rad/s).

@@ -10,18 +10,12 @@ use model::Pose;
 
 /// `a ∘ b`: the pose `b`, given in the frame `a` places, in `a`'s parent frame.
 pub fn compose(a: Pose, b: Pose) -> Pose {
-    let (s, c) = a.theta.sin_cos();
-    Pose::new(
-        a.x + c * b.x - s * b.y,
-        a.y + s * b.x + c * b.y,
-        model::wrap_angle(a.theta + b.theta),
-    )
+    a.compose(b)
 }
 
 /// The pose that undoes `a`: `compose(a, inverse(a))` is the identity.
 pub fn inverse(a: Pose) -> Pose {
-    let (s, c) = a.theta.sin_cos();
-    Pose::new(-c * a.x - s * a.y, s * a.x - c * a.y, -a.theta)
+    a.inverse()
 }
 
 /// A transform seen from above: its translation in the plane and its yaw.

@@ -1,0 +1,76 @@
+//! One AMCL update on Nav2's depot map: 2000 particles weighed on 60 beams of an LDS-01
+//! scan, and the resampling at growing particle counts (it should grow linearly).
+//! `cargo bench -p localization`.
+use std::hint::black_box;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use geometry::{GridObstacles, World};
+use lidar::{Lidar, LidarConfig};
+use localization::{Initial, LocalizationConfig, Localizer, ParticleFilter, Sampling};
+use model::Pose;
+use nalgebra::{Matrix3, Vector3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+fn depot() -> World {
+    let map = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../maps/depot.yaml");
+    World::on_map(
+        GridObstacles::new(ros_map::load(&map).unwrap(), false),
+        vec![],
+    )
+}
+
+/// A localizer with `n` particles spread round the truth, as after a short drive.
+fn localizer(world: &World, n: usize) -> Localizer {
+    let config = LocalizationConfig {
+        sampling: Sampling {
+            min_particles: n,
+            max_particles: n,
+            ..Sampling::NAV2
+        },
+        ..LocalizationConfig::NAV2
+    };
+    let initial = Initial::Pose {
+        pose: Pose::new(2.225, 2.575, 1.57),
+        std: [0.3, 0.3, 0.2],
+    };
+    Localizer::new(world, &config, &LidarConfig::LDS_01, initial, 1).unwrap()
+}
+
+fn bench(c: &mut Criterion) {
+    let world = depot();
+    let truth = Pose::new(2.225, 2.575, 1.57);
+    let scan = Lidar::new(LidarConfig::LDS_01, 1)
+        .unwrap()
+        .scan(&world, truth, 0.0);
+    let mut l = localizer(&world, 2000);
+    let mut k = 0u32;
+    c.bench_function("update/2000x60", |b| {
+        b.iter(|| {
+            // A quarter metre of odometry each time: predict, weigh, resample, estimate.
+            k += 1;
+            let odom = Pose::new(0.25 * f64::from(k % 2), 0.0, 0.0);
+            l.force_update();
+            black_box(l.observe(odom, &scan))
+        })
+    });
+    let mut group = c.benchmark_group("resample");
+    let field = l.field().clone();
+    for n in [500usize, 2000, 8000, 32000] {
+        let sampling = Sampling {
+            min_particles: n,
+            max_particles: n,
+            ..Sampling::NAV2
+        };
+        let mut filter = ParticleFilter::new(sampling, ChaCha8Rng::seed_from_u64(2));
+        let spread = Matrix3::from_diagonal(&Vector3::new(0.3, 0.3, 0.2));
+        filter.reset_gaussian(truth, &spread);
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| filter.resample(&field, &[], n))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

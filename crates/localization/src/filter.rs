@@ -1,0 +1,487 @@
+//! The particle filter: particles moved by the motion model, weighed by the likelihood
+//! field, and resampled by the low-variance (systematic) scheme — one random offset, then
+//! one pass over the cumulative weights, O(n + m) for m particles drawn from n — to as
+//! many as KLD sampling says the spread needs. When the likelihood falls short of its long
+//! run average (augmented MCL), a share of the draws is replaced by poses where the
+//! current scan fits best among candidates scattered over the free cells.
+
+use std::collections::HashSet;
+use std::hash::{BuildHasherDefault, Hasher};
+
+use model::{Pose, wrap_angle};
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+
+use crate::{LikelihoodField, LocalizationError, MotionNoise, Normal, Step};
+
+/// A pose hypothesis and its weight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Particle {
+    /// Where it puts the robot (map frame).
+    pub pose: Pose,
+    /// Its weight; a filter's weights sum to 1.
+    pub weight: f64,
+}
+
+/// How many particles to keep, and when to add random ones (nav2_amcl's names).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sampling {
+    /// Fewest particles.
+    pub min_particles: usize,
+    /// Most particles (once localized; global localization may use more).
+    pub max_particles: usize,
+    /// KLD sampling's bound on the error of the sampled distribution: `pf_err`.
+    pub pf_err: f64,
+    /// The probability that the error stays under `pf_err`: `pf_z`.
+    pub pf_z: f64,
+    /// Rate of the long-run average of the likelihood: `recovery_alpha_slow` (0: off).
+    pub alpha_slow: f64,
+    /// Rate of the short-run average: `recovery_alpha_fast`.
+    pub alpha_fast: f64,
+}
+
+impl Sampling {
+    /// nav2_amcl's counts and KLD bounds, with recovery on at the values Thrun, Burgard
+    /// and Fox suggest.
+    pub const NAV2: Self = Self {
+        min_particles: 500,
+        max_particles: 2000,
+        pf_err: 0.05,
+        pf_z: 0.99,
+        alpha_slow: 0.001,
+        alpha_fast: 0.1,
+    };
+
+    /// Checks every setting.
+    ///
+    /// # Errors
+    /// [`LocalizationError`] naming the field.
+    pub fn validate(&self) -> Result<(), LocalizationError> {
+        let max = crate::LocalizationConfig::MAX_PARTICLES;
+        if self.min_particles == 0
+            || self.min_particles > self.max_particles
+            || self.max_particles > max
+        {
+            return Err(LocalizationError::Conflict(format!(
+                "min_particles = {} and max_particles = {}: they need 1 ≤ min ≤ max ≤ {max}",
+                self.min_particles, self.max_particles
+            )));
+        }
+        model::positive("pf_err", self.pf_err)?;
+        if !(self.pf_z > 0.5 && self.pf_z < 1.0) {
+            return Err(LocalizationError::Conflict(format!(
+                "pf_z = {}: it is a probability between 0.5 and 1",
+                self.pf_z
+            )));
+        }
+        for (name, a) in [
+            ("recovery_alpha_slow", self.alpha_slow),
+            ("recovery_alpha_fast", self.alpha_fast),
+        ] {
+            if !(0.0..=1.0).contains(&a) {
+                return Err(LocalizationError::Conflict(format!(
+                    "{name} = {a}: it is a rate from 0 to 1"
+                )));
+            }
+        }
+        if self.alpha_slow > 0.0 && self.alpha_fast <= self.alpha_slow {
+            return Err(LocalizationError::Conflict(
+                "recovery_alpha_fast must be above recovery_alpha_slow".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The particles KLD sampling asks for when the draws fill `k` bins: enough that the
+    /// sampled distribution is within `pf_err` (Kullback–Leibler) of the true one with
+    /// probability `pf_z` (Fox 2003, with the Wilson–Hilferty approximation).
+    pub fn kld_count(&self, k: usize, cap: usize) -> usize {
+        if k <= 1 {
+            return self.min_particles.min(cap);
+        }
+        let k1 = (k - 1) as f64;
+        let b = 2.0 / (9.0 * k1);
+        let x = 1.0 - b + b.sqrt() * normal_quantile(self.pf_z);
+        let n = (k1 / (2.0 * self.pf_err) * x * x * x).ceil();
+        (n.min(cap as f64) as usize).max(self.min_particles.min(cap))
+    }
+}
+
+/// The upper `p` quantile of the standard normal (Acklam's rational approximation, to
+/// 1e-9 for the central region KLD uses).
+fn normal_quantile(p: f64) -> f64 {
+    const A: [f64; 6] = [
+        -3.969_683_028_665_376e1,
+        2.209_460_984_245_205e2,
+        -2.759_285_104_469_687e2,
+        1.383_577_518_672_69e2,
+        -3.066_479_806_614_716e1,
+        2.506_628_277_459_239,
+    ];
+    const B: [f64; 5] = [
+        -5.447_609_879_822_406e1,
+        1.615_858_368_580_409e2,
+        -1.556_989_798_598_866e2,
+        6.680_131_188_771_972e1,
+        -1.328_068_155_288_572e1,
+    ];
+    const C: [f64; 6] = [
+        -7.784_894_002_430_293e-3,
+        -3.223_964_580_411_365e-1,
+        -2.400_758_277_161_838,
+        -2.549_732_539_343_734,
+        4.374_664_141_464_968,
+        2.938_163_982_698_783,
+    ];
+    const D: [f64; 4] = [
+        7.784_695_709_041_462e-3,
+        3.224_671_290_700_398e-1,
+        2.445_134_137_142_996,
+        3.754_408_661_907_416,
+    ];
+    let poly = |c: &[f64], x: f64| c.iter().fold(0.0, |acc, &k| acc * x + k);
+    if (0.02425..=0.97575).contains(&p) {
+        let q = p - 0.5;
+        let r = q * q;
+        q * poly(&A, r) / (poly(&B, r) * r + 1.0)
+    } else {
+        let tail = if p < 0.5 { p } else { 1.0 - p };
+        let q = (-2.0 * tail.ln()).sqrt();
+        let z = poly(&C, q) / (poly(&D, q) * q + 1.0);
+        if p < 0.5 { z } else { -z }
+    }
+}
+
+/// The KLD histogram's bins: nav2_amcl's 0.5 m × 0.5 m × 10°.
+pub(crate) const BIN_XY: f64 = 0.5;
+/// Headings per turn in the histogram (10° bins).
+pub(crate) const BIN_HEADINGS: i64 = 36;
+
+/// The histogram bin of a pose, packed in one integer.
+pub(crate) fn bin(p: Pose) -> (i64, i64, i64) {
+    let a = ((wrap_angle(p.theta) + std::f64::consts::PI) / std::f64::consts::TAU
+        * BIN_HEADINGS as f64)
+        .floor() as i64;
+    (
+        (p.x / BIN_XY).floor() as i64,
+        (p.y / BIN_XY).floor() as i64,
+        a.rem_euclid(BIN_HEADINGS),
+    )
+}
+
+/// A quick hasher for bins (the multiply–rotate of rustc's FxHash): SipHash's defence
+/// against chosen keys buys nothing here, and its cost is most of a resampling.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct BinHasher(u64);
+
+impl Hasher for BinHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        bytes.iter().for_each(|&b| self.write_u64(u64::from(b)));
+    }
+
+    fn write_u64(&mut self, i: u64) {
+        self.0 = (self.0.rotate_left(5) ^ i).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+
+    fn write_i64(&mut self, i: i64) {
+        self.write_u64(i as u64);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+/// Bins hashed with [`BinHasher`].
+pub(crate) type BinSet = HashSet<(i64, i64, i64), BuildHasherDefault<BinHasher>>;
+
+/// Candidates drawn for each particle the recovery injects.
+const CANDIDATES_PER_INJECTED: usize = 25;
+
+/// AMCL's particle set and its recovery averages.
+#[derive(Debug, Clone)]
+pub struct ParticleFilter {
+    particles: Vec<Particle>,
+    scratch: Vec<Particle>,
+    draw: Normal,
+    sampling: Sampling,
+    w_slow: f64,
+    w_fast: f64,
+    /// How many particles the last resampling replaced by recovery draws.
+    injected: usize,
+}
+
+impl ParticleFilter {
+    /// An empty filter drawing from `rng`; give it particles with [`Self::reset_gaussian`]
+    /// or [`Self::reset_global`].
+    pub fn new(sampling: Sampling, rng: ChaCha8Rng) -> Self {
+        Self {
+            particles: Vec::new(),
+            scratch: Vec::new(),
+            draw: Normal::new(rng),
+            sampling,
+            w_slow: 0.0,
+            w_fast: 0.0,
+            injected: 0,
+        }
+    }
+
+    /// The particles (weights summing to 1).
+    pub fn particles(&self) -> &[Particle] {
+        &self.particles
+    }
+
+    /// How many the last resampling drew from the recovery's candidates.
+    pub fn injected(&self) -> usize {
+        self.injected
+    }
+
+    /// `max_particles` particles around `pose`, drawn with the covariance `F Fᵀ` of
+    /// (x, y, θ) for the factor `F` given.
+    pub fn reset_gaussian(&mut self, pose: Pose, factor: &nalgebra::Matrix3<f64>) {
+        let n = self.sampling.max_particles;
+        let draw = &mut self.draw;
+        self.particles = (0..n)
+            .map(|_| {
+                let z = nalgebra::Vector3::from(draw.three());
+                let d = factor * z;
+                Particle {
+                    pose: Pose::new(pose.x + d.x, pose.y + d.y, wrap_angle(pose.theta + d.z)),
+                    weight: 1.0 / n as f64,
+                }
+            })
+            .collect();
+        self.forget_averages();
+    }
+
+    /// `n` particles spread evenly over the free cells, every heading alike.
+    pub fn reset_global(&mut self, field: &LikelihoodField, n: usize) {
+        let rng = &mut self.draw.rng;
+        self.particles = (0..n)
+            .map(|_| Particle {
+                pose: random_pose(field, rng),
+                weight: 1.0 / n as f64,
+            })
+            .collect();
+        self.forget_averages();
+    }
+
+    fn forget_averages(&mut self) {
+        self.w_slow = 0.0;
+        self.w_fast = 0.0;
+    }
+
+    /// Moves every particle by the odometry `step`, each with its own noise.
+    pub fn predict(&mut self, step: &Step, noise: &MotionNoise) {
+        let spread = step.spread(noise);
+        for p in &mut self.particles {
+            p.pose = step.sample(p.pose, spread, self.draw.three());
+        }
+    }
+
+    /// Weighs every particle by how well the beams' end points (`beams`, in the robot's
+    /// frame) fit the map — nav2_amcl's `1 + Σ pz³` — and normalizes. Returns the
+    /// likelihood the set had (the weighted mean), for the recovery's averages.
+    pub fn correct(&mut self, field: &LikelihoodField, beams: &[[f64; 2]]) -> f64 {
+        let mut total = 0.0;
+        for p in &mut self.particles {
+            p.weight *= 1.0 + f64::from(fit(field, p.pose, beams));
+            total += p.weight;
+        }
+        if total > 0.0 && total.is_finite() {
+            for p in &mut self.particles {
+                p.weight /= total;
+            }
+        } else {
+            let w = 1.0 / self.particles.len().max(1) as f64;
+            self.particles.iter_mut().for_each(|p| p.weight = w);
+        }
+        let w_avg = total;
+        if self.sampling.alpha_slow > 0.0 {
+            if self.w_slow == 0.0 {
+                (self.w_slow, self.w_fast) = (w_avg, w_avg);
+            } else {
+                self.w_slow += self.sampling.alpha_slow * (w_avg - self.w_slow);
+                self.w_fast += self.sampling.alpha_fast * (w_avg - self.w_fast);
+            }
+        }
+        w_avg
+    }
+
+    /// The share of draws the recovery takes: `1 − w_fast / w_slow`, when positive.
+    pub fn recovery_share(&self) -> f64 {
+        if self.sampling.alpha_slow > 0.0 && self.w_slow > 0.0 {
+            (1.0 - self.w_fast / self.w_slow).max(0.0)
+        } else {
+            0.0
+        }
+    }
+
+    /// Draws a new set by the low-variance scheme, as many as KLD sampling asks (at most
+    /// `cap`), a [`Self::recovery_share`] of them from where `beams` fit best among
+    /// candidates scattered over `field`'s free cells.
+    pub fn resample(&mut self, field: &LikelihoodField, beams: &[[f64; 2]], cap: usize) {
+        if self.particles.is_empty() {
+            return;
+        }
+        let cap = cap.max(self.sampling.min_particles);
+        let k = self.bins_drawn(cap);
+        let n = self.sampling.kld_count(k, cap);
+        let share = self.recovery_share();
+        let injected = ((share * n as f64).round() as usize).min(n);
+        let drawn = n - injected;
+        self.scratch.clear();
+        systematic(
+            &self.particles,
+            drawn,
+            &mut self.draw.rng,
+            &mut self.scratch,
+        );
+        self.inject(field, beams, injected);
+        let w = 1.0 / self.scratch.len() as f64;
+        self.scratch.iter_mut().for_each(|p| p.weight = w);
+        std::mem::swap(&mut self.particles, &mut self.scratch);
+        self.injected = injected;
+        if injected > 0 {
+            // A fresh start for the averages, so one bad stretch does not keep injecting.
+            self.forget_averages();
+        }
+    }
+
+    /// The bins a systematic draw of `cap` particles would fill: the support KLD sizes
+    /// the next set for (one pass, no draw kept).
+    fn bins_drawn(&mut self, cap: usize) -> usize {
+        let mut bins =
+            BinSet::with_capacity_and_hasher(cap.min(self.particles.len()), Default::default());
+        let step = 1.0 / cap as f64;
+        let mut u = self.draw.rng.random::<f64>() * step;
+        let mut cumulative = 0.0;
+        for p in &self.particles {
+            cumulative += p.weight;
+            if u < cumulative {
+                bins.insert(bin(p.pose));
+                while u < cumulative {
+                    u += step;
+                }
+            }
+        }
+        bins.len()
+    }
+
+    /// Appends `count` particles, each the best-fitting of
+    /// [`CANDIDATES_PER_INJECTED`] random poses over the free cells.
+    fn inject(&mut self, field: &LikelihoodField, beams: &[[f64; 2]], count: usize) {
+        for _ in 0..count {
+            let mut best = (f32::NEG_INFINITY, Pose::new(0.0, 0.0, 0.0));
+            for _ in 0..CANDIDATES_PER_INJECTED {
+                let pose = random_pose(field, &mut self.draw.rng);
+                let f = fit(field, pose, beams);
+                if f > best.0 {
+                    best = (f, pose);
+                }
+            }
+            self.scratch.push(Particle {
+                pose: best.1,
+                weight: 0.0,
+            });
+        }
+    }
+}
+
+/// `Σ pz³` of the beams' end points seen from `pose`.
+#[inline]
+pub(crate) fn fit(field: &LikelihoodField, pose: Pose, beams: &[[f64; 2]]) -> f32 {
+    let (s, c) = pose.theta.sin_cos();
+    beams
+        .iter()
+        .map(|&[bx, by]| field.cube_at(pose.x + c * bx - s * by, pose.y + s * bx + c * by))
+        .sum()
+}
+
+/// A pose uniformly in a random free cell, with a uniform heading.
+fn random_pose(field: &LikelihoodField, rng: &mut ChaCha8Rng) -> Pose {
+    let k = rng.random_range(0..field.free_cells());
+    let ([x, y], side) = field.free_cell(k);
+    Pose::new(
+        x + side * rng.random::<f64>(),
+        y + side * rng.random::<f64>(),
+        std::f64::consts::PI * (2.0 * rng.random::<f64>() - 1.0),
+    )
+}
+
+/// Low-variance resampling: `n` draws from `from` with one random offset and one pass,
+/// each particle drawn ⌊n·w⌋ or ⌈n·w⌉ times.
+fn systematic(from: &[Particle], n: usize, rng: &mut ChaCha8Rng, into: &mut Vec<Particle>) {
+    if n == 0 {
+        return;
+    }
+    let step = 1.0 / n as f64;
+    let mut u = rng.random::<f64>() * step;
+    let mut cumulative = 0.0;
+    let last = from.len() - 1;
+    let mut i = 0;
+    for _ in 0..n {
+        // Rounding may leave the cumulative sum a hair under 1: the last particle takes
+        // what is left.
+        while i < last && cumulative + from[i].weight <= u {
+            cumulative += from[i].weight;
+            i += 1;
+        }
+        into.push(from[i]);
+        u += step;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    fn particles(weights: &[f64]) -> Vec<Particle> {
+        weights
+            .iter()
+            .enumerate()
+            .map(|(i, &w)| Particle {
+                pose: Pose::new(i as f64, 0.0, 0.0),
+                weight: w,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn low_variance_resampling_draws_each_particle_its_share() {
+        let weights = [0.5, 0.25, 0.125, 0.125, 0.0];
+        let from = particles(&weights);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for n in [1, 7, 8, 100, 1001] {
+            let mut into = Vec::new();
+            systematic(&from, n, &mut rng, &mut into);
+            assert_eq!(into.len(), n);
+            for (i, w) in weights.iter().enumerate() {
+                let count = into.iter().filter(|p| p.pose.x == i as f64).count() as f64;
+                let share = w * n as f64;
+                assert!(
+                    count >= share.floor() && count <= share.ceil(),
+                    "{n} {i} {count}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_normal_quantile_and_kld_bound_match_their_tables() {
+        assert!((normal_quantile(0.99) - 2.326_347_874).abs() < 1e-8);
+        assert!((normal_quantile(0.5)).abs() < 1e-12);
+        assert!((normal_quantile(0.999) - 3.090_232_306).abs() < 1e-7);
+        let s = Sampling::NAV2;
+        // One bin: the minimum; many bins: the cap.
+        assert_eq!(s.kld_count(1, 2000), 500);
+        assert_eq!(s.kld_count(10_000, 2000), 2000);
+        // Fox's bound grows about linearly in k: (k−1)/(2ε)·(…)³.
+        let (a, b) = (s.kld_count(100, 1 << 20), s.kld_count(200, 1 << 20));
+        assert!(
+            a > 500 && (b as f64 / a as f64 - 2.0).abs() < 0.25,
+            "{a} {b}"
+        );
+    }
+}

@@ -1,0 +1,278 @@
+//! What the robot's loop runs: the filter fed with odometry and scans, updated when the
+//! robot has moved far enough, and its answer kept as the map → odom correction that
+//! turns any odometry pose into a map pose.
+
+use std::sync::Arc;
+
+use lidar::{LidarConfig, Scan};
+use model::Pose;
+use nalgebra::Matrix3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::cluster::{Confidence, Estimate, estimate};
+use crate::{
+    LikelihoodField, LocalizationConfig, LocalizationError, Particle, ParticleFilter, Step,
+};
+
+/// Where the filter starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Initial {
+    /// Around a pose, with independent standard deviations of x, y (m) and θ (rad).
+    Pose {
+        /// The pose (map frame).
+        pose: Pose,
+        /// Standard deviations of x, y and θ.
+        std: [f64; 3],
+    },
+    /// Around a pose with a full covariance of (x, y, θ), as `/initialpose` gives it.
+    Covariance {
+        /// The pose (map frame).
+        pose: Pose,
+        /// Its covariance.
+        covariance: Matrix3<f64>,
+    },
+    /// Nowhere in particular: particles over every free cell (global localization).
+    Global,
+}
+
+/// The localizer: AMCL between the robot's odometry and lidar and its map.
+#[derive(Debug, Clone)]
+pub struct Localizer {
+    field: Arc<LikelihoodField>,
+    config: LocalizationConfig,
+    lidar: LidarConfig,
+    filter: ParticleFilter,
+    /// Odometry at the last update; none before the first.
+    last: Option<Pose>,
+    /// map → odom.
+    correction: Pose,
+    estimate: Option<Estimate>,
+    /// Searching from a global start, with up to `global_particles`.
+    global: bool,
+    force: bool,
+    updates: usize,
+    since_resample: usize,
+    beams: Vec<[f64; 2]>,
+}
+
+impl Localizer {
+    /// A localizer on `world` (what the map shows) for scans from `lidar`, starting from
+    /// `initial`, drawing from `seed`.
+    ///
+    /// # Errors
+    /// [`LocalizationError`] for a setting that cannot work or a map too large or with no
+    /// free cell.
+    pub fn new(
+        world: &geometry::World,
+        config: &LocalizationConfig,
+        lidar: &LidarConfig,
+        initial: Initial,
+        seed: u64,
+    ) -> Result<Self, LocalizationError> {
+        let sensor = crate::SensorModel {
+            range_max: lidar.range_max,
+            ..config.sensor
+        };
+        let field = Arc::new(LikelihoodField::new(world, &sensor)?);
+        Self::on_field(field, config, lidar, initial, seed)
+    }
+
+    /// [`Localizer::new`] on a field already built (one field serves many runs).
+    ///
+    /// # Errors
+    /// [`LocalizationError`] for a setting that cannot work or an initial covariance that
+    /// is not one.
+    pub fn on_field(
+        field: Arc<LikelihoodField>,
+        config: &LocalizationConfig,
+        lidar: &LidarConfig,
+        initial: Initial,
+        seed: u64,
+    ) -> Result<Self, LocalizationError> {
+        config.validate()?;
+        // Its own stream: the localizer's draws never shift the simulator's.
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(0x10c_a112e);
+        let mut localizer = Self {
+            field,
+            config: *config,
+            lidar: *lidar,
+            filter: ParticleFilter::new(config.sampling, rng),
+            last: None,
+            correction: Pose::new(0.0, 0.0, 0.0),
+            estimate: None,
+            global: false,
+            force: false,
+            updates: 0,
+            since_resample: 0,
+            beams: Vec::with_capacity(config.max_beams),
+        };
+        localizer.reset(initial, None)?;
+        Ok(localizer)
+    }
+
+    /// Starts again from `initial` (an `/initialpose`, or global localization); with the
+    /// odometry pose `odom` at that moment, the correction follows at once.
+    ///
+    /// # Errors
+    /// [`LocalizationError::Conflict`] for a covariance that is not symmetric positive
+    /// semi-definite, or a pose or deviation that is not finite.
+    pub fn reset(&mut self, initial: Initial, odom: Option<Pose>) -> Result<(), LocalizationError> {
+        let (pose, covariance) = match initial {
+            Initial::Global => {
+                self.filter
+                    .reset_global(&self.field, self.config.global_particles);
+                self.global = true;
+                self.last = None;
+                self.estimate = None;
+                return Ok(());
+            }
+            Initial::Pose { pose, std } => {
+                (pose, Matrix3::from_diagonal(&std.map(|s| s * s).into()))
+            }
+            Initial::Covariance { pose, covariance } => (pose, covariance),
+        };
+        let factor = cholesky(&covariance).filter(|_| pose.is_finite()).ok_or_else(|| {
+            LocalizationError::Conflict(
+                "the initial pose must be finite and its covariance symmetric positive semi-definite"
+                    .into(),
+            )
+        })?;
+        self.filter.reset_gaussian(pose, &factor);
+        self.global = false;
+        self.last = None;
+        self.estimate = estimate(self.filter.particles());
+        if let Some(odom) = odom {
+            self.correction = pose.compose(odom.inverse());
+        }
+        Ok(())
+    }
+
+    /// Makes the next scan update the filter whether or not the robot has moved.
+    pub fn force_update(&mut self) {
+        self.force = true;
+    }
+
+    /// Takes in a scan taken with the robot at odometry pose `odom`; updates the filter if
+    /// the robot has moved `update_min_d` or turned `update_min_a` since the last update
+    /// (or it is the first, or forced). Says whether it did.
+    pub fn observe(&mut self, odom: Pose, scan: &Scan) -> bool {
+        if !odom.is_finite() {
+            return false;
+        }
+        let moved = self.last.is_none_or(|last| {
+            let d = last.inverse().compose(odom);
+            d.x.hypot(d.y) >= self.config.update_min_d || d.theta.abs() >= self.config.update_min_a
+        });
+        if !(moved || self.force) {
+            return false;
+        }
+        if let Some(last) = self.last {
+            self.filter
+                .predict(&Step::between(last, odom), &self.config.motion);
+        }
+        self.take_beams(scan);
+        self.filter.correct(&self.field, &self.beams);
+        self.since_resample += 1;
+        if self.since_resample >= self.config.resample_interval {
+            let cap = if self.global {
+                self.config.global_particles
+            } else {
+                self.config.sampling.max_particles
+            };
+            self.filter.resample(&self.field, &self.beams, cap);
+            self.since_resample = 0;
+        }
+        self.estimate = estimate(self.filter.particles());
+        if let Some(e) = &self.estimate {
+            if e.confidence == Confidence::Localized {
+                self.global = false;
+            }
+            self.correction = e.pose.compose(odom.inverse());
+        }
+        self.last = Some(odom);
+        self.force = false;
+        self.updates += 1;
+        true
+    }
+
+    /// The beams the filter weighs: `max_beams` of the scan, evenly spread, as end
+    /// points in the robot's frame; no return, too near, too far and lost beams left
+    /// out, as nav2_amcl leaves them.
+    fn take_beams(&mut self, scan: &Scan) {
+        self.beams.clear();
+        let n = scan.ranges.len();
+        let step = if self.config.max_beams > 1 && n > 1 {
+            ((n - 1) / (self.config.max_beams - 1)).max(1)
+        } else {
+            n.max(1)
+        };
+        let (near, far) = (self.lidar.range_min, self.lidar.range_max);
+        for k in (0..n).step_by(step) {
+            let r = f64::from(scan.ranges[k]);
+            if r.is_finite() && r >= near && r < far {
+                let b = scan.bearing(k);
+                self.beams.push([r * b.cos(), r * b.sin()]);
+            }
+        }
+    }
+
+    /// The map pose of a robot at odometry pose `odom`: map → odom ∘ `odom`.
+    pub fn pose(&self, odom: Pose) -> Pose {
+        self.correction.compose(odom)
+    }
+
+    /// The map → odom transform.
+    pub fn map_to_odom(&self) -> Pose {
+        self.correction
+    }
+
+    /// The latest estimate (none after a global start, before the first update).
+    pub fn estimate(&self) -> Option<&Estimate> {
+        self.estimate.as_ref()
+    }
+
+    /// The particles.
+    pub fn particles(&self) -> &[Particle] {
+        self.filter.particles()
+    }
+
+    /// How many updates it has made.
+    pub fn updates(&self) -> usize {
+        self.updates
+    }
+
+    /// Particles the last resampling drew from the recovery's candidates.
+    pub fn injected(&self) -> usize {
+        self.filter.injected()
+    }
+
+    /// Its settings.
+    pub fn config(&self) -> &LocalizationConfig {
+        &self.config
+    }
+
+    /// The likelihood field it weighs scans on.
+    pub fn field(&self) -> &Arc<LikelihoodField> {
+        &self.field
+    }
+}
+
+/// A factor `F` with `F Fᵀ = covariance`, for a symmetric positive semi-definite
+/// matrix (a zero variance allowed: that coordinate is then exact).
+fn cholesky(covariance: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+    if !covariance.iter().all(|v| v.is_finite())
+        || (covariance - covariance.transpose()).abs().max()
+            > 1e-9 * covariance.abs().max().max(1.0)
+    {
+        return None;
+    }
+    let eigen = covariance.symmetric_eigen();
+    if eigen.eigenvalues.min() < -1e-12 {
+        return None;
+    }
+    // Q √Λ: a factor even when Λ has zeros, where a Cholesky decomposition fails.
+    let roots = eigen.eigenvalues.map(|l| l.max(0.0).sqrt());
+    Some(eigen.eigenvectors * Matrix3::from_diagonal(&roots))
+}
