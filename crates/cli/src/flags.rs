@@ -26,16 +26,22 @@ pub struct DriveFlags {
     /// is blocked, back up when stuck (the scenario's `[navigation]`, else its defaults).
     #[arg(long)]
     pub navigate: bool,
+    /// Do not localize: drive on odometry alone, even on a map with a lidar (where the
+    /// robot otherwise runs AMCL against the map, as `[localization]` sets it).
+    #[arg(long)]
+    pub no_localization: bool,
 }
 
 impl DriveFlags {
     /// `s` with the flags applied.
-    pub(crate) fn apply(&self, s: Scenario) -> Scenario {
+    pub(crate) fn apply(&self, mut s: Scenario) -> Scenario {
         if self.navigate {
-            s.with_navigation()
-        } else {
-            s
+            s = s.with_navigation();
         }
+        if self.no_localization {
+            s = s.with_localization(false);
+        }
+        s
     }
 }
 

@@ -26,9 +26,9 @@ fn localizer(world: &World, n: usize) -> Localizer {
         sampling: Sampling {
             min_particles: n,
             max_particles: n,
-            ..Sampling::NAV2
+            ..Sampling::DEFAULT
         },
-        ..LocalizationConfig::NAV2
+        ..LocalizationConfig::DEFAULT
     };
     let initial = Initial::Pose {
         pose: Pose::new(2.225, 2.575, 1.57),
@@ -60,7 +60,7 @@ fn bench(c: &mut Criterion) {
         let sampling = Sampling {
             min_particles: n,
             max_particles: n,
-            ..Sampling::NAV2
+            ..Sampling::DEFAULT
         };
         let mut filter = ParticleFilter::new(sampling, ChaCha8Rng::seed_from_u64(2));
         let spread = Matrix3::from_diagonal(&Vector3::new(0.3, 0.3, 0.2));

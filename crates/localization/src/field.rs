@@ -29,9 +29,11 @@ pub struct LikelihoodField {
     inverse: f64,
     /// Corners across and up.
     size: [usize; 2],
-    /// `pz³` at each corner, row by row from the bottom.
-    cube: Vec<f32>,
-    /// `pz³` off the table: as far as `max_dist`.
+    /// The model's score at each corner, row by row from the bottom.
+    score: Vec<f32>,
+    /// How scores make a likelihood.
+    kind: crate::FieldModel,
+    /// The score off the table: as far as `max_dist`.
     far: f32,
     /// Cells a robot may stand in (free on the map, outside every shape), by the index
     /// of their lower-left corner: where global localization scatters particles.
@@ -77,22 +79,23 @@ impl LikelihoodField {
         if free.is_empty() {
             return Err(LocalizationError::NoFreeSpace);
         }
-        let cube = distance.iter().map(|&d| model.cube(d)).collect();
+        let score = distance.iter().map(|&d| model.score(d)).collect();
         Ok(Self {
             origin,
             resolution,
             inverse: 1.0 / resolution,
             size,
-            cube,
-            far: model.cube(model.max_dist),
+            score,
+            kind: model.kind,
+            far: model.score(model.max_dist),
             free,
         })
     }
 
-    /// `pz³` at the corner nearest (x, y); as far as `max_dist` off the table (and for a
-    /// point that is not finite).
+    /// The score of an end point at (x, y) ([`crate::SensorModel::score`]): the corner
+    /// nearest's; as far as `max_dist` off the table (and for a point that is not finite).
     #[inline]
-    pub fn cube_at(&self, x: f64, y: f64) -> f32 {
+    pub fn score_at(&self, x: f64, y: f64) -> f32 {
         let u = (x - self.origin[0]) * self.inverse + 0.5;
         let w = (y - self.origin[1]) * self.inverse + 0.5;
         // Negative and NaN fall outside through the saturating cast's 0 and the check
@@ -104,7 +107,12 @@ impl LikelihoodField {
         if i >= self.size[0] || j >= self.size[1] {
             return self.far;
         }
-        self.cube[j * self.size[0] + i]
+        self.score[j * self.size[0] + i]
+    }
+
+    /// How its scores make a likelihood.
+    pub fn kind(&self) -> crate::FieldModel {
+        self.kind
     }
 
     /// How many cells a robot may stand in.
@@ -189,16 +197,19 @@ mod tests {
     #[test]
     fn a_wall_surface_is_distance_zero_and_far_space_is_clamped() {
         let world = World::new(4.0, 2.0, vec![]).unwrap();
-        let model = SensorModel::NAV2;
+        let model = SensorModel {
+            kind: crate::FieldModel::Nav2,
+            ..SensorModel::NAV2
+        };
         let f = LikelihoodField::new(&world, &model).unwrap();
-        let at_wall = model.cube(0.0);
-        assert_eq!(f.cube_at(0.0, 1.0), at_wall);
-        assert_eq!(f.cube_at(4.0, 1.0), at_wall);
+        let at_wall = model.score(0.0);
+        assert_eq!(f.score_at(0.0, 1.0), at_wall);
+        assert_eq!(f.score_at(4.0, 1.0), at_wall);
         // 1 m from the nearest wall (the floor and ceiling are 1 m away too).
-        assert_eq!(f.cube_at(2.0, 1.0), model.cube(1.0));
-        assert_eq!(f.cube_at(-50.0, 1.0), model.cube(model.max_dist));
-        assert_eq!(f.cube_at(f64::NAN, 1.0), f.far);
-        assert_eq!(f.cube_at(1e300, 1.0), f.far);
+        assert_eq!(f.score_at(2.0, 1.0), model.score(1.0));
+        assert_eq!(f.score_at(-50.0, 1.0), model.score(model.max_dist));
+        assert_eq!(f.score_at(f64::NAN, 1.0), f.far);
+        assert_eq!(f.score_at(1e300, 1.0), f.far);
     }
 
     #[test]
@@ -208,15 +219,18 @@ mod tests {
         let grid = OccupancyGrid::new(40, 20, 0.05, [0.0, 0.0], cells).unwrap();
         let disk = Obstacle::cylinder([0.5, 0.5], 0.1).unwrap();
         let world = World::on_map(GridObstacles::new(grid, false), vec![disk]);
-        let model = SensorModel::NAV2;
+        let model = SensorModel {
+            kind: crate::FieldModel::Nav2,
+            ..SensorModel::NAV2
+        };
         let f = LikelihoodField::new(&world, &model).unwrap();
         // On the disk's rim, and 0.2 m outside it.
-        assert_eq!(f.cube_at(0.6, 0.5), model.cube(0.0));
-        let near = (f.cube_at(0.8, 0.5) - model.cube(0.2)).abs();
+        assert_eq!(f.score_at(0.6, 0.5), model.score(0.0));
+        let near = (f.score_at(0.8, 0.5) - model.score(0.2)).abs();
         assert!(near < 1e-6, "{near}");
         // The square's corner, and 0.1 m to its right.
-        assert_eq!(f.cube_at(1.55, 0.55), model.cube(0.0));
-        assert!((f.cube_at(1.65, 0.5) - model.cube(0.1)).abs() < 1e-6);
+        assert_eq!(f.score_at(1.55, 0.55), model.score(0.0));
+        assert!((f.score_at(1.65, 0.5) - model.score(0.1)).abs() < 1e-6);
         // The disk's cells and the occupied one are not free; a cell well clear is.
         assert!(f.free_cells() < 40 * 20 - 4);
         let free: Vec<_> = (0..f.free_cells()).map(|k| f.free_cell(k).0).collect();

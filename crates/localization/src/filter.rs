@@ -12,7 +12,7 @@ use model::{Pose, wrap_angle};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
-use crate::{LikelihoodField, LocalizationError, MotionNoise, Normal, Step};
+use crate::{FieldModel, LikelihoodField, LocalizationError, MotionNoise, Normal, Step};
 
 /// A pose hypothesis and its weight.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,15 +41,22 @@ pub struct Sampling {
 }
 
 impl Sampling {
-    /// nav2_amcl's counts and KLD bounds, with recovery on at the values Thrun, Burgard
-    /// and Fox suggest.
+    /// nav2_amcl's counts and KLD bounds, recovery off as nav2 ships it.
     pub const NAV2: Self = Self {
         min_particles: 500,
         max_particles: 2000,
         pf_err: 0.05,
         pf_z: 0.99,
+        alpha_slow: 0.0,
+        alpha_fast: 0.0,
+    };
+
+    /// diffbot's: nav2_amcl's counts and bounds with recovery on, at the rates Thrun,
+    /// Burgard and Fox suggest (0.001 and 0.1).
+    pub const DEFAULT: Self = Self {
         alpha_slow: 0.001,
         alpha_fast: 0.1,
+        ..Self::NAV2
     };
 
     /// Checks every setting.
@@ -195,6 +202,9 @@ impl Hasher for BinHasher {
 /// Bins hashed with [`BinHasher`].
 pub(crate) type BinSet = HashSet<(i64, i64, i64), BuildHasherDefault<BinHasher>>;
 
+/// The recovery share below which nothing is injected.
+pub const RECOVERY_THRESHOLD: f64 = 0.3;
+
 /// Candidates drawn for each particle the recovery injects.
 const CANDIDATES_PER_INJECTED: usize = 25;
 
@@ -203,6 +213,8 @@ const CANDIDATES_PER_INJECTED: usize = 25;
 pub struct ParticleFilter {
     particles: Vec<Particle>,
     scratch: Vec<Particle>,
+    /// Each particle's score, while weighing.
+    scores: Vec<f32>,
     draw: Normal,
     sampling: Sampling,
     w_slow: f64,
@@ -218,6 +230,7 @@ impl ParticleFilter {
         Self {
             particles: Vec::new(),
             scratch: Vec::new(),
+            scores: Vec::new(),
             draw: Normal::new(rng),
             sampling,
             w_slow: 0.0,
@@ -280,32 +293,58 @@ impl ParticleFilter {
     }
 
     /// Weighs every particle by how well the beams' end points (`beams`, in the robot's
-    /// frame) fit the map — nav2_amcl's `1 + Σ pz³` — and normalizes. Returns the
-    /// likelihood the set had (the weighted mean), for the recovery's averages.
+    /// frame) fit the map — nav2_amcl's `1 + Σ pz³`, or `Π pz` — and normalizes. Returns
+    /// the best particle's likelihood, per beam for the product, which the recovery's
+    /// averages follow.
     pub fn correct(&mut self, field: &LikelihoodField, beams: &[[f64; 2]]) -> f64 {
-        let mut total = 0.0;
-        for p in &mut self.particles {
-            p.weight *= 1.0 + f64::from(fit(field, p.pose, beams));
-            total += p.weight;
-        }
-        if total > 0.0 && total.is_finite() {
+        self.scores.clear();
+        self.scores
+            .extend(self.particles.iter().map(|p| fit(field, p.pose, beams)));
+        let top = self
+            .scores
+            .iter()
+            .copied()
+            .fold(f32::NEG_INFINITY, f32::max);
+        let (total, best) = match field.kind() {
+            FieldModel::Nav2 => {
+                let mut total = 0.0;
+                for (p, &s) in self.particles.iter_mut().zip(&self.scores) {
+                    p.weight *= 1.0 + f64::from(s);
+                    total += p.weight;
+                }
+                (total, 1.0 + f64::from(top))
+            }
+            FieldModel::Product => {
+                // Relative to the best, so that sixty small factors do not underflow.
+                let mut total = 0.0;
+                for (p, &s) in self.particles.iter_mut().zip(&self.scores) {
+                    p.weight *= f64::from(s - top).exp();
+                    total += p.weight;
+                }
+                (total, (f64::from(top) / beams.len().max(1) as f64).exp())
+            }
+        };
+        if !(total > 0.0 && total.is_finite()) {
+            let w = 1.0 / self.particles.len().max(1) as f64;
+            self.particles.iter_mut().for_each(|p| p.weight = w);
+        } else {
             for p in &mut self.particles {
                 p.weight /= total;
             }
-        } else {
-            let w = 1.0 / self.particles.len().max(1) as f64;
-            self.particles.iter_mut().for_each(|p| p.weight = w);
         }
-        let w_avg = total;
-        if self.sampling.alpha_slow > 0.0 {
+        // The recovery watches the best particle's likelihood, where nav2_amcl watches
+        // the mean: the mean falls whenever the cloud spreads (after a turn, or once the
+        // start's tight cloud has diffused), which reads as being lost; the best fit
+        // falls only when no particle explains the scan.
+        if self.sampling.alpha_slow > 0.0 && best.is_finite() {
             if self.w_slow == 0.0 {
-                (self.w_slow, self.w_fast) = (w_avg, w_avg);
+                (self.w_slow, self.w_fast) = (best, best);
             } else {
-                self.w_slow += self.sampling.alpha_slow * (w_avg - self.w_slow);
-                self.w_fast += self.sampling.alpha_fast * (w_avg - self.w_fast);
+                self.w_slow += self.sampling.alpha_slow * (best - self.w_slow);
+                self.w_fast += self.sampling.alpha_fast * (best - self.w_fast);
             }
         }
-        w_avg
+        best
     }
 
     /// The share of draws the recovery takes: `1 − w_fast / w_slow`, when positive.
@@ -327,7 +366,12 @@ impl ParticleFilter {
         let cap = cap.max(self.sampling.min_particles);
         let k = self.bins_drawn(cap);
         let n = self.sampling.kld_count(k, cap);
-        let share = self.recovery_share();
+        // A likelihood a little under its average is noise (a person passing, a box the
+        // map lacks); only a clear fall calls for particles from elsewhere, which in a
+        // symmetric room would otherwise grow into rival hypotheses.
+        let share = Some(self.recovery_share())
+            .filter(|&s| s >= RECOVERY_THRESHOLD)
+            .unwrap_or(0.0);
         let injected = ((share * n as f64).round() as usize).min(n);
         let drawn = n - injected;
         self.scratch.clear();
@@ -341,11 +385,9 @@ impl ParticleFilter {
         let w = 1.0 / self.scratch.len() as f64;
         self.scratch.iter_mut().for_each(|p| p.weight = w);
         std::mem::swap(&mut self.particles, &mut self.scratch);
+        // The averages go on (nav2_amcl resets them here): a robot carried off keeps
+        // drawing from where its scans fit until its likelihood is back.
         self.injected = injected;
-        if injected > 0 {
-            // A fresh start for the averages, so one bad stretch does not keep injecting.
-            self.forget_averages();
-        }
     }
 
     /// The bins a systematic draw of `cap` particles would fill: the support KLD sizes
@@ -388,13 +430,13 @@ impl ParticleFilter {
     }
 }
 
-/// `Σ pz³` of the beams' end points seen from `pose`.
+/// The summed scores of the beams' end points seen from `pose`.
 #[inline]
 pub(crate) fn fit(field: &LikelihoodField, pose: Pose, beams: &[[f64; 2]]) -> f32 {
     let (s, c) = pose.theta.sin_cos();
     beams
         .iter()
-        .map(|&[bx, by]| field.cube_at(pose.x + c * bx - s * by, pose.y + s * bx + c * by))
+        .map(|&[bx, by]| field.score_at(pose.x + c * bx - s * by, pose.y + s * bx + c * by))
         .sum()
 }
 
@@ -473,7 +515,7 @@ mod tests {
         assert!((normal_quantile(0.99) - 2.326_347_874).abs() < 1e-8);
         assert!((normal_quantile(0.5)).abs() < 1e-12);
         assert!((normal_quantile(0.999) - 3.090_232_306).abs() < 1e-7);
-        let s = Sampling::NAV2;
+        let s = Sampling::DEFAULT;
         // One bin: the minimum; many bins: the cap.
         assert_eq!(s.kld_count(1, 2000), 500);
         assert_eq!(s.kld_count(10_000, 2000), 2000);

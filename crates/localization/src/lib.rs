@@ -24,7 +24,7 @@
 //! // own frame while it really stands at (2, 1.5).
 //! let world = World::new(6.0, 4.0, vec![Obstacle::cylinder([4.0, 2.5], 0.3).unwrap()]).unwrap();
 //! let truth = Pose::new(2.0, 1.5, 0.2);
-//! let config = LocalizationConfig::NAV2;
+//! let config = LocalizationConfig::DEFAULT;
 //! let mut localizer = Localizer::new(&world, &config, &LidarConfig::LDS_01,
 //!     Initial::Pose { pose: Pose::new(2.1, 1.4, 0.25), std: [0.2, 0.2, 0.1] }, 7).unwrap();
 //! let mut lidar = Lidar::new(LidarConfig::LDS_01, 1).unwrap();
@@ -80,9 +80,33 @@ pub enum LocalizationError {
     NoFreeSpace,
 }
 
+/// How the beams' scores make a particle's likelihood.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FieldModel {
+    /// nav2_amcl's `likelihood_field`: `1 + Σ pz³`. Robust, and so flat that a particle
+    /// 5 cm off weighs only some 6 % less than one on the truth.
+    Nav2,
+    /// The product of the beams' `pz` (Thrun, Burgard and Fox's
+    /// `likelihood_field_range_finder_model`), summed as logarithms: a few centimetres
+    /// tell particles apart.
+    Product,
+}
+
+impl FieldModel {
+    /// The scenario's spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            FieldModel::Nav2 => "nav2",
+            FieldModel::Product => "product",
+        }
+    }
+}
+
 /// The likelihood-field lidar model's settings (nav2_amcl's names).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorModel {
+    /// How the beams' scores combine.
+    pub kind: FieldModel,
     /// Weight of the Gaussian around the map's nearest obstacle.
     pub z_hit: f64,
     /// Weight of the uniform term for readings the map does not explain.
@@ -99,6 +123,7 @@ pub struct SensorModel {
 impl SensorModel {
     /// nav2_amcl's defaults for the LDS-01's 3.5 m.
     pub const NAV2: Self = Self {
+        kind: FieldModel::Nav2,
         z_hit: 0.5,
         z_rand: 0.5,
         sigma_hit: 0.2,
@@ -124,12 +149,17 @@ impl SensorModel {
         Ok(())
     }
 
-    /// `pz³` for an end point `d` (m) from the map's nearest obstacle.
-    pub fn cube(&self, d: f64) -> f32 {
+    /// A beam's score for an end point `d` (m) from the map's nearest obstacle: `pz³`
+    /// ([`FieldModel::Nav2`]) or `ln pz` ([`FieldModel::Product`]), with
+    /// `pz = z_hit·exp(−d²/2σ²) + z_rand/range_max`.
+    pub fn score(&self, d: f64) -> f32 {
         let d = d.clamp(0.0, self.max_dist);
         let pz = self.z_hit * (-d * d / (2.0 * self.sigma_hit * self.sigma_hit)).exp()
             + self.z_rand / self.range_max;
-        (pz * pz * pz) as f32
+        match self.kind {
+            FieldModel::Nav2 => (pz * pz * pz) as f32,
+            FieldModel::Product => pz.ln() as f32,
+        }
     }
 }
 
@@ -156,8 +186,8 @@ pub struct LocalizationConfig {
 }
 
 impl LocalizationConfig {
-    /// nav2_amcl's defaults; recovery on (alpha_slow 0.001, alpha_fast 0.1, where nav2
-    /// ships it off) and 50 000 particles for global localization.
+    /// nav2_amcl's defaults, exactly (recovery off); 50 000 particles for a global
+    /// start, which nav2 scatters as `max_particles`.
     pub const NAV2: Self = Self {
         sensor: SensorModel::NAV2,
         motion: MotionNoise::NAV2,
@@ -167,6 +197,18 @@ impl LocalizationConfig {
         update_min_a: 0.2,
         resample_interval: 1,
         global_particles: 50_000,
+    };
+
+    /// diffbot's defaults: nav2_amcl's, with the beams' likelihoods multiplied
+    /// ([`FieldModel::Product`]) rather than their cubes summed, and recovery on
+    /// ([`Sampling::DEFAULT`]).
+    pub const DEFAULT: Self = Self {
+        sensor: SensorModel {
+            kind: FieldModel::Product,
+            ..SensorModel::NAV2
+        },
+        sampling: Sampling::DEFAULT,
+        ..Self::NAV2
     };
 
     /// Most particles any setting may ask for.

@@ -18,7 +18,8 @@ pub struct MotionNoise {
 }
 
 impl MotionNoise {
-    /// nav2_amcl's defaults (and TurtleBot3's parameter files): all 0.2.
+    /// nav2_amcl's defaults (and TurtleBot3's parameter files): all 0.2, a spread of
+    /// 45 % of the distance driven, for wheels that slip on any floor.
     pub const NAV2: Self = Self {
         alpha1: 0.2,
         alpha2: 0.2,

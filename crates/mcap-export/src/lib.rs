@@ -540,6 +540,7 @@ mod tests {
             clearance: 0.2,
             activity: Default::default(),
             monitor_scale: 1.0,
+            estimate: None,
         };
         let mut rec = Recording {
             world: &world,

@@ -43,6 +43,24 @@ pub fn navigate(
     nav: NavConfig,
     seed: u64,
 ) -> (sim::Run, NavReport) {
+    let (run, report) = drive_trip(trip, known, sim, Some(nav), None, seed);
+    (run, report.expect("a navigator reports"))
+}
+
+/// The general drive of `trip` (in the true world): navigating with a [`Replanner`] on
+/// `known` when `nav` is given, localizing with `localizer` when it is, blind along the
+/// path otherwise; `seed` drives the simulator's noise and the replans.
+pub fn drive_trip(
+    trip: &sim::Trip<'_>,
+    known: &World,
+    sim: &sim::SimConfig,
+    nav: Option<NavConfig>,
+    localizer: Option<localization::Localizer>,
+    seed: u64,
+) -> (sim::Run, Option<NavReport>) {
+    let Some(nav) = nav else {
+        return (sim::drive(trip, sim, seed, None, localizer), None);
+    };
     let mut navigator = Replanner::new(
         known,
         trip.robot,
@@ -51,8 +69,8 @@ pub fn navigate(
         trip.path.duration(),
         seed,
     );
-    let run = sim::navigate(trip, sim, seed, &mut navigator);
-    (run, navigator.into_report())
+    let run = sim::drive(trip, sim, seed, Some(&mut navigator), localizer);
+    (run, Some(navigator.into_report()))
 }
 
 /// The smallest clearance of a footprint of `radius` to `obstacles` over a run's rows

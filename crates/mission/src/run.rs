@@ -33,6 +33,9 @@ pub enum MissionError {
         /// The control steps it would take.
         rows: f64,
     },
+    /// The localizer cannot work on this world.
+    #[error("[localization]: {0}")]
+    Localization(localization::LocalizationError),
     /// A path that enters the inflated obstacles: planned for another room, or by
     /// something that does not keep the margin.
     #[error(
@@ -127,6 +130,28 @@ pub fn check_path(s: &Scenario, path: &Path) -> Result<(), MissionError> {
     }
 }
 
+/// The localizer a run of `s` with `seed` carries, if it localizes: on the world the
+/// planner knows, for the lidar the pilot reads, from the start or from nowhere.
+///
+/// # Errors
+/// [`MissionError::Localization`] for a world too large for the likelihood field or
+/// with no free cell.
+pub fn localizer(s: &Scenario, seed: u64) -> Result<Option<localization::Localizer>, MissionError> {
+    let Some(monitor) = s.monitor().filter(|_| s.localizes()) else {
+        return Ok(None);
+    };
+    let setting = &s.localization;
+    localization::Localizer::new(
+        &s.world,
+        &setting.config,
+        &monitor.lidar,
+        setting.initial(s.start),
+        seed,
+    )
+    .map(Some)
+    .map_err(MissionError::Localization)
+}
+
 /// A driven path: the simulation and, when it navigated, what the navigator did.
 #[derive(Debug, Clone)]
 pub struct Driven {
@@ -204,32 +229,18 @@ pub fn drive(s: &Scenario, path: &Path, seed: u64) -> Result<Driven, MissionErro
         record_scans: s.monitor().is_some(),
         ..s.sim
     };
-    // The robot drives in the true world; the planner knew only `s.world`.
-    let (run, navigation) = match s.navigation {
-        None => {
-            let run = sim::simulate(
-                &s.truth,
-                &s.robot,
-                path,
-                s.goal,
-                &s.controller,
-                &config,
-                seed,
-            );
-            (run, None)
-        }
-        Some(nav) => {
-            let trip = sim::Trip {
-                world: &s.truth,
-                robot: s.robot,
-                path,
-                goal: s.goal,
-                controller: s.controller,
-            };
-            let (run, report) = crate::navigate(&trip, &s.world, &config, nav, seed);
-            (run, Some(report))
-        }
+    let trip = sim::Trip {
+        world: &s.truth,
+        robot: s.robot,
+        path,
+        goal: s.goal,
+        controller: s.controller,
     };
+    // The robot drives in the true world; the planner, the navigator and the localizer
+    // know only `s.world`.
+    let localizer = localizer(s, seed)?;
+    let (run, navigation) =
+        crate::drive_trip(&trip, &s.world, &config, s.navigation, localizer, seed);
     Ok(Driven { run, navigation })
 }
 

@@ -5,6 +5,7 @@
 
 use control::{Controller, ControllerConfig, Fault, Phase, Watchdog, WatchdogConfig};
 use lidar::Scan;
+use localization::Localizer;
 use model::{Command, Path, Pose, Robot};
 use navigation::{Decision, Navigator, Sensing};
 
@@ -54,6 +55,9 @@ pub struct Tick {
     pub activity: Activity,
     /// The monitor's scaling of the command (1: untouched, 0: stopped).
     pub monitor_scale: f64,
+    /// Where the localizer puts the robot on the map (map → odom ∘ odometry), when the
+    /// pilot localizes.
+    pub estimate: Option<Pose>,
     /// The mission is over: the goal's stop rule held, time ran out, the watchdog stopped
     /// the robot, the navigator gave up, or the monitor held it far past its deadline.
     pub done: bool,
@@ -111,6 +115,8 @@ pub struct Pilot<'n> {
     period: f64,
     /// The navigator took a new path at the latest scan, not yet reported by a tick.
     replanned: bool,
+    /// Where the robot is on the map, from its lidar and odometry, if it localizes.
+    localizer: Option<Localizer>,
 }
 
 impl std::fmt::Debug for Pilot<'_> {
@@ -170,7 +176,33 @@ impl<'n> Pilot<'n> {
             scale: 1.0,
             period: 1.0 / config.rate_hz,
             replanned: false,
+            localizer: None,
         })
+    }
+
+    /// The pilot, localizing with `localizer`: from then on the controller, the navigator
+    /// and the monitor work on the map pose it gives (map → odom ∘ odometry) instead of
+    /// odometry alone. The monitor still judges every raw return of the lidar; it and
+    /// the pilot see them in the same frame, so what it keeps clear of does not depend
+    /// on the localizer being right.
+    pub fn with_localizer(mut self, localizer: Localizer) -> Self {
+        self.localizer = Some(localizer);
+        self
+    }
+
+    /// The localizer, if it localizes.
+    pub fn localizer(&self) -> Option<&Localizer> {
+        self.localizer.as_ref()
+    }
+
+    /// The localizer, to give it an initial pose.
+    pub fn localizer_mut(&mut self) -> Option<&mut Localizer> {
+        self.localizer.as_mut()
+    }
+
+    /// The map pose for the odometry pose `odom`: corrected by the localizer, or `odom`.
+    fn on_map(&self, odom: Pose) -> Pose {
+        self.localizer.as_ref().map_or(odom, |l| l.pose(odom))
     }
 
     /// The settings it runs with (the LDS-01 monitor added for a navigator).
@@ -193,10 +225,15 @@ impl<'n> Pilot<'n> {
         self.goal
     }
 
-    /// Takes in a scan, taken from `odom` (the pose the robot believed it had then) at the
-    /// scan's time: the monitor keeps its points and the navigator decides on it. Says
-    /// whether the navigator took a new path. Without a monitor, scans are ignored.
+    /// Takes in a scan, taken from `odom` (the odometry pose at the scan's time): the
+    /// localizer weighs it, the monitor keeps its points and the navigator decides on it.
+    /// Says whether the navigator took a new path. Without a monitor or a localizer,
+    /// scans are ignored.
     pub fn scan(&mut self, scan: &Scan, odom: Pose) -> bool {
+        if let Some(l) = &mut self.localizer {
+            l.observe(odom, scan);
+        }
+        let odom = self.on_map(odom);
         let Some(monitor) = &mut self.monitor else {
             return false;
         };
@@ -245,6 +282,7 @@ impl<'n> Pilot<'n> {
     /// The command for the control period that starts at `odometry.t`.
     pub fn tick(&mut self, odometry: Odometry) -> Tick {
         let Odometry { t, pose, twist } = odometry;
+        let pose = self.on_map(pose);
         let controller = self.controller();
         let mut step = self.decide(&controller, pose, t);
         let at_rest = twist.v.abs() < 1e-3 && twist.omega.abs() < 1e-2;
@@ -269,6 +307,7 @@ impl<'n> Pilot<'n> {
             b: step.b,
             activity: self.activity(replanned),
             monitor_scale: self.scale,
+            estimate: self.localizer.is_some().then_some(pose),
             done: step.done || stalled,
         }
     }

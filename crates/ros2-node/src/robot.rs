@@ -179,6 +179,7 @@ impl LiveRun {
                 clearance: r.clearance,
                 activity: onboard::Activity::Following,
                 monitor_scale: 1.0,
+                estimate: None,
             })
             .collect()
     }

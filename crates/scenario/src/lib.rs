@@ -22,6 +22,7 @@
 
 mod controller;
 mod fields;
+mod localize;
 mod nav;
 mod obstacles;
 mod planner;
@@ -37,6 +38,7 @@ use planning::{Algorithm, Config, PlanError, Pose, Problem, Robot, World};
 use toml::Table;
 
 use fields::Fields;
+pub use localize::LocalizationSetting;
 pub use planner::PlannerSettings;
 pub use text::{ReadError, file_stem, read_capped, shown};
 
@@ -84,6 +86,8 @@ pub struct Scenario {
     pub sim: SimConfig,
     /// Navigation (`[navigation]`, or `--navigate`): sense, replan, recover.
     pub navigation: Option<navigation::NavConfig>,
+    /// Localization (`[localization]`): whether the robot localizes, and how.
+    pub localization: LocalizationSetting,
     /// The files it was read from: the scenario, and a map's YAML and image. Inputs of
     /// every command that loads it, which no output may replace.
     pub files: Vec<PathBuf>,
@@ -129,9 +133,29 @@ impl Scenario {
     }
 
     /// The collision monitor its runs have, and so the lidar they read: the `[sim]`
-    /// one, or the one the pilot adds for navigation ([`onboard::MonitorConfig::running`]).
+    /// one, or the one the pilot adds for navigation or localization
+    /// ([`onboard::MonitorConfig::running`]).
     pub fn monitor(&self) -> Option<onboard::MonitorConfig> {
-        onboard::MonitorConfig::running(self.sim.monitor, self.navigation.is_some())
+        onboard::MonitorConfig::running(
+            self.sim.monitor,
+            self.navigation.is_some() || self.localizes(),
+        )
+    }
+
+    /// Whether its runs localize: as `[localization] enabled` (or `--no-localization`)
+    /// says, and otherwise when the robot drives a map with a lidar (a `[sim]` monitor or
+    /// `[navigation]`).
+    pub fn localizes(&self) -> bool {
+        self.localization.enabled.unwrap_or(
+            self.world.map().is_some() && (self.sim.monitor.is_some() || self.navigation.is_some()),
+        )
+    }
+
+    /// The scenario with localization on or off (`--no-localization`), whatever the file
+    /// says.
+    pub fn with_localization(mut self, on: bool) -> Self {
+        self.localization.enabled = Some(on);
+        self
     }
 
     /// The files it was read from, as `atomic_write::Outputs::inputs` takes them.
@@ -202,7 +226,7 @@ fn toml_at(text: &str, e: &toml::de::Error) -> String {
     })
 }
 
-const TOP_LEVEL: [&str; 12] = [
+const TOP_LEVEL: [&str; 13] = [
     "name",
     "room",
     "map",
@@ -215,6 +239,7 @@ const TOP_LEVEL: [&str; 12] = [
     "controller",
     "sim",
     "navigation",
+    "localization",
 ];
 
 fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenario, ScenarioError> {
@@ -245,6 +270,7 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
     let controller = controller::parse_controller(&top)?;
     let sim = sim::parse_sim(&top, backend)?;
     let navigation = nav::parse_navigation(&top)?;
+    let localization = localize::parse_localization(&top)?;
     // The planner's world first, then the true one: the robot must start free of both.
     for (w, note) in [
         (&world, ""),
@@ -279,6 +305,7 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
         controller: ControllerConfig::REPORT,
         sim,
         navigation,
+        localization,
         files: std::iter::once(file.to_path_buf())
             .chain(map_files)
             .collect(),

@@ -2,16 +2,19 @@
 //! odometry, and a scan when one is due, and returns the command; the plant moves, the
 //! encoders count, the walkers are met, until the pilot says the mission is over.
 
+use localization::Localizer;
 use onboard::{Odometry, Pilot, PilotConfig};
 
 use super::*;
 use crate::Body;
+use crate::localize::Snapshot;
 
 pub(crate) fn run_loop(
     trip: &Trip<'_>,
     config: &SimConfig,
     seed: u64,
     navigator: Option<&mut dyn Navigator>,
+    localizer: Option<Localizer>,
 ) -> Run {
     let &Trip {
         world,
@@ -21,15 +24,24 @@ pub(crate) fn run_loop(
         controller,
     } = trip;
     let dt = 1.0 / config.rate_hz;
+    let mut settings = pilot_config(config);
+    if localizer.is_some() {
+        // The localizer reads the lidar: the monitor's.
+        settings.monitor = MonitorConfig::running(settings.monitor, true);
+    }
     let mut pilot = Pilot::new(
         robot,
         controller,
         path.clone(),
         goal,
-        pilot_config(config),
+        settings,
         navigator.map(|n| Box::new(n) as Box<dyn Navigator + '_>),
     )
     .expect("SimConfig::validate checks the pilot's settings");
+    if let Some(l) = localizer {
+        pilot = pilot.with_localizer(l);
+    }
+    let mut snapshots = Vec::new();
     let lidar = pilot.config().monitor.map(|m| m.lidar);
     let mut body = Body::new(world, robot, path.start(), config, lidar, seed)
         .expect("SimConfig::validate checks the lidar");
@@ -39,8 +51,12 @@ pub(crate) fn run_loop(
     let mut reached = false;
     for k in 0usize.. {
         let t = k as f64 * dt;
+        let updates = pilot.localizer().map_or(0, Localizer::updates);
         let (row, done) = period(&mut body, world, &mut pilot, t);
         rows.push(row);
+        if let Some(l) = pilot.localizer().filter(|l| l.updates() > updates) {
+            snapshots.extend(Snapshot::of(l, t));
+        }
         if done {
             reached = pilot.reached(row.pose);
             break;
@@ -54,12 +70,13 @@ pub(crate) fn run_loop(
         config,
         seed,
     }
-    .summary(&body, pilot);
+    .summary(&body, pilot, snapshots.last());
     let scans = body.scans.take().unwrap_or_default();
     Run {
         rows,
         scans,
         summary,
+        localization: snapshots,
     }
 }
 
@@ -74,7 +91,7 @@ struct Conclusion<'a> {
 
 impl Conclusion<'_> {
     /// The summary: the rows' figures, the body's and the pilot's.
-    fn summary(self, body: &Body, pilot: Pilot<'_>) -> Summary {
+    fn summary(self, body: &Body, pilot: Pilot<'_>, last: Option<&Snapshot>) -> Summary {
         let mut summary = summarize(
             self.rows,
             self.trip.goal,
@@ -87,6 +104,9 @@ impl Conclusion<'_> {
         summary.backend = self.config.backend;
         summary.seed = self.seed;
         body.report(self.trip.world, &mut summary);
+        if let Some(l) = pilot.localizer() {
+            summary.localization = crate::localize::summarize(self.rows, last, l.updates());
+        }
         let report = pilot.finish();
         if let Some((fault, at)) = report.fault {
             summary.fault = Some(fault.to_string());
@@ -144,6 +164,7 @@ fn period(body: &mut Body, world: &World, pilot: &mut Pilot<'_>, t: f64) -> (Row
         clearance,
         activity: tick.activity,
         monitor_scale: tick.monitor_scale,
+        estimate: tick.estimate,
     };
     (row, tick.done)
 }

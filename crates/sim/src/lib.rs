@@ -42,6 +42,7 @@ mod control_loop;
 mod dynamic;
 mod faults;
 mod kinematic;
+mod localize;
 mod log;
 mod odometry;
 mod output;
@@ -59,6 +60,7 @@ pub use control::Phase;
 pub use dynamic::DynamicConfig;
 pub use faults::{BASE_TIMEOUT, FaultInjection, FaultKind, Wheel};
 use geometry::World;
+pub use localize::{CONVERGED_ERROR, LocalizationSummary, SNAPSHOT_PARTICLES, Snapshot};
 pub use log::{TrackLogError, rows_from_csv};
 use model::{Command, Path, Pose, Robot, wrap_angle};
 pub use odometry::OdometryConfig;
@@ -296,6 +298,8 @@ pub struct Row {
     pub activity: Activity,
     /// The collision monitor's scaling of the command (1: untouched, 0: stopped).
     pub monitor_scale: f64,
+    /// Where the localizer put the robot on the map, when the run localized.
+    pub estimate: Option<Pose>,
 }
 
 impl Row {
@@ -374,6 +378,9 @@ pub struct Summary {
     /// When it did (s).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gave_up_time: Option<f64>,
+    /// How well the robot knew where it was, when it localized.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub localization: Option<LocalizationSummary>,
 }
 
 /// A finished simulation.
@@ -385,6 +392,8 @@ pub struct Run {
     pub scans: Vec<lidar::Scan>,
     /// Figures of the run.
     pub summary: Summary,
+    /// The localizer after each of its updates, when the run localized.
+    pub localization: Vec<Snapshot>,
 }
 
 /// The track log's leading columns (contract §7); diffbot's own follow.
@@ -393,6 +402,9 @@ v_requested,omega_requested,v_actual,omega_actual,b,point_b_x,point_b_y,odom_x,o
 
 /// The columns the track log gains under a collision monitor.
 pub const MONITOR_COLUMNS: &str = "activity,monitor_scale";
+
+/// The columns the track log gains when the robot localizes: the estimate of its pose.
+pub const LOCALIZATION_COLUMNS: &str = "x_est,y_est,theta_est";
 
 /// The backend's model of the robot, at rest at `start`.
 fn plant(world: &World, robot: &Robot, start: Pose, config: &SimConfig) -> Box<dyn Plant> {
@@ -454,7 +466,7 @@ pub fn simulate(
         goal,
         controller: *controller,
     };
-    run_loop(&trip, config, seed, None)
+    run_loop(&trip, config, seed, None, None)
 }
 
 /// [`simulate`], with `navigator` deciding at every scan whether to keep the path, take a
@@ -466,7 +478,21 @@ pub fn navigate(
     seed: u64,
     navigator: &mut dyn Navigator,
 ) -> Run {
-    run_loop(trip, config, seed, Some(navigator))
+    run_loop(trip, config, seed, Some(navigator), None)
+}
+
+/// The general drive: [`simulate`] with a `navigator` if there is one, and a `localizer`
+/// if the robot localizes (its controller, navigator and monitor then work on the map
+/// pose it gives; the track log and summary gain its estimate against the truth). Either
+/// needs a lidar: without a monitor in `config` the LDS-01 monitor is used.
+pub fn drive(
+    trip: &Trip<'_>,
+    config: &SimConfig,
+    seed: u64,
+    navigator: Option<&mut dyn Navigator>,
+    localizer: Option<localization::Localizer>,
+) -> Run {
+    run_loop(trip, config, seed, navigator, localizer)
 }
 
 #[cfg(test)]

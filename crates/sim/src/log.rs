@@ -18,8 +18,8 @@ pub struct TrackLogError {
     pub problem: String,
 }
 
-/// The rows of a track log (contract §7 and diffbot's own columns, the monitor's when
-/// present), by column name. Values must be finite, the phase and activity known, and
+/// The rows of a track log (contract §7 and diffbot's own columns, the monitor's and the
+/// localizer's when present), by column name. Values must be finite, the phase and activity known, and
 /// time must run from 0 on, forward.
 ///
 /// # Errors
@@ -70,6 +70,8 @@ struct Columns {
     required: Vec<usize>,
     activity: Option<usize>,
     scale: Option<usize>,
+    /// The estimate's columns, when all three are there.
+    estimate: Option<[usize; 3]>,
 }
 
 /// One line's values, for reading by column.
@@ -114,6 +116,16 @@ impl Columns {
             required,
             activity: column("activity"),
             scale: column("monitor_scale"),
+            estimate: match (column("x_est"), column("y_est"), column("theta_est")) {
+                (Some(x), Some(y), Some(t)) => Some([x, y, t]),
+                (None, None, None) => None,
+                _ => {
+                    return Err(error(
+                        1,
+                        "x_est, y_est and theta_est come together or not at all".into(),
+                    ));
+                }
+            },
         })
     }
 
@@ -167,6 +179,12 @@ impl Columns {
             clearance: n("clearance")?,
             activity,
             monitor_scale: self.scale.map(|i| f.number(i)).transpose()?.unwrap_or(1.0),
+            estimate: self
+                .estimate
+                .map(|[x, y, t]| {
+                    Ok::<_, TrackLogError>(Pose::new(f.number(x)?, f.number(y)?, f.number(t)?))
+                })
+                .transpose()?,
         })
     }
 }

@@ -50,6 +50,7 @@ pub(crate) fn summarize(
         walkers: None,
         gave_up: None,
         gave_up_time: None,
+        localization: None,
     }
 }
 
@@ -62,19 +63,28 @@ impl Run {
 
     /// The track log (contract §7): [`TRACK_HEADER`], then one line per row, numbers in
     /// shortest round-trip form. Under a collision monitor, [`MONITOR_COLUMNS`] follow:
-    /// what the robot was doing and how the monitor scaled the command.
+    /// what the robot was doing and how the monitor scaled the command; when it
+    /// localized, [`LOCALIZATION_COLUMNS`]: the estimate.
     pub fn to_csv(&self) -> String {
         let monitored = self.summary.monitor.is_some();
+        let localized = self.summary.localization.is_some();
         let mut out = String::with_capacity(220 * (self.rows.len() + 1));
         out.push_str(TRACK_HEADER);
-        if monitored {
-            out.push(',');
-            out.push_str(MONITOR_COLUMNS);
+        for (on, columns) in [
+            (monitored, MONITOR_COLUMNS),
+            (localized, LOCALIZATION_COLUMNS),
+        ] {
+            if on {
+                out.push(',');
+                out.push_str(columns);
+            }
         }
         out.push('\n');
         for r in &self.rows {
+            // Point B is where the controller put it: ahead of the pose it was given.
+            let given = r.estimate.unwrap_or(r.odometry);
             let (bx, by) = if r.phase == Phase::Tracking {
-                r.odometry.point_ahead(r.b)
+                given.point_ahead(r.b)
             } else {
                 (r.pose.x, r.pose.y)
             };
@@ -114,6 +124,11 @@ impl Run {
             if monitored {
                 out.pop();
                 let _ = writeln!(out, ",{},{}", r.activity.as_str(), r.monitor_scale);
+            }
+            if localized {
+                out.pop();
+                let e = r.estimate.unwrap_or(r.odometry);
+                let _ = writeln!(out, ",{},{},{}", e.x, e.y, e.theta);
             }
         }
         out
