@@ -9,7 +9,7 @@ use std::path::Path;
 use crate::util::{Dir, diffbot, root, scenario};
 
 /// The Python with the clients, if there is one; a panic when CI requires it.
-fn python() -> Option<std::ffi::OsString> {
+pub(crate) fn python() -> Option<std::ffi::OsString> {
     let found = std::env::var_os("DIFFBOT_INTEROP_PYTHON");
     if found.is_none() && std::env::var_os("DIFFBOT_INTEROP_REQUIRED").is_some() {
         panic!("DIFFBOT_INTEROP_REQUIRED is set but DIFFBOT_INTEROP_PYTHON is not");
@@ -18,7 +18,7 @@ fn python() -> Option<std::ffi::OsString> {
 }
 
 /// Runs `tests/interop/SCRIPT` with `args`; its JSON report.
-fn client(python: &std::ffi::OsStr, script: &str, args: &[&Path]) -> serde_json::Value {
+pub(crate) fn client(python: &std::ffi::OsStr, script: &str, args: &[&Path]) -> serde_json::Value {
     let out = std::process::Command::new(python)
         .arg(root().join("tests/interop").join(script))
         .args(args)

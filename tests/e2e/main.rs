@@ -15,6 +15,7 @@ mod identity;
 mod interop;
 mod live;
 mod live_long;
+mod localize;
 mod maps;
 mod never_damaged;
 mod safety;

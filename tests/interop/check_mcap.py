@@ -104,6 +104,34 @@ def check_scans(path, decoded):
             fail(f"scan {k}: range {scan.range_min}..{scan.range_max}")
 
 
+def check_localization(rows, decoded):
+    """AMCL's topics: one estimate and one cloud per update, in the map frame, the
+    estimate the track log's at that instant and its covariance a covariance."""
+    if "/amcl_pose" not in decoded:
+        return
+    kinds = {"/amcl_pose": "geometry_msgs/msg/PoseWithCovarianceStamped",
+             "/particle_cloud": "geometry_msgs/msg/PoseArray"}
+    for topic, kind in kinds.items():
+        if decoded.get(topic, {}).get("schema") != kind:
+            fail(f"{topic}: not {kind}")
+    poses, clouds = decoded["/amcl_pose"]["messages"], decoded["/particle_cloud"]["messages"]
+    if len(poses) != len(clouds) or not poses:
+        fail(f"{len(poses)} /amcl_pose for {len(clouds)} /particle_cloud")
+    by_t = {round(float(r["t"]), 9): r for r in rows}
+    for (t_ns, p), (_, c) in zip(poses, clouds):
+        if p.header.frame_id != "map" or c.header.frame_id != "map" or not c.poses:
+            fail("/amcl_pose or /particle_cloud: not in the map frame, or empty")
+        row = by_t.get(round(t_ns / 1e9, 9))
+        if row is None:
+            fail(f"/amcl_pose at {t_ns} ns: no row then")
+        q = p.pose.pose
+        close(q.position.x, float(row["x_est"]), "/amcl_pose x", 1e-6)
+        close(q.position.y, float(row["y_est"]), "/amcl_pose y", 1e-6)
+        cov = p.pose.covariance
+        if not (cov[0] >= 0 and cov[7] >= 0 and cov[35] >= 0 and abs(cov[1] - cov[6]) < 1e-12):
+            fail(f"/amcl_pose covariance {cov[:8]}...")
+
+
 def main():
     args = sys.argv[1:]
     scans = None
@@ -153,7 +181,9 @@ def main():
         close(cmd.twist.angular.z, float(row["omega"]), f"row {k} /cmd_vel omega")
         _, err = decoded["/tracking_error"]["messages"][k]
         close(err.position_error, float(row["position_error"]), f"row {k} position error", 1e-9)
-        # map -> odom composed with odom -> base_footprint is the truth.
+        # map -> odom composed with odom -> base_footprint is the truth, or the
+        # localizer's estimate when the robot localized.
+        want = ("x_est", "y_est") if "x_est" in row else ("x", "y")
         _, tf = decoded["/tf"]["messages"][k]
         frames = [(x.header.frame_id, x.child_frame_id) for x in tf.transforms]
         if frames != [("map", "odom"), ("odom", "base_footprint")]:
@@ -162,8 +192,9 @@ def main():
         a = yaw(m.rotation)
         x = m.translation.x + math.cos(a) * b.translation.x - math.sin(a) * b.translation.y
         y = m.translation.y + math.sin(a) * b.translation.x + math.cos(a) * b.translation.y
-        close(x, float(row["x"]), f"row {k} map->base x", 1e-9)
-        close(y, float(row["y"]), f"row {k} map->base y", 1e-9)
+        close(x, float(row[want[0]]), f"row {k} map->base x", 1e-9)
+        close(y, float(row[want[1]]), f"row {k} map->base y", 1e-9)
+    check_localization(rows, decoded)
     if "/walkers" in decoded:
         people = decoded["/walkers"]["messages"]
         if len(people) != len(rows) or not people[0][1].markers:

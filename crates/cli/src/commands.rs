@@ -335,6 +335,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
                 rows: &driven.run.rows,
                 scans: &driven.run.scans,
                 tracked: true,
+                localization: &driven.run.localization,
             };
             Some(crate::export::stage(&s, run, &f, &mut outputs)?)
         }

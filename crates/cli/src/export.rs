@@ -40,6 +40,8 @@ pub struct RunFiles<'a> {
     pub scans: &'a [lidar::Scan],
     /// Whether the rows carry the controller's reference: false for a live robot's run.
     pub tracked: bool,
+    /// The localizer after each update (none from files, which keep only its estimate).
+    pub localization: &'a [sim::Snapshot],
 }
 
 /// The MCAP file of a run of `s`, and what each topic got.
@@ -71,6 +73,7 @@ pub fn mcap_bytes(
         }),
         walkers: s.truth.walkers(),
         tracked: run.tracked,
+        localization: run.localization,
     };
     Ok(mcap_export::write(&recording)?)
 }
@@ -132,6 +135,8 @@ pub fn export(file: &FsPath, dir: &FsPath) -> anyhow::Result<ExitCode> {
         rows,
         scans: &scans,
         tracked: true,
+        // The files keep the estimate (the track log's x_est…), not the particles.
+        localization: &[],
     };
     let written = stage(&s, run, &out, &mut outputs)
         .map_err(|e| anyhow::anyhow!("{}: {e}", tree_file.display()))?;

@@ -313,6 +313,7 @@ pub fn robot(args: &RobotArgs) -> anyhow::Result<ExitCode> {
                 rows: &rows,
                 scans: &run.scans,
                 tracked: false,
+                localization: &[],
             };
             log(&crate::export::stage(&s, files, f, &mut outputs)?);
         }

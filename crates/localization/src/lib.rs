@@ -200,13 +200,14 @@ impl LocalizationConfig {
     };
 
     /// diffbot's defaults: nav2_amcl's, with the beams' likelihoods multiplied
-    /// ([`FieldModel::Product`]) rather than their cubes summed, and recovery on
-    /// ([`Sampling::DEFAULT`]).
+    /// ([`FieldModel::Product`]) rather than their cubes summed, a motion noise of 0.05
+    /// ([`MotionNoise::DEFAULT`]) and recovery on ([`Sampling::DEFAULT`]).
     pub const DEFAULT: Self = Self {
         sensor: SensorModel {
             kind: FieldModel::Product,
             ..SensorModel::NAV2
         },
+        motion: MotionNoise::DEFAULT,
         sampling: Sampling::DEFAULT,
         ..Self::NAV2
     };

@@ -17,19 +17,22 @@
 //! | `/tracking_error` | `diffbot_msgs/msg/TrackingError` | one per step |
 //! | `/scan` | `sensor_msgs/msg/LaserScan` | one per scan, when the run recorded them |
 //! | `/walkers` | `visualization_msgs/msg/MarkerArray` | one per step, when people walk by |
+//! | `/amcl_pose` | `geometry_msgs/msg/PoseWithCovarianceStamped` | one per localizer update, when the run localized |
+//! | `/particle_cloud` | `geometry_msgs/msg/PoseArray` | one per update: up to 500 of the particles |
 //!
 //! A live robot's run (`tracked: false`) has no `/plan`, `/tree`, `/reference` or
 //! `/tracking_error`: those lived in the node that drove it.
 //!
 //! `map → odom` is the truth composed with the inverse of odometry, so drift shows as the
-//! odom frame moving. The latched topics carry rosbag2's transient-local QoS.
+//! odom frame moving; when the robot localized, it is the localizer's (its estimate
+//! composed with the inverse of odometry), as AMCL publishes it. The latched topics carry rosbag2's transient-local QoS.
 //!
 //! ```
 //! use geometry::World;
 //! let world = World::new(4.0, 3.0, vec![]).unwrap();
 //! let rec = mcap_export::Recording {
 //!     world: &world, hidden: &[], inflation: 0.3, path: None, tree: &[], rows: &[], scans: None,
-//!     walkers: &[], tracked: true,
+//!     walkers: &[], tracked: true, localization: &[],
 //! };
 //! let (bytes, topics) = mcap_export::write(&rec).unwrap();
 //! assert!(bytes.starts_with(b"\x89MCAP0\r\n"));
@@ -78,6 +81,9 @@ pub struct Recording<'a> {
     /// a live robot's, whose plan and reference lived in the node, and then `/plan`,
     /// `/tree`, `/reference` and `/tracking_error` are left out.
     pub tracked: bool,
+    /// The localizer after each update, when the run localized: `/amcl_pose` and
+    /// `/particle_cloud` (map → odom on `/tf` comes from the rows' estimates).
+    pub localization: &'a [sim::Snapshot],
 }
 
 /// A run's lidar scans and what the lidar was.
@@ -228,6 +234,7 @@ pub fn write(rec: &Recording<'_>) -> Result<(Vec<u8>, Vec<Topic>), ExportError> 
             bag.put(topic, r.t, &walker_markers(rec.walkers, r.t))?;
         }
     }
+    write_localization(&mut bag, rec.localization)?;
     if let Some(s) = rec.scans {
         let topic = bag.open("/scan", "sensor_msgs/msg/LaserScan", false)?;
         for scan in s.scans {
@@ -236,6 +243,47 @@ pub fn write(rec: &Recording<'_>) -> Result<(Vec<u8>, Vec<Topic>), ExportError> 
         }
     }
     bag.finish()
+}
+
+/// AMCL's topics, one message per update: the estimate with its covariance, and the
+/// particles.
+fn write_localization(bag: &mut Bag, snapshots: &[sim::Snapshot]) -> Result<(), ExportError> {
+    if snapshots.is_empty() {
+        return Ok(());
+    }
+    let pose = bag.open(
+        "/amcl_pose",
+        "geometry_msgs/msg/PoseWithCovarianceStamped",
+        false,
+    )?;
+    let cloud = bag.open("/particle_cloud", "geometry_msgs/msg/PoseArray", false)?;
+    for s in snapshots {
+        // (x, y, θ) into ROS's 6×6 over (x, y, z, roll, pitch, yaw).
+        let mut covariance = [0.0; 36];
+        for (i, a) in [0usize, 1, 5].into_iter().enumerate() {
+            for (j, b) in [0usize, 1, 5].into_iter().enumerate() {
+                covariance[6 * a + b] = s.covariance[3 * i + j];
+            }
+        }
+        let m = ros2_msgs::geometry_msgs::PoseWithCovarianceStamped {
+            header: ros2_bridge::header(s.t, "map"),
+            pose: ros2_msgs::geometry_msgs::PoseWithCovariance {
+                pose: ros2_bridge::pose_to_ros(s.pose),
+                covariance,
+            },
+        };
+        bag.put(pose, s.t, &m)?;
+        let m = ros2_msgs::geometry_msgs::PoseArray {
+            header: ros2_bridge::header(s.t, "map"),
+            poses: s
+                .cloud
+                .iter()
+                .map(|&p| ros2_bridge::pose_to_ros(p))
+                .collect(),
+        };
+        bag.put(cloud, s.t, &m)?;
+    }
+    Ok(())
 }
 
 /// The per-step topics.
@@ -278,7 +326,13 @@ fn write_rows(bag: &mut Bag, rows: &[Row], tracked: bool) -> Result<(), ExportEr
         }
         let m = TFMessage {
             transforms: vec![
-                ros2_bridge::transform(t, "map", "odom", map_to_odom(r.pose, r.odometry)),
+                // The localizer's map → odom when the robot localized, else the truth's.
+                ros2_bridge::transform(
+                    t,
+                    "map",
+                    "odom",
+                    map_to_odom(r.estimate.unwrap_or(r.pose), r.odometry),
+                ),
                 ros2_bridge::transform(t, "odom", "base_footprint", r.odometry),
             ],
         };
@@ -486,6 +540,7 @@ mod tests {
             scans: None,
             walkers: &[],
             tracked: true,
+            localization: &[],
         };
         let (bytes, _) = write(&rec).unwrap();
         let mut seen = Vec::new();
@@ -552,6 +607,7 @@ mod tests {
             scans: None,
             walkers: &[],
             tracked: false,
+            localization: &[],
         };
         let names = |rec: &Recording<'_>| -> Vec<&'static str> {
             write(rec).unwrap().1.iter().map(|t| t.name).collect()

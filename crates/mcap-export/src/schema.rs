@@ -34,6 +34,14 @@ const DEFINITIONS: &[(&str, &str)] = &[
         "geometry_msgs/Pose pose\nfloat64[36] covariance\n",
     ),
     (
+        "geometry_msgs/PoseWithCovarianceStamped",
+        "std_msgs/Header header\ngeometry_msgs/PoseWithCovariance pose\n",
+    ),
+    (
+        "geometry_msgs/PoseArray",
+        "std_msgs/Header header\ngeometry_msgs/Pose[] poses\n",
+    ),
+    (
         "geometry_msgs/Twist",
         "geometry_msgs/Vector3 linear\ngeometry_msgs/Vector3 angular\n",
     ),

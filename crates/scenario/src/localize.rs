@@ -2,7 +2,7 @@
 //! localizes at all (by default when it drives a map with a lidar), and where the filter
 //! starts (the scenario's start, or nowhere: global localization).
 
-use localization::{Initial, LocalizationConfig, LocalizationError};
+use localization::{FieldModel, Initial, LocalizationConfig, LocalizationError};
 use model::Pose;
 use toml::Value;
 
@@ -46,8 +46,9 @@ impl LocalizationSetting {
     }
 }
 
-const KEYS: [&str; 22] = [
+const KEYS: [&str; 23] = [
     "enabled",
+    "laser_model_type",
     "global",
     "initial_std",
     "min_particles",
@@ -84,6 +85,19 @@ pub(super) fn parse_localization(top: &Fields<'_>) -> Result<LocalizationSetting
         s.initial_std = three(&t, v)?;
     }
     let c = &mut s.config;
+    match t.string("laser_model_type")? {
+        None => {}
+        Some("likelihood_field") => c.sensor.kind = FieldModel::Nav2,
+        Some("likelihood_field_product") => c.sensor.kind = FieldModel::Product,
+        Some(other) => {
+            return Err(t.error(
+                "laser_model_type",
+                format!(
+                    "unknown model {other:?} (likelihood_field_product, the default, or nav2's likelihood_field)"
+                ),
+            ));
+        }
+    }
     let count = |key: &str, default: usize| -> Result<usize, ScenarioError> {
         Ok(t.integer(key, default as u64, 1)? as usize)
     };

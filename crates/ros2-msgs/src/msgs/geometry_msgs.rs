@@ -29,6 +29,10 @@ message! {
     #[derive(Default)]
     PoseStamped = "geometry_msgs/msg/PoseStamped" { header: Header, pose: Pose }
 
+    /// `geometry_msgs/msg/PoseArray`, as AMCL's `/particle_cloud` carries it.
+    #[derive(Default)]
+    PoseArray = "geometry_msgs/msg/PoseArray" { header: Header, poses: Vec<Pose> }
+
     /// `geometry_msgs/msg/PoseWithCovariance`.
     #[derive(Copy)]
     PoseWithCovariance = "geometry_msgs/msg/PoseWithCovariance" {
