@@ -13,7 +13,7 @@ fn hidden_box() -> std::path::PathBuf {
 fn a_robot_on_a_map_with_a_lidar_knows_where_it_is_and_says_how_well() {
     let dir = Dir::new();
     let s = hidden_box();
-    let r = diffbot(&dir, &[&"run", &s, &"--out", &"a", &"--mcap"]);
+    let r = diffbot(&dir, &[&"run", &s, &"--out", &"a", &"--mcap", &"--scans"]);
     assert_code!(r, 0);
     let sum = json(&dir, "a/turtlebot3-world-hidden.summary.json");
     let l = &sum["localization"];
@@ -45,6 +45,20 @@ fn a_robot_on_a_map_with_a_lidar_knows_where_it_is_and_says_how_well() {
     ] {
         assert!(r.stdout.contains(topic), "{}", r.stdout);
     }
+    // The bag again from the run's files: the localization file keeps the particles.
+    let bag = dir.path("a/turtlebot3-world-hidden.mcap");
+    let bytes = std::fs::read(&bag).unwrap();
+    std::fs::rename(&bag, dir.path("a/first.mcap")).unwrap();
+    let r = diffbot(&dir, &[&"export", &s, &"a"]);
+    assert_code!(r, 0);
+    assert_eq!(
+        std::fs::read(&bag).unwrap(),
+        bytes,
+        "export rebuilds the run's bag"
+    );
+    let cloud =
+        std::fs::read_to_string(dir.path("a/turtlebot3-world-hidden.localization.csv")).unwrap();
+    assert_eq!(cloud.lines().count() as u64, updates + 1);
     if let Some(python) = crate::interop::python() {
         let report = crate::interop::client(
             &python,

@@ -114,6 +114,7 @@ pub fn command(o: &Options) -> anyhow::Result<ExitCode> {
             comparison: &f.paths,
             controllers: &[],
             navigation: None,
+            localization: None,
         };
         // Only the comparison figure: the scenario figure is left to `diffbot run`.
         stage_figures(

@@ -312,7 +312,15 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
         "summary.json",
     ]
     .map(at);
-    for f in always.iter().chain(&scans_file).chain(&mcap_file) {
+    // The localizer's moments, when the robot localizes: the particles the bag and the
+    // figures show, which the track log does not keep.
+    let localization_file = s.localizes().then(|| at("localization.csv"));
+    for f in always
+        .iter()
+        .chain(&scans_file)
+        .chain(&mcap_file)
+        .chain(&localization_file)
+    {
         outputs.declare(f)?;
     }
     let seed = args.seed.unwrap_or(s.seed);
@@ -327,6 +335,9 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
         scans: scans_file.as_deref(),
     };
     let (code, driven) = simulate_into(&s, &planned.path, seed, &mut outputs, files)?;
+    if let Some(f) = &localization_file {
+        outputs.put(f, sim::snapshots_csv(&driven.run.localization).as_bytes())?;
+    }
     let written = match mcap_file {
         Some(f) => {
             let run = crate::export::RunFiles {
@@ -345,6 +356,9 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
         path: Some(planned.path),
         tree: Some(tree),
         navigation: navigation_figure(&driven),
+        localization: localization_file
+            .is_some()
+            .then_some(driven.run.localization),
         track: Some(driven.run.rows),
     };
     let figures = draw_into(&s, &data, out, &stem, &mut outputs)?;

@@ -135,8 +135,7 @@ pub fn export(file: &FsPath, dir: &FsPath) -> anyhow::Result<ExitCode> {
         rows,
         scans: &scans,
         tracked: true,
-        // The files keep the estimate (the track log's x_est…), not the particles.
-        localization: &[],
+        localization: data.localization.as_deref().unwrap_or_default(),
     };
     let written = stage(&s, run, &out, &mut outputs)
         .map_err(|e| anyhow::anyhow!("{}: {e}", tree_file.display()))?;

@@ -21,6 +21,8 @@ pub(crate) struct RunData {
     pub(crate) track: Option<Vec<sim::Row>>,
     /// What a navigating run saw and replanned (only from a run, not from its files).
     pub(crate) navigation: Option<plot::Navigation>,
+    /// The localizer after each update (`STEM.localization.csv`), when it localized.
+    pub(crate) localization: Option<Vec<sim::Snapshot>>,
 }
 
 impl RunData {
@@ -37,7 +39,7 @@ impl RunData {
         // is an error, not a file silently left out).
         let present = |p: &FsPath| !matches!(std::fs::symlink_metadata(p), Err(e) if e.kind() == std::io::ErrorKind::NotFound);
         let read = |p: &FsPath| present(p).then(|| read_text(p)).transpose();
-        for ext in ["path.csv", "tree.csv", "track.csv"] {
+        for ext in ["path.csv", "tree.csv", "track.csv", "localization.csv"] {
             if at(ext).exists() {
                 outputs.inputs(&[&at(ext)])?;
             }
@@ -54,6 +56,9 @@ impl RunData {
                 .then(|| read_track(&at("track.csv"), s))
                 .transpose()?,
             navigation: None,
+            localization: present(&at("localization.csv"))
+                .then(|| crate::files::read_localization(&at("localization.csv")))
+                .transpose()?,
         })
     }
 }
@@ -88,6 +93,10 @@ fn with_figures<T>(
         .transpose()
         .with_context(|| format!("{}: not a tree file", at("tree.csv").display()))?;
     let track = data.track.as_deref().map(track_series);
+    let localization = data
+        .localization
+        .as_deref()
+        .map(mission::figures::localization_figure);
     let figures = plot::Figures {
         scene: scene(s),
         limits: limits(s),
@@ -97,6 +106,7 @@ fn with_figures<T>(
         comparison: &[],
         controllers: &[],
         navigation: data.navigation.as_ref(),
+        localization: localization.as_ref(),
     };
     f(&figures)
 }
@@ -199,6 +209,7 @@ pub fn compare(file: &FsPath, tracks: &[String], out: &FsPath) -> anyhow::Result
         comparison: &[],
         controllers: &logs,
         navigation: None,
+        localization: None,
     };
     let stem = file_stem(&s.name);
     stage_figures(

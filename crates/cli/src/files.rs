@@ -45,6 +45,12 @@ pub fn read_track(file: &FsPath, scenario: &Scenario) -> anyhow::Result<Vec<sim:
     Ok(rows)
 }
 
+/// Reads a localization file (`NAME.localization.csv`).
+pub fn read_localization(file: &FsPath) -> anyhow::Result<Vec<sim::Snapshot>> {
+    let text = read_text(file)?;
+    sim::snapshots_from_csv(&text).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))
+}
+
 /// Reads and checks a scenario file.
 pub(crate) fn load(file: &FsPath) -> anyhow::Result<Scenario> {
     Ok(Scenario::load(file)?)

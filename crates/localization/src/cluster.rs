@@ -122,10 +122,15 @@ pub fn estimate(particles: &[Particle]) -> Option<Estimate> {
     let mut order: Vec<usize> = (0..clusters).collect();
     // Heaviest first; equal weights keep the order the particles gave.
     order.sort_by(|&a, &b| sums[b].w.total_cmp(&sums[a].w).then(a.cmp(&b)));
-    let hypothesis = |c: usize| Hypothesis {
-        pose: means[c],
-        weight: sums[c].w / total,
-        covariance: covariance[c] / sums[c].w.max(f64::MIN_POSITIVE),
+    let hypothesis = |c: usize| {
+        let m = covariance[c] / sums[c].w.max(f64::MIN_POSITIVE);
+        Hypothesis {
+            pose: means[c],
+            weight: sums[c].w / total,
+            // (w·a)·b and (w·b)·a differ in the last bit: exactly symmetric, the matrix
+            // reads back from its upper triangle.
+            covariance: (m + m.transpose()) * 0.5,
+        }
     };
     let mut hypotheses: Vec<Hypothesis> = order
         .iter()

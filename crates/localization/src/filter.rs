@@ -296,7 +296,11 @@ impl ParticleFilter {
     /// frame) fit the map — nav2_amcl's `1 + Σ pz³`, or `Π pz` — and normalizes. Returns
     /// the best particle's likelihood, per beam for the product, which the recovery's
     /// averages follow.
-    pub fn correct(&mut self, field: &LikelihoodField, beams: &[[f64; 2]]) -> f64 {
+    ///
+    /// `temper` (≥ 1) flattens the product's likelihood as if the beams were that many
+    /// times fewer: while searching from nowhere, a first scan that fits many places
+    /// must not settle on one of them.
+    pub fn correct(&mut self, field: &LikelihoodField, beams: &[[f64; 2]], temper: f64) -> f64 {
         self.scores.clear();
         self.scores
             .extend(self.particles.iter().map(|p| fit(field, p.pose, beams)));
@@ -318,7 +322,7 @@ impl ParticleFilter {
                 // Relative to the best, so that sixty small factors do not underflow.
                 let mut total = 0.0;
                 for (p, &s) in self.particles.iter_mut().zip(&self.scores) {
-                    p.weight *= f64::from(s - top).exp();
+                    p.weight *= (f64::from(s - top) / temper).exp();
                     total += p.weight;
                 }
                 (total, (f64::from(top) / beams.len().max(1) as f64).exp())

@@ -15,6 +15,9 @@ use crate::{
     LikelihoodField, LocalizationConfig, LocalizationError, Particle, ParticleFilter, Step,
 };
 
+/// How much a global search flattens the likelihood ([`ParticleFilter::correct`]).
+pub const GLOBAL_TEMPER: f64 = 10.0;
+
 /// Where the filter starts.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Initial {
@@ -173,7 +176,8 @@ impl Localizer {
                 .predict(&Step::between(last, odom), &self.config.motion);
         }
         self.take_beams(scan);
-        self.filter.correct(&self.field, &self.beams);
+        let temper = if self.global { GLOBAL_TEMPER } else { 1.0 };
+        self.filter.correct(&self.field, &self.beams, temper);
         self.since_resample += 1;
         if self.since_resample >= self.config.resample_interval {
             let cap = if self.global {

@@ -28,7 +28,7 @@ fn drive(
     let (mut truth, mut odom) = (start, start);
     let mut errors = Vec::new();
     for (k, &c) in commands.iter().enumerate() {
-        if k % 4 == 0 {
+        if k.is_multiple_of(4) {
             let scan = lidar.scan(world, truth, k as f64 * 0.05);
             l.observe(odom, &scan);
             errors.push(l.pose(odom).distance(&truth));

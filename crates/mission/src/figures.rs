@@ -2,6 +2,7 @@
 //! track log's series, and for a navigating run the replans, what was seen, and the scan
 //! nearest in time to the closest approach to anything.
 
+use model::Pose;
 use scenario::Scenario;
 
 use crate::Driven;
@@ -46,6 +47,20 @@ pub fn track_series(rows: &[sim::Row]) -> plot::Track {
             .collect(),
         odometry: Some((column(|r| r.odometry.x), column(|r| r.odometry.y))),
         clearance: Some(column(|r| r.clearance)),
+        estimate: rows.iter().all(|r| r.estimate.is_some()).then(|| {
+            let at = |f: fn(Pose) -> f64| rows.iter().filter_map(|r| r.estimate.map(f)).collect();
+            (at(|p| p.x), at(|p| p.y))
+        }),
+    }
+}
+
+/// Figure 4's and the replay's particle clouds, for a run that localized.
+pub fn localization_figure(snapshots: &[sim::Snapshot]) -> plot::Localization {
+    plot::Localization {
+        clouds: snapshots
+            .iter()
+            .map(|s| (s.t, s.cloud.iter().map(|p| [p.x, p.y]).collect()))
+            .collect(),
     }
 }
 

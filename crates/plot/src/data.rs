@@ -263,6 +263,8 @@ pub struct Track {
     pub odometry: Option<(Vec<f64>, Vec<f64>)>,
     /// Footprint clearance, when the log has it.
     pub clearance: Option<Vec<f64>>,
+    /// The localizer's estimate of the position, when the robot localized.
+    pub estimate: Option<(Vec<f64>, Vec<f64>)>,
 }
 
 #[cfg(test)]

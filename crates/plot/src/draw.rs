@@ -10,7 +10,7 @@ use crate::{PlotError, Track, Tree};
 
 mod figures;
 
-pub use figures::{Figures, Kind, Limits, Navigation, Scene};
+pub use figures::{Figures, Kind, Limits, Localization, Navigation, Scene};
 
 static FONT: Once = Once::new();
 
@@ -35,8 +35,13 @@ const START: RGBColor = RGBColor(20, 150, 60);
 const GOAL: RGBColor = RGBColor(200, 30, 30);
 const REPLAN: RGBColor = RGBColor(240, 140, 20);
 const SCAN: RGBColor = RGBColor(230, 0, 120);
+const CLOUD: RGBColor = RGBColor(120, 60, 200);
+const ESTIMATE: RGBColor = RGBColor(0, 170, 170);
 
 type Area<DB> = DrawingArea<DB, Shift>;
+
+/// Clouds figure 4 shows, evenly spread over the run.
+const FIGURE_CLOUDS: usize = 4;
 
 fn draw_err(figure: Kind) -> impl Fn(String) -> PlotError {
     move |message| PlotError::Draw {
@@ -56,8 +61,8 @@ pub use animate::{DEFAULT_GIF_WIDTH, GIF_WIDTHS};
 mod parts;
 
 use parts::{
-    arrow_lines, draw_legend, draw_mean_and_limits, draw_navigation, draw_planned, draw_signal,
-    draw_tree, min_clearance_row, path_points, png, tri_present, write,
+    arrow_lines, draw_clouds, draw_estimate, draw_legend, draw_mean_and_limits, draw_navigation,
+    draw_planned, draw_signal, draw_tree, min_clearance_row, path_points, png, tri_present, write,
 };
 
 impl Figures<'_> {
@@ -247,9 +252,15 @@ impl Figures<'_> {
             draw_navigation(&mut chart, nav)?;
         }
         if kind == Kind::Trajectory
+            && let Some(loc) = self.localization
+        {
+            draw_clouds(&mut chart, &loc.clouds, FIGURE_CLOUDS)?;
+        }
+        if kind == Kind::Trajectory
             && let Some(track) = self.track
         {
             self.draw_driven(&mut chart, track)?;
+            draw_estimate(&mut chart, track)?;
         }
         if kind == Kind::Comparison {
             self.draw_comparison(&mut chart)?;

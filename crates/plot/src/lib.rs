@@ -31,6 +31,7 @@
 //! let figures = Figures {
 //!     scene, limits: Limits { v_max: 0.26, omega_max: 1.82 },
 //!     tree: None, path: None, track: None, comparison: &[], controllers: &[], navigation: None,
+//!     localization: None,
 //! };
 //! let dir = tempfile::tempdir().unwrap();
 //! let written = figures.write_only(dir.path(), "demo", &[Kind::Scenario]).unwrap();
@@ -43,7 +44,9 @@ mod data;
 mod draw;
 
 pub use data::{Track, Tree, TreeEdge};
-pub use draw::{DEFAULT_GIF_WIDTH, Figures, GIF_WIDTHS, Kind, Limits, Navigation, Scene};
+pub use draw::{
+    DEFAULT_GIF_WIDTH, Figures, GIF_WIDTHS, Kind, Limits, Localization, Navigation, Scene,
+};
 
 /// Why a figure could not be made.
 #[derive(Debug, thiserror::Error)]

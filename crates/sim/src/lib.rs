@@ -60,7 +60,10 @@ pub use control::Phase;
 pub use dynamic::DynamicConfig;
 pub use faults::{BASE_TIMEOUT, FaultInjection, FaultKind, Wheel};
 use geometry::World;
-pub use localize::{CONVERGED_ERROR, LocalizationSummary, SNAPSHOT_PARTICLES, Snapshot};
+pub use localize::{
+    CONVERGED_ERROR, LOCALIZATION_HEADER, LocalizationSummary, SNAPSHOT_PARTICLES, Snapshot,
+    snapshots_csv, snapshots_from_csv,
+};
 pub use log::{TrackLogError, rows_from_csv};
 use model::{Command, Path, Pose, Robot, wrap_angle};
 pub use odometry::OdometryConfig;

@@ -5,10 +5,18 @@ use localization::Localizer;
 use model::{Pose, wrap_angle};
 use serde::Serialize;
 
-use crate::Row;
+use crate::{Row, TrackLogError};
 
 /// Most particles a [`Snapshot`] keeps (every k-th, in the filter's order).
-pub const SNAPSHOT_PARTICLES: usize = 500;
+pub const SNAPSHOT_PARTICLES: usize = 200;
+
+/// The localization file's header (`NAME.localization.csv`): one row per update, the
+/// covariance's upper triangle, map → odom, and the cloud as `x:y:theta` joined by `;`.
+pub const LOCALIZATION_HEADER: &str = "t,x,y,theta,cov_xx,cov_xy,cov_xtheta,cov_yy,cov_ytheta,cov_thetatheta,\
+map_odom_x,map_odom_y,map_odom_theta,confidence,hypotheses,particles,cloud";
+
+/// The confidences a file may name.
+const CONFIDENCES: [&str; 3] = ["localized", "ambiguous", "searching"];
 
 /// The position error under which the estimate counts as converged (m).
 pub const CONVERGED_ERROR: f64 = 0.1;
@@ -55,6 +63,128 @@ impl Snapshot {
             cloud: particles.iter().step_by(stride).map(|p| p.pose).collect(),
         })
     }
+}
+
+/// The localization file of `snapshots` ([`LOCALIZATION_HEADER`]), numbers in shortest
+/// round-trip form.
+pub fn snapshots_csv(snapshots: &[Snapshot]) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::from(LOCALIZATION_HEADER);
+    out.push('\n');
+    for s in snapshots {
+        let c = &s.covariance;
+        let m = s.map_to_odom;
+        let _ = write!(
+            out,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},",
+            s.t,
+            s.pose.x,
+            s.pose.y,
+            s.pose.theta,
+            c[0],
+            c[1],
+            c[2],
+            c[4],
+            c[5],
+            c[8],
+            m.x,
+            m.y,
+            m.theta,
+            s.confidence,
+            s.hypotheses,
+            s.particles
+        );
+        for (k, p) in s.cloud.iter().enumerate() {
+            let sep = if k == 0 { "" } else { ";" };
+            let _ = write!(out, "{sep}{}:{}:{}", p.x, p.y, p.theta);
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// Reads what [`snapshots_csv`] wrote: finite numbers, a known confidence, at most
+/// [`SNAPSHOT_PARTICLES`] particles a row, time going forward.
+///
+/// # Errors
+/// [`TrackLogError`] naming the line.
+pub fn snapshots_from_csv(text: &str) -> Result<Vec<Snapshot>, TrackLogError> {
+    let bad = |line: usize, problem: String| TrackLogError { line, problem };
+    let mut lines = text.lines();
+    if lines.next().map(str::trim) != Some(LOCALIZATION_HEADER) {
+        return Err(bad(1, format!("the header is not {LOCALIZATION_HEADER:?}")));
+    }
+    let mut out: Vec<Snapshot> = Vec::new();
+    for (k, l) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let line = k + 2;
+        let s = snapshot_row(l).map_err(|p| bad(line, p))?;
+        if out.last().is_some_and(|p| s.t <= p.t) {
+            return Err(bad(
+                line,
+                format!("t: {} does not come after the row before", s.t),
+            ));
+        }
+        out.push(s);
+    }
+    Ok(out)
+}
+
+/// One row of the localization file.
+fn snapshot_row(line: &str) -> Result<Snapshot, String> {
+    let f: Vec<&str> = line.split(',').map(str::trim).collect();
+    if f.len() != 17 {
+        return Err(format!("{} fields, not 17", f.len()));
+    }
+    let num = |i: usize| -> Result<f64, String> {
+        f[i].parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("field {}: {:?} is not a finite number", i + 1, f[i]))
+    };
+    let n: Vec<f64> = (0..13).map(num).collect::<Result<_, _>>()?;
+    let confidence = CONFIDENCES
+        .into_iter()
+        .find(|c| *c == f[13])
+        .ok_or_else(|| format!("confidence: {:?} is none of {CONFIDENCES:?}", f[13]))?;
+    let count = |i: usize| {
+        f[i].parse::<usize>()
+            .map_err(|_| format!("field {}: {:?} is not a count", i + 1, f[i]))
+    };
+    let cloud = cloud(f[16])?;
+    let covariance = [n[4], n[5], n[6], n[5], n[7], n[8], n[6], n[8], n[9]];
+    Ok(Snapshot {
+        t: n[0],
+        pose: Pose::new(n[1], n[2], n[3]),
+        covariance,
+        map_to_odom: Pose::new(n[10], n[11], n[12]),
+        confidence,
+        hypotheses: count(14)?,
+        particles: count(15)?,
+        cloud,
+    })
+}
+
+/// A cloud's `x:y:theta;…`.
+fn cloud(text: &str) -> Result<Vec<Pose>, String> {
+    if text.is_empty() {
+        return Ok(Vec::new());
+    }
+    let mut out = Vec::new();
+    for item in text.split(';') {
+        if out.len() == SNAPSHOT_PARTICLES {
+            return Err(format!("cloud: more than {SNAPSHOT_PARTICLES} particles"));
+        }
+        let v: Vec<f64> = item
+            .split(':')
+            .map(|x| x.parse::<f64>().ok().filter(|v| v.is_finite()))
+            .collect::<Option<_>>()
+            .ok_or_else(|| format!("cloud: {item:?} is not x:y:theta"))?;
+        match v[..] {
+            [x, y, theta] => out.push(Pose::new(x, y, theta)),
+            _ => return Err(format!("cloud: {item:?} is not x:y:theta")),
+        }
+    }
+    Ok(out)
 }
 
 /// How well the robot knew where it was: the estimate against the truth, row by row.
@@ -138,4 +268,51 @@ fn quantile(values: &mut [f64], q: f64) -> f64 {
     values.sort_by(f64::total_cmp);
     let rank = ((q * values.len() as f64).ceil() as usize).clamp(1, values.len());
     values[rank - 1]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_localization_file_reads_back_as_written() {
+        let s = Snapshot {
+            t: 0.2,
+            pose: Pose::new(1.0, 2.0, -0.5),
+            covariance: [1e-3, 2e-4, 0.0, 2e-4, 4e-3, 1e-5, 0.0, 1e-5, 3e-4],
+            map_to_odom: Pose::new(0.01, -0.02, 0.003),
+            confidence: "ambiguous",
+            hypotheses: 2,
+            particles: 1234,
+            cloud: vec![Pose::new(1.0, 2.0, 0.1), Pose::new(1.1, 2.2, -3.0)],
+        };
+        let later = Snapshot {
+            t: 0.4,
+            cloud: vec![],
+            ..s.clone()
+        };
+        let text = snapshots_csv(&[s.clone(), later.clone()]);
+        assert_eq!(snapshots_from_csv(&text).unwrap(), vec![s, later]);
+        for (from, to, line) in [
+            ("ambiguous", "sure", 2),
+            ("1.1:2.2:-3", "1.1:2.2", 2),
+            ("0.4,", "0.1,", 3),
+            ("1234", "-1", 2),
+        ] {
+            let broken = text.replacen(from, to, 1);
+            let e = snapshots_from_csv(&broken).unwrap_err();
+            assert_eq!(e.line, line, "{from}: {e}");
+        }
+        assert_eq!(snapshots_from_csv("t,x\n").unwrap_err().line, 1);
+        let many = format!(
+            "{LOCALIZATION_HEADER}\n0,0,0,0,0,0,0,0,0,0,0,0,0,localized,1,1,{}\n",
+            vec!["0:0:0"; 201].join(";")
+        );
+        assert!(
+            snapshots_from_csv(&many)
+                .unwrap_err()
+                .problem
+                .contains("more than")
+        );
+    }
 }

@@ -1,11 +1,13 @@
 //! A replay of a run as an animated GIF: the tree growing, then the robot's footprint
-//! driving the planned path, its trail behind it and odometry's ghost where odometry
-//! has drifted from the truth. Small enough for a README: each frame stores only the
+//! driving the planned path, its trail behind it, odometry's ghost where odometry has
+//! drifted from the truth, and the localizer's particles when it localized. Small enough for a README: each frame stores only the
 //! rectangle that changed since the one before.
 
 use gif::{DisposalMethod, Encoder, Frame, Repeat};
 
-use super::{Area, Figures, Kind, Map, ODOM, PATH, TRUTH, draw_err, draw_planned, draw_tree};
+use super::{
+    Area, Figures, Kind, Map, ODOM, PATH, TRUTH, draw_clouds, draw_err, draw_planned, draw_tree,
+};
 use crate::{PlotError, Track, Tree};
 use plotters::prelude::*;
 
@@ -128,6 +130,12 @@ impl Figures<'_> {
             Moment::Driving(k) => {
                 if let Some(path) = self.path {
                     draw_planned(&mut chart, path, Kind::Trajectory)?;
+                }
+                if let (Some(track), Some(loc)) = (self.track, self.localization) {
+                    // The cloud as the localizer last left it.
+                    let shown = loc.clouds.partition_point(|(t, _)| *t <= track.t[k]);
+                    let latest = shown.checked_sub(1).map(|i| &loc.clouds[i..=i]);
+                    draw_clouds(&mut chart, latest.unwrap_or_default(), 1)?;
                 }
                 if let Some(track) = self.track {
                     self.draw_robot(&mut chart, track, k)?;

@@ -56,6 +56,15 @@ pub struct Figures<'a> {
     pub controllers: &'a [(String, Track)],
     /// What a navigating run saw and replanned (figure 4).
     pub navigation: Option<&'a Navigation>,
+    /// The particle clouds of a run that localized (figure 4 and the replay).
+    pub localization: Option<&'a Localization>,
+}
+
+/// What a localizing run adds to figure 4 (a few of its clouds) and the replay (each).
+#[derive(Debug, Clone, Default)]
+pub struct Localization {
+    /// The particles after each of the localizer's updates: the time, the positions.
+    pub clouds: Vec<(f64, Vec<[f64; 2]>)>,
 }
 
 /// What a navigating run adds to figure 4.

@@ -240,3 +240,55 @@ pub(super) fn draw_navigation<DB: DrawingBackend>(
     }
     Ok(())
 }
+
+/// `count` of the particle clouds, evenly spread from the first to the last, each paler
+/// than the next: the cloud closing in as the robot drives.
+pub(super) fn draw_clouds<DB: DrawingBackend>(
+    chart: &mut Map<'_, DB>,
+    clouds: &[(f64, Vec<[f64; 2]>)],
+    count: usize,
+) -> Result<(), String> {
+    let n = clouds.len();
+    if n == 0 || count == 0 {
+        return Ok(());
+    }
+    let picks: Vec<usize> = if n <= count {
+        (0..n).collect()
+    } else {
+        (0..count)
+            .map(|k| k * (n - 1) / (count - 1).max(1))
+            .collect()
+    };
+    for (j, &k) in picks.iter().enumerate() {
+        let alpha = 0.25 + 0.75 * (j + 1) as f64 / picks.len() as f64;
+        let series = tri!(chart.draw_series(clouds[k].1.iter().map(|p| Circle::new(
+            (p[0], p[1]),
+            1,
+            CLOUD.mix(alpha).filled()
+        ))));
+        if j + 1 == picks.len() {
+            series
+                .label("particles (after a few of the localizer's updates)")
+                .legend(|(x, y)| Circle::new((x + 10, y), 2, CLOUD.filled()));
+        }
+    }
+    Ok(())
+}
+
+/// The localizer's estimate of the position, when the robot localized.
+pub(super) fn draw_estimate<DB: DrawingBackend>(
+    chart: &mut Map<'_, DB>,
+    track: &Track,
+) -> Result<(), String> {
+    let Some((ex, ey)) = &track.estimate else {
+        return Ok(());
+    };
+    let points: Vec<(f64, f64)> = ex.iter().copied().zip(ey.iter().copied()).collect();
+    tri!(chart.draw_series(std::iter::once(PathElement::new(
+        points,
+        ESTIMATE.stroke_width(1)
+    ))))
+    .label("localizer's estimate")
+    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], ESTIMATE.stroke_width(1)));
+    Ok(())
+}

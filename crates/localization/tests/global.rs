@@ -1,0 +1,239 @@
+//! Global localization and the kidnapped robot on Nav2's depot, the filter fed by a
+//! simulated LDS-01 and odometry 1 % long while the robot drives planned paths between
+//! seeded random poses. CI runs a few of each; the sweeps behind the figures in
+//! docs/localization.md are ignored:
+//! `cargo test --release -p localization --test global -- --ignored --nocapture`.
+use std::sync::Arc;
+
+use geometry::{GridObstacles, World};
+use lidar::{Lidar, LidarConfig};
+use localization::{
+    Confidence, Initial, LikelihoodField, LocalizationConfig, Localizer, SensorModel,
+};
+use model::{Command, Path, Pose, Robot, integrate};
+use planning::{Algorithm, Config, Problem};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// The error under which the estimate counts as found (m).
+const FOUND: f64 = 0.1;
+
+fn depot() -> World {
+    let yaml = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../maps/depot.yaml");
+    World::on_map(
+        GridObstacles::new(ros_map::load(&yaml).unwrap(), false),
+        vec![],
+    )
+}
+
+fn field(world: &World) -> Arc<LikelihoodField> {
+    let model = SensorModel {
+        range_max: LidarConfig::LDS_01.range_max,
+        ..LocalizationConfig::DEFAULT.sensor
+    };
+    Arc::new(LikelihoodField::new(world, &model).unwrap())
+}
+
+/// A free pose, clear of the map by the inflation radius.
+fn free_pose(world: &World, rng: &mut ChaCha8Rng) -> Pose {
+    loop {
+        let x = world.origin()[0] + rng.random::<f64>() * world.width();
+        let y = world.origin()[1] + rng.random::<f64>() * world.height();
+        let theta = std::f64::consts::PI * (2.0 * rng.random::<f64>() - 1.0);
+        if world.clearance(x, y, Robot::TURTLEBOT3_WAFFLE.inflation) > 0.05 {
+            return Pose::new(x, y, theta);
+        }
+    }
+}
+
+/// A planned path of at least `length` metres between random poses of episode `seed`.
+fn route(world: &World, seed: u64, length: f64) -> Path {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let robot = Robot::TURTLEBOT3_WAFFLE;
+    let config = Config::for_algorithm(&robot, Algorithm::Rrt);
+    loop {
+        let (a, b) = (free_pose(world, &mut rng), free_pose(world, &mut rng));
+        if a.distance(&b) < length {
+            continue;
+        }
+        let Ok(problem) = Problem::new(world, robot, a, b) else {
+            continue;
+        };
+        if let Ok(plan) = planning::plan(&problem, Algorithm::Rrt, &config, seed) {
+            return plan.path;
+        }
+    }
+}
+
+/// What happened to the estimate along a drive.
+struct Drive {
+    /// Metres driven (and seconds) from the start, or from the kidnap, until the error
+    /// stayed under [`FOUND`] to the end; none if it did not end there.
+    found: Option<(f64, f64)>,
+    /// Whether the localizer said it was localized while more than 0.5 m off.
+    confidently_wrong: bool,
+    final_error: f64,
+}
+
+/// Drives `path` exactly, the localizer fed every fifth of a second; at `kidnap` (s) the
+/// robot is carried 3 m to a free pose while odometry knows nothing of it.
+fn drive(world: &World, path: &Path, mut l: Localizer, seed: u64, kidnap: Option<f64>) -> Drive {
+    let mut lidar = Lidar::new(LidarConfig::LDS_01, seed).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6b1d);
+    let dt: f64 = 0.05;
+    let samples = path.samples();
+    let (mut truth, mut odom) = (path.start(), path.start());
+    let (mut driven, mut since) = (0.0, (0.0, 0.0));
+    let (mut found, mut wrong, mut error) = (None, false, f64::INFINITY);
+    let mut carried = kidnap.is_none();
+    let mut k = 0usize;
+    for (i, s) in samples.iter().enumerate() {
+        let end = samples.get(i + 1).map_or(s.t, |n| n.t);
+        let mut t = s.t;
+        while t < end {
+            let step = dt.min(end - t);
+            if !carried && t >= kidnap.unwrap_or(f64::INFINITY) {
+                carried = true;
+                truth = carried_off(world, truth, &mut rng);
+                (since, found) = ((driven, t), None);
+            }
+            if k.is_multiple_of(4) {
+                l.observe(odom, &lidar.scan(world, truth, t));
+                error = l.pose(odom).distance(&truth);
+                let sure = l
+                    .estimate()
+                    .is_some_and(|e| e.confidence == Confidence::Localized);
+                wrong |= sure && error > 0.5 && carried;
+                found = match (found, error < FOUND) {
+                    (None, true) => Some((driven - since.0, t - since.1)),
+                    (f, true) => f,
+                    (_, false) => None,
+                };
+            }
+            let c = s.command;
+            let next = integrate(truth, c, step);
+            driven += next.distance(&truth);
+            truth = next;
+            odom = integrate(odom, Command::new(c.v * 1.01, c.omega), step);
+            t += step;
+            k += 1;
+        }
+    }
+    Drive {
+        found,
+        confidently_wrong: wrong,
+        final_error: error,
+    }
+}
+
+/// A free pose 3 m from `from`, facing anywhere.
+fn carried_off(world: &World, from: Pose, rng: &mut ChaCha8Rng) -> Pose {
+    loop {
+        let a = std::f64::consts::TAU * rng.random::<f64>();
+        let p = Pose::new(
+            from.x + 3.0 * a.cos(),
+            from.y + 3.0 * a.sin(),
+            from.theta + 2.0 * a,
+        );
+        if world.contains(p.x, p.y) && world.clearance(p.x, p.y, 0.3) > 0.05 {
+            return p;
+        }
+    }
+}
+
+fn global(world: &World, field: &Arc<LikelihoodField>, seed: u64) -> Drive {
+    let path = route(world, seed, 15.0);
+    let l = Localizer::on_field(
+        field.clone(),
+        &LocalizationConfig::DEFAULT,
+        &LidarConfig::LDS_01,
+        Initial::Global,
+        seed,
+    )
+    .unwrap();
+    drive(world, &path, l, seed, None)
+}
+
+fn kidnapped(world: &World, field: &Arc<LikelihoodField>, seed: u64) -> Drive {
+    let path = route(world, seed, 15.0);
+    let initial = Initial::Pose {
+        pose: path.start(),
+        std: [0.05, 0.05, 0.05],
+    };
+    let l = Localizer::on_field(
+        field.clone(),
+        &LocalizationConfig::DEFAULT,
+        &LidarConfig::LDS_01,
+        initial,
+        seed,
+    )
+    .unwrap();
+    let at = 0.4 * path.duration();
+    drive(world, &path, l, seed, Some(at))
+}
+
+fn sweep(
+    name: &str,
+    seeds: std::ops::Range<u64>,
+    run: impl Fn(u64) -> Drive,
+    within: impl Fn(&Drive) -> bool,
+) -> f64 {
+    let mut ok = 0;
+    let n = seeds.end - seeds.start;
+    for seed in seeds {
+        let d = run(seed);
+        let good = within(&d);
+        ok += usize::from(good);
+        eprintln!(
+            "{name} seed {seed}: found after {:?} (m, s), final error {:.3} m, confidently wrong {}{}",
+            d.found,
+            d.final_error,
+            d.confidently_wrong,
+            if good { "" } else { "  MISS" }
+        );
+    }
+    let share = ok as f64 / n as f64;
+    eprintln!("{name}: {ok}/{n}");
+    share
+}
+
+#[test]
+fn from_nowhere_the_depot_is_found_and_never_with_false_confidence() {
+    let world = depot();
+    let f = field(&world);
+    let share = sweep(
+        "global",
+        0..3,
+        |s| global(&world, &f, s),
+        |d| d.found.is_some() && !d.confidently_wrong,
+    );
+    assert_eq!(share, 1.0);
+}
+
+#[test]
+#[ignore = "a hundred drives: run in release"]
+fn from_nowhere_the_depot_is_found_within_ten_metres_in_95_of_100() {
+    let world = depot();
+    let f = field(&world);
+    let share = sweep(
+        "global",
+        0..100,
+        |s| global(&world, &f, s),
+        |d| d.found.is_some_and(|(m, _)| m <= 10.0),
+    );
+    assert!(share >= 0.95, "{share}");
+}
+
+#[test]
+#[ignore = "a hundred drives: run in release"]
+fn a_kidnapped_robot_is_found_again_within_ten_seconds_in_90_of_100() {
+    let world = depot();
+    let f = field(&world);
+    let share = sweep(
+        "kidnap",
+        0..100,
+        |s| kidnapped(&world, &f, s),
+        |d| d.found.is_some_and(|(_, s)| s <= 10.0),
+    );
+    assert!(share >= 0.9, "{share}");
+}
