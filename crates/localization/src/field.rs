@@ -35,6 +35,8 @@ pub struct LikelihoodField {
     kind: crate::FieldModel,
     /// The score off the table: as far as `max_dist`.
     far: f32,
+    /// The score inside an obstacle (and on its surface).
+    wall: f32,
     /// Cells a robot may stand in (free on the map, outside every shape), by the index
     /// of their lower-left corner: where global localization scatters particles.
     free: Vec<u32>,
@@ -88,6 +90,7 @@ impl LikelihoodField {
             score,
             kind: model.kind,
             far: model.score(model.max_dist),
+            wall: model.score(0.0),
             free,
         })
     }
@@ -108,6 +111,18 @@ impl LikelihoodField {
             return self.far;
         }
         self.score[j * self.size[0] + i]
+    }
+
+    /// Whether (x, y) lies in (or on) something the map holds, to the table's corner.
+    #[inline]
+    pub fn blocked_at(&self, x: f64, y: f64) -> bool {
+        self.score_at(x, y) >= self.wall
+    }
+
+    /// The score of an end point as far as `max_dist` from everything: what a beam the
+    /// map cannot explain earns.
+    pub fn far_score(&self) -> f32 {
+        self.far
     }
 
     /// How its scores make a likelihood.

@@ -300,10 +300,24 @@ impl ParticleFilter {
     /// `temper` (≥ 1) flattens the product's likelihood as if the beams were that many
     /// times fewer: while searching from nowhere, a first scan that fits many places
     /// must not settle on one of them.
-    pub fn correct(&mut self, field: &LikelihoodField, beams: &[[f64; 2]], temper: f64) -> f64 {
+    ///
+    /// `misses` are beams that returned nothing, as points along each (robot frame): a
+    /// particle for which the map puts something on one of them earns, for that beam,
+    /// what a reading the map cannot explain earns. nav2_amcl ignores them; a robot
+    /// searching from nowhere learns from them where it is not (not by a wall).
+    pub fn correct(
+        &mut self,
+        field: &LikelihoodField,
+        beams: &[[f64; 2]],
+        misses: &[[[f64; 2]; MISS_SAMPLES]],
+        temper: f64,
+    ) -> f64 {
         self.scores.clear();
-        self.scores
-            .extend(self.particles.iter().map(|p| fit(field, p.pose, beams)));
+        self.scores.extend(
+            self.particles
+                .iter()
+                .map(|p| fit(field, p.pose, beams) + seen_through(field, p.pose, misses)),
+        );
         let top = self
             .scores
             .iter()
@@ -432,6 +446,27 @@ impl ParticleFilter {
             });
         }
     }
+}
+
+/// Points sampled along a beam that returned nothing.
+pub const MISS_SAMPLES: usize = 4;
+
+/// What the beams that returned nothing cost `pose`: the unexplained reading's score for
+/// each whose ray the map blocks.
+#[inline]
+fn seen_through(field: &LikelihoodField, pose: Pose, misses: &[[[f64; 2]; MISS_SAMPLES]]) -> f32 {
+    if misses.is_empty() {
+        return 0.0;
+    }
+    let (s, c) = pose.theta.sin_cos();
+    let blocked = misses
+        .iter()
+        .filter(|ray| {
+            ray.iter()
+                .any(|&[bx, by]| field.blocked_at(pose.x + c * bx - s * by, pose.y + s * bx + c * by))
+        })
+        .count();
+    blocked as f32 * field.far_score()
 }
 
 /// The summed scores of the beams' end points seen from `pose`.

@@ -10,6 +10,7 @@ use nalgebra::Matrix3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use crate::filter::MISS_SAMPLES;
 use crate::cluster::{Confidence, Estimate, estimate};
 use crate::{
     LikelihoodField, LocalizationConfig, LocalizationError, Particle, ParticleFilter, Step,
@@ -57,6 +58,8 @@ pub struct Localizer {
     updates: usize,
     since_resample: usize,
     beams: Vec<[f64; 2]>,
+    /// Points along the beams that returned nothing, while searching.
+    misses: Vec<[[f64; 2]; MISS_SAMPLES]>,
 }
 
 impl Localizer {
@@ -110,6 +113,7 @@ impl Localizer {
             updates: 0,
             since_resample: 0,
             beams: Vec::with_capacity(config.max_beams),
+            misses: Vec::new(),
         };
         localizer.reset(initial, None)?;
         Ok(localizer)
@@ -177,7 +181,8 @@ impl Localizer {
         }
         self.take_beams(scan);
         let temper = if self.global { GLOBAL_TEMPER } else { 1.0 };
-        self.filter.correct(&self.field, &self.beams, temper);
+        self.filter
+            .correct(&self.field, &self.beams, &self.misses, temper);
         self.since_resample += 1;
         if self.since_resample >= self.config.resample_interval {
             let cap = if self.global {
@@ -187,6 +192,9 @@ impl Localizer {
             };
             self.filter.resample(&self.field, &self.beams, cap);
             self.since_resample = 0;
+            // Lost: search as from nowhere (tempered, learning from the misses, with
+            // the global count) until one hypothesis holds again.
+            self.global |= self.filter.injected() > 0;
         }
         self.estimate = estimate(self.filter.particles());
         if let Some(e) = &self.estimate {
@@ -212,12 +220,20 @@ impl Localizer {
         } else {
             n.max(1)
         };
+        self.misses.clear();
         let (near, far) = (self.lidar.range_min, self.lidar.range_max);
         for k in (0..n).step_by(step) {
             let r = f64::from(scan.ranges[k]);
+            let (s, c) = scan.bearing(k).sin_cos();
             if r.is_finite() && r >= near && r < far {
-                let b = scan.bearing(k);
-                self.beams.push([r * b.cos(), r * b.sin()]);
+                self.beams.push([r * c, r * s]);
+            } else if r == f64::INFINITY && self.global {
+                // Nothing within range along it: the map must not put anything there.
+                let at = |j: usize| {
+                    let d = far * (j + 1) as f64 / MISS_SAMPLES as f64;
+                    [d * c, d * s]
+                };
+                self.misses.push(std::array::from_fn(at));
             }
         }
     }
