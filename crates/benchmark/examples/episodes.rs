@@ -25,6 +25,7 @@ fn main() {
         sim: sim::SimConfig::KINEMATIC,
         nav: navigation::NavConfig::default(),
         walkers,
+        localization: None,
     };
     let (mut reached, mut collided, mut replans, mut times) = (0, 0, 0, Vec::new());
     for i in 0..count {

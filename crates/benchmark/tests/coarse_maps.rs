@@ -200,6 +200,9 @@ fn standing<'a>(
         path_time: 0.0,
         command: planning::Command::ZERO,
         monitor_stopped: held,
+        spread: [0.0; 2],
+        odom: pose,
+        map_to_odom: Pose::new(0.0, 0.0, 0.0),
     }
 }
 
@@ -300,6 +303,7 @@ fn hidden_survey() {
                 sim: sim::SimConfig::KINEMATIC,
                 nav: NavConfig::default(),
                 walkers,
+                localization: None,
             };
             let e = benchmark::episodes::run(&setup, seed);
             episodes += 1;

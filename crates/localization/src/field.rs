@@ -33,6 +33,8 @@ pub struct LikelihoodField {
     score: Vec<f32>,
     /// How scores make a likelihood.
     kind: crate::FieldModel,
+    /// The model it was built for.
+    model: SensorModel,
     /// The score off the table: as far as `max_dist`.
     far: f32,
     /// The score inside an obstacle (and on its surface).
@@ -89,6 +91,7 @@ impl LikelihoodField {
             size,
             score,
             kind: model.kind,
+            model: *model,
             far: model.score(model.max_dist),
             wall: model.score(0.0),
             free,
@@ -123,6 +126,11 @@ impl LikelihoodField {
     /// map cannot explain earns.
     pub fn far_score(&self) -> f32 {
         self.far
+    }
+
+    /// The model it was built for.
+    pub fn model(&self) -> &SensorModel {
+        &self.model
     }
 
     /// How its scores make a likelihood.

@@ -215,6 +215,8 @@ pub struct ParticleFilter {
     scratch: Vec<Particle>,
     /// Each particle's score, while weighing.
     scores: Vec<f32>,
+    /// Each particle's score of each beam, while skipping beams.
+    matrix: Vec<f32>,
     draw: Normal,
     sampling: Sampling,
     w_slow: f64,
@@ -231,6 +233,7 @@ impl ParticleFilter {
             particles: Vec::new(),
             scratch: Vec::new(),
             scores: Vec::new(),
+            matrix: Vec::new(),
             draw: Normal::new(rng),
             sampling,
             w_slow: 0.0,
@@ -311,13 +314,12 @@ impl ParticleFilter {
         beams: &[[f64; 2]],
         misses: &[[[f64; 2]; MISS_SAMPLES]],
         temper: f64,
+        skip: Option<&BeamSkip>,
     ) -> f64 {
-        self.scores.clear();
-        self.scores.extend(
-            self.particles
-                .iter()
-                .map(|p| fit(field, p.pose, beams) + seen_through(field, p.pose, misses)),
-        );
+        self.score_beams(field, beams, skip);
+        for (score, p) in self.scores.iter_mut().zip(&self.particles) {
+            *score += seen_through(field, p.pose, misses);
+        }
         let top = self
             .scores
             .iter()
@@ -363,6 +365,50 @@ impl ParticleFilter {
             }
         }
         best
+    }
+
+    /// Each particle's summed score over the beams, leaving out (with `skip`) the beams
+    /// that too few particles explain: those hit what the map lacks.
+    fn score_beams(
+        &mut self,
+        field: &LikelihoodField,
+        beams: &[[f64; 2]],
+        skip: Option<&BeamSkip>,
+    ) {
+        self.scores.clear();
+        let Some(skip) = skip.filter(|_| !beams.is_empty()) else {
+            self.scores
+                .extend(self.particles.iter().map(|p| fit(field, p.pose, beams)));
+            return;
+        };
+        let b = beams.len();
+        self.matrix.clear();
+        for p in &self.particles {
+            let (s, c) = p.pose.theta.sin_cos();
+            self.matrix.extend(beams.iter().map(|&[bx, by]| {
+                field.score_at(p.pose.x + c * bx - s * by, p.pose.y + s * bx + c * by)
+            }));
+        }
+        let explained = field.model().score(skip.distance);
+        let mut counts = vec![0usize; b];
+        for row in self.matrix.chunks_exact(b) {
+            for (n, &v) in counts.iter_mut().zip(row) {
+                *n += usize::from(v >= explained);
+            }
+        }
+        let need = skip.threshold * self.particles.len() as f64;
+        let mut keep: Vec<bool> = counts.iter().map(|&n| n as f64 >= need).collect();
+        // Nearly every beam unexplained: the particles are lost, not the beams.
+        if (keep.iter().filter(|k| !**k).count() as f64) > skip.error_threshold * b as f64 {
+            keep.iter_mut().for_each(|k| *k = true);
+        }
+        self.scores.extend(self.matrix.chunks_exact(b).map(|row| {
+            row.iter()
+                .zip(&keep)
+                .filter(|(_, k)| **k)
+                .map(|(v, _)| v)
+                .sum::<f32>()
+        }));
     }
 
     /// The share of draws the recovery takes: `1 − w_fast / w_slow`, when positive.
@@ -448,6 +494,39 @@ impl ParticleFilter {
     }
 }
 
+/// nav2_amcl's beam skipping: a beam whose end point fewer than `threshold` of the
+/// particles put within `distance` of the map is left out for all of them (it hit
+/// something the map lacks), unless more than `error_threshold` of the beams would be.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BeamSkip {
+    /// `beam_skip_distance` (m).
+    pub distance: f64,
+    /// `beam_skip_threshold`.
+    pub threshold: f64,
+    /// `beam_skip_error_threshold`.
+    pub error_threshold: f64,
+}
+
+impl BeamSkip {
+    /// nav2_amcl's values (it ships beam skipping off).
+    pub const NAV2: Self = Self {
+        distance: 0.5,
+        threshold: 0.3,
+        error_threshold: 0.9,
+    };
+
+    /// diffbot's: nav2's with a distance of 0.1 m. The product model punishes a beam that
+    /// hit what the map lacks many times harder than nav2's sum of cubes, and in a room
+    /// of pillars a metre apart nearly every end point is within 0.5 m of the map;
+    /// measured on the TurtleBot3 world's navigation episodes, 0.5 m left 60 % of them
+    /// stuck with the estimate 8 cm off, 0.1 m none (docs/localization.md).
+    pub const DEFAULT: Self = Self {
+        distance: 0.1,
+        threshold: 0.3,
+        error_threshold: 0.9,
+    };
+}
+
 /// Points sampled along a beam that returned nothing.
 pub const MISS_SAMPLES: usize = 4;
 
@@ -462,8 +541,9 @@ fn seen_through(field: &LikelihoodField, pose: Pose, misses: &[[[f64; 2]; MISS_S
     let blocked = misses
         .iter()
         .filter(|ray| {
-            ray.iter()
-                .any(|&[bx, by]| field.blocked_at(pose.x + c * bx - s * by, pose.y + s * bx + c * by))
+            ray.iter().any(|&[bx, by]| {
+                field.blocked_at(pose.x + c * bx - s * by, pose.y + s * bx + c * by)
+            })
         })
         .count();
     blocked as f32 * field.far_score()

@@ -47,7 +47,7 @@ mod motion;
 
 pub use cluster::{Confidence, Estimate, Hypothesis};
 pub use field::{LikelihoodField, MAX_CORNERS, SHAPE_RESOLUTION};
-pub use filter::{Particle, ParticleFilter, Sampling};
+pub use filter::{BeamSkip, Particle, ParticleFilter, Sampling};
 pub use localizer::{Initial, Localizer};
 pub use motion::{MotionNoise, Step};
 
@@ -183,6 +183,8 @@ pub struct LocalizationConfig {
     /// Particles scattered over the free cells for global localization: the first
     /// updates weigh this many, until one hypothesis holds.
     pub global_particles: usize,
+    /// Beam skipping (`do_beamskip`), if on.
+    pub beam_skip: Option<BeamSkip>,
 }
 
 impl LocalizationConfig {
@@ -197,11 +199,13 @@ impl LocalizationConfig {
         update_min_a: 0.2,
         resample_interval: 1,
         global_particles: 50_000,
+        beam_skip: None,
     };
 
     /// diffbot's defaults: nav2_amcl's, with the beams' likelihoods multiplied
     /// ([`FieldModel::Product`]) rather than their cubes summed, a motion noise of 0.05
-    /// ([`MotionNoise::DEFAULT`]) and recovery on ([`Sampling::DEFAULT`]).
+    /// ([`MotionNoise::DEFAULT`]), recovery on ([`Sampling::DEFAULT`]) and beam skipping on
+    /// ([`BeamSkip::NAV2`]): the product is harsh on beams that hit what the map lacks.
     pub const DEFAULT: Self = Self {
         sensor: SensorModel {
             kind: FieldModel::Product,
@@ -209,6 +213,7 @@ impl LocalizationConfig {
         },
         motion: MotionNoise::DEFAULT,
         sampling: Sampling::DEFAULT,
+        beam_skip: Some(BeamSkip::DEFAULT),
         ..Self::NAV2
     };
 

@@ -10,8 +10,8 @@ use nalgebra::Matrix3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::filter::MISS_SAMPLES;
 use crate::cluster::{Confidence, Estimate, estimate};
+use crate::filter::MISS_SAMPLES;
 use crate::{
     LikelihoodField, LocalizationConfig, LocalizationError, Particle, ParticleFilter, Step,
 };
@@ -181,8 +181,9 @@ impl Localizer {
         }
         self.take_beams(scan);
         let temper = if self.global { GLOBAL_TEMPER } else { 1.0 };
+        let skip = self.config.beam_skip.as_ref();
         self.filter
-            .correct(&self.field, &self.beams, &self.misses, temper);
+            .correct(&self.field, &self.beams, &self.misses, temper, skip);
         self.since_resample += 1;
         if self.since_resample >= self.config.resample_interval {
             let cap = if self.global {
@@ -241,6 +242,29 @@ impl Localizer {
     /// The map pose of a robot at odometry pose `odom`: map → odom ∘ `odom`.
     pub fn pose(&self, odom: Pose) -> Pose {
         self.correction.compose(odom)
+    }
+
+    /// How well the pose is known: the standard deviations of the estimate's position
+    /// (along its widest axis, m) and heading (rad); zero before any estimate.
+    pub fn spread(&self) -> [f64; 2] {
+        self.estimate.as_ref().map_or([0.0; 2], |e| {
+            let xy = e.covariance.fixed_view::<2, 2>(0, 0).into_owned();
+            let floor: [f64; 2] = std::env::var("SPREAD")
+                .ok()
+                .map(|v| {
+                    let v: Vec<f64> = v.split(',').map(|x| x.parse().unwrap()).collect();
+                    [v[0], v[1]]
+                })
+                .unwrap_or([0.0; 2]);
+            [
+                xy.symmetric_eigenvalues()
+                    .max()
+                    .max(0.0)
+                    .sqrt()
+                    .max(floor[0]),
+                e.covariance[(2, 2)].max(0.0).sqrt().max(floor[1]),
+            ]
+        })
     }
 
     /// The map → odom transform.

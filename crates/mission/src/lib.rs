@@ -27,7 +27,8 @@ mod run;
 
 pub use inputs::{MAX_COORDINATE, Mismatch, check_path_file, check_track_log};
 pub use run::{
-    Driven, MAX_ROWS, Mission, MissionError, PlanReport, RunReport, check_path, drive, plan, run,
+    Driven, MAX_ROWS, Mission, MissionError, PlanReport, RunReport, check_path, drive, localizer,
+    plan, run,
 };
 
 use navigation::{NavConfig, NavReport, Replanner};

@@ -32,6 +32,10 @@ pub struct LocalLayer {
     /// Global index of the window's lower-left cell.
     corner: (i64, i64),
     marked: Vec<bool>,
+    /// The spread of the pose the last scan was placed from.
+    spread: [f64; 2],
+    /// map → odom at the last scan: the layer's cells are in the odometry frame.
+    to_map: Pose,
 }
 
 impl LocalLayer {
@@ -43,6 +47,8 @@ impl LocalLayer {
             n,
             corner: (0, 0),
             marked: vec![false; n * n],
+            spread: [0.0; 2],
+            to_map: Pose::new(0.0, 0.0, 0.0),
         };
         layer.corner = layer.corner_for(at);
         layer
@@ -97,6 +103,26 @@ impl LocalLayer {
     /// distance may be far short, and the slack that covered it let through whatever
     /// stood within most of a cell of a mapped wall.
     pub fn update(&mut self, odometry: Pose, scan: &Scan, lidar: &LidarConfig, known: &World) {
+        let identity = Pose::new(0.0, 0.0, 0.0);
+        self.update_in(odometry, scan, lidar, known, [0.0; 2], identity);
+    }
+
+    /// [`LocalLayer::update`] in the odometry frame, as Nav2's local costmap keeps it:
+    /// `odometry` is the raw odometry pose, smooth where a localizer's map pose jumps at
+    /// each of its updates (which would smear what is seen), and `to_map` (map → odom)
+    /// places the returns on `known` to tell the map's from the rest, allowing twice the
+    /// pose's `spread` (standard deviations of position, m, and heading, rad).
+    pub fn update_in(
+        &mut self,
+        odometry: Pose,
+        scan: &Scan,
+        lidar: &LidarConfig,
+        known: &World,
+        spread: [f64; 2],
+        to_map: Pose,
+    ) {
+        self.spread = spread;
+        self.to_map = to_map;
         self.follow(odometry);
         let origin = [odometry.x, odometry.y];
         let mut ends = Vec::with_capacity(scan.ranges.len());
@@ -118,7 +144,9 @@ impl LocalLayer {
             }
         }
         for (p, r) in ends {
-            if !crate::mapped::holds(known, p, r, lidar, self.config.resolution) {
+            let on_map = to_map.compose(Pose::new(p[0], p[1], 0.0));
+            let at = [on_map.x, on_map.y];
+            if !crate::mapped::holds(known, at, r, lidar, self.config.resolution, self.spread) {
                 self.mark(p);
             }
         }
@@ -186,7 +214,7 @@ impl LocalLayer {
         (corner, self.n, s, &self.marked)
     }
 
-    /// The centres of the marked cells.
+    /// The centres of the marked cells, in the map frame.
     pub fn points(&self) -> Vec<[f64; 2]> {
         let s = self.config.resolution;
         (0..self.marked.len())
@@ -194,12 +222,19 @@ impl LocalLayer {
             .map(|k| {
                 let i = self.corner.0 + (k % self.n) as i64;
                 let j = self.corner.1 + (k / self.n) as i64;
-                [(i as f64 + 0.5) * s, (j as f64 + 0.5) * s]
+                self.on_map([(i as f64 + 0.5) * s, (j as f64 + 0.5) * s])
             })
             .collect()
     }
 
-    /// The marked cells as axis-aligned rectangles grown by `grow` on every side (shrunk
+    /// A point of the layer's (odometry) frame in the map frame.
+    fn on_map(&self, [x, y]: [f64; 2]) -> [f64; 2] {
+        let p = self.to_map.compose(Pose::new(x, y, 0.0));
+        [p.x, p.y]
+    }
+
+    /// The marked cells as rectangles (axis-aligned in the odometry frame), in the map
+    /// frame, grown by `grow` on every side (shrunk
     /// when negative, to a millimetre at least): runs
     /// along each row, merged with the same run in the rows above, so a wall seen edge-on
     /// is one shape, not forty.
@@ -228,7 +263,8 @@ impl LocalLayer {
                 let x1 = (self.corner.0 + b as i64 + 1) as f64 * s + grow;
                 let y0 = (self.corner.1 + r0 as i64) as f64 * s - grow;
                 let y1 = (self.corner.1 + r1 as i64) as f64 * s + grow;
-                Obstacle::rectangle([0.5 * (x0 + x1), 0.5 * (y0 + y1)], [x1 - x0, y1 - y0], 0.0)
+                let centre = self.on_map([0.5 * (x0 + x1), 0.5 * (y0 + y1)]);
+                Obstacle::rectangle(centre, [x1 - x0, y1 - y0], self.to_map.theta)
                     .expect("a cell run has a positive size")
             })
             .collect()

@@ -22,7 +22,8 @@
 //! let scan = lidar.scan(&truth, start, 0.0);
 //! let sensing = Sensing {
 //!     t: 0.0, odometry: start, scan: &scan, path: &plan.path, path_time: 0.0,
-//!     command: Command::ZERO, monitor_stopped: false,
+//!     command: Command::ZERO, monitor_stopped: false, spread: [0.0; 2],
+//!     odom: start, map_to_odom: Pose::new(0.0, 0.0, 0.0),
 //! };
 //! let Decision::Follow(detour) = nav.decide(&sensing) else { panic!("kept a blocked path") };
 //! assert!(detour.duration() > plan.path.duration());
@@ -187,6 +188,8 @@ pub struct Replanner {
     layer: Option<LocalLayer>,
     /// The 10 cm squares `report.discovered` has a point in.
     seen: std::collections::HashSet<(i64, i64)>,
+    /// The pose's spread at the latest scan ([`Sensing::spread`]).
+    spread: [f64; 2],
     state: State,
     /// The inflation the current path was planned with.
     path_inflation: f64,
@@ -264,6 +267,7 @@ impl Replanner {
             seed,
             layer: None,
             seen: std::collections::HashSet::new(),
+            spread: [0.0; 2],
             state: State::Going {
                 blocked_since: None,
             },
@@ -309,8 +313,10 @@ impl Replanner {
     fn take_in(&mut self, s: &Sensing<'_>) {
         let layer = self
             .layer
-            .get_or_insert_with(|| LocalLayer::new(self.config.layer, s.odometry));
-        layer.update(s.odometry, s.scan, &self.config.lidar, &self.known);
+            .get_or_insert_with(|| LocalLayer::new(self.config.layer, s.odom));
+        self.spread = s.spread;
+        let lidar = &self.config.lidar;
+        layer.update_in(s.odom, s.scan, lidar, &self.known, s.spread, s.map_to_odom);
         // One point per 10 cm square: a set lookup, not a scan of every point so far.
         for p in layer.points() {
             let key = ((p[0] / 0.1).floor() as i64, (p[1] / 0.1).floor() as i64);
@@ -362,7 +368,7 @@ impl Navigator for Replanner {
     /// What the local layer would not mark ([`LocalLayer::update`]).
     fn on_map(&self, point: [f64; 2], range: f64) -> bool {
         let (lidar, cell) = (&self.config.lidar, self.config.layer.resolution);
-        mapped::holds(&self.known, point, range, lidar, cell)
+        mapped::holds(&self.known, point, range, lidar, cell, self.spread)
     }
 
     fn report(&self) -> Option<&NavReport> {

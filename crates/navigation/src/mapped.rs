@@ -12,16 +12,20 @@ use lidar::LidarConfig;
 
 /// Whether a beam's end `range` metres from the robot lies on what `known` holds: within
 /// the range's noise (3σ) and a layer cell of it (where in its cell a mark lies is not
-/// known finer, and the odometry frame the point is in drifts from the map's).
+/// known finer, and the odometry frame the point is in drifts from the map's), and
+/// twice the pose's own spread there (`spread`: the position's and the heading's
+/// standard deviations, when a localizer gives them; zero on odometry alone).
 pub(crate) fn holds(
     known: &World,
     point: [f64; 2],
     range: f64,
     lidar: &LidarConfig,
     cell: f64,
+    spread: [f64; 2],
 ) -> bool {
     let sigma = lidar.noise_abs.max(lidar.noise_rel * range);
-    within(known, point, 3.0 * sigma + cell)
+    let pose = 2.0 * (spread[0] + range * spread[1]);
+    within(known, point, 3.0 * sigma + cell + pose)
 }
 
 /// Whether (x, y) is within `tolerance` of a wall, a shape or a blocking map cell of

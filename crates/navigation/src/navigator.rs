@@ -11,8 +11,8 @@ use model::{Command, Path, Pose};
 pub struct Sensing<'a> {
     /// Time (s) on the robot's clock.
     pub t: f64,
-    /// The pose the robot believes it has (odometry): the scan's origin as the robot
-    /// knows it. The scan's own `pose` is the body's (in the simulator, the truth) and is
+    /// The pose the robot believes it has (odometry, or the localizer's map pose): the
+    /// scan's origin as the robot knows it. The scan's own `pose` is the body's (in the simulator, the truth) and is
     /// not for a navigator's use.
     pub odometry: Pose,
     /// The scan just taken: bearings from the robot's heading, REP 117 ranges.
@@ -25,6 +25,15 @@ pub struct Sensing<'a> {
     pub command: Command,
     /// The collision monitor is holding the robot still.
     pub monitor_stopped: bool,
+    /// How well the pose is known: the standard deviations of its position (m) and
+    /// heading (rad), when a localizer gives them; zero on odometry alone.
+    pub spread: [f64; 2],
+    /// The raw odometry pose (odom frame), where the local layer places the scan: smooth
+    /// where a localizer's map pose jumps. `odometry` itself on odometry alone.
+    pub odom: Pose,
+    /// map → odom: `odometry` is this composed with `odom` (the identity on odometry
+    /// alone).
+    pub map_to_odom: Pose,
 }
 
 /// What the navigator wants done until its next decision.

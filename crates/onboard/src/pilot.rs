@@ -233,7 +233,13 @@ impl<'n> Pilot<'n> {
         if let Some(l) = &mut self.localizer {
             l.observe(odom, scan);
         }
+        let raw = odom;
         let odom = self.on_map(odom);
+        let spread = self.localizer.as_ref().map_or([0.0; 2], Localizer::spread);
+        let map_to_odom = self
+            .localizer
+            .as_ref()
+            .map_or(Pose::new(0.0, 0.0, 0.0), Localizer::map_to_odom);
         let Some(monitor) = &mut self.monitor else {
             return false;
         };
@@ -257,6 +263,9 @@ impl<'n> Pilot<'n> {
             path_time: self.path_time,
             command: self.last_command,
             monitor_stopped: monitor.is_stopped(),
+            spread,
+            odom: raw,
+            map_to_odom,
         });
         let took_path = matches!(decision, Decision::Follow(_));
         self.mode = match decision {

@@ -46,8 +46,12 @@ impl LocalizationSetting {
     }
 }
 
-const KEYS: [&str; 23] = [
+const KEYS: [&str; 27] = [
     "enabled",
+    "do_beamskip",
+    "beam_skip_distance",
+    "beam_skip_threshold",
+    "beam_skip_error_threshold",
     "laser_model_type",
     "global",
     "initial_std",
@@ -126,11 +130,29 @@ pub(super) fn parse_localization(top: &Fields<'_>) -> Result<LocalizationSetting
     number("alpha2", &mut c.motion.alpha2)?;
     number("alpha3", &mut c.motion.alpha3)?;
     number("alpha4", &mut c.motion.alpha4)?;
+    beam_skip(&t, c)?;
     c.validate().map_err(|e| match e {
         LocalizationError::Setting(e) => t.error(e.field(), e.to_string()),
         other => t.error("(table)", other.to_string()),
     })?;
     Ok(s)
+}
+
+/// `do_beamskip` and its three numbers (on by default, [`localization::BeamSkip::DEFAULT`]).
+fn beam_skip(t: &Fields<'_>, c: &mut LocalizationConfig) -> Result<(), ScenarioError> {
+    let on = t.boolean("do_beamskip")?.unwrap_or(c.beam_skip.is_some());
+    let mut skip = c.beam_skip.unwrap_or(localization::BeamSkip::DEFAULT);
+    for (key, v) in [
+        ("beam_skip_distance", &mut skip.distance),
+        ("beam_skip_threshold", &mut skip.threshold),
+        ("beam_skip_error_threshold", &mut skip.error_threshold),
+    ] {
+        if let Some(n) = t.number(key)? {
+            *v = n;
+        }
+    }
+    c.beam_skip = on.then_some(skip);
+    Ok(())
 }
 
 /// `[x, y, θ]`: three numbers in the field's range.

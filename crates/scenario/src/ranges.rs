@@ -143,6 +143,9 @@ pub const RANGES: &[Range] = &[
     closed("localization.alpha4", 0.0, 100.0),
     closed("localization.recovery_alpha_slow", 0.0, 1.0),
     closed("localization.recovery_alpha_fast", 0.0, 1.0),
+    open("localization.beam_skip_distance", 0.0, 10.0),
+    closed("localization.beam_skip_threshold", 0.0, 1.0),
+    closed("localization.beam_skip_error_threshold", 0.0, 1.0),
 ];
 
 /// The range of the field at dotted path `path` (indices ignored).

@@ -71,7 +71,16 @@ pub fn episodes_csv(results: &[Results]) -> Vec<u8> {
         "duration",
         "reason",
     ];
-    w.write_record(header).expect("writing to memory");
+    // The localizer's columns only when some scenario localized, so that the others'
+    // files keep their bytes.
+    let localized = results
+        .iter()
+        .any(|r| r.episodes.iter().any(|e| e.localization.is_some()));
+    let mut header: Vec<&str> = header.to_vec();
+    if localized {
+        header.extend(LOCALIZATION_COLUMNS);
+    }
+    w.write_record(&header).expect("writing to memory");
     for r in results {
         for e in &r.episodes {
             let mut record = vec![r.name.clone(), e.index.to_string()];
@@ -88,10 +97,66 @@ pub fn episodes_csv(results: &[Results]) -> Vec<u8> {
             let figures = [e.min_clearance_unknown, e.min_clearance_walkers, e.duration];
             record.extend(figures.map(|x| x.to_string()));
             record.push(e.reason.clone());
+            if localized {
+                record.extend(localization_fields(e));
+            }
             w.write_record(&record).expect("writing to memory");
         }
     }
     w.into_inner().expect("writing to memory")
+}
+
+/// What `episodes.csv` gains when the robot localized (empty for an episode that did not).
+const LOCALIZATION_COLUMNS: [&str; 5] = [
+    "localization_error_median",
+    "localization_error_p95",
+    "localization_error_final",
+    "localization_heading_error_median",
+    "localization_confidence",
+];
+
+fn localization_fields(e: &Episode) -> Vec<String> {
+    let Some(l) = &e.localization else {
+        return vec![String::new(); LOCALIZATION_COLUMNS.len()];
+    };
+    let mut out: Vec<String> = [
+        l.error_median,
+        l.error_p95,
+        l.error_final,
+        l.heading_error_median,
+    ]
+    .map(|x| x.to_string())
+    .to_vec();
+    out.push(l.confidence.to_string());
+    out
+}
+
+/// The localizer's figures over a scenario's episodes, when it localized: the median of
+/// their median errors, the worst 95th percentile and the worst final error.
+fn localization_line(r: &Results) -> Option<String> {
+    let mut medians: Vec<f64> = r
+        .episodes
+        .iter()
+        .filter_map(|e| e.localization.as_ref().map(|l| l.error_median))
+        .collect();
+    if medians.is_empty() {
+        return None;
+    }
+    medians.sort_by(f64::total_cmp);
+    let worst = |f: fn(&sim::LocalizationSummary) -> f64| {
+        r.episodes
+            .iter()
+            .filter_map(|e| e.localization.as_ref().map(f))
+            .fold(0.0, f64::max)
+    };
+    Some(format!(
+        "- {}: localized in {} episodes; error median of medians {:.3} m, worst 95th percentile {:.3} m, worst final {:.3} m",
+        shown(&r.name),
+        medians.len(),
+        medians[medians.len() / 2],
+        worst(|l| l.error_p95),
+        worst(|l| l.error_final),
+    ))
 }
 
 /// `episodes-timing.csv`: the wall time of every replan, one row each.
@@ -149,6 +214,14 @@ pub fn table(results: &[Results], count: u64, walkers: usize) -> String {
     md.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
     for r in results {
         table_row(&mut md, r);
+    }
+    let located: Vec<String> = results.iter().filter_map(localization_line).collect();
+    if !located.is_empty() {
+        md.push_str("\nLocalization against the map (estimate against the truth):\n\n");
+        for l in &located {
+            md.push_str(l);
+            md.push('\n');
+        }
     }
     let failures: Vec<String> = results
         .iter()

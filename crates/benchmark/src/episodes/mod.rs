@@ -44,6 +44,37 @@ pub struct Setup {
     pub nav: NavConfig,
     /// People crossing the path, per episode.
     pub walkers: usize,
+    /// The localizer each episode carries, when the scenario localizes: its likelihood
+    /// field (built once), settings, lidar, and the start's spread.
+    pub localization: Option<Localizing>,
+}
+
+/// What a localizing setup's episodes share.
+#[derive(Debug, Clone)]
+pub struct Localizing {
+    /// The likelihood field of the known world.
+    pub field: std::sync::Arc<localization::LikelihoodField>,
+    /// The scenario's `[localization]`.
+    pub setting: scenario::LocalizationSetting,
+    /// The lidar it reads.
+    pub lidar: lidar::LidarConfig,
+}
+
+impl Setup {
+    /// Episode `index`'s localizer, if the setup localizes: from the start (or from
+    /// nowhere), drawing from the episode's seed.
+    pub fn localizer(&self, index: u64) -> Option<localization::Localizer> {
+        let l = self.localization.as_ref()?;
+        let initial = l.setting.initial(self.start);
+        localization::Localizer::on_field(
+            l.field.clone(),
+            &l.setting.config,
+            &l.lidar,
+            initial,
+            index,
+        )
+        .ok()
+    }
 }
 
 impl Setup {
@@ -57,6 +88,18 @@ impl Setup {
         walkers: usize,
     ) -> Result<Self, planning::PlanError> {
         let plan = mission::plan(s, s.seed)?;
+        // Episodes always navigate, so they always have a lidar: the scenario's rule
+        // for localizing is that of a navigating run.
+        let navigating = s.clone().with_navigation();
+        let localization = mission::localizer(&navigating, s.seed)
+            .ok()
+            .flatten()
+            .zip(navigating.monitor())
+            .map(|(l, m)| Localizing {
+                field: l.field().clone(),
+                setting: navigating.localization,
+                lidar: m.lidar,
+            });
         Ok(Self {
             known: s.world.clone(),
             robot: s.robot,
@@ -67,6 +110,7 @@ impl Setup {
             sim: s.sim,
             nav: s.navigation.unwrap_or_default(),
             walkers,
+            localization,
         })
     }
 }
@@ -105,6 +149,8 @@ pub struct Episode {
     /// Wall time of each replan (ms).
     #[serde(skip)]
     pub planning_ms: Vec<f64>,
+    /// How well the robot knew where it was, when it localized.
+    pub localization: Option<sim::LocalizationSummary>,
 }
 
 /// Draws at most this many obstacle sets before settling for fewer obstacles.
@@ -136,7 +182,15 @@ pub fn run(setup: &Setup, index: u64) -> Episode {
         goal: setup.goal,
         controller: setup.controller,
     };
-    let (run, report) = mission::navigate(&trip, &setup.known, &setup.sim, setup.nav, index);
+    let (run, report) = mission::drive_trip(
+        &trip,
+        &setup.known,
+        &setup.sim,
+        Some(setup.nav),
+        setup.localizer(index),
+        index,
+    );
+    let report = report.expect("a navigating drive reports");
     let s = &run.summary;
     let min_clearance_unknown = clearance_to(&hidden, &run.rows, setup.robot.footprint_radius);
     let reason = match (&s.gave_up, s.reached, &s.fault) {
@@ -161,6 +215,7 @@ pub fn run(setup: &Setup, index: u64) -> Episode {
         min_clearance_walkers: s.walkers.map_or(f64::INFINITY, |w| w.min_clearance),
         duration: s.duration,
         planning_ms: report.planning_ms,
+        localization: s.localization.clone(),
     }
 }
 
