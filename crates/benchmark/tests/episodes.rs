@@ -22,6 +22,7 @@ fn setup(known: World, backend: sim::SimConfig, walkers: usize) -> Setup {
         sim: backend,
         nav: NavConfig::default(),
         walkers,
+        localization: None,
     }
 }
 
