@@ -203,7 +203,7 @@ impl LocalizationConfig {
     };
 
     /// diffbot's defaults: nav2_amcl's, with the beams' likelihoods multiplied
-    /// ([`FieldModel::Product`]) rather than their cubes summed, a motion noise of 0.05
+    /// ([`FieldModel::Product`]) rather than their cubes summed, less motion noise
     /// ([`MotionNoise::DEFAULT`]), recovery on ([`Sampling::DEFAULT`]) and beam skipping on
     /// ([`BeamSkip::NAV2`]): the product is harsh on beams that hit what the map lacks.
     pub const DEFAULT: Self = Self {

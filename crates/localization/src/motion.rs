@@ -27,14 +27,15 @@ impl MotionNoise {
         alpha4: 0.2,
     };
 
-    /// diffbot's: all 0.05, a spread of 22 % of the distance driven, still many times
-    /// what worn tyres and slip do to the Waffle's odometry. With nav2's 0.2 the cloud
-    /// spreads along a corridor faster than a 3.5 m lidar can pull it back, and the
+    /// diffbot's: 0.05, and 0.01 for the distance driven. A spread of 22 % of each turn
+    /// and 10 % of the distance is still many times what worn tyres and slip do to the
+    /// Waffle's odometry. With nav2's 0.2 the cloud spreads along a corridor (where a
+    /// 3.5 m lidar sees one wall) faster than the scans can pull it back, and the
     /// watchdog stops the robot (docs/localization.md).
     pub const DEFAULT: Self = Self {
         alpha1: 0.05,
         alpha2: 0.05,
-        alpha3: 0.05,
+        alpha3: 0.01,
         alpha4: 0.05,
     };
 }
