@@ -3,15 +3,24 @@
 //! `onboard`'s pilot (controller, watchdog, collision monitor, the navigator's replans
 //! and recoveries, exactly as in simulation) and returns, each control period, the
 //! command and what changed. It stops the robot when an input goes stale.
+//!
+//! When its settings localize, it owns the localizer (AMCL on the map and the scans):
+//! each scan corrects map → odom before the pilot sees it, and a new goal waits until
+//! the filter is sure where the robot is (`waiting: localizing`), so that the robot does
+//! not set off on a wrong pose. A goal being driven is not stopped when the filter grows
+//! unsure: its pilot's watchdog and monitor still guard it.
 
 use lidar::Scan;
+use localization::Localizer;
 use model::{Command, Path, Pose};
+use nalgebra::Matrix3;
 use navigation::{NavConfig, Replanner};
 use onboard::{Activity, Odometry, Pilot};
 use planning::{Problem, World};
 
 use crate::frames::{compose, inverse, is_identity, recentre};
-use crate::{NodeConfig, Status};
+use crate::localize::{Localization, NotReady};
+use crate::{InitialPose, NodeConfig, Status};
 
 /// How a goal ended.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,6 +44,11 @@ pub struct Output {
     pub path: Option<Path>,
     /// How the goal ended, when it ended in this period.
     pub outcome: Option<Outcome>,
+    /// map → odom, while the brain localizes: for `/tf`, every period.
+    pub map_to_odom: Option<Pose>,
+    /// The localizer's state after an update since the last output: for `/amcl_pose`
+    /// and `/particle_cloud`.
+    pub localization: Option<sim::Snapshot>,
 }
 
 /// The latest odometry: when it arrived (node clock, s), the pose in the odometry frame,
@@ -79,6 +93,10 @@ pub struct Brain {
     stale: bool,
     /// Robot seconds per wall second.
     time_scale: f64,
+    /// The localizer, when the settings localize.
+    localization: Option<Localization>,
+    /// A goal waiting for the localizer to be sure.
+    waiting_goal: Option<Pose>,
 }
 
 impl std::fmt::Debug for Brain {
@@ -95,6 +113,8 @@ impl Brain {
     /// A brain with `config`, waiting for a map, odometry and a goal.
     pub fn new(config: NodeConfig) -> Self {
         Self {
+            localization: Localization::new(&config),
+            waiting_goal: None,
             config,
             world: None,
             map_to_odom: Pose::new(0.0, 0.0, 0.0),
@@ -159,15 +179,39 @@ impl Brain {
     /// The map to plan the next goals on (the goal being driven keeps the one it began
     /// with).
     pub fn set_map(&mut self, world: World) {
+        if let Some(l) = &mut self.localization {
+            l.set_map(&world, self.odom.map(|f| f.pose));
+            if let Some(m) = l.localizer().map(Localizer::map_to_odom) {
+                self.map_to_odom = m;
+            }
+        }
         self.world = Some(world);
         if matches!(self.status, Status::Waiting(_)) {
             self.say(Status::Waiting("no goal".into()));
         }
     }
 
-    /// Where the odometry frame lies in the map (a localizer's map → odom).
+    /// Where the odometry frame lies in the map (another localizer's map → odom).
+    /// Ignored while the brain localizes: map → odom is its own then.
     pub fn set_map_to_odom(&mut self, map_to_odom: Pose) {
-        self.map_to_odom = map_to_odom;
+        if self.localization.is_none() {
+            self.map_to_odom = map_to_odom;
+        }
+    }
+
+    /// Where the odometry frame lies in the map now.
+    pub fn map_to_odom(&self) -> Pose {
+        self.map_to_odom
+    }
+
+    /// Whether it localizes itself (and so publishes map → odom).
+    pub fn localizing(&self) -> bool {
+        self.localization.is_some()
+    }
+
+    /// Its localizer, once the map is in (when it localizes).
+    pub fn localizer(&self) -> Option<&Localizer> {
+        self.localization.as_ref().and_then(Localization::localizer)
     }
 
     /// Where the lidar is on the robot (base_footprint → the scan's frame).
@@ -175,12 +219,27 @@ impl Brain {
         self.mount = mount;
     }
 
-    /// The robot is at `pose` in the map (RViz's "2D Pose Estimate"): map → odom is set
-    /// so that the current odometry lands there. Ignored before any odometry.
-    pub fn set_initial_pose(&mut self, pose: Pose) {
-        if let Some(fix) = self.odom {
-            self.map_to_odom = compose(pose, inverse(fix.pose));
+    /// The robot is at `pose` in the map, give or take `covariance` of (x, y, θ) (RViz's
+    /// "2D Pose Estimate"). Localizing, the filter starts again round it (with a small
+    /// diagonal covariance if that one is not one; before the map, once it comes);
+    /// otherwise map → odom is set so that the current odometry lands there (ignored
+    /// before any odometry). A pose that is not a finite place is refused.
+    pub fn set_initial_pose(&mut self, pose: Pose, covariance: Matrix3<f64>) -> InitialPose {
+        let odom = self.odom.map(|f| f.pose);
+        if let Some(l) = &mut self.localization {
+            let (taken, map_to_odom) = l.reset(pose, covariance, odom);
+            if let Some(m) = map_to_odom {
+                self.map_to_odom = m;
+            }
+            return taken;
         }
+        if !pose.is_finite() {
+            return InitialPose::Refused;
+        }
+        if let Some(odom) = odom {
+            self.map_to_odom = compose(pose, inverse(odom));
+        }
+        InitialPose::Taken
     }
 
     /// Where the robot believes it is in the map: map → odom ∘ odometry.
@@ -201,17 +260,27 @@ impl Brain {
         }
     }
 
-    /// A scan arrived at `now`, in the lidar's frame: the pilot's monitor keeps its points
-    /// and the navigator decides on it.
+    /// A scan arrived at `now`, in the lidar's frame: the localizer weighs it (and moves
+    /// map → odom), then the pilot's monitor keeps its points and the navigator decides
+    /// on it.
     pub fn scan(&mut self, now: f64, scan: &Scan) {
         self.scan_at = Some(now);
-        let Some(pose) = self.pose() else { return };
-        let Some(drive) = &mut self.drive else { return };
+        if self.drive.is_none() && self.localization.is_none() {
+            return;
+        }
+        let Some(fix) = self.odom else { return };
         let mut scan = if is_identity(self.mount) {
             scan.clone()
         } else {
             recentre(scan, self.mount)
         };
+        if let Some(l) = &mut self.localization
+            && let Some(m) = l.observe(now, fix.pose, &scan)
+        {
+            self.map_to_odom = m;
+        }
+        let pose = compose(self.map_to_odom, fix.pose);
+        let Some(drive) = &mut self.drive else { return };
         // The pilot's clock: the drive's, which the ticks share.
         scan.time = now - drive.started;
         if drive.pilot.scan(&scan, pose) {
@@ -223,6 +292,16 @@ impl Brain {
     /// period on. It pre-empts the goal being driven.
     pub fn goal(&mut self, now: f64, goal: Pose) {
         self.drive = None;
+        self.waiting_goal = None;
+        match self.localization.as_ref().and_then(Localization::not_ready) {
+            Some(NotReady::Localizing) => {
+                self.waiting_goal = Some(goal);
+                self.say(Status::Waiting("localizing".into()));
+                return;
+            }
+            Some(NotReady::Failed(why)) => return self.end(Outcome::GaveUp(why)),
+            None => {}
+        }
         match self.plan(now, goal) {
             Ok(drive) => {
                 self.new_path = Some(drive.pilot.path().clone());
@@ -275,6 +354,7 @@ impl Brain {
     /// Stops the robot for good and says why (a signal, the node shutting down).
     pub fn stop(&mut self, reason: &str) -> Output {
         self.drive = None;
+        self.waiting_goal = None;
         self.say(Status::Stopped(reason.to_string()));
         let mut out = self.take_output();
         out.command = Some(Command::ZERO);
@@ -283,6 +363,7 @@ impl Brain {
 
     /// The control period starting at `now`: the command and what changed.
     pub fn tick(&mut self, now: f64) -> Output {
+        self.start_waiting_goal(now);
         let Some(fix) = self.odom.filter(|_| self.drive.is_some()) else {
             return self.take_output();
         };
@@ -326,6 +407,17 @@ impl Brain {
         let mut out = self.take_output();
         out.command = Some(command);
         out
+    }
+
+    /// The goal that waited for the localizer, once it is sure where the robot is.
+    fn start_waiting_goal(&mut self, now: f64) {
+        let ready = self
+            .localization
+            .as_ref()
+            .is_none_or(|l| l.not_ready() != Some(NotReady::Localizing));
+        if ready && let Some(goal) = self.waiting_goal.take() {
+            self.goal(now, goal);
+        }
     }
 
     /// Why the robot may not move on what it has: odometry or scans too old.
@@ -406,6 +498,11 @@ impl Brain {
             statuses: std::mem::take(&mut self.said),
             path: self.new_path.take(),
             outcome: self.outcome.take(),
+            map_to_odom: self.localization.is_some().then_some(self.map_to_odom),
+            localization: self
+                .localization
+                .as_mut()
+                .and_then(Localization::take_update),
         }
     }
 }

@@ -40,6 +40,7 @@
 
 mod brain;
 pub mod frames;
+mod localize;
 pub mod messages;
 mod node;
 mod robot;
@@ -47,6 +48,7 @@ mod status;
 pub mod timing;
 
 pub use brain::{Brain, Outcome, Output};
+pub use localize::{InitialPose, MAX_CLOUD, initial_covariance};
 pub use node::{Ended, NodeOptions, NodeRun, run_node};
 pub use robot::{CMD_TIMEOUT, LiveRow, LiveRun, LiveSummary, RobotOptions, run_robot};
 pub use ros2_dds::Network;
@@ -89,8 +91,14 @@ pub struct NodeConfig {
     pub pilot: PilotConfig,
     /// Odometry or scans older than this stop the robot (s).
     pub stale_after: f64,
-    /// The planners' seed.
+    /// The planners' seed, and the localizer's.
     pub seed: u64,
+    /// Localize on `/map` and `/scan` (AMCL) and publish map → odom, `/amcl_pose` and
+    /// `/particle_cloud`; `None` takes map → odom from `/tf` or `/initialpose` instead.
+    pub localization: Option<localization::LocalizationConfig>,
+    /// Where the localizer starts when the map comes; `None` is nowhere
+    /// ([`localization::Initial::Global`]) unless an `/initialpose` came first.
+    pub initial_pose: Option<localization::Initial>,
 }
 
 /// How long a ROS 2 base takes to act on a command (s), beyond two control periods (the
@@ -174,11 +182,26 @@ impl NodeConfig {
             pilot,
             stale_after: STALE_AFTER,
             seed: 1,
+            localization: None,
+            initial_pose: None,
         }
     }
 
-    /// What a scenario says of the robot, its planner, controller, navigator, control rate
-    /// and monitor (its world, start and goal are not the node's).
+    /// The same node localizing (with its localization settings, else diffbot's
+    /// defaults, [`localization::LocalizationConfig::DEFAULT`]) or not. What `diffbot
+    /// node` runs unless told `--no-localization`: a TurtleBot3 needs no other localizer.
+    pub fn with_localization(mut self, on: bool) -> Self {
+        self.localization = on.then(|| {
+            self.localization
+                .unwrap_or(localization::LocalizationConfig::DEFAULT)
+        });
+        self
+    }
+
+    /// What a scenario says of the robot, its planner, controller, navigator, control rate,
+    /// monitor and localization: the node localizes unless `[localization] enabled =
+    /// false`, from the scenario's start (or globally, with `global = true`). Its world
+    /// and goal are not the node's.
     pub fn from_scenario(s: &scenario::Scenario) -> Self {
         let pilot = PilotConfig {
             rate_hz: s.sim.rate_hz,
@@ -196,6 +219,8 @@ impl NodeConfig {
             pilot,
             stale_after: STALE_AFTER,
             seed: s.seed,
+            localization: (s.localization.enabled != Some(false)).then_some(s.localization.config),
+            initial_pose: Some(s.localization.initial(s.start)),
         }
     }
 }

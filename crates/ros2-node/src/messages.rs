@@ -1,10 +1,19 @@
-//! The node's own messages: the path it follows, its local layer, and the map it was sent
-//! read into a world to plan on.
+//! The node's own messages: the path it follows, its local layer, its localizer's pose,
+//! particles and map → odom, and what it was sent read in: the map into a world to plan
+//! on, an initial pose with its covariance.
 
-use model::Path;
+use model::{Path, Pose};
+use nalgebra::Matrix3;
 use navigation::LocalLayer;
 use planning::{GridObstacles, World};
+use ros2_msgs::geometry_msgs::{PoseArray, PoseWithCovariance, PoseWithCovarianceStamped};
 use ros2_msgs::nav_msgs::{MapMetaData, OccupancyGrid, Path as PathMsg};
+use ros2_msgs::tf2_msgs::TFMessage;
+
+use crate::MAX_CLOUD;
+
+/// Where (x, y, θ) sit in ROS's 6×6 covariance over (x, y, z, roll, pitch, yaw).
+const PLANAR: [usize; 3] = [0, 1, 5];
 
 /// Most poses a `/plan` carries: a long path is thinned to this many, its ends kept.
 const MAX_PLAN_POSES: usize = 5000;
@@ -60,10 +69,59 @@ pub fn world(msg: &OccupancyGrid, unknown_is_free: bool) -> Result<World, ros2_b
     ))
 }
 
+/// The localizer's estimate as `/amcl_pose`, in the map frame.
+pub fn amcl_pose(now: f64, s: &sim::Snapshot) -> PoseWithCovarianceStamped {
+    let mut covariance = [0.0; 36];
+    for (i, a) in PLANAR.into_iter().enumerate() {
+        for (j, b) in PLANAR.into_iter().enumerate() {
+            covariance[6 * a + b] = s.covariance[3 * i + j];
+        }
+    }
+    PoseWithCovarianceStamped {
+        header: ros2_bridge::header(now, "map"),
+        pose: PoseWithCovariance {
+            pose: ros2_bridge::pose_to_ros(s.pose),
+            covariance,
+        },
+    }
+}
+
+/// The localizer's particles as `/particle_cloud`: at most [`MAX_CLOUD`], every k-th.
+pub fn particle_cloud(now: f64, s: &sim::Snapshot) -> PoseArray {
+    let stride = s.cloud.len().div_ceil(MAX_CLOUD).max(1);
+    PoseArray {
+        header: ros2_bridge::header(now, "map"),
+        poses: s
+            .cloud
+            .iter()
+            .step_by(stride)
+            .map(|&p| ros2_bridge::pose_to_ros(p))
+            .collect(),
+    }
+}
+
+/// map → odom for `/tf`.
+pub fn map_to_odom(now: f64, map_to_odom: Pose) -> TFMessage {
+    TFMessage {
+        transforms: vec![ros2_bridge::transform(now, "map", "odom", map_to_odom)],
+    }
+}
+
+/// An `/initialpose`: the pose, and the covariance of (x, y, θ) (the 6×6's rows and
+/// columns 0, 1 and 5), as sent, to be checked by whoever takes it.
+pub fn initial_pose(msg: &PoseWithCovarianceStamped) -> (Pose, Matrix3<f64>) {
+    let p = &msg.pose.pose;
+    // pose_from_ros reads a broken quaternion as heading 0: a NaN position stays NaN.
+    let pose = ros2_bridge::pose_from_ros(p);
+    let c = &msg.pose.covariance;
+    let covariance = Matrix3::from_fn(|i, j| c[6 * PLANAR[i] + PLANAR[j]]);
+    (pose, covariance)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use model::{Command, PathSample, Pose};
+    use model::{Command, PathSample};
 
     #[test]
     fn a_long_plan_is_thinned_but_keeps_both_ends() {
@@ -81,5 +139,29 @@ mod tests {
         let last = msg.poses.last().unwrap().pose.position.x;
         assert!((last - 12.344).abs() < 1e-9, "{last}");
         assert_eq!(msg.header.frame_id, "map");
+    }
+
+    #[test]
+    fn the_covariance_goes_to_rows_and_columns_0_1_and_5_and_back() {
+        let s = sim::Snapshot {
+            t: 1.0,
+            pose: Pose::new(1.0, 2.0, 0.5),
+            covariance: [1.0, 2.0, 3.0, 2.0, 4.0, 5.0, 3.0, 5.0, 6.0],
+            map_to_odom: Pose::new(0.0, 0.0, 0.0),
+            confidence: "localized",
+            hypotheses: 1,
+            particles: 2,
+            cloud: vec![Pose::new(1.0, 2.0, 0.5); 1234],
+        };
+        let msg = amcl_pose(1.0, &s);
+        assert_eq!(msg.pose.covariance[6 * 5 + 1], 5.0);
+        assert_eq!(msg.pose.covariance[6 * 2 + 2], 0.0);
+        let (pose, c) = initial_pose(&msg);
+        assert!(pose.distance(&s.pose) < 1e-9);
+        assert_eq!(c[(2, 2)], 6.0);
+        assert_eq!(c[(0, 2)], 3.0);
+        let cloud = particle_cloud(1.0, &s);
+        assert!(cloud.poses.len() <= MAX_CLOUD && cloud.poses.len() > 400);
+        assert_eq!(cloud.header.frame_id, "map");
     }
 }

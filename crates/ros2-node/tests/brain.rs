@@ -201,7 +201,7 @@ fn an_initial_pose_places_odometry_on_the_map() {
     let mut body = Body::new(world.clone(), start);
     body.odom_in_map = start;
     body.sense(&mut brain, 0);
-    brain.set_initial_pose(start);
+    brain.set_initial_pose(start, nalgebra::Matrix3::zeros());
     let p = brain.pose().unwrap();
     assert!(p.distance(&start) < 1e-12 && (p.theta - start.theta).abs() < 1e-12);
     let goal = Pose::new(6.0, 1.0, 0.0);

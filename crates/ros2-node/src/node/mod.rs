@@ -5,18 +5,23 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+mod clock;
+mod topics;
+
+use std::collections::VecDeque;
+
 use model::Pose;
-use ros2_dds::{Network, Participant, Publisher, Qos, Subscription};
-use ros2_msgs::geometry_msgs::{PoseStamped, PoseWithCovarianceStamped, Twist, TwistStamped};
-use ros2_msgs::nav_msgs::{OccupancyGrid, Odometry, Path as PathMsg};
-use ros2_msgs::rosgraph_msgs::Clock;
+use ros2_dds::{Network, Participant};
+use ros2_msgs::builtin_interfaces::Time;
+use ros2_msgs::geometry_msgs::TwistStamped;
 use ros2_msgs::sensor_msgs::LaserScan;
 use ros2_msgs::std_msgs::String as StringMsg;
-use ros2_msgs::tf2_msgs::TFMessage;
 
 use crate::frames::{StaticFrames, planar};
 use crate::timing::Timing;
-use crate::{Brain, NodeError, Outcome, Output, messages};
+use crate::{Brain, InitialPose, NodeError, Outcome, Output, messages};
+use clock::NodeClock;
+use topics::{Commands, Topics};
 
 /// How the node is run.
 #[derive(Debug, Clone, PartialEq)]
@@ -89,125 +94,8 @@ const PHASE_STEP: f64 = 0.002;
 /// How often the local layer is published (s, node clock).
 const LAYER_PERIOD: f64 = 1.0;
 
-struct Topics {
-    map: Option<Subscription<OccupancyGrid>>,
-    odom: Subscription<Odometry>,
-    scan: Subscription<LaserScan>,
-    tf: Subscription<TFMessage>,
-    tf_static: Subscription<TFMessage>,
-    goal: Subscription<PoseStamped>,
-    initial: Subscription<PoseWithCovarianceStamped>,
-    clock: Option<Subscription<Clock>>,
-    cmd: Commands,
-    plan: Publisher<PathMsg>,
-    layer: Publisher<OccupancyGrid>,
-    status: Publisher<StringMsg>,
-}
-
-/// `/cmd_vel` as the base takes it.
-enum Commands {
-    Twist(Publisher<Twist>),
-    Stamped(Publisher<TwistStamped>),
-}
-
-impl Commands {
-    fn flush(&self, max_wait: Duration) -> bool {
-        match self {
-            Commands::Twist(p) => p.flush(max_wait),
-            Commands::Stamped(p) => p.flush(max_wait),
-        }
-    }
-}
-
 /// Longest the node waits, as it ends, for its last messages to be acknowledged.
 const LINGER: Duration = Duration::from_millis(500);
-
-/// Best effort, so that reliable and best-effort writers both match.
-const ANY_WRITER: Qos = Qos {
-    reliable: false,
-    latched: false,
-    depth: 10,
-};
-
-impl Topics {
-    fn new(p: &Participant, o: &NodeOptions) -> Result<Self, NodeError> {
-        let tf_qos = Qos {
-            depth: 100,
-            ..Qos::DEFAULT
-        };
-        let tf_static_qos = Qos {
-            depth: 100,
-            ..Qos::LATCHED
-        };
-        let cmd = if o.twist_stamped {
-            Commands::Stamped(p.publisher("/cmd_vel", Qos::DEFAULT)?)
-        } else {
-            Commands::Twist(p.publisher("/cmd_vel", Qos::DEFAULT)?)
-        };
-        Ok(Self {
-            map: o
-                .map_from_wire
-                .then(|| p.subscription("/map", Qos::LATCHED))
-                .transpose()?,
-            odom: p.subscription("/odom", ANY_WRITER)?,
-            scan: p.subscription("/scan", Qos::SENSOR_DATA)?,
-            tf: p.subscription("/tf", tf_qos)?,
-            tf_static: p.subscription("/tf_static", tf_static_qos)?,
-            goal: p.subscription("/goal_pose", Qos::DEFAULT)?,
-            initial: p.subscription("/initialpose", Qos::DEFAULT)?,
-            clock: o
-                .use_sim_time
-                .then(|| p.subscription("/clock", ANY_WRITER))
-                .transpose()?,
-            cmd,
-            plan: p.publisher("/plan", Qos::DEFAULT)?,
-            layer: p.publisher("/diffbot/local_layer", Qos::DEFAULT)?,
-            status: p.publisher("/diffbot/status", Qos::LATCHED)?,
-        })
-    }
-}
-
-/// The node's clock: the wall's since it started, or the latest `/clock`.
-struct NodeClock {
-    started: Instant,
-    sim: Option<f64>,
-    use_sim: bool,
-    /// When `/clock` last moved (wall).
-    sim_moved: Instant,
-    /// The wall and `/clock` a second or more ago, to gauge how fast `/clock` runs.
-    anchor: Option<(Instant, f64)>,
-    /// `/clock` seconds per wall second, as last gauged.
-    scale: f64,
-}
-
-impl NodeClock {
-    /// `/clock` said `t`.
-    fn observe(&mut self, t: f64) {
-        if self.sim != Some(t) {
-            self.sim = Some(t);
-            self.sim_moved = Instant::now();
-        }
-        match self.anchor {
-            Some((wall, sim)) if wall.elapsed() >= Duration::from_secs(1) => {
-                let scale = (t - sim) / wall.elapsed().as_secs_f64();
-                if scale.is_finite() && scale > 0.0 {
-                    self.scale = scale;
-                }
-                self.anchor = Some((Instant::now(), t));
-            }
-            Some(_) => {}
-            None => self.anchor = Some((Instant::now(), t)),
-        }
-    }
-
-    fn now(&self) -> Option<f64> {
-        if self.use_sim {
-            self.sim
-        } else {
-            Some(self.started.elapsed().as_secs_f64())
-        }
-    }
-}
 
 /// Runs the navigator node with `brain` until `stop` is set, the first goal ends (`once`)
 /// or its time runs out; `log` is told what a person running it should know.
@@ -222,18 +110,11 @@ pub fn run_node(
     log: &mut dyn FnMut(&str),
 ) -> Result<NodeRun, NodeError> {
     let participant = Participant::new(options.domain, options.network)?;
-    let mut topics = Topics::new(&participant, options)?;
+    let mut topics = Topics::new(&participant, options, brain.localizing())?;
     let mut node = Loop {
         brain,
         options,
-        clock: NodeClock {
-            started: Instant::now(),
-            sim: None,
-            use_sim: options.use_sim_time,
-            sim_moved: Instant::now(),
-            anchor: None,
-            scale: 1.0,
-        },
+        clock: NodeClock::new(options.use_sim_time),
         frames: StaticFrames::default(),
         scan_frame: None,
         pending_goal: options.goal,
@@ -242,6 +123,8 @@ pub fn run_node(
         next_layer: 0.0,
         timing: Timing::default(),
         said_identity: false,
+        said_other_localizer: false,
+        sent_tf: VecDeque::new(),
         last_tick_wall: None,
     };
     log(&format!(
@@ -286,8 +169,16 @@ struct Loop<'a> {
     next_layer: f64,
     timing: Timing,
     said_identity: bool,
+    /// Someone else's map → odom was seen (and ignored) while localizing.
+    said_other_localizer: bool,
+    /// The stamps of the map → odom sent lately: what comes back on /tf with one of them
+    /// is the node's own.
+    sent_tf: VecDeque<Time>,
     last_tick_wall: Option<Instant>,
 }
+
+/// How many of its map → odom stamps the node remembers (a second and more of them).
+const SENT_TF: usize = 64;
 
 impl Loop<'_> {
     fn run(
@@ -419,6 +310,30 @@ impl Loop<'_> {
                 data: status.to_string(),
             })?;
         }
+        self.publish_localization(topics, out, now)
+    }
+
+    fn publish_localization(
+        &mut self,
+        topics: &Topics,
+        out: &Output,
+        now: f64,
+    ) -> Result<(), NodeError> {
+        let Some(t) = &topics.localizer else {
+            return Ok(());
+        };
+        if let Some(m) = out.map_to_odom {
+            let msg = messages::map_to_odom(now, m);
+            if self.sent_tf.len() >= SENT_TF {
+                self.sent_tf.pop_front();
+            }
+            self.sent_tf.push_back(msg.transforms[0].header.stamp);
+            t.tf.publish(&msg)?;
+        }
+        if let Some(s) = &out.localization {
+            t.pose.publish(&messages::amcl_pose(now, s))?;
+            t.cloud.publish(&messages::particle_cloud(now, s))?;
+        }
         Ok(())
     }
 
@@ -511,12 +426,20 @@ impl Loop<'_> {
             // Look the lidar's mount up again with what came.
             self.scan_frame = None;
         }
-        let mut localized = false;
+        let mut localized = self.brain.localizing();
         for m in topics.tf.take() {
             for t in &m.transforms {
-                if t.header.frame_id == "map" && t.child_frame_id == "odom" {
+                if t.header.frame_id != "map" || t.child_frame_id != "odom" {
+                    continue;
+                }
+                if !self.brain.localizing() {
                     self.brain.set_map_to_odom(planar(&t.transform));
                     localized = true;
+                } else if !self.said_other_localizer && !self.sent_tf.contains(&t.header.stamp) {
+                    self.said_other_localizer = true;
+                    log(
+                        "another node publishes map → odom on /tf: ignored, diffbot localizes itself (--no-localization to take it)",
+                    );
                 }
             }
         }
@@ -531,9 +454,17 @@ impl Loop<'_> {
     fn take_goals(&mut self, topics: &mut Topics, now: f64, log: &mut dyn FnMut(&str)) {
         for p in topics.initial.take() {
             if p.header.frame_id == "map" || p.header.frame_id.is_empty() {
-                self.brain
-                    .set_initial_pose(ros2_bridge::pose_from_ros(&p.pose.pose));
-                log("initial pose set: map → odom moved to match");
+                let (pose, covariance) = messages::initial_pose(&p);
+                log(match self.brain.set_initial_pose(pose, covariance) {
+                    InitialPose::Taken if self.brain.localizing() => {
+                        "initial pose set: the localizer starts again round it"
+                    }
+                    InitialPose::Taken => "initial pose set: map → odom moved to match",
+                    InitialPose::CovarianceReplaced => {
+                        "initial pose set; its covariance is not one: a diagonal one of 0.25 m and 0.25 rad was used"
+                    }
+                    InitialPose::Refused => "initial pose refused: not a finite place",
+                });
             } else {
                 log(&format!(
                     "initial pose in frame {:?} ignored: it must be in map",
