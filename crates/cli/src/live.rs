@@ -28,8 +28,9 @@ pub struct NodeArgs {
     /// Plan on this map_server map (YAML) rather than one from /map.
     #[arg(long, value_name = "FILE.yaml", conflicts_with = "scenario")]
     pub map: Option<PathBuf>,
-    /// Take the world, robot, planner, controller and navigation settings from this
-    /// scenario (its start and goal are not used).
+    /// Take the world, robot, planner, controller, navigation and localization settings
+    /// from this scenario; its start is the localizer's initial pose (its goal is not
+    /// used).
     #[arg(long, value_name = "FILE.toml")]
     pub scenario: Option<PathBuf>,
     /// Planner of each goal's first path (default: the scenario's, else lattice).
@@ -59,6 +60,10 @@ pub struct NodeArgs {
     /// Print the node's timing (scan to command, command period) on stdout at the end.
     #[arg(long)]
     pub timing: bool,
+    /// Do not localize: take map → odom from /tf (another localizer) or /initialpose,
+    /// rather than run AMCL and publish map → odom, /amcl_pose and /particle_cloud.
+    #[arg(long)]
+    pub no_localization: bool,
 }
 
 /// `diffbot robot`'s arguments.
@@ -209,16 +214,21 @@ pub fn node(args: &NodeArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// The node's settings and, when given one, its world: from a scenario, a map file, or
-/// the TurtleBot3's defaults (the map then comes on /map).
+/// the TurtleBot3's defaults (the map then comes on /map). It localizes unless told
+/// `--no-localization` (or the scenario says `[localization] enabled = false`).
 fn node_config(args: &NodeArgs) -> anyhow::Result<(NodeConfig, Option<World>)> {
     if let Some(file) = &args.scenario {
         let mut s = crate::files::load(file)?;
         if let Some(a) = args.planner {
             s = s.with_algorithm(a);
         }
+        if args.no_localization {
+            s = s.with_localization(false);
+        }
         return Ok((NodeConfig::from_scenario(&s), Some(s.world)));
     }
-    let config = NodeConfig::turtlebot3(args.planner.unwrap_or(Algorithm::Lattice));
+    let config = NodeConfig::turtlebot3(args.planner.unwrap_or(Algorithm::Lattice))
+        .with_localization(!args.no_localization);
     let world = match &args.map {
         Some(yaml) => {
             let grid = ros_map::load(yaml)?;

@@ -128,7 +128,7 @@ pub fn run_node(
         last_tick_wall: None,
     };
     log(&format!(
-        "diffbot node: domain {}, {}; {}",
+        "diffbot node: domain {}, {}; {}; {}",
         options.domain,
         match options.network {
             Network::Loopback => "loopback only",
@@ -138,6 +138,11 @@ pub fn run_node(
             "following /clock"
         } else {
             "wall clock"
+        },
+        if node.brain.localizing() {
+            "localizing: map → odom, /amcl_pose and /particle_cloud are its own"
+        } else {
+            "map → odom from /tf or /initialpose"
         }
     ));
     let ended = node.run(&mut topics, stop, log)?;
