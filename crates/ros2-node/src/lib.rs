@@ -4,7 +4,9 @@
 //!   a ROS 2 base gives (`/map`, `/odom`, `/scan`, `/tf`, `/goal_pose`, `/initialpose`),
 //!   plans, and drives the goal through `onboard`'s pilot (controller, watchdog, collision
 //!   monitor, the navigator's replans and recoveries) exactly as in simulation, returning
-//!   `/cmd_vel`, `/plan`, the local layer and a status;
+//!   `/cmd_vel`, `/plan`, the local layer and a status; with
+//!   [`NodeConfig::localization`] it localizes too (AMCL), publishing map → odom,
+//!   `/amcl_pose` and `/particle_cloud`;
 //! - diffbot's simulator as a ROS 2 robot ([`run_robot`], `diffbot robot`): `sim`'s body
 //!   publishing what Gazebo's TurtleBot3 publishes and following `/cmd_vel`, with the
 //!   truth kept to judge the run.
