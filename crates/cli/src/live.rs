@@ -215,7 +215,7 @@ pub fn node(args: &NodeArgs) -> anyhow::Result<ExitCode> {
 
 /// The node's settings and, when given one, its world: from a scenario, a map file, or
 /// the TurtleBot3's defaults (the map then comes on /map). It localizes unless told
-/// `--no-localization` (or the scenario says `[localization] enabled = false`).
+/// `--no-localization` (or, with a scenario, as [`NodeConfig::from_scenario`] says).
 fn node_config(args: &NodeArgs) -> anyhow::Result<(NodeConfig, Option<World>)> {
     if let Some(file) = &args.scenario {
         let mut s = crate::files::load(file)?;

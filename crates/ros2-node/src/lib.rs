@@ -201,9 +201,9 @@ impl NodeConfig {
     }
 
     /// What a scenario says of the robot, its planner, controller, navigator, control rate,
-    /// monitor and localization: the node localizes unless `[localization] enabled =
-    /// false`, from the scenario's start (or globally, with `global = true`). Its world
-    /// and goal are not the node's.
+    /// monitor and localization: the node localizes as `[localization] enabled` says,
+    /// and otherwise when the world is a map, from the scenario's start (or globally,
+    /// with `global = true`). Its world and goal are not the node's.
     pub fn from_scenario(s: &scenario::Scenario) -> Self {
         let pilot = PilotConfig {
             rate_hz: s.sim.rate_hz,
@@ -221,7 +221,14 @@ impl NodeConfig {
             pilot,
             stale_after: STALE_AFTER,
             seed: s.seed,
-            localization: (s.localization.enabled != Some(false)).then_some(s.localization.config),
+            // As the scenario's own rule (a map and a lidar, which the node always has):
+            // in the test rooms the LDS-01's 3.5 m sees few walls, and the corrections'
+            // few centimetres trip the live loop's 8 cm tracking watchdog (seed-1).
+            localization: s
+                .localization
+                .enabled
+                .unwrap_or(s.world.map().is_some())
+                .then_some(s.localization.config),
             initial_pose: Some(s.localization.initial(s.start)),
         }
     }

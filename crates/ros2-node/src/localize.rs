@@ -66,6 +66,9 @@ pub(crate) struct Localization {
     failed: Option<String>,
     /// The latest update, for `/amcl_pose` and `/particle_cloud`.
     update: Option<sim::Snapshot>,
+    /// The filter has weighed a scan since it was made or reset: until then map → odom
+    /// may be the identity still (a map that came before the odometry).
+    anchored: bool,
 }
 
 impl Localization {
@@ -84,6 +87,7 @@ impl Localization {
             localizer: None,
             failed: None,
             update: None,
+            anchored: false,
         })
     }
 
@@ -108,6 +112,7 @@ impl Localization {
                 }
                 self.localizer = Some(l);
                 self.failed = None;
+                self.anchored = false;
             }
             Err(e) => {
                 self.localizer = None;
@@ -124,6 +129,7 @@ impl Localization {
             return None;
         }
         self.update = sim::Snapshot::of(l, now);
+        self.anchored = true;
         Some(l.map_to_odom())
     }
 
@@ -154,11 +160,12 @@ impl Localization {
         if l.reset(initial, odom).is_err() {
             return (InitialPose::Refused, None);
         }
+        self.anchored = false;
         (taken, odom.map(|_| l.map_to_odom()))
     }
 
     /// Why a new goal must wait (or cannot be driven), if it must: the filter is not
-    /// sure where the robot is.
+    /// sure where the robot is, or has not weighed a scan since it started.
     pub(crate) fn not_ready(&self) -> Option<NotReady> {
         if let Some(why) = &self.failed {
             return Some(NotReady::Failed(why.clone()));
@@ -168,7 +175,8 @@ impl Localization {
             .as_ref()
             .and_then(Localizer::estimate)
             .map(|e| e.confidence);
-        (confidence != Some(Confidence::Localized)).then_some(NotReady::Localizing)
+        (!self.anchored || confidence != Some(Confidence::Localized))
+            .then_some(NotReady::Localizing)
     }
 
     pub(crate) fn take_update(&mut self) -> Option<sim::Snapshot> {

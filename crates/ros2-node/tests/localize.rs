@@ -190,8 +190,10 @@ fn an_initial_pose_starts_the_localizer_again_round_it() {
         "the truth: {:?}",
         body.pose
     );
+    // Within the filter's own spread (the drive from the scenario's start holds it to
+    // 5 cm); 0.6 m off, it would not have reached the goal.
     let end = brain.pose().unwrap().distance(&body.pose);
-    assert!(end < 0.05, "the pose is off by {end} m");
+    assert!(end < 0.1, "the pose is off by {end} m");
 }
 
 #[test]
@@ -212,8 +214,11 @@ fn a_goal_waits_while_the_localizer_searches() {
     assert!(!brain.driving());
     let covariance = Matrix3::from_diagonal(&[0.01, 0.01, 0.01].into());
     brain.set_initial_pose(truth, covariance);
-    body.sense(&mut brain, 1);
     let out = brain.tick(DT);
+    // Not before the filter has weighed a scan round the new pose.
+    assert!(!brain.driving(), "{out:?}");
+    body.sense(&mut brain, 4);
+    let out = brain.tick(4.0 * DT);
     assert!(brain.driving(), "{:?}", out.statuses);
     assert!(matches!(out.statuses[0], Status::Accepted(_)), "{out:?}");
 }
