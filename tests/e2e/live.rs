@@ -246,12 +246,14 @@ fn node_drives_a_cyclone_dds_robot_round_a_box_its_map_lacks() {
     }
     let dir = Dir::new();
     let config = dir.write("cyclone.xml", CYCLONE_LOOPBACK);
-    // The map comes on /map from the Python side, the goal on /goal_pose.
+    // The map comes on /map from the Python side, the goal on /goal_pose. The Python
+    // robot's odometry is its map pose: map → odom is the identity, no localizer.
     let mut node = spawn(
         &dir,
         "node",
         &[
             "node",
+            "--no-localization",
             "--loopback",
             "--domain",
             "65",
@@ -313,6 +315,9 @@ const EXPECTED: &[&str] = &[
     "/plan:nav_msgs/msg/Path:map:0",
     "/diffbot/status:std_msgs/msg/String:-:0",
     "/diffbot/local_layer:nav_msgs/msg/OccupancyGrid:map:0",
+    // The node's localizer, as nav2_amcl's.
+    "/amcl_pose:geometry_msgs/msg/PoseWithCovarianceStamped:map:0",
+    "/particle_cloud:geometry_msgs/msg/PoseArray:map:0",
 ];
 
 #[test]
@@ -325,7 +330,8 @@ fn a_cyclone_dds_listener_finds_every_topic_as_ros_2_publishes_it() {
     let config = dir.write("cyclone.xml", CYCLONE_LOOPBACK);
     let s = root().join("scenarios/maps/turtlebot3-world-hidden.toml");
     let s = s.to_str().unwrap();
-    // Real time, so that the rates are the wall's; the node plans on the robot's /map.
+    // Real time, so that the rates are the wall's. The node localizes from the
+    // scenario's start (its /map-from-the-wire is the Cyclone robot's test's).
     let mut robot = spawn(
         &dir,
         "robot",
@@ -345,6 +351,8 @@ fn a_cyclone_dds_listener_finds_every_topic_as_ros_2_publishes_it() {
         "node",
         &[
             "node",
+            "--scenario",
+            s,
             "--loopback",
             "--domain",
             "66",
@@ -362,6 +370,7 @@ fn a_cyclone_dds_listener_finds_every_topic_as_ros_2_publishes_it() {
         listener.args(["--expect", e]);
     }
     for tf in [
+        "map:odom",
         "odom:base_footprint",
         "base_footprint:base_link",
         "base_link:base_scan",

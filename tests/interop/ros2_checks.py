@@ -111,6 +111,7 @@ CHECKS = {
     r.TFMessage: check_tf,
     r.PoseStamped: lambda m: _pose(m.pose, "pose"),
     r.PoseWithCovarianceStamped: lambda m: _pose(m.pose.pose, "pose"),
+    r.PoseArray: lambda m: [p for q in m.poses for p in _pose(q, "a pose")],
     r.Twist: lambda m: _twist(m, "twist"),
     r.TwistStamped: lambda m: _twist(m.twist, "twist"),
 }

@@ -10,7 +10,7 @@ ranges fill its angles, a map's cells fill its size, quaternions are unit, ...).
 --expect TOPIC:TYPE:FRAME:MINHZ[:CHILD]: FRAME '-' leaves the frame unchecked; MINHZ 0
 asks for one message at least; CHILD, for Odometry, the child_frame_id wanted.
 --tf PARENT:CHILD: a transform that must be seen on /tf or /tf_static.
-Latched topics (/map, /tf_static, /diffbot/status) are read reliable and transient local,
+Latched topics (/map, /tf_static, /diffbot/status, /amcl_pose) are read reliable and transient local,
 so the sample published before this listener joined still arrives; every other topic
 best effort, which matches reliable and best-effort writers alike.
 Exit 0 iff every check passed. Run with CYCLONEDDS_URI confining Cyclone to loopback."""
@@ -28,7 +28,7 @@ from cyclonedds.topic import Topic
 import ros2_types as r
 from ros2_checks import check_message
 
-LATCHED = ("/map", "/tf_static", "/diffbot/status")
+LATCHED = ("/map", "/tf_static", "/diffbot/status", "/amcl_pose")
 TF_TOPICS = ("/tf", "/tf_static")
 POLL = 0.005
 # Cyclone's QoS policy ids (dds_qos_policy_id_t) of the policies that commonly keep a

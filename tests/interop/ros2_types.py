@@ -87,6 +87,13 @@ class PoseStamped(IdlStruct, typename="geometry_msgs::msg::dds_::PoseStamped_"):
 
 @dataclass
 @annotate.final
+class PoseArray(IdlStruct, typename="geometry_msgs::msg::dds_::PoseArray_"):
+    header: Header
+    poses: sequence[Pose]
+
+
+@dataclass
+@annotate.final
 class PoseWithCovariance(IdlStruct, typename="geometry_msgs::msg::dds_::PoseWithCovariance_"):
     pose: Pose
     covariance: array[float64, 36]
@@ -221,7 +228,7 @@ class Clock(IdlStruct, typename="rosgraph_msgs::msg::dds_::Clock_"):
 TYPES = {
     f"{cls.__idl_typename__.split('::')[0]}/msg/{cls.__name__}": cls
     for cls in (
-        Time, Header, String, Vector3, Point, Quaternion, Pose, PoseStamped,
+        Time, Header, String, Vector3, Point, Quaternion, Pose, PoseStamped, PoseArray,
         PoseWithCovariance, PoseWithCovarianceStamped, Twist, TwistStamped,
         TwistWithCovariance, Transform, TransformStamped, Odometry, Path, MapMetaData,
         OccupancyGrid, LaserScan, JointState, TFMessage, Clock,

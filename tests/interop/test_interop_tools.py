@@ -44,7 +44,7 @@ class CdrLayout(unittest.TestCase):
         self.assertEqual(scan.serialize(), want)
 
     def test_every_type_the_brief_names_is_there_and_round_trips(self):
-        self.assertEqual(len(r.TYPES), 23)
+        self.assertEqual(len(r.TYPES), 24)
         js = r.JointState(r.header("j", 5.25), ["wheel_left_joint", "b"], [1.0, 2.0], [], [])
         self.assertEqual(r.JointState.deserialize(js.serialize()), js)
         moved = r.Transform(r.Vector3(1, 2, 0), r.yaw_to_quaternion(1))
