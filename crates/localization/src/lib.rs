@@ -45,10 +45,13 @@ mod filter;
 mod localizer;
 mod motion;
 
-pub use cluster::{Confidence, Estimate, Hypothesis};
+pub use cluster::{
+    Confidence, Estimate, HYPOTHESIS_SHARE, Hypothesis, LOCALIZED_HEADING_STD,
+    LOCALIZED_POSITION_STD, LOCALIZED_SHARE,
+};
 pub use field::{LikelihoodField, MAX_CORNERS, SHAPE_RESOLUTION};
-pub use filter::{BeamSkip, Particle, ParticleFilter, Sampling};
-pub use localizer::{Initial, Localizer};
+pub use filter::{BeamSkip, MISS_SAMPLES, Particle, ParticleFilter, RECOVERY_THRESHOLD, Sampling};
+pub use localizer::{GLOBAL_TEMPER, Initial, Localizer};
 pub use motion::{MotionNoise, Step};
 
 use model::{SettingError, at_least_zero, positive};

@@ -38,10 +38,18 @@ fn main() -> ExitCode {
             }
         };
         let r = &mission.driven.run.summary;
-        let how = if localize { "localizing" } else { "on odometry" };
+        let how = if localize {
+            "localizing"
+        } else {
+            "on odometry"
+        };
         println!(
             "{how}: {} {:.3} m from the goal, odometry {:.2} m off the truth at the end",
-            if r.reached { "reached," } else { "did not reach," },
+            if r.reached {
+                "reached,"
+            } else {
+                "did not reach,"
+            },
             r.final_position_error,
             r.final_odometry_drift
         );
