@@ -44,15 +44,17 @@ mod field;
 mod filter;
 mod localizer;
 mod motion;
+mod sampling;
 
 pub use cluster::{
     Confidence, Estimate, HYPOTHESIS_SHARE, Hypothesis, LOCALIZED_HEADING_STD,
     LOCALIZED_POSITION_STD, LOCALIZED_SHARE,
 };
 pub use field::{LikelihoodField, MAX_CORNERS, SHAPE_RESOLUTION};
-pub use filter::{BeamSkip, MISS_SAMPLES, Particle, ParticleFilter, RECOVERY_THRESHOLD, Sampling};
+pub use filter::{BeamSkip, MISS_SAMPLES, Particle, ParticleFilter, RECOVERY_THRESHOLD};
 pub use localizer::{GLOBAL_TEMPER, Initial, Localizer};
 pub use motion::{MotionNoise, Step};
+pub use sampling::Sampling;
 
 use model::{SettingError, at_least_zero, positive};
 use rand::RngExt;
