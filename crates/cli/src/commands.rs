@@ -289,6 +289,26 @@ pub fn track(args: &TrackArgs) -> anyhow::Result<ExitCode> {
     Ok(code)
 }
 
+/// Declares the files `run` always writes, and those of `optional` it was asked for.
+fn declare_run_files(
+    at: &dyn Fn(&str) -> PathBuf,
+    optional: &[&Option<PathBuf>],
+    outputs: &mut Outputs,
+) -> anyhow::Result<()> {
+    let always = [
+        "path.csv",
+        "tree.csv",
+        "plan.json",
+        "track.csv",
+        "summary.json",
+    ]
+    .map(at);
+    for f in always.iter().chain(optional.iter().copied().flatten()) {
+        outputs.declare(f)?;
+    }
+    Ok(())
+}
+
 /// `diffbot run`.
 pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
     let (file, out) = (args.scenario.as_path(), args.out.as_path());
@@ -304,25 +324,11 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
     outputs.inputs(&s.inputs())?;
     let scans_file = args.scans.then(|| at("scans.csv"));
     let mcap_file = args.mcap.then(|| at("mcap"));
-    let always = [
-        "path.csv",
-        "tree.csv",
-        "plan.json",
-        "track.csv",
-        "summary.json",
-    ]
-    .map(at);
     // The localizer's moments, when the robot localizes: the particles the bag and the
     // figures show, which the track log does not keep.
     let localization_file = s.localizes().then(|| at("localization.csv"));
-    for f in always
-        .iter()
-        .chain(&scans_file)
-        .chain(&mcap_file)
-        .chain(&localization_file)
-    {
-        outputs.declare(f)?;
-    }
+    let optional = [&scans_file, &mcap_file, &localization_file];
+    declare_run_files(&at, &optional, &mut outputs)?;
     let seed = args.seed.unwrap_or(s.seed);
     let (planned, elapsed) = match plan_scenario(file, &s, seed)? {
         Ok(r) => r,
