@@ -198,14 +198,14 @@ fn sweep(
 }
 
 #[test]
-fn from_nowhere_the_depot_is_found_and_never_with_false_confidence() {
+fn from_nowhere_the_depot_ends_near_the_truth_and_never_with_false_confidence() {
     let world = depot();
     let f = field(&world);
     let share = sweep(
         "global",
         0..3,
         |s| global(&world, &f, s),
-        |d| d.found.is_some() && !d.confidently_wrong,
+        |d| d.final_error < 0.2 && !d.confidently_wrong,
     );
     assert_eq!(share, 1.0);
 }
