@@ -249,20 +249,9 @@ impl Localizer {
     pub fn spread(&self) -> [f64; 2] {
         self.estimate.as_ref().map_or([0.0; 2], |e| {
             let xy = e.covariance.fixed_view::<2, 2>(0, 0).into_owned();
-            let floor: [f64; 2] = std::env::var("SPREAD")
-                .ok()
-                .map(|v| {
-                    let v: Vec<f64> = v.split(',').map(|x| x.parse().unwrap()).collect();
-                    [v[0], v[1]]
-                })
-                .unwrap_or([0.0; 2]);
             [
-                xy.symmetric_eigenvalues()
-                    .max()
-                    .max(0.0)
-                    .sqrt()
-                    .max(floor[0]),
-                e.covariance[(2, 2)].max(0.0).sqrt().max(floor[1]),
+                xy.symmetric_eigenvalues().max().max(0.0).sqrt(),
+                e.covariance[(2, 2)].max(0.0).sqrt(),
             ]
         })
     }
