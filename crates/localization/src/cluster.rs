@@ -36,6 +36,23 @@ pub struct Hypothesis {
     pub covariance: Matrix3<f64>,
 }
 
+impl Hypothesis {
+    /// The standard deviations of its position (along its widest axis, m) and heading
+    /// (rad).
+    pub fn spread(&self) -> [f64; 2] {
+        spread(&self.covariance)
+    }
+}
+
+/// The standard deviations of a covariance's position (widest axis) and heading.
+pub(crate) fn spread(covariance: &Matrix3<f64>) -> [f64; 2] {
+    let xy = covariance.fixed_view::<2, 2>(0, 0).into_owned();
+    [
+        xy.symmetric_eigenvalues().max().max(0.0).sqrt(),
+        covariance[(2, 2)].max(0.0).sqrt(),
+    ]
+}
+
 /// How far to trust the estimate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Confidence {
@@ -153,9 +170,7 @@ pub fn estimate(particles: &[Particle]) -> Option<Estimate> {
 
 /// The confidence in `best` among `count` hypotheses.
 fn judge(best: &Hypothesis, count: usize) -> Confidence {
-    let xy = best.covariance.fixed_view::<2, 2>(0, 0).into_owned();
-    let widest = xy.symmetric_eigenvalues().max().max(0.0).sqrt();
-    let heading = best.covariance[(2, 2)].max(0.0).sqrt();
+    let [widest, heading] = best.spread();
     if count >= 2 {
         Confidence::Ambiguous { hypotheses: count }
     } else if best.weight >= LOCALIZED_SHARE

@@ -247,13 +247,9 @@ impl Localizer {
     /// How well the pose is known: the standard deviations of the estimate's position
     /// (along its widest axis, m) and heading (rad); zero before any estimate.
     pub fn spread(&self) -> [f64; 2] {
-        self.estimate.as_ref().map_or([0.0; 2], |e| {
-            let xy = e.covariance.fixed_view::<2, 2>(0, 0).into_owned();
-            [
-                xy.symmetric_eigenvalues().max().max(0.0).sqrt(),
-                e.covariance[(2, 2)].max(0.0).sqrt(),
-            ]
-        })
+        self.estimate
+            .as_ref()
+            .map_or([0.0; 2], |e| crate::cluster::spread(&e.covariance))
     }
 
     /// The map → odom transform.
