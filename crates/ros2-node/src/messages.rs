@@ -161,7 +161,7 @@ mod tests {
         assert_eq!(c[(2, 2)], 6.0);
         assert_eq!(c[(0, 2)], 3.0);
         let cloud = particle_cloud(1.0, &s);
-        assert!(cloud.poses.len() <= MAX_CLOUD && cloud.poses.len() > 400);
+        assert!(cloud.poses.len() <= MAX_CLOUD && cloud.poses.len() > MAX_CLOUD * 4 / 5);
         assert_eq!(cloud.header.frame_id, "map");
     }
 }
