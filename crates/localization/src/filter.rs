@@ -66,6 +66,13 @@ impl Hasher for BinHasher {
 /// Bins hashed with [`BinHasher`].
 pub(crate) type BinSet = HashSet<(i64, i64, i64), BuildHasherDefault<BinHasher>>;
 
+/// The share of a scan's beams the cloud cannot explain from which it is lost: the map
+/// has changed less than that, or the robot was carried off.
+pub const LOST_UNEXPLAINED: f64 = 0.5;
+
+/// The share of the draws a lost cloud takes from where the scan fits.
+pub const LOST_SHARE: f64 = 0.5;
+
 /// The recovery share below which nothing is injected.
 pub const RECOVERY_THRESHOLD: f64 = 0.3;
 
@@ -81,6 +88,8 @@ pub struct ParticleFilter {
     scores: Vec<f32>,
     /// Each particle's score of each beam, while skipping beams.
     matrix: Vec<f32>,
+    /// The share of the last scan's beams that too few particles explained.
+    unexplained: f64,
     draw: Normal,
     sampling: Sampling,
     w_slow: f64,
@@ -98,6 +107,7 @@ impl ParticleFilter {
             scratch: Vec::new(),
             scores: Vec::new(),
             matrix: Vec::new(),
+            unexplained: 0.0,
             draw: Normal::new(rng),
             sampling,
             w_slow: 0.0,
@@ -240,6 +250,7 @@ impl ParticleFilter {
         skip: Option<&BeamSkip>,
     ) {
         self.scores.clear();
+        self.unexplained = 0.0;
         let Some(skip) = skip.filter(|_| !beams.is_empty()) else {
             self.scores
                 .extend(self.particles.iter().map(|p| fit(field, p.pose, beams)));
@@ -262,6 +273,7 @@ impl ParticleFilter {
         }
         let need = skip.threshold * self.particles.len() as f64;
         let mut keep: Vec<bool> = counts.iter().map(|&n| n as f64 >= need).collect();
+        self.unexplained = keep.iter().filter(|k| !**k).count() as f64 / b as f64;
         // Nearly every beam unexplained: the particles are lost, not the beams.
         if (keep.iter().filter(|k| !**k).count() as f64) > skip.error_threshold * b as f64 {
             keep.iter_mut().for_each(|k| *k = true);
@@ -299,7 +311,12 @@ impl ParticleFilter {
         // symmetric room would otherwise grow into rival hypotheses.
         let share = Some(self.recovery_share())
             .filter(|&s| s >= RECOVERY_THRESHOLD)
-            .unwrap_or(0.0);
+            .unwrap_or(0.0)
+            .max(if self.unexplained >= LOST_UNEXPLAINED {
+                LOST_SHARE
+            } else {
+                0.0
+            });
         let injected = ((share * n as f64).round() as usize).min(n);
         let drawn = n - injected;
         self.scratch.clear();
