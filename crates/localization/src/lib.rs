@@ -51,7 +51,10 @@ pub use cluster::{
     LOCALIZED_POSITION_STD, LOCALIZED_SHARE,
 };
 pub use field::{LikelihoodField, MAX_CORNERS, SHAPE_RESOLUTION};
-pub use filter::{BeamSkip, MISS_SAMPLES, Particle, ParticleFilter, RECOVERY_THRESHOLD};
+pub use filter::{
+    BeamSkip, LOST_SHARE, LOST_UNEXPLAINED, MISS_SAMPLES, Particle, ParticleFilter,
+    RECOVERY_THRESHOLD,
+};
 pub use localizer::{GLOBAL_TEMPER, Initial, Localizer};
 pub use motion::{MotionNoise, Step};
 pub use sampling::Sampling;
