@@ -66,8 +66,9 @@ impl Hasher for BinHasher {
 /// Bins hashed with [`BinHasher`].
 pub(crate) type BinSet = HashSet<(i64, i64, i64), BuildHasherDefault<BinHasher>>;
 
-/// The share of a scan's beams the cloud cannot explain from which it is lost: the map
-/// has changed less than that, or the robot was carried off.
+/// The share of a scan's beams a tight cloud cannot explain from which it is lost: the
+/// map has changed less than that, or the robot was carried off. (A wide cloud, just
+/// started, explains few beams anyway.)
 pub const LOST_UNEXPLAINED: f64 = 0.5;
 
 /// The share of the draws a lost cloud takes from where the scan fits.
@@ -296,10 +297,23 @@ impl ParticleFilter {
         }
     }
 
+    /// The share of the last scan's beams that too few particles explained (beam
+    /// skipping's count; 0 without it).
+    pub fn unexplained(&self) -> f64 {
+        self.unexplained
+    }
+
     /// Draws a new set by the low-variance scheme, as many as KLD sampling asks (at most
-    /// `cap`), a [`Self::recovery_share`] of them from where `beams` fit best among
-    /// candidates scattered over `field`'s free cells.
-    pub fn resample(&mut self, field: &LikelihoodField, beams: &[[f64; 2]], cap: usize) {
+    /// `cap`), a [`Self::recovery_share`] of them — [`LOST_SHARE`] at least when the
+    /// caller finds the cloud `lost` — from where `beams` fit best among candidates
+    /// scattered over `field`'s free cells.
+    pub fn resample(
+        &mut self,
+        field: &LikelihoodField,
+        beams: &[[f64; 2]],
+        cap: usize,
+        lost: bool,
+    ) {
         if self.particles.is_empty() {
             return;
         }
@@ -312,11 +326,7 @@ impl ParticleFilter {
         let share = Some(self.recovery_share())
             .filter(|&s| s >= RECOVERY_THRESHOLD)
             .unwrap_or(0.0)
-            .max(if self.unexplained >= LOST_UNEXPLAINED {
-                LOST_SHARE
-            } else {
-                0.0
-            });
+            .max(if lost { LOST_SHARE } else { 0.0 });
         let injected = ((share * n as f64).round() as usize).min(n);
         let drawn = n - injected;
         self.scratch.clear();

@@ -11,7 +11,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::cluster::{Confidence, Estimate, estimate};
-use crate::filter::MISS_SAMPLES;
+use crate::filter::{LOST_UNEXPLAINED, MISS_SAMPLES};
 use crate::{
     LikelihoodField, LocalizationConfig, LocalizationError, Particle, ParticleFilter, Step,
 };
@@ -191,7 +191,13 @@ impl Localizer {
             } else {
                 self.config.sampling.max_particles
             };
-            self.filter.resample(&self.field, &self.beams, cap);
+            // Lost: a cloud that was sure of itself and now explains too little.
+            let sure = self
+                .estimate
+                .as_ref()
+                .is_some_and(|e| e.confidence == Confidence::Localized);
+            let lost = sure && self.filter.unexplained() >= LOST_UNEXPLAINED;
+            self.filter.resample(&self.field, &self.beams, cap, lost);
             self.since_resample = 0;
             // Lost: search as from nowhere (tempered, learning from the misses, with
             // the global count) until one hypothesis holds again.
