@@ -157,6 +157,23 @@ mod tests {
     use proptest::prelude::*;
 
     #[test]
+    fn composing_with_the_inverse_gives_the_identity() {
+        let identity =
+            |p: Pose| p.x.abs() < 1e-12 && p.y.abs() < 1e-12 && wrap_angle(p.theta).abs() < 1e-12;
+        for p in [
+            Pose::new(1.0, -2.0, 0.7),
+            Pose::new(-0.064, 0.0, std::f64::consts::PI),
+            Pose::new(3.0, 4.0, -2.5),
+        ] {
+            assert!(identity(p.compose(p.inverse())), "{p:?}");
+            assert!(identity(p.inverse().compose(p)), "{p:?}");
+        }
+        // A point a metre ahead of a robot at (1, 2) facing +y is at (1, 3).
+        let q = Pose::new(1.0, 2.0, std::f64::consts::FRAC_PI_2).compose(Pose::new(1.0, 0.0, 0.0));
+        assert!((q.x - 1.0).abs() < 1e-12 && (q.y - 3.0).abs() < 1e-12);
+    }
+
+    #[test]
     fn wrap_angle_lands_in_half_open_interval() {
         assert_eq!(wrap_angle(PI), PI);
         assert_eq!(wrap_angle(-PI), PI);

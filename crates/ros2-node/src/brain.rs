@@ -18,7 +18,7 @@ use navigation::{NavConfig, Replanner};
 use onboard::{Activity, Odometry, Pilot};
 use planning::{Problem, World};
 
-use crate::frames::{compose, inverse, is_identity, recentre};
+use crate::frames::{is_identity, recentre};
 use crate::localize::{Localization, NotReady};
 use crate::{InitialPose, NodeConfig, Status};
 
@@ -237,14 +237,14 @@ impl Brain {
             return InitialPose::Refused;
         }
         if let Some(odom) = odom {
-            self.map_to_odom = compose(pose, inverse(odom));
+            self.map_to_odom = pose.compose(odom.inverse());
         }
         InitialPose::Taken
     }
 
     /// Where the robot believes it is in the map: map → odom ∘ odometry.
     pub fn pose(&self) -> Option<Pose> {
-        self.odom.map(|f| compose(self.map_to_odom, f.pose))
+        self.odom.map(|f| self.map_to_odom.compose(f.pose))
     }
 
     /// Odometry arrived at `now`: the pose in the odometry frame, the body twist.
@@ -279,7 +279,7 @@ impl Brain {
         {
             self.map_to_odom = m;
         }
-        let pose = compose(self.map_to_odom, fix.pose);
+        let pose = self.map_to_odom.compose(fix.pose);
         let Some(drive) = &mut self.drive else { return };
         // The pilot's clock: the drive's, which the ticks share.
         scan.time = now - drive.started;
@@ -377,7 +377,7 @@ impl Brain {
             return out;
         }
         self.stale = false;
-        let pose = compose(self.map_to_odom, fix.pose);
+        let pose = self.map_to_odom.compose(fix.pose);
         // No odometry since the last period: the base keeps the last command, and the
         // pilot is not shown a robot that seems not to move.
         if !self.fresh_odometry()

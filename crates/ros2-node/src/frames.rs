@@ -8,16 +8,6 @@ use std::collections::HashMap;
 use lidar::Scan;
 use model::Pose;
 
-/// `a ∘ b`: the pose `b`, given in the frame `a` places, in `a`'s parent frame.
-pub fn compose(a: Pose, b: Pose) -> Pose {
-    a.compose(b)
-}
-
-/// The pose that undoes `a`: `compose(a, inverse(a))` is the identity.
-pub fn inverse(a: Pose) -> Pose {
-    a.inverse()
-}
-
 /// A transform seen from above: its translation in the plane and its yaw.
 pub fn planar(t: &ros2_msgs::geometry_msgs::Transform) -> Pose {
     ros2_bridge::pose_from_ros(&ros2_msgs::geometry_msgs::Pose {
@@ -65,7 +55,7 @@ impl StaticFrames {
                 return Some(pose);
             }
             let (parent, in_parent) = self.parents.get(at)?;
-            pose = compose(*in_parent, pose);
+            pose = in_parent.compose(pose);
             at = parent;
         }
         None
@@ -123,24 +113,6 @@ fn beam_of(scan: &Scan, n: usize, full: bool, bearing: f64) -> Option<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn composing_with_the_inverse_gives_the_identity() {
-        for p in [
-            Pose::new(1.0, -2.0, 0.7),
-            Pose::new(-0.064, 0.0, std::f64::consts::PI),
-            Pose::new(3.0, 4.0, -2.5),
-        ] {
-            assert!(is_identity(compose(p, inverse(p))), "{p:?}");
-            assert!(is_identity(compose(inverse(p), p)), "{p:?}");
-        }
-        // A point a metre ahead of a robot at (1, 2) facing +y is at (1, 3).
-        let q = compose(
-            Pose::new(1.0, 2.0, std::f64::consts::FRAC_PI_2),
-            Pose::new(1.0, 0.0, 0.0),
-        );
-        assert!((q.x - 1.0).abs() < 1e-12 && (q.y - 3.0).abs() < 1e-12);
-    }
 
     #[test]
     fn the_mount_is_found_along_the_chain_and_a_loop_ends() {

@@ -4,7 +4,6 @@
 
 use model::{Command, Pose, integrate};
 use planning::{Algorithm, Obstacle, World};
-use ros2_node::frames::{compose, inverse};
 use ros2_node::{Brain, NodeConfig, Outcome, Status};
 
 const DT: f64 = 0.05;
@@ -32,7 +31,7 @@ impl Body {
     /// Odometry and, every fourth period, a scan for the brain at step `k`.
     fn sense(&mut self, brain: &mut Brain, k: usize) {
         let t = k as f64 * DT;
-        let odom = compose(inverse(self.odom_in_map), self.pose);
+        let odom = self.odom_in_map.inverse().compose(self.pose);
         brain.odometry(t, odom, self.twist);
         if k.is_multiple_of(4) {
             let scan = self.lidar.scan(&self.truth, self.pose, t);
