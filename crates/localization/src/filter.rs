@@ -260,9 +260,10 @@ impl ParticleFilter {
         let b = beams.len();
         self.matrix.clear();
         for p in &self.particles {
-            let (s, c) = p.pose.theta.sin_cos();
-            self.matrix.extend(beams.iter().map(|&[bx, by]| {
-                field.score_at(p.pose.x + c * bx - s * by, p.pose.y + s * bx + c * by)
+            let turn = p.pose.theta.sin_cos();
+            self.matrix.extend(beams.iter().map(|&b| {
+                let (x, y) = placed(p.pose, turn, b);
+                field.score_at(x, y)
             }));
         }
         let explained = field.model().score(skip.distance);
@@ -428,12 +429,13 @@ fn seen_through(field: &LikelihoodField, pose: Pose, misses: &[[[f64; 2]; MISS_S
     if misses.is_empty() {
         return 0.0;
     }
-    let (s, c) = pose.theta.sin_cos();
+    let turn = pose.theta.sin_cos();
     let blocked = misses
         .iter()
         .filter(|ray| {
-            ray.iter().any(|&[bx, by]| {
-                field.blocked_at(pose.x + c * bx - s * by, pose.y + s * bx + c * by)
+            ray.iter().any(|&b| {
+                let (x, y) = placed(pose, turn, b);
+                field.blocked_at(x, y)
             })
         })
         .count();
@@ -443,11 +445,21 @@ fn seen_through(field: &LikelihoodField, pose: Pose, misses: &[[[f64; 2]; MISS_S
 /// The summed scores of the beams' end points seen from `pose`.
 #[inline]
 pub(crate) fn fit(field: &LikelihoodField, pose: Pose, beams: &[[f64; 2]]) -> f32 {
-    let (s, c) = pose.theta.sin_cos();
+    let turn = pose.theta.sin_cos();
     beams
         .iter()
-        .map(|&[bx, by]| field.score_at(pose.x + c * bx - s * by, pose.y + s * bx + c * by))
+        .map(|&b| {
+            let (x, y) = placed(pose, turn, b);
+            field.score_at(x, y)
+        })
         .sum()
+}
+
+/// A point `[bx, by]` of the robot's frame in the map, the robot at `pose` whose
+/// heading's sine and cosine are `(s, c)` (worked out once per particle, not per beam).
+#[inline]
+fn placed(pose: Pose, (s, c): (f64, f64), [bx, by]: [f64; 2]) -> (f64, f64) {
+    (pose.x + c * bx - s * by, pose.y + s * bx + c * by)
 }
 
 /// A pose uniformly in a random free cell, with a uniform heading.

@@ -112,12 +112,7 @@ impl Step {
 
     /// Moves `pose` by the step exactly (no noise).
     pub fn apply(&self, pose: Pose) -> Pose {
-        let heading = pose.theta + self.rot1;
-        Pose::new(
-            pose.x + self.trans * heading.cos(),
-            pose.y + self.trans * heading.sin(),
-            wrap_angle(heading + self.rot2),
-        )
+        self.sample(pose, [0.0; 3], [0.0; 3])
     }
 }
 
