@@ -40,18 +40,23 @@ fn localizer(world: &World, n: usize) -> Localizer {
 fn bench(c: &mut Criterion) {
     let world = depot();
     let truth = Pose::new(2.225, 2.575, 1.57);
-    let scan = Lidar::new(LidarConfig::LDS_01, 1)
-        .unwrap()
-        .scan(&world, truth, 0.0);
+    // The robot steps a quarter metre ahead and back: the scans from both places, and
+    // odometry (its frame's x along the robot's heading) saying the same.
+    let mut lidar = Lidar::new(LidarConfig::LDS_01, 1).unwrap();
+    let ahead = truth.compose(Pose::new(0.25, 0.0, 0.0));
+    let scans = [
+        lidar.scan(&world, truth, 0.0),
+        lidar.scan(&world, ahead, 0.0),
+    ];
     let mut l = localizer(&world, 2000);
-    let mut k = 0u32;
+    let mut k = 0usize;
     c.bench_function("update/2000x60", |b| {
         b.iter(|| {
-            // A quarter metre of odometry each time: predict, weigh, resample, estimate.
+            // Predict, weigh, resample, estimate.
             k += 1;
-            let odom = Pose::new(0.25 * f64::from(k % 2), 0.0, 0.0);
+            let odom = Pose::new(0.25 * (k % 2) as f64, 0.0, 0.0);
             l.force_update();
-            black_box(l.observe(odom, &scan))
+            black_box(l.observe(odom, &scans[k % 2]))
         })
     });
     let mut group = c.benchmark_group("resample");
