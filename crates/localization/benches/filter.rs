@@ -71,7 +71,7 @@ fn bench(c: &mut Criterion) {
         let spread = Matrix3::from_diagonal(&Vector3::new(0.3, 0.3, 0.2));
         filter.reset_gaussian(truth, &spread);
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-            b.iter(|| filter.resample(&field, &[], n, false))
+            b.iter(|| filter.resample(&field, &[], 0, n))
         });
     }
     group.finish();

@@ -156,6 +156,37 @@ impl LikelihoodField {
         )
     }
 
+    /// The free cells (as [`Self::free_cell`]'s `k`) whose centres lie within `radius`
+    /// of `centre`: one binary search per row of the disk's bounding box in the sorted
+    /// list, so the cost follows the disk, not the map.
+    pub fn free_cells_near(&self, centre: [f64; 2], radius: f64) -> Vec<usize> {
+        let mut near = Vec::new();
+        if !(radius >= 0.0 && centre.iter().all(|c| c.is_finite())) {
+            return near;
+        }
+        let cells = [self.size[0] - 1, self.size[1] - 1];
+        let index = |v: f64, axis: usize| {
+            ((v - self.origin[axis]) * self.inverse)
+                .floor()
+                .clamp(0.0, cells[axis] as f64 - 1.0) as usize
+        };
+        let (i0, i1) = (index(centre[0] - radius, 0), index(centre[0] + radius, 0));
+        let (j0, j1) = (index(centre[1] - radius, 1), index(centre[1] + radius, 1));
+        let half = 0.5 * self.resolution;
+        for j in j0..=j1 {
+            let row = j * self.size[0];
+            let from = self.free.partition_point(|&c| (c as usize) < row + i0);
+            let to = self.free.partition_point(|&c| (c as usize) <= row + i1);
+            for k in from..to {
+                let ([x, y], _) = self.free_cell(k);
+                if (x + half - centre[0]).hypot(y + half - centre[1]) <= radius {
+                    near.push(k);
+                }
+            }
+        }
+        near
+    }
+
     /// The corners' spacing (m).
     pub fn resolution(&self) -> f64 {
         self.resolution
@@ -266,5 +297,43 @@ mod tests {
             free.iter()
                 .any(|c| (c[0] - 1.0).abs() < 1e-9 && (c[1] - 0.2).abs() < 1e-9)
         );
+    }
+
+    #[test]
+    fn the_free_cells_near_a_point_are_those_a_scan_of_all_finds() {
+        let mut cells = vec![Cell::Free; 60 * 30];
+        for k in (0..60 * 30).step_by(37) {
+            cells[k] = Cell::Occupied;
+        }
+        let grid = OccupancyGrid::new(60, 30, 0.1, [-1.0, 2.0], cells).unwrap();
+        let disk = Obstacle::cylinder([2.0, 3.0], 0.4).unwrap();
+        let world = World::on_map(GridObstacles::new(grid, false), vec![disk]);
+        let f = LikelihoodField::new(&world, &SensorModel::NAV2).unwrap();
+        for (centre, radius) in [
+            ([2.0, 3.5], 1.0),
+            ([-1.0, 2.0], 0.7),
+            ([4.9, 4.9], 2.5),
+            ([-30.0, 3.0], 5.0),
+            ([1.0, 3.0], 100.0),
+            ([1.0, 3.0], 0.0),
+            ([f64::NAN, 3.0], 1.0),
+        ] {
+            let all: Vec<usize> = (0..f.free_cells())
+                .filter(|&k| {
+                    let ([x, y], side) = f.free_cell(k);
+                    (x + side / 2.0 - centre[0]).hypot(y + side / 2.0 - centre[1]) <= radius
+                })
+                .collect();
+            assert_eq!(
+                f.free_cells_near(centre, radius),
+                all,
+                "{centre:?} {radius}"
+            );
+        }
+        assert_eq!(f.free_cells_near([1.0, 3.0], 100.0).len(), f.free_cells());
+        // Not vacuous: a metre round a point holds 314 cells of 1 dm², over half of them
+        // clear of the scattered occupied ones.
+        let near = f.free_cells_near([0.0, 4.5], 1.0).len();
+        assert!((150..314).contains(&near), "{near}");
     }
 }

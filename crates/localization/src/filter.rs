@@ -71,8 +71,11 @@ pub(crate) type BinSet = HashSet<(i64, i64, i64), BuildHasherDefault<BinHasher>>
 /// started, explains few beams anyway.)
 pub const LOST_UNEXPLAINED: f64 = 0.5;
 
-/// The share of the draws a lost cloud takes from where the scan fits.
-pub const LOST_SHARE: f64 = 0.5;
+/// How far from where it was a lost robot searches first (m): a lost cloud's new
+/// particles go within this of its last estimate (a robot pushed, slid or carried a
+/// few steps); a search that has not ended after [`crate::SEARCH_WIDEN`] updates adds
+/// particles anywhere on the map (carried off).
+pub const LOST_RADIUS: f64 = 5.0;
 
 /// The recovery share below which nothing is injected.
 pub const RECOVERY_THRESHOLD: f64 = 0.3;
@@ -155,6 +158,40 @@ impl ParticleFilter {
             })
             .collect();
         self.forget_averages();
+    }
+
+    /// Adds `n` particles spread evenly over the free cells `cells` (indices as
+    /// [`LikelihoodField::free_cell`]'s; all of them when `None`), every heading alike,
+    /// and weighs every particle alike: a lost cloud searching again, its old hypothesis
+    /// kept among the new.
+    pub fn scatter(&mut self, field: &LikelihoodField, cells: Option<&[usize]>, n: usize) {
+        if cells.is_some_and(<[usize]>::is_empty) {
+            return;
+        }
+        let rng = &mut self.draw.rng;
+        self.particles.extend((0..n).map(|_| {
+            let pose = match cells {
+                Some(cells) => pose_in(field, cells[rng.random_range(0..cells.len())], rng),
+                None => random_pose(field, rng),
+            };
+            Particle { pose, weight: 0.0 }
+        }));
+        let w = 1.0 / self.particles.len().max(1) as f64;
+        self.particles.iter_mut().for_each(|p| p.weight = w);
+    }
+
+    /// Roughening (Gordon, Salmond and Smith 1993): every particle moved by a draw of
+    /// `std` (x, y, θ), so that a search's copies of one particle explore around it
+    /// instead of sitting on it.
+    pub fn roughen(&mut self, std: [f64; 3]) {
+        for p in &mut self.particles {
+            let [a, b, c] = self.draw.three();
+            p.pose = Pose::new(
+                p.pose.x + std[0] * a,
+                p.pose.y + std[1] * b,
+                wrap_angle(p.pose.theta + std[2] * c),
+            );
+        }
     }
 
     fn forget_averages(&mut self) {
@@ -305,29 +342,27 @@ impl ParticleFilter {
     }
 
     /// Draws a new set by the low-variance scheme, as many as KLD sampling asks (at most
-    /// `cap`), a [`Self::recovery_share`] of them — [`LOST_SHARE`] at least when the
-    /// caller finds the cloud `lost` — from where `beams` fit best among candidates
-    /// scattered over `field`'s free cells.
+    /// `cap`), a [`Self::recovery_share`] of them from where `beams` fit best among
+    /// candidates scattered over `field`'s free cells; never fewer than `floor`.
     pub fn resample(
         &mut self,
         field: &LikelihoodField,
         beams: &[[f64; 2]],
+        floor: usize,
         cap: usize,
-        lost: bool,
     ) {
         if self.particles.is_empty() {
             return;
         }
         let cap = cap.max(self.sampling.min_particles);
         let k = self.bins_drawn(cap);
-        let n = self.sampling.kld_count(k, cap);
+        let n = self.sampling.kld_count(k, cap).max(floor.min(cap));
         // A likelihood a little under its average is noise (a person passing, a box the
         // map lacks); only a clear fall calls for particles from elsewhere, which in a
         // symmetric room would otherwise grow into rival hypotheses.
         let share = Some(self.recovery_share())
             .filter(|&s| s >= RECOVERY_THRESHOLD)
-            .unwrap_or(0.0)
-            .max(if lost { LOST_SHARE } else { 0.0 });
+            .unwrap_or(0.0);
         let injected = ((share * n as f64).round() as usize).min(n);
         let drawn = n - injected;
         self.scratch.clear();
@@ -465,6 +500,11 @@ fn placed(pose: Pose, (s, c): (f64, f64), [bx, by]: [f64; 2]) -> (f64, f64) {
 /// A pose uniformly in a random free cell, with a uniform heading.
 fn random_pose(field: &LikelihoodField, rng: &mut ChaCha8Rng) -> Pose {
     let k = rng.random_range(0..field.free_cells());
+    pose_in(field, k, rng)
+}
+
+/// A pose uniformly in free cell `k`, with a uniform heading.
+fn pose_in(field: &LikelihoodField, k: usize, rng: &mut ChaCha8Rng) -> Pose {
     let ([x, y], side) = field.free_cell(k);
     Pose::new(
         x + side * rng.random::<f64>(),

@@ -52,10 +52,12 @@ pub use cluster::{
 };
 pub use field::{LikelihoodField, MAX_CORNERS, SHAPE_RESOLUTION};
 pub use filter::{
-    BeamSkip, LOST_SHARE, LOST_UNEXPLAINED, MISS_SAMPLES, Particle, ParticleFilter,
+    BeamSkip, LOST_RADIUS, LOST_UNEXPLAINED, MISS_SAMPLES, Particle, ParticleFilter,
     RECOVERY_THRESHOLD,
 };
-pub use localizer::{GLOBAL_TEMPER, Initial, Localizer};
+pub use localizer::{
+    GLOBAL_TEMPER, Initial, Localizer, SEARCH_CONFIRM, SEARCH_FLOOR, SEARCH_GATE, SEARCH_WIDEN,
+};
 pub use motion::{MotionNoise, Step};
 pub use sampling::Sampling;
 

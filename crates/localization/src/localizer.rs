@@ -11,13 +11,44 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::cluster::{Confidence, Estimate, estimate};
-use crate::filter::{LOST_UNEXPLAINED, MISS_SAMPLES};
+use crate::filter::{LOST_RADIUS, LOST_UNEXPLAINED, MISS_SAMPLES};
 use crate::{
     LikelihoodField, LocalizationConfig, LocalizationError, Particle, ParticleFilter, Step,
 };
 
 /// How much a global search flattens the likelihood ([`ParticleFilter::correct`]).
 pub const GLOBAL_TEMPER: f64 = 10.0;
+
+/// The share of update_min_d and update_min_a that triggers an update while searching
+/// near where the robot was lost. Not none: a robot standing still would weigh one view
+/// of the world again and again.
+pub const SEARCH_GATE: f64 = 0.1;
+
+/// While searching, the particles never fall under the global count over this.
+pub const SEARCH_FLOOR: usize = 10;
+
+/// Resamplings after which a search that has not ended widens to the whole map: near
+/// where the robot was lost, ten seconds of a lidar's five scans a second.
+pub const SEARCH_WIDEN: usize = 50;
+
+/// Updates a search's best hypothesis must hold, localized by the clusters' rule, before
+/// the search ends and the estimate says `localized`: a second of five scans a second
+/// near where the robot was lost, a metre or more over the whole map.
+pub const SEARCH_CONFIRM: usize = 5;
+
+/// Whether, and where, the filter searches for the robot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Search {
+    /// It tracks one hypothesis.
+    Off,
+    /// Lost: near where it last was, every scan.
+    Near,
+    /// From nowhere, or widened: over the whole map, each update_min_d. Consecutive scans
+    /// a few centimetres apart are not independent evidence, and over a whole map of
+    /// look-alike places (the depot's racks) counting them as such settles on a wrong
+    /// one (measured: 44 of 100 global starts confidently wrong at some point, against 7).
+    Everywhere,
+}
 
 /// Where the filter starts.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,11 +83,15 @@ pub struct Localizer {
     /// map → odom.
     correction: Pose,
     estimate: Option<Estimate>,
-    /// Searching from a global start, with up to `global_particles`.
-    global: bool,
+    /// Whether, and where, it searches (with up to `global_particles`).
+    search: Search,
     force: bool,
     updates: usize,
     since_resample: usize,
+    /// Resamplings since a search began.
+    searched: usize,
+    /// Updates for which a search's best hypothesis has held.
+    held: usize,
     beams: Vec<[f64; 2]>,
     /// Points along the beams that returned nothing, while searching.
     misses: Vec<[[f64; 2]; MISS_SAMPLES]>,
@@ -108,10 +143,12 @@ impl Localizer {
             last: None,
             correction: Pose::new(0.0, 0.0, 0.0),
             estimate: None,
-            global: false,
+            search: Search::Off,
             force: false,
             updates: 0,
             since_resample: 0,
+            searched: 0,
+            held: 0,
             beams: Vec::with_capacity(config.max_beams),
             misses: Vec::new(),
         };
@@ -130,7 +167,7 @@ impl Localizer {
             Initial::Global => {
                 self.filter
                     .reset_global(&self.field, self.config.global_particles);
-                self.global = true;
+                self.begin(Search::Everywhere);
                 self.last = None;
                 self.estimate = None;
                 return Ok(());
@@ -147,7 +184,7 @@ impl Localizer {
             )
         })?;
         self.filter.reset_gaussian(pose, &factor);
-        self.global = false;
+        self.search = Search::Off;
         self.last = None;
         self.estimate = estimate(self.filter.particles());
         if let Some(odom) = odom {
@@ -165,14 +202,7 @@ impl Localizer {
     /// the robot has moved `update_min_d` or turned `update_min_a` since the last update
     /// (or it is the first, or forced). Says whether it did.
     pub fn observe(&mut self, odom: Pose, scan: &Scan) -> bool {
-        if !odom.is_finite() {
-            return false;
-        }
-        let moved = self.last.is_none_or(|last| {
-            let d = last.inverse().compose(odom);
-            d.x.hypot(d.y) >= self.config.update_min_d || d.theta.abs() >= self.config.update_min_a
-        });
-        if !(moved || self.force) {
+        if !(odom.is_finite() && (self.force || self.moved(odom))) {
             return false;
         }
         if let Some(last) = self.last {
@@ -180,40 +210,115 @@ impl Localizer {
                 .predict(&Step::between(last, odom), &self.config.motion);
         }
         self.take_beams(scan);
-        let temper = if self.global { GLOBAL_TEMPER } else { 1.0 };
+        let searching = self.search != Search::Off;
+        let temper = if searching { GLOBAL_TEMPER } else { 1.0 };
         let skip = self.config.beam_skip.as_ref();
         self.filter
             .correct(&self.field, &self.beams, &self.misses, temper, skip);
         self.since_resample += 1;
         if self.since_resample >= self.config.resample_interval {
-            let cap = if self.global {
-                self.config.global_particles
-            } else {
-                self.config.sampling.max_particles
-            };
-            // Lost: a cloud that was sure of itself and now explains too little.
-            let sure = self
-                .estimate
-                .as_ref()
-                .is_some_and(|e| e.confidence == Confidence::Localized);
-            let lost = sure && self.filter.unexplained() >= LOST_UNEXPLAINED;
-            self.filter.resample(&self.field, &self.beams, cap, lost);
-            self.since_resample = 0;
-            // Lost: search as from nowhere (tempered, learning from the misses, with
-            // the global count) until one hypothesis holds again.
-            self.global |= self.filter.injected() > 0;
+            self.resample(odom);
         }
-        self.estimate = estimate(self.filter.particles());
-        if let Some(e) = &self.estimate {
-            if e.confidence == Confidence::Localized {
-                self.global = false;
-            }
-            self.correction = e.pose.compose(odom.inverse());
-        }
+        self.settle(odom);
         self.last = Some(odom);
         self.force = false;
         self.updates += 1;
         true
+    }
+
+    /// Whether the robot has moved far enough since the last update for another. A search
+    /// near where the robot was lost takes every scan it has moved for: waiting for
+    /// update_min_d would spend metres on each step of it, while the robot drives on a
+    /// wrong pose.
+    fn moved(&self, odom: Pose) -> bool {
+        let gate = if self.search == Search::Near {
+            SEARCH_GATE
+        } else {
+            1.0
+        };
+        self.last.is_none_or(|last| {
+            let d = last.inverse().compose(odom);
+            d.x.hypot(d.y) >= gate * self.config.update_min_d
+                || d.theta.abs() >= gate * self.config.update_min_a
+        })
+    }
+
+    /// Resamples, and starts, widens or goes on with a search.
+    fn resample(&mut self, odom: Pose) {
+        let searching = self.search != Search::Off;
+        let cap = if searching {
+            self.config.global_particles
+        } else {
+            self.config.sampling.max_particles
+        };
+        // Lost: a cloud that was sure of itself and now explains too little.
+        let sure = self
+            .estimate
+            .as_ref()
+            .is_some_and(|e| e.confidence == Confidence::Localized);
+        let lost = sure && self.filter.unexplained() >= LOST_UNEXPLAINED;
+        // A search keeps a tenth of the global count: KLD alone would shrink two tight
+        // rival hypotheses to a few hundred particles, and chance would end the true one
+        // before the scans tell them apart.
+        let floor = if searching { cap / SEARCH_FLOOR } else { 0 };
+        self.filter.resample(&self.field, &self.beams, floor, cap);
+        self.since_resample = 0;
+        if lost {
+            self.search_near(self.estimate.as_ref().map_or(odom, |e| e.pose));
+        } else if searching {
+            self.widen();
+        } else if self.filter.injected() > 0 {
+            // The recovery drew from the whole map: search as from nowhere.
+            self.begin(Search::Everywhere);
+        }
+    }
+
+    /// The estimate, and the correction from it. A search ends only when one hypothesis
+    /// has held for [`SEARCH_CONFIRM`] updates: one lucky update can settle a tempered
+    /// cloud on a place that merely looks alike.
+    fn settle(&mut self, odom: Pose) {
+        self.estimate = estimate(self.filter.particles());
+        let Some(e) = &mut self.estimate else {
+            return;
+        };
+        if e.confidence != Confidence::Localized {
+            self.held = 0;
+        } else if self.search != Search::Off {
+            self.held += 1;
+            if self.held >= SEARCH_CONFIRM {
+                self.search = Search::Off;
+            } else {
+                e.confidence = Confidence::Searching;
+            }
+        }
+        self.correction = e.pose.compose(odom.inverse());
+    }
+
+    fn begin(&mut self, search: Search) {
+        self.search = search;
+        self.searched = 0;
+        self.held = 0;
+    }
+
+    /// A lost cloud searches again: the global count of particles scattered within
+    /// [`LOST_RADIUS`] of where it last was; the old cloud stays among them, in case it
+    /// was a crowd, not a carry.
+    fn search_near(&mut self, last: Pose) {
+        let near = self.field.free_cells_near([last.x, last.y], LOST_RADIUS);
+        self.filter
+            .scatter(&self.field, Some(&near), self.config.global_particles);
+        self.begin(Search::Near);
+    }
+
+    /// A search that has gone on for [`SEARCH_WIDEN`] updates without ending widens to
+    /// the whole map, with half the global count.
+    fn widen(&mut self) {
+        self.searched += 1;
+        if self.searched.is_multiple_of(SEARCH_WIDEN) {
+            self.filter
+                .scatter(&self.field, None, self.config.global_particles / 2);
+            self.search = Search::Everywhere;
+        }
     }
 
     /// The beams the filter weighs: `max_beams` of the scan, evenly spread, as end
@@ -234,7 +339,7 @@ impl Localizer {
             let (s, c) = scan.bearing(k).sin_cos();
             if r.is_finite() && r >= near && r < far {
                 self.beams.push([r * c, r * s]);
-            } else if r == f64::INFINITY && self.global {
+            } else if r == f64::INFINITY && self.search != Search::Off {
                 // Nothing within range along it: the map must not put anything there.
                 let at = |j: usize| {
                     let d = far * (j + 1) as f64 / MISS_SAMPLES as f64;
