@@ -105,7 +105,7 @@ fn parse_dynamic(s: &Fields<'_>, base: DynamicConfig) -> Result<DynamicConfig, S
 }
 
 /// The fault names of `[sim] fault`.
-const FAULTS: [&str; 7] = [
+const FAULTS: [&str; 8] = [
     "encoder-dropout",
     "stuck-right-wheel",
     "stuck-left-wheel",
@@ -113,6 +113,7 @@ const FAULTS: [&str; 7] = [
     "weak-left-wheel",
     "latency-burst",
     "lost-commands",
+    "kidnap",
 ];
 
 /// `fault`, `fault_at`, `fault_duration`, `fault_strength`: one injected fault.
@@ -145,6 +146,9 @@ fn parse_fault(s: &Fields<'_>) -> Result<Option<FaultInjection>, ScenarioError> 
             periods: strength.unwrap_or(10.0).round() as usize,
         },
         "lost-commands" => FaultKind::LostCommands,
+        "kidnap" => FaultKind::Kidnap {
+            distance: strength.unwrap_or(3.0),
+        },
         other => {
             return Err(s.error(
                 "fault",

@@ -105,6 +105,12 @@ impl Motors {
         }
     }
 
+    /// Stops the wheels at once (the robot lifted and set down); commands already
+    /// queued still arrive.
+    pub fn stop(&mut self) {
+        self.speeds = (0.0, 0.0);
+    }
+
     /// The setpoint the motors are following now (the tests check latency through it).
     #[cfg(test)]
     pub fn setpoint(&self) -> (f64, f64) {

@@ -17,6 +17,9 @@ use crate::{Plant, SimConfig, SimError, Summary, faults, odometry, plant};
 /// Mixed into the run's seed for the lidar's noise, so it draws apart from the encoders.
 const LIDAR_SEED: u64 = 0x6c69_6461_7200;
 
+/// The stream a kidnap's destination is drawn from.
+const KIDNAP_STREAM: u64 = 0x6b69_646e_6170;
+
 /// The simulated robot between control periods: its plant, encoders, lidar and faults,
 /// and what it met.
 ///
@@ -176,6 +179,15 @@ impl Body {
     /// One control period from `t` with `command` held: the injected fault, the plant, the
     /// walkers, the encoders.
     pub fn advance(&mut self, world: &World, command: Command, t: f64, dt: f64) {
+        if let Some(distance) = self.injector.carry(t) {
+            // Its own stream: a kidnap draws nothing from the encoders' noise.
+            let mut rng = self.rng.clone();
+            rng.set_stream(KIDNAP_STREAM);
+            let from = self.plant.pose();
+            if let Some(to) = faults::carried_off(world, from, distance, self.radius, &mut rng) {
+                self.plant.carry(to);
+            }
+        }
         let delivered = self.injector.deliver(t, command);
         self.plant.set_drive_faults(self.injector.drive_faults(t));
         let before = self.plant.pose();

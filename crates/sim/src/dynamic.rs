@@ -287,6 +287,16 @@ impl Plant for Dynamic {
         self.motors.faults = faults;
     }
 
+    fn carry(&mut self, pose: Pose) {
+        let b = &mut self.physics.bodies[self.body];
+        b.set_translation(v2(pose.x, pose.y), true);
+        b.set_rotation(rotation_from_angle(pose.theta), true);
+        b.set_linvel(v2(0.0, 0.0), true);
+        b.set_angvel(0.0, true);
+        self.motors.stop();
+        self.spin = (0.0, 0.0);
+    }
+
     fn velocity(&self) -> Command {
         let b = &self.physics.bodies[self.body];
         let theta = b.rotation().angle();

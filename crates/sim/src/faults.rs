@@ -1,6 +1,7 @@
 //! Faults the simulator can inject, to prove that the watchdog stops the robot safely:
 //! an encoder that stops counting, a wheel that sticks or weakens, a burst of latency,
-//! commands that never arrive.
+//! commands that never arrive; and the kidnapped robot, carried off where its encoders
+//! cannot tell, for the localizer to find again.
 
 use model::Command;
 
@@ -35,6 +36,38 @@ pub enum FaultKind {
     /// No command reaches the base: it keeps the last one received until its command
     /// timeout ([`BASE_TIMEOUT`]), then stops, as ROS base controllers do.
     LostCommands,
+    /// The kidnapped robot: at the fault's start it is lifted and put down `distance`
+    /// metres away, facing elsewhere, clear of everything, while its encoders count
+    /// nothing. (Instantaneous: the duration does not matter.)
+    Kidnap {
+        /// How far it is carried (m).
+        distance: f64,
+    },
+}
+
+/// Where a robot at `from` with a footprint of `radius` is carried `distance` metres to:
+/// the first of 64 draws from `rng` (a direction, and a heading, each uniform) that
+/// stands clear of everything by 0.1 m (exact clearance) inside the room. None when no
+/// draw is clear.
+pub fn carried_off(
+    world: &geometry::World,
+    from: model::Pose,
+    distance: f64,
+    radius: f64,
+    rng: &mut rand_chacha::ChaCha8Rng,
+) -> Option<model::Pose> {
+    use rand::RngExt;
+    (0..64).find_map(|_| {
+        let a = std::f64::consts::TAU * rng.random::<f64>();
+        let heading = std::f64::consts::PI * (2.0 * rng.random::<f64>() - 1.0);
+        let to = model::Pose::new(
+            from.x + distance * a.cos(),
+            from.y + distance * a.sin(),
+            heading,
+        );
+        (world.contains(to.x, to.y) && world.exact_clearance(to.x, to.y, radius) >= 0.1)
+            .then_some(to)
+    })
 }
 
 /// How long a base keeps driving on its last command when no new one arrives (s), as
@@ -67,6 +100,8 @@ pub(crate) struct Injector {
     delivered: Command,
     /// When a command last reached the base (s).
     received: f64,
+    /// Whether a kidnap has happened.
+    carried: bool,
 }
 
 impl Injector {
@@ -75,6 +110,7 @@ impl Injector {
             fault,
             delivered: Command::ZERO,
             received: 0.0,
+            carried: false,
         }
     }
 
@@ -121,6 +157,22 @@ impl Injector {
                 ..DriveFaults::NONE
             },
             _ => DriveFaults::NONE,
+        }
+    }
+
+    /// How far the robot is carried off at `t`: once, in the first period the fault is
+    /// active.
+    pub fn carry(&mut self, t: f64) -> Option<f64> {
+        match self.fault {
+            Some(FaultInjection {
+                kind: FaultKind::Kidnap { distance },
+                at,
+                ..
+            }) if t >= at && !self.carried => {
+                self.carried = true;
+                Some(distance)
+            }
+            _ => None,
         }
     }
 

@@ -61,6 +61,11 @@ impl Plant for Kinematic {
         self.motors.faults = faults;
     }
 
+    fn carry(&mut self, pose: Pose) {
+        self.pose = pose;
+        self.motors.stop();
+    }
+
     fn velocity(&self) -> Command {
         self.robot
             .command_from_wheels(self.motors.speeds.0, self.motors.speeds.1)

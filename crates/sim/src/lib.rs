@@ -58,7 +58,7 @@ pub use body::Body;
 use control::ControllerConfig;
 pub use control::Phase;
 pub use dynamic::DynamicConfig;
-pub use faults::{BASE_TIMEOUT, FaultInjection, FaultKind, Wheel};
+pub use faults::{BASE_TIMEOUT, FaultInjection, FaultKind, Wheel, carried_off};
 use geometry::World;
 pub use localize::{
     CONVERGED_ERROR, LOCALIZATION_HEADER, LocalizationSummary, SNAPSHOT_PARTICLES, Snapshot,
@@ -111,6 +111,9 @@ pub(crate) trait Plant {
     fn peak_slip(&self) -> (f64, f64);
     /// The drive's injected faults from now on.
     fn set_drive_faults(&mut self, faults: actuator::DriveFaults);
+    /// Puts the robot down at `pose`, at rest, its wheels' angles as they were: carried
+    /// off, which its encoders cannot tell.
+    fn carry(&mut self, pose: Pose);
     /// Sends `command` to the motors and advances `dt`.
     fn step(
         &mut self,
