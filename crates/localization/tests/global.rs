@@ -20,7 +20,18 @@ use rand_chacha::ChaCha8Rng;
 const FOUND: f64 = 0.1;
 
 fn depot() -> World {
-    let yaml = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../maps/depot.yaml");
+    map("depot.yaml")
+}
+
+/// The TurtleBot3 arena: nine pillars in a lattice inside a symmetric hexagon.
+fn arena() -> World {
+    map("turtlebot3_world.yaml")
+}
+
+fn map(name: &str) -> World {
+    let yaml = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../maps")
+        .join(name);
     World::on_map(
         GridObstacles::new(ros_map::load(&yaml).unwrap(), false),
         vec![],
@@ -171,8 +182,8 @@ fn carried_off(world: &World, from: Pose, rng: &mut ChaCha8Rng) -> Pose {
     }
 }
 
-fn global(world: &World, field: &Arc<LikelihoodField>, seed: u64) -> Drive {
-    let path = route(world, seed, 15.0);
+fn global(world: &World, field: &Arc<LikelihoodField>, seed: u64, length: f64) -> Drive {
+    let path = route(world, seed, length);
     let l = Localizer::on_field(
         field.clone(),
         &LocalizationConfig::DEFAULT,
@@ -246,7 +257,7 @@ fn from_nowhere_the_depot_ends_near_the_truth_and_never_with_false_confidence() 
     let share = sweep(
         "global",
         0..3,
-        |s| global(&world, &f, s),
+        |s| global(&world, &f, s, 15.0),
         |d| d.final_error < 0.2 && !d.confidently_wrong,
     );
     assert_eq!(share, 1.0);
@@ -260,7 +271,7 @@ fn from_nowhere_the_depot_is_found_within_ten_metres_in_95_of_100() {
     let share = sweep(
         "global",
         hundred(),
-        |s| global(&world, &f, s),
+        |s| global(&world, &f, s, 15.0),
         |d| d.found.is_some_and(|(m, _)| m <= 10.0),
     );
     assert!(share >= 0.95, "{share}");
@@ -278,4 +289,18 @@ fn a_kidnapped_robot_is_found_again_within_ten_seconds_in_90_of_100() {
         |d| d.recovered.is_some_and(|(_, s)| s <= 10.0),
     );
     assert!(share >= 0.9, "{share}");
+}
+
+#[test]
+#[ignore = "fifty drives: run in release"]
+fn from_nowhere_the_symmetric_arena_is_never_confidently_wrong() {
+    let world = arena();
+    let f = field(&world);
+    let share = sweep(
+        "arena",
+        0..50,
+        |s| global(&world, &f, s, 2.5),
+        |d| !d.confidently_wrong,
+    );
+    assert_eq!(share, 1.0);
 }
