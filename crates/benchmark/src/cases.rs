@@ -21,6 +21,9 @@ pub(crate) struct Case {
     pub bound: Option<f64>,
     /// On a map, whether the connectivity check lets the pair through.
     pub connected: bool,
+    /// The largest least clearance any path between the two can keep
+    /// ([`planning::clearance::best_least_clearances`]; m).
+    pub best_clearance: Option<f64>,
 }
 
 impl Case {
@@ -57,7 +60,7 @@ pub(crate) fn cases(
             }
         }
     }
-    Ok(cases
+    let mut cases: Vec<Case> = cases
         .into_par_iter()
         .map(|(scenario, pair, start, goal)| {
             let s = &scenarios[scenario];
@@ -73,7 +76,33 @@ pub(crate) fn cases(
                 goal,
                 bound,
                 connected,
+                best_clearance: None,
             }
         })
-        .collect())
+        .collect();
+    best_clearances(scenarios, &mut cases);
+    Ok(cases)
+}
+
+/// Each case's best least clearance: one lattice sweep per scenario for all its pairs.
+/// A world too large for the sweep leaves them unknown.
+fn best_clearances(scenarios: &[Scenario], cases: &mut [Case]) {
+    let best: Vec<Vec<Option<f64>>> = scenarios
+        .par_iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let pairs: Vec<([f64; 2], [f64; 2])> = cases
+                .iter()
+                .filter(|c| c.scenario == i)
+                .map(|c| ([c.start.x, c.start.y], [c.goal.x, c.goal.y]))
+                .collect();
+            planning::clearance::best_least_clearances(&s.world, s.robot.inflation, &pairs)
+                .unwrap_or_else(|_| vec![None; pairs.len()])
+        })
+        .collect();
+    let mut next = vec![0usize; scenarios.len()];
+    for c in cases {
+        c.best_clearance = best[c.scenario][next[c.scenario]];
+        next[c.scenario] += 1;
+    }
 }

@@ -73,7 +73,57 @@ pub(crate) fn summary(
     }
     md.push('\n');
     md.push_str(&table(plan, runs));
+    md.push('\n');
+    md.push_str(&clearance_table(plan, runs));
     md
+}
+
+/// One row per scenario and planner: how far the solved paths keep from everything,
+/// against the most any path between the same two poses could keep.
+fn clearance_table(plan: &Benchmark, runs: &[RunRecord]) -> String {
+    let mut table = String::from(
+        "| scenario | planner | least clearance median | of the best possible: median (p10) | share ≥ 0.25 of it | length grazing the band (< 5 cm) median |\n\
+         |---|---|---|---|---|---|\n",
+    );
+    for (i, s) in plan.scenarios.iter().enumerate() {
+        for &p in &plan.planners {
+            let ok: Vec<&RunRecord> = runs
+                .iter()
+                .filter(|r| r.scenario == i && r.planner == p && r.solved)
+                .collect();
+            let profiles = || ok.iter().filter_map(|r| r.clearance.map(|c| (r, c)));
+            let least = sorted(profiles().map(|(_, c)| c.least));
+            let ratio = sorted(profiles().filter_map(|(r, c)| {
+                let best = plan.cases[r.case].best_clearance?;
+                (best > 0.0).then_some(c.least / best)
+            }));
+            let grazing = sorted(profiles().map(|(_, c)| c.grazing_share));
+            let share = if ratio.is_empty() {
+                f64::NAN
+            } else {
+                ratio.iter().filter(|&&q| q >= 0.25).count() as f64 / ratio.len() as f64
+            };
+            let f = |x: f64, digits: usize| {
+                if x.is_finite() {
+                    format!("{x:.digits$}")
+                } else {
+                    "–".to_string()
+                }
+            };
+            let _ = writeln!(
+                table,
+                "| {} | {} | {} m | {} ({}) | {} % | {} % |",
+                shown(&s.name),
+                p.name(),
+                f(quantile(&least, 0.5), 3),
+                f(quantile(&ratio, 0.5), 3),
+                f(quantile(&ratio, 0.1), 3),
+                f(100.0 * share, 0),
+                f(100.0 * quantile(&grazing, 0.5), 1),
+            );
+        }
+    }
+    table
 }
 
 /// The process's peak resident set (MB), where the system says (Linux's `VmHWM`).

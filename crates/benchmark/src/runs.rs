@@ -28,6 +28,8 @@ pub(crate) struct RunRecord {
     pub iterations: usize,
     /// An anytime planner's best cost over time: (s, cost).
     pub progress: Vec<(f64, f64)>,
+    /// The path's clearance profile ([`planning::clearance::profile`]).
+    pub clearance: Option<planning::clearance::ClearanceProfile>,
 }
 
 /// One benchmark run: the scenario with `planner`'s defaults, the anytime planner bounded
@@ -76,8 +78,15 @@ pub(crate) fn run_all(plan: &Benchmark, progress: &dyn Progress) -> Vec<RunRecor
                 tree_nodes: 0,
                 iterations: 0,
                 progress: Vec::new(),
+                clearance: None,
             };
             if let Ok(o) = result {
+                // Measured after the clock stopped: what the path is, not planning time.
+                record.clearance = Some(planning::clearance::profile(
+                    &s.world,
+                    &o.path,
+                    s.robot.inflation,
+                ));
                 record.solved = true;
                 record.first_solution_ms = o.planned.first_solution_time * 1e3;
                 record.length = o.path.length();
@@ -95,7 +104,7 @@ pub(crate) fn run_all(plan: &Benchmark, progress: &dyn Progress) -> Vec<RunRecor
 }
 
 /// `bench-runs.csv`'s header.
-const RUNS_HEADER: [&str; 20] = [
+const RUNS_HEADER: [&str; 24] = [
     "scenario",
     "planner",
     "seed",
@@ -116,6 +125,10 @@ const RUNS_HEADER: [&str; 20] = [
     "goal_theta",
     "unsimplified_length",
     "simplification_ms",
+    "least_clearance",
+    "best_clearance",
+    "clearance_ratio",
+    "grazing_share",
 ];
 
 /// `bench-runs.csv`: one line per run, quoted where a field needs it (RFC 4180), so a
@@ -158,6 +171,10 @@ pub(crate) fn runs_csv(plan: &Benchmark, runs: &[RunRecord]) -> Vec<u8> {
             ]
             .map(cell),
         );
+        let least = r.clearance.map_or(f64::NAN, |c| c.least);
+        let best = case.best_clearance.unwrap_or(f64::NAN);
+        let grazing = r.clearance.map_or(f64::NAN, |c| c.grazing_share);
+        record.extend([least, best, least / best, grazing].map(cell));
         w.write_record(&record).expect("a write to memory");
     }
     w.into_inner().expect("a flush to memory")

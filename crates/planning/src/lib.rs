@@ -27,6 +27,7 @@
 //! tracks a room from the libraries alone.
 #![warn(missing_docs)]
 
+pub mod clearance;
 pub mod pairs;
 pub mod smooth;
 
