@@ -51,7 +51,7 @@ pub struct ClearanceProfile {
 }
 
 /// The clearance profile of a disk of `radius` driving `path` through `world`: the exact
-/// distance every [`STEP`] of travel and at every sample (turns in place included).
+/// distance every centimetre of travel and at every sample (turns in place included).
 pub fn profile(world: &World, path: &Path, radius: f64) -> ClearanceProfile {
     let at = |p: model::Pose| world.exact_clearance(p.x, p.y, radius);
     let samples = path.samples();
