@@ -46,7 +46,7 @@ enum Search {
     /// From nowhere, or widened: over the whole map, each update_min_d. Consecutive scans
     /// a few centimetres apart are not independent evidence, and over a whole map of
     /// look-alike places (the depot's racks) counting them as such settles on a wrong
-    /// one (measured: 44 of 100 global starts confidently wrong at some point, against 7).
+    /// one (measured: 44 of 100 global starts confidently wrong at some point, against 6).
     Everywhere,
 }
 
