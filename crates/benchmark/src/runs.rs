@@ -173,8 +173,10 @@ pub(crate) fn runs_csv(plan: &Benchmark, runs: &[RunRecord]) -> Vec<u8> {
         );
         let least = r.clearance.map_or(f64::NAN, |c| c.least);
         let best = case.best_clearance.unwrap_or(f64::NAN);
+        // A best of 0 (an end on the band) makes no ratio, as in bench.md.
+        let ratio = if best > 0.0 { least / best } else { f64::NAN };
         let grazing = r.clearance.map_or(f64::NAN, |c| c.grazing_share);
-        record.extend([least, best, least / best, grazing].map(cell));
+        record.extend([least, best, ratio, grazing].map(cell));
         w.write_record(&record).expect("a write to memory");
     }
     w.into_inner().expect("a flush to memory")

@@ -73,7 +73,7 @@ pub const LOST_UNEXPLAINED: f64 = 0.5;
 
 /// How far from where it was a lost robot searches first (m): a lost cloud's new
 /// particles go within this of its last estimate (a robot pushed, slid or carried a
-/// few steps); a search that has not ended after [`crate::SEARCH_WIDEN`] updates adds
+/// few steps); a search that has not ended after [`crate::SEARCH_WIDEN`] resamplings adds
 /// particles anywhere on the map (carried off).
 pub const LOST_RADIUS: f64 = 5.0;
 
@@ -178,20 +178,6 @@ impl ParticleFilter {
         }));
         let w = 1.0 / self.particles.len().max(1) as f64;
         self.particles.iter_mut().for_each(|p| p.weight = w);
-    }
-
-    /// Roughening (Gordon, Salmond and Smith 1993): every particle moved by a draw of
-    /// `std` (x, y, θ), so that a search's copies of one particle explore around it
-    /// instead of sitting on it.
-    pub fn roughen(&mut self, std: [f64; 3]) {
-        for p in &mut self.particles {
-            let [a, b, c] = self.draw.three();
-            p.pose = Pose::new(
-                p.pose.x + std[0] * a,
-                p.pose.y + std[1] * b,
-                wrap_angle(p.pose.theta + std[2] * c),
-            );
-        }
     }
 
     fn forget_averages(&mut self) {

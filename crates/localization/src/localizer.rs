@@ -27,13 +27,15 @@ pub const SEARCH_GATE: f64 = 0.1;
 /// While searching, the particles never fall under the global count over this.
 pub const SEARCH_FLOOR: usize = 10;
 
-/// Resamplings after which a search that has not ended widens to the whole map: near
-/// where the robot was lost, ten seconds of a lidar's five scans a second.
+/// Resamplings (updates, at resample_interval 1) after which a search that has not ended
+/// widens to the whole map, and again each as many after while it lasts: near where the
+/// robot was lost, ten seconds of a lidar's five scans a second.
 pub const SEARCH_WIDEN: usize = 50;
 
-/// Updates a search's best hypothesis must hold, localized by the clusters' rule, before
-/// the search ends and the estimate says `localized`: a second of five scans a second
-/// near where the robot was lost, a metre or more over the whole map.
+/// Consecutive updates the clusters' rule must call `localized` before a search ends and
+/// the estimate says so: a second of five scans a second near where the robot was lost,
+/// a metre or more over the whole map. (Consecutive, not of one place: a jump from one
+/// tight cluster to another between them still counts.)
 pub const SEARCH_CONFIRM: usize = 5;
 
 /// Whether, and where, the filter searches for the robot.
@@ -90,7 +92,7 @@ pub struct Localizer {
     since_resample: usize,
     /// Resamplings since a search began.
     searched: usize,
-    /// Updates for which a search's best hypothesis has held.
+    /// Updates running for which a search's estimate has been `localized`.
     held: usize,
     beams: Vec<[f64; 2]>,
     /// Points along the beams that returned nothing, while searching.
@@ -264,7 +266,12 @@ impl Localizer {
         self.filter.resample(&self.field, &self.beams, floor, cap);
         self.since_resample = 0;
         if lost {
-            self.search_near(self.estimate.as_ref().map_or(odom, |e| e.pose));
+            // `lost` needs an estimate; the correction's pose is the same one.
+            let last = self
+                .estimate
+                .as_ref()
+                .map_or_else(|| self.correction.compose(odom), |e| e.pose);
+            self.search_near(last);
         } else if searching {
             self.widen();
         } else if self.filter.injected() > 0 {
@@ -273,9 +280,9 @@ impl Localizer {
         }
     }
 
-    /// The estimate, and the correction from it. A search ends only when one hypothesis
-    /// has held for [`SEARCH_CONFIRM`] updates: one lucky update can settle a tempered
-    /// cloud on a place that merely looks alike.
+    /// The estimate, and the correction from it. A search ends only when the estimate
+    /// has been `localized` for [`SEARCH_CONFIRM`] updates running: one lucky update can
+    /// settle a tempered cloud on a place that merely looks alike.
     fn settle(&mut self, odom: Pose) {
         self.estimate = estimate(self.filter.particles());
         let Some(e) = &mut self.estimate else {
@@ -310,8 +317,10 @@ impl Localizer {
         self.begin(Search::Near);
     }
 
-    /// A search that has gone on for [`SEARCH_WIDEN`] updates without ending widens to
-    /// the whole map, with half the global count.
+    /// A search that has gone on for [`SEARCH_WIDEN`] resamplings without ending widens
+    /// to the whole map, with half the global count, and again every [`SEARCH_WIDEN`]
+    /// while it lasts: a search from nowhere that settled on a wrong place gets fresh
+    /// particles from everywhere.
     fn widen(&mut self) {
         self.searched += 1;
         if self.searched.is_multiple_of(SEARCH_WIDEN) {

@@ -60,6 +60,8 @@ fault_strength = 1.0
             );
             assert!(!r.collided && r.first_contact_time.is_none(), "{r:?}");
             assert!(r.min_clearance > 0.0, "{r:?}");
+            let [x, y, _, when] = r.kidnapped.expect("a free pose a metre off");
+            assert!((when - at).abs() < 0.1, "{when}");
             // It was carried: the truth jumped a metre while odometry did not.
             let rows = &m.driven.run.rows;
             let jump = rows
@@ -67,6 +69,8 @@ fault_strength = 1.0
                 .map(|w| w[0].pose.distance(&w[1].pose))
                 .fold(0.0, f64::max);
             assert!(jump > 0.9, "{jump}");
+            let landed = rows.iter().find(|row| row.t > when).unwrap().pose;
+            assert!(landed.distance(&model::Pose::new(x, y, landed.theta)) < 0.05);
         }
     }
 }

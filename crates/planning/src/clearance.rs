@@ -38,7 +38,7 @@ const STEP: f64 = 0.01;
 const ROOM_SPACING: f64 = 0.05;
 
 /// Most lattice points [`best_least_clearances`] will build.
-pub const MAX_POINTS: usize = 1 << 26;
+pub const MAX_POINTS: usize = 1 << 24;
 
 /// How far a path keeps from everything.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -156,7 +156,7 @@ pub fn best_least_clearances(
         .iter()
         .zip(levels)
         .map(|(&(a, b), level)| {
-            let at = |p: [f64; 2]| world.clearance(p[0], p[1], radius);
+            let at = |p: [f64; 2]| world.exact_clearance(p[0], p[1], radius);
             let c = level?.min(at(a)).min(at(b));
             (c >= 0.0).then_some(c)
         })

@@ -59,6 +59,8 @@ pub struct Body {
     pub(crate) encounters: Encounters,
     /// The footprint's radius (m).
     radius: f64,
+    /// Where and when a kidnap put it down.
+    kidnapped: Option<[f64; 4]>,
 }
 
 impl std::fmt::Debug for Body {
@@ -109,6 +111,7 @@ impl Body {
             lidar,
             encounters: Encounters::new(world, robot.footprint_radius, start),
             radius: robot.footprint_radius,
+            kidnapped: None,
         })
     }
 
@@ -186,6 +189,7 @@ impl Body {
             let from = self.plant.pose();
             if let Some(to) = faults::carried_off(world, from, distance, self.radius, &mut rng) {
                 self.plant.carry(to);
+                self.kidnapped = Some([to.x, to.y, to.theta, t]);
             }
         }
         let delivered = self.injector.deliver(t, command);
@@ -214,6 +218,7 @@ impl Body {
     /// Adds what the body met (the people walking by, the wheels' slip) to `summary`.
     pub fn report(&self, world: &World, summary: &mut Summary) {
         (summary.peak_slip_speed, summary.peak_skid_speed) = self.plant.peak_slip();
+        summary.kidnapped = self.kidnapped;
         self.encounters.finish(world, summary);
     }
 }

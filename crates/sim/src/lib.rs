@@ -372,6 +372,10 @@ pub struct Summary {
     /// When it did (s).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fault_time: Option<f64>,
+    /// Where a kidnap fault put the robot down (x, y, θ), and when (s); none without one,
+    /// or when no free pose lay that far off.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kidnapped: Option<[f64; 4]>,
     /// What the collision monitor did, when there was one.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub monitor: Option<MonitorReport>,

@@ -46,6 +46,7 @@ pub(crate) fn summarize(
             / travelled.max(1e-9),
         fault: None,
         fault_time: None,
+        kidnapped: None,
         monitor: None,
         walkers: None,
         gave_up: None,

@@ -143,3 +143,31 @@ fn watched(
     let controller = planning::controller_for(Algorithm::Rrt);
     simulate(&truth, &ROBOT, path, goal, &controller, &config, seed)
 }
+
+/// The case CI's random search found on 2026-12-21 (on main before that day's changes
+/// too): a person at 0.49 m/s crossing seed-2's rrt path at 0.19 rad off square, met
+/// with the robot moving; it ends 28 cm inside them. Not fixed yet (docs/navigation.md's
+/// walkers), so it is kept here, ignored, until it is.
+#[test]
+#[ignore = "known failure: the monitor lets the robot drive into a fast walker from the side"]
+fn a_fast_walker_met_at_an_angle_is_not_driven_into() {
+    let (along, angle, reach, speed, seed) = (
+        0.5435761512807652,
+        -0.1922205833563746,
+        1.3613091050783284,
+        0.4879370972494213,
+        8,
+    );
+    let known = geometry::layouts::seed2();
+    let (start, goal) = (Pose::new(1.0, 1.0, 0.0), Pose::new(9.0, 9.0, 0.0));
+    let problem = Problem::new(&known, ROBOT, start, goal).unwrap();
+    let config = Config::for_algorithm(&ROBOT, Algorithm::Rrt);
+    let plan = planning::plan(&problem, Algorithm::Rrt, &config, seed).unwrap();
+    let s = plan.path.samples();
+    let p = s[((s.len() - 1) as f64 * along) as usize].pose;
+    let across = p.theta + std::f64::consts::FRAC_PI_2 + angle;
+    let person = geometry::Walker::across([p.x, p.y], across, reach, 0.25, speed).unwrap();
+    let run = watched(&known, person, &plan.path, goal, false, seed);
+    let w = run.summary.walkers.unwrap();
+    assert_eq!(w.hit_while_moving, 0, "min gap {}", w.min_clearance);
+}
