@@ -109,9 +109,12 @@ const TOUCH: f64 = 1e-3;
 const BODY_GAP: f64 = 0.15;
 
 /// How much farther than a point the previous scan must have seen for the point to be
-/// new, besides three standard deviations of range noise (m): the robot's own motion
-/// between scans as odometry has it, and the beams' spacing on a surface seen aslant.
-const SEEN_THROUGH: f64 = 0.08;
+/// new, besides three standard deviations of range noise (m): odometry's error between
+/// scans, and the beams' spacing on a surface seen aslant. Under what a person coming
+/// straight at the lidar closes in one scan (0.5 m/s × 0.2 s = 0.1 m): with 0.08 such a
+/// person was taken for a standing body, judged only where the robot's curve meets it,
+/// and driven into (`crates/sim/tests/monitor.rs`, found by the property test).
+const SEEN_THROUGH: f64 = 0.04;
 
 impl Monitor {
     /// A monitor reading the lidar `config` names, on a drive that takes `react` seconds

@@ -144,13 +144,13 @@ fn watched(
     simulate(&truth, &ROBOT, path, goal, &controller, &config, seed)
 }
 
-/// The case CI's random search found on 2026-12-21 (on main before that day's changes
-/// too): a person at 0.49 m/s crossing seed-2's rrt path at 0.19 rad off square, met
-/// with the robot moving; it ends 28 cm inside them. Not fixed yet (docs/navigation.md's
-/// walkers), so it is kept here, ignored, until it is.
+/// The case the property test above found on 2026-12-21: a person at 0.49 m/s crossing
+/// seed-2's rrt path 0.19 rad off square comes at the robot almost along the lidar's
+/// rays, 0.1 m nearer each scan. The monitor took them for a standing body and the robot
+/// ended 28 cm inside them, until a point 0.04 m (not 0.08) nearer than the previous
+/// scan saw counted as new.
 #[test]
-#[ignore = "known failure: the monitor lets the robot drive into a fast walker from the side"]
-fn a_fast_walker_met_at_an_angle_is_not_driven_into() {
+fn a_fast_walker_coming_along_the_rays_is_not_driven_into() {
     let (along, angle, reach, speed, seed) = (
         0.5435761512807652,
         -0.1922205833563746,
