@@ -103,13 +103,6 @@ fn clearance_table(plan: &Benchmark, runs: &[RunRecord]) -> String {
             } else {
                 ratio.iter().filter(|&&q| q >= 0.25).count() as f64 / ratio.len() as f64
             };
-            let f = |x: f64, digits: usize| {
-                if x.is_finite() {
-                    format!("{x:.digits$}")
-                } else {
-                    "–".to_string()
-                }
-            };
             let _ = writeln!(
                 table,
                 "| {} | {} | {} m | {} ({}) | {} % | {} % |",
@@ -156,14 +149,6 @@ fn table(plan: &Benchmark, runs: &[RunRecord]) -> String {
                     .map(|r| r.length / plan.cases[r.case].bound.unwrap_or(f64::NAN)),
             );
             let nodes = sorted(ok.iter().map(|r| r.tree_nodes as f64));
-            // No run solved (or no pair connected): a dash, never "NaN".
-            let f = |x: f64, digits: usize| {
-                if x.is_finite() {
-                    format!("{x:.digits$}")
-                } else {
-                    "–".to_string()
-                }
-            };
             let _ = writeln!(
                 table,
                 "| {} | {} | {:.0} % ({}/{}) | {} ({}) ms | {} ms | {} m | {} ({}) | {} |",
@@ -183,6 +168,16 @@ fn table(plan: &Benchmark, runs: &[RunRecord]) -> String {
         }
     }
     table
+}
+
+/// `x` to `digits` decimals; a dash where there is no number (no run solved, or no pair
+/// connected), never "NaN".
+fn f(x: f64, digits: usize) -> String {
+    if x.is_finite() {
+        format!("{x:.digits$}")
+    } else {
+        "–".to_string()
+    }
 }
 
 /// One line per figure with no path to draw, saying why.

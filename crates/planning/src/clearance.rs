@@ -251,17 +251,9 @@ fn bottlenecks(
         joined[k] = true;
         let level = f64::from(value[k]);
         let (i, j) = ((k % nx) as i64, (k / nx) as i64);
-        for (di, dj) in [
-            (1, 0),
-            (-1, 0),
-            (0, 1),
-            (0, -1),
-            (1, 1),
-            (1, -1),
-            (-1, 1),
-            (-1, -1),
-        ] {
-            let (u, w) = (i + di, j + dj);
+        // The king's moves: the first eight of the grid heuristic's.
+        for &(di, dj) in &planner_visibility::MOVES[..8] {
+            let (u, w) = (i + i64::from(di), j + i64::from(dj));
             if u < 0 || w < 0 || u >= nx as i64 || w >= ny as i64 {
                 continue;
             }

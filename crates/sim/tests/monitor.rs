@@ -110,18 +110,31 @@ proptest! {
         seed1 in any::<bool>(), dynamic in any::<bool>(), seed in 1u64..50,
     ) {
         let known = if seed1 { geometry::layouts::seed1() } else { geometry::layouts::seed2() };
-        let (start, goal) = (Pose::new(1.0, 1.0, 0.0), Pose::new(9.0, 9.0, 0.0));
-        let problem = Problem::new(&known, ROBOT, start, goal).unwrap();
-        let plan = planning::plan(&problem, Algorithm::Rrt, &Config::for_algorithm(&ROBOT, Algorithm::Rrt), seed).unwrap();
-        let s = plan.path.samples();
-        let p = s[((s.len() - 1) as f64 * along) as usize].pose;
-        let across = p.theta + std::f64::consts::FRAC_PI_2 + angle;
-        let person = geometry::Walker::across([p.x, p.y], across, reach, 0.25, speed).unwrap();
-        let run = watched(&known, person, &plan.path, goal, dynamic, seed);
+        let run = crossed(&known, [along, angle, reach, speed], dynamic, seed);
         let w = run.summary.walkers.unwrap();
         prop_assert_eq!(w.hit_while_moving, 0, "drove into the walker; min gap {}", w.min_clearance);
         prop_assert!(!run.summary.collided);
     }
+}
+
+/// rrt's path of `seed` from (1, 1) to (9, 9) in `known`, driven under the monitor while
+/// a person of radius 0.25 walks across it: through the point `along` (0 to 1) of the
+/// path, `angle` off square, out to `reach` metres each way at `speed`.
+fn crossed(
+    known: &World,
+    [along, angle, reach, speed]: [f64; 4],
+    dynamic: bool,
+    seed: u64,
+) -> sim::Run {
+    let (start, goal) = (Pose::new(1.0, 1.0, 0.0), Pose::new(9.0, 9.0, 0.0));
+    let problem = Problem::new(known, ROBOT, start, goal).unwrap();
+    let config = Config::for_algorithm(&ROBOT, Algorithm::Rrt);
+    let plan = planning::plan(&problem, Algorithm::Rrt, &config, seed).unwrap();
+    let s = plan.path.samples();
+    let p = s[((s.len() - 1) as f64 * along) as usize].pose;
+    let across = p.theta + std::f64::consts::FRAC_PI_2 + angle;
+    let person = geometry::Walker::across([p.x, p.y], across, reach, 0.25, speed).unwrap();
+    watched(known, person, &plan.path, goal, dynamic, seed)
 }
 
 /// `path` driven under the LDS-01 monitor in `known` with `person` walking in it.
@@ -158,16 +171,12 @@ fn a_fast_walker_coming_along_the_rays_is_not_driven_into() {
         0.4879370972494213,
         8,
     );
-    let known = geometry::layouts::seed2();
-    let (start, goal) = (Pose::new(1.0, 1.0, 0.0), Pose::new(9.0, 9.0, 0.0));
-    let problem = Problem::new(&known, ROBOT, start, goal).unwrap();
-    let config = Config::for_algorithm(&ROBOT, Algorithm::Rrt);
-    let plan = planning::plan(&problem, Algorithm::Rrt, &config, seed).unwrap();
-    let s = plan.path.samples();
-    let p = s[((s.len() - 1) as f64 * along) as usize].pose;
-    let across = p.theta + std::f64::consts::FRAC_PI_2 + angle;
-    let person = geometry::Walker::across([p.x, p.y], across, reach, 0.25, speed).unwrap();
-    let run = watched(&known, person, &plan.path, goal, false, seed);
+    let run = crossed(
+        &geometry::layouts::seed2(),
+        [along, angle, reach, speed],
+        false,
+        seed,
+    );
     let w = run.summary.walkers.unwrap();
     assert_eq!(w.hit_while_moving, 0, "min gap {}", w.min_clearance);
 }
