@@ -89,6 +89,9 @@ pub struct Options {
     pub jobs: Option<usize>,
     /// Time limit of every run (s; `None`: each scenario's `[planner] time_limit`).
     pub time_limit: Option<f64>,
+    /// What clearance is worth to every run (`None`: each scenario's own, whose default
+    /// is the world's: `planning::default_clearance`).
+    pub clearance_weight: Option<f64>,
     /// Plan this many start/goal pairs per scenario, drawn as Nav2's planner benchmark
     /// draws them, instead of the scenario's own.
     pub pairs: Option<usize>,
@@ -107,6 +110,7 @@ impl Default for Options {
             budget_ms: DEFAULT_BUDGET_MS,
             jobs: None,
             time_limit: None,
+            clearance_weight: None,
             pairs: None,
             pair_seed: DEFAULT_PAIR_SEED,
             version: env!("CARGO_PKG_VERSION").to_string(),
@@ -289,8 +293,12 @@ impl Benchmark {
                 let t1 = Instant::now();
                 s.world.components(s.robot.inflation);
                 load_s.push((loaded, t1.elapsed().as_secs_f64()));
-                Ok(match o.time_limit {
+                let s = match o.time_limit {
                     Some(t) => s.with_time_limit(t),
+                    None => s,
+                };
+                Ok(match o.clearance_weight {
+                    Some(w) => s.with_clearance_weight(w),
                     None => s,
                 })
             })

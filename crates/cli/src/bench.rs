@@ -37,6 +37,10 @@ pub struct Options {
     /// `[planner] time_limit`, else 60).
     #[arg(long, value_parser = crate::parse_time_limit)]
     pub time_limit: Option<f64>,
+    /// What clearance is worth to every run, overriding each scenario's `[planner]
+    /// clearance_weight` (0: shortest paths).
+    #[arg(long, value_parser = crate::parse_clearance_weight)]
+    pub clearance_weight: Option<f64>,
     /// Plan N start/goal pairs per scenario, drawn as Nav2's planner benchmark draws
     /// them (free cells at least 3 m apart, random headings), instead of its own; with
     /// it, --seeds defaults to 1.
@@ -58,6 +62,7 @@ impl Options {
             budget_ms: self.budget_ms,
             jobs: self.jobs,
             time_limit: self.time_limit,
+            clearance_weight: self.clearance_weight,
             pairs: self.pairs,
             pair_seed: self.pair_seed,
             version: crate::VERSION.to_string(),

@@ -17,6 +17,11 @@ pub struct PlannerFlags {
     /// `[planner] time_limit`, else 60); exit 1 when it runs out.
     #[arg(long, value_parser = crate::parse_time_limit)]
     pub time_limit: Option<f64>,
+    /// How many extra metres a metre driven against the inflation band costs the
+    /// planners (0: shortest paths), overriding `[planner] clearance_weight` (default:
+    /// 2 on maps, 0 in rooms of shapes).
+    #[arg(long, value_parser = crate::parse_clearance_weight)]
+    pub clearance_weight: Option<f64>,
 }
 
 /// The driving flags of `track` and `run`.
@@ -53,6 +58,9 @@ impl PlannerFlags {
         }
         if let Some(t) = self.time_limit {
             s = s.with_time_limit(t);
+        }
+        if let Some(w) = self.clearance_weight {
+            s = s.with_clearance_weight(w);
         }
         s
     }

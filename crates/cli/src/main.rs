@@ -132,6 +132,17 @@ pub fn parse_time_limit(text: &str) -> Result<f64, String> {
     Ok(seconds)
 }
 
+/// `--clearance-weight`: within the scenario field's range.
+pub fn parse_clearance_weight(text: &str) -> Result<f64, String> {
+    let weight: f64 = text
+        .parse()
+        .map_err(|_| format!("{text:?} is not a number"))?;
+    scenario::ranges::of("planner.clearance_weight")
+        .expect("a range for the clearance weight")
+        .check(weight)?;
+    Ok(weight)
+}
+
 pub fn parse_planner(name: &str) -> Result<planning::Algorithm, String> {
     planning::Algorithm::from_name(name).ok_or_else(|| {
         format!(

@@ -36,6 +36,8 @@
 //! ```
 #![warn(missing_docs)]
 
+mod cost;
+pub use cost::{COST_SPACING, ClearanceCost};
 mod exact;
 pub mod grid;
 mod index;

@@ -9,7 +9,10 @@
 //!   They are computed once per problem and translated; their curvature never exceeds
 //!   1/ρ, so every path is drivable.
 //! - **Costs** are metres of driving time: a curve's length, plus ρ per radian turned in
-//!   place (turning at ω_max = v_max / ρ takes as long as driving ρ).
+//!   place (turning at ω_max = v_max / ρ takes as long as driving ρ); with a clearance
+//!   cost ([`LatticeConfig::clearance`]) a curve also pays its clearance's price
+//!   ([`geometry::ClearanceCost`]), by the trapezoid rule over points every 5 cm, which
+//!   are computed once per primitive and translated.
 //! - **Start and goal** lie off the lattice: the start joins nearby lattice states, and
 //!   every expansion near the goal tries the goal pose itself (the analytic expansion),
 //!   heading included, each by the cheaper collision-free of the exact Dubins curve and
@@ -20,7 +23,10 @@
 //!   when it lies wholly inside a C-obstacle, 16-connected, stopped a third beyond the
 //!   start) times [`LatticeConfig::weight`], less two cell diagonals. The grid term is
 //!   within 2.75 % of a lower bound; weighted, it makes the search weighted A*, whose
-//!   path costs at most `weight × 1.0275` times the lattice's best.
+//!   path costs at most `weight × 1.0275` times the lattice's best. With a clearance
+//!   cost the grid prices its moves too ([`GridDistances::priced`]), an estimate rather
+//!   than a bound: without it the search, told only of lengths, expanded the depot's
+//!   states by the thousand.
 //!
 //! The search is lazy ([`search_astar::astar_lazy`]): primitives are proposed with their
 //! exact lengths and collision-checked only when A* is about to use one.
@@ -44,7 +50,7 @@
 
 use std::f64::consts::TAU;
 
-use geometry::World;
+use geometry::{ClearanceCost, World};
 use model::{Command, Dubins, Motion, Pose, Robot};
 use ordered_float::OrderedFloat;
 use planner_core::turning::{time_cost, turn_drive_turn};
@@ -69,6 +75,9 @@ pub struct LatticeConfig {
     pub weight: f64,
     /// Wall-clock limit; `None` for none.
     pub time_limit: Option<std::time::Duration>,
+    /// What clearance is worth: edges cost their length plus its penalty, and the grid
+    /// heuristic prices its moves the same way ([`ClearanceCost::OFF`]: shortest paths).
+    pub clearance: ClearanceCost,
 }
 
 impl LatticeConfig {
@@ -89,6 +98,7 @@ impl LatticeConfig {
             // scenarios/maps/nav2-100by100.toml --pairs 100 --planners lattice`).
             weight: 1.1,
             time_limit: Some(planner_core::DEFAULT_TIME_LIMIT),
+            clearance: ClearanceCost::OFF,
         }
     }
 
@@ -111,7 +121,9 @@ impl LatticeConfig {
                 format!("must be a finite number of at least 1, got {}", self.weight),
             ));
         }
-        Ok(())
+        self.clearance
+            .validate()
+            .map_err(|(field, problem)| PlanError::bad_config(field, problem))
     }
 }
 
@@ -128,6 +140,43 @@ struct Primitive {
     heading: u16,
     length: f64,
     motions: Vec<Motion>,
+    /// Its clearance cost's quadrature: points along it as offsets from its start, each
+    /// with the length it stands for (empty when clearance is not priced).
+    samples: Vec<Sample>,
+}
+
+/// A point of a primitive's quadrature: its offset from the primitive's start (m) and
+/// the length of travel it stands for (m).
+struct Sample {
+    dx: f64,
+    dy: f64,
+    weight: f64,
+}
+
+/// The trapezoid rule's points along `motions` driven from `start`: both ends of every
+/// motion that covers ground and points between at most [`geometry::COST_SPACING`]
+/// apart, each weighted by half the travel to its neighbours; none for turns in place.
+fn samples_along(start: Pose, motions: &[Motion]) -> Vec<Sample> {
+    let mut out: Vec<Sample> = Vec::new();
+    let mut p = start;
+    for m in motions {
+        let len = (m.command.v * m.duration).abs();
+        if len > 0.0 {
+            let n = (len / geometry::COST_SPACING).ceil() as usize;
+            let step = len / n as f64;
+            for k in 0..=n {
+                let q = model::integrate(p, m.command, m.duration * k as f64 / n as f64);
+                let ends = if k == 0 || k == n { 0.5 } else { 1.0 };
+                out.push(Sample {
+                    dx: q.x - start.x,
+                    dy: q.y - start.y,
+                    weight: ends * step,
+                });
+            }
+        }
+        p = model::integrate(p, m.command, m.duration);
+    }
+    out
 }
 
 struct Lattice<'a> {
@@ -185,6 +234,7 @@ impl Lattice<'_> {
 /// Builds the primitives for every start heading.
 fn primitives(cfg: &LatticeConfig, rho: f64) -> Vec<Vec<Primitive>> {
     let n = cfg.headings as i32;
+    let priced = !cfg.clearance.is_off();
     (0..n)
         .map(|h0| {
             let theta0 = h0 as f64 * TAU / n as f64;
@@ -211,12 +261,19 @@ fn primitives(cfg: &LatticeConfig, rho: f64) -> Vec<Vec<Primitive>> {
                         let ahead = model::wrap_angle(goal.y.atan2(goal.x) - theta0).abs()
                             <= std::f64::consts::FRAC_PI_6 + 1e-9;
                         if ahead && d.length() <= 1.25 * straight {
+                            let start = Pose::new(0.0, 0.0, theta0);
+                            let motions: Vec<Motion> = d.motions().collect();
                             out.push(Primitive {
                                 dx,
                                 dy,
                                 heading: h1,
                                 length: d.length(),
-                                motions: d.motions().collect(),
+                                samples: if priced {
+                                    samples_along(start, &motions)
+                                } else {
+                                    Vec::new()
+                                },
+                                motions,
                             });
                         }
                     }
@@ -231,6 +288,7 @@ fn primitives(cfg: &LatticeConfig, rho: f64) -> Vec<Vec<Primitive>> {
                     heading: (h0 + dh).rem_euclid(n) as u16,
                     length: rho * step,
                     motions: vec![Motion::new(Command::new(0.0, f64::from(dh)), step)],
+                    samples: Vec::new(),
                 });
             }
             out
@@ -316,7 +374,7 @@ impl<'a> Lattice<'a> {
             primitives: primitives(&cfg, cfg.rho),
             // The search only needs the grid around the start's way to the goal: it stops
             // a third again beyond the start, and what it never reached gets that far.
-            grid: GridDistances::from_goal(
+            grid: GridDistances::priced(
                 world,
                 problem.radius(),
                 cfg.cell,
@@ -325,6 +383,7 @@ impl<'a> Lattice<'a> {
                     point: [problem.start().x, problem.start().y],
                     margin: 1.3,
                 }),
+                cfg.clearance,
                 &mut || deadline.check(0).is_ok(),
             )
             .ok_or_else(|| deadline.check(0).expect_err("stopped by the clock"))?,
@@ -355,14 +414,57 @@ impl<'a> Lattice<'a> {
             .into_iter()
             .chain([turn_drive_turn(a, b)])
             .collect();
-        out.sort_by(|x, y| time_cost(x, self.rho).total_cmp(&time_cost(y, self.rho)));
+        if self.cfg.clearance.is_off() {
+            out.sort_by(|x, y| time_cost(x, self.rho).total_cmp(&time_cost(y, self.rho)));
+        } else {
+            let mut priced: Vec<(f64, Vec<Motion>)> =
+                out.into_iter().map(|m| (self.cost(a, &m), m)).collect();
+            priced.sort_by(|x, y| x.0.total_cmp(&y.0));
+            out = priced.into_iter().map(|(_, m)| m).collect();
+        }
         out
+    }
+
+    /// The cost of driving `motions` from `a`: their time, plus their clearance's price.
+    fn cost(&self, a: Pose, motions: &[Motion]) -> f64 {
+        time_cost(motions, self.rho)
+            + self
+                .cfg
+                .clearance
+                .extra(self.world, self.radius, a, motions)
     }
 
     /// The cheapest connection's cost, unchecked: what A* is offered.
     fn connection_cost(&self, a: Pose, b: Pose) -> f64 {
+        if !self.cfg.clearance.is_off() {
+            return self
+                .connections(a, b)
+                .first()
+                .map_or(f64::INFINITY, |m| self.cost(a, m));
+        }
+        self.connection_time(a, b)
+    }
+
+    /// The quickest connection's time cost, unpriced.
+    fn connection_time(&self, a: Pose, b: Pose) -> f64 {
         let turning = time_cost(&turn_drive_turn(a, b), self.rho);
         Dubins::shortest(a, b, self.rho).map_or(turning, |d| d.length().min(turning))
+    }
+
+    /// A primitive's cost from `here`: its length plus its clearance's price.
+    fn primitive_cost(&self, here: Pose, prim: &Primitive) -> f64 {
+        let cost = &self.cfg.clearance;
+        let extra: f64 = prim
+            .samples
+            .iter()
+            .map(|s| {
+                let c = self
+                    .world
+                    .clearance(here.x + s.dx, here.y + s.dy, self.radius);
+                s.weight * cost.penalty(c)
+            })
+            .sum();
+        prim.length + extra
     }
 
     /// The edges out of `node` with their exact lengths, unchecked; `expansion` counts
@@ -385,7 +487,7 @@ impl<'a> Lattice<'a> {
                     let to = Node::State(i + prim.dx, j + prim.dy, prim.heading);
                     let p = self.pose(to);
                     if self.world.contains(p.x, p.y) {
-                        out.push((to, OrderedFloat(prim.length)));
+                        out.push((to, OrderedFloat(self.primitive_cost(here, prim))));
                     }
                 }
             }
@@ -408,10 +510,9 @@ impl<'a> Lattice<'a> {
                     if p.distance(&here) < 0.5 * cfg.cell || !self.world.contains(p.x, p.y) {
                         continue;
                     }
-                    // Turning in place may cost up to 2πρ more than the straight line.
-                    let c = self.connection_cost(here, p);
-                    if c <= 1.5 * p.distance(&here) + TAU * self.rho {
-                        out.push((to, OrderedFloat(c)));
+                    // Turning in place may take up to 2πρ more than the straight line.
+                    if self.connection_time(here, p) <= 1.5 * p.distance(&here) + TAU * self.rho {
+                        out.push((to, OrderedFloat(self.connection_cost(here, p))));
                     }
                 }
             }

@@ -36,6 +36,7 @@ pub use report::{closest_approach, report};
 pub use rrt::rrt;
 pub use rrt_star::rrt_star;
 
+use geometry::ClearanceCost;
 use model::{Command, Motion, Robot};
 use planner_core::positive;
 
@@ -116,6 +117,8 @@ pub struct SteeredConfig {
     pub time_budget: Option<std::time::Duration>,
     /// Wall-clock limit on finding a path; `None` for none.
     pub time_limit: Option<std::time::Duration>,
+    /// What clearance is worth to `rrt-star`'s cost (`rrt` looks for any path).
+    pub clearance: ClearanceCost,
 }
 
 impl SteeredConfig {
@@ -132,6 +135,7 @@ impl SteeredConfig {
             star_iterations: 1500,
             time_budget: None,
             time_limit: Some(planner_core::DEFAULT_TIME_LIMIT),
+            clearance: ClearanceCost::OFF,
         }
     }
 
@@ -145,7 +149,10 @@ impl SteeredConfig {
         positive("rho", self.rho)?;
         share("goal_bias", self.goal_bias, false)?;
         positive("extend", self.extend)?;
-        non_negative("duplicate_distance", self.duplicate_distance)
+        non_negative("duplicate_distance", self.duplicate_distance)?;
+        self.clearance
+            .validate()
+            .map_err(|(field, problem)| PlanError::bad_config(field, problem))
     }
 }
 

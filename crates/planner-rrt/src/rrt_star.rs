@@ -3,10 +3,15 @@
 //! every connection to the goal pose is kept, and the cheapest (after all rewiring) wins.
 //! Anytime: it runs for `star_iterations` or until `time_budget`.
 //!
+//! With a clearance cost ([`SteeredConfig::clearance`]) every edge also pays its
+//! clearance's price ([`geometry::ClearanceCost::extra`]); the plain length, never above
+//! the priced cost, screens candidates before they are priced and checked.
+//!
 //! Dubins distance is asymmetric: every cost here is the length of the curve in the
 //! direction the robot will drive it — parent to child when choosing a parent, new node to
 //! neighbour when rewiring — never a symmetric stand-in.
 
+use geometry::ClearanceCost;
 use model::{Dubins, Motion, Pose};
 use planner_core::{Deadline, Edge, PlanError, Planned, Problem, TreeNode};
 use rand::Rng;
@@ -29,7 +34,7 @@ pub fn rrt_star<R: Rng + ?Sized>(
     config.validate()?;
     let sampler = Sampler::new(problem)?;
     let goal = problem.goal();
-    let mut star = Star::new(problem, config.rho);
+    let mut star = Star::new(problem, config.rho, config.clearance);
     let mut goals = Goals::new();
     goals.try_connect(&star, 0, goal, &deadline);
     let (mut iterations, mut improving) = (0, 0);
@@ -95,8 +100,8 @@ fn finish(
 ) -> Result<Planned, PlanError> {
     let Star { mut tree, cost, .. } = star;
     let Some(best) = goals.edges.into_iter().min_by(|a, b| {
-        (cost[a.node] + a.length)
-            .total_cmp(&(cost[b.node] + b.length))
+        (cost[a.node] + a.cost)
+            .total_cmp(&(cost[b.node] + b.cost))
             .then(a.node.cmp(&b.node))
     }) else {
         return Err(PlanError::NoPath {
@@ -116,12 +121,13 @@ fn finish(
 /// Iterations between looks at the best cost, besides every new connection to the goal.
 const PROGRESS_EVERY: usize = 32;
 
-/// A candidate final edge: from `node`, the curve to the goal pose and its length. The
-/// best is chosen by the node's cost at the end, after all rewiring.
+/// A candidate final edge: from `node`, the curve to the goal pose, its length and its
+/// cost. The best is chosen by the node's cost at the end, after all rewiring.
 struct GoalEdge {
     node: usize,
     curve: Vec<Motion>,
     length: f64,
+    cost: f64,
 }
 
 /// Every connection to the goal found so far, when the first was, and the best cost
@@ -155,10 +161,12 @@ impl Goals {
             return false;
         };
         let length = planner_core::turning::time_cost(&curve, star.rho);
+        let cost = length + star.price(from, &curve);
         self.edges.push(GoalEdge {
             node,
             curve,
             length,
+            cost,
         });
         if self.first_solution.is_nan() {
             self.first_solution = deadline.elapsed();
@@ -181,7 +189,7 @@ impl Progress {
     fn note(&mut self, deadline: &Deadline, cost: &[f64], goal_edges: &[GoalEdge]) {
         let best = goal_edges
             .iter()
-            .map(|e| cost[e.node] + e.length)
+            .map(|e| cost[e.node] + e.cost)
             .fold(f64::INFINITY, f64::min);
         let t = deadline.elapsed();
         let better = self
@@ -206,6 +214,7 @@ struct Star<'w> {
     world: &'w geometry::World,
     radius: f64,
     rho: f64,
+    clearance: ClearanceCost,
     tree: Vec<TreeNode>,
     cost: Vec<f64>,
     children: Vec<Vec<usize>>,
@@ -213,7 +222,7 @@ struct Star<'w> {
 }
 
 impl<'w> Star<'w> {
-    fn new(problem: &Problem<'w>, rho: f64) -> Self {
+    fn new(problem: &Problem<'w>, rho: f64, clearance: ClearanceCost) -> Self {
         let start = problem.start();
         let mut index = KdTree::new();
         index.insert([start.x, start.y], 0);
@@ -221,11 +230,17 @@ impl<'w> Star<'w> {
             world: problem.world(),
             radius: problem.radius(),
             rho,
+            clearance,
             tree: vec![TreeNode::root(start)],
             cost: vec![0.0],
             children: vec![Vec::new()],
             index,
         }
+    }
+
+    /// The clearance's price of driving `motions` from `from` (0 when it is not priced).
+    fn price(&self, from: Pose, motions: &[Motion]) -> f64 {
+        self.clearance.extra(self.world, self.radius, from, motions)
     }
 
     /// Adds the extension's end as a node: hung from the cheapest collision-free of its
@@ -243,15 +258,16 @@ impl<'w> Star<'w> {
     }
 
     /// The cheapest collision-free parent among `neighbours` for the extension's end, by
-    /// exact forward Dubins length.
+    /// exact forward Dubins length (and its clearance's price).
     fn choose_parent(&self, ext: Extension, neighbours: &[usize]) -> Parent {
         let (near, end) = (ext.near, ext.end);
+        let from = self.tree[near].pose;
         let mut parent = Parent {
             node: near,
+            cost: self.cost[near] + ext.length + self.price(from, &ext.segs),
             curve: ext.segs,
-            cost: self.cost[near] + ext.length,
         };
-        let mut candidates: Vec<(f64, usize, Dubins)> = neighbours
+        let mut candidates: Vec<(f64, usize, Vec<Motion>)> = neighbours
             .iter()
             .filter(|&&k| k != near)
             .filter_map(|&k| {
@@ -259,10 +275,14 @@ impl<'w> Star<'w> {
                     .map(|d| (self.cost[k] + d.length(), k, d))
             })
             .filter(|(c, _, _)| *c < parent.cost)
+            .map(|(c, k, d)| {
+                let s: Vec<Motion> = d.motions().collect();
+                (c + self.price(self.tree[k].pose, &s), k, s)
+            })
+            .filter(|(c, _, _)| *c < parent.cost)
             .collect();
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        for (c, k, d) in candidates {
-            let s: Vec<Motion> = d.motions().collect();
+        for (c, k, s) in candidates {
             if self
                 .world
                 .motions_contact(self.tree[k].pose, &s, self.radius)
@@ -308,12 +328,15 @@ impl<'w> Star<'w> {
             let Some(d) = Dubins::shortest(end, self.tree[k].pose, self.rho) else {
                 continue;
             };
-            let through = c + d.length();
-            if through + 1e-9 >= self.cost[k] {
+            let length = c + d.length();
+            if length + 1e-9 >= self.cost[k] {
                 continue;
             }
             let s: Vec<Motion> = d.motions().collect();
-            if self.world.motions_contact(end, &s, self.radius).is_some() {
+            let through = length + self.price(end, &s);
+            if through + 1e-9 >= self.cost[k]
+                || self.world.motions_contact(end, &s, self.radius).is_some()
+            {
                 continue;
             }
             let old = self.tree[k].parent.expect("not the root");

@@ -1,7 +1,7 @@
 //! Grid distances through C_free: the lattice's heuristic and, on maps, a lower bound on
 //! the length of any path.
 
-use geometry::World;
+use geometry::{ClearanceCost, World};
 
 /// The 16 moves of the grid heuristic: king's and knight's moves. Their directions are at
 /// most atan(1/2) = 26.57° apart, so a grid path overstates a curve by at most
@@ -90,12 +90,39 @@ impl GridDistances {
         stop_at: Option<StopAt>,
         keep_going: &mut dyn FnMut() -> bool,
     ) -> Option<Self> {
+        Self::priced(
+            world,
+            radius,
+            cell,
+            goal,
+            stop_at,
+            ClearanceCost::OFF,
+            keep_going,
+        )
+    }
+
+    /// [`GridDistances::from_goal`] with every move priced by `cost` as well as its
+    /// length: a move between two points costs its length times the mean of the rates
+    /// ([`ClearanceCost::rate`]) at its ends, the trapezoid rule's price of driving it.
+    /// That estimates, and does not bound, the priced cost of a path near the grid's
+    /// (a curve between the points may keep farther off); it is what a heuristic wants,
+    /// not a lower bound. `ClearanceCost::OFF` gives the plain distances.
+    pub fn priced(
+        world: &World,
+        radius: f64,
+        cell: f64,
+        goal: [f64; 2],
+        stop_at: Option<StopAt>,
+        cost: ClearanceCost,
+        keep_going: &mut dyn FnMut() -> bool,
+    ) -> Option<Self> {
         let nx = (world.width() / cell).floor() as i32 + 1;
         let ny = (world.height() / cell).floor() as i32 + 1;
         if !keep_going() {
             return None;
         }
-        let mut search = Dijkstra::new(OpenPoints::new(world, radius, cell, nx, ny), nx, ny);
+        let open = OpenPoints::new(world, radius, cell, nx, ny);
+        let mut search = Dijkstra::new(open, nx, ny, cost);
         let origin = world.origin();
         let index = |p: [f64; 2]| {
             let i = (((p[0] - origin[0]) / cell).round() as i32).clamp(0, nx - 1);
@@ -150,19 +177,42 @@ struct Dijkstra<'w> {
     queue: Buckets,
     /// Each move's length in [`UNIT`]s, rounded down, in the order of [`MOVES`].
     weights: [u32; 16],
+    /// What clearance costs (off: moves cost their length).
+    cost: ClearanceCost,
 }
 
+/// The most a move's rate may multiply its length: the bucket ring must outlast it.
+const MAX_RATE: f64 = 64.0;
+
 impl<'w> Dijkstra<'w> {
-    fn new(open: OpenPoints<'w>, nx: i32, ny: i32) -> Self {
+    fn new(open: OpenPoints<'w>, nx: i32, ny: i32, cost: ClearanceCost) -> Self {
+        let weights =
+            MOVES.map(|(di, dj)| (UNIT * f64::from(di * di + dj * dj).sqrt()).floor() as u32);
+        let longest = weights.iter().max().copied().unwrap_or(0);
+        let span = if cost.is_off() {
+            longest
+        } else {
+            (f64::from(longest) * cost.rate(0.0).min(MAX_RATE)).ceil() as u32
+        };
         Self {
             open,
             nx,
             ny,
             dist: vec![u32::MAX; (nx * ny) as usize],
-            queue: Buckets::default(),
-            weights: MOVES
-                .map(|(di, dj)| (UNIT * f64::from(di * di + dj * dj).sqrt()).floor() as u32),
+            queue: Buckets::spanning(span),
+            weights,
+            cost,
         }
+    }
+
+    /// Move weight `w` between points `k` and `m`, priced by the clearance cost.
+    fn priced(&self, w: u32, k: usize, m: usize) -> u32 {
+        if self.cost.is_off() {
+            return w;
+        }
+        let (a, b) = (self.open.clearance(k), self.open.clearance(m));
+        let rate = 0.5 * (self.cost.rate(a) + self.cost.rate(b));
+        (f64::from(w) * rate.min(MAX_RATE)).floor() as u32
     }
 
     /// Offers every open neighbour of point `k`, settled at distance `d`, the way through it.
@@ -183,6 +233,7 @@ impl<'w> Dijkstra<'w> {
                 }
             }
             let m = (b * nx + a) as usize;
+            let w = self.priced(w, k, m);
             if d + w < self.dist[m] {
                 self.dist[m] = d + w;
                 self.queue.push(d + w, m);
@@ -203,6 +254,8 @@ struct OpenPoints<'w> {
     nx: i32,
     /// Per point: 0 not yet asked, 1 open, 2 blocked.
     state: Vec<u8>,
+    /// Per open point: its disk's clearance, rounded down.
+    clear: Vec<f32>,
 }
 
 impl<'w> OpenPoints<'w> {
@@ -216,6 +269,7 @@ impl<'w> OpenPoints<'w> {
             cell,
             nx,
             state: vec![0; (nx * ny) as usize],
+            clear: vec![0.0; (nx * ny) as usize],
         }
     }
 
@@ -227,33 +281,55 @@ impl<'w> OpenPoints<'w> {
                 let [ox, oy] = self.world.origin();
                 let (i, j) = (k as i32 % self.nx, k as i32 / self.nx);
                 let (x, y) = (ox + f64::from(i) * self.cell, oy + f64::from(j) * self.cell);
-                let open = self.world.clearance(x, y, self.radius) > -self.reach;
+                let c = self.world.clearance(x, y, self.radius);
+                let open = c > -self.reach;
                 self.state[k] = if open { 1 } else { 2 };
+                // Rounded down to f32: a clearance kept is never above the truth.
+                let down = c as f32;
+                self.clear[k] = if f64::from(down) > c {
+                    down.next_down()
+                } else {
+                    down
+                };
                 open
             }
         }
+    }
+
+    /// The clearance of a point [`OpenPoints::open`] has asked about.
+    fn clearance(&self, k: usize) -> f64 {
+        f64::from(self.clear[k])
     }
 }
 
 /// Dial's bucket queue: integer keys, and no edge longer than the ring, so a ring of
 /// buckets holds every key still to come; push and pop take constant time.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 struct Buckets {
     ring: Vec<Vec<usize>>,
+    size: u32,
     current: u32,
     len: usize,
 }
 
-/// Buckets in the ring: more than the longest move (a knight's, √5 · 64 = 143 units).
-const RING: u32 = 256;
-
 impl Buckets {
+    /// A queue for moves of at most `span` units: a ring of more buckets than that (a
+    /// knight's move is √5 · 64 = 143 units unpriced).
+    fn spanning(span: u32) -> Self {
+        Self {
+            ring: Vec::new(),
+            size: (span + 1).next_power_of_two(),
+            current: 0,
+            len: 0,
+        }
+    }
+
     fn push(&mut self, key: u32, item: usize) {
         if self.ring.is_empty() {
-            self.ring = vec![Vec::new(); RING as usize];
+            self.ring = vec![Vec::new(); self.size as usize];
             self.current = key;
         }
-        self.ring[(key % RING) as usize].push(item);
+        self.ring[(key % self.size) as usize].push(item);
         self.len += 1;
     }
 
@@ -262,7 +338,7 @@ impl Buckets {
             return None;
         }
         loop {
-            if let Some(item) = self.ring[(self.current % RING) as usize].pop() {
+            if let Some(item) = self.ring[(self.current % self.size) as usize].pop() {
                 self.len -= 1;
                 return Some((self.current, item));
             }

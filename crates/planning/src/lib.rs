@@ -32,7 +32,7 @@ pub mod pairs;
 pub mod smooth;
 
 pub use control::ControllerConfig;
-pub use geometry::{Cell, GridObstacles, Obstacle, OccupancyGrid, World};
+pub use geometry::{Cell, ClearanceCost, GridObstacles, Obstacle, OccupancyGrid, World};
 pub use model::{Command, Motion, Path, Pose, Robot};
 pub use planner_core::{Edge, PlanError, Planned, Problem, TreeNode};
 pub use planner_lattice::LatticeConfig;
@@ -105,6 +105,9 @@ pub struct Config {
     /// Velocity profile of the path file; `None` drives every motion at the highest
     /// drivable speed, as the report did.
     pub profile: Option<Profile>,
+    /// What clearance is worth to the smoother; [`Config::set_clearance`] sets it for
+    /// the planners that price it too (the lattice and `rrt-star`).
+    pub clearance: ClearanceCost,
 }
 
 impl Config {
@@ -117,6 +120,7 @@ impl Config {
             smooth: false,
             sample_spacing: 0.05,
             profile: None,
+            clearance: ClearanceCost::OFF,
         }
     }
 
@@ -141,6 +145,21 @@ impl Config {
     pub fn set_rho(&mut self, rho: f64) {
         self.steered.rho = rho;
         self.lattice.rho = rho;
+    }
+
+    /// Sets what clearance is worth to the lattice, `rrt-star` and the smoother (`rrt`
+    /// and the report's RRT look for any path; the smoother then eases theirs).
+    pub fn set_clearance(&mut self, cost: ClearanceCost) {
+        self.clearance = cost;
+        self.steered.clearance = cost;
+        self.lattice.clearance = cost;
+    }
+
+    /// The same configuration with the clearance cost `world` gets by default
+    /// ([`default_clearance`]).
+    pub fn for_world(mut self, world: &World) -> Self {
+        self.set_clearance(default_clearance(world));
+        self
     }
 
     /// Sets the iteration budget of every planner: the report's RRT, `rrt` (and `rrt-star`
@@ -185,6 +204,9 @@ impl Config {
     /// Checks the sample spacing and the profile.
     fn validate_timing(&self) -> Result<(), PlanError> {
         positive("sample_spacing", self.sample_spacing)?;
+        self.clearance
+            .validate()
+            .map_err(|(field, problem)| PlanError::bad_config(field, problem))?;
         if let Some(p) = self.profile {
             positive("speed_factor", p.speed_factor)?;
             if p.speed_factor > 1.0 {
@@ -250,10 +272,11 @@ pub fn plan(
     let unsimplified_length = motions.iter().map(|m| m.command.v.abs() * m.duration).sum();
     let smoothing = std::time::Instant::now();
     if config.smooth {
-        motions = smooth::shortcut(
+        motions = smooth::shortcut_priced(
             problem.world(),
             problem.radius(),
             config.rho(),
+            config.clearance,
             problem.start(),
             &motions,
             &mut keep_going,
@@ -336,6 +359,18 @@ pub fn lower_bound(problem: &Problem<'_>) -> Option<f64> {
     match world.map() {
         None => Some(shapes),
         Some(_) => grid_lower_bound(world, r, [s.x, s.y], [g.x, g.y]).map(|b| b.max(shapes)),
+    }
+}
+
+/// The clearance cost a planner gets in `world` unless told otherwise: on a map,
+/// [`ClearanceCost::DEFAULT`] (real maps have corridors and corners a robot owner wants
+/// driven down the middle of, measured in docs/maps.md); in a room of shapes none, so
+/// the seed scenarios keep their shortest paths and their bytes.
+pub fn default_clearance(world: &World) -> ClearanceCost {
+    if world.map().is_some() {
+        ClearanceCost::DEFAULT
+    } else {
+        ClearanceCost::OFF
     }
 }
 

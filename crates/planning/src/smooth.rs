@@ -8,6 +8,12 @@
 //! exceeds 1/ρ (Dubins arcs have radius ρ) — the two usual failures of smoothers, a
 //! shortcut through a corner and a kink the wheels cannot drive, cannot happen.
 //!
+//! With a clearance cost ([`shortcut_priced`]) a shortcut must be *cheaper* instead:
+//! its length plus its clearance's price ([`geometry::ClearanceCost`]) below the
+//! stretch's, so a path the planner kept off the band is not pulled back against a
+//! corner, and a path that grazes one is eased off it where a curve between its
+//! waypoints allows. The result is then never costlier, rather than never longer.
+//!
 //! Turns in place (v = 0) cannot be shortcut by a forward curve; they split the path into
 //! forward stretches that are smoothed one by one.
 //!
@@ -15,7 +21,7 @@
 //! so the caller's clock is asked before every candidate: a long path cannot hold the
 //! planner past its time limit.
 
-use geometry::World;
+use geometry::{ClearanceCost, World};
 use model::{Dubins, Motion, Pose, integrate, length};
 
 /// How far apart waypoints are (m).
@@ -45,7 +51,21 @@ struct Shortcuts<'a> {
     world: &'a World,
     radius: f64,
     rho: f64,
+    cost: ClearanceCost,
     keep_going: &'a mut dyn FnMut() -> bool,
+}
+
+impl Shortcuts<'_> {
+    /// The clearance penalty (per metre) at `p`.
+    fn penalty(&self, p: Pose) -> f64 {
+        self.cost
+            .penalty(self.world.clearance(p.x, p.y, self.radius))
+    }
+
+    /// The priced cost of `motions` driven from `start`.
+    fn cost_of(&self, start: Pose, motions: &[Motion]) -> f64 {
+        length(motions) + self.cost.extra(self.world, self.radius, start, motions)
+    }
 }
 
 /// Shortcuts one forward stretch; `None` when the clock stopped it.
@@ -70,6 +90,16 @@ fn shortcut_forward(
         s0 += len;
     }
     let n = points.len() - 1;
+    // The stretch between waypoints i and j costs its length plus priced[j] − priced[i].
+    let mut priced = vec![0.0; points.len()];
+    if !ctx.cost.is_off() {
+        let mut last = ctx.penalty(points[0].1);
+        for k in 1..points.len() {
+            let here = ctx.penalty(points[k].1);
+            priced[k] = priced[k - 1] + 0.5 * (last + here) * (points[k].0 - points[k - 1].0);
+            last = here;
+        }
+    }
     let mut out = Vec::new();
     let mut i = 0;
     while i < n {
@@ -92,10 +122,14 @@ fn shortcut_forward(
             let Some(d) = Dubins::shortest(pi, pj, ctx.rho) else {
                 continue;
             };
-            if d.length() >= sj - si - 1e-9 {
+            let stretch = sj - si + (priced[j] - priced[i]);
+            if d.length() >= stretch - 1e-9 {
                 continue;
             }
             let segs: Vec<Motion> = d.motions().collect();
+            if !ctx.cost.is_off() && ctx.cost_of(pi, &segs) >= stretch - 1e-9 {
+                continue;
+            }
             if ctx.world.motions_contact(pi, &segs, ctx.radius).is_none() {
                 out.extend(segs);
                 i = j;
@@ -108,7 +142,7 @@ fn shortcut_forward(
             i += 1;
         }
     }
-    debug_assert!(length(&out) <= total + 1e-6);
+    debug_assert!(!ctx.cost.is_off() || length(&out) <= total + 1e-6);
     Some(out)
 }
 
@@ -124,10 +158,34 @@ pub fn shortcut(
     motions: &[Motion],
     keep_going: &mut dyn FnMut() -> bool,
 ) -> Option<Vec<Motion>> {
+    shortcut_priced(
+        world,
+        radius,
+        rho,
+        ClearanceCost::OFF,
+        start,
+        motions,
+        keep_going,
+    )
+}
+
+/// [`shortcut`] under a clearance cost: each shortcut must be cheaper by `cost` (its
+/// length plus its clearance's price) than the stretch it replaces.
+/// `ClearanceCost::OFF` is [`shortcut`].
+pub fn shortcut_priced(
+    world: &World,
+    radius: f64,
+    rho: f64,
+    cost: ClearanceCost,
+    start: Pose,
+    motions: &[Motion],
+    keep_going: &mut dyn FnMut() -> bool,
+) -> Option<Vec<Motion>> {
     let mut ctx = Shortcuts {
         world,
         radius,
         rho,
+        cost,
         keep_going,
     };
     let mut current: Vec<Motion> = motions
@@ -136,7 +194,7 @@ pub fn shortcut(
         .filter(|s| s.duration > 0.0)
         .collect();
     for _ in 0..PASSES {
-        let before = length(&current);
+        let before = ctx.cost_of(start, &current);
         let mut next = Vec::with_capacity(current.len());
         let mut p = start;
         let mut run: Vec<Motion> = Vec::new();
@@ -159,7 +217,7 @@ pub fn shortcut(
         if !run.is_empty() {
             next.extend(shortcut_forward(&mut ctx, run_start, &run)?);
         }
-        let after = length(&next);
+        let after = ctx.cost_of(start, &next);
         current = next;
         if after > before - 1e-6 {
             break;

@@ -59,6 +59,38 @@ fn boxes() -> impl Strategy<Value = Vec<(usize, usize, usize, usize)>> {
     proptest::collection::vec((0usize..70, 0usize..60, 1usize..12, 1usize..12), 0..9)
 }
 
+/// Whether `out`'s path keeps every square off the inflated disk, driven exactly, and is
+/// at least the lower bound.
+fn check_path(
+    world: &World,
+    out: &planning::Plan,
+    bound: Option<f64>,
+    what: &str,
+) -> Result<(), TestCaseError> {
+    let length = out.path.length();
+    if let Some(b) = bound {
+        prop_assert!(length >= b - 1e-9, "{what}: {length} below the bound {b}");
+    } else {
+        prop_assert!(false, "{what} found a path where the bound says none");
+    }
+    for w in out.path.samples().windows(2) {
+        let dt = w[1].t - w[0].t;
+        let n = ((w[0].command.v.abs() * dt / 0.005).ceil() as usize).max(1);
+        for k in 0..=n {
+            let p = integrate(w[0].pose, w[0].command, dt * k as f64 / n as f64);
+            let d = truth(world, p.x, p.y);
+            prop_assert!(
+                d >= ROBOT.inflation - 1e-9,
+                "{what}: the disk at ({}, {}) overlaps a square by {}",
+                p.x,
+                p.y,
+                ROBOT.inflation - d
+            );
+        }
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
     #[test]
@@ -72,29 +104,19 @@ proptest! {
         let bound = lower_bound(&problem);
         let mut solved = Vec::new();
         for algorithm in [Algorithm::Rrt, Algorithm::RrtStar, Algorithm::Lattice, Algorithm::ReportRrt] {
-            let config = Config::for_algorithm(&ROBOT, algorithm);
-            match plan(&problem, algorithm, &config, seed) {
-                Ok(out) => {
-                    solved.push(algorithm);
-                    let length = out.path.length();
-                    if let Some(b) = bound {
-                        prop_assert!(length >= b - 1e-9, "{algorithm:?}: {length} below the bound {b}");
-                    } else {
-                        prop_assert!(false, "{algorithm:?} found a path where the bound says none");
-                    }
-                    for w in out.path.samples().windows(2) {
-                        let dt = w[1].t - w[0].t;
-                        let n = ((w[0].command.v.abs() * dt / 0.005).ceil() as usize).max(1);
-                        for k in 0..=n {
-                            let p = integrate(w[0].pose, w[0].command, dt * k as f64 / n as f64);
-                            let d = truth(&world, p.x, p.y);
-                            prop_assert!(d >= ROBOT.inflation - 1e-9,
-                                "{algorithm:?}: the disk at ({}, {}) overlaps a square by {}", p.x, p.y, ROBOT.inflation - d);
+            // Shortest paths, and what the map's clearance cost makes of them.
+            let shortest = Config::for_algorithm(&ROBOT, algorithm);
+            for (config, priced) in [(shortest, false), (shortest.for_world(&world), true)] {
+                match plan(&problem, algorithm, &config, seed) {
+                    Ok(out) => {
+                        if !priced {
+                            solved.push(algorithm);
                         }
+                        check_path(&world, &out, bound, &format!("{algorithm:?} (priced: {priced})"))?;
                     }
+                    Err(PlanError::NoPath { .. } | PlanError::Unreachable { .. }) => {}
+                    Err(e) => prop_assert!(false, "{algorithm:?}: {e}"),
                 }
-                Err(PlanError::NoPath { .. } | PlanError::Unreachable { .. }) => {}
-                Err(e) => prop_assert!(false, "{algorithm:?}: {e}"),
             }
         }
         // Turning in place: what the lattice solves, the steered planners solve too.

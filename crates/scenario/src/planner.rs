@@ -2,7 +2,7 @@
 //! planner's defaults ([`planning::Config::for_algorithm`]), so `--planner` can swap the
 //! planner and keep the file's choices.
 
-use planning::{Algorithm, Config, PlanError, Profile, Robot};
+use planning::{Algorithm, ClearanceCost, Config, PlanError, Profile, Robot};
 
 use super::ScenarioError;
 use super::fields::Fields;
@@ -25,6 +25,11 @@ pub struct PlannerSettings {
     profile: Option<Profile>,
     /// `time_limit` (s), or the `--time-limit` flag.
     pub time_limit: Option<f64>,
+    /// `clearance_weight`, or the `--clearance-weight` flag.
+    pub clearance_weight: Option<f64>,
+    /// The clearance cost when the file sets no weight: the world's default
+    /// ([`planning::default_clearance`]).
+    pub default_clearance: ClearanceCost,
 }
 
 impl PlannerSettings {
@@ -49,12 +54,22 @@ impl PlannerSettings {
         if let Some(seconds) = self.time_limit {
             c.set_time_limit(Some(std::time::Duration::from_secs_f64(seconds)));
         }
+        c.set_clearance(self.clearance());
         c
+    }
+
+    /// What clearance is worth: the file's (or the flag's) weight, else the world's
+    /// default.
+    pub fn clearance(&self) -> ClearanceCost {
+        let d = self.default_clearance;
+        self.clearance_weight
+            .map_or(d, |weight| ClearanceCost { weight, ..d })
     }
 }
 
-const FIELDS: [&str; 14] = [
+const FIELDS: [&str; 15] = [
     "time_limit",
+    "clearance_weight",
     "algorithm",
     "max_iterations",
     "seed",
@@ -76,9 +91,13 @@ pub(super) fn parse_planner(
     top: &Fields<'_>,
     robot: &Robot,
     goal_tolerance: f64,
+    default_clearance: ClearanceCost,
 ) -> Result<PlannerSettings, ScenarioError> {
     let Some(p) = top.sub("planner")? else {
-        return Ok(PlannerSettings::default());
+        return Ok(PlannerSettings {
+            default_clearance,
+            ..PlannerSettings::default()
+        });
     };
     p.only(&FIELDS)?;
     let algorithm = match p.string("algorithm")? {
@@ -116,6 +135,8 @@ pub(super) fn parse_planner(
         star_iterations: count("star_iterations")?,
         profile: profile(&p)?,
         time_limit: p.number("time_limit")?,
+        clearance_weight: p.number("clearance_weight")?,
+        default_clearance,
     };
     // `Config::validate` checks every family whatever the algorithm, and the algorithms'
     // defaults differ only in smoothing and a default profile: one configuration with a
