@@ -82,8 +82,8 @@ pub(crate) fn summary(
 /// against the most any path between the same two poses could keep.
 fn clearance_table(plan: &Benchmark, runs: &[RunRecord]) -> String {
     let mut table = String::from(
-        "| scenario | planner | least clearance median | of the best possible: median (p10) | share ≥ 0.25 of it | length grazing the band (< 5 cm) median |\n\
-         |---|---|---|---|---|---|\n",
+        "| scenario | planner | least clearance median | of the best possible: median (p10) | share ≥ 0.25 of it | length grazing the band (< 5 cm) median | turns on the spot: median (max) | of them on the way: median (max) | duration / (length / v_max) median |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
     );
     for (i, s) in plan.scenarios.iter().enumerate() {
         for &p in &plan.planners {
@@ -98,6 +98,10 @@ fn clearance_table(plan: &Benchmark, runs: &[RunRecord]) -> String {
                 (best > 0.0).then_some(c.least / best)
             }));
             let grazing = sorted(profiles().map(|(_, c)| c.grazing_share));
+            let shapes = || ok.iter().filter_map(|r| r.shape);
+            let turns = sorted(shapes().map(|s| s.turns_in_place as f64));
+            let on_the_way = sorted(shapes().map(|s| s.turns_on_the_way as f64));
+            let time = sorted(shapes().map(|s| s.time_ratio));
             let share = if ratio.is_empty() {
                 f64::NAN
             } else {
@@ -105,7 +109,7 @@ fn clearance_table(plan: &Benchmark, runs: &[RunRecord]) -> String {
             };
             let _ = writeln!(
                 table,
-                "| {} | {} | {} m | {} ({}) | {} % | {} % |",
+                "| {} | {} | {} m | {} ({}) | {} % | {} % | {} ({}) | {} ({}) | {} |",
                 shown(&s.name),
                 p.name(),
                 f(quantile(&least, 0.5), 3),
@@ -113,6 +117,11 @@ fn clearance_table(plan: &Benchmark, runs: &[RunRecord]) -> String {
                 f(quantile(&ratio, 0.1), 3),
                 f(100.0 * share, 0),
                 f(100.0 * quantile(&grazing, 0.5), 1),
+                f(quantile(&turns, 0.5), 1),
+                f(turns.last().copied().unwrap_or(f64::NAN), 0),
+                f(quantile(&on_the_way, 0.5), 1),
+                f(on_the_way.last().copied().unwrap_or(f64::NAN), 0),
+                f(quantile(&time, 0.5), 2),
             );
         }
     }

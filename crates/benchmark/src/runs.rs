@@ -30,6 +30,8 @@ pub(crate) struct RunRecord {
     pub progress: Vec<(f64, f64)>,
     /// The path's clearance profile ([`planning::clearance::profile`]).
     pub clearance: Option<planning::clearance::ClearanceProfile>,
+    /// How the path drives ([`planning::shape::shape`]).
+    pub shape: Option<planning::shape::PathShape>,
 }
 
 /// One benchmark run: the scenario with `planner`'s defaults, the anytime planner bounded
@@ -79,6 +81,7 @@ pub(crate) fn run_all(plan: &Benchmark, progress: &dyn Progress) -> Vec<RunRecor
                 iterations: 0,
                 progress: Vec::new(),
                 clearance: None,
+                shape: None,
             };
             if let Ok(o) = result {
                 // Measured after the clock stopped: what the path is, not planning time.
@@ -87,6 +90,7 @@ pub(crate) fn run_all(plan: &Benchmark, progress: &dyn Progress) -> Vec<RunRecor
                     &o.path,
                     s.robot.inflation,
                 ));
+                record.shape = Some(planning::shape::shape(&o.path, &s.robot));
                 record.solved = true;
                 record.first_solution_ms = o.planned.first_solution_time * 1e3;
                 record.length = o.path.length();
@@ -104,7 +108,7 @@ pub(crate) fn run_all(plan: &Benchmark, progress: &dyn Progress) -> Vec<RunRecor
 }
 
 /// `bench-runs.csv`'s header.
-const RUNS_HEADER: [&str; 24] = [
+const RUNS_HEADER: [&str; 27] = [
     "scenario",
     "planner",
     "seed",
@@ -129,6 +133,9 @@ const RUNS_HEADER: [&str; 24] = [
     "best_clearance",
     "clearance_ratio",
     "grazing_share",
+    "turns_in_place",
+    "turns_on_the_way",
+    "time_ratio",
 ];
 
 /// `bench-runs.csv`: one line per run, quoted where a field needs it (RFC 4180), so a
@@ -177,6 +184,15 @@ pub(crate) fn runs_csv(plan: &Benchmark, runs: &[RunRecord]) -> Vec<u8> {
         let ratio = if best > 0.0 { least / best } else { f64::NAN };
         let grazing = r.clearance.map_or(f64::NAN, |c| c.grazing_share);
         record.extend([least, best, ratio, grazing].map(cell));
+        record.push(
+            r.shape
+                .map_or_else(String::new, |s| s.turns_in_place.to_string()),
+        );
+        record.push(
+            r.shape
+                .map_or_else(String::new, |s| s.turns_on_the_way.to_string()),
+        );
+        record.push(cell(r.shape.map_or(f64::NAN, |s| s.time_ratio)));
         w.write_record(&record).expect("a write to memory");
     }
     w.into_inner().expect("a flush to memory")

@@ -87,6 +87,9 @@ pub struct NavConfig {
     /// late by a long replan costs more than a replan that found nothing this time. None
     /// (the default) keeps a run's files independent of how busy the machine was.
     pub replan_time_limit: Option<std::time::Duration>,
+    /// What clearance is worth to replans; `None` (the default) is the known world's
+    /// default (`planning::default_clearance`: priced on maps). A scenario sets its own.
+    pub clearance: Option<planning::ClearanceCost>,
 }
 
 impl Default for NavConfig {
@@ -109,6 +112,7 @@ impl Default for NavConfig {
             max_recoveries: 3,
             timeout_factor: 3.0,
             replan_time_limit: None,
+            clearance: None,
         }
     }
 }
@@ -251,6 +255,11 @@ impl Replanner {
             .flatten()
             .map(|a| {
                 let mut c = Config::for_algorithm(&robot, a);
+                c.set_clearance(
+                    config
+                        .clearance
+                        .unwrap_or_else(|| planning::default_clearance(known)),
+                );
                 c.set_max_iterations(config.max_iterations);
                 // The iteration budget alone bounds a replan unless a live loop asks for
                 // more: a wall-clock limit makes a run depend on how busy the machine was.

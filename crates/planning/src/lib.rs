@@ -29,6 +29,7 @@
 
 pub mod clearance;
 pub mod pairs;
+pub mod shape;
 pub mod smooth;
 
 pub use control::ControllerConfig;

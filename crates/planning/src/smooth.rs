@@ -1,52 +1,39 @@
 //! Shortening a path without breaking it: greedy shortcuts by exact Dubins curves.
 //!
-//! The path is sampled into waypoints every `step` metres. From each waypoint the
-//! farthest later waypoint that a *shorter*, collision-free Dubins curve reaches replaces
-//! the stretch between them; when none does, the original stretch is kept. So the result
-//! is never longer, is collision-free (every curve is checked with the exact swept test,
+//! The path is sampled into waypoints every `step` metres, and at both ends of every turn
+//! in place. From each waypoint the farthest later waypoint that a *cheaper*,
+//! collision-free Dubins curve reaches replaces the stretch between them; when none does,
+//! the original stretch is kept. A stretch costs its time in metres (its length, plus ρ per
+//! radian turned in place, `planner_core::turning::time_cost`), so a curve may replace a
+//! stop to turn where it is no slower, and the robot need not stop there. So the result is
+//! never costlier, is collision-free (every curve is checked with the exact swept test,
 //! every kept stretch was free already), keeps both end poses, and its curvature never
 //! exceeds 1/ρ (Dubins arcs have radius ρ) — the two usual failures of smoothers, a
 //! shortcut through a corner and a kink the wheels cannot drive, cannot happen.
 //!
-//! With a clearance cost ([`shortcut_priced`]) a shortcut must be *cheaper* instead:
-//! its length plus its clearance's price ([`geometry::ClearanceCost`]) below the
-//! stretch's, so a path the planner kept off the band is not pulled back against a
-//! corner, and a path that grazes one is eased off it where a curve between its
-//! waypoints allows. The result is then never costlier, rather than never longer.
+//! With a clearance cost ([`shortcut_priced`]) a stretch's cost also counts its
+//! clearance's price ([`geometry::ClearanceCost`]), so a path the planner kept off the
+//! band is not pulled back against a corner, and a path that grazes one is eased off it
+//! where a curve between its waypoints allows.
 //!
-//! Turns in place (v = 0) cannot be shortcut by a forward curve; they split the path into
-//! forward stretches that are smoothed one by one.
+//! Reversing (v < 0), which no planner here makes, cannot be shortcut by a forward curve;
+//! it splits the path into stretches that are smoothed one by one.
 //!
 //! The work grows with the path's length (waypoints times candidates, each a swept check),
 //! so the caller's clock is asked before every candidate: a long path cannot hold the
 //! planner past its time limit.
 
 use geometry::{ClearanceCost, World};
-use model::{Dubins, Motion, Pose, integrate, length};
+use model::{Dubins, Motion, Pose, integrate};
+use planner_core::turning::time_cost;
 
 /// How far apart waypoints are (m).
 const STEP: f64 = 0.1;
 /// Passes over the path; each is greedy from the start.
 const PASSES: usize = 4;
 
-/// The stretch of `motions` between arc lengths `a` and `b` (forward segments only).
-fn slice(motions: &[Motion], a: f64, b: f64) -> Vec<Motion> {
-    let mut out = Vec::new();
-    let mut s0 = 0.0;
-    for seg in motions {
-        let len = seg.command.v * seg.duration;
-        let s1 = s0 + len;
-        let (lo, hi) = (a.max(s0), b.min(s1));
-        if hi > lo {
-            out.push(Motion::new(seg.command, (hi - lo) / seg.command.v));
-        }
-        s0 = s1;
-    }
-    out
-}
-
-/// What every shortcut is checked against: the room, the disk, the turning radius, and
-/// the clock (`false`: stop).
+/// What every shortcut is checked against: the room, the disk, the turning radius, the
+/// clearance cost, and the clock (`false`: stop).
 struct Shortcuts<'a> {
     world: &'a World,
     radius: f64,
@@ -62,44 +49,83 @@ impl Shortcuts<'_> {
             .penalty(self.world.clearance(p.x, p.y, self.radius))
     }
 
-    /// The priced cost of `motions` driven from `start`.
+    /// The cost of `motions` driven from `start`: their time, plus their clearance's price.
     fn cost_of(&self, start: Pose, motions: &[Motion]) -> f64 {
-        length(motions) + self.cost.extra(self.world, self.radius, start, motions)
+        time_cost(motions, self.rho) + self.cost.extra(self.world, self.radius, start, motions)
     }
 }
 
-/// Shortcuts one forward stretch; `None` when the clock stopped it.
-fn shortcut_forward(
-    ctx: &mut Shortcuts<'_>,
-    start: Pose,
-    motions: &[Motion],
-) -> Option<Vec<Motion>> {
-    // Waypoints: (arc length, pose), every STEP metres and at the end.
-    let total = length(motions);
-    let mut points = vec![(0.0, start)];
+/// A stretch's waypoints: each with the cost of the way to it (m of time), its pose, and
+/// the piece of the path from the waypoint before (a part of one forward motion, or one
+/// turn in place).
+struct Waypoints {
+    cost: Vec<f64>,
+    pose: Vec<Pose>,
+    piece: Vec<Motion>,
+}
+
+/// The waypoints of `motions` (forward motions and turns in place) from `start`.
+fn waypoints(ctx: &Shortcuts<'_>, start: Pose, motions: &[Motion]) -> Waypoints {
+    let mut w = Waypoints {
+        cost: vec![0.0],
+        pose: vec![start],
+        piece: Vec::new(),
+    };
     let mut p = start;
     let mut s0 = 0.0;
     for seg in motions {
+        if seg.command.v == 0.0 {
+            s0 += ctx.rho * (seg.command.omega * seg.duration).abs();
+            p = integrate(p, seg.command, seg.duration);
+            w.cost.push(s0);
+            w.pose.push(p);
+            w.piece.push(*seg);
+            continue;
+        }
         let len = seg.command.v * seg.duration;
         let n = (len / STEP).ceil().max(1.0) as usize;
+        // The last waypoint may lie a rounding past s0: a piece starts at the later.
+        let (mut last, end) = (s0.max(w.cost[w.cost.len() - 1]), s0 + len);
         for k in 1..=n {
-            let s = len * k as f64 / n as f64;
-            points.push((s0 + s, integrate(p, seg.command, s / seg.command.v)));
+            let along = len * k as f64 / n as f64;
+            let s = s0 + along;
+            w.pose
+                .push(integrate(p, seg.command, along / seg.command.v));
+            // Each piece ends where the motion does at the latest.
+            w.piece.push(Motion::new(
+                seg.command,
+                (s.min(end) - last) / seg.command.v,
+            ));
+            w.cost.push(s);
+            last = s;
         }
         p = integrate(p, seg.command, seg.duration);
         s0 += len;
     }
-    let n = points.len() - 1;
-    // The stretch between waypoints i and j costs its length plus priced[j] − priced[i].
-    let mut priced = vec![0.0; points.len()];
     if !ctx.cost.is_off() {
-        let mut last = ctx.penalty(points[0].1);
-        for k in 1..points.len() {
-            let here = ctx.penalty(points[k].1);
-            priced[k] = priced[k - 1] + 0.5 * (last + here) * (points[k].0 - points[k - 1].0);
-            last = here;
+        // The price of the way to each waypoint, by the trapezoid rule over the ground
+        // between them (a turn in place covers none).
+        let mut priced = 0.0;
+        let mut before = ctx.penalty(start);
+        for k in 1..w.pose.len() {
+            let here = ctx.penalty(w.pose[k]);
+            priced += 0.5 * (before + here) * w.piece[k - 1].length();
+            before = here;
+            w.cost[k] += priced;
         }
     }
+    w
+}
+
+/// Shortcuts one stretch of forward motions and turns in place; `None` when the clock
+/// stopped it.
+fn shortcut_stretch(
+    ctx: &mut Shortcuts<'_>,
+    start: Pose,
+    motions: &[Motion],
+) -> Option<Vec<Motion>> {
+    let w = waypoints(ctx, start, motions);
+    let n = w.pose.len() - 1;
     let mut out = Vec::new();
     let mut i = 0;
     while i < n {
@@ -117,12 +143,11 @@ fn shortcut_forward(
             if !(ctx.keep_going)() {
                 return None;
             }
-            let (si, pi) = points[i];
-            let (sj, pj) = points[j];
+            let (pi, pj) = (w.pose[i], w.pose[j]);
             let Some(d) = Dubins::shortest(pi, pj, ctx.rho) else {
                 continue;
             };
-            let stretch = sj - si + (priced[j] - priced[i]);
+            let stretch = w.cost[j] - w.cost[i];
             if d.length() >= stretch - 1e-9 {
                 continue;
             }
@@ -138,11 +163,10 @@ fn shortcut_forward(
             }
         }
         if !jumped {
-            out.extend(slice(motions, points[i].0, points[i + 1].0));
+            out.push(w.piece[i]);
             i += 1;
         }
     }
-    debug_assert!(!ctx.cost.is_off() || length(&out) <= total + 1e-6);
     Some(out)
 }
 
@@ -170,7 +194,7 @@ pub fn shortcut(
 }
 
 /// [`shortcut`] under a clearance cost: each shortcut must be cheaper by `cost` (its
-/// length plus its clearance's price) than the stretch it replaces.
+/// time plus its clearance's price) than the stretch it replaces.
 /// `ClearanceCost::OFF` is [`shortcut`].
 pub fn shortcut_priced(
     world: &World,
@@ -200,14 +224,14 @@ pub fn shortcut_priced(
         let mut run: Vec<Motion> = Vec::new();
         let mut run_start = p;
         for seg in &current {
-            if seg.command.v > 0.0 {
+            if seg.command.v >= 0.0 {
                 if run.is_empty() {
                     run_start = p;
                 }
                 run.push(*seg);
             } else {
                 if !run.is_empty() {
-                    next.extend(shortcut_forward(&mut ctx, run_start, &run)?);
+                    next.extend(shortcut_stretch(&mut ctx, run_start, &run)?);
                     run.clear();
                 }
                 next.push(*seg);
@@ -215,9 +239,16 @@ pub fn shortcut_priced(
             p = integrate(p, seg.command, seg.duration);
         }
         if !run.is_empty() {
-            next.extend(shortcut_forward(&mut ctx, run_start, &run)?);
+            next.extend(shortcut_stretch(&mut ctx, run_start, &run)?);
         }
         let after = ctx.cost_of(start, &next);
+        // Shortcuts are judged on waypoints 10 cm apart, the whole path on 5 cm samples:
+        // near the band the two quadratures of the clearance's price differ, so a pass
+        // that came out costlier on the path's own measure is dropped.
+        if !ctx.cost.is_off() && after > before {
+            break;
+        }
+        debug_assert!(after <= before + 1e-6, "{after} after {before}");
         current = next;
         if after > before - 1e-6 {
             break;

@@ -92,7 +92,10 @@ fn the_priced_smoother_never_makes_a_path_costlier_and_keeps_it_free() {
     let problem = Problem::new(&world, ROBOT, start, goal).unwrap();
     let cost = ClearanceCost::DEFAULT;
     let r = ROBOT.inflation;
-    let priced = |m: &[planning::Motion]| model::length(m) + cost.extra(&world, r, start, m);
+    let rho = Config::for_algorithm(&ROBOT, Algorithm::Rrt).rho();
+    let priced = |m: &[planning::Motion]| {
+        planner_core::turning::time_cost(m, rho) + cost.extra(&world, r, start, m)
+    };
     for seed in 1..=12 {
         let mut raw = Config::for_algorithm(&ROBOT, Algorithm::Rrt);
         raw.smooth = false;

@@ -106,7 +106,16 @@ impl Scenario {
         self.controller = self
             .file_controller
             .unwrap_or_else(|| planning::controller_for(algorithm));
+        self.navigation = self.navigation.map(|n| self.navigating(n));
         self
+    }
+
+    /// `nav` replanning with what clearance is worth to this scenario's planners.
+    fn navigating(&self, nav: ::navigation::NavConfig) -> ::navigation::NavConfig {
+        ::navigation::NavConfig {
+            clearance: Some(self.settings.clearance()),
+            ..nav
+        }
     }
 
     /// The planner configuration `algorithm` gets here: its defaults under the file's
@@ -141,8 +150,8 @@ impl Scenario {
     /// The scenario navigating (the `--navigate` flag): its `[navigation]` settings, else
     /// the defaults (the pilot adds the monitor's lidar it senses with, `onboard::Pilot::new`).
     pub fn with_navigation(mut self) -> Self {
-        self.navigation
-            .get_or_insert_with(::navigation::NavConfig::default);
+        let nav = self.navigation.unwrap_or_default();
+        self.navigation = Some(self.navigating(nav));
         self
     }
 
