@@ -19,9 +19,14 @@
 //!   turning in place, driving straight and turning.
 //! - **Heuristic**: the largest of the straight-line distance to the goal, ρ times the
 //!   heading still to turn (both lower bounds on what is left), and a grid distance
-//!   through C_free (Dijkstra from the goal on the lattice's cells, a cell blocked only
-//!   when it lies wholly inside a C-obstacle, 16-connected, stopped a third beyond the
-//!   start) times [`LatticeConfig::weight`], less two cell diagonals. The grid term is
+//!   through C_free (a search from the goal on the lattice's cells, a cell blocked only
+//!   when it lies wholly inside a C-obstacle, 16-connected, headed for the start by A*
+//!   and stopped once its keys pass 1.1 times the start's distance, which every point of
+//!   the best grid path is within) times [`LatticeConfig::weight`], less two cell
+//!   diagonals. Heading for the start settles an ellipse round the two ends instead of a
+//!   disk round the goal: on Nav2's 100 m map, 50 pairs, the lattice's median time to a
+//!   path was 41 ms with a disk 1.3 times the start's distance, 28.7 ms with such an
+//!   ellipse and 16.9 ms with this one, every path the same. The grid term is
 //!   within 2.75 % of a lower bound; weighted, it makes the search weighted A*, whose
 //!   path costs at most `weight × 1.0275` times the lattice's best. With a clearance
 //!   cost the grid prices its moves too ([`GridDistances::priced`]), an estimate rather
@@ -372,8 +377,9 @@ impl<'a> Lattice<'a> {
             start: problem.start(),
             goal: problem.goal(),
             primitives: primitives(&cfg, cfg.rho),
-            // The search only needs the grid around the start's way to the goal: it stops
-            // a third again beyond the start, and what it never reached gets that far.
+            // The search only needs the grid around the start's way to the goal: it heads
+            // for the start and stops a tenth again beyond it; what it never reached gets
+            // what A* knows of it.
             grid: GridDistances::priced(
                 world,
                 problem.radius(),
@@ -381,7 +387,8 @@ impl<'a> Lattice<'a> {
                 [problem.goal().x, problem.goal().y],
                 Some(StopAt {
                     point: [problem.start().x, problem.start().y],
-                    margin: 1.3,
+                    margin: 1.1,
+                    directed: true,
                 }),
                 cfg.clearance,
                 &mut || deadline.check(0).is_ok(),

@@ -35,6 +35,12 @@ pub struct StopAt {
     pub point: [f64; 2],
     /// How far beyond it, as a multiple of its distance, the search goes on.
     pub margin: f64,
+    /// Whether the search heads for `point` (A* with the straight-line distance to it as
+    /// its heuristic): it then settles an ellipse round the goal and the point, not a disk
+    /// round the goal, and gives a point it did not settle the last key less its
+    /// straight-line distance to `point` (what A* knows of it). For a heuristic, not for
+    /// bounds: the floors of the integer counts may leave a point settled a unit high.
+    pub directed: bool,
 }
 
 /// Grid distances to a goal, from a Dijkstra search that may have stopped early.
@@ -49,6 +55,9 @@ pub struct GridDistances {
     /// What a point not settled is given (m): the search's last key when it stopped early
     /// (every such point is at least that far), 0 when it ran out of points.
     beyond: f64,
+    /// The point a directed search headed for: a point not settled gets `beyond` less
+    /// its distance to it.
+    toward: Option<[f64; 2]>,
 }
 
 /// Distances are counted in 1/64 of a cell, each move's length rounded down: a grid path
@@ -70,9 +79,16 @@ impl GridDistances {
         if i >= self.nx || j >= self.ny {
             return 0.0;
         }
-        match self.dist[(j * self.nx + i) as usize] {
-            u32::MAX => self.beyond,
-            d => f64::from(d) * self.cell / UNIT,
+        match (self.dist[(j * self.nx + i) as usize], self.toward) {
+            (u32::MAX, None) => self.beyond,
+            (u32::MAX, Some([tx, ty])) => {
+                let (px, py) = (
+                    self.origin[0] + f64::from(i) * self.cell,
+                    self.origin[1] + f64::from(j) * self.cell,
+                );
+                (self.beyond - (px - tx).hypot(py - ty)).max(0.0)
+            }
+            (d, _) => f64::from(d) * self.cell / UNIT,
         }
     }
 
@@ -130,18 +146,33 @@ impl GridDistances {
             (j * nx + i) as usize
         };
         let g = index(goal);
+        let toward = stop_at.filter(|s| s.directed).map(|s| s.point);
+        search.toward = toward.map(|[x, y]| [(x - origin[0]) / cell, (y - origin[1]) / cell]);
         search.dist[g] = 0;
-        search.queue.push(0, g);
+        search.queue.push(search.h(g), g);
         let stop = stop_at.map(|s| (index(s.point), s.margin));
         let mut limit = u32::MAX;
         let mut popped = 0usize;
         let mut beyond = 0.0;
+        let mut settled = vec![
+            false;
+            if toward.is_some() {
+                search.dist.len()
+            } else {
+                0
+            }
+        ];
         while let Some((d, k)) = search.queue.pop() {
             popped += 1;
             if popped.is_multiple_of(1 << 16) && !keep_going() {
                 return None;
             }
-            if d > search.dist[k] {
+            if toward.is_some() {
+                // Keys are distances plus the heuristic: a point is done once popped.
+                if std::mem::replace(&mut settled[k], true) {
+                    continue;
+                }
+            } else if d > search.dist[k] {
                 continue;
             }
             if d > limit {
@@ -154,7 +185,8 @@ impl GridDistances {
             {
                 limit = (f64::from(d) * margin + 8.0 * UNIT).min(f64::from(u32::MAX / 2)) as u32;
             }
-            search.relax(k, d);
+            let g = search.dist[k];
+            search.relax(k, g);
         }
         Some(Self {
             origin,
@@ -163,6 +195,7 @@ impl GridDistances {
             ny,
             dist: search.dist,
             beyond,
+            toward,
         })
     }
 }
@@ -179,6 +212,8 @@ struct Dijkstra<'w> {
     weights: [u32; 16],
     /// What clearance costs (off: moves cost their length).
     cost: ClearanceCost,
+    /// A directed search's target, in cells from the origin.
+    toward: Option<[f64; 2]>,
 }
 
 /// The most a move's rate may multiply its length: the bucket ring must outlast it.
@@ -189,11 +224,13 @@ impl<'w> Dijkstra<'w> {
         let weights =
             MOVES.map(|(di, dj)| (UNIT * f64::from(di * di + dj * dj).sqrt()).floor() as u32);
         let longest = weights.iter().max().copied().unwrap_or(0);
+        // A directed search's keys also gain at most a move's length of heuristic.
         let span = if cost.is_off() {
             longest
         } else {
             (f64::from(longest) * cost.rate(0.0).min(MAX_RATE)).ceil() as u32
-        };
+        } + longest
+            + 1;
         Self {
             open,
             nx,
@@ -202,7 +239,17 @@ impl<'w> Dijkstra<'w> {
             queue: Buckets::spanning(span),
             weights,
             cost,
+            toward: None,
         }
+    }
+
+    /// The heuristic of point `k`: its straight-line distance to the target in
+    /// [`UNIT`]s, rounded down; 0 for a search from the goal alone.
+    fn h(&self, k: usize) -> u32 {
+        self.toward.map_or(0, |[tx, ty]| {
+            let (i, j) = (k as i32 % self.nx, k as i32 / self.nx);
+            (UNIT * (f64::from(i) - tx).hypot(f64::from(j) - ty)) as u32
+        })
     }
 
     /// Move weight `w` between points `k` and `m`, priced by the clearance cost.
@@ -236,7 +283,7 @@ impl<'w> Dijkstra<'w> {
             let w = self.priced(w, k, m);
             if d + w < self.dist[m] {
                 self.dist[m] = d + w;
-                self.queue.push(d + w, m);
+                self.queue.push(d + w + self.h(m), m);
             }
         }
     }
@@ -329,6 +376,9 @@ impl Buckets {
             self.ring = vec![Vec::new(); self.size as usize];
             self.current = key;
         }
+        // A key below the one being popped (a directed search's rounding, a unit at most)
+        // is popped now rather than a whole ring later.
+        let key = key.max(self.current);
         self.ring[(key % self.size) as usize].push(item);
         self.len += 1;
     }
@@ -375,6 +425,7 @@ pub fn grid_lower_bound(
     let stop = StopAt {
         point: start,
         margin: 1.0,
+        directed: false,
     };
     let grid = GridDistances::from_goal(world, radius, cell, goal, Some(stop), &mut || true)?;
     let straight = (goal[0] - start[0]).hypot(goal[1] - start[1]);
