@@ -19,7 +19,7 @@ pub struct PlannerFlags {
     pub time_limit: Option<f64>,
     /// How many extra metres a metre driven against the inflation band costs the
     /// planners (0: shortest paths), overriding `[planner] clearance_weight` (default:
-    /// 2 on maps, 0 in rooms of shapes).
+    /// 6 on maps, 0 in rooms of shapes).
     #[arg(long, value_parser = crate::parse_clearance_weight)]
     pub clearance_weight: Option<f64>,
 }

@@ -145,49 +145,10 @@ impl GridDistances {
             let j = (((p[1] - origin[1]) / cell).round() as i32).clamp(0, ny - 1);
             (j * nx + i) as usize
         };
-        let g = index(goal);
         let toward = stop_at.filter(|s| s.directed).map(|s| s.point);
         search.toward = toward.map(|[x, y]| [(x - origin[0]) / cell, (y - origin[1]) / cell]);
-        search.dist[g] = 0;
-        search.queue.push(search.h(g), g);
         let stop = stop_at.map(|s| (index(s.point), s.margin));
-        let mut limit = u32::MAX;
-        let mut popped = 0usize;
-        let mut beyond = 0.0;
-        let mut settled = vec![
-            false;
-            if toward.is_some() {
-                search.dist.len()
-            } else {
-                0
-            }
-        ];
-        while let Some((d, k)) = search.queue.pop() {
-            popped += 1;
-            if popped.is_multiple_of(1 << 16) && !keep_going() {
-                return None;
-            }
-            if toward.is_some() {
-                // Keys are distances plus the heuristic: a point is done once popped.
-                if std::mem::replace(&mut settled[k], true) {
-                    continue;
-                }
-            } else if d > search.dist[k] {
-                continue;
-            }
-            if d > limit {
-                // Everything not settled is at least this far.
-                beyond = f64::from(d) * cell / UNIT;
-                break;
-            }
-            if let Some((s, margin)) = stop
-                && k == s
-            {
-                limit = (f64::from(d) * margin + 8.0 * UNIT).min(f64::from(u32::MAX / 2)) as u32;
-            }
-            let g = search.dist[k];
-            search.relax(k, g);
-        }
+        let beyond = search.run(index(goal), stop, keep_going)? * cell / UNIT;
         Some(Self {
             origin,
             cell,
@@ -197,6 +158,11 @@ impl GridDistances {
             beyond,
             toward,
         })
+    }
+
+    /// How many points have a distance (the rest get a bound).
+    pub fn settled(&self) -> usize {
+        self.dist.iter().filter(|&&d| d != u32::MAX).count()
     }
 }
 
@@ -216,7 +182,8 @@ struct Dijkstra<'w> {
     toward: Option<[f64; 2]>,
 }
 
-/// The most a move's rate may multiply its length: the bucket ring must outlast it.
+/// The most a move's rate may multiply its length, so the bucket ring stays small; the
+/// scenario's clearance weight (at most 50) stays below it.
 const MAX_RATE: f64 = 64.0;
 
 impl<'w> Dijkstra<'w> {
@@ -241,6 +208,55 @@ impl<'w> Dijkstra<'w> {
             cost,
             toward: None,
         }
+    }
+
+    /// Settles points from `goal` until `stop` (its point and margin) says, or the queue
+    /// runs out. The last key (in [`UNIT`]s) when it stopped early, every point not
+    /// settled being at least that far (less its heuristic), 0 when it ran out; `None`
+    /// once `keep_going` says stop.
+    fn run(
+        &mut self,
+        goal: usize,
+        stop: Option<(usize, f64)>,
+        keep_going: &mut dyn FnMut() -> bool,
+    ) -> Option<f64> {
+        self.dist[goal] = 0;
+        self.queue.push(self.h(goal), goal);
+        let directed = self.toward.is_some();
+        let mut settled = vec![false; if directed { self.dist.len() } else { 0 }];
+        let (mut limit, mut popped, mut beyond) = (u32::MAX, 0usize, 0.0);
+        while let Some((d, k)) = self.queue.pop() {
+            popped += 1;
+            if popped.is_multiple_of(1 << 16) && !keep_going() {
+                return None;
+            }
+            if directed {
+                // Keys are distances plus the heuristic: a point is done once popped.
+                if std::mem::replace(&mut settled[k], true) {
+                    continue;
+                }
+            } else if d > self.dist[k] {
+                continue;
+            }
+            if d > limit {
+                beyond = f64::from(d);
+                break;
+            }
+            if let Some((s, margin)) = stop
+                && k == s
+            {
+                limit = (f64::from(d) * margin + 8.0 * UNIT).min(f64::from(u32::MAX / 2)) as u32;
+            }
+            self.relax(k, self.dist[k]);
+        }
+        if directed {
+            // A point still queued holds a tentative distance, which may overstate its
+            // own: it gets the bound instead, as one never reached does.
+            for (d, _) in self.dist.iter_mut().zip(&settled).filter(|(_, s)| !**s) {
+                *d = u32::MAX;
+            }
+        }
+        Some(beyond)
     }
 
     /// The heuristic of point `k`: its straight-line distance to the target in
@@ -281,9 +297,10 @@ impl<'w> Dijkstra<'w> {
             }
             let m = (b * nx + a) as usize;
             let w = self.priced(w, k, m);
-            if d + w < self.dist[m] {
-                self.dist[m] = d + w;
-                self.queue.push(d + w + self.h(m), m);
+            let through = d.saturating_add(w);
+            if through < self.dist[m] {
+                self.dist[m] = through;
+                self.queue.push(through.saturating_add(self.h(m)), m);
             }
         }
     }
@@ -376,8 +393,8 @@ impl Buckets {
             self.ring = vec![Vec::new(); self.size as usize];
             self.current = key;
         }
-        // A key below the one being popped (a directed search's rounding, a unit at most)
-        // is popped now rather than a whole ring later.
+        // A key below the one being popped (a directed search's heuristic is rounded
+        // down, so keys may fall a little) is popped now rather than a whole ring later.
         let key = key.max(self.current);
         self.ring[(key % self.size) as usize].push(item);
         self.len += 1;

@@ -17,29 +17,53 @@ fn pillars(seed: u64) -> World {
     };
     let obstacles = (0..12)
         .map(|_| {
-            Obstacle::cylinder([1.5 + 9.0 * next(), 1.5 + 7.0 * next()], 0.2 + 0.4 * next())
-                .unwrap()
+            Obstacle::cylinder(
+                [2.0 + 16.0 * next(), 2.0 + 16.0 * next()],
+                0.2 + 0.4 * next(),
+            )
+            .unwrap()
         })
         .collect();
-    World::new(12.0, 10.0, obstacles).unwrap()
+    World::new(20.0, 20.0, obstacles).unwrap()
 }
 
 #[test]
 fn a_directed_grid_agrees_where_it_settled_and_bounds_elsewhere() {
     for seed in 0..20 {
         let world = pillars(seed);
-        let (goal, start) = ([0.6, 0.6], [11.4, 9.4]);
+        let (goal, start) = ([7.0, 10.0], [13.0, 10.0]);
+        if [goal, start]
+            .iter()
+            .any(|p| world.clearance(p[0], p[1], 0.3) < 0.0)
+        {
+            continue; // a pillar on an end: no problem to ask about
+        }
         for cost in [ClearanceCost::OFF, ClearanceCost::DEFAULT] {
             let full =
                 GridDistances::priced(&world, 0.3, 0.25, goal, None, cost, &mut || true).unwrap();
             let stop = StopAt {
                 point: start,
-                margin: 1.3,
+                margin: 1.1,
                 directed: true,
             };
             let directed =
                 GridDistances::priced(&world, 0.3, 0.25, goal, Some(stop), cost, &mut || true)
                     .unwrap();
+            let disk = StopAt {
+                point: start,
+                margin: 1.1,
+                directed: false,
+            };
+            let disk =
+                GridDistances::priced(&world, 0.3, 0.25, goal, Some(disk), cost, &mut || true)
+                    .unwrap();
+            // The point of heading for the start: far fewer points settled.
+            assert!(
+                2 * directed.settled() < disk.settled(),
+                "seed {seed}: {} settled against {}",
+                directed.settled(),
+                disk.settled()
+            );
             let truth = full.at(start[0], start[1]);
             assert!(truth > 0.0, "seed {seed}: the start is reached");
             // The start itself is settled, so exact up to the directed search's rounding.
@@ -48,8 +72,8 @@ fn a_directed_grid_agrees_where_it_settled_and_bounds_elsewhere() {
                 (d - truth).abs() <= 0.05 * truth,
                 "seed {seed}: {d} against {truth}"
             );
-            for i in 0..48 {
-                for j in 0..40 {
+            for i in 0..80 {
+                for j in 0..80 {
                     let (x, y) = (0.25 * f64::from(i), 0.25 * f64::from(j));
                     if world.clearance(x, y, 0.3) < 0.0 {
                         continue; // in a C-obstacle: no state is ever there

@@ -62,6 +62,19 @@ struct Waypoints {
     cost: Vec<f64>,
     pose: Vec<Pose>,
     piece: Vec<Motion>,
+    /// Per piece, what the previous motion still had to drive before it: the rounding
+    /// by which a motion's last waypoint fell short of its end, kept as the earlier
+    /// smoother kept it.
+    lead: Vec<Option<Motion>>,
+}
+
+impl Waypoints {
+    /// Piece `k` with what leads into it.
+    fn stretch(&self, k: usize) -> impl Iterator<Item = Motion> + '_ {
+        self.lead[k]
+            .into_iter()
+            .chain(std::iter::once(self.piece[k]))
+    }
 }
 
 /// The waypoints of `motions` (forward motions and turns in place) from `start`.
@@ -70,7 +83,9 @@ fn waypoints(ctx: &Shortcuts<'_>, start: Pose, motions: &[Motion]) -> Waypoints 
         cost: vec![0.0],
         pose: vec![start],
         piece: Vec::new(),
+        lead: Vec::new(),
     };
+    let mut driving: Option<model::Command> = None;
     let mut p = start;
     let mut s0 = 0.0;
     for seg in motions {
@@ -80,12 +95,19 @@ fn waypoints(ctx: &Shortcuts<'_>, start: Pose, motions: &[Motion]) -> Waypoints 
             w.cost.push(s0);
             w.pose.push(p);
             w.piece.push(*seg);
+            w.lead.push(None);
+            driving = None;
             continue;
         }
         let len = seg.command.v * seg.duration;
         let n = (len / STEP).ceil().max(1.0) as usize;
-        // The last waypoint may lie a rounding past s0: a piece starts at the later.
-        let (mut last, end) = (s0.max(w.cost[w.cost.len() - 1]), s0 + len);
+        // The last waypoint may lie a rounding past s0 (a piece starts at the later) or
+        // short of it (the previous motion's rest leads into the first piece).
+        let prev = w.cost[w.cost.len() - 1];
+        let mut lead = driving
+            .filter(|_| prev < s0)
+            .map(|c| Motion::new(c, (s0 - prev) / c.v));
+        let (mut last, end) = (s0.max(prev), s0 + len);
         for k in 1..=n {
             let along = len * k as f64 / n as f64;
             let s = s0 + along;
@@ -97,10 +119,12 @@ fn waypoints(ctx: &Shortcuts<'_>, start: Pose, motions: &[Motion]) -> Waypoints 
                 (s.min(end) - last) / seg.command.v,
             ));
             w.cost.push(s);
+            w.lead.push(lead.take());
             last = s;
         }
         p = integrate(p, seg.command, seg.duration);
         s0 += len;
+        driving = Some(seg.command);
     }
     if !ctx.cost.is_off() {
         // The price of the way to each waypoint, by the trapezoid rule over the ground
@@ -109,7 +133,8 @@ fn waypoints(ctx: &Shortcuts<'_>, start: Pose, motions: &[Motion]) -> Waypoints 
         let mut before = ctx.penalty(start);
         for k in 1..w.pose.len() {
             let here = ctx.penalty(w.pose[k]);
-            priced += 0.5 * (before + here) * w.piece[k - 1].length();
+            let ground: f64 = w.stretch(k - 1).map(|m| m.length()).sum();
+            priced += 0.5 * (before + here) * ground;
             before = here;
             w.cost[k] += priced;
         }
@@ -163,7 +188,7 @@ fn shortcut_stretch(
             }
         }
         if !jumped {
-            out.push(w.piece[i]);
+            out.extend(w.stretch(i));
             i += 1;
         }
     }

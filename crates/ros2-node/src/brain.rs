@@ -318,9 +318,18 @@ impl Brain {
         let c = &self.config;
         let problem =
             Problem::new(world, c.robot, start, goal).map_err(|e| format!("cannot plan: {e}"))?;
-        let plan = planning::plan(&problem, c.planner, &c.planning, c.seed)
+        // What clearance is worth: the configuration's, else the map's default, for the
+        // first plan and the replans alike.
+        let clearance = c
+            .navigation
+            .clearance
+            .unwrap_or_else(|| planning::default_clearance(world));
+        let mut planning = c.planning;
+        planning.set_clearance(clearance);
+        let plan = planning::plan(&problem, c.planner, &planning, c.seed)
             .map_err(|e| format!("no path: {e}"))?;
         let mut navigator: NavConfig = c.navigation;
+        navigator.clearance = Some(clearance);
         // A replan's wall-clock bound is in the robot's time: a robot run faster than
         // real time (a simulator at R×) has R times less wall for it.
         navigator.replan_time_limit = navigator

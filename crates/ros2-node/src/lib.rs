@@ -87,7 +87,8 @@ pub struct NodeConfig {
     pub planning: Config,
     /// The controller.
     pub controller: ControllerConfig,
-    /// The navigator's settings (replans, the local layer, recoveries).
+    /// The navigator's settings (replans, the local layer, recoveries). Its `clearance`
+    /// also prices the first plan; `None` is the map's default.
     pub navigation: NavConfig,
     /// The pilot's: control rate, posture timeout, watchdog, monitor, reaction time.
     pub pilot: PilotConfig,
@@ -217,7 +218,10 @@ impl NodeConfig {
             planner: s.algorithm,
             planning: s.planner,
             controller: live(s.controller),
-            navigation: live_navigation(s.navigation.unwrap_or_default()),
+            navigation: live_navigation(NavConfig {
+                clearance: Some(s.clearance()),
+                ..s.navigation.unwrap_or_default()
+            }),
             pilot,
             stale_after: STALE_AFTER,
             seed: s.seed,

@@ -289,12 +289,7 @@ fn parse(file: &FsPath, root: &Table, backend: Option<Backend>) -> Result<Scenar
     } = parse_room(&top, &robot)?;
     let truth = truth.with_walkers(obstacles::parse_walkers(&top)?);
     let (start, goal, goal_tolerance) = parse_poses(&top)?;
-    let settings = planner::parse_planner(
-        &top,
-        &robot,
-        goal_tolerance,
-        planning::default_clearance(&world),
-    )?;
+    let settings = planner::parse_planner(&top, &robot, goal_tolerance, &world)?;
     let controller = controller::parse_controller(&top)?;
     let sim = sim::parse_sim(&top, backend)?;
     let navigation = nav::parse_navigation(&top)?;
@@ -532,40 +527,6 @@ mod tests {
             assert_eq!(report.controller, ControllerConfig::REPORT);
             assert_eq!(s.seed, 1);
         }
-    }
-
-    #[test]
-    fn maps_price_clearance_unless_the_file_or_the_flag_says_otherwise() {
-        let seed = Scenario::load(&repo("scenarios/seed-1.toml")).unwrap();
-        assert_eq!(seed.clearance(), planning::ClearanceCost::OFF);
-        assert!(seed.planner.lattice.clearance.is_off());
-        let map = Scenario::load(&repo("scenarios/maps/turtlebot3-world.toml")).unwrap();
-        assert_eq!(map.clearance(), planning::ClearanceCost::DEFAULT);
-        // Every planner that prices it, and the smoother, get the same cost.
-        let lattice = map.clone().with_algorithm(Algorithm::Lattice).planner;
-        assert_eq!(lattice.lattice.clearance, planning::ClearanceCost::DEFAULT);
-        assert_eq!(lattice.steered.clearance, lattice.clearance);
-        let off = map
-            .with_clearance_weight(0.0)
-            .with_algorithm(Algorithm::RrtStar);
-        assert!(off.planner.steered.clearance.is_off() && off.planner.clearance.is_off());
-        let dir = tempfile::tempdir().unwrap();
-        let file = dir.path().join("s.toml");
-        let text = std::fs::read_to_string(repo("scenarios/seed-1.toml")).unwrap();
-        std::fs::write(
-            &file,
-            text.replace("[planner]", "[planner]\nclearance_weight = 2.5"),
-        )
-        .unwrap();
-        let room = Scenario::load(&file).unwrap();
-        assert_eq!(room.clearance().weight, 2.5);
-        std::fs::write(
-            &file,
-            text.replace("[planner]", "[planner]\nclearance_weight = -1"),
-        )
-        .unwrap();
-        let err = Scenario::load(&file).unwrap_err().to_string();
-        assert!(err.contains("clearance_weight"), "{err}");
     }
 
     #[test]

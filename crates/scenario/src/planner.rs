@@ -91,8 +91,9 @@ pub(super) fn parse_planner(
     top: &Fields<'_>,
     robot: &Robot,
     goal_tolerance: f64,
-    default_clearance: ClearanceCost,
+    world: &planning::World,
 ) -> Result<PlannerSettings, ScenarioError> {
+    let default_clearance = planning::default_clearance(world);
     let Some(p) = top.sub("planner")? else {
         return Ok(PlannerSettings {
             default_clearance,

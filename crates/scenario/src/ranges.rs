@@ -77,7 +77,7 @@ pub const RANGES: &[Range] = &[
     closed("planner.extend", 0.01, 100.0),
     closed("planner.star_iterations", 1.0, 1e8),
     closed("planner.time_limit", 0.001, 86_400.0),
-    closed("planner.clearance_weight", 0.0, 100.0),
+    closed("planner.clearance_weight", 0.0, 50.0),
     open("planner.speed_factor", 0.0, 1.0),
     open("planner.acceleration", 0.0, 100.0),
     open("planner.angular_acceleration", 0.0, 1000.0),
