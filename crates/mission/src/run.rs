@@ -77,11 +77,22 @@ pub struct PlanReport {
     pub astar_expanded: usize,
     /// What the planner noted.
     pub notes: Vec<String>,
+    /// What clearance was worth to the planners (`[planner] clearance_weight`; 0:
+    /// shortest paths).
+    pub clearance_weight: f64,
+    /// The path's least clearance, the inflated disk's exact distance to everything the
+    /// planner knew, every centimetre (m; `planning::clearance::profile`).
+    pub least_clearance: f64,
+    /// The share of its length within 5 cm of the inflation band.
+    pub grazing_share: f64,
+    /// Its turns on the spot (`planning::shape`).
+    pub turns_in_place: usize,
 }
 
 impl PlanReport {
     /// The figures of `plan`, made for `s` with `seed`.
     pub fn new(s: &Scenario, seed: u64, plan: &Plan) -> Self {
+        let clearance = planning::clearance::profile(&s.world, &plan.path, s.robot.inflation);
         Self {
             scenario: s.name.clone(),
             planner: s.algorithm.name(),
@@ -95,6 +106,10 @@ impl PlanReport {
             path_samples: plan.path.samples().len(),
             astar_expanded: plan.planned.astar_expanded,
             notes: plan.notes.iter().map(ToString::to_string).collect(),
+            clearance_weight: s.planner.clearance.weight,
+            least_clearance: clearance.least,
+            grazing_share: clearance.grazing_share,
+            turns_in_place: planning::shape::shape(&plan.path, &s.robot).turns_in_place,
         }
     }
 
