@@ -123,24 +123,24 @@ const EXIT_ROBOT: &str = "Exit codes:\n  0    ended (SIGINT, SIGTERM, --duration
 
 /// `--time-limit`: seconds, within the scenario field's range.
 pub fn parse_time_limit(text: &str) -> Result<f64, String> {
-    let seconds: f64 = text
-        .parse()
-        .map_err(|_| format!("{text:?} is not a number of seconds"))?;
-    scenario::ranges::of("planner.time_limit")
-        .expect("a range for the time limit")
-        .check(seconds)?;
-    Ok(seconds)
+    in_range(text, "planner.time_limit", "a number of seconds")
 }
 
 /// `--clearance-weight`: within the scenario field's range.
 pub fn parse_clearance_weight(text: &str) -> Result<f64, String> {
-    let weight: f64 = text
+    in_range(text, "planner.clearance_weight", "a number")
+}
+
+/// A flag's number, `what` it should be, within the range of the scenario `field` it
+/// overrides.
+fn in_range(text: &str, field: &str, what: &str) -> Result<f64, String> {
+    let value: f64 = text
         .parse()
-        .map_err(|_| format!("{text:?} is not a number"))?;
-    scenario::ranges::of("planner.clearance_weight")
-        .expect("a range for the clearance weight")
-        .check(weight)?;
-    Ok(weight)
+        .map_err(|_| format!("{text:?} is not {what}"))?;
+    scenario::ranges::of(field)
+        .expect("every flag's field has a range")
+        .check(value)?;
+    Ok(value)
 }
 
 pub fn parse_planner(name: &str) -> Result<planning::Algorithm, String> {

@@ -39,24 +39,16 @@ fn a_directed_grid_agrees_where_it_settled_and_bounds_elsewhere() {
             continue; // a pillar on an end: no problem to ask about
         }
         for cost in [ClearanceCost::OFF, ClearanceCost::DEFAULT] {
-            let full =
-                GridDistances::priced(&world, 0.3, 0.25, goal, None, cost, &mut || true).unwrap();
-            let stop = StopAt {
+            let grid = |stop: Option<StopAt>| {
+                GridDistances::priced(&world, 0.3, 0.25, goal, stop, cost, &mut || true).unwrap()
+            };
+            let stop = |directed| StopAt {
                 point: start,
                 margin: 1.1,
-                directed: true,
+                directed,
             };
-            let directed =
-                GridDistances::priced(&world, 0.3, 0.25, goal, Some(stop), cost, &mut || true)
-                    .unwrap();
-            let disk = StopAt {
-                point: start,
-                margin: 1.1,
-                directed: false,
-            };
-            let disk =
-                GridDistances::priced(&world, 0.3, 0.25, goal, Some(disk), cost, &mut || true)
-                    .unwrap();
+            let (full, directed, disk) =
+                (grid(None), grid(Some(stop(true))), grid(Some(stop(false))));
             // The point of heading for the start: far fewer points settled.
             assert!(
                 2 * directed.settled() < disk.settled(),

@@ -109,9 +109,7 @@ fn the_priced_smoother_never_makes_a_path_costlier_and_keeps_it_free() {
             world.motions_contact(start, &after, r).is_none(),
             "seed {seed}"
         );
-        let end = after
-            .iter()
-            .fold(start, |p, m| model::integrate(p, m.command, m.duration));
+        let end = model::drive(start, &after);
         assert!(end.distance(&goal) < 1e-6, "seed {seed}: ends at {end:?}");
     }
 }

@@ -8,12 +8,6 @@ use planning::{Command, Motion, Obstacle, Pose, World};
 const RADIUS: f64 = 0.3;
 const RHO: f64 = 0.142_857;
 
-fn end(start: Pose, motions: &[Motion]) -> Pose {
-    motions
-        .iter()
-        .fold(start, |p, m| model::integrate(p, m.command, m.duration))
-}
-
 fn turns(motions: &[Motion]) -> usize {
     motions.iter().filter(|m| m.command.v == 0.0).count()
 }
@@ -31,7 +25,7 @@ fn a_stop_to_turn_on_the_way_becomes_a_curve() {
     let out = shortcut(&room, RADIUS, RHO, start, &path, &mut || true).unwrap();
     assert_eq!(turns(&out), 0, "{out:?}");
     assert!(time_cost(&out, RHO) < time_cost(&path, RHO));
-    assert!(end(start, &out).distance(&end(start, &path)) < 1e-6);
+    assert!(model::drive(start, &out).distance(&model::drive(start, &path)) < 1e-6);
     assert!(room.motions_contact(start, &out, RADIUS).is_none());
 }
 
@@ -51,6 +45,6 @@ fn a_turn_the_start_needs_stays_where_no_curve_fits() {
     let out = shortcut(&hall, RADIUS, RHO, start, &path, &mut || true).unwrap();
     assert_eq!(turns(&out), 1, "{out:?}");
     assert!(time_cost(&out, RHO) <= time_cost(&path, RHO) + 1e-9);
-    assert!(end(start, &out).distance(&end(start, &path)) < 1e-6);
+    assert!(model::drive(start, &out).distance(&model::drive(start, &path)) < 1e-6);
     assert!(hall.motions_contact(start, &out, RADIUS).is_none());
 }
