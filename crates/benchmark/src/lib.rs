@@ -30,6 +30,7 @@ mod host;
 mod markdown;
 mod ompl;
 mod runs;
+mod shard;
 pub mod stats;
 
 use std::ops::RangeInclusive;
@@ -41,6 +42,7 @@ use scenario::{Scenario, ScenarioError, file_stem, shown};
 
 use cases::Case;
 pub use host::utc;
+pub use shard::{MAX_SHARDS, SHARD_FORMAT, SHARD_VERSION, Shard, merge};
 
 /// The planners run when none are named: all of them.
 pub const DEFAULT_PLANNERS: [Algorithm; 4] = Algorithm::ALL;
@@ -163,6 +165,14 @@ pub enum BenchError {
     /// The worker threads did not start.
     #[error("starting the worker threads")]
     Threads(#[source] rayon::ThreadPoolBuildError),
+    /// A shard file that cannot be merged (or a shard that cannot be recorded).
+    #[error("{}: {problem}", file.display())]
+    Shard {
+        /// The shard file (or the input it could not record).
+        file: PathBuf,
+        /// What is wrong.
+        problem: String,
+    },
 }
 
 /// Parses `A..B` (inclusive) or a single seed, at most [`MAX_SEEDS`] of them.
@@ -355,27 +365,39 @@ impl Benchmark {
     /// # Errors
     /// [`BenchError::Threads`] when the worker threads cannot start.
     pub fn run(&self, progress: &dyn Progress) -> Result<Report, BenchError> {
-        let pool = rayon::ThreadPoolBuilder::new()
+        let pool = self.pool()?;
+        let started = Instant::now();
+        let work = runs::work(self);
+        let runs = pool.install(|| runs::run_items(self, &work, progress));
+        let total_s = started.elapsed().as_secs_f64();
+        Ok(pool.install(|| self.report(&runs, total_s, pool.current_num_threads())))
+    }
+
+    /// The worker threads: `jobs` of them, or one per core.
+    fn pool(&self) -> Result<rayon::ThreadPool, BenchError> {
+        rayon::ThreadPoolBuilder::new()
             .num_threads(self.jobs.unwrap_or(0))
             .build()
-            .map_err(BenchError::Threads)?;
+            .map_err(BenchError::Threads)
+    }
+
+    /// The files and figures of `runs` (every run, in the canonical order), which took
+    /// `total_s` of wall time on `threads` threads.
+    fn report(&self, runs: &[runs::RunRecord], total_s: f64, threads: usize) -> Report {
         let host = host::Host::here();
-        let started = Instant::now();
-        let runs = pool.install(|| runs::run_all(self, progress));
-        let total_s = started.elapsed().as_secs_f64();
         // The summary first: its peak memory is the timed runs', not the figures'.
-        let mut md = markdown::summary(self, &runs, total_s, pool.current_num_threads());
+        let mut md = markdown::summary(self, runs, total_s, threads);
         let figures = runs::figures(self);
         md.push_str(&markdown::missing_figures(self, &figures));
         let mut files = vec![
-            (RUNS_FILE.to_string(), runs::runs_csv(self, &runs)),
+            (RUNS_FILE.to_string(), runs::runs_csv(self, runs)),
             (SUMMARY_FILE.to_string(), md.into_bytes()),
         ];
         for (i, s) in self.scenarios.iter().enumerate() {
-            let log = ompl::ompl_log(self, i, &runs, &host);
+            let log = ompl::ompl_log(self, i, runs, &host);
             files.push((log_file(&s.name), log.into_bytes()));
         }
-        Ok(Report { files, figures })
+        Report { files, figures }
     }
 }
 

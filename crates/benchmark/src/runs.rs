@@ -48,16 +48,27 @@ fn bench_plan(
     planning::plan(&case.problem(s)?, planner, &config, seed)
 }
 
-/// Every (case, planner, seed), in parallel (on the caller's pool), telling `progress`.
-pub(crate) fn run_all(plan: &Benchmark, progress: &dyn Progress) -> Vec<RunRecord> {
-    let mut work: Vec<(usize, Algorithm, u64)> = Vec::new();
+/// Every (case, planner, seed) in the canonical order: cases, then planners, then seeds.
+/// A shard's runs are numbered by their place in it.
+pub(crate) fn work(plan: &Benchmark) -> Vec<(usize, Algorithm, u64)> {
+    let mut work = Vec::new();
     for i in 0..plan.cases.len() {
         for &a in &plan.planners {
             work.extend(plan.seeds.clone().map(|s| (i, a, s)));
         }
     }
-    progress.start(work.len() as u64);
-    let runs = work
+    work
+}
+
+/// The runs of `items` (cases, planners, seeds), in parallel (on the caller's pool),
+/// telling `progress`.
+pub(crate) fn run_items(
+    plan: &Benchmark,
+    items: &[(usize, Algorithm, u64)],
+    progress: &dyn Progress,
+) -> Vec<RunRecord> {
+    progress.start(items.len() as u64);
+    let runs = items
         .par_iter()
         .map(|&(i, planner, seed)| {
             let case = &plan.cases[i];

@@ -2,7 +2,7 @@
 //! into the output folder with one comparison figure per scenario, and its summary
 //! printed.
 
-use std::path::PathBuf;
+use std::path::{Path as FsPath, PathBuf};
 use std::process::ExitCode;
 
 use atomic_write::Outputs;
@@ -49,6 +49,10 @@ pub struct Options {
     /// Seed of the --pairs draw.
     #[arg(long, default_value_t = benchmark::DEFAULT_PAIR_SEED, value_name = "S")]
     pub pair_seed: u64,
+    /// Run only shard I of N (1-based) and write it as bench-shard-I-of-N.json into
+    /// --out; `diffbot merge` joins the N shard files into this command's files.
+    #[arg(long, value_name = "I/N", value_parser = benchmark::Shard::parse)]
+    pub shard: Option<benchmark::Shard>,
 }
 
 impl Options {
@@ -88,23 +92,74 @@ impl benchmark::Progress for Bar {
 /// `diffbot bench`: everything checked and every output declared before the work, then
 /// the files and figures committed together.
 pub fn command(o: &Options) -> anyhow::Result<ExitCode> {
-    let bench = benchmark::Benchmark::prepare(&o.library())?;
+    let library = o.library();
+    let bench = benchmark::Benchmark::prepare(&library)?;
     let folder = OutputFolder::create(&o.out)?;
     let mut outputs = Outputs::new();
     for s in bench.scenarios() {
         outputs.inputs(&s.inputs())?;
     }
+    if let Some(shard) = o.shard {
+        let file = o.out.join(shard.file_name());
+        outputs.declare(&file)?;
+        let bytes = bench.run_shard(&library, shard, &bar())?;
+        outputs.put(&file, &bytes)?;
+        crate::print::out(&format!("shard {shard} -> {}\n", file.display()))?;
+        outputs.commit()?;
+        folder.keep();
+        return Ok(ExitCode::SUCCESS);
+    }
     for name in bench.file_names() {
         outputs.declare(&o.out.join(name))?;
     }
+    let report = bench.run(&bar())?;
+    write_report(&bench, &report, &o.out, outputs)?;
+    folder.keep();
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The progress bar of the timed runs.
+fn bar() -> Bar {
     let bar = ProgressBar::new(0);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, {eta} left")
             .expect("a valid template"),
     );
-    let report = bench.run(&Bar(bar))?;
+    Bar(bar)
+}
+
+/// `diffbot merge`: the shard files joined into the files the unsharded `bench` writes.
+pub fn merge(shards: &[PathBuf], out: &FsPath) -> anyhow::Result<ExitCode> {
+    let mut files = Vec::with_capacity(shards.len());
+    for f in shards {
+        let bytes = crate::files::read_text(f)?.into_bytes();
+        files.push((f.clone(), bytes));
+    }
+    let (bench, report) = benchmark::merge(&files)?;
+    let folder = OutputFolder::create(out)?;
+    let mut outputs = Outputs::new();
+    for s in bench.scenarios() {
+        outputs.inputs(&s.inputs())?;
+    }
+    outputs.inputs(&shards.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
+    for name in bench.file_names() {
+        outputs.declare(&out.join(name))?;
+    }
+    write_report(&bench, &report, out, outputs)?;
+    folder.keep();
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Stages a report's files and its comparison figures in `out`, prints its summary and
+/// commits them together.
+fn write_report(
+    bench: &benchmark::Benchmark,
+    report: &benchmark::Report,
+    out: &FsPath,
+    mut outputs: Outputs,
+) -> anyhow::Result<()> {
     for (name, bytes) in &report.files {
-        outputs.put(&o.out.join(name), bytes)?;
+        outputs.put(&out.join(name), bytes)?;
     }
     for f in &report.figures {
         let s = &bench.scenarios()[f.scenario];
@@ -124,7 +179,7 @@ pub fn command(o: &Options) -> anyhow::Result<ExitCode> {
         // Only the comparison figure: the scenario figure is left to `diffbot run`.
         stage_figures(
             &figures,
-            &o.out,
+            out,
             &f.stem,
             &[plot::Kind::Comparison],
             &mut outputs,
@@ -132,6 +187,5 @@ pub fn command(o: &Options) -> anyhow::Result<ExitCode> {
     }
     crate::print::out(report.summary())?;
     outputs.commit()?;
-    folder.keep();
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }

@@ -52,6 +52,17 @@ enum Command {
     /// Benchmark planners over scenarios and seeds (in parallel): runs CSV, table, OMPL logs.
     #[command(after_help = EXIT_TOOL)]
     Bench(bench::Options),
+    /// Join the shard files of a sharded benchmark (`bench --shard I/N`) into the files
+    /// and figures the unsharded `bench` writes (bar its wall times).
+    #[command(after_help = EXIT_TOOL)]
+    Merge {
+        /// The shard files, bench-shard-I-of-N.json, all N of them in any order.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long, default_value = benchmark::DEFAULT_OUT)]
+        out: PathBuf,
+    },
     /// Draw the position errors of several track logs (one per controller) in one figure.
     #[command(after_help = EXIT_TOOL)]
     Compare {
@@ -230,6 +241,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             out,
         } => figures::compare(&scenario, &tracks, &out),
         Command::Bench(options) => bench::command(&options),
+        Command::Merge { shards, out } => bench::merge(&shards, &out),
         Command::Episodes(options) => episodes::episodes(&options),
         Command::Run(args) => commands::run(&args),
         Command::Node(args) => live::node(&args),

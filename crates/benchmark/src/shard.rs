@@ -1,0 +1,467 @@
+//! A benchmark split across machines: shard `I/N` runs the k-th (case, planner, seed) of
+//! the canonical order for every k with `k % N == I − 1`, and writes what it measured as
+//! one shard file; [`merge`] checks that N shard files belong together and cover every
+//! run once, and writes exactly the files the unsharded benchmark writes (bar the wall
+//! times). Any batch engine can run the shards: Ray (the Python package's `sweep`),
+//! Slurm job arrays, Kubernetes indexed jobs, or a shell loop.
+//!
+//! A shard file is JSON. It carries the options that define the runs and a hash of every
+//! input file, so shards of another benchmark, or of a scenario edited between shards,
+//! are refused rather than merged. Every float is written as its shortest round-trip
+//! decimal text (`NaN` and `inf` included), so a merged run is bit for bit the shard's.
+
+use std::fmt;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::runs::RunRecord;
+use crate::{BenchError, Benchmark, Options, Progress, Report};
+
+/// What a shard file says it is.
+pub const SHARD_FORMAT: &str = "diffbot-bench-shard";
+/// The shard file layout's version.
+pub const SHARD_VERSION: u32 = 1;
+/// Most shards one benchmark splits into.
+pub const MAX_SHARDS: usize = 100_000;
+
+/// Which part of a benchmark to run: shard `index` (1-based) of `count`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// 1..=count.
+    pub index: usize,
+    /// How many shards the benchmark is split into.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole benchmark as one shard.
+    pub const WHOLE: Shard = Shard { index: 1, count: 1 };
+
+    /// Parses `I/N` (1 ≤ I ≤ N ≤ [`MAX_SHARDS`]).
+    ///
+    /// # Errors
+    /// A message saying what is wrong with `text`.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let (i, n) = text
+            .split_once('/')
+            .ok_or_else(|| format!("{text:?}: expected I/N, as 1/4"))?;
+        let number = |t: &str| {
+            t.trim()
+                .parse::<usize>()
+                .map_err(|_| format!("{text:?}: {t:?} is not a whole number"))
+        };
+        let (index, count) = (number(i)?, number(n)?);
+        if !(1..=MAX_SHARDS).contains(&count) {
+            return Err(format!(
+                "{text:?}: the shard count must lie in 1..={MAX_SHARDS}"
+            ));
+        }
+        if !(1..=count).contains(&index) {
+            return Err(format!("{text:?}: the shard must lie in 1..={count}"));
+        }
+        Ok(Self { index, count })
+    }
+
+    /// Whether the k-th run of the canonical order is this shard's.
+    pub fn owns(self, k: usize) -> bool {
+        k % self.count == self.index - 1
+    }
+
+    /// The shard file's name: `bench-shard-I-of-N.json`.
+    pub fn file_name(self) -> String {
+        format!("bench-shard-{}-of-{}.json", self.index, self.count)
+    }
+}
+
+impl fmt::Display for Shard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// A float as its shortest round-trip text, so `NaN` and infinities survive JSON.
+#[derive(Debug, Clone, Copy)]
+struct Exact(f64);
+
+impl Serialize for Exact {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&self.0.to_string())
+    }
+}
+
+impl<'de> Deserialize<'de> for Exact {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(d)?;
+        text.parse::<f64>()
+            .map(Exact)
+            .map_err(|_| serde::de::Error::custom(format!("{text:?} is not a number")))
+    }
+}
+
+/// The options that define the runs (threads aside), as a shard file records them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Defined {
+    scenarios: Vec<String>,
+    planners: Vec<String>,
+    seeds: Option<[u64; 2]>,
+    budget_ms: String,
+    time_limit: Option<String>,
+    clearance_weight: Option<String>,
+    pairs: Option<usize>,
+    pair_seed: u64,
+    version: String,
+}
+
+impl Defined {
+    fn of(o: &Options) -> Result<Self, BenchError> {
+        let scenarios = o
+            .scenarios
+            .iter()
+            .map(|f| {
+                f.to_str()
+                    .map(str::to_string)
+                    .ok_or_else(|| BenchError::Shard {
+                        file: f.clone(),
+                        problem: "a shard names its scenarios in UTF-8; this path is not"
+                            .to_string(),
+                    })
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(Self {
+            scenarios,
+            planners: o.planners.iter().map(|p| p.name().to_string()).collect(),
+            seeds: o.seeds.clone().map(|r| [*r.start(), *r.end()]),
+            budget_ms: o.budget_ms.to_string(),
+            time_limit: o.time_limit.map(|t| t.to_string()),
+            clearance_weight: o.clearance_weight.map(|w| w.to_string()),
+            pairs: o.pairs,
+            pair_seed: o.pair_seed,
+            version: o.version.clone(),
+        })
+    }
+
+    /// The options back (one thread per core for the merge's own work).
+    fn options(&self) -> Option<Options> {
+        let number = |t: &str| t.parse::<f64>().ok();
+        let planners = self
+            .planners
+            .iter()
+            .map(|p| planning::Algorithm::from_name(p))
+            .collect::<Option<Vec<_>>>()?;
+        Some(Options {
+            scenarios: self.scenarios.iter().map(PathBuf::from).collect(),
+            planners,
+            seeds: self.seeds.map(|[a, b]| a..=b),
+            budget_ms: number(&self.budget_ms)?,
+            jobs: None,
+            time_limit: match &self.time_limit {
+                Some(t) => Some(number(t)?),
+                None => None,
+            },
+            clearance_weight: match &self.clearance_weight {
+                Some(w) => Some(number(w)?),
+                None => None,
+            },
+            pairs: self.pairs,
+            pair_seed: self.pair_seed,
+            version: self.version.clone(),
+        })
+    }
+}
+
+/// One run as a shard file records it: its place `k` in the canonical order and what it
+/// measured.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Run {
+    k: usize,
+    solved: bool,
+    first_solution_ms: Exact,
+    total_ms: Exact,
+    length: Exact,
+    unsimplified_length: Exact,
+    simplification_ms: Exact,
+    tree_nodes: usize,
+    iterations: usize,
+    progress: Vec<(Exact, Exact)>,
+    /// Least clearance and grazing share.
+    clearance: Option<(Exact, Exact)>,
+    /// Turns in place, turns on the way, time ratio.
+    shape: Option<(usize, usize, Exact)>,
+}
+
+/// A shard file's contents.
+#[derive(Debug, Serialize, Deserialize)]
+struct ShardFile {
+    format: String,
+    format_version: u32,
+    shard: [usize; 2],
+    options: Defined,
+    /// Every input file and the FNV-1a hash of its bytes.
+    inputs: Vec<(String, String)>,
+    /// The shard's wall time (s) and threads: what the merged summary's totals add up.
+    wall_s: Exact,
+    threads: usize,
+    runs: Vec<Run>,
+}
+
+/// FNV-1a, 64 bits: enough to tell an edited input from the one a shard read.
+fn fnv(bytes: &[u8]) -> String {
+    let hash = bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    });
+    format!("{hash:016x}")
+}
+
+/// Every input of `bench` with its hash.
+fn hashed_inputs(bench: &Benchmark) -> Result<Vec<(String, String)>, BenchError> {
+    bench
+        .inputs()
+        .into_iter()
+        .map(|f| {
+            let bytes = std::fs::read(f).map_err(|e| BenchError::Shard {
+                file: f.to_path_buf(),
+                problem: format!("reading it again to record its hash: {e}"),
+            })?;
+            Ok((f.display().to_string(), fnv(&bytes)))
+        })
+        .collect()
+}
+
+impl Run {
+    fn of(k: usize, r: &RunRecord) -> Self {
+        Self {
+            k,
+            solved: r.solved,
+            first_solution_ms: Exact(r.first_solution_ms),
+            total_ms: Exact(r.total_ms),
+            length: Exact(r.length),
+            unsimplified_length: Exact(r.unsimplified_length),
+            simplification_ms: Exact(r.simplification_ms),
+            tree_nodes: r.tree_nodes,
+            iterations: r.iterations,
+            progress: r
+                .progress
+                .iter()
+                .map(|&(t, c)| (Exact(t), Exact(c)))
+                .collect(),
+            clearance: r
+                .clearance
+                .map(|c| (Exact(c.least), Exact(c.grazing_share))),
+            shape: r
+                .shape
+                .map(|s| (s.turns_in_place, s.turns_on_the_way, Exact(s.time_ratio))),
+        }
+    }
+
+    /// The record of the k-th run, whose (case, planner, seed) the benchmark knows.
+    fn record(&self, bench: &Benchmark, work: (usize, planning::Algorithm, u64)) -> RunRecord {
+        let (case, planner, seed) = work;
+        RunRecord {
+            scenario: bench.cases[case].scenario,
+            case,
+            planner,
+            seed,
+            solved: self.solved,
+            first_solution_ms: self.first_solution_ms.0,
+            total_ms: self.total_ms.0,
+            length: self.length.0,
+            unsimplified_length: self.unsimplified_length.0,
+            simplification_ms: self.simplification_ms.0,
+            tree_nodes: self.tree_nodes,
+            iterations: self.iterations,
+            progress: self.progress.iter().map(|(t, c)| (t.0, c.0)).collect(),
+            clearance: self.clearance.map(|(least, grazing)| {
+                planning::clearance::ClearanceProfile {
+                    least: least.0,
+                    grazing_share: grazing.0,
+                }
+            }),
+            shape: self
+                .shape
+                .map(|(inplace, on_the_way, ratio)| planning::shape::PathShape {
+                    turns_in_place: inplace,
+                    turns_on_the_way: on_the_way,
+                    time_ratio: ratio.0,
+                }),
+        }
+    }
+}
+
+impl Benchmark {
+    /// Runs shard `shard` of the benchmark prepared from `options` (which must be the
+    /// options `self` was prepared from) and returns its shard file's bytes.
+    ///
+    /// # Errors
+    /// [`BenchError::Threads`] when the worker threads cannot start;
+    /// [`BenchError::Shard`] when an input cannot be read again or named in UTF-8.
+    pub fn run_shard(
+        &self,
+        options: &Options,
+        shard: Shard,
+        progress: &dyn Progress,
+    ) -> Result<Vec<u8>, BenchError> {
+        let defined = Defined::of(options)?;
+        let inputs = hashed_inputs(self)?;
+        let pool = self.pool()?;
+        let work: Vec<(usize, _)> = crate::runs::work(self)
+            .into_iter()
+            .enumerate()
+            .filter(|(k, _)| shard.owns(*k))
+            .collect();
+        let started = Instant::now();
+        let items: Vec<_> = work.iter().map(|&(_, w)| w).collect();
+        let records = pool.install(|| crate::runs::run_items(self, &items, progress));
+        let file = ShardFile {
+            format: SHARD_FORMAT.to_string(),
+            format_version: SHARD_VERSION,
+            shard: [shard.index, shard.count],
+            options: defined,
+            inputs,
+            wall_s: Exact(started.elapsed().as_secs_f64()),
+            threads: pool.current_num_threads(),
+            runs: work
+                .iter()
+                .zip(&records)
+                .map(|(&(k, _), r)| Run::of(k, r))
+                .collect(),
+        };
+        Ok(serde_json::to_vec_pretty(&file).expect("a shard serializes to memory"))
+    }
+}
+
+/// Merges shard files (`(name, bytes)`, the name for messages): checks that they are
+/// the N shards of one benchmark, each once, on the same inputs, and that together they
+/// hold every run once; then prepares the benchmark again from their options and writes
+/// its files and figures from their runs, as [`Benchmark::run`] would have.
+///
+/// # Errors
+/// [`BenchError::Shard`] naming the file and what is wrong; the errors of
+/// [`Benchmark::prepare`] when the scenarios no longer load.
+pub fn merge(files: &[(PathBuf, Vec<u8>)]) -> Result<(Benchmark, Report), BenchError> {
+    let shards = parse_all(files)?;
+    let (first_file, first) = (shards[0].0, &shards[0].1);
+    let options = first.options.options().ok_or_else(|| BenchError::Shard {
+        file: first_file.clone(),
+        problem: "its options do not parse".to_string(),
+    })?;
+    let bench = Benchmark::prepare(&options)?;
+    let inputs = hashed_inputs(&bench)?;
+    if inputs != first.inputs {
+        return Err(BenchError::Shard {
+            file: first_file.clone(),
+            problem: "its inputs are not the files here now (a scenario or map changed since, or a path names another file)".to_string(),
+        });
+    }
+    let work = crate::runs::work(&bench);
+    let mut slots: Vec<Option<RunRecord>> = vec![None; work.len()];
+    for (file, shard) in &shards {
+        let owner = Shard {
+            index: shard.shard[0],
+            count: shard.shard[1],
+        };
+        for run in &shard.runs {
+            let problem = if run.k >= work.len() || !owner.owns(run.k) {
+                Some(format!("run {} is not shard {owner}'s", run.k))
+            } else if slots[run.k].is_some() {
+                Some(format!("run {} is there twice", run.k))
+            } else {
+                None
+            };
+            if let Some(problem) = problem {
+                return Err(BenchError::Shard {
+                    file: (*file).clone(),
+                    problem,
+                });
+            }
+            slots[run.k] = Some(run.record(&bench, work[run.k]));
+        }
+    }
+    if let Some(k) = slots.iter().position(Option::is_none) {
+        let owner = k % first.shard[1] + 1;
+        return Err(BenchError::Shard {
+            file: shards[owner - 1].0.clone(),
+            problem: format!("run {k} is missing from shard {owner}/{}", first.shard[1]),
+        });
+    }
+    let runs: Vec<RunRecord> = slots.into_iter().flatten().collect();
+    let wall_s = shards.iter().map(|(_, s)| s.wall_s.0).sum();
+    let threads = shards.iter().map(|(_, s)| s.threads).sum();
+    let report = bench.report(&runs, wall_s, threads);
+    Ok((bench, report))
+}
+
+/// The shard files parsed, with their names, sorted by index, checked to be shards 1..=N
+/// of one benchmark.
+fn parse_all(files: &[(PathBuf, Vec<u8>)]) -> Result<Vec<(&PathBuf, ShardFile)>, BenchError> {
+    let wrong = |file: &PathBuf, problem: String| BenchError::Shard {
+        file: file.clone(),
+        problem,
+    };
+    let Some((first_name, _)) = files.first() else {
+        return Err(wrong(
+            &PathBuf::from("-"),
+            "no shard files given".to_string(),
+        ));
+    };
+    let mut parsed: Vec<(usize, ShardFile)> = Vec::with_capacity(files.len());
+    for (i, (file, bytes)) in files.iter().enumerate() {
+        let shard: ShardFile = serde_json::from_slice(bytes)
+            .map_err(|e| wrong(file, format!("not a bench shard file: {e}")))?;
+        if shard.format != SHARD_FORMAT || shard.format_version != SHARD_VERSION {
+            return Err(wrong(
+                file,
+                format!(
+                    "a shard of format {:?} version {}, not {SHARD_FORMAT:?} version {SHARD_VERSION}",
+                    shard.format, shard.format_version
+                ),
+            ));
+        }
+        parsed.push((i, shard));
+    }
+    let count = parsed[0].1.shard[1];
+    for (i, s) in &parsed {
+        let [index, n] = s.shard;
+        if n != parsed[0].1.shard[1] || s.options != parsed[0].1.options {
+            return Err(wrong(
+                &files[*i].0,
+                format!(
+                    "a shard of another benchmark than {}'s",
+                    first_name.display()
+                ),
+            ));
+        }
+        if s.inputs != parsed[0].1.inputs {
+            return Err(wrong(
+                &files[*i].0,
+                format!(
+                    "its inputs differ from {}'s (a file changed between shards)",
+                    first_name.display()
+                ),
+            ));
+        }
+        if !(1..=n).contains(&index) {
+            return Err(wrong(
+                &files[*i].0,
+                format!("shard {index}/{n} is no shard"),
+            ));
+        }
+    }
+    parsed.sort_by_key(|(_, s)| s.shard[0]);
+    if let Some(w) = parsed
+        .windows(2)
+        .find(|w| w[0].1.shard[0] == w[1].1.shard[0])
+    {
+        let problem = format!("shard {}/{count} is given twice", w[1].1.shard[0]);
+        return Err(wrong(&files[w[1].0].0, problem));
+    }
+    if let Some(want) = (1..=count).find(|&k| parsed.get(k - 1).is_none_or(|p| p.1.shard[0] != k)) {
+        let problem = format!(
+            "shard {want}/{count} is missing ({} of {count} given)",
+            parsed.len()
+        );
+        return Err(wrong(first_name, problem));
+    }
+    Ok(parsed.into_iter().map(|(i, s)| (&files[i].0, s)).collect())
+}
