@@ -10,7 +10,7 @@ fn git(args: &[&str]) -> Option<String> {
         .filter(|s| !s.is_empty())
 }
 
-fn main() {
+pub fn main() {
     let version = env!("CARGO_PKG_VERSION");
     let stamped = match git(&["rev-parse", "--short=12", "HEAD"]) {
         Some(commit) => format!("{version}+g{commit}"),

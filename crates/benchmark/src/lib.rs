@@ -165,6 +165,9 @@ pub enum BenchError {
     /// The worker threads did not start.
     #[error("starting the worker threads")]
     Threads(#[source] rayon::ThreadPoolBuildError),
+    /// A figure could not be drawn.
+    #[error("drawing a figure")]
+    Figure(#[from] plot::PlotError),
     /// A shard file that cannot be merged (or a shard that cannot be recorded).
     #[error("{}: {problem}", file.display())]
     Shard {
@@ -262,6 +265,34 @@ pub struct Report {
 }
 
 impl Report {
+    /// The comparison figure of each scenario (`bench-NAME.N-planners.svg` and `.png`),
+    /// by name in the output folder, drawn from [`Report::figures`].
+    ///
+    /// # Errors
+    /// [`BenchError::Figure`] when a figure cannot be drawn.
+    pub fn figure_files(&self, bench: &Benchmark) -> Result<Vec<(String, Vec<u8>)>, BenchError> {
+        let mut files = Vec::new();
+        for f in &self.figures {
+            let s = &bench.scenarios[f.scenario];
+            let mut scene = mission::figures::scene(s);
+            (scene.start, scene.goal) = (f.start, f.goal);
+            let figures = plot::Figures {
+                scene,
+                limits: mission::figures::limits(s),
+                tree: None,
+                path: None,
+                track: None,
+                comparison: &f.paths,
+                controllers: &[],
+                navigation: None,
+                localization: None,
+            };
+            // Only the comparison figure: the scenario figure is left to `diffbot run`.
+            files.extend(figures.render(&f.stem, &[plot::Kind::Comparison])?);
+        }
+        Ok(files)
+    }
+
     /// The summary table ([`SUMMARY_FILE`]'s text).
     pub fn summary(&self) -> &str {
         self.files

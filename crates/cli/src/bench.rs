@@ -8,7 +8,6 @@ use std::process::ExitCode;
 use atomic_write::Outputs;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::figures::stage_figures;
 use crate::files::OutputFolder;
 
 /// `diffbot bench`'s arguments (the library's [`benchmark::Options`]).
@@ -161,29 +160,10 @@ fn write_report(
     for (name, bytes) in &report.files {
         outputs.put(&out.join(name), bytes)?;
     }
-    for f in &report.figures {
-        let s = &bench.scenarios()[f.scenario];
-        let mut scene = mission::figures::scene(s);
-        (scene.start, scene.goal) = (f.start, f.goal);
-        let figures = plot::Figures {
-            scene,
-            limits: mission::figures::limits(s),
-            tree: None,
-            path: None,
-            track: None,
-            comparison: &f.paths,
-            controllers: &[],
-            navigation: None,
-            localization: None,
-        };
-        // Only the comparison figure: the scenario figure is left to `diffbot run`.
-        stage_figures(
-            &figures,
-            out,
-            &f.stem,
-            &[plot::Kind::Comparison],
-            &mut outputs,
-        )?;
+    for (name, bytes) in report.figure_files(bench)? {
+        let dest = out.join(name);
+        outputs.declare(&dest)?;
+        outputs.put(&dest, &bytes)?;
     }
     crate::print::out(report.summary())?;
     outputs.commit()?;

@@ -212,19 +212,41 @@ impl Scenario {
     /// # Errors
     /// As [`Scenario::load`].
     pub fn load_with(file: &FsPath, backend: Option<Backend>) -> Result<Scenario, ScenarioError> {
+        let text = read_capped(file, MAX_SCENARIO_BYTES).map_err(|problem| ScenarioError {
+            file: file.to_path_buf(),
+            field: "(file)".to_string(),
+            problem: problem.to_string(),
+        })?;
+        Self::from_toml(&text, file, backend)
+    }
+
+    /// A scenario from TOML `text`, as if read from `file`: relative map paths are taken
+    /// from `file`'s folder, and errors name `file`.
+    ///
+    /// # Errors
+    /// As [`Scenario::load`].
+    pub fn from_toml(
+        text: &str,
+        file: &FsPath,
+        backend: Option<Backend>,
+    ) -> Result<Scenario, ScenarioError> {
         let err = |field: &str, problem: String| ScenarioError {
             file: file.to_path_buf(),
             field: field.to_string(),
             problem,
         };
-        let text = read_capped(file, MAX_SCENARIO_BYTES)
-            .map_err(|problem| err("(file)", problem.to_string()))?;
+        if text.len() as u64 > MAX_SCENARIO_BYTES {
+            return Err(err(
+                "(file)",
+                format!("larger than the {MAX_SCENARIO_BYTES} bytes a scenario may take"),
+            ));
+        }
         let table: Table = text.parse().map_err(|e: toml::de::Error| {
             err(
                 "(file)",
                 format!(
                     "not valid TOML: {}{}",
-                    toml_at(&text, &e),
+                    toml_at(text, &e),
                     e.message().trim()
                 ),
             )

@@ -1,0 +1,154 @@
+"""The functions: plan, track, run, navigate, bench and merge."""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Iterable, Optional, Sequence, Union
+
+from . import _diffbot
+from ._results import BenchResult, PlanResult, RunResult, Scenario
+
+ScenarioLike = Union[Scenario, str, "os.PathLike[str]"]
+
+
+def _scenario(s: ScenarioLike) -> Scenario:
+    return s if isinstance(s, Scenario) else Scenario.load(s)
+
+
+def plan(
+    scenario: ScenarioLike,
+    planner: Optional[str] = None,
+    seed: Optional[int] = None,
+    time_limit: Optional[float] = None,
+    clearance_weight: Optional[float] = None,
+) -> PlanResult:
+    """Plans ``scenario`` as ``diffbot plan`` does: with its planner or ``planner``, its
+    seed or ``seed``. Raises ``NoPathError`` when no path was found (exit code 1) and
+    ``InputError`` for bad input (exit code 2)."""
+    s = _scenario(scenario)
+    native = _diffbot.plan(s._native, planner, seed, time_limit, clearance_weight)
+    return PlanResult(native, s)
+
+
+def track(
+    scenario: ScenarioLike,
+    path: Union[PlanResult, str, "os.PathLike[str]"],
+    seed: Optional[int] = None,
+) -> RunResult:
+    """Drives ``path`` (a PlanResult, or a path file, checked as ``diffbot track`` checks
+    it) in the scenario's simulator with ``seed`` (the scenario's when None)."""
+    s = _scenario(scenario)
+    if not isinstance(path, PlanResult):
+        path = PlanResult(_diffbot.read_path(s._native, os.fspath(path)), s)
+    return RunResult(_diffbot.drive(s._native, path._native, seed), s, None)
+
+
+def run(
+    scenario: ScenarioLike,
+    seed: Optional[int] = None,
+    planner: Optional[str] = None,
+    time_limit: Optional[float] = None,
+    clearance_weight: Optional[float] = None,
+) -> RunResult:
+    """Plans, then drives (``diffbot run``) with one seed for both, as the command does."""
+    s = _scenario(scenario)
+    if planner is not None:
+        s = s.with_planner(planner)
+    planned = plan(s, None, seed, time_limit, clearance_weight)
+    driven = _diffbot.drive(planned.scenario._native, planned._native, planned.seed)
+    return RunResult(driven, planned.scenario, planned)
+
+
+def navigate(scenario: ScenarioLike, seed: Optional[int] = None, **options) -> RunResult:
+    """``run`` with the navigator replanning round what the map lacks (``--navigate``)."""
+    return run(_scenario(scenario).with_navigation(), seed, **options)
+
+
+def _options(
+    scenarios: Sequence[Union[str, "os.PathLike[str]"]],
+    planners: Optional[Sequence[str]],
+    seeds: Optional[Union[range, Sequence[int], int]],
+    **fields,
+) -> str:
+    if isinstance(scenarios, (str, os.PathLike)):
+        scenarios = [scenarios]
+    spec = {"scenarios": [os.fspath(f) for f in scenarios], "planners": planners}
+    if isinstance(seeds, int):
+        seeds = [seeds, seeds]
+    elif isinstance(seeds, range):
+        if seeds.step != 1 or len(seeds) == 0:
+            raise _diffbot.InputError("bench: seeds: a range of consecutive seeds is needed")
+        seeds = [seeds.start, seeds.stop - 1]
+    elif seeds is not None:
+        seeds = list(seeds)
+        if not seeds or seeds != list(range(seeds[0], seeds[-1] + 1)):
+            raise _diffbot.InputError("bench: seeds: consecutive seeds, as range(a, b), are needed")
+        seeds = [seeds[0], seeds[-1]]
+    spec["seeds"] = seeds
+    spec.update(fields)
+    return json.dumps(spec)
+
+
+def bench(
+    scenarios: Sequence[Union[str, "os.PathLike[str]"]],
+    planners: Optional[Sequence[str]] = None,
+    seeds: Optional[Union[range, Sequence[int], int]] = None,
+    *,
+    budget_ms: float = 50.0,
+    jobs: Optional[int] = None,
+    time_limit: Optional[float] = None,
+    clearance_weight: Optional[float] = None,
+    pairs: Optional[int] = None,
+    pair_seed: int = 1,
+    shard: Optional[tuple[int, int]] = None,
+    out: Optional[Union[str, "os.PathLike[str]"]] = None,
+) -> Union[BenchResult, bytes]:
+    """The planner benchmark (``diffbot bench``): every planner on every scenario file
+    and seed (``range(1, 101)`` by default). Returns a BenchResult, written into ``out``
+    when given. With ``shard=(i, n)`` it runs shard i (1-based) of n only
+    (``--shard i/n``) and returns the shard file's bytes (written into ``out`` as
+    bench-shard-i-of-n.json when given); ``merge`` joins the n of them."""
+    spec = _options(
+        scenarios,
+        planners,
+        seeds,
+        budget_ms=budget_ms,
+        jobs=jobs,
+        time_limit=time_limit,
+        clearance_weight=clearance_weight,
+        pairs=pairs,
+        pair_seed=pair_seed,
+    )
+    if shard is not None:
+        name, data = _diffbot.bench_shard(spec, shard[0], shard[1])
+        if out is not None:
+            os.makedirs(out, exist_ok=True)
+            _diffbot.write_files([(os.path.join(os.fspath(out), name), data)], [])
+        return data
+    files, inputs = _diffbot.bench_files(spec)
+    result = BenchResult(files, inputs)
+    if out is not None:
+        result.write(out)
+    return result
+
+
+def merge(
+    shards: Iterable[Union[str, "os.PathLike[str]", tuple[str, bytes]]],
+    out: Optional[Union[str, "os.PathLike[str]"]] = None,
+) -> BenchResult:
+    """Merges the shard files of one benchmark (paths, or (name, bytes) pairs) into the
+    unsharded benchmark's files (``diffbot merge``), written into ``out`` when given."""
+    loaded = []
+    for s in shards:
+        if isinstance(s, tuple):
+            loaded.append((os.fspath(s[0]), bytes(s[1])))
+        else:
+            with open(s, "rb") as f:
+                loaded.append((os.fspath(s), f.read()))
+    files, inputs = _diffbot.bench_merge(loaded)
+    inputs = list(inputs) + [name for name, _ in loaded if os.path.exists(name)]
+    result = BenchResult(files, inputs)
+    if out is not None:
+        result.write(out)
+    return result
