@@ -45,6 +45,7 @@ fn _diffbot(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(columns::csv_columns, m)?)?;
     m.add_function(wrap_pyfunction!(file_stem, m)?)?;
     m.add_function(wrap_pyfunction!(sweeps::bench_files, m)?)?;
+    m.add_function(wrap_pyfunction!(sweeps::bench_check, m)?)?;
     m.add_function(wrap_pyfunction!(sweeps::bench_shard, m)?)?;
     m.add_function(wrap_pyfunction!(sweeps::bench_merge, m)?)?;
     m.add_function(wrap_pyfunction!(sweeps::write_files, m)?)?;

@@ -54,7 +54,10 @@ impl Planned {
     }
 
     /// The path file's columns (see `csv_columns`).
-    fn path_columns<'py>(&self, py: Python<'py>) -> PyResult<Vec<(String, &'static str, Bound<'py, PyAny>)>> {
+    fn path_columns<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Vec<(String, &'static str, Bound<'py, PyAny>)>> {
         columns(py, &self.path_csv())
     }
 
@@ -128,7 +131,8 @@ pub fn read_path(py: Python<'_>, scenario: &Scenario, file: PathBuf) -> PyResult
     let path = py.detach(|| -> Result<model::Path, String> {
         let name = file.display();
         let text = scenario::read_capped(&file, 1 << 30).map_err(|e| format!("{name}: {e}"))?;
-        let path = model::Path::from_csv(&text).map_err(|e| format!("{name}: not a path file: {e}"))?;
+        let path =
+            model::Path::from_csv(&text).map_err(|e| format!("{name}: not a path file: {e}"))?;
         mission::check_path_file(&path, s).map_err(|e| format!("{name}: {e}"))?;
         if let Err(e) = mission::check_path(s, &path) {
             return Err(match e {
@@ -191,7 +195,10 @@ impl Driven {
     }
 
     /// The track log's columns (see `csv_columns`).
-    fn track_columns<'py>(&self, py: Python<'py>) -> PyResult<Vec<(String, &'static str, Bound<'py, PyAny>)>> {
+    fn track_columns<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Vec<(String, &'static str, Bound<'py, PyAny>)>> {
         columns(py, &self.track_csv())
     }
 
@@ -206,7 +213,12 @@ impl Driven {
 /// when None): blind along it, or navigating when the scenario navigates.
 #[pyfunction]
 #[pyo3(signature = (scenario, path, seed = None))]
-pub fn drive(py: Python<'_>, scenario: &Scenario, path: &Planned, seed: Option<u64>) -> PyResult<Driven> {
+pub fn drive(
+    py: Python<'_>,
+    scenario: &Scenario,
+    path: &Planned,
+    seed: Option<u64>,
+) -> PyResult<Driven> {
     let seed = seed.unwrap_or(scenario.inner.seed);
     let s = &scenario.inner;
     let driven = py

@@ -248,10 +248,12 @@ impl Scenario {
     #[staticmethod]
     #[pyo3(signature = (text, path = PathBuf::from("<dict>.toml"), sim = None))]
     fn from_json(py: Python<'_>, text: &str, path: PathBuf, sim: Option<&str>) -> PyResult<Self> {
-        let table: toml::Table = serde_json::from_str(text)
-            .map_err(|e| errors::input(format!("{}: not a scenario's tables: {e}", path.display())))?;
-        let toml_text = toml::to_string(&table)
-            .map_err(|e| errors::input(format!("{}: not a scenario's tables: {e}", path.display())))?;
+        let table: toml::Table = serde_json::from_str(text).map_err(|e| {
+            errors::input(format!("{}: not a scenario's tables: {e}", path.display()))
+        })?;
+        let toml_text = toml::to_string(&table).map_err(|e| {
+            errors::input(format!("{}: not a scenario's tables: {e}", path.display()))
+        })?;
         Self::from_toml(py, &toml_text, path, sim)
     }
 

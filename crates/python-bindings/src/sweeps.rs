@@ -23,32 +23,51 @@ fn options(json: &str) -> PyResult<benchmark::Options> {
         version: env!("DIFFBOT_VERSION").to_string(),
         ..benchmark::Options::default()
     };
-    let files = field("scenarios").and_then(|s| s.as_array()).ok_or_else(|| bad("scenarios", "a list of scenario files is needed"))?;
+    let files = field("scenarios")
+        .and_then(|s| s.as_array())
+        .ok_or_else(|| bad("scenarios", "a list of scenario files is needed"))?;
     o.scenarios = files
         .iter()
-        .map(|f| f.as_str().map(PathBuf::from).ok_or_else(|| bad("scenarios", "each must be a file name")))
+        .map(|f| {
+            f.as_str()
+                .map(PathBuf::from)
+                .ok_or_else(|| bad("scenarios", "each must be a file name"))
+        })
         .collect::<PyResult<_>>()?;
     if let Some(p) = field("planners") {
-        let names = p.as_array().ok_or_else(|| bad("planners", "a list of planner names"))?;
+        let names = p
+            .as_array()
+            .ok_or_else(|| bad("planners", "a list of planner names"))?;
         o.planners = names
             .iter()
             .map(|n| {
                 n.as_str()
                     .and_then(planning::Algorithm::from_name)
-                    .ok_or_else(|| bad("planners", &format!("{n} is no planner ({})", planning::Algorithm::names())))
+                    .ok_or_else(|| {
+                        bad(
+                            "planners",
+                            &format!("{n} is no planner ({})", planning::Algorithm::names()),
+                        )
+                    })
             })
             .collect::<PyResult<_>>()?;
     }
     if let Some(s) = field("seeds") {
-        let pair = s.as_array().and_then(|a| Some((a.first()?.as_u64()?, a.get(1)?.as_u64()?)));
+        let pair = s
+            .as_array()
+            .and_then(|a| Some((a.first()?.as_u64()?, a.get(1)?.as_u64()?)));
         let (a, b) = pair.ok_or_else(|| bad("seeds", "[first, last], inclusive"))?;
         o.seeds = Some(benchmark::parse_seeds(&format!("{a}..{b}")).map_err(|e| bad("seeds", &e))?);
     }
     let number = |name: &str| -> PyResult<Option<f64>> {
-        field(name).map(|x| x.as_f64().ok_or_else(|| bad(name, "a number"))).transpose()
+        field(name)
+            .map(|x| x.as_f64().ok_or_else(|| bad(name, "a number")))
+            .transpose()
     };
     let whole = |name: &str| -> PyResult<Option<u64>> {
-        field(name).map(|x| x.as_u64().ok_or_else(|| bad(name, "a whole number"))).transpose()
+        field(name)
+            .map(|x| x.as_u64().ok_or_else(|| bad(name, "a whole number")))
+            .transpose()
     };
     o.budget_ms = number("budget_ms")?.unwrap_or(o.budget_ms);
     o.time_limit = number("time_limit")?;
@@ -78,7 +97,9 @@ fn report_files<'py>(
     bench: &benchmark::Benchmark,
     report: &benchmark::Report,
 ) -> PyResult<Vec<File<'py>>> {
-    let figures = py.detach(|| report.figure_files(bench)).map_err(bench_error)?;
+    let figures = py
+        .detach(|| report.figure_files(bench))
+        .map_err(bench_error)?;
     Ok(report
         .files
         .iter()
@@ -106,6 +127,17 @@ pub fn bench_files<'py>(
     Ok((report_files(py, &bench, &report)?, inputs))
 }
 
+/// `bench_check(options_json)`: the benchmark's request checked and its scenarios
+/// loaded, as before any run; the files it reads.
+#[pyfunction]
+pub fn bench_check(py: Python<'_>, options_json: &str) -> PyResult<Vec<PathBuf>> {
+    let o = options(options_json)?;
+    let bench = py
+        .detach(|| benchmark::Benchmark::prepare(&o))
+        .map_err(bench_error)?;
+    Ok(bench.inputs().into_iter().map(PathBuf::from).collect())
+}
+
 /// `bench_shard(options_json, index, count)`: shard `index` (1-based) of `count` of the
 /// benchmark (`diffbot bench --shard I/N`): the shard file's name and bytes.
 #[pyfunction]
@@ -116,7 +148,8 @@ pub fn bench_shard<'py>(
     count: usize,
 ) -> PyResult<File<'py>> {
     let o = options(options_json)?;
-    let shard = benchmark::Shard::parse(&format!("{index}/{count}")).map_err(|e| errors::input(format!("shard: {e}")))?;
+    let shard = benchmark::Shard::parse(&format!("{index}/{count}"))
+        .map_err(|e| errors::input(format!("shard: {e}")))?;
     let bytes = py
         .detach(|| benchmark::Benchmark::prepare(&o)?.run_shard(&o, shard, &()))
         .map_err(bench_error)?;
@@ -131,7 +164,9 @@ pub fn bench_merge<'py>(
     py: Python<'py>,
     shards: Vec<(PathBuf, Vec<u8>)>,
 ) -> PyResult<(Vec<File<'py>>, Vec<PathBuf>)> {
-    let (bench, report) = py.detach(|| benchmark::merge(&shards)).map_err(bench_error)?;
+    let (bench, report) = py
+        .detach(|| benchmark::merge(&shards))
+        .map_err(bench_error)?;
     let inputs = bench.inputs().into_iter().map(PathBuf::from).collect();
     Ok((report_files(py, &bench, &report)?, inputs))
 }
@@ -140,7 +175,11 @@ pub fn bench_merge<'py>(
 /// (each staged beside its destination, then renamed), refusing a destination that is
 /// one of `inputs`, a device, a symlink or named twice.
 #[pyfunction]
-pub fn write_files(py: Python<'_>, files: Vec<(PathBuf, Vec<u8>)>, inputs: Vec<PathBuf>) -> PyResult<()> {
+pub fn write_files(
+    py: Python<'_>,
+    files: Vec<(PathBuf, Vec<u8>)>,
+    inputs: Vec<PathBuf>,
+) -> PyResult<()> {
     py.detach(|| -> Result<(), atomic_write::WriteError> {
         let mut outputs = atomic_write::Outputs::new();
         outputs.inputs(&inputs.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
