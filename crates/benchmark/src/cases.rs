@@ -33,9 +33,8 @@ impl Case {
 }
 
 /// What each scenario plans: its own start and goal, or `pairs` (count, seed) drawn in
-/// it, each with its lower bound (computed in parallel: on a 100 m map each is a grid
-/// search).
-pub(crate) fn cases(
+/// it, with no bounds yet ([`bound`] gives them).
+pub(crate) fn draw(
     scenarios: &[Scenario],
     files: &[PathBuf],
     pairs: Option<(usize, u64)>,
@@ -60,37 +59,58 @@ pub(crate) fn cases(
             }
         }
     }
-    let mut cases: Vec<Case> = cases
-        .into_par_iter()
-        .map(|(scenario, pair, start, goal)| {
-            let s = &scenarios[scenario];
-            let problem = Problem::new(&s.world, s.robot, start, goal).ok();
-            let bound = problem.as_ref().and_then(planning::lower_bound);
-            // A room has no connectivity labels; there the lower bound's search says
-            // whether any way joins the two.
-            let connected = bound.is_some() && problem.is_some_and(|p| p.region().is_ok());
-            Case {
-                scenario,
-                pair,
-                start,
-                goal,
-                bound,
-                connected,
-                best_clearance: None,
-            }
+    Ok(cases
+        .into_iter()
+        .map(|(scenario, pair, start, goal)| Case {
+            scenario,
+            pair,
+            start,
+            goal,
+            bound: None,
+            connected: false,
+            best_clearance: None,
         })
-        .collect();
-    best_clearances(scenarios, &mut cases);
-    Ok(cases)
+        .collect())
 }
 
-/// Each case's best least clearance: one lattice sweep per scenario for all its pairs.
-/// A world too large for the sweep leaves them unknown.
-fn best_clearances(scenarios: &[Scenario], cases: &mut [Case]) {
+/// Bounds the cases `case` picks (their lower bound and connectivity; in parallel: on a
+/// 100 m map each is a grid search), and the best clearances of every case of the
+/// scenarios `scenario` picks (one sweep per scenario). A shard bounds its share of them.
+pub(crate) fn bound(
+    scenarios: &[Scenario],
+    cases: &mut [Case],
+    case: &(dyn Fn(usize) -> bool + Sync),
+    scenario: &(dyn Fn(usize) -> bool + Sync),
+) {
+    cases
+        .par_iter_mut()
+        .enumerate()
+        .filter(|(c, _)| case(*c))
+        .for_each(|(_, c)| {
+            let s = &scenarios[c.scenario];
+            let problem = Problem::new(&s.world, s.robot, c.start, c.goal).ok();
+            c.bound = problem.as_ref().and_then(planning::lower_bound);
+            // A room has no connectivity labels; there the lower bound's search says
+            // whether any way joins the two.
+            c.connected = c.bound.is_some() && problem.is_some_and(|p| p.region().is_ok());
+        });
+    best_clearances(scenarios, cases, scenario);
+}
+
+/// Each case's best least clearance, for the scenarios `which` picks: one lattice sweep
+/// per scenario for all its pairs. A world too large for the sweep leaves them unknown.
+fn best_clearances(
+    scenarios: &[Scenario],
+    cases: &mut [Case],
+    which: &(dyn Fn(usize) -> bool + Sync),
+) {
     let best: Vec<Vec<Option<f64>>> = scenarios
         .par_iter()
         .enumerate()
         .map(|(i, s)| {
+            if !which(i) {
+                return Vec::new();
+            }
             let pairs: Vec<([f64; 2], [f64; 2])> = cases
                 .iter()
                 .filter(|c| c.scenario == i)
@@ -102,7 +122,9 @@ fn best_clearances(scenarios: &[Scenario], cases: &mut [Case]) {
         .collect();
     let mut next = vec![0usize; scenarios.len()];
     for c in cases {
-        c.best_clearance = best[c.scenario][next[c.scenario]];
-        next[c.scenario] += 1;
+        if which(c.scenario) {
+            c.best_clearance = best[c.scenario][next[c.scenario]];
+            next[c.scenario] += 1;
+        }
     }
 }

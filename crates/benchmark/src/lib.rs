@@ -317,6 +317,18 @@ impl Benchmark {
     /// # Errors
     /// [`BenchError`], in that order.
     pub fn prepare(o: &Options) -> Result<Self, BenchError> {
+        let mut bench = Self::prepare_shard(o)?;
+        cases::bound(&bench.scenarios, &mut bench.cases, &|_| true, &|_| true);
+        Ok(bench)
+    }
+
+    /// [`Benchmark::prepare`] without the lower bounds and best clearances: what a shard
+    /// starts from ([`Benchmark::run_shard`] bounds its share of them), and the cheap
+    /// check of a request before its shards are sent out.
+    ///
+    /// # Errors
+    /// As [`Benchmark::prepare`].
+    pub fn prepare_shard(o: &Options) -> Result<Self, BenchError> {
         let seeds = o.seeds.clone().unwrap_or(if o.pairs.is_some() {
             DEFAULT_PAIR_SEEDS
         } else {
@@ -357,7 +369,7 @@ impl Benchmark {
             o.jobs,
         )?;
         let pairs = o.pairs.map(|n| (n, o.pair_seed));
-        let cases = cases::cases(&scenarios, &o.scenarios, pairs)?;
+        let cases = cases::draw(&scenarios, &o.scenarios, pairs)?;
         Ok(Self {
             scenarios,
             planners: o.planners.clone(),

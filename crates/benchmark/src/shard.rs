@@ -200,6 +200,11 @@ struct ShardFile {
     options: Defined,
     /// Every input file and the FNV-1a hash of its bytes.
     inputs: Vec<(String, String)>,
+    /// The lower bound and connectivity of the cases it owns (case `c` is shard
+    /// `c mod N + 1`'s), and the best clearance of every case of the scenarios it owns
+    /// (scenario `s` is shard `s mod N + 1`'s): a merge need not bound them again.
+    bounds: Vec<(usize, Option<Exact>, bool)>,
+    best: Vec<(usize, Option<Exact>)>,
     /// The shard's wall time (s) and threads: what the merged summary's totals add up.
     wall_s: Exact,
     threads: usize,
@@ -291,7 +296,8 @@ impl Run {
 
 impl Benchmark {
     /// Runs shard `shard` of the benchmark prepared from `options` (which must be the
-    /// options `self` was prepared from) and returns its shard file's bytes.
+    /// options `self` was prepared from, best by [`Benchmark::prepare_shard`]), bounds its
+    /// share of the cases, and returns its shard file's bytes.
     ///
     /// # Errors
     /// [`BenchError::Threads`] when the worker threads cannot start;
@@ -313,12 +319,27 @@ impl Benchmark {
         let started = Instant::now();
         let items: Vec<_> = work.iter().map(|&(_, w)| w).collect();
         let records = pool.install(|| crate::runs::run_items(self, &items, progress));
+        let mut cases = self.cases.clone();
+        let (owns_case, owns_scenario) = (|c: usize| shard.owns(c), |s: usize| shard.owns(s));
+        pool.install(|| {
+            crate::cases::bound(&self.scenarios, &mut cases, &owns_case, &owns_scenario)
+        });
+        let bounds = (0..cases.len())
+            .filter(|&c| shard.owns(c))
+            .map(|c| (c, cases[c].bound.map(Exact), cases[c].connected))
+            .collect();
+        let best = (0..cases.len())
+            .filter(|&c| shard.owns(cases[c].scenario))
+            .map(|c| (c, cases[c].best_clearance.map(Exact)))
+            .collect();
         let file = ShardFile {
             format: SHARD_FORMAT.to_string(),
             format_version: SHARD_VERSION,
             shard: [shard.index, shard.count],
             options: defined,
             inputs,
+            bounds,
+            best,
             wall_s: Exact(started.elapsed().as_secs_f64()),
             threads: pool.current_num_threads(),
             runs: work
@@ -346,7 +367,7 @@ pub fn merge(files: &[(PathBuf, Vec<u8>)]) -> Result<(Benchmark, Report), BenchE
         file: first_file.clone(),
         problem: "its options do not parse".to_string(),
     })?;
-    let bench = Benchmark::prepare(&options)?;
+    let mut bench = Benchmark::prepare_shard(&options)?;
     let inputs = hashed_inputs(&bench)?;
     if inputs != first.inputs {
         return Err(BenchError::Shard {
@@ -354,6 +375,7 @@ pub fn merge(files: &[(PathBuf, Vec<u8>)]) -> Result<(Benchmark, Report), BenchE
             problem: "its inputs are not the files here now (a scenario or map changed since, or a path names another file)".to_string(),
         });
     }
+    fill_cases(&mut bench, &shards)?;
     let work = crate::runs::work(&bench);
     let mut slots: Vec<Option<RunRecord>> = vec![None; work.len()];
     for (file, shard) in &shards {
@@ -390,6 +412,40 @@ pub fn merge(files: &[(PathBuf, Vec<u8>)]) -> Result<(Benchmark, Report), BenchE
     let threads = shards.iter().map(|(_, s)| s.threads).sum();
     let report = bench.report(&runs, wall_s, threads);
     Ok((bench, report))
+}
+
+/// The cases' bounds and best clearances from the shards that computed them, each case
+/// from exactly one shard.
+fn fill_cases(bench: &mut Benchmark, shards: &[(&PathBuf, ShardFile)]) -> Result<(), BenchError> {
+    let n = bench.cases.len();
+    let (mut bounded, mut bested) = (vec![false; n], vec![false; n]);
+    for (file, shard) in shards {
+        let wrong = |problem: String| BenchError::Shard {
+            file: (*file).clone(),
+            problem,
+        };
+        for &(c, bound, connected) in &shard.bounds {
+            if c >= n || std::mem::replace(&mut bounded[c], true) {
+                return Err(wrong(format!("case {c}'s bound is not its to give")));
+            }
+            (bench.cases[c].bound, bench.cases[c].connected) = (bound.map(|b| b.0), connected);
+        }
+        for &(c, best) in &shard.best {
+            if c >= n || std::mem::replace(&mut bested[c], true) {
+                return Err(wrong(format!(
+                    "case {c}'s best clearance is not its to give"
+                )));
+            }
+            bench.cases[c].best_clearance = best.map(|b| b.0);
+        }
+    }
+    if let Some(c) = (0..n).find(|&c| !(bounded[c] && bested[c])) {
+        return Err(BenchError::Shard {
+            file: shards[0].0.clone(),
+            problem: format!("no shard gives case {c}'s bounds"),
+        });
+    }
+    Ok(())
 }
 
 /// The shard files parsed, with their names, sorted by index, checked to be shards 1..=N

@@ -50,7 +50,7 @@ fn timeless_csv(bytes: &[u8]) -> Vec<String> {
 }
 
 fn shards_of(o: &Options, n: usize) -> Vec<(PathBuf, Vec<u8>)> {
-    let bench = Benchmark::prepare(o).unwrap();
+    let bench = Benchmark::prepare_shard(o).unwrap();
     (1..=n)
         .rev()
         .map(|index| {
@@ -147,4 +147,34 @@ fn shard_specs_parse_or_say_why() {
         })
         .collect();
     assert_eq!(every.len(), 20, "each run is owned by exactly one shard");
+}
+
+#[test]
+fn pairs_on_a_map_shard_their_bounds_too() {
+    let map =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/maps/turtlebot3-world.toml");
+    let o = Options {
+        scenarios: vec![map],
+        planners: vec![Algorithm::Rrt, Algorithm::Lattice],
+        seeds: Some(1..=2),
+        pairs: Some(7),
+        jobs: Some(2),
+        version: "test".into(),
+        ..Options::default()
+    };
+    let whole = Benchmark::prepare(&o).unwrap().run(&()).unwrap();
+    // More shards than scenarios: most own no scenario's clearances, some no case.
+    let (_, merged) = benchmark::merge(&shards_of(&o, 4)).unwrap();
+    assert_eq!(
+        timeless_csv(&whole.files[0].1),
+        timeless_csv(&merged.files[0].1)
+    );
+    // The bounds came from the shards, not recomputed: they are there on every row.
+    let csv = timeless_csv(&merged.files[0].1);
+    let column = |name: &str| csv[0].split(',').position(|h| h == name).unwrap();
+    for row in &csv[1..] {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert!(!cells[column("lower_bound")].is_empty(), "{row}");
+        assert!(!cells[column("best_clearance")].is_empty(), "{row}");
+    }
 }

@@ -92,7 +92,11 @@ impl benchmark::Progress for Bar {
 /// the files and figures committed together.
 pub fn command(o: &Options) -> anyhow::Result<ExitCode> {
     let library = o.library();
-    let bench = benchmark::Benchmark::prepare(&library)?;
+    // A shard bounds only its share of the cases; the whole benchmark bounds them all.
+    let bench = match o.shard {
+        Some(_) => benchmark::Benchmark::prepare_shard(&library)?,
+        None => benchmark::Benchmark::prepare(&library)?,
+    };
     let folder = OutputFolder::create(&o.out)?;
     let mut outputs = Outputs::new();
     for s in bench.scenarios() {

@@ -8,6 +8,7 @@ use std::sync::OnceLock;
 use std::time::Instant;
 
 use pyo3::prelude::*;
+use pyo3::types::PyByteArray;
 
 use crate::columns::columns;
 use crate::errors;
@@ -53,12 +54,33 @@ impl Planned {
         )
     }
 
-    /// The path file's columns (see `csv_columns`).
-    fn path_columns<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<Vec<(String, &'static str, Bound<'py, PyAny>)>> {
-        columns(py, &self.path_csv())
+    /// The path file's columns (see `csv_columns`), straight from the samples: the file
+    /// writes each number in its shortest round-trip form, so these are its bits.
+    fn path_columns<'py>(&self, py: Python<'py>) -> Vec<(String, &'static str, Bound<'py, PyAny>)> {
+        let samples = self.path.samples();
+        let fields: [fn(&model::PathSample) -> f64; 6] = [
+            |s| s.t,
+            |s| s.pose.x,
+            |s| s.pose.y,
+            |s| s.pose.theta,
+            |s| s.command.v,
+            |s| s.command.omega,
+        ];
+        model::PATH_HEADER
+            .split(',')
+            .zip(fields)
+            .map(|(name, field)| {
+                let bytes: Vec<u8> = samples
+                    .iter()
+                    .flat_map(|s| field(s).to_le_bytes())
+                    .collect();
+                (
+                    name.to_string(),
+                    "f8",
+                    PyByteArray::new(py, &bytes).into_any(),
+                )
+            })
+            .collect()
     }
 
     /// The path's length (m).

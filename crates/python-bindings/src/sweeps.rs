@@ -133,7 +133,7 @@ pub fn bench_files<'py>(
 pub fn bench_check(py: Python<'_>, options_json: &str) -> PyResult<Vec<PathBuf>> {
     let o = options(options_json)?;
     let bench = py
-        .detach(|| benchmark::Benchmark::prepare(&o))
+        .detach(|| benchmark::Benchmark::prepare_shard(&o))
         .map_err(bench_error)?;
     Ok(bench.inputs().into_iter().map(PathBuf::from).collect())
 }
@@ -151,7 +151,7 @@ pub fn bench_shard<'py>(
     let shard = benchmark::Shard::parse(&format!("{index}/{count}"))
         .map_err(|e| errors::input(format!("shard: {e}")))?;
     let bytes = py
-        .detach(|| benchmark::Benchmark::prepare(&o)?.run_shard(&o, shard, &()))
+        .detach(|| benchmark::Benchmark::prepare_shard(&o)?.run_shard(&o, shard, &()))
         .map_err(bench_error)?;
     Ok((shard.file_name(), PyBytes::new(py, &bytes)))
 }
