@@ -31,6 +31,7 @@ mod markdown;
 mod ompl;
 mod runs;
 mod shard;
+mod sharding;
 pub mod stats;
 
 use std::ops::RangeInclusive;
@@ -42,7 +43,8 @@ use scenario::{Scenario, ScenarioError, file_stem, shown};
 
 use cases::Case;
 pub use host::utc;
-pub use shard::{MAX_SHARDS, SHARD_FORMAT, SHARD_VERSION, Shard, merge};
+pub use shard::{SHARD_FORMAT, SHARD_VERSION, merge};
+pub use sharding::{MAX_SHARDS, Shard};
 
 /// The planners run when none are named: all of them.
 pub const DEFAULT_PLANNERS: [Algorithm; 4] = Algorithm::ALL;

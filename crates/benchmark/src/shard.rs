@@ -10,95 +10,19 @@
 //! are refused rather than merged. Every float is written as its shortest round-trip
 //! decimal text (`NaN` and `inf` included), so a merged run is bit for bit the shard's.
 
-use std::fmt;
 use std::path::PathBuf;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
 use crate::runs::RunRecord;
+use crate::sharding::{Envelope, Exact, Shard};
 use crate::{BenchError, Benchmark, Options, Progress, Report};
 
 /// What a shard file says it is.
 pub const SHARD_FORMAT: &str = "diffbot-bench-shard";
 /// The shard file layout's version.
 pub const SHARD_VERSION: u32 = 1;
-/// Most shards one benchmark splits into.
-pub const MAX_SHARDS: usize = 100_000;
-
-/// Which part of a benchmark to run: shard `index` (1-based) of `count`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Shard {
-    /// 1..=count.
-    pub index: usize,
-    /// How many shards the benchmark is split into.
-    pub count: usize,
-}
-
-impl Shard {
-    /// The whole benchmark as one shard.
-    pub const WHOLE: Shard = Shard { index: 1, count: 1 };
-
-    /// Parses `I/N` (1 ≤ I ≤ N ≤ [`MAX_SHARDS`]).
-    ///
-    /// # Errors
-    /// A message saying what is wrong with `text`.
-    pub fn parse(text: &str) -> Result<Self, String> {
-        let (i, n) = text
-            .split_once('/')
-            .ok_or_else(|| format!("{text:?}: expected I/N, as 1/4"))?;
-        let number = |t: &str| {
-            t.trim()
-                .parse::<usize>()
-                .map_err(|_| format!("{text:?}: {t:?} is not a whole number"))
-        };
-        let (index, count) = (number(i)?, number(n)?);
-        if !(1..=MAX_SHARDS).contains(&count) {
-            return Err(format!(
-                "{text:?}: the shard count must lie in 1..={MAX_SHARDS}"
-            ));
-        }
-        if !(1..=count).contains(&index) {
-            return Err(format!("{text:?}: the shard must lie in 1..={count}"));
-        }
-        Ok(Self { index, count })
-    }
-
-    /// Whether the k-th run of the canonical order is this shard's.
-    pub fn owns(self, k: usize) -> bool {
-        k % self.count == self.index - 1
-    }
-
-    /// The shard file's name: `bench-shard-I-of-N.json`.
-    pub fn file_name(self) -> String {
-        format!("bench-shard-{}-of-{}.json", self.index, self.count)
-    }
-}
-
-impl fmt::Display for Shard {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}/{}", self.index, self.count)
-    }
-}
-
-/// A float as its shortest round-trip text, so `NaN` and infinities survive JSON.
-#[derive(Debug, Clone, Copy)]
-struct Exact(f64);
-
-impl Serialize for Exact {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(&self.0.to_string())
-    }
-}
-
-impl<'de> Deserialize<'de> for Exact {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let text = String::deserialize(d)?;
-        text.parse::<f64>()
-            .map(Exact)
-            .map_err(|_| serde::de::Error::custom(format!("{text:?} is not a number")))
-    }
-}
 
 /// The options that define the runs (threads aside), as a shard file records them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -191,15 +115,12 @@ struct Run {
     shape: Option<(usize, usize, Exact)>,
 }
 
-/// A shard file's contents.
+/// A bench shard file.
+type ShardFile = Envelope<Defined, Body>;
+
+/// What a bench shard holds besides the envelope.
 #[derive(Debug, Serialize, Deserialize)]
-struct ShardFile {
-    format: String,
-    format_version: u32,
-    shard: [usize; 2],
-    options: Defined,
-    /// Every input file and the FNV-1a hash of its bytes.
-    inputs: Vec<(String, String)>,
+struct Body {
     /// The lower bound and connectivity of the cases it owns (case `c` is shard
     /// `c mod N + 1`'s), and the best clearance of every case of the scenarios it owns
     /// (scenario `s` is shard `s mod N + 1`'s): a merge need not bound them again.
@@ -211,27 +132,14 @@ struct ShardFile {
     runs: Vec<Run>,
 }
 
-/// FNV-1a, 64 bits: enough to tell an edited input from the one a shard read.
-fn fnv(bytes: &[u8]) -> String {
-    let hash = bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    });
-    format!("{hash:016x}")
-}
-
 /// Every input of `bench` with its hash.
 fn hashed_inputs(bench: &Benchmark) -> Result<Vec<(String, String)>, BenchError> {
-    bench
-        .inputs()
-        .into_iter()
-        .map(|f| {
-            let bytes = std::fs::read(f).map_err(|e| BenchError::Shard {
-                file: f.to_path_buf(),
-                problem: format!("reading it again to record its hash: {e}"),
-            })?;
-            Ok((f.display().to_string(), fnv(&bytes)))
-        })
-        .collect()
+    crate::sharding::hashed_inputs(&bench.inputs()).map_err(wrong)
+}
+
+/// A shard problem as the benchmark's error.
+fn wrong((file, problem): crate::sharding::Wrong) -> BenchError {
+    BenchError::Shard { file, problem }
 }
 
 impl Run {
@@ -338,15 +246,17 @@ impl Benchmark {
             shard: [shard.index, shard.count],
             options: defined,
             inputs,
-            bounds,
-            best,
-            wall_s: Exact(started.elapsed().as_secs_f64()),
-            threads: pool.current_num_threads(),
-            runs: work
-                .iter()
-                .zip(&records)
-                .map(|(&(k, _), r)| Run::of(k, r))
-                .collect(),
+            body: Body {
+                bounds,
+                best,
+                wall_s: Exact(started.elapsed().as_secs_f64()),
+                threads: pool.current_num_threads(),
+                runs: work
+                    .iter()
+                    .zip(&records)
+                    .map(|(&(k, _), r)| Run::of(k, r))
+                    .collect(),
+            },
         };
         Ok(serde_json::to_vec_pretty(&file).expect("a shard serializes to memory"))
     }
@@ -361,7 +271,8 @@ impl Benchmark {
 /// [`BenchError::Shard`] naming the file and what is wrong; the errors of
 /// [`Benchmark::prepare`] when the scenarios no longer load.
 pub fn merge(files: &[(PathBuf, Vec<u8>)]) -> Result<(Benchmark, Report), BenchError> {
-    let shards = parse_all(files)?;
+    let shards: Vec<(&PathBuf, ShardFile)> =
+        crate::sharding::parse_all(files, SHARD_FORMAT, SHARD_VERSION).map_err(wrong)?;
     let (first_file, first) = (shards[0].0, &shards[0].1);
     let options = first.options.options().ok_or_else(|| BenchError::Shard {
         file: first_file.clone(),
@@ -383,7 +294,7 @@ pub fn merge(files: &[(PathBuf, Vec<u8>)]) -> Result<(Benchmark, Report), BenchE
             index: shard.shard[0],
             count: shard.shard[1],
         };
-        for run in &shard.runs {
+        for run in &shard.body.runs {
             let problem = if run.k >= work.len() || !owner.owns(run.k) {
                 Some(format!("run {} is not shard {owner}'s", run.k))
             } else if slots[run.k].is_some() {
@@ -408,8 +319,8 @@ pub fn merge(files: &[(PathBuf, Vec<u8>)]) -> Result<(Benchmark, Report), BenchE
         });
     }
     let runs: Vec<RunRecord> = slots.into_iter().flatten().collect();
-    let wall_s = shards.iter().map(|(_, s)| s.wall_s.0).sum();
-    let threads = shards.iter().map(|(_, s)| s.threads).sum();
+    let wall_s = shards.iter().map(|(_, s)| s.body.wall_s.0).sum();
+    let threads = shards.iter().map(|(_, s)| s.body.threads).sum();
     let report = bench.report(&runs, wall_s, threads);
     Ok((bench, report))
 }
@@ -424,13 +335,13 @@ fn fill_cases(bench: &mut Benchmark, shards: &[(&PathBuf, ShardFile)]) -> Result
             file: (*file).clone(),
             problem,
         };
-        for &(c, bound, connected) in &shard.bounds {
+        for &(c, bound, connected) in &shard.body.bounds {
             if c >= n || std::mem::replace(&mut bounded[c], true) {
                 return Err(wrong(format!("case {c}'s bound is not its to give")));
             }
             (bench.cases[c].bound, bench.cases[c].connected) = (bound.map(|b| b.0), connected);
         }
-        for &(c, best) in &shard.best {
+        for &(c, best) in &shard.body.best {
             if c >= n || std::mem::replace(&mut bested[c], true) {
                 return Err(wrong(format!(
                     "case {c}'s best clearance is not its to give"
@@ -446,78 +357,4 @@ fn fill_cases(bench: &mut Benchmark, shards: &[(&PathBuf, ShardFile)]) -> Result
         });
     }
     Ok(())
-}
-
-/// The shard files parsed, with their names, sorted by index, checked to be shards 1..=N
-/// of one benchmark.
-fn parse_all(files: &[(PathBuf, Vec<u8>)]) -> Result<Vec<(&PathBuf, ShardFile)>, BenchError> {
-    let wrong = |file: &PathBuf, problem: String| BenchError::Shard {
-        file: file.clone(),
-        problem,
-    };
-    let Some((first_name, _)) = files.first() else {
-        return Err(wrong(
-            &PathBuf::from("-"),
-            "no shard files given".to_string(),
-        ));
-    };
-    let mut parsed: Vec<(usize, ShardFile)> = Vec::with_capacity(files.len());
-    for (i, (file, bytes)) in files.iter().enumerate() {
-        let shard: ShardFile = serde_json::from_slice(bytes)
-            .map_err(|e| wrong(file, format!("not a bench shard file: {e}")))?;
-        if shard.format != SHARD_FORMAT || shard.format_version != SHARD_VERSION {
-            return Err(wrong(
-                file,
-                format!(
-                    "a shard of format {:?} version {}, not {SHARD_FORMAT:?} version {SHARD_VERSION}",
-                    shard.format, shard.format_version
-                ),
-            ));
-        }
-        parsed.push((i, shard));
-    }
-    let count = parsed[0].1.shard[1];
-    for (i, s) in &parsed {
-        let [index, n] = s.shard;
-        if n != parsed[0].1.shard[1] || s.options != parsed[0].1.options {
-            return Err(wrong(
-                &files[*i].0,
-                format!(
-                    "a shard of another benchmark than {}'s",
-                    first_name.display()
-                ),
-            ));
-        }
-        if s.inputs != parsed[0].1.inputs {
-            return Err(wrong(
-                &files[*i].0,
-                format!(
-                    "its inputs differ from {}'s (a file changed between shards)",
-                    first_name.display()
-                ),
-            ));
-        }
-        if !(1..=n).contains(&index) {
-            return Err(wrong(
-                &files[*i].0,
-                format!("shard {index}/{n} is no shard"),
-            ));
-        }
-    }
-    parsed.sort_by_key(|(_, s)| s.shard[0]);
-    if let Some(w) = parsed
-        .windows(2)
-        .find(|w| w[0].1.shard[0] == w[1].1.shard[0])
-    {
-        let problem = format!("shard {}/{count} is given twice", w[1].1.shard[0]);
-        return Err(wrong(&files[w[1].0].0, problem));
-    }
-    if let Some(want) = (1..=count).find(|&k| parsed.get(k - 1).is_none_or(|p| p.1.shard[0] != k)) {
-        let problem = format!(
-            "shard {want}/{count} is missing ({} of {count} given)",
-            parsed.len()
-        );
-        return Err(wrong(first_name, problem));
-    }
-    Ok(parsed.into_iter().map(|(i, s)| (&files[i].0, s)).collect())
 }
