@@ -127,13 +127,16 @@ pub(crate) fn hashed_inputs(inputs: &[&Path]) -> Result<Vec<(String, String)>, W
         .collect()
 }
 
+/// A parsed shard file and the name it was given by.
+pub(crate) type Named<'f, O, B> = (&'f PathBuf, Envelope<O, B>);
+
 /// Shard files of `format` (version `version`) parsed, with their names, sorted by
 /// index, checked to be shards 1..=N of one piece of work on the same inputs.
 pub(crate) fn parse_all<'f, O, B>(
     files: &'f [(PathBuf, Vec<u8>)],
     format: &str,
     version: u32,
-) -> Result<Vec<(&'f PathBuf, Envelope<O, B>)>, Wrong>
+) -> Result<Vec<Named<'f, O, B>>, Wrong>
 where
     O: PartialEq + DeserializeOwned,
     B: DeserializeOwned,

@@ -125,7 +125,11 @@ fn shards_that_do_not_belong_together_are_refused() {
     // Not a shard file at all, named.
     let mut junk = shards.clone();
     junk[2] = (PathBuf::from("junk.json"), b"{\"runs\": 3}".to_vec());
-    assert!(refused(&junk).starts_with("junk.json: not a shard file"), "{}", refused(&junk));
+    assert!(
+        refused(&junk).starts_with("junk.json: not a shard file"),
+        "{}",
+        refused(&junk)
+    );
     // A scenario edited after the shards ran.
     let text = std::fs::read_to_string(&files[0]).unwrap();
     std::fs::write(&files[0], text.replace("gap", "gap ").replace("0.6", "0.7")).unwrap();

@@ -138,6 +138,13 @@ pub fn merge(shards: &[PathBuf], out: &FsPath) -> anyhow::Result<ExitCode> {
         let bytes = crate::files::read_text(f)?.into_bytes();
         files.push((f.clone(), bytes));
     }
+    // The first file says which kind of shard they are; the merge checks the rest.
+    let kind = serde_json::from_slice::<serde_json::Value>(&files[0].1)
+        .ok()
+        .and_then(|v| v["format"].as_str().map(str::to_string));
+    if kind.as_deref() == Some(benchmark::episodes::EPISODES_SHARD_FORMAT) {
+        return crate::episodes::merge(&files, out);
+    }
     let (bench, report) = benchmark::merge(&files)?;
     let folder = OutputFolder::create(out)?;
     let mut outputs = Outputs::new();

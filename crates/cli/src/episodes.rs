@@ -6,16 +6,14 @@
 //! into it standing, replans. Both are the same bytes for the same inputs; the replans'
 //! wall time goes to `episodes-timing.csv` and standard output only.
 
-use std::path::PathBuf;
+use std::path::{Path as FsPath, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::Context as _;
 use atomic_write::Outputs;
-use benchmark::episodes::{self, MAX_EPISODES, MAX_WALKERS, Results, Setup};
+use benchmark::episodes::{self, Results};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::files::OutputFolder;
-use scenario::Scenario;
 
 /// The arguments of `diffbot episodes`.
 #[derive(Debug, Clone, clap::Args)]
@@ -38,83 +36,94 @@ pub struct Options {
     /// Simulator backend, overriding the scenarios' `[sim] backend`.
     #[arg(long, value_enum)]
     pub sim: Option<crate::SimBackend>,
+    /// Run only shard I of N (1-based) and write it as episodes-shard-I-of-N.json into
+    /// --out; `diffbot merge` joins the N shard files into this command's files.
+    #[arg(long, value_name = "I/N", value_parser = benchmark::Shard::parse)]
+    pub shard: Option<benchmark::Shard>,
 }
 
 /// `diffbot episodes`.
 pub fn episodes(options: &Options) -> anyhow::Result<ExitCode> {
-    let (files, out) = (options.scenarios.as_slice(), options.out.as_path());
-    check(options)?;
-    let setups = files
-        .iter()
-        .map(|f| {
-            let s = Scenario::load_with(f, options.sim.map(Into::into))?.with_navigation();
-            let setup = Setup::from_scenario(&s, options.walkers)
-                .with_context(|| format!("{}: no path to drop obstacles on", f.display()))?;
-            Ok((s, setup))
-        })
-        .collect::<anyhow::Result<Vec<_>>>()?;
-    let (scenarios, setups): (Vec<Scenario>, Vec<Setup>) = setups.into_iter().unzip();
+    let out = options.out.as_path();
+    let request = episodes::Request {
+        scenarios: options.scenarios.clone(),
+        count: options.count,
+        walkers: options.walkers,
+        jobs: options.jobs,
+        sim: options
+            .sim
+            .map(|b| sim::Backend::from(b).as_str().to_string()),
+    };
+    let prepared = episodes::Prepared::prepare(&request)?;
     let folder = OutputFolder::create(out)?;
     let mut outputs = Outputs::new();
-    for s in &scenarios {
-        outputs.inputs(&s.inputs())?;
-    }
-    let (csv_path, md_path) = (out.join("episodes.csv"), out.join("episodes.md"));
-    let timing_path = out.join("episodes-timing.csv");
-    for f in [&csv_path, &md_path, &timing_path] {
-        outputs.declare(f)?;
-    }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.jobs.unwrap_or(0))
-        .build()
-        .context("starting the worker threads")?;
-    let bar = ProgressBar::new(setups.len() as u64 * options.count);
+    outputs.inputs(&prepared.inputs())?;
+    let units = prepared.scenarios.len() as u64 * options.count;
+    let bar = ProgressBar::new(units);
     bar.set_style(
         ProgressStyle::with_template(
             "{bar:40} {pos}/{len} episodes, {elapsed} elapsed, {eta} left",
         )
         .expect("a valid template"),
     );
-    let runs = pool.install(|| episodes::run_all(&setups, options.count, &|| bar.inc(1)));
+    if let Some(shard) = options.shard {
+        let file = out.join(format!(
+            "episodes-shard-{}-of-{}.json",
+            shard.index, shard.count
+        ));
+        outputs.declare(&file)?;
+        let bytes = prepared.run_shard(shard, &|| bar.inc(1))?;
+        bar.finish_and_clear();
+        outputs.put(&file, &bytes)?;
+        crate::print::out(&format!("shard {shard} -> {}\n", file.display()))?;
+        outputs.commit()?;
+        folder.keep();
+        return Ok(ExitCode::SUCCESS);
+    }
+    let results = prepared.run(&|| bar.inc(1))?;
     bar.finish_and_clear();
-    let results: Vec<Results> = scenarios
-        .iter()
-        .zip(runs)
-        .map(|(s, episodes)| Results {
-            name: s.name.clone(),
-            backend: s.sim.backend.as_str(),
-            episodes,
-        })
-        .collect();
-    outputs.put(&csv_path, &episodes::episodes_csv(&results))?;
-    let md = episodes::table(&results, options.count, options.walkers);
-    outputs.put(&md_path, md.as_bytes())?;
-    outputs.put(&timing_path, &episodes::timing_csv(&results))?;
-    crate::print::out(&md)?;
-    crate::print::out(&episodes::timing_lines(&results))?;
-    outputs.commit()?;
+    write_results(&prepared.files(&results), &results, out, outputs)?;
     folder.keep();
     Ok(ExitCode::SUCCESS)
 }
 
-/// The counts within their ranges.
-fn check(options: &Options) -> anyhow::Result<()> {
-    if !(1..=MAX_EPISODES).contains(&options.count) {
-        anyhow::bail!(
-            "--count must lie in 1..={MAX_EPISODES}, got {}",
-            options.count
-        );
+/// Stages the episodes' files in `out`, prints the table and the replans' times, and
+/// commits them together.
+pub fn write_results(
+    files: &[(String, Vec<u8>)],
+    results: &[Results],
+    out: &FsPath,
+    mut outputs: Outputs,
+) -> anyhow::Result<()> {
+    for (name, _) in files {
+        outputs.declare(&out.join(name))?;
     }
-    if options.walkers > MAX_WALKERS {
-        anyhow::bail!(
-            "--walkers must be at most {MAX_WALKERS}, got {}",
-            options.walkers
-        );
+    for (name, bytes) in files {
+        outputs.put(&out.join(name), bytes)?;
+        if name == "episodes.md" {
+            crate::print::out(std::str::from_utf8(bytes).expect("the table is text"))?;
+        }
     }
-    if let Some(j) = options.jobs
-        && !(1..=benchmark::MAX_JOBS).contains(&j)
-    {
-        anyhow::bail!("--jobs must lie in 1..={}, got {j}", benchmark::MAX_JOBS);
-    }
+    crate::print::out(&episodes::timing_lines(results))?;
+    outputs.commit()?;
     Ok(())
+}
+
+/// `diffbot merge` of episodes shards.
+pub fn merge(shards: &[(PathBuf, Vec<u8>)], out: &FsPath) -> anyhow::Result<ExitCode> {
+    let (request, results) = episodes::merge(shards)?;
+    let folder = OutputFolder::create(out)?;
+    let mut outputs = Outputs::new();
+    let names: Vec<&FsPath> = shards.iter().map(|(f, _)| f.as_path()).collect();
+    outputs.inputs(&names)?;
+    outputs.inputs(
+        &request
+            .scenarios
+            .iter()
+            .map(PathBuf::as_path)
+            .collect::<Vec<_>>(),
+    )?;
+    write_results(&episodes::files(&request, &results), &results, out, outputs)?;
+    folder.keep();
+    Ok(ExitCode::SUCCESS)
 }

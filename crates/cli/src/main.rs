@@ -52,11 +52,12 @@ enum Command {
     /// Benchmark planners over scenarios and seeds (in parallel): runs CSV, table, OMPL logs.
     #[command(after_help = EXIT_TOOL)]
     Bench(bench::Options),
-    /// Join the shard files of a sharded benchmark (`bench --shard I/N`) into the files
-    /// and figures the unsharded `bench` writes (bar its wall times).
+    /// Join the shard files of a sharded benchmark (`bench --shard I/N` or `episodes
+    /// --shard I/N`) into the files the unsharded command writes (bar its wall times).
     #[command(after_help = EXIT_TOOL)]
     Merge {
-        /// The shard files, bench-shard-I-of-N.json, all N of them in any order.
+        /// The shard files (bench-shard-I-of-N.json or episodes-shard-I-of-N.json), all N
+        /// of them, in any order.
         #[arg(required = true)]
         shards: Vec<PathBuf>,
         /// Output folder.

@@ -17,10 +17,14 @@ use navigation::NavConfig;
 use mission::clearance_to;
 
 mod files;
+mod sweep;
 
 pub use files::{
     DEFAULT_COUNT, DEFAULT_OUT, DEFAULT_WALKERS, MAX_EPISODES, MAX_WALKERS, Results, episodes_csv,
     run_all, table, timing_csv, timing_lines,
+};
+pub use sweep::{
+    EPISODES_SHARD_FORMAT, EPISODES_SHARD_VERSION, EpisodesError, Prepared, Request, files, merge,
 };
 
 /// What every episode of one scenario shares.
