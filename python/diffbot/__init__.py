@@ -25,7 +25,7 @@ from ._diffbot import (
 )
 from ._results import BenchResult, PlanResult, RunResult, Scenario
 from ._tables import Table
-from ._api import bench, merge, navigate, plan, run, track
+from ._api import bench, episodes, merge, navigate, plan, run, track
 
 __version__ = VERSION
 
@@ -44,6 +44,7 @@ __all__ = [
     "Table",
     "World",
     "bench",
+    "episodes",
     "merge",
     "navigate",
     "plan",

@@ -133,12 +133,48 @@ def bench(
     return result
 
 
+def episodes(
+    scenarios: Sequence[Union[str, "os.PathLike[str]"]],
+    count: int = 500,
+    walkers: int = 0,
+    *,
+    jobs: Optional[int] = None,
+    sim: Optional[str] = None,
+    shard: Optional[tuple[int, int]] = None,
+    out: Optional[Union[str, "os.PathLike[str]"]] = None,
+) -> Union[BenchResult, bytes]:
+    """The navigation benchmark (``diffbot episodes``): ``count`` seeded episodes per
+    scenario with obstacles the map lacks and ``walkers`` people crossing. Returns its
+    files (``episodes.csv``, ``episodes.md``, ``episodes-timing.csv``), written into
+    ``out`` when given; with ``shard=(i, n)`` the shard file's bytes (``--shard i/n``)."""
+    spec = _episodes_spec(scenarios, count, walkers, jobs, sim)
+    if shard is not None:
+        name, data = _diffbot.episodes_shard(spec, shard[0], shard[1])
+        if out is not None:
+            os.makedirs(out, exist_ok=True)
+            _diffbot.write_files([(os.path.join(os.fspath(out), name), data)], [])
+        return data
+    files, inputs = _diffbot.episodes_files(spec)
+    result = BenchResult(files, inputs)
+    if out is not None:
+        result.write(out)
+    return result
+
+
+def _episodes_spec(scenarios, count, walkers, jobs, sim) -> str:
+    if isinstance(scenarios, (str, os.PathLike)):
+        scenarios = [scenarios]
+    files = [os.fspath(f) for f in scenarios]
+    return json.dumps({"scenarios": files, "count": count, "walkers": walkers, "jobs": jobs, "sim": sim})
+
+
 def merge(
     shards: Iterable[Union[str, "os.PathLike[str]", tuple[str, bytes]]],
     out: Optional[Union[str, "os.PathLike[str]"]] = None,
 ) -> BenchResult:
-    """Merges the shard files of one benchmark (paths, or (name, bytes) pairs) into the
-    unsharded benchmark's files (``diffbot merge``), written into ``out`` when given."""
+    """Merges the shard files of one benchmark or one episodes run (paths, or
+    (name, bytes) pairs) into the unsharded files (``diffbot merge``), written into
+    ``out`` when given."""
     loaded = []
     for s in shards:
         if isinstance(s, tuple):
@@ -146,7 +182,14 @@ def merge(
         else:
             with open(s, "rb") as f:
                 loaded.append((os.fspath(s), f.read()))
-    files, inputs = _diffbot.bench_merge(loaded)
+    if not loaded:
+        raise _diffbot.InputError("merge: no shard files given")
+    try:
+        kind = json.loads(loaded[0][1]).get("format")
+    except (ValueError, AttributeError):
+        kind = None
+    join = _diffbot.episodes_merge if kind == "diffbot-episodes-shard" else _diffbot.bench_merge
+    files, inputs = join(loaded)
     inputs = list(inputs) + [name for name, _ in loaded if os.path.exists(name)]
     result = BenchResult(files, inputs)
     if out is not None:

@@ -194,7 +194,8 @@ class RunResult:
 
 class BenchResult:
     """A benchmark's files by name (``bench-runs.csv``, ``bench.md``, the OMPL logs and
-    figures), with the runs as columns and the summary table as text."""
+    figures; or ``episodes.csv``, ``episodes.md`` and ``episodes-timing.csv``), with the
+    runs as columns and the summary table as text."""
 
     def __init__(self, files: list[tuple[str, bytes]], inputs: list[str]):
         self.files = dict(files)
@@ -202,11 +203,15 @@ class BenchResult:
 
     @cached_property
     def runs(self) -> Table:
-        return Table.from_csv(self.files["bench-runs.csv"].decode())
+        """One row per run (``bench-runs.csv``) or per episode (``episodes.csv``)."""
+        name = "bench-runs.csv" if "bench-runs.csv" in self.files else "episodes.csv"
+        return Table.from_csv(self.files[name].decode())
 
     @property
     def summary(self) -> str:
-        return self.files["bench.md"].decode()
+        """The table (``bench.md`` or ``episodes.md``)."""
+        name = "bench.md" if "bench.md" in self.files else "episodes.md"
+        return self.files[name].decode()
 
     def write(self, out) -> None:
         """Writes every file into folder ``out``, together or not at all."""

@@ -1,4 +1,5 @@
-"""Sweeps past one machine: a benchmark split into shards that run as Ray tasks.
+"""Sweeps past one machine: a benchmark (or the navigation episodes) split into shards
+that run as Ray tasks.
 
 ``bench(scenarios, planners, seeds, out=DIR, shards=N)`` splits the benchmark into N
 deterministic shards (the k-th run of the canonical order, cases then planners then
@@ -8,9 +9,10 @@ shards finish, and merges them into exactly the files ``diffbot bench`` writes (
 byte bar the wall times). A shard whose worker dies or raises is retried
 (``retries`` times) and named if it still fails; nothing is written unless every shard
 came back. The same shards run anywhere: ``diffbot bench --shard I/N`` and
-``diffbot merge`` (docs/sweeps.md).
+``diffbot merge`` (docs/sweeps.md). ``episodes(...)`` does the same for ``diffbot episodes``.
 
-From the shell: ``python -m diffbot.sweep bench SCENARIO... --shards 4 --out DIR``.
+From the shell: ``python -m diffbot.sweep bench SCENARIO... --shards 4 --out DIR``
+(or ``episodes SCENARIO... --count 500 --shards 4``).
 
 Ray is imported only here (``pip install 'diffbot[ray]'``).
 """
@@ -31,7 +33,10 @@ class ShardFailed(_diffbot.DiffbotError):
     """A shard failed on every attempt; its name and the last error are in the message."""
 
 
-def _run_shard(spec: str, index: int, count: int, fault: Optional[str]) -> tuple[str, bytes]:
+_SHARD = {"bench": "bench_shard", "episodes": "episodes_shard"}
+
+
+def _run_shard(kind: str, spec: str, index: int, count: int, fault: Optional[str]) -> tuple[str, bytes]:
     # The test of retries passes `fault`: a folder where the first attempt of shard 1
     # leaves a mark and then ends its worker process, as a machine lost mid-task would.
     if fault is not None and index == 1:
@@ -39,11 +44,53 @@ def _run_shard(spec: str, index: int, count: int, fault: Optional[str]) -> tuple
         if not os.path.exists(mark):
             open(mark, "w").close()
             os._exit(17)
-    return _diffbot.bench_shard(spec, index, count)
+    return getattr(_diffbot, _SHARD[kind])(spec, index, count)
 
 
 def _say(line: str) -> None:
     print(line, file=sys.stderr, flush=True)
+
+
+def _shards(
+    kind: str,
+    spec: str,
+    shards: int,
+    cpus: int,
+    retries: int,
+    progress: Optional[Callable[[str], None]],
+    fault: Optional[str],
+) -> list[tuple[str, bytes]]:
+    """Runs the `shards` shards of `spec` as Ray tasks; their files, in shard order."""
+    import ray
+
+    if not 1 <= shards <= 100_000:
+        raise _diffbot.InputError(f"shards: must lie in 1..=100000, got {shards}")
+    if not ray.is_initialized():
+        ray.init()
+    task = ray.remote(max_retries=retries, retry_exceptions=True, num_cpus=cpus)(_run_shard)
+    started = time.monotonic()
+    pending = {
+        task.options(name=f"diffbot {kind} shard {i}/{shards}").remote(kind, spec, i, shards, fault): i
+        for i in range(1, shards + 1)
+    }
+    done: dict[int, tuple[str, bytes]] = {}
+    while pending:
+        ready, _ = ray.wait(list(pending), num_returns=1)
+        index = pending.pop(ready[0])
+        try:
+            done[index] = ray.get(ready[0])
+        except Exception as e:  # Ray wraps the task's own error; name the shard.
+            for ref in pending:
+                ray.cancel(ref, force=True)
+            raise ShardFailed(
+                f"{kind} shard {index}/{shards} failed after {retries + 1} attempts: {e}"
+            ) from e
+        if progress is not None:
+            progress(
+                f"{kind} shard {index}/{shards} done ({len(done)}/{shards}, "
+                f"{time.monotonic() - started:.1f} s)"
+            )
+    return [done[i] for i in sorted(done)]
 
 
 def bench(
@@ -61,43 +108,37 @@ def bench(
     """The benchmark of ``diffbot.bench`` (same arguments) as ``shards`` Ray tasks,
     merged; written into ``out`` when given. Calls ``ray.init()`` if Ray is not
     running yet (set RAY_ADDRESS to join a cluster)."""
-    import ray
-
-    if not 1 <= shards <= 100_000:
-        raise _diffbot.InputError(f"shards: must lie in 1..=100000, got {shards}")
     # A task takes one CPU and runs its shard on one thread, so N workers run N shards.
     options.setdefault("jobs", 1)
     spec = _api._options(scenarios, planners, seeds, **options)
-    # Refuse bad input here, before any task: preparing is cheap next to the runs.
+    # Refuse bad input here, before any task: loading is cheap next to the runs.
     _diffbot.bench_check(spec)
-    if not ray.is_initialized():
-        ray.init()
-    task = ray.remote(max_retries=retries, retry_exceptions=True, num_cpus=options["jobs"])(
-        _run_shard
-    )
-    started = time.monotonic()
-    pending = {
-        task.options(name=f"diffbot bench shard {i}/{shards}").remote(spec, i, shards, _fault): i
-        for i in range(1, shards + 1)
-    }
-    done: dict[int, tuple[str, bytes]] = {}
-    while pending:
-        ready, _ = ray.wait(list(pending), num_returns=1)
-        index = pending.pop(ready[0])
-        try:
-            done[index] = ray.get(ready[0])
-        except Exception as e:  # Ray wraps the task's own error; name the shard.
-            for ref in pending:
-                ray.cancel(ref, force=True)
-            raise ShardFailed(
-                f"bench shard {index}/{shards} failed after {retries + 1} attempts: {e}"
-            ) from e
-        if progress is not None:
-            progress(
-                f"shard {index}/{shards} done ({len(done)}/{shards}, "
-                f"{time.monotonic() - started:.1f} s)"
-            )
-    merged = _api.merge([done[i] for i in sorted(done)])
+    files = _shards("bench", spec, shards, options["jobs"], retries, progress, _fault)
+    merged = _api.merge(files)
+    if out is not None:
+        merged.write(out)
+    return merged
+
+
+def episodes(
+    scenarios: Sequence[str],
+    count: int = 500,
+    walkers: int = 0,
+    *,
+    sim: Optional[str] = None,
+    out: Optional[str] = None,
+    shards: int = 2,
+    retries: int = 3,
+    jobs: int = 1,
+    progress: Optional[Callable[[str], None]] = _say,
+    _fault: Optional[str] = None,
+) -> BenchResult:
+    """The navigation benchmark of ``diffbot.episodes`` (same arguments) as ``shards``
+    Ray tasks, merged into ``episodes.csv`` and ``episodes.md`` (the unsharded bytes)
+    and ``episodes-timing.csv``; written into ``out`` when given."""
+    spec = _api._episodes_spec(scenarios, count, walkers, jobs, sim)
+    files = _shards("episodes", spec, shards, jobs, retries, progress, _fault)
+    merged = _api.merge(files)
     if out is not None:
         merged.write(out)
     return merged
@@ -106,40 +147,46 @@ def bench(
 def _main(argv: Optional[Sequence[str]] = None) -> int:
     p = argparse.ArgumentParser(
         prog="python -m diffbot.sweep",
-        description="A diffbot benchmark as Ray tasks, merged into diffbot bench's files.",
+        description="A diffbot benchmark or episodes run as Ray tasks, merged into the files the command writes.",
     )
+    p.add_argument("--address", help="a Ray cluster's address (default: RAY_ADDRESS, else a local one)")
     sub = p.add_subparsers(dest="command", required=True)
-    b = sub.add_parser("bench", help="the planner benchmark, sharded")
-    b.add_argument("scenarios", nargs="+")
-    b.add_argument("--planners", help="comma-separated (default: all)")
-    b.add_argument("--seeds", help="A..B inclusive, or one seed")
-    b.add_argument("--shards", type=int, default=2)
-    b.add_argument("--out", default="out/bench")
-    b.add_argument("--budget-ms", type=float, default=50.0)
-    b.add_argument("--pairs", type=int)
-    b.add_argument("--pair-seed", type=int, default=1)
-    b.add_argument("--retries", type=int, default=3)
-    b.add_argument("--address", help="a Ray cluster's address (default: RAY_ADDRESS, else a local one)")
+    for name, what in [("bench", "the planner benchmark"), ("episodes", "the navigation episodes")]:
+        c = sub.add_parser(name, help=f"{what}, sharded")
+        c.add_argument("scenarios", nargs="+")
+        c.add_argument("--shards", type=int, default=2)
+        c.add_argument("--out", default=f"out/{name}")
+        c.add_argument("--retries", type=int, default=3)
+        if name == "bench":
+            c.add_argument("--planners", help="comma-separated (default: all)")
+            c.add_argument("--seeds", help="A..B inclusive, or one seed")
+            c.add_argument("--budget-ms", type=float, default=50.0)
+            c.add_argument("--pairs", type=int)
+            c.add_argument("--pair-seed", type=int, default=1)
+        else:
+            c.add_argument("--count", type=int, default=500)
+            c.add_argument("--walkers", type=int, default=0)
+            c.add_argument("--sim", choices=["kinematic", "dynamic"])
     a = p.parse_args(argv)
-    seeds = None
-    if a.seeds:
-        first, _, last = a.seeds.partition("..")
-        seeds = range(int(first), int(last or first) + 1)
     import ray
 
     ray.init(address=a.address) if a.address else ray.init()
     try:
-        result = bench(
-            a.scenarios,
-            a.planners.split(",") if a.planners else None,
-            seeds,
-            out=a.out,
-            shards=a.shards,
-            retries=a.retries,
-            budget_ms=a.budget_ms,
-            pairs=a.pairs,
-            pair_seed=a.pair_seed,
-        )
+        if a.command == "bench":
+            seeds = None
+            if a.seeds:
+                first, _, last = a.seeds.partition("..")
+                seeds = range(int(first), int(last or first) + 1)
+            planners = a.planners.split(",") if a.planners else None
+            result = bench(
+                a.scenarios, planners, seeds, out=a.out, shards=a.shards, retries=a.retries,
+                budget_ms=a.budget_ms, pairs=a.pairs, pair_seed=a.pair_seed,
+            )
+        else:
+            result = episodes(
+                a.scenarios, a.count, a.walkers, sim=a.sim, out=a.out, shards=a.shards,
+                retries=a.retries,
+            )
     except _diffbot.DiffbotError as e:
         print(f"diffbot: error: {e}", file=sys.stderr)
         return 2

@@ -196,3 +196,14 @@ def test_outputs_never_replace_inputs(tmp_path):
     with pytest.raises(diffbot.OutputError):
         run.write(track=SEED1, summary=tmp_path / "s.json")
     assert not (tmp_path / "s.json").exists()
+
+
+def test_episodes_shards_merge_to_the_cli_episodes(cli, tmp_path):
+    done = run_cli(cli, "episodes", SEED1, "--count", "3", "--walkers", "1", "--out", tmp_path / "cli")
+    assert done.returncode == 0, done.stderr
+    for i in (1, 2):
+        diffbot.episodes([SEED1], count=3, walkers=1, shard=(i, 2), out=tmp_path / "shards")
+    merged = diffbot.merge(sorted((tmp_path / "shards").iterdir()), out=tmp_path / "py")
+    for name in ["episodes.csv", "episodes.md"]:
+        assert (tmp_path / "cli" / name).read_bytes() == (tmp_path / "py" / name).read_bytes(), name
+    assert merged.runs.rows == 3 and "Navigation episodes" in merged.summary

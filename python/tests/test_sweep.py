@@ -99,3 +99,29 @@ def test_bad_input_is_refused_before_any_task(ray_cluster, tmp_path):
     with pytest.raises(diffbot.InputError, match="planners"):
         diffbot.sweep.bench(SCENARIOS, ["a-star"], SEEDS, out=tmp_path / "ray")
     assert not (tmp_path / "ray").exists()
+
+
+def test_sharded_episodes_are_the_unsharded_ones(ray_cluster, tmp_path):
+    import diffbot.sweep
+
+    whole = diffbot.episodes(["scenarios/seed-1.toml"], count=4, walkers=1)
+    merged = diffbot.sweep.episodes(["scenarios/seed-1.toml"], count=4, walkers=1, shards=3, out=tmp_path / "ray", progress=None)
+    for name in ["episodes.csv", "episodes.md"]:
+        assert (tmp_path / "ray" / name).read_bytes() == whole.files[name], name
+    assert merged.runs.rows == 4
+
+
+def test_the_sweep_runs_from_the_shell(ray_cluster, tmp_path, root):
+    import subprocess
+    import sys
+
+    # A second driver joins this test's cluster through RAY_ADDRESS (loopback only).
+    env = {**os.environ, "RAY_ADDRESS": ray_cluster.get_runtime_context().gcs_address}
+    done = subprocess.run(
+        [sys.executable, "-m", "diffbot.sweep", "bench", "scenarios/seed-1.toml", "--planners", "rrt,lattice",
+         "--seeds", "1..3", "--shards", "2", "--out", str(tmp_path / "cli")],
+        cwd=root, env=env, capture_output=True, text=True, timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "| seed-1 | rrt |" in done.stdout
+    assert (tmp_path / "cli" / "bench-runs.csv").exists()

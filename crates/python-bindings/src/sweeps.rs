@@ -193,3 +193,104 @@ pub fn write_files(
     })
     .map_err(errors::output)
 }
+
+/// The episodes request from the JSON object the Python layer sends.
+fn episodes_request(json: &str) -> PyResult<benchmark::episodes::Request> {
+    let bad = |field: &str, what: &str| errors::input(format!("episodes: {field}: {what}"));
+    let v: serde_json::Value =
+        serde_json::from_str(json).map_err(|e| errors::input(format!("episodes: {e}")))?;
+    let field = |name: &str| v.get(name).filter(|x| !x.is_null());
+    let files = field("scenarios")
+        .and_then(|s| s.as_array())
+        .ok_or_else(|| bad("scenarios", "a list of scenario files is needed"))?;
+    let scenarios = files
+        .iter()
+        .map(|f| {
+            f.as_str()
+                .map(PathBuf::from)
+                .ok_or_else(|| bad("scenarios", "each must be a file name"))
+        })
+        .collect::<PyResult<_>>()?;
+    let whole = |name: &str, default: u64| -> PyResult<u64> {
+        field(name).map_or(Ok(default), |x| {
+            x.as_u64().ok_or_else(|| bad(name, "a whole number"))
+        })
+    };
+    let jobs = match field("jobs") {
+        Some(j) => Some(j.as_u64().ok_or_else(|| bad("jobs", "a whole number"))?),
+        None => None,
+    };
+    Ok(benchmark::episodes::Request {
+        scenarios,
+        count: whole("count", benchmark::episodes::DEFAULT_COUNT)?,
+        walkers: usize::try_from(whole(
+            "walkers",
+            benchmark::episodes::DEFAULT_WALKERS as u64,
+        )?)
+        .unwrap_or(usize::MAX),
+        jobs: jobs.map(|j| usize::try_from(j).unwrap_or(usize::MAX)),
+        sim: field("sim").and_then(|s| s.as_str()).map(str::to_string),
+    })
+}
+
+/// `episodes_files(request_json)`: the navigation benchmark (`diffbot episodes`): its
+/// files by name, and the files it read.
+#[pyfunction]
+pub fn episodes_files<'py>(
+    py: Python<'py>,
+    request_json: &str,
+) -> PyResult<(Vec<File<'py>>, Vec<PathBuf>)> {
+    let r = episodes_request(request_json)?;
+    let (files, inputs) = py
+        .detach(|| {
+            let prepared = benchmark::episodes::Prepared::prepare(&r)?;
+            let results = prepared.run(&|| {})?;
+            let inputs: Vec<PathBuf> = prepared.inputs().into_iter().map(PathBuf::from).collect();
+            Ok::<_, benchmark::episodes::EpisodesError>((prepared.files(&results), inputs))
+        })
+        .map_err(errors::input)?;
+    Ok((named(py, &files), inputs))
+}
+
+/// `episodes_shard(request_json, index, count)`: shard `index` of `count` of the
+/// episodes (`diffbot episodes --shard I/N`): the shard file's name and bytes.
+#[pyfunction]
+pub fn episodes_shard<'py>(
+    py: Python<'py>,
+    request_json: &str,
+    index: usize,
+    count: usize,
+) -> PyResult<File<'py>> {
+    let r = episodes_request(request_json)?;
+    let shard = benchmark::Shard::parse(&format!("{index}/{count}"))
+        .map_err(|e| errors::input(format!("shard: {e}")))?;
+    let bytes = py
+        .detach(|| benchmark::episodes::Prepared::prepare(&r)?.run_shard(shard, &|| {}))
+        .map_err(errors::input)?;
+    Ok((
+        format!("episodes-shard-{index}-of-{count}.json"),
+        PyBytes::new(py, &bytes),
+    ))
+}
+
+/// `episodes_merge(shards)`: episodes shard files `(name, bytes)` merged (`diffbot
+/// merge`) into the unsharded files, and the scenario files they name.
+#[pyfunction]
+pub fn episodes_merge<'py>(
+    py: Python<'py>,
+    shards: Vec<(PathBuf, Vec<u8>)>,
+) -> PyResult<(Vec<File<'py>>, Vec<PathBuf>)> {
+    let (request, results) = py
+        .detach(|| benchmark::episodes::merge(&shards))
+        .map_err(errors::input)?;
+    let files = benchmark::episodes::files(&request, &results);
+    Ok((named(py, &files), request.scenarios))
+}
+
+/// Files by name as Python bytes.
+fn named<'py>(py: Python<'py>, files: &[(String, Vec<u8>)]) -> Vec<File<'py>> {
+    files
+        .iter()
+        .map(|(name, bytes)| (name.clone(), PyBytes::new(py, bytes)))
+        .collect()
+}
