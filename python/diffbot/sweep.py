@@ -33,7 +33,25 @@ class ShardFailed(_diffbot.DiffbotError):
     """A shard failed on every attempt; its name and the last error are in the message."""
 
 
-_SHARD = {"bench": "bench_shard", "episodes": "episodes_shard"}
+_SHARD = {"bench": "bench_shard", "episodes": "episodes_shard", "soak": "_soak_shard"}
+
+
+def _soak_shard(spec: str, index: int, count: int) -> tuple[str, bytes]:
+    """One soak shard: `cargo xtask soak` in the repository, which drives the binary."""
+    import json
+    import subprocess
+
+    o = json.loads(spec)
+    name = f"soak-shard-{index}-of-{count}.json"
+    args = ["cargo", "xtask", "soak", str(o["n"]), "--seed", str(o["seed"]), "--jobs", "1",
+            "--time-limit", str(o["time_limit"]), "--shard", f"{index}/{count}"]
+    done = subprocess.run(args, cwd=o["root"], capture_output=True, text=True)
+    path = os.path.join(o["root"], "out", "soak", name)
+    # Exit 1 is a soak that found something (a panic, a contact): its file says what.
+    if done.returncode not in (0, 1) or not os.path.exists(path):
+        raise RuntimeError(f"cargo xtask soak --shard {index}/{count} exited {done.returncode}: {done.stderr[-2000:]}")
+    with open(path, "rb") as f:
+        return name, f.read()
 
 
 def _run_shard(kind: str, spec: str, index: int, count: int, fault: Optional[str]) -> tuple[str, bytes]:
@@ -44,6 +62,8 @@ def _run_shard(kind: str, spec: str, index: int, count: int, fault: Optional[str
         if not os.path.exists(mark):
             open(mark, "w").close()
             os._exit(17)
+    if kind == "soak":
+        return _soak_shard(spec, index, count)
     return getattr(_diffbot, _SHARD[kind])(spec, index, count)
 
 
@@ -59,8 +79,10 @@ def _shards(
     retries: int,
     progress: Optional[Callable[[str], None]],
     fault: Optional[str],
+    only: Optional[Sequence[int]] = None,
 ) -> list[tuple[str, bytes]]:
-    """Runs the `shards` shards of `spec` as Ray tasks; their files, in shard order."""
+    """Runs the `shards` shards of `spec` (or those of them in `only`) as Ray tasks;
+    their files, in shard order."""
     import ray
 
     if not 1 <= shards <= 100_000:
@@ -71,7 +93,7 @@ def _shards(
     started = time.monotonic()
     pending = {
         task.options(name=f"diffbot {kind} shard {i}/{shards}").remote(kind, spec, i, shards, fault): i
-        for i in range(1, shards + 1)
+        for i in (only if only is not None else range(1, shards + 1))
     }
     done: dict[int, tuple[str, bytes]] = {}
     while pending:
@@ -87,7 +109,7 @@ def _shards(
             ) from e
         if progress is not None:
             progress(
-                f"{kind} shard {index}/{shards} done ({len(done)}/{shards}, "
+                f"{kind} shard {index}/{shards} done ({len(done)}/{len(done) + len(pending)}, "
                 f"{time.monotonic() - started:.1f} s)"
             )
     return [done[i] for i in sorted(done)]
@@ -144,6 +166,44 @@ def episodes(
     return merged
 
 
+def soak(
+    n: int,
+    *,
+    seed: int = 1,
+    time_limit: float = 10.0,
+    shards: int = 2,
+    retries: int = 1,
+    root: Optional[str] = None,
+    only: Optional[Sequence[int]] = None,
+    progress: Optional[Callable[[str], None]] = _say,
+) -> tuple[bool, str]:
+    """The soak (``cargo xtask soak N``: N random scenarios, every planner, both
+    backends) as ``shards`` Ray tasks, each running ``cargo xtask soak N --shard i/n``
+    in the repository at ``root`` (here by default; on a cluster, a checkout every node
+    has); the shard files are merged by ``cargo xtask soak-merge`` into
+    ``out/soak/soak.md``. Returns whether every run was clean (no panic, contact or
+    checker failure) and the report. ``only`` runs just those shard numbers: an even
+    sample of a soak too long for the time at hand, reported as what ran."""
+    import json
+    import subprocess
+
+    root = os.path.abspath(root or os.getcwd())
+    spec = json.dumps({"n": n, "seed": seed, "time_limit": time_limit, "root": root})
+    files = _shards("soak", spec, shards, 1, retries, progress, None, only)
+    folder = os.path.join(root, "out", "soak")
+    os.makedirs(folder, exist_ok=True)
+    paths = []
+    for name, data in files:
+        paths.append(os.path.join(folder, name))
+        with open(paths[-1], "wb") as f:
+            f.write(data)
+    partial = ["--partial"] if only is not None else []
+    done = subprocess.run(["cargo", "xtask", "soak-merge", *partial, *paths], cwd=root, capture_output=True, text=True)
+    if done.returncode not in (0, 1):
+        raise ShardFailed(f"cargo xtask soak-merge exited {done.returncode}: {done.stderr[-2000:]}")
+    return done.returncode == 0, done.stdout
+
+
 def _main(argv: Optional[Sequence[str]] = None) -> int:
     p = argparse.ArgumentParser(
         prog="python -m diffbot.sweep",
@@ -151,6 +211,12 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
     )
     p.add_argument("--address", help="a Ray cluster's address (default: RAY_ADDRESS, else a local one)")
     sub = p.add_subparsers(dest="command", required=True)
+    so = sub.add_parser("soak", help="cargo xtask soak N, sharded (run in the repository)")
+    so.add_argument("n", type=int)
+    so.add_argument("--seed", type=int, default=1)
+    so.add_argument("--time-limit", type=float, default=10.0)
+    so.add_argument("--shards", type=int, default=2)
+    so.add_argument("--only", help="comma-separated shard numbers: run just these")
     for name, what in [("bench", "the planner benchmark"), ("episodes", "the navigation episodes")]:
         c = sub.add_parser(name, help=f"{what}, sharded")
         c.add_argument("scenarios", nargs="+")
@@ -171,6 +237,11 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
     import ray
 
     ray.init(address=a.address) if a.address else ray.init()
+    if a.command == "soak":
+        only = [int(i) for i in a.only.split(",")] if a.only else None
+        clean, report = soak(a.n, seed=a.seed, time_limit=a.time_limit, shards=a.shards, only=only)
+        sys.stdout.write(report)
+        return 0 if clean else 1
     try:
         if a.command == "bench":
             seeds = None

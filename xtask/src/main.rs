@@ -14,7 +14,8 @@
 //!   scenario with the map benchmark (`bench --pairs 100`), written to
 //!   `docs/results.md` with their figures in `docs/results/`;
 //! - `cargo xtask soak N`: N random scenarios through every planner and both backends,
-//!   reporting panics, timeouts, collisions and checker failures.
+//!   reporting panics, timeouts, collisions and checker failures; `--shard I/N` runs a
+//!   share of them and `cargo xtask soak-merge` joins the shards' report.
 
 mod controllers;
 mod demo;
@@ -23,6 +24,7 @@ mod pipeline;
 mod report;
 mod run;
 mod soak;
+mod soak_shards;
 mod stats;
 
 fn main() -> std::process::ExitCode {
@@ -34,13 +36,14 @@ fn main() -> std::process::ExitCode {
         Some("stats") => stats::stats(&args),
         Some("report") => report::report_page(),
         Some("soak") => soak::soak(&args),
+        Some("soak-merge") => soak_shards::merge(&args),
         Some("controllers") => controllers::controllers(&args).map(|t| {
             print!("{t}");
             true
         }),
         _ => {
             eprintln!(
-                "usage: cargo xtask <plan [--seed N] | track | demo [--seed N] | stats [--seeds A..B] [--track-seeds A..B] | report | controllers [--seeds A..B] | soak N [--seed S] [--jobs J] [--time-limit T]>"
+                "usage: cargo xtask <plan [--seed N] | track | demo [--seed N] | stats [--seeds A..B] [--track-seeds A..B] | report | controllers [--seeds A..B] | soak N [--seed S] [--jobs J] [--time-limit T] [--shard I/N] | soak-merge SHARD...>"
             );
             return std::process::ExitCode::from(2);
         }

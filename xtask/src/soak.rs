@@ -16,7 +16,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::run::{arg_value, diffbot, root, step, summary_of};
 
-const PLANNERS: [&str; 4] = ["rrt-seed", "rrt", "rrt-star", "lattice"];
+pub(crate) const PLANNERS: [&str; 4] = ["rrt-seed", "rrt", "rrt-star", "lattice"];
 
 /// One random scenario as TOML: a room, start and goal clear of everything, obstacles.
 pub fn scenario(index: u64, rng: &mut ChaCha8Rng) -> String {
@@ -105,19 +105,19 @@ fn obstacle(text: &mut String, rng: &mut ChaCha8Rng, c: [f64; 2], size: f64) {
 
 /// One run's outcome.
 #[derive(Debug, Clone)]
-struct Case {
-    scenario: PathBuf,
-    planner: &'static str,
-    backend: &'static str,
-    code: i32,
-    seconds: f64,
-    panicked: bool,
-    timed_out: bool,
-    collided: bool,
-    fault: bool,
+pub(crate) struct Case {
+    pub scenario: PathBuf,
+    pub planner: &'static str,
+    pub backend: &'static str,
+    pub code: i32,
+    pub seconds: f64,
+    pub panicked: bool,
+    pub timed_out: bool,
+    pub collided: bool,
+    pub fault: bool,
     /// A track summary was written (the planner found a path).
-    tracked: bool,
-    checker: Option<String>,
+    pub tracked: bool,
+    pub checker: Option<String>,
 }
 
 fn run_case(
@@ -193,28 +193,71 @@ fn check(scenario: &Path, dir: &Path, stem: &str) -> Option<String> {
     })
 }
 
-/// `cargo xtask soak N`.
+/// `cargo xtask soak N [--shard I/N]`.
 pub fn soak(args: &[String]) -> anyhow::Result<bool> {
     let n: u64 = args.get(1).map_or(Ok(100), |s| s.parse())?;
     let seed: u64 = arg_value(args, "--seed").map_or(Ok(1), |s| s.parse())?;
     let jobs: usize = arg_value(args, "--jobs").map_or(Ok(2), |s| s.parse())?;
     let limit = arg_value(args, "--time-limit").unwrap_or_else(|| "10".into());
+    let shard = arg_value(args, "--shard")
+        .map(|s| crate::soak_shards::parse_shard(&s))
+        .transpose()?;
     let bin = diffbot()?;
     let work = root().join("out/soak");
     std::fs::create_dir_all(&work)?;
+    // Every scenario is drawn (one stream), so shard I's are the unsharded run's.
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut files = Vec::new();
+    let owned = |i: u64| shard.is_none_or(|(index, count)| i % count == index - 1);
     for i in 0..n {
+        let text = scenario(i, &mut rng);
         let file = work.join(format!("soak-{i}.toml"));
-        std::fs::write(&file, scenario(i, &mut rng))?;
+        if owned(i) {
+            std::fs::write(&file, text)?;
+        }
         files.push(file);
     }
     let work_list: Vec<(usize, &'static str)> = (0..files.len())
+        .filter(|&i| owned(i as u64))
         .flat_map(|i| PLANNERS.iter().map(move |p| (i, *p)))
         .collect();
+    let started = Instant::now();
+    let cases = run_all(&bin, &files, &work_list, jobs, &limit);
+    let seconds = started.elapsed().as_secs_f64();
+    if let Some((index, count)) = shard {
+        let file = work.join(format!("soak-shard-{index}-of-{count}.json"));
+        let text = crate::soak_shards::shard_json(&cases, n, seed, &limit, (index, count), seconds);
+        std::fs::write(&file, text)?;
+        println!(
+            "soak shard {index}/{count}: {} runs in {seconds:.0} s -> {}",
+            cases.len(),
+            shown(&file)
+        );
+    } else {
+        let report = soak_report(&cases, n, seconds);
+        print!("{report}");
+        std::fs::write(work.join("soak.md"), &report)?;
+    }
+    Ok(clean(&cases))
+}
+
+/// No panic, no collision, no checker failure.
+pub(crate) fn clean(cases: &[Case]) -> bool {
+    cases
+        .iter()
+        .all(|c| !c.panicked && !c.collided && c.checker.is_none())
+}
+
+/// Runs `work_list` (scenario index, planner) on `jobs` threads.
+fn run_all(
+    bin: &Path,
+    files: &[PathBuf],
+    work_list: &[(usize, &'static str)],
+    jobs: usize,
+    limit: &str,
+) -> Vec<Case> {
     let next = Mutex::new(0usize);
     let cases = Mutex::new(Vec::with_capacity(work_list.len()));
-    let started = Instant::now();
     std::thread::scope(|scope| {
         for _ in 0..jobs.max(1) {
             scope.spawn(|| {
@@ -229,30 +272,24 @@ pub fn soak(args: &[String]) -> anyhow::Result<bool> {
                         break;
                     };
                     let backend = if i % 2 == 0 { "kinematic" } else { "dynamic" };
-                    let case = run_case(&bin, &files[i], planner, backend, &limit);
+                    let case = run_case(bin, &files[i], planner, backend, limit);
                     cases.lock().expect("no panic holds it").push(case);
                 }
             });
         }
     });
-    let cases = cases.into_inner().expect("threads joined");
-    let report = soak_report(&cases, n, started.elapsed().as_secs_f64());
-    print!("{report}");
-    std::fs::write(work.join("soak.md"), &report)?;
-    Ok(cases
-        .iter()
-        .all(|c| !c.panicked && !c.collided && c.checker.is_none()))
+    cases.into_inner().expect("threads joined")
 }
 
 /// A scenario's file as the report shows it: relative to the repository.
-fn shown(path: &Path) -> String {
+pub(crate) fn shown(path: &Path) -> String {
     path.strip_prefix(root())
         .unwrap_or(path)
         .display()
         .to_string()
 }
 
-fn soak_report(cases: &[Case], n: u64, seconds: f64) -> String {
+pub(crate) fn soak_report(cases: &[Case], n: u64, seconds: f64) -> String {
     let mut out = format!(
         "# diffbot soak\n\n{n} scenarios, {} runs in {seconds:.0} s (every planner; even scenarios on the kinematic backend, odd on the dynamic one)\n\n| planner | runs | reached (exit 0) | no path (exit 1) | not reached (exit 1) | bad input (exit 2) | timeouts | watchdog stops | collisions | panics | checker failures |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
         cases.len()
