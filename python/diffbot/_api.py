@@ -16,6 +16,28 @@ def _scenario(s: ScenarioLike) -> Scenario:
     return s if isinstance(s, Scenario) else Scenario.load(s)
 
 
+def _whole(name: str, value, *, least: int = 0):
+    """`value` if it is None or a whole number ≥ `least`, else InputError naming `name`
+    (as a flag's parser would refuse it, rather than an OverflowError from the binding)."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int) or value < least:
+        raise _diffbot.InputError(f"{name}: must be a whole number of at least {least}, got {value!r}")
+    if value >= 2**64:
+        raise _diffbot.InputError(f"{name}: must be below 2^64, got {value}")
+    return value
+
+
+def _shard(shard):
+    if shard is None:
+        return None
+    try:
+        index, count = shard
+    except (TypeError, ValueError):
+        raise _diffbot.InputError(f"shard: must be (i, n), got {shard!r}") from None
+    return _whole("shard", index, least=1), _whole("shard", count, least=1)
+
+
 def plan(
     scenario: ScenarioLike,
     planner: Optional[str] = None,
@@ -27,7 +49,7 @@ def plan(
     seed or ``seed``. Raises ``NoPathError`` when no path was found (exit code 1) and
     ``InputError`` for bad input (exit code 2)."""
     s = _scenario(scenario)
-    native = _diffbot.plan(s._native, planner, seed, time_limit, clearance_weight)
+    native = _diffbot.plan(s._native, planner, _whole("seed", seed), time_limit, clearance_weight)
     return PlanResult(native, s)
 
 
@@ -41,7 +63,7 @@ def track(
     s = _scenario(scenario)
     if not isinstance(path, PlanResult):
         path = PlanResult(_diffbot.read_path(s._native, os.fspath(path)), s)
-    return RunResult(_diffbot.drive(s._native, path._native, seed), s, None)
+    return RunResult(_diffbot.drive(s._native, path._native, _whole("seed", seed)), s, None)
 
 
 def run(
@@ -73,19 +95,27 @@ def _options(
 ) -> str:
     if isinstance(scenarios, (str, os.PathLike)):
         scenarios = [scenarios]
+    if not scenarios:
+        raise _diffbot.InputError("bench: scenarios: at least one scenario file is needed")
+    if planners is not None and (isinstance(planners, str) or not planners):
+        raise _diffbot.InputError("bench: planners: a non-empty list of planner names is needed")
     spec = {"scenarios": [os.fspath(f) for f in scenarios], "planners": planners}
     if isinstance(seeds, int):
-        seeds = [seeds, seeds]
+        seeds = [_whole("seeds", seeds), seeds]
     elif isinstance(seeds, range):
         if seeds.step != 1 or len(seeds) == 0:
             raise _diffbot.InputError("bench: seeds: a range of consecutive seeds is needed")
         seeds = [seeds.start, seeds.stop - 1]
     elif seeds is not None:
         seeds = list(seeds)
-        if not seeds or seeds != list(range(seeds[0], seeds[-1] + 1)):
+        if not seeds or not all(isinstance(x, int) for x in seeds) or seeds != list(range(seeds[0], seeds[-1] + 1)):
             raise _diffbot.InputError("bench: seeds: consecutive seeds, as range(a, b), are needed")
         seeds = [seeds[0], seeds[-1]]
+    if seeds is not None:
+        seeds = [_whole("seeds", x) for x in seeds]
     spec["seeds"] = seeds
+    for name in ("jobs", "pairs", "pair_seed"):
+        _whole(name, fields.get(name))
     spec.update(fields)
     return json.dumps(spec)
 
@@ -120,17 +150,7 @@ def bench(
         pairs=pairs,
         pair_seed=pair_seed,
     )
-    if shard is not None:
-        name, data = _diffbot.bench_shard(spec, shard[0], shard[1])
-        if out is not None:
-            os.makedirs(out, exist_ok=True)
-            _diffbot.write_files([(os.path.join(os.fspath(out), name), data)], [])
-        return data
-    files, inputs = _diffbot.bench_files(spec)
-    result = BenchResult(files, inputs)
-    if out is not None:
-        result.write(out)
-    return result
+    return _whole_or_shard(_diffbot.bench_files, _diffbot.bench_shard, spec, _shard(shard), out)
 
 
 def episodes(
@@ -148,13 +168,20 @@ def episodes(
     files (``episodes.csv``, ``episodes.md``, ``episodes-timing.csv``), written into
     ``out`` when given; with ``shard=(i, n)`` the shard file's bytes (``--shard i/n``)."""
     spec = _episodes_spec(scenarios, count, walkers, jobs, sim)
+    return _whole_or_shard(_diffbot.episodes_files, _diffbot.episodes_shard, spec, _shard(shard), out)
+
+
+def _whole_or_shard(whole, one_shard, spec: str, shard, out) -> Union[BenchResult, bytes]:
+    """The whole run's files (written into `out`), or one shard's bytes (written there as
+    its shard file)."""
     if shard is not None:
-        name, data = _diffbot.episodes_shard(spec, shard[0], shard[1])
+        index, count = shard
+        name, data = one_shard(spec, index, count)
         if out is not None:
             os.makedirs(out, exist_ok=True)
             _diffbot.write_files([(os.path.join(os.fspath(out), name), data)], [])
         return data
-    files, inputs = _diffbot.episodes_files(spec)
+    files, inputs = whole(spec)
     result = BenchResult(files, inputs)
     if out is not None:
         result.write(out)
@@ -165,7 +192,10 @@ def _episodes_spec(scenarios, count, walkers, jobs, sim) -> str:
     if isinstance(scenarios, (str, os.PathLike)):
         scenarios = [scenarios]
     files = [os.fspath(f) for f in scenarios]
-    return json.dumps({"scenarios": files, "count": count, "walkers": walkers, "jobs": jobs, "sim": sim})
+    if not files:
+        raise _diffbot.InputError("episodes: scenarios: at least one scenario file is needed")
+    counts = {"count": _whole("count", count), "walkers": _whole("walkers", walkers), "jobs": _whole("jobs", jobs)}
+    return json.dumps({"scenarios": files, **counts, "sim": sim})
 
 
 def merge(

@@ -83,7 +83,9 @@ class Scenario:
 
     def pairs(self, n: int, seed: int = 1) -> list[tuple[_diffbot.Pose, _diffbot.Pose]]:
         """``n`` start/goal pairs drawn as Nav2's planner benchmark draws them."""
-        return self._native.pairs(n, seed)
+        from ._api import _whole
+
+        return self._native.pairs(_whole("n", n, least=1), _whole("seed", seed))
 
     def __repr__(self) -> str:
         return repr(self._native)

@@ -33,6 +33,9 @@ class ShardFailed(_diffbot.DiffbotError):
     """A shard failed on every attempt; its name and the last error are in the message."""
 
 
+# What a task returns in place of a shard file when its input was refused.
+_REFUSED = "<refused>"
+
 _SHARD = {"bench": "bench_shard", "episodes": "episodes_shard", "soak": "_soak_shard"}
 
 
@@ -62,9 +65,13 @@ def _run_shard(kind: str, spec: str, index: int, count: int, fault: Optional[str
         if not os.path.exists(mark):
             open(mark, "w").close()
             os._exit(17)
-    if kind == "soak":
-        return _soak_shard(spec, index, count)
-    return getattr(_diffbot, _SHARD[kind])(spec, index, count)
+    try:
+        if kind == "soak":
+            return _soak_shard(spec, index, count)
+        return getattr(_diffbot, _SHARD[kind])(spec, index, count)
+    except _diffbot.InputError as e:
+        # Bad input fails the same way on every attempt: hand it back, not retried.
+        return _REFUSED, str(e).encode()
 
 
 def _say(line: str) -> None:
@@ -85,7 +92,9 @@ def _shards(
     their files, in shard order."""
     import ray
 
-    if not 1 <= shards <= 100_000:
+    _api._whole("shards", shards, least=1)
+    _api._whole("retries", retries)
+    if shards > 100_000:
         raise _diffbot.InputError(f"shards: must lie in 1..=100000, got {shards}")
     if not ray.is_initialized():
         ray.init()
@@ -107,6 +116,10 @@ def _shards(
             raise ShardFailed(
                 f"{kind} shard {index}/{shards} failed after {retries + 1} attempts: {e}"
             ) from e
+        if done[index][0] == _REFUSED:
+            for ref in pending:
+                ray.cancel(ref, force=True)
+            raise _diffbot.InputError(f"{kind} shard {index}/{shards}: {done[index][1].decode()}")
         if progress is not None:
             progress(
                 f"{kind} shard {index}/{shards} done ({len(done)}/{len(done) + len(pending)}, "
@@ -159,6 +172,8 @@ def episodes(
     Ray tasks, merged into ``episodes.csv`` and ``episodes.md`` (the unsharded bytes)
     and ``episodes-timing.csv``; written into ``out`` when given."""
     spec = _api._episodes_spec(scenarios, count, walkers, jobs, sim)
+    # Refuse bad input before any task: this loads the scenarios and plans their paths.
+    _diffbot.episodes_check(spec)
     files = _shards("episodes", spec, shards, jobs, retries, progress, _fault)
     merged = _api.merge(files)
     if out is not None:

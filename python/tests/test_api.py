@@ -207,3 +207,54 @@ def test_episodes_shards_merge_to_the_cli_episodes(cli, tmp_path):
     for name in ["episodes.csv", "episodes.md"]:
         assert (tmp_path / "cli" / name).read_bytes() == (tmp_path / "py" / name).read_bytes(), name
     assert merged.runs.rows == 3 and "Navigation episodes" in merged.summary
+
+
+def test_a_map_scenario_from_a_dict(root, tmp_path):
+    # Relative map files are found beside `path`, as a scenario file's are.
+    tables = {
+        "name": "arena",
+        "map": {"yaml": "maps/turtlebot3_world.yaml"},
+        "robot": {"preset": "turtlebot3-waffle", "inflation": 0.3},
+        "start": {"x": -2.0, "y": -0.5, "theta": 0.0},
+        "goal": {"x": 1.8, "y": 1.0, "theta": 1.57, "tolerance": 0.1},
+    }
+    s = diffbot.Scenario.from_dict(tables, path=root / "arena.toml")
+    assert s.world.is_map and any(str(f).endswith("turtlebot3_world.yaml") for f in s.files)
+    same = diffbot.Scenario.load(TB3)
+    assert diffbot.plan(s, planner="lattice").path_csv() == diffbot.plan(same, planner="lattice").path_csv()
+    with pytest.raises(diffbot.InputError, match="map"):
+        diffbot.Scenario.from_dict(tables, path=tmp_path / "elsewhere.toml")
+
+
+@pytest.mark.parametrize("call", [
+    lambda: diffbot.plan(SEED1, seed=-1),
+    lambda: diffbot.plan(SEED1, seed=2**64),
+    lambda: diffbot.plan(SEED1, seed=1.5),
+    lambda: diffbot.bench([SEED1], ["rrt"], range(1, 3), shard=(0, 2)),
+    lambda: diffbot.bench([SEED1], ["rrt"], range(1, 3), shard=(3, 2)),
+    lambda: diffbot.bench([SEED1], ["rrt"], [3, 1]),
+    lambda: diffbot.bench([SEED1], ["rrt"], range(1, 3), time_limit=float("nan")),
+    lambda: diffbot.bench([], ["rrt"], 1),
+    lambda: diffbot.episodes([SEED1], count=0),
+    lambda: diffbot.episodes([SEED1], count=-3),
+    lambda: diffbot.Scenario.load(SEED1).pairs(0),
+    lambda: diffbot.merge([]),
+])
+def test_hostile_arguments_are_input_errors(call):
+    with pytest.raises(diffbot.InputError):
+        call()
+
+
+def test_a_tampered_shard_is_refused_not_a_panic(tmp_path):
+    import json
+
+    shard = json.loads(diffbot.bench([SEED1], ["rrt"], range(1, 3), shard=(1, 1)))
+    for field, value in [("time_limit", "NaN"), ("time_limit", "-1"), ("seeds", [5, 1]), ("budget_ms", "inf")]:
+        bad = dict(shard, options=dict(shard["options"], **{field: value}))
+        with pytest.raises(diffbot.InputError, match="t.json"):
+            diffbot.merge([("t.json", json.dumps(bad).encode())])
+    episodes = json.loads(diffbot.episodes([SEED1], count=2, shard=(1, 1)))
+    for value in [0, 10**12]:
+        bad = dict(episodes, options=dict(episodes["options"], count=value))
+        with pytest.raises(diffbot.InputError, match="e.json"):
+            diffbot.merge([("e.json", json.dumps(bad).encode())])

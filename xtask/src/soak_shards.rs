@@ -66,6 +66,17 @@ pub fn shard_json(
     serde_json::to_string_pretty(&file).expect("JSON in memory")
 }
 
+/// The soak's scenario count as a shard file records it.
+fn defined_n(v: &Value) -> anyhow::Result<u64> {
+    v["n"].as_u64().context("n")
+}
+
+/// The index k of a run's scenario file, `soak-k.toml`.
+fn scenario_index(c: &Case) -> Option<u64> {
+    let stem = c.scenario.file_stem()?.to_str()?;
+    stem.strip_prefix("soak-")?.parse().ok()
+}
+
 /// One run back from a shard file.
 fn case(v: &Value) -> Option<Case> {
     let name = |key: &str, known: &[&'static str]| {
@@ -103,8 +114,9 @@ pub fn merge(args: &[String]) -> anyhow::Result<bool> {
     let mut seen = Vec::new();
     let (mut cases, mut seconds) = (Vec::new(), 0.0);
     for f in &files {
-        let v: Value = serde_json::from_str(&std::fs::read_to_string(f)?)
-            .with_context(|| format!("{}: not JSON", f.display()))?;
+        let text = std::fs::read_to_string(f).with_context(|| format!("{}", f.display()))?;
+        let v: Value =
+            serde_json::from_str(&text).with_context(|| format!("{}: not JSON", f.display()))?;
         if v["format"] != FORMAT {
             bail!("{}: not a soak shard", f.display());
         }
@@ -116,13 +128,27 @@ pub fn merge(args: &[String]) -> anyhow::Result<bool> {
             Some(_) => {}
         }
         let index = v["shard"][0].as_u64().context("shard")?;
+        if !(1..=count).contains(&index) {
+            bail!("{}: shard {index}/{count} is no shard", f.display());
+        }
         if seen.contains(&index) {
             bail!("{}: shard {index}/{count} is given twice", f.display());
         }
         seen.push(index);
         seconds += v["seconds"].as_f64().unwrap_or(0.0);
+        let n = defined_n(&v)?;
         for run in v["runs"].as_array().context("runs")? {
-            cases.push(case(run).with_context(|| format!("{}: a run is unreadable", f.display()))?);
+            let c = case(run).with_context(|| format!("{}: a run is unreadable", f.display()))?;
+            // Scenario k is shard k mod N + 1's, and k < n.
+            let k = scenario_index(&c).filter(|k| *k < n && k % count == index - 1);
+            if k.is_none() {
+                bail!(
+                    "{}: {} is not shard {index}/{count}'s",
+                    f.display(),
+                    c.scenario.display()
+                );
+            }
+            cases.push(c);
         }
     }
     let (defined, count) = head.expect("at least one file");

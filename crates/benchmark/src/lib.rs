@@ -128,6 +128,9 @@ pub enum BenchError {
     /// A scenario file is unusable.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    /// The seeds, the time limit or the clearance weight is out of range.
+    #[error("{0}")]
+    Option(String),
     /// The budget is out of range.
     #[error("--budget-ms must lie in (0, {MAX_BUDGET_MS}] milliseconds, got {0}")]
     Budget(f64),
@@ -336,6 +339,7 @@ impl Benchmark {
         } else {
             DEFAULT_SEEDS
         });
+        check_numbers(o, &seeds)?;
         let budget = budget(o.budget_ms)?;
         let mut load_s = Vec::new();
         let scenarios: Vec<Scenario> = o
@@ -444,6 +448,29 @@ impl Benchmark {
         }
         Report { files, figures }
     }
+}
+
+/// The seeds, the time limit and the clearance weight within their ranges (a library
+/// caller's or a shard file's options are not the flags' parsed ones).
+fn check_numbers(o: &Options, seeds: &RangeInclusive<u64>) -> Result<(), BenchError> {
+    parse_seeds(&format!("{}..{}", seeds.start(), seeds.end()))
+        .map_err(|e| BenchError::Option(format!("--seeds: {e}")))?;
+    for (field, flag, value) in [
+        ("planner.time_limit", "--time-limit", o.time_limit),
+        (
+            "planner.clearance_weight",
+            "--clearance-weight",
+            o.clearance_weight,
+        ),
+    ] {
+        if let Some(v) = value {
+            let range = scenario::ranges::of(field).expect("the field has a range");
+            range
+                .check(v)
+                .map_err(|e| BenchError::Option(format!("{flag}: {e}")))?;
+        }
+    }
+    Ok(())
 }
 
 /// The budget as a duration, within (0, [`MAX_BUDGET_MS`]].

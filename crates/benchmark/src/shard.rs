@@ -278,7 +278,14 @@ pub fn merge(files: &[(PathBuf, Vec<u8>)]) -> Result<(Benchmark, Report), BenchE
         file: first_file.clone(),
         problem: "its options do not parse".to_string(),
     })?;
-    let mut bench = Benchmark::prepare_shard(&options)?;
+    // A scenario that no longer loads names itself; any other refusal is the shard's.
+    let mut bench = Benchmark::prepare_shard(&options).map_err(|e| match e {
+        BenchError::Scenario(_) => e,
+        other => BenchError::Shard {
+            file: first_file.clone(),
+            problem: other.to_string(),
+        },
+    })?;
     let inputs = hashed_inputs(&bench)?;
     if inputs != first.inputs {
         return Err(BenchError::Shard {
@@ -335,14 +342,19 @@ fn fill_cases(bench: &mut Benchmark, shards: &[(&PathBuf, ShardFile)]) -> Result
             file: (*file).clone(),
             problem,
         };
+        let owner = Shard {
+            index: shard.shard[0],
+            count: shard.shard[1],
+        };
         for &(c, bound, connected) in &shard.body.bounds {
-            if c >= n || std::mem::replace(&mut bounded[c], true) {
+            if c >= n || !owner.owns(c) || std::mem::replace(&mut bounded[c], true) {
                 return Err(wrong(format!("case {c}'s bound is not its to give")));
             }
             (bench.cases[c].bound, bench.cases[c].connected) = (bound.map(|b| b.0), connected);
         }
         for &(c, best) in &shard.body.best {
-            if c >= n || std::mem::replace(&mut bested[c], true) {
+            let theirs = c < n && owner.owns(bench.cases[c].scenario);
+            if !theirs || std::mem::replace(&mut bested[c], true) {
                 return Err(wrong(format!(
                     "case {c}'s best clearance is not its to give"
                 )));

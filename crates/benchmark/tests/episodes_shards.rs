@@ -38,7 +38,8 @@ fn episode_shards_merge_into_the_unsharded_files() {
     let prepared = Prepared::prepare(&r).unwrap();
     let whole = prepared.files(&prepared.run(&|| {}).unwrap());
     for n in [2, 7] {
-        let (merged_request, results) = merge(&shards(&r, n)).unwrap();
+        let m = merge(&shards(&r, n)).unwrap();
+        let (merged_request, results) = (m.request, m.results);
         // Threads are not part of what a shard defines.
         let defined = Request {
             jobs: None,

@@ -59,7 +59,11 @@ pub fn episodes(options: &Options) -> anyhow::Result<ExitCode> {
     let mut outputs = Outputs::new();
     outputs.inputs(&prepared.inputs())?;
     let units = prepared.scenarios.len() as u64 * options.count;
-    let bar = ProgressBar::new(units);
+    // A shard runs every N-th episode of them.
+    let shown = options.shard.map_or(units, |s| {
+        (0..units).filter(|&g| s.owns(g as usize)).count() as u64
+    });
+    let bar = ProgressBar::new(shown);
     bar.set_style(
         ProgressStyle::with_template(
             "{bar:40} {pos}/{len} episodes, {elapsed} elapsed, {eta} left",
@@ -111,19 +115,20 @@ pub fn write_results(
 
 /// `diffbot merge` of episodes shards.
 pub fn merge(shards: &[(PathBuf, Vec<u8>)], out: &FsPath) -> anyhow::Result<ExitCode> {
-    let (request, results) = episodes::merge(shards)?;
+    let merged = episodes::merge(shards)?;
     let folder = OutputFolder::create(out)?;
     let mut outputs = Outputs::new();
     let names: Vec<&FsPath> = shards.iter().map(|(f, _)| f.as_path()).collect();
     outputs.inputs(&names)?;
     outputs.inputs(
-        &request
-            .scenarios
+        &merged
+            .inputs
             .iter()
             .map(PathBuf::as_path)
             .collect::<Vec<_>>(),
     )?;
-    write_results(&episodes::files(&request, &results), &results, out, outputs)?;
+    let files = episodes::files(&merged.request, &merged.results);
+    write_results(&files, &merged.results, out, outputs)?;
     folder.keep();
     Ok(ExitCode::SUCCESS)
 }

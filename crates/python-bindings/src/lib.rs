@@ -49,6 +49,7 @@ fn _diffbot(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweeps::bench_shard, m)?)?;
     m.add_function(wrap_pyfunction!(sweeps::bench_merge, m)?)?;
     m.add_function(wrap_pyfunction!(sweeps::episodes_files, m)?)?;
+    m.add_function(wrap_pyfunction!(sweeps::episodes_check, m)?)?;
     m.add_function(wrap_pyfunction!(sweeps::episodes_shard, m)?)?;
     m.add_function(wrap_pyfunction!(sweeps::episodes_merge, m)?)?;
     m.add_function(wrap_pyfunction!(sweeps::write_files, m)?)?;

@@ -44,14 +44,15 @@ impl Planned {
 
     /// The plan report's JSON (`--report`, `run`'s NAME.plan.json); None for a path read
     /// from a file.
-    fn report_json(&self) -> Option<String> {
+    fn report_json(&self, py: Python<'_>) -> Option<String> {
         let plan = self.plan.as_ref()?;
         let s = &self.scenario.inner;
-        Some(
+        // The report measures the path's clearance: with the GIL released.
+        Some(py.detach(|| {
             self.report
                 .get_or_init(|| mission::PlanReport::new(s, self.seed, plan).to_json())
-                .clone(),
-        )
+                .clone()
+        }))
     }
 
     /// The path file's columns (see `csv_columns`), straight from the samples: the file
@@ -118,15 +119,15 @@ pub fn plan(
 ) -> PyResult<Planned> {
     let mut s = scenario.clone();
     if let Some(p) = planner {
-        s = s.with_planner_named(p)?;
+        s = s.with_planner_named(py, p)?;
     }
     if let Some(t) = time_limit {
         in_range("planner.time_limit", t)?;
-        s = s.with((*s.inner).clone().with_time_limit(t));
+        s = s.changed(py, |x| x.with_time_limit(t));
     }
     if let Some(w) = clearance_weight {
         in_range("planner.clearance_weight", w)?;
-        s = s.with((*s.inner).clone().with_clearance_weight(w));
+        s = s.changed(py, |x| x.with_clearance_weight(w));
     }
     let seed = seed.unwrap_or(s.inner.seed);
     let inner = &s.inner;
@@ -190,30 +191,32 @@ pub struct Driven {
 #[pymethods]
 impl Driven {
     /// The track log's text (`diffbot track -o`, `run`'s NAME.track.csv).
-    fn track_csv(&self) -> String {
-        self.driven.run.to_csv()
+    fn track_csv(&self, py: Python<'_>) -> String {
+        py.detach(|| self.driven.run.to_csv())
     }
 
     /// The run summary's JSON (`--summary`, `run`'s NAME.summary.json).
-    fn summary_json(&self) -> String {
-        self.driven.report(&self.scenario.inner).to_json()
+    fn summary_json(&self, py: Python<'_>) -> String {
+        py.detach(|| self.driven.report(&self.scenario.inner).to_json())
     }
 
     /// The localizer's moments (`run`'s NAME.localization.csv); None when the run did
     /// not localize.
-    fn localization_csv(&self) -> Option<String> {
+    fn localization_csv(&self, py: Python<'_>) -> Option<String> {
+        let run = &self.driven.run;
         self.scenario
             .inner
             .localizes()
-            .then(|| sim::snapshots_csv(&self.driven.run.localization))
+            .then(|| py.detach(|| sim::snapshots_csv(&run.localization)))
     }
 
     /// The lidar's scans (`--scans`); None without a lidar.
-    fn scans_csv(&self) -> Option<String> {
+    fn scans_csv(&self, py: Python<'_>) -> Option<String> {
+        let run = &self.driven.run;
         self.scenario
             .inner
             .monitor()
-            .map(|_| self.driven.run.scans_csv())
+            .map(|_| py.detach(|| run.scans_csv()))
     }
 
     /// The track log's columns (see `csv_columns`).
@@ -221,7 +224,7 @@ impl Driven {
         &self,
         py: Python<'py>,
     ) -> PyResult<Vec<(String, &'static str, Bound<'py, PyAny>)>> {
-        columns(py, &self.track_csv())
+        columns(py, &self.track_csv(py))
     }
 
     /// The goal was reached without contact (the command line's exit code 0).

@@ -202,14 +202,24 @@ impl Scenario {
         self.file.display().to_string()
     }
 
-    pub(crate) fn with_planner_named(&self, planner: &str) -> PyResult<Self> {
+    /// A copy changed by `f`, made with the GIL released: a map's world is large to copy.
+    pub(crate) fn changed(
+        &self,
+        py: Python<'_>,
+        f: impl FnOnce(scenario::Scenario) -> scenario::Scenario + Send,
+    ) -> Self {
+        let inner = &self.inner;
+        self.with(py.detach(|| f((**inner).clone())))
+    }
+
+    pub(crate) fn with_planner_named(&self, py: Python<'_>, planner: &str) -> PyResult<Self> {
         let a = planning::Algorithm::from_name(planner).ok_or_else(|| {
             errors::input(format!(
                 "planner: {planner:?} is no planner ({})",
                 planning::Algorithm::names()
             ))
         })?;
-        Ok(self.with((*self.inner).clone().with_algorithm(a)))
+        Ok(self.changed(py, |s| s.with_algorithm(a)))
     }
 }
 
@@ -328,39 +338,42 @@ impl Scenario {
     }
 
     /// The same scenario planned with `planner` (rrt-seed, rrt, rrt-star, lattice).
-    fn with_planner(&self, planner: &str) -> PyResult<Self> {
-        self.with_planner_named(planner)
+    fn with_planner(&self, py: Python<'_>, planner: &str) -> PyResult<Self> {
+        self.with_planner_named(py, planner)
     }
 
     /// The same scenario with the planner's time limit (s).
-    fn with_time_limit(&self, seconds: f64) -> PyResult<Self> {
+    fn with_time_limit(&self, py: Python<'_>, seconds: f64) -> PyResult<Self> {
         in_range("planner.time_limit", seconds)?;
-        Ok(self.with((*self.inner).clone().with_time_limit(seconds)))
+        Ok(self.changed(py, |s| s.with_time_limit(seconds)))
     }
 
     /// The same scenario with what clearance is worth to the planners (0: shortest).
-    fn with_clearance_weight(&self, weight: f64) -> PyResult<Self> {
+    fn with_clearance_weight(&self, py: Python<'_>, weight: f64) -> PyResult<Self> {
         in_range("planner.clearance_weight", weight)?;
-        Ok(self.with((*self.inner).clone().with_clearance_weight(weight)))
+        Ok(self.changed(py, |s| s.with_clearance_weight(weight)))
     }
 
     /// The same scenario navigated (the `--navigate` flag).
-    fn with_navigation(&self) -> Self {
-        self.with((*self.inner).clone().with_navigation())
+    fn with_navigation(&self, py: Python<'_>) -> Self {
+        self.changed(py, scenario::Scenario::with_navigation)
     }
 
     /// The same scenario with localization on or off (off: `--no-localization`).
-    fn with_localization(&self, on: bool) -> Self {
-        self.with((*self.inner).clone().with_localization(on))
+    fn with_localization(&self, py: Python<'_>, on: bool) -> Self {
+        self.changed(py, |s| s.with_localization(on))
     }
 
     /// The same scenario between another start and goal, checked as the file's are.
-    fn with_poses(&self, start: Pose, goal: Pose) -> PyResult<Self> {
-        let mut s = (*self.inner).clone();
-        (s.start, s.goal) = (start.into(), goal.into());
+    fn with_poses(&self, py: Python<'_>, start: Pose, goal: Pose) -> PyResult<Self> {
+        let moved = self.changed(py, |mut s| {
+            (s.start, s.goal) = (start.into(), goal.into());
+            s
+        });
+        let s = &moved.inner;
         planning::Problem::new(&s.world, s.robot, s.start, s.goal)
             .map_err(|e| errors::input(format!("{}: {e}", self.file_name())))?;
-        Ok(self.with(s))
+        Ok(moved)
     }
 
     /// `n` start/goal pairs drawn as Nav2's planner benchmark draws them (free cells at

@@ -148,8 +148,7 @@ pub fn bench_shard<'py>(
     count: usize,
 ) -> PyResult<File<'py>> {
     let o = options(options_json)?;
-    let shard = benchmark::Shard::parse(&format!("{index}/{count}"))
-        .map_err(|e| errors::input(format!("shard: {e}")))?;
+    let shard = shard(index, count)?;
     let bytes = py
         .detach(|| benchmark::Benchmark::prepare_shard(&o)?.run_shard(&o, shard, &()))
         .map_err(bench_error)?;
@@ -252,6 +251,17 @@ pub fn episodes_files<'py>(
     Ok((named(py, &files), inputs))
 }
 
+/// `episodes_check(request_json)`: the episodes request checked, its scenarios loaded
+/// and their paths planned, as before any episode; the files it reads.
+#[pyfunction]
+pub fn episodes_check(py: Python<'_>, request_json: &str) -> PyResult<Vec<PathBuf>> {
+    let r = episodes_request(request_json)?;
+    let prepared = py
+        .detach(|| benchmark::episodes::Prepared::prepare(&r))
+        .map_err(errors::input)?;
+    Ok(prepared.inputs().into_iter().map(PathBuf::from).collect())
+}
+
 /// `episodes_shard(request_json, index, count)`: shard `index` of `count` of the
 /// episodes (`diffbot episodes --shard I/N`): the shard file's name and bytes.
 #[pyfunction]
@@ -262,8 +272,7 @@ pub fn episodes_shard<'py>(
     count: usize,
 ) -> PyResult<File<'py>> {
     let r = episodes_request(request_json)?;
-    let shard = benchmark::Shard::parse(&format!("{index}/{count}"))
-        .map_err(|e| errors::input(format!("shard: {e}")))?;
+    let shard = shard(index, count)?;
     let bytes = py
         .detach(|| benchmark::episodes::Prepared::prepare(&r)?.run_shard(shard, &|| {}))
         .map_err(errors::input)?;
@@ -280,11 +289,20 @@ pub fn episodes_merge<'py>(
     py: Python<'py>,
     shards: Vec<(PathBuf, Vec<u8>)>,
 ) -> PyResult<(Vec<File<'py>>, Vec<PathBuf>)> {
-    let (request, results) = py
-        .detach(|| benchmark::episodes::merge(&shards))
+    let (files, inputs) = py
+        .detach(|| {
+            let m = benchmark::episodes::merge(&shards)?;
+            let files = benchmark::episodes::files(&m.request, &m.results);
+            Ok::<_, benchmark::episodes::EpisodesError>((files, m.inputs))
+        })
         .map_err(errors::input)?;
-    let files = benchmark::episodes::files(&request, &results);
-    Ok((named(py, &files), request.scenarios))
+    Ok((named(py, &files), inputs))
+}
+
+/// Shard `index` of `count`, checked as `--shard I/N` is.
+fn shard(index: usize, count: usize) -> PyResult<benchmark::Shard> {
+    benchmark::Shard::parse(&format!("{index}/{count}"))
+        .map_err(|e| errors::input(format!("shard: {e}")))
 }
 
 /// Files by name as Python bytes.

@@ -61,8 +61,8 @@ pub use dynamic::DynamicConfig;
 pub use faults::{BASE_TIMEOUT, FaultInjection, FaultKind, Wheel, carried_off};
 use geometry::World;
 pub use localize::{
-    CONVERGED_ERROR, LOCALIZATION_HEADER, LocalizationSummary, SNAPSHOT_PARTICLES, Snapshot,
-    snapshots_csv, snapshots_from_csv,
+    CONFIDENCES, CONVERGED_ERROR, LOCALIZATION_HEADER, LocalizationSummary, SNAPSHOT_PARTICLES,
+    Snapshot, snapshots_csv, snapshots_from_csv,
 };
 pub use log::{TrackLogError, rows_from_csv};
 use model::{Command, Path, Pose, Robot, wrap_angle};

@@ -15,8 +15,8 @@ pub const SNAPSHOT_PARTICLES: usize = 200;
 pub const LOCALIZATION_HEADER: &str = "t,x,y,theta,cov_xx,cov_xy,cov_xtheta,cov_yy,cov_ytheta,cov_thetatheta,\
 map_odom_x,map_odom_y,map_odom_theta,confidence,hypotheses,particles,cloud";
 
-/// The confidences a file may name.
-const CONFIDENCES: [&str; 3] = ["localized", "ambiguous", "searching"];
+/// The confidences a file (or a summary) may name.
+pub const CONFIDENCES: [&str; 3] = ["localized", "ambiguous", "searching"];
 
 /// The position error under which the estimate counts as converged (m).
 pub const CONVERGED_ERROR: f64 = 0.1;

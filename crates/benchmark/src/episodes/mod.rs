@@ -24,7 +24,8 @@ pub use files::{
     run_all, table, timing_csv, timing_lines,
 };
 pub use sweep::{
-    EPISODES_SHARD_FORMAT, EPISODES_SHARD_VERSION, EpisodesError, Prepared, Request, files, merge,
+    EPISODES_SHARD_FORMAT, EPISODES_SHARD_VERSION, EpisodesError, Merged, Prepared, Request, files,
+    merge,
 };
 
 /// What every episode of one scenario shares.

@@ -77,6 +77,38 @@ pub struct Prepared {
     setups: Vec<Setup>,
 }
 
+/// The counts within their ranges (a shard file's as well as the flags').
+fn check(r: &Request) -> Result<(), EpisodesError> {
+    if !(1..=MAX_EPISODES).contains(&r.count) {
+        return Err(EpisodesError::Range(format!(
+            "--count must lie in 1..={MAX_EPISODES}, got {}",
+            r.count
+        )));
+    }
+    if r.walkers > MAX_WALKERS {
+        return Err(EpisodesError::Range(format!(
+            "--walkers must be at most {MAX_WALKERS}, got {}",
+            r.walkers
+        )));
+    }
+    if let Some(j) = r.jobs
+        && !(1..=crate::MAX_JOBS).contains(&j)
+    {
+        let max = crate::MAX_JOBS;
+        return Err(EpisodesError::Range(format!(
+            "--jobs must lie in 1..={max}, got {j}"
+        )));
+    }
+    let units = (r.scenarios.len() as u64).saturating_mul(r.count);
+    if units > crate::MAX_RUNS as u64 {
+        return Err(EpisodesError::Range(format!(
+            "{units} episodes, more than the {} a run makes",
+            crate::MAX_RUNS
+        )));
+    }
+    Ok(())
+}
+
 fn backend(sim: Option<&str>) -> Result<Option<sim::Backend>, EpisodesError> {
     match sim {
         None => Ok(None),
@@ -94,26 +126,7 @@ impl Prepared {
     /// # Errors
     /// [`EpisodesError`]: a count out of range, a bad scenario, a scenario without a path.
     pub fn prepare(r: &Request) -> Result<Self, EpisodesError> {
-        if !(1..=MAX_EPISODES).contains(&r.count) {
-            return Err(EpisodesError::Range(format!(
-                "--count must lie in 1..={MAX_EPISODES}, got {}",
-                r.count
-            )));
-        }
-        if r.walkers > MAX_WALKERS {
-            return Err(EpisodesError::Range(format!(
-                "--walkers must be at most {MAX_WALKERS}, got {}",
-                r.walkers
-            )));
-        }
-        if let Some(j) = r.jobs
-            && !(1..=crate::MAX_JOBS).contains(&j)
-        {
-            let max = crate::MAX_JOBS;
-            return Err(EpisodesError::Range(format!(
-                "--jobs must lie in 1..={max}, got {j}"
-            )));
-        }
+        check(r)?;
         let backend = backend(r.sim.as_deref())?;
         let mut scenarios = Vec::new();
         let mut setups = Vec::new();
@@ -220,7 +233,11 @@ impl Prepared {
             inputs,
             body: Body { episodes },
         };
-        Ok(serde_json::to_vec_pretty(&file).expect("a shard serializes to memory"))
+        // Only a scenario path that is not UTF-8 fails to serialize.
+        serde_json::to_vec_pretty(&file).map_err(|e| {
+            let first = self.request.scenarios.first().cloned().unwrap_or_default();
+            wrong((first, format!("a shard names its scenarios in UTF-8: {e}")))
+        })
     }
 }
 
@@ -240,16 +257,18 @@ pub fn files(request: &Request, results: &[Results]) -> Vec<(String, Vec<u8>)> {
 
 /// Merges episodes shard files (`(name, bytes)`): checks that they are the N shards of
 /// one request on the same inputs, holding every episode once; loads the scenarios again
-/// (their names and backends) and returns the request and every scenario's episodes.
+/// (their names and backends) and returns the request, every scenario's episodes and the
+/// files read.
 ///
 /// # Errors
 /// [`EpisodesError::Shard`] naming the file; the scenario errors when they no longer load.
-pub fn merge(files: &[(PathBuf, Vec<u8>)]) -> Result<(Request, Vec<Results>), EpisodesError> {
+pub fn merge(files: &[(PathBuf, Vec<u8>)]) -> Result<Merged, EpisodesError> {
     let shards: Vec<(&PathBuf, EpisodesShard)> =
         crate::sharding::parse_all(files, EPISODES_SHARD_FORMAT, EPISODES_SHARD_VERSION)
             .map_err(wrong)?;
     let (first_file, first) = (shards[0].0, &shards[0].1);
     let request = first.options.clone();
+    check(&request).map_err(|e| wrong((first_file.clone(), e.to_string())))?;
     let backend = backend(request.sim.as_deref())?;
     let mut scenarios = Vec::new();
     for f in &request.scenarios {
@@ -259,6 +278,7 @@ pub fn merge(files: &[(PathBuf, Vec<u8>)]) -> Result<(Request, Vec<Results>), Ep
         .iter()
         .flat_map(scenario::Scenario::inputs)
         .collect();
+    let read: Vec<PathBuf> = inputs.iter().map(|p| p.to_path_buf()).collect();
     if crate::sharding::hashed_inputs(&inputs).map_err(wrong)? != first.inputs {
         return Err(wrong((
             first_file.clone(),
@@ -300,7 +320,23 @@ pub fn merge(files: &[(PathBuf, Vec<u8>)]) -> Result<(Request, Vec<Results>), Ep
             episodes: episodes.by_ref().take(request.count as usize).collect(),
         })
         .collect();
-    Ok((request, results))
+    Ok(Merged {
+        request,
+        results,
+        inputs: read,
+    })
+}
+
+/// Merged episodes shards.
+#[derive(Debug)]
+pub struct Merged {
+    /// What the shards were asked (threads aside).
+    pub request: Request,
+    /// Every scenario's episodes, in order.
+    pub results: Vec<Results>,
+    /// Every file the scenarios were read from (maps included), which no output may
+    /// replace.
+    pub inputs: Vec<PathBuf>,
 }
 
 /// An episodes shard file.
@@ -332,9 +368,6 @@ struct Localized {
     converged: [Option<Exact>; 2],
     confidence: String,
 }
-
-/// The confidences a summary may name.
-const CONFIDENCES: [&str; 3] = ["localized", "ambiguous", "searching"];
 
 impl Recorded {
     fn of(unit: u64, e: &Episode) -> Self {
@@ -389,12 +422,11 @@ impl Recorded {
         let localization = match &self.localization {
             None => None,
             Some(l) => {
-                let confidence = CONFIDENCES
+                let known = sim::CONFIDENCES;
+                let confidence = known
                     .into_iter()
                     .find(|c| *c == l.confidence)
-                    .ok_or_else(|| {
-                        format!("confidence {:?} is none of {CONFIDENCES:?}", l.confidence)
-                    })?;
+                    .ok_or_else(|| format!("confidence {:?} is none of {known:?}", l.confidence))?;
                 let [m, p95, max, fin, hm, hp95, hfin] = l.figures.map(|x| x.0);
                 Some(sim::LocalizationSummary {
                     updates: l.counts[0],
