@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 from typing import Iterable, Optional, Sequence, Union
 
 from . import _diffbot
-from ._results import BenchResult, PlanResult, RunResult, Scenario
+from ._results import BenchResult, PlanResult, RunResult, Scenario, _folder
 
 ScenarioLike = Union[Scenario, str, "os.PathLike[str]"]
 
@@ -26,6 +27,10 @@ def _whole(name: str, value, *, least: int = 0):
     if value >= 2**64:
         raise _diffbot.InputError(f"{name}: must be below 2^64, got {value}")
     return value
+
+
+def _finite(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def _shard(shard):
@@ -116,6 +121,10 @@ def _options(
     spec["seeds"] = seeds
     for name in ("jobs", "pairs", "pair_seed"):
         _whole(name, fields.get(name))
+    for name in ("budget_ms", "time_limit", "clearance_weight"):
+        value = fields.get(name)
+        if value is not None and not _finite(value):
+            raise _diffbot.InputError(f"bench: {name}: must be a finite number, got {value!r}")
     spec.update(fields)
     return json.dumps(spec)
 
@@ -178,7 +187,7 @@ def _whole_or_shard(whole, one_shard, spec: str, shard, out) -> Union[BenchResul
         index, count = shard
         name, data = one_shard(spec, index, count)
         if out is not None:
-            os.makedirs(out, exist_ok=True)
+            _folder(out)
             _diffbot.write_files([(os.path.join(os.fspath(out), name), data)], [])
         return data
     files, inputs = whole(spec)
@@ -205,13 +214,18 @@ def merge(
     """Merges the shard files of one benchmark or one episodes run (paths, or
     (name, bytes) pairs) into the unsharded files (``diffbot merge``), written into
     ``out`` when given."""
+    if isinstance(shards, (str, bytes, os.PathLike)):
+        raise _diffbot.InputError("merge: shards: a list of shard files is needed, not one name")
     loaded = []
     for s in shards:
         if isinstance(s, tuple):
             loaded.append((os.fspath(s[0]), bytes(s[1])))
-        else:
+            continue
+        try:
             with open(s, "rb") as f:
-                loaded.append((os.fspath(s), f.read()))
+                loaded.append((os.fspath(s), f.read(1 << 30)))
+        except OSError as e:
+            raise _diffbot.InputError(f"{os.fspath(s)}: {e.strerror or e}") from None
     if not loaded:
         raise _diffbot.InputError("merge: no shard files given")
     try:

@@ -46,7 +46,15 @@ class Scenario:
         """A scenario from a dict of its tables, as the TOML file would hold them:
         ``{"name": "hall", "map": {"yaml": "maps/x.yaml"}, "start": {...}, "goal": {...}}``.
         """
-        return cls(_diffbot.Scenario.from_json(json.dumps(tables), os.fspath(path), sim))
+        try:
+            text = json.dumps(tables, allow_nan=False)
+        except ValueError:
+            raise _diffbot.InputError(
+                f"{os.fspath(path)}: a table holds NaN or an infinity, which no scenario field takes"
+            ) from None
+        except TypeError as e:
+            raise _diffbot.InputError(f"{os.fspath(path)}: not a scenario's tables: {e}") from None
+        return cls(_diffbot.Scenario.from_json(text, os.fspath(path), sim))
 
     name = property(lambda self: self._native.name, doc="Its name.")
     seed = property(lambda self: self._native.seed, doc="The seed it runs with by default.")
@@ -183,7 +191,7 @@ class RunResult:
         """
         files = [(track, self._native.track_csv()), (summary, self._native.summary_json())]
         if out is not None:
-            os.makedirs(out, exist_ok=True)
+            _folder(out)
             at = lambda ext: Path(out) / f"{_stem(self.scenario.name)}.{ext}"
             files = [(at("track.csv"), files[0][1]), (at("summary.json"), files[1][1])]
             files.append((at("localization.csv"), self._native.localization_csv()))
@@ -217,9 +225,17 @@ class BenchResult:
 
     def write(self, out) -> None:
         """Writes every file into folder ``out``, together or not at all."""
-        os.makedirs(out, exist_ok=True)
+        _folder(out)
         files = [(Path(out) / name, data) for name, data in self.files.items()]
         _diffbot.write_files([(os.fspath(f), d) for f, d in files], self._inputs)
+
+
+def _folder(out) -> None:
+    """Makes the output folder `out`, or says why not as an OutputError."""
+    try:
+        os.makedirs(out, exist_ok=True)
+    except OSError as e:
+        raise _diffbot.OutputError(f"{os.fspath(out)}: cannot make the output folder: {e.strerror or e}") from None
 
 
 def _write(files, scenario: Scenario) -> None:

@@ -258,3 +258,29 @@ def test_a_tampered_shard_is_refused_not_a_panic(tmp_path):
         bad = dict(episodes, options=dict(episodes["options"], count=value))
         with pytest.raises(diffbot.InputError, match="e.json"):
             diffbot.merge([("e.json", json.dumps(bad).encode())])
+
+
+def test_mistakes_a_new_user_makes_are_named(tmp_path):
+    s, tb = diffbot.Scenario.load(SEED1), diffbot.Scenario.load(TB3)
+    # A path planned for another scenario is checked as a path file would be.
+    with pytest.raises(diffbot.InputError, match="not this scenario's"):
+        diffbot.track(tb, diffbot.plan(s, seed=1))
+    moved = s.with_poses(diffbot.Pose(2, 1), diffbot.Pose(9, 9))
+    with pytest.raises(diffbot.InputError, match="not this scenario's"):
+        diffbot.track(moved, diffbot.plan(s, seed=1))
+    for bad in [(float("nan"), 0.0, 0.0), (0.0, 0.0, -5.0)]:
+        with pytest.raises(diffbot.InputError, match="clearance"):
+            s.world.clearance(*bad)
+    with pytest.raises(diffbot.InputError, match="start.theta"):
+        s.with_poses(diffbot.Pose(1, 1, 1e300), diffbot.Pose(9, 9))
+    with pytest.raises(diffbot.InputError, match="a list"):
+        diffbot.merge("bench-shard-1-of-1.json")
+    with pytest.raises(diffbot.InputError, match="no-such.json"):
+        diffbot.merge([tmp_path / "no-such.json"])
+    with pytest.raises(diffbot.InputError, match="NaN"):
+        diffbot.Scenario.from_dict({"name": "x", "room": {"width": float("nan"), "height": 4}})
+    with pytest.raises(diffbot.InputError, match="budget_ms"):
+        diffbot.bench([SEED1], ["rrt"], 1, budget_ms=float("nan"))
+    (tmp_path / "a-file").write_text("")
+    with pytest.raises(diffbot.OutputError, match="a-file"):
+        diffbot.bench([SEED1], ["rrt"], 1, out=tmp_path / "a-file")

@@ -246,9 +246,19 @@ pub fn drive(
 ) -> PyResult<Driven> {
     let seed = seed.unwrap_or(scenario.inner.seed);
     let s = &scenario.inner;
-    let driven = py
-        .detach(|| mission::drive(s, &path.path, seed))
-        .map_err(|e| errors::input(format!("{}: {e}", scenario.file_name())))?;
+    let file = scenario.file_name();
+    let driven = py.detach(|| {
+        // A path planned for another scenario (or read for one) is checked as a path
+        // file is: it must start at this start, end at this goal and keep clear here.
+        if !std::sync::Arc::ptr_eq(s, &path.scenario.inner) {
+            mission::check_path_file(&path.path, s)
+                .map_err(|e| format!("{file}: the path is not this scenario's: {e}"))?;
+            mission::check_path(s, &path.path)
+                .map_err(|e| format!("{file}: the path is not this scenario's: {e}"))?;
+        }
+        mission::drive(s, &path.path, seed).map_err(|e| format!("{file}: {e}"))
+    });
+    let driven = driven.map_err(errors::input)?;
     Ok(Driven {
         scenario: scenario.clone(),
         seed,

@@ -128,8 +128,18 @@ impl World {
     /// The exact clearance of a disk of `radius` at (x, y): the distance from its rim to
     /// the nearest obstacle or wall (m; below 0 where it overlaps one).
     #[pyo3(signature = (x, y, radius = 0.0))]
-    fn clearance(&self, x: f64, y: f64, radius: f64) -> f64 {
-        self.scenario.world.exact_clearance(x, y, radius)
+    fn clearance(&self, x: f64, y: f64, radius: f64) -> PyResult<f64> {
+        if !(x.is_finite() && y.is_finite()) {
+            return Err(errors::input(format!(
+                "clearance: ({x}, {y}) is not a point"
+            )));
+        }
+        if !(radius.is_finite() && radius >= 0.0) {
+            return Err(errors::input(format!(
+                "clearance: radius must be a distance of at least 0, got {radius}"
+            )));
+        }
+        Ok(self.scenario.world.exact_clearance(x, y, radius))
     }
 
     /// A map's cells as (bytes, cols, rows, resolution, (origin x, origin y)): one byte a
@@ -366,6 +376,11 @@ impl Scenario {
 
     /// The same scenario between another start and goal, checked as the file's are.
     fn with_poses(&self, py: Python<'_>, start: Pose, goal: Pose) -> PyResult<Self> {
+        for (which, p) in [("start", start), ("goal", goal)] {
+            for (axis, v) in [("x", p.x), ("y", p.y), ("theta", p.theta)] {
+                in_range(&format!("{which}.{axis}"), v)?;
+            }
+        }
         let moved = self.changed(py, |mut s| {
             (s.start, s.goal) = (start.into(), goal.into());
             s
