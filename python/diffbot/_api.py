@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import threading
 from typing import Iterable, Optional, Sequence, Union
 
 from . import _diffbot
@@ -180,17 +181,44 @@ def episodes(
     return _whole_or_shard(_diffbot.episodes_files, _diffbot.episodes_shard, spec, _shard(shard), out)
 
 
+def _interruptible(call, *args):
+    """`call(*args, cancel=...)` on a thread of its own, so that Ctrl-C (KeyboardInterrupt)
+    reaches this thread at once; it then sets the run's cancel flag, waits the little the
+    runs under way take to end, and raises KeyboardInterrupt. Nothing is written."""
+    cancel = _diffbot.Cancel()
+    outcome: dict = {}
+
+    def work():
+        try:
+            outcome["value"] = call(*args, cancel=cancel)
+        except BaseException as e:  # handed to the caller's thread
+            outcome["error"] = e
+
+    worker = threading.Thread(target=work, name="diffbot", daemon=True)
+    worker.start()
+    try:
+        while worker.is_alive():
+            worker.join(0.1)
+    except KeyboardInterrupt:
+        cancel.set()
+        worker.join()
+        raise
+    if "error" in outcome:
+        raise outcome["error"]
+    return outcome["value"]
+
+
 def _whole_or_shard(whole, one_shard, spec: str, shard, out) -> Union[BenchResult, bytes]:
     """The whole run's files (written into `out`), or one shard's bytes (written there as
     its shard file)."""
     if shard is not None:
         index, count = shard
-        name, data = one_shard(spec, index, count)
+        name, data = _interruptible(one_shard, spec, index, count)
         if out is not None:
             _folder(out)
             _diffbot.write_files([(os.path.join(os.fspath(out), name), data)], [])
         return data
-    files, inputs = whole(spec)
+    files, inputs = _interruptible(whole, spec)
     result = BenchResult(files, inputs)
     if out is not None:
         result.write(out)

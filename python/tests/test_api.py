@@ -284,3 +284,16 @@ def test_mistakes_a_new_user_makes_are_named(tmp_path):
     (tmp_path / "a-file").write_text("")
     with pytest.raises(diffbot.OutputError, match="a-file"):
         diffbot.bench([SEED1], ["rrt"], 1, out=tmp_path / "a-file")
+
+
+def test_ctrl_c_stops_a_long_benchmark_soon(tmp_path):
+    import _thread
+
+    # A benchmark of minutes, interrupted after half a second, as Ctrl-C would.
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    timer.start()
+    started = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        diffbot.bench([SEED1], ["rrt-seed"], range(1, 5001), jobs=1, out=tmp_path / "b")
+    assert time.monotonic() - started < 10
+    assert not (tmp_path / "b").exists()

@@ -170,6 +170,9 @@ pub enum BenchError {
     /// The worker threads did not start.
     #[error("starting the worker threads")]
     Threads(#[source] rayon::ThreadPoolBuildError),
+    /// Stopped before its runs were done ([`Benchmark::with_cancel`]).
+    #[error("interrupted")]
+    Cancelled,
     /// A figure could not be drawn.
     #[error("drawing a figure")]
     Figure(#[from] plot::PlotError),
@@ -242,6 +245,8 @@ pub struct Benchmark {
     /// components (s).
     load_s: Vec<(f64, f64)>,
     version: String,
+    /// Set from elsewhere (a signal, a Python KeyboardInterrupt) to stop the runs early.
+    cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// One scenario's figure: every planner's path for the first seed, on its first pair
@@ -385,7 +390,23 @@ impl Benchmark {
             cases,
             load_s,
             version: o.version.clone(),
+            cancel: None,
         })
+    }
+
+    /// The same benchmark, stopped early (its runs left undone, and [`Benchmark::run`]
+    /// and [`Benchmark::run_shard`] returning [`BenchError::Cancelled`]) once `flag` is
+    /// set.
+    pub fn with_cancel(mut self, flag: std::sync::Arc<std::sync::atomic::AtomicBool>) -> Self {
+        self.cancel = Some(flag);
+        self
+    }
+
+    /// Whether someone asked it to stop.
+    pub(crate) fn cancelled(&self) -> bool {
+        self.cancel
+            .as_ref()
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
     }
 
     /// The scenarios, in the order given.
@@ -418,6 +439,9 @@ impl Benchmark {
         let started = Instant::now();
         let work = runs::work(self);
         let runs = pool.install(|| runs::run_items(self, &work, progress));
+        if self.cancelled() {
+            return Err(BenchError::Cancelled);
+        }
         let total_s = started.elapsed().as_secs_f64();
         Ok(pool.install(|| self.report(&runs, total_s, pool.current_num_threads())))
     }

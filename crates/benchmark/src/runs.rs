@@ -74,7 +74,9 @@ pub(crate) fn run_items(
             let case = &plan.cases[i];
             let s = &plan.scenarios[case.scenario];
             let t0 = Instant::now();
-            let result = bench_plan(s, case, planner, seed, plan.budget);
+            // Once cancelled, the runs left are skipped (the caller discards them all).
+            let result =
+                (!plan.cancelled()).then(|| bench_plan(s, case, planner, seed, plan.budget));
             let total_ms = t0.elapsed().as_secs_f64() * 1e3;
             progress.advance();
             let mut record = RunRecord {
@@ -94,7 +96,7 @@ pub(crate) fn run_items(
                 clearance: None,
                 shape: None,
             };
-            if let Ok(o) = result {
+            if let Some(Ok(o)) = result {
                 // Measured after the clock stopped: what the path is, not planning time.
                 record.clearance = Some(planning::clearance::profile(
                     &s.world,

@@ -227,6 +227,9 @@ impl Benchmark {
         let started = Instant::now();
         let items: Vec<_> = work.iter().map(|&(_, w)| w).collect();
         let records = pool.install(|| crate::runs::run_items(self, &items, progress));
+        if self.cancelled() {
+            return Err(BenchError::Cancelled);
+        }
         let mut cases = self.cases.clone();
         let (owns_case, owns_scenario) = (|c: usize| shard.owns(c), |s: usize| shard.owns(s));
         pool.install(|| {

@@ -39,6 +39,7 @@ fn _diffbot(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scenarios::Scenario>()?;
     m.add_class::<runs::Planned>()?;
     m.add_class::<runs::Driven>()?;
+    m.add_class::<sweeps::Cancel>()?;
     m.add_function(wrap_pyfunction!(runs::plan, m)?)?;
     m.add_function(wrap_pyfunction!(runs::drive, m)?)?;
     m.add_function(wrap_pyfunction!(runs::read_path, m)?)?;

@@ -3,11 +3,36 @@
 //! `write_files`, which commits any set of files together, as the command line does.
 
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
 use crate::errors;
+
+/// A flag that stops a benchmark or an episodes run early: the Python layer sets it
+/// on KeyboardInterrupt (the work runs on a thread of its own meanwhile).
+#[pyclass(frozen, module = "diffbot._diffbot")]
+#[derive(Debug, Default)]
+pub struct Cancel(Arc<AtomicBool>);
+
+#[pymethods]
+impl Cancel {
+    #[new]
+    fn new() -> Self {
+        Self::default()
+    }
+
+    /// Asks the run to stop; it raises InputError("interrupted") soon after.
+    fn set(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+}
+
+fn flag(cancel: Option<&Cancel>) -> Arc<AtomicBool> {
+    cancel.map_or_else(Arc::default, |c| Arc::clone(&c.0))
+}
 
 /// A file by name, with its bytes.
 type File<'py> = (String, Bound<'py, PyBytes>);
@@ -111,14 +136,17 @@ fn report_files<'py>(
 /// `bench_files(options_json)`: the whole benchmark (`diffbot bench`): its files and
 /// figures by name, and the files it read.
 #[pyfunction]
+#[pyo3(signature = (options_json, cancel = None))]
 pub fn bench_files<'py>(
     py: Python<'py>,
     options_json: &str,
+    cancel: Option<&Cancel>,
 ) -> PyResult<(Vec<File<'py>>, Vec<PathBuf>)> {
     let o = options(options_json)?;
+    let stop = flag(cancel);
     let (bench, report) = py
         .detach(|| {
-            let bench = benchmark::Benchmark::prepare(&o)?;
+            let bench = benchmark::Benchmark::prepare(&o)?.with_cancel(stop);
             let report = bench.run(&())?;
             Ok((bench, report))
         })
@@ -141,16 +169,23 @@ pub fn bench_check(py: Python<'_>, options_json: &str) -> PyResult<Vec<PathBuf>>
 /// `bench_shard(options_json, index, count)`: shard `index` (1-based) of `count` of the
 /// benchmark (`diffbot bench --shard I/N`): the shard file's name and bytes.
 #[pyfunction]
+#[pyo3(signature = (options_json, index, count, cancel = None))]
 pub fn bench_shard<'py>(
     py: Python<'py>,
     options_json: &str,
     index: usize,
     count: usize,
+    cancel: Option<&Cancel>,
 ) -> PyResult<File<'py>> {
     let o = options(options_json)?;
     let shard = shard(index, count)?;
+    let stop = flag(cancel);
     let bytes = py
-        .detach(|| benchmark::Benchmark::prepare_shard(&o)?.run_shard(&o, shard, &()))
+        .detach(|| {
+            benchmark::Benchmark::prepare_shard(&o)?
+                .with_cancel(stop)
+                .run_shard(&o, shard, &())
+        })
         .map_err(bench_error)?;
     Ok((shard.file_name(), PyBytes::new(py, &bytes)))
 }
@@ -235,14 +270,17 @@ fn episodes_request(json: &str) -> PyResult<benchmark::episodes::Request> {
 /// `episodes_files(request_json)`: the navigation benchmark (`diffbot episodes`): its
 /// files by name, and the files it read.
 #[pyfunction]
+#[pyo3(signature = (request_json, cancel = None))]
 pub fn episodes_files<'py>(
     py: Python<'py>,
     request_json: &str,
+    cancel: Option<&Cancel>,
 ) -> PyResult<(Vec<File<'py>>, Vec<PathBuf>)> {
     let r = episodes_request(request_json)?;
+    let stop = flag(cancel);
     let (files, inputs) = py
         .detach(|| {
-            let prepared = benchmark::episodes::Prepared::prepare(&r)?;
+            let prepared = benchmark::episodes::Prepared::prepare(&r)?.with_cancel(stop);
             let results = prepared.run(&|| {})?;
             let inputs: Vec<PathBuf> = prepared.inputs().into_iter().map(PathBuf::from).collect();
             Ok::<_, benchmark::episodes::EpisodesError>((prepared.files(&results), inputs))
@@ -265,16 +303,23 @@ pub fn episodes_check(py: Python<'_>, request_json: &str) -> PyResult<Vec<PathBu
 /// `episodes_shard(request_json, index, count)`: shard `index` of `count` of the
 /// episodes (`diffbot episodes --shard I/N`): the shard file's name and bytes.
 #[pyfunction]
+#[pyo3(signature = (request_json, index, count, cancel = None))]
 pub fn episodes_shard<'py>(
     py: Python<'py>,
     request_json: &str,
     index: usize,
     count: usize,
+    cancel: Option<&Cancel>,
 ) -> PyResult<File<'py>> {
     let r = episodes_request(request_json)?;
     let shard = shard(index, count)?;
+    let stop = flag(cancel);
     let bytes = py
-        .detach(|| benchmark::episodes::Prepared::prepare(&r)?.run_shard(shard, &|| {}))
+        .detach(|| {
+            benchmark::episodes::Prepared::prepare(&r)?
+                .with_cancel(stop)
+                .run_shard(shard, &|| {})
+        })
         .map_err(errors::input)?;
     Ok((
         format!("episodes-shard-{index}-of-{count}.json"),

@@ -5,6 +5,8 @@
 //! (`episodes-timing.csv`, the replans' wall times, aside).
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use serde::{Deserialize, Serialize};
 
@@ -53,6 +55,9 @@ pub enum EpisodesError {
     /// The worker threads did not start.
     #[error("starting the worker threads")]
     Threads(#[source] rayon::ThreadPoolBuildError),
+    /// Stopped before its episodes were done ([`Prepared::with_cancel`]).
+    #[error("interrupted")]
+    Cancelled,
     /// A shard file that cannot be merged (or an input it could not record).
     #[error("{}: {problem}", file.display())]
     Shard {
@@ -75,6 +80,7 @@ pub struct Prepared {
     /// The scenarios, in the order given.
     pub scenarios: Vec<scenario::Scenario>,
     setups: Vec<Setup>,
+    cancel: Option<Arc<AtomicBool>>,
 }
 
 /// The counts within their ranges (a shard file's as well as the flags').
@@ -144,6 +150,7 @@ impl Prepared {
             request: r.clone(),
             scenarios,
             setups,
+            cancel: None,
         })
     }
 
@@ -174,27 +181,65 @@ impl Prepared {
             .collect()
     }
 
+    /// The same request, stopped early ([`EpisodesError::Cancelled`]) once `flag` is set.
+    pub fn with_cancel(mut self, flag: Arc<AtomicBool>) -> Self {
+        self.cancel = Some(flag);
+        self
+    }
+
+    fn cancelled(&self) -> bool {
+        self.cancel
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::Relaxed))
+    }
+
+    /// Episodes `units` (scenario · count + index), in parallel on the worker threads,
+    /// `done` after each.
+    fn episodes(
+        &self,
+        units: &[u64],
+        done: &(dyn Fn() + Sync),
+    ) -> Result<Vec<Episode>, EpisodesError> {
+        use rayon::prelude::*;
+        let count = self.request.count;
+        let pool = self.pool()?;
+        let episodes: Vec<Option<Episode>> = pool.install(|| {
+            units
+                .par_iter()
+                .map(|&g| {
+                    // Once cancelled, the episodes left are skipped.
+                    if self.cancelled() {
+                        return None;
+                    }
+                    let e = super::run(&self.setups[(g / count) as usize], g % count);
+                    done();
+                    Some(e)
+                })
+                .collect()
+        });
+        episodes
+            .into_iter()
+            .collect::<Option<Vec<_>>>()
+            .ok_or(EpisodesError::Cancelled)
+    }
+
     /// Every episode of every scenario, on the worker threads; `done` after each.
     ///
     /// # Errors
-    /// [`EpisodesError::Threads`].
+    /// [`EpisodesError::Threads`]; [`EpisodesError::Cancelled`].
     pub fn run(&self, done: &(dyn Fn() + Sync)) -> Result<Vec<Results>, EpisodesError> {
-        let pool = self.pool()?;
-        let runs = pool.install(|| super::run_all(&self.setups, self.request.count, done));
+        let count = self.request.count;
+        let units: Vec<u64> = (0..self.setups.len() as u64 * count).collect();
+        let mut all = self.episodes(&units, done)?.into_iter();
+        let runs = (0..self.setups.len())
+            .map(|_| all.by_ref().take(count as usize).collect())
+            .collect();
         Ok(self.results(runs))
     }
 
-    /// The files of `results`: `episodes.csv`, `episodes.md` and `episodes-timing.csv`.
+    /// The files of `results`: see [`files`].
     pub fn files(&self, results: &[Results]) -> Vec<(String, Vec<u8>)> {
-        let md = super::table(results, self.request.count, self.request.walkers);
-        vec![
-            ("episodes.csv".to_string(), super::episodes_csv(results)),
-            ("episodes.md".to_string(), md.into_bytes()),
-            (
-                "episodes-timing.csv".to_string(),
-                super::timing_csv(results),
-            ),
-        ]
+        files(&self.request, results)
     }
 
     /// Runs shard `shard`'s episodes and returns its shard file's bytes.
@@ -207,24 +252,17 @@ impl Prepared {
         shard: Shard,
         done: &(dyn Fn() + Sync),
     ) -> Result<Vec<u8>, EpisodesError> {
-        use rayon::prelude::*;
         let inputs = crate::sharding::hashed_inputs(&self.inputs()).map_err(wrong)?;
         let count = self.request.count;
         let units: Vec<u64> = (0..self.setups.len() as u64 * count)
             .filter(|&g| shard.owns(g as usize))
             .collect();
-        let pool = self.pool()?;
-        let episodes: Vec<Recorded> = pool.install(|| {
-            units
-                .par_iter()
-                .map(|&g| {
-                    let setup = &self.setups[(g / count) as usize];
-                    let e = super::run(setup, g % count);
-                    done();
-                    Recorded::of(g, &e)
-                })
-                .collect()
-        });
+        let ran = self.episodes(&units, done)?;
+        let episodes: Vec<Recorded> = units
+            .iter()
+            .zip(&ran)
+            .map(|(&g, e)| Recorded::of(g, e))
+            .collect();
         let file = EpisodesShard {
             format: EPISODES_SHARD_FORMAT.to_string(),
             format_version: EPISODES_SHARD_VERSION,
