@@ -1,10 +1,11 @@
 """Plan on the TurtleBot3 world's map with every planner, drive the lattice's path, and
 plot both with matplotlib: the map, the paths, and the robot's speed over time.
 
-    pip install . matplotlib
+    pip install .            # add matplotlib for the figure: pip install '.[plot]'
     python python/examples/plan_turtlebot3.py --out out/python-example
 
-Run from the repository (the scenario names its map relative to itself).
+Run from the repository (the scenario names its map relative to itself). Without
+matplotlib it prints the same numbers and writes the run's files, and says it drew nothing.
 """
 
 from __future__ import annotations
@@ -12,11 +13,15 @@ from __future__ import annotations
 import argparse
 import os
 
-import matplotlib
-
-matplotlib.use("Agg")  # files, not a window: this also runs on a machine without one
-import matplotlib.pyplot as plt
 import numpy as np
+
+try:
+    import matplotlib
+
+    matplotlib.use("Agg")  # files, not a window: this also runs on a machine without one
+    import matplotlib.pyplot as plt
+except ImportError:
+    plt = None
 
 import diffbot
 
@@ -41,16 +46,31 @@ def main() -> None:
     args = parser.parse_args()
 
     s = diffbot.Scenario.load(args.scenario)
-    fig, (ax, speed) = plt.subplots(1, 2, figsize=(12, 5.5))
-    draw_map(ax, s.world)
+    plans = {}
     for planner in ["rrt", "rrt-star", "lattice"]:
         result = diffbot.plan(s, planner=planner, seed=args.seed)
         r = result.report
         label = f"{planner}: {result.length:.2f} m, least clearance {r['least_clearance']:.2f} m"
-        ax.plot(result.path.x, result.path.y, label=label)
+        plans[label] = result
         print(f"{label}, planned in {result.planning_time_s * 1e3:.1f} ms")
 
     run = diffbot.run(s.with_planner("lattice"), seed=args.seed)
+    summary = run.summary
+    print(f"driven: reached {summary['reached']}, final error {summary['final_position_error'] * 100:.1f} cm")
+    run.write(args.out)
+    print(f"the run's files (as diffbot run writes them) in {args.out}")
+    if plt is None:
+        print("matplotlib is not installed: no figure drawn (pip install '.[plot]')")
+        return
+    print(draw(s, plans, run, args.out))
+
+
+def draw(s, plans, run, out) -> str:
+    """The map with the planned and driven paths, and the speeds over time; the file."""
+    fig, (ax, speed) = plt.subplots(1, 2, figsize=(12, 5.5))
+    draw_map(ax, s.world)
+    for label, result in plans.items():
+        ax.plot(result.path.x, result.path.y, label=label)
     log = run.log
     ax.plot(log.x, log.y, "k--", lw=1, label="driven (lattice)")
     ax.plot([s.start.x], [s.start.y], "go")
@@ -66,13 +86,11 @@ def main() -> None:
     speed.set_title(
         f"reached {summary['reached']}, final error {summary['final_position_error'] * 100:.1f} cm"
     )
-
-    os.makedirs(args.out, exist_ok=True)
-    figure = os.path.join(args.out, "turtlebot3-world.png")
+    os.makedirs(out, exist_ok=True)
+    figure = os.path.join(out, "turtlebot3-world.png")
     fig.tight_layout()
     fig.savefig(figure, dpi=100)
-    run.write(args.out)
-    print(f"{figure}; the run's files (as diffbot run writes them) in {args.out}")
+    return figure
 
 
 if __name__ == "__main__":
