@@ -98,6 +98,64 @@ fn case(v: &Value) -> Option<Case> {
     })
 }
 
+/// What the shard files held: the soak's scenario count and shard count, the shards
+/// given, their runs and their shard time.
+struct Shards {
+    n: u64,
+    count: u64,
+    seen: Vec<u64>,
+    cases: Vec<Case>,
+    seconds: f64,
+}
+
+/// Reads the shard files, checking that they are shards of one soak, each once, each
+/// run its shard's.
+fn read(files: &[PathBuf]) -> anyhow::Result<Shards> {
+    let mut head: Option<Value> = None;
+    let mut all = Shards {
+        n: 0,
+        count: 0,
+        seen: Vec::new(),
+        cases: Vec::new(),
+        seconds: 0.0,
+    };
+    for f in files {
+        let text = std::fs::read_to_string(f).with_context(|| format!("{}", f.display()))?;
+        let v: Value =
+            serde_json::from_str(&text).with_context(|| format!("{}: not JSON", f.display()))?;
+        if v["format"] != FORMAT {
+            bail!("{}: not a soak shard", f.display());
+        }
+        let defined = json!([v["n"], v["seed"], v["time_limit"], v["shard"][1]]);
+        match &head {
+            None => head = Some(defined),
+            Some(d) if *d != defined => bail!("{}: a shard of another soak", f.display()),
+            Some(_) => {}
+        }
+        let (n, count) = (defined_n(&v)?, v["shard"][1].as_u64().context("shard")?);
+        let index = v["shard"][0].as_u64().context("shard")?;
+        if !(1..=count).contains(&index) || all.seen.contains(&index) {
+            bail!(
+                "{}: shard {index}/{count} is no shard, or given twice",
+                f.display()
+            );
+        }
+        all.seen.push(index);
+        (all.n, all.count) = (n, count);
+        all.seconds += v["seconds"].as_f64().unwrap_or(0.0);
+        for run in v["runs"].as_array().context("runs")? {
+            let c = case(run).with_context(|| format!("{}: a run is unreadable", f.display()))?;
+            // Scenario k is shard k mod N + 1's, and k < n.
+            if scenario_index(&c).is_none_or(|k| k >= n || k % count != index - 1) {
+                let what = c.scenario.display();
+                bail!("{}: {what} is not shard {index}/{count}'s", f.display());
+            }
+            all.cases.push(c);
+        }
+    }
+    Ok(all)
+}
+
 /// `cargo xtask soak-merge [--partial] FILES...`: with `--partial`, some of the shards,
 /// reported as what ran (a soak too long for the time at hand, sampled evenly).
 pub fn merge(args: &[String]) -> anyhow::Result<bool> {
@@ -108,58 +166,20 @@ pub fn merge(args: &[String]) -> anyhow::Result<bool> {
         .map(PathBuf::from)
         .collect();
     if files.is_empty() {
-        bail!("usage: cargo xtask soak-merge out/soak/soak-shard-*.json");
+        bail!("usage: cargo xtask soak-merge [--partial] out/soak/soak-shard-*.json");
     }
-    let mut head: Option<(Value, u64)> = None;
-    let mut seen = Vec::new();
-    let (mut cases, mut seconds) = (Vec::new(), 0.0);
-    for f in &files {
-        let text = std::fs::read_to_string(f).with_context(|| format!("{}", f.display()))?;
-        let v: Value =
-            serde_json::from_str(&text).with_context(|| format!("{}: not JSON", f.display()))?;
-        if v["format"] != FORMAT {
-            bail!("{}: not a soak shard", f.display());
-        }
-        let defined = json!([v["n"], v["seed"], v["time_limit"], v["shard"][1]]);
-        let count = v["shard"][1].as_u64().context("shard")?;
-        match &head {
-            None => head = Some((defined, count)),
-            Some((d, _)) if *d != defined => bail!("{}: a shard of another soak", f.display()),
-            Some(_) => {}
-        }
-        let index = v["shard"][0].as_u64().context("shard")?;
-        if !(1..=count).contains(&index) {
-            bail!("{}: shard {index}/{count} is no shard", f.display());
-        }
-        if seen.contains(&index) {
-            bail!("{}: shard {index}/{count} is given twice", f.display());
-        }
-        seen.push(index);
-        seconds += v["seconds"].as_f64().unwrap_or(0.0);
-        let n = defined_n(&v)?;
-        for run in v["runs"].as_array().context("runs")? {
-            let c = case(run).with_context(|| format!("{}: a run is unreadable", f.display()))?;
-            // Scenario k is shard k mod N + 1's, and k < n.
-            let k = scenario_index(&c).filter(|k| *k < n && k % count == index - 1);
-            if k.is_none() {
-                bail!(
-                    "{}: {} is not shard {index}/{count}'s",
-                    f.display(),
-                    c.scenario.display()
-                );
-            }
-            cases.push(c);
-        }
-    }
-    let (defined, count) = head.expect("at least one file");
+    let Shards {
+        n,
+        count,
+        mut seen,
+        cases,
+        seconds,
+    } = read(&files)?;
     if seen.len() as u64 != count && !partial {
-        bail!(
-            "{} of {count} shards given (--partial reports them anyway)",
-            seen.len()
-        );
+        let given = seen.len();
+        bail!("{given} of {count} shards given (--partial reports them anyway)");
     }
-    let n = defined[0].as_u64().context("n")?;
-    // The scenarios the given shards own.
+    // The scenarios the given shards own, each with every planner once.
     let owned = (0..n).filter(|i| seen.contains(&(i % count + 1))).count() as u64;
     let mut keys: Vec<(String, &str)> = cases
         .iter()
@@ -168,21 +188,16 @@ pub fn merge(args: &[String]) -> anyhow::Result<bool> {
     keys.sort();
     keys.dedup();
     if keys.len() != cases.len() || cases.len() as u64 != owned * PLANNERS.len() as u64 {
-        bail!(
-            "the shards hold {} runs, not each of their {owned} scenarios' {} runs once",
-            cases.len(),
-            PLANNERS.len()
-        );
+        let (runs, per) = (cases.len(), PLANNERS.len());
+        bail!("the shards hold {runs} runs, not each of their {owned} scenarios' {per} runs once");
     }
     seen.sort_unstable();
     let which = if seen.len() as u64 == count {
         format!("in {count} shards")
     } else {
         let list: Vec<String> = seen.iter().map(u64::to_string).collect();
-        format!(
-            "shards {} of {count} only: {owned} of the {n} scenarios",
-            list.join(", ")
-        )
+        let list = list.join(", ");
+        format!("shards {list} of {count} only: {owned} of the {n} scenarios")
     };
     let report = soak_report(&cases, owned, seconds).replacen(
         " s (every planner;",

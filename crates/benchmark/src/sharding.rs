@@ -127,6 +127,26 @@ pub(crate) fn hashed_inputs(inputs: &[&Path]) -> Result<Vec<(String, String)>, W
         .collect()
 }
 
+/// One shard file of `format` (version `version`): what it says it is is checked
+/// before the rest is read, so another kind of file is named as such.
+fn parse_one<O: DeserializeOwned, B: DeserializeOwned>(
+    file: &Path,
+    bytes: &[u8],
+    format: &str,
+    version: u32,
+) -> Result<Envelope<O, B>, Wrong> {
+    let wrong = |problem: String| (file.to_path_buf(), problem);
+    let head: Envelope<serde::de::IgnoredAny, serde::de::IgnoredAny> =
+        serde_json::from_slice(bytes).map_err(|e| wrong(format!("not a shard file: {e}")))?;
+    if head.format != format || head.format_version != version {
+        return Err(wrong(format!(
+            "a shard of format {:?} version {}, not {format:?} version {version}",
+            head.format, head.format_version
+        )));
+    }
+    serde_json::from_slice(bytes).map_err(|e| wrong(format!("not a {format} file: {e}")))
+}
+
 /// A parsed shard file and the name it was given by.
 pub(crate) type Named<'f, O, B> = (&'f PathBuf, Envelope<O, B>);
 
@@ -147,21 +167,7 @@ where
     };
     let mut parsed: Vec<(usize, Envelope<O, B>)> = Vec::with_capacity(files.len());
     for (i, (file, bytes)) in files.iter().enumerate() {
-        let head: Envelope<serde::de::IgnoredAny, serde::de::IgnoredAny> =
-            serde_json::from_slice(bytes)
-                .map_err(|e| wrong(file, format!("not a shard file: {e}")))?;
-        if head.format != format || head.format_version != version {
-            return Err(wrong(
-                file,
-                format!(
-                    "a shard of format {:?} version {}, not {format:?} version {version}",
-                    head.format, head.format_version
-                ),
-            ));
-        }
-        let shard: Envelope<O, B> = serde_json::from_slice(bytes)
-            .map_err(|e| wrong(file, format!("not a {format} file: {e}")))?;
-        parsed.push((i, shard));
+        parsed.push((i, parse_one(file, bytes, format, version)?));
     }
     let count = parsed[0].1.shard[1];
     for (i, s) in &parsed {
