@@ -4,10 +4,9 @@
 
 use std::fmt::Write as _;
 
-use rayon::prelude::*;
 use scenario::shown;
 
-use super::{Episode, Setup, run};
+use super::Episode;
 use crate::stats::{quantile, sorted};
 
 /// People crossing the path per episode unless told otherwise.
@@ -30,24 +29,6 @@ pub struct Results {
     pub backend: &'static str,
     /// Its episodes, by index.
     pub episodes: Vec<Episode>,
-}
-
-/// Episodes `0..count` of every setup, in parallel (on the current rayon pool), in order;
-/// `done` is called after each.
-pub fn run_all(setups: &[Setup], count: u64, done: &(dyn Fn() + Sync)) -> Vec<Vec<Episode>> {
-    setups
-        .iter()
-        .map(|setup| {
-            (0..count)
-                .into_par_iter()
-                .map(|i| {
-                    let e = run(setup, i);
-                    done();
-                    e
-                })
-                .collect()
-        })
-        .collect()
 }
 
 /// `episodes.csv`: one line per episode, quoted where a field needs it (RFC 4180: a

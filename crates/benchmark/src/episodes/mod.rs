@@ -21,7 +21,7 @@ mod sweep;
 
 pub use files::{
     DEFAULT_COUNT, DEFAULT_OUT, DEFAULT_WALKERS, MAX_EPISODES, MAX_WALKERS, Results, episodes_csv,
-    run_all, table, timing_csv, timing_lines,
+    table, timing_csv, timing_lines,
 };
 pub use sweep::{
     EPISODES_SHARD_FORMAT, EPISODES_SHARD_VERSION, EpisodesError, Merged, Prepared, Request, files,
