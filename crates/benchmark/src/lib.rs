@@ -10,7 +10,10 @@
 //! else is deterministic except `rrt-star`, whose work is bounded by the time budget.
 //!
 //! [`Benchmark::prepare`] loads and checks everything (so a caller can refuse its outputs
-//! before any work); [`Benchmark::run`] does the work.
+//! before any work); [`Benchmark::run`] does the work. A benchmark too large for one
+//! machine splits into [`Shard`]s: [`Benchmark::run_shard`] runs one (after
+//! [`Benchmark::prepare_shard`]) and [`merge`] joins N of them into the same files
+//! (the episodes likewise: [`episodes::Prepared::run_shard`], [`episodes::merge`]).
 //!
 //! ```no_run
 //! let options = benchmark::Options {
