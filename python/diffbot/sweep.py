@@ -96,6 +96,8 @@ def _shards(
     _api._whole("retries", retries)
     if shards > 100_000:
         raise _diffbot.InputError(f"shards: must lie in 1..=100000, got {shards}")
+    if only is not None and not all(isinstance(i, int) and 1 <= i <= shards for i in only):
+        raise _diffbot.InputError(f"only: shard numbers in 1..={shards} are needed, got {only!r}")
     if not ray.is_initialized():
         ray.init()
     task = ray.remote(max_retries=retries, retry_exceptions=True, num_cpus=cpus)(_run_shard)
