@@ -407,9 +407,7 @@ impl Benchmark {
 
     /// Whether someone asked it to stop.
     pub(crate) fn cancelled(&self) -> bool {
-        self.cancel
-            .as_ref()
-            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+        is_set(self.cancel.as_ref())
     }
 
     /// The scenarios, in the order given.
@@ -477,6 +475,11 @@ impl Benchmark {
     }
 }
 
+/// Whether a cancel flag (a benchmark's, the episodes') has been set.
+pub(crate) fn is_set(flag: Option<&std::sync::Arc<std::sync::atomic::AtomicBool>>) -> bool {
+    flag.is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+}
+
 /// The seeds, the time limit and the clearance weight within their ranges (a library
 /// caller's or a shard file's options are not the flags' parsed ones).
 fn check_numbers(o: &Options, seeds: &RangeInclusive<u64>) -> Result<(), BenchError> {
@@ -491,9 +494,7 @@ fn check_numbers(o: &Options, seeds: &RangeInclusive<u64>) -> Result<(), BenchEr
         ),
     ] {
         if let Some(v) = value {
-            let range = scenario::ranges::of(field).expect("the field has a range");
-            range
-                .check(v)
+            scenario::ranges::check(field, v)
                 .map_err(|e| BenchError::Option(format!("{flag}: {e}")))?;
         }
     }

@@ -149,9 +149,7 @@ fn in_range(text: &str, field: &str, what: &str) -> Result<f64, String> {
     let value: f64 = text
         .parse()
         .map_err(|_| format!("{text:?} is not {what}"))?;
-    scenario::ranges::of(field)
-        .expect("every flag's field has a range")
-        .check(value)?;
+    scenario::ranges::check(field, value)?;
     Ok(value)
 }
 

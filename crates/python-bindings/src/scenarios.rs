@@ -182,22 +182,19 @@ pub struct Scenario {
 
 /// The `sim` argument: a backend's name.
 fn backend(sim: Option<&str>) -> PyResult<Option<sim::Backend>> {
-    match sim {
-        None => Ok(None),
-        Some("kinematic") => Ok(Some(sim::Backend::Kinematic)),
-        Some("dynamic") => Ok(Some(sim::Backend::Dynamic)),
-        Some(other) => Err(errors::input(format!(
-            "sim: {other:?} is no simulator backend (kinematic, dynamic)"
-        ))),
-    }
+    sim.map(|name| {
+        sim::Backend::from_name(name).ok_or_else(|| {
+            errors::input(format!(
+                "sim: {name:?} is no simulator backend (kinematic, dynamic)"
+            ))
+        })
+    })
+    .transpose()
 }
 
 /// A value within the range of the scenario `field` it overrides, as the flags check it.
 pub(crate) fn in_range(field: &str, value: f64) -> PyResult<()> {
-    scenario::ranges::of(field)
-        .expect("every overridable field has a range")
-        .check(value)
-        .map_err(|e| errors::input(format!("{field}: {e}")))
+    scenario::ranges::check(field, value).map_err(|e| errors::input(format!("{field}: {e}")))
 }
 
 impl Scenario {

@@ -149,6 +149,17 @@ pub const RANGES: &[Range] = &[
     closed("localization.beam_skip_error_threshold", 0.0, 1.0),
 ];
 
+/// Checks `value` against the range of the field at `path`, as a flag or an API that
+/// overrides that field must (the message says the range).
+///
+/// # Panics
+/// When `path` names no field with a range: a caller's mistake, not its user's.
+pub fn check(path: &str, value: f64) -> Result<(), String> {
+    of(path)
+        .unwrap_or_else(|| panic!("{path} has no range"))
+        .check(value)
+}
+
 /// The range of the field at dotted path `path` (indices ignored).
 pub fn of(path: &str) -> Option<&'static Range> {
     let mut general = String::with_capacity(path.len());

@@ -45,14 +45,13 @@ pub(super) fn parse_sim(
         "fault_strength",
     ])?;
     let named = match s.string("backend")? {
-        None | Some("kinematic") => Backend::Kinematic,
-        Some("dynamic") => Backend::Dynamic,
-        Some(other) => {
-            return Err(s.error(
+        None => Backend::Kinematic,
+        Some(name) => Backend::from_name(name).ok_or_else(|| {
+            s.error(
                 "backend",
-                format!("unknown backend {other:?} (kinematic or dynamic)"),
-            ));
-        }
+                format!("unknown backend {name:?} (kinematic or dynamic)"),
+            )
+        })?,
     };
     let mut sim = preset(forced.unwrap_or(named));
     sim.rate_hz = s.positive("rate_hz", Some(sim.rate_hz))?;

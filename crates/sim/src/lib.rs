@@ -83,6 +83,13 @@ pub enum Backend {
 }
 
 impl Backend {
+    /// The backend a scenario file (or a flag) spells `name`, if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Backend::Kinematic, Backend::Dynamic]
+            .into_iter()
+            .find(|b| b.as_str() == name)
+    }
+
     /// The scenario file's spelling.
     pub fn as_str(self) -> &'static str {
         match self {

@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
 use serde::{Deserialize, Serialize};
 
@@ -116,14 +116,14 @@ fn check(r: &Request) -> Result<(), EpisodesError> {
 }
 
 fn backend(sim: Option<&str>) -> Result<Option<sim::Backend>, EpisodesError> {
-    match sim {
-        None => Ok(None),
-        Some("kinematic") => Ok(Some(sim::Backend::Kinematic)),
-        Some("dynamic") => Ok(Some(sim::Backend::Dynamic)),
-        Some(other) => Err(EpisodesError::Range(format!(
-            "--sim: {other:?} is no backend (kinematic, dynamic)"
-        ))),
-    }
+    sim.map(|name| {
+        sim::Backend::from_name(name).ok_or_else(|| {
+            EpisodesError::Range(format!(
+                "--sim: {name:?} is no backend (kinematic, dynamic)"
+            ))
+        })
+    })
+    .transpose()
 }
 
 impl Prepared {
@@ -188,9 +188,7 @@ impl Prepared {
     }
 
     fn cancelled(&self) -> bool {
-        self.cancel
-            .as_ref()
-            .is_some_and(|f| f.load(Ordering::Relaxed))
+        crate::is_set(self.cancel.as_ref())
     }
 
     /// Episodes `units` (scenario · count + index), in parallel on the worker threads,
