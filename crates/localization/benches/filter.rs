@@ -1,12 +1,17 @@
 //! One AMCL update on Nav2's depot map: 2000 particles weighed on 60 beams of an LDS-01
-//! scan, and the resampling at growing particle counts (it should grow linearly).
+//! scan, the resampling at growing particle counts (it should grow linearly), and the
+//! scan matcher a lost robot's search starts with, over a disk of 5 m and over the whole
+//! map.
 //! `cargo bench -p localization`.
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use geometry::{GridObstacles, World};
 use lidar::{Lidar, LidarConfig};
-use localization::{Initial, LocalizationConfig, Localizer, ParticleFilter, Sampling};
+use localization::{
+    Initial, LOST_RADIUS, LikelihoodField, LocalizationConfig, Localizer, MISS_SAMPLES,
+    MatchSearch, ParticleFilter, Sampling, best_matches,
+};
 use model::Pose;
 use nalgebra::{Matrix3, Vector3};
 use rand::SeedableRng;
@@ -72,6 +77,45 @@ fn bench(c: &mut Criterion) {
         filter.reset_gaussian(truth, &spread);
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
             b.iter(|| filter.resample(&field, &[], 0, n))
+        });
+    }
+    group.finish();
+    matcher(c, &field, &scans[0]);
+}
+
+/// 60 beams of `scan`, as the localizer takes them, and its misses.
+fn beams(scan: &lidar::Scan) -> (Vec<[f64; 2]>, Vec<[[f64; 2]; MISS_SAMPLES]>) {
+    let (mut hits, mut misses) = (Vec::new(), Vec::new());
+    let far = LidarConfig::LDS_01.range_max;
+    for k in (0..scan.ranges.len()).step_by(scan.ranges.len() / 60) {
+        let r = f64::from(scan.ranges[k]);
+        let (s, c) = scan.bearing(k).sin_cos();
+        if r.is_finite() && r < far {
+            hits.push([r * c, r * s]);
+        } else if r == f64::INFINITY {
+            misses.push(std::array::from_fn(|j| {
+                let d = far * (j + 1) as f64 / MISS_SAMPLES as f64;
+                [d * c, d * s]
+            }));
+        }
+    }
+    (hits, misses)
+}
+
+fn matcher(c: &mut Criterion, field: &LikelihoodField, scan: &lidar::Scan) {
+    let (hits, misses) = beams(scan);
+    let search = MatchSearch {
+        max_matches: 8,
+        margin: 30.0,
+        separation: [0.5, 0.5],
+    };
+    let near = field.free_cells_near([2.225, 2.575], LOST_RADIUS);
+    let all: Vec<usize> = (0..field.free_cells()).collect();
+    let mut group = c.benchmark_group("match");
+    group.sample_size(10);
+    for (name, cells) in [("disk-5m", &near), ("whole-depot", &all)] {
+        group.bench_function(name, |b| {
+            b.iter(|| black_box(best_matches(field, &hits, &misses, cells, &search)))
         });
     }
     group.finish();

@@ -122,6 +122,11 @@ impl LikelihoodField {
         self.score_at(x, y) >= self.wall
     }
 
+    /// The score of an end point in (or on) something the map holds.
+    pub(crate) fn wall_score(&self) -> f32 {
+        self.wall
+    }
+
     /// The score of an end point as far as `max_dist` from everything: what a beam the
     /// map cannot explain earns.
     pub fn far_score(&self) -> f32 {
@@ -190,6 +195,32 @@ impl LikelihoodField {
     /// The corners' spacing (m).
     pub fn resolution(&self) -> f64 {
         self.resolution
+    }
+
+    /// Corners across and up.
+    pub(crate) fn corners(&self) -> [usize; 2] {
+        self.size
+    }
+
+    /// Free cell `k`'s lower-left corner, as an index into the corners (row by row).
+    pub(crate) fn cell_index(&self, k: usize) -> usize {
+        self.free[k] as usize
+    }
+
+    /// The score at corner `(i, j)`; the far score off the table.
+    pub(crate) fn corner_score(&self, i: i64, j: i64) -> f32 {
+        if i < 0 || j < 0 || i >= self.size[0] as i64 || j >= self.size[1] as i64 {
+            return self.far;
+        }
+        self.score[j as usize * self.size[0] + i as usize]
+    }
+
+    /// Where corner `(i, j)` lies (m).
+    pub(crate) fn corner(&self, [i, j]: [i64; 2]) -> [f64; 2] {
+        [
+            self.origin[0] + i as f64 * self.resolution,
+            self.origin[1] + j as f64 * self.resolution,
+        ]
     }
 }
 

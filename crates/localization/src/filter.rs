@@ -180,6 +180,43 @@ impl ParticleFilter {
         self.particles.iter_mut().for_each(|p| p.weight = w);
     }
 
+    /// Adds `n` particles around each of `poses`, drawn with independent standard
+    /// deviations `std` of x, y and θ, and weighs every particle alike: a search's
+    /// hypotheses from a scan matcher, among the cloud already there.
+    pub fn seed_around(&mut self, poses: &[Pose], n: usize, std: [f64; 3]) {
+        for &pose in poses {
+            for _ in 0..n {
+                let [a, b, c] = self.draw.three();
+                let p = Pose::new(
+                    pose.x + std[0] * a,
+                    pose.y + std[1] * b,
+                    wrap_angle(pose.theta + std[2] * c),
+                );
+                self.particles.push(Particle {
+                    pose: p,
+                    weight: 0.0,
+                });
+            }
+        }
+        let w = 1.0 / self.particles.len().max(1) as f64;
+        self.particles.iter_mut().for_each(|p| p.weight = w);
+    }
+
+    /// Gives the first `n` particles `share` of the weight and the rest the rest, evenly
+    /// within each part (all alike when either part is empty).
+    pub fn weigh_first(&mut self, n: usize, share: f64) {
+        let total = self.particles.len();
+        let n = n.min(total);
+        let (a, b) = if n == 0 || n == total {
+            (1.0 / total.max(1) as f64, 1.0 / total.max(1) as f64)
+        } else {
+            (share / n as f64, (1.0 - share) / (total - n) as f64)
+        };
+        for (k, p) in self.particles.iter_mut().enumerate() {
+            p.weight = if k < n { a } else { b };
+        }
+    }
+
     fn forget_averages(&mut self) {
         self.w_slow = 0.0;
         self.w_fast = 0.0;
@@ -446,7 +483,11 @@ pub const MISS_SAMPLES: usize = 4;
 /// What the beams that returned nothing cost `pose`: the unexplained reading's score for
 /// each whose ray the map blocks.
 #[inline]
-fn seen_through(field: &LikelihoodField, pose: Pose, misses: &[[[f64; 2]; MISS_SAMPLES]]) -> f32 {
+pub(crate) fn seen_through(
+    field: &LikelihoodField,
+    pose: Pose,
+    misses: &[[[f64; 2]; MISS_SAMPLES]],
+) -> f32 {
     if misses.is_empty() {
         return 0.0;
     }

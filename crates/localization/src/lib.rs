@@ -43,6 +43,7 @@ mod cluster;
 mod field;
 mod filter;
 mod localizer;
+mod matcher;
 mod motion;
 mod sampling;
 
@@ -56,8 +57,10 @@ pub use filter::{
     RECOVERY_THRESHOLD,
 };
 pub use localizer::{
-    GLOBAL_TEMPER, Initial, Localizer, SEARCH_CONFIRM, SEARCH_FLOOR, SEARCH_GATE, SEARCH_WIDEN,
+    GLOBAL_TEMPER, Initial, LOST_KEEP, Localizer, SEARCH_CONFIRM, SEARCH_FLOOR, SEARCH_GATE,
+    SEARCH_WIDEN,
 };
+pub use matcher::{MAX_WINDOW, Match, MatchSearch, best_matches};
 pub use motion::{MotionNoise, Step};
 pub use sampling::Sampling;
 

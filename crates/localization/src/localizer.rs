@@ -38,6 +38,21 @@ pub const SEARCH_WIDEN: usize = 50;
 /// tight cluster to another between them still counts.)
 pub const SEARCH_CONFIRM: usize = 5;
 
+/// The share of the weight a lost cloud keeps among a search's new particles.
+pub const LOST_KEEP: f64 = 0.5;
+
+/// What a search asks of the scan matcher: eight places at most, none so much worse than
+/// the best that a tempered update would give it under e⁻³ of its weight, each half a
+/// metre or half a radian from the others (a KLD bin's side).
+const MATCHES: crate::MatchSearch = crate::MatchSearch {
+    max_matches: 8,
+    margin: 3.0 * GLOBAL_TEMPER as f32,
+    separation: [0.5, 0.5],
+};
+
+/// The heading's spread of the particles round a match (rad): a few of its steps.
+const MATCH_HEADING_STD: f64 = 0.03;
+
 /// Whether, and where, the filter searches for the robot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Search {
@@ -88,6 +103,9 @@ pub struct Localizer {
     /// Whether, and where, it searches (with up to `global_particles`).
     search: Search,
     force: bool,
+    /// Whether the next resampling adds particles where the scan fits best over the
+    /// whole map: a search from nowhere starting.
+    match_everywhere: bool,
     updates: usize,
     since_resample: usize,
     /// Resamplings since a search began.
@@ -147,6 +165,7 @@ impl Localizer {
             estimate: None,
             search: Search::Off,
             force: false,
+            match_everywhere: false,
             updates: 0,
             since_resample: 0,
             searched: 0,
@@ -170,6 +189,7 @@ impl Localizer {
                 self.filter
                     .reset_global(&self.field, self.config.global_particles);
                 self.begin(Search::Everywhere);
+                self.match_everywhere = true;
                 self.last = None;
                 self.estimate = None;
                 return Ok(());
@@ -215,8 +235,9 @@ impl Localizer {
         let searching = self.search != Search::Off;
         let temper = if searching { GLOBAL_TEMPER } else { 1.0 };
         let skip = self.config.beam_skip.as_ref();
+        let misses: &[_] = if searching { &self.misses } else { &[] };
         self.filter
-            .correct(&self.field, &self.beams, &self.misses, temper, skip);
+            .correct(&self.field, &self.beams, misses, temper, skip);
         self.since_resample += 1;
         if self.since_resample >= self.config.resample_interval {
             self.resample(odom);
@@ -265,8 +286,12 @@ impl Localizer {
         let floor = if searching { cap / SEARCH_FLOOR } else { 0 };
         self.filter.resample(&self.field, &self.beams, floor, cap);
         self.since_resample = 0;
-        if lost {
-            // `lost` needs an estimate; the correction's pose is the same one.
+        // The recovery drawing from the whole map for a cloud that was sure is a robot
+        // carried off, as likely near as anywhere: the search near looks at every pose
+        // there and goes on to the whole map if that finds nothing.
+        let carried = sure && !searching && self.filter.injected() > 0;
+        if lost || carried {
+            // Both need an estimate; the correction's pose is the same one.
             let last = self
                 .estimate
                 .as_ref()
@@ -307,14 +332,32 @@ impl Localizer {
         self.held = 0;
     }
 
-    /// A lost cloud searches again: the global count of particles scattered within
-    /// [`LOST_RADIUS`] of where it last was; the old cloud stays among them, in case it
-    /// was a crowd, not a carry.
+    /// A lost cloud searches again: half the global count of particles scattered
+    /// within [`LOST_RADIUS`] of where it last was, and half round the places there
+    /// where the scan fits best. The old cloud stays among them with [`LOST_KEEP`] of
+    /// the weight, in case it was a crowd, not a carry: a few hundred particles among
+    /// fifty thousand would otherwise lose to any look-alike place the matcher found.
     fn search_near(&mut self, last: Pose) {
+        let old = self.filter.particles().len();
         let near = self.field.free_cells_near([last.x, last.y], LOST_RADIUS);
-        self.filter
-            .scatter(&self.field, Some(&near), self.config.global_particles);
+        let half = self.config.global_particles / 2;
+        self.filter.scatter(&self.field, Some(&near), half);
+        self.seed_matches(&near, half);
+        self.filter.weigh_first(old, LOST_KEEP);
         self.begin(Search::Near);
+    }
+
+    /// Adds `count` particles round the poses among `cells` where the scan fits best
+    /// ([`crate::best_matches`]), shared among them.
+    fn seed_matches(&mut self, cells: &[usize], count: usize) {
+        let found = crate::best_matches(&self.field, &self.beams, &self.misses, cells, &MATCHES);
+        if found.is_empty() {
+            return;
+        }
+        let poses: Vec<Pose> = found.iter().map(|m| m.pose).collect();
+        let res = self.field.resolution();
+        self.filter
+            .seed_around(&poses, count / poses.len(), [res, res, MATCH_HEADING_STD]);
     }
 
     /// A search that has gone on for [`SEARCH_WIDEN`] resamplings without ending widens
@@ -327,6 +370,11 @@ impl Localizer {
             self.filter
                 .scatter(&self.field, None, self.config.global_particles / 2);
             self.search = Search::Everywhere;
+            self.match_everywhere = true;
+        }
+        if std::mem::take(&mut self.match_everywhere) {
+            let all: Vec<usize> = (0..self.field.free_cells()).collect();
+            self.seed_matches(&all, self.config.global_particles / 2);
         }
     }
 
@@ -348,8 +396,9 @@ impl Localizer {
             let (s, c) = scan.bearing(k).sin_cos();
             if r.is_finite() && r >= near && r < far {
                 self.beams.push([r * c, r * s]);
-            } else if r == f64::INFINITY && self.search != Search::Off {
-                // Nothing within range along it: the map must not put anything there.
+            } else if r == f64::INFINITY {
+                // Nothing within range along it: the map must not put anything there
+                // (weighed while searching, and by the scan matcher when lost).
                 let at = |j: usize| {
                     let d = far * (j + 1) as f64 / MISS_SAMPLES as f64;
                     [d * c, d * s]

@@ -93,6 +93,8 @@ struct Drive {
     final_error: f64,
     /// Returns per scan in the ten seconds after the kidnap: how much there was to see.
     returns: f64,
+    /// Seconds from the kidnap until the localizer first said it was not localized.
+    doubted: Option<f64>,
 }
 
 /// Drives `path` exactly, the localizer fed every fifth of a second; at `kidnap` (s) the
@@ -106,6 +108,7 @@ fn drive(world: &World, path: &Path, mut l: Localizer, seed: u64, kidnap: Option
     let (mut driven, mut since) = (0.0, (0.0, 0.0));
     let (mut found, mut wrong, mut error) = (None, false, f64::INFINITY);
     let mut recovered = None;
+    let mut doubted = None;
     let mut wrong_for = 0.0;
     let (mut seen, mut scans) = (0usize, 0usize);
     let mut carried = kidnap.is_none();
@@ -126,11 +129,32 @@ fn drive(world: &World, path: &Path, mut l: Localizer, seed: u64, kidnap: Option
                     seen += scan.ranges.iter().filter(|r| r.is_finite()).count();
                     scans += 1;
                 }
-                l.observe(odom, &scan);
+                let updated = l.observe(odom, &scan);
                 error = l.pose(odom).distance(&truth);
+                if updated && trace() && carried {
+                    let e = l.estimate().unwrap();
+                    let h: Vec<String> = e
+                        .hypotheses
+                        .iter()
+                        .map(|h| format!("{:.2}@{:.2}", h.weight, h.pose.distance(&truth)))
+                        .collect();
+                    if e.particles > 40_000 {
+                        matches(l.field(), &scan, truth, l.pose(odom));
+                    }
+                    eprintln!(
+                        "  t+{:.1} error {error:.2} {:?} particles {} {}",
+                        t - since.1,
+                        e.confidence,
+                        e.particles,
+                        h.join(" ")
+                    );
+                }
                 let sure = l
                     .estimate()
                     .is_some_and(|e| e.confidence == Confidence::Localized);
+                if !sure && carried && kidnap.is_some() && doubted.is_none() {
+                    doubted = Some(t - since.1);
+                }
                 if sure && error > 0.5 && carried {
                     wrong = true;
                     wrong_for += 4.0 * dt;
@@ -164,7 +188,54 @@ fn drive(world: &World, path: &Path, mut l: Localizer, seed: u64, kidnap: Option
         confidently_wrong: wrong,
         wrong_for,
         final_error: error,
+        doubted,
     }
+}
+
+/// Prints what the scan matcher finds near `estimate` for `scan`, against `truth`.
+fn matches(field: &LikelihoodField, scan: &lidar::Scan, truth: Pose, estimate: Pose) {
+    let (mut beams, mut misses) = (Vec::new(), Vec::new());
+    for k in (0..scan.ranges.len()).step_by(6) {
+        let r = f64::from(scan.ranges[k]);
+        let (s, c) = scan.bearing(k).sin_cos();
+        if r.is_finite() && r < 3.5 {
+            beams.push([r * c, r * s]);
+        } else if r == f64::INFINITY {
+            misses.push(std::array::from_fn(|j| {
+                let d = 3.5 * (j + 1) as f64 / 4.0;
+                [d * c, d * s]
+            }));
+        }
+    }
+    let near = field.free_cells_near([estimate.x, estimate.y], 5.0);
+    let search = localization::MatchSearch {
+        max_matches: 8,
+        margin: 30.0,
+        separation: [0.5, 0.5],
+    };
+    let found = localization::best_matches(field, &beams, &misses, &near, &search);
+    let at: f32 = beams
+        .iter()
+        .map(|&[bx, by]| {
+            let (s, c) = truth.theta.sin_cos();
+            field.score_at(truth.x + c * bx - s * by, truth.y + s * bx + c * by)
+        })
+        .sum();
+    let list: Vec<String> = found
+        .iter()
+        .map(|m| format!("{:.1}@{:.2}", m.score, m.pose.distance(&truth)))
+        .collect();
+    eprintln!(
+        "    matches ({} beams, truth {at:.1}, truth {:.2} from the estimate): {}",
+        beams.len(),
+        truth.distance(&estimate),
+        list.join(" ")
+    );
+}
+
+/// Whether to print each update after a kidnap (`TRACE=1`).
+fn trace() -> bool {
+    std::env::var_os("TRACE").is_some()
 }
 
 /// A free pose 3 m from `from`, facing anywhere.
@@ -226,13 +297,14 @@ fn sweep(
         let good = within(&d);
         ok += usize::from(good);
         eprintln!(
-            "{name} seed {seed}: found after {:?}, recovered after {:?} (m, s), final error {:.3} m, confidently wrong {} ({:.1} s) returns {:.0}{}",
+            "{name} seed {seed}: found after {:?}, recovered after {:?} (m, s), final error {:.3} m, confidently wrong {} ({:.1} s) returns {:.0}, doubted after {:?} s{}",
             d.found,
             d.recovered,
             d.final_error,
             d.confidently_wrong,
             d.wrong_for,
             d.returns,
+            d.doubted,
             if good { "" } else { "  MISS" }
         );
     }
