@@ -57,8 +57,8 @@ pub use filter::{
     RECOVERY_THRESHOLD,
 };
 pub use localizer::{
-    GLOBAL_TEMPER, Initial, LOST_KEEP, Localizer, SEARCH_CONFIRM, SEARCH_FLOOR, SEARCH_GATE,
-    SEARCH_WIDEN,
+    CHECK_HINT, CHECK_MARGIN, CHECK_RUNS, GLOBAL_TEMPER, Initial, LOST_KEEP, Localizer,
+    SEARCH_CONFIRM, SEARCH_FLOOR, SEARCH_GATE, SEARCH_WIDEN,
 };
 pub use matcher::{MAX_WINDOW, Match, MatchSearch, best_matches};
 pub use motion::{MotionNoise, Step};

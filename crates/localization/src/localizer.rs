@@ -38,6 +38,17 @@ pub const SEARCH_WIDEN: usize = 50;
 /// tight cluster to another between them still counts.)
 pub const SEARCH_CONFIRM: usize = 5;
 
+/// How much better (summed log-likelihood) a pose away from a sure estimate must fit a
+/// scan for the scan to doubt the estimate: odds of e⁵.
+pub const CHECK_MARGIN: f32 = 5.0;
+
+/// The share of unexplained beams (or any fall of the likelihood under its average) from
+/// which the scan matcher checks a sure estimate.
+pub const CHECK_HINT: f64 = 0.1;
+
+/// Updates running on which the scan must doubt a sure estimate for it to be lost.
+pub const CHECK_RUNS: usize = 3;
+
 /// The share of the weight a lost cloud keeps among a search's new particles.
 pub const LOST_KEEP: f64 = 0.5;
 
@@ -112,6 +123,9 @@ pub struct Localizer {
     searched: usize,
     /// Updates running for which a search's estimate has been `localized`.
     held: usize,
+    /// Updates running on which the scan matcher found a better place than a sure
+    /// estimate.
+    doubts: usize,
     beams: Vec<[f64; 2]>,
     /// Points along the beams that returned nothing, while searching.
     misses: Vec<[[f64; 2]; MISS_SAMPLES]>,
@@ -170,6 +184,7 @@ impl Localizer {
             since_resample: 0,
             searched: 0,
             held: 0,
+            doubts: 0,
             beams: Vec::with_capacity(config.max_beams),
             misses: Vec::new(),
         };
@@ -279,7 +294,12 @@ impl Localizer {
             .estimate
             .as_ref()
             .is_some_and(|e| e.confidence == Confidence::Localized);
-        let lost = sure && self.filter.unexplained() >= LOST_UNEXPLAINED;
+        if !sure || searching {
+            self.doubts = 0;
+        }
+        let lost = sure
+            && !searching
+            && (self.filter.unexplained() >= LOST_UNEXPLAINED || self.contradicted(odom));
         // A search keeps a tenth of the global count: KLD alone would shrink two tight
         // rival hypotheses to a few hundred particles, and chance would end the true one
         // before the scans tell them apart.
@@ -303,6 +323,37 @@ impl Localizer {
             // The recovery drew from the whole map: search as from nowhere.
             self.begin(Search::Everywhere);
         }
+    }
+
+    /// Whether the scan has fitted some pose within [`LOST_RADIUS`] of the estimate,
+    /// away from it, by [`CHECK_MARGIN`] better than the estimate itself, on
+    /// [`CHECK_RUNS`] updates running: carried to a place that looks enough like the old
+    /// one for the cloud to explain half the beams, which the matcher sees through.
+    /// Updates a quarter metre apart are nearly independent evidence; one alone is not
+    /// enough where a person or a box the map lacks stands in view.
+    fn contradicted(&mut self, odom: Pose) -> bool {
+        // A cloud that explains every beam and whose likelihood holds its average is
+        // where it thinks: the matcher (milliseconds) runs only on a hint of doubt.
+        let hint = self.filter.unexplained() >= CHECK_HINT;
+        if !hint {
+            self.doubts = 0;
+            return false;
+        }
+        // The last estimate, moved by odometry to where the robot took this scan.
+        let pose = self.pose(odom);
+        let near = self.field.free_cells_near([pose.x, pose.y], LOST_RADIUS);
+        let search = crate::MatchSearch {
+            max_matches: 1,
+            ..MATCHES
+        };
+        let best = crate::best_matches(&self.field, &self.beams, &self.misses, &near, &search);
+        let own = crate::filter::fit(&self.field, pose, &self.beams)
+            + crate::filter::seen_through(&self.field, pose, &self.misses);
+        let doubt = best.first().is_some_and(|b| {
+            b.pose.distance(&pose) > MATCHES.separation[0] && b.score - own > CHECK_MARGIN
+        });
+        self.doubts = if doubt { self.doubts + 1 } else { 0 };
+        self.doubts >= CHECK_RUNS
     }
 
     /// The estimate, and the correction from it. A search ends only when the estimate

@@ -138,7 +138,7 @@ fn drive(world: &World, path: &Path, mut l: Localizer, seed: u64, kidnap: Option
                         .iter()
                         .map(|h| format!("{:.2}@{:.2}", h.weight, h.pose.distance(&truth)))
                         .collect();
-                    if e.particles > 40_000 {
+                    if e.particles > 40_000 || std::env::var_os("TRACE_ALL").is_some() {
                         matches(l.field(), &scan, truth, l.pose(odom));
                     }
                     eprintln!(
