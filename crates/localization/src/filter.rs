@@ -205,6 +205,11 @@ impl ParticleFilter {
     /// Gives the first `n` particles `share` of the weight and the rest the rest, evenly
     /// within each part (all alike when either part is empty).
     pub fn weigh_first(&mut self, n: usize, share: f64) {
+        let share = if share.is_finite() {
+            share.clamp(0.0, 1.0)
+        } else {
+            0.5
+        };
         let total = self.particles.len();
         let n = n.min(total);
         let (a, b) = if n == 0 || n == total {
@@ -488,7 +493,9 @@ pub(crate) fn seen_through(
     pose: Pose,
     misses: &[[[f64; 2]; MISS_SAMPLES]],
 ) -> f32 {
-    if misses.is_empty() {
+    // Only the product's far score is a cost (a negative logarithm); nav2_amcl's sum of
+    // cubes would count it as a reward.
+    if misses.is_empty() || field.far_score() > 0.0 {
         return 0.0;
     }
     let turn = pose.theta.sin_cos();
@@ -501,7 +508,11 @@ pub(crate) fn seen_through(
             })
         })
         .count();
-    blocked as f32 * field.far_score()
+    if blocked == 0 {
+        0.0
+    } else {
+        blocked as f32 * field.far_score()
+    }
 }
 
 /// The summed scores of the beams' end points seen from `pose`.

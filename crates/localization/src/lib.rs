@@ -60,7 +60,7 @@ pub use localizer::{
     CHECK_HINT, CHECK_MARGIN, CHECK_RUNS, GLOBAL_TEMPER, Initial, LOST_KEEP, Localizer,
     SEARCH_CONFIRM, SEARCH_FLOOR, SEARCH_GATE, SEARCH_WIDEN,
 };
-pub use matcher::{MAX_WINDOW, Match, MatchSearch, best_matches};
+pub use matcher::{MAX_NODES, MAX_WINDOW, Match, MatchSearch, best_matches};
 pub use motion::{MotionNoise, Step};
 pub use sampling::Sampling;
 

@@ -12,6 +12,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::cluster::{Confidence, Estimate, estimate};
 use crate::filter::{LOST_RADIUS, LOST_UNEXPLAINED, MISS_SAMPLES};
+use crate::matcher::MAX_WINDOW;
 use crate::{
     LikelihoodField, LocalizationConfig, LocalizationError, Particle, ParticleFilter, Step,
 };
@@ -42,8 +43,8 @@ pub const SEARCH_CONFIRM: usize = 5;
 /// scan for the scan to doubt the estimate: odds of e⁵.
 pub const CHECK_MARGIN: f32 = 5.0;
 
-/// The share of unexplained beams (or any fall of the likelihood under its average) from
-/// which the scan matcher checks a sure estimate.
+/// The share of a scan's unexplained beams (beam skipping's count) from which the scan
+/// matcher checks a sure estimate.
 pub const CHECK_HINT: f64 = 0.1;
 
 /// Updates running on which the scan must doubt a sure estimate for it to be lost.
@@ -222,6 +223,7 @@ impl Localizer {
         })?;
         self.filter.reset_gaussian(pose, &factor);
         self.search = Search::Off;
+        (self.doubts, self.match_everywhere) = (0, false);
         self.last = None;
         self.estimate = estimate(self.filter.particles());
         if let Some(odom) = odom {
@@ -311,17 +313,15 @@ impl Localizer {
         // there and goes on to the whole map if that finds nothing.
         let carried = sure && !searching && self.filter.injected() > 0;
         if lost || carried {
-            // Both need an estimate; the correction's pose is the same one.
-            let last = self
-                .estimate
-                .as_ref()
-                .map_or_else(|| self.correction.compose(odom), |e| e.pose);
+            // Where the last estimate is now, moved by odometry since.
+            let last = self.pose(odom);
             self.search_near(last);
         } else if searching {
             self.widen();
         } else if self.filter.injected() > 0 {
             // The recovery drew from the whole map: search as from nowhere.
             self.begin(Search::Everywhere);
+            self.match_everywhere = true;
         }
     }
 
@@ -332,9 +332,12 @@ impl Localizer {
     /// Updates a quarter metre apart are nearly independent evidence; one alone is not
     /// enough where a person or a box the map lacks stands in view.
     fn contradicted(&mut self, odom: Pose) -> bool {
-        // A cloud that explains every beam and whose likelihood holds its average is
-        // where it thinks: the matcher (milliseconds) runs only on a hint of doubt.
-        let hint = self.filter.unexplained() >= CHECK_HINT;
+        // A cloud that explains nine beams in ten is where it thinks, or a search would
+        // find nothing better: the matcher (milliseconds) runs only on a hint of doubt.
+        // Its margin is a log-likelihood's: the product model's. (Unexplained beams are
+        // beam skipping's count: without it, no hint.)
+        let hint = self.filter.unexplained() >= CHECK_HINT
+            && self.field.kind() == crate::FieldModel::Product;
         if !hint {
             self.doubts = 0;
             return false;
@@ -407,8 +410,11 @@ impl Localizer {
         }
         let poses: Vec<Pose> = found.iter().map(|m| m.pose).collect();
         let res = self.field.resolution();
+        // At least half the search's heading step: on coarse cells or a short lidar the
+        // true heading may lie that far from a match's.
+        let turn = MATCH_HEADING_STD.max(0.5 * found[0].heading_step);
         self.filter
-            .seed_around(&poses, count / poses.len(), [res, res, MATCH_HEADING_STD]);
+            .seed_around(&poses, count / poses.len(), [res, res, turn]);
     }
 
     /// A search that has gone on for [`SEARCH_WIDEN`] resamplings without ending widens
@@ -423,7 +429,8 @@ impl Localizer {
             self.search = Search::Everywhere;
             self.match_everywhere = true;
         }
-        if std::mem::take(&mut self.match_everywhere) {
+        // A map too large for the matcher's tables is not listed cell by cell either.
+        if std::mem::take(&mut self.match_everywhere) && self.field.free_cells() <= MAX_WINDOW {
             let all: Vec<usize> = (0..self.field.free_cells()).collect();
             self.seed_matches(&all, self.config.global_particles / 2);
         }

@@ -19,6 +19,9 @@ pub struct Match {
     pub pose: Pose,
     /// The summed scores of the beams' end points from it (as the filter weighs them).
     pub score: f32,
+    /// The spacing of the headings searched (rad): the true heading may lie half of it
+    /// from this one's.
+    pub heading_step: f64,
 }
 
 /// What the matcher looks for.
@@ -42,6 +45,13 @@ pub const MAX_WINDOW: usize = 1 << 24;
 /// spread wider than that).
 const HEADING_CELLS: f64 = 2.0;
 
+/// The farthest point a search takes, in cells: past it the offsets' arithmetic would
+/// lose its meaning long before the search its point.
+const MAX_REACH: f64 = 1e6;
+
+/// Nodes a search visits at most: it returns what it has kept by then.
+pub const MAX_NODES: usize = 1 << 23;
+
 /// Levels of block maxima: blocks of up to 2⁷ = 128 cells a side.
 const LEVELS: usize = 8;
 
@@ -50,8 +60,12 @@ const LEVELS: usize = 8;
 /// scores them, among the free cells `cells` (indices as
 /// [`LikelihoodField::free_cell`]'s), at headings [`HEADING_CELLS`] cells' widths apart
 /// at the farthest beam's end. The first is the best pose an exhaustive search
-/// finds; the others, no two within the separation, are the best leaves the search
-/// reached, greedily thinned (a leaf beaten by a kept neighbour is dropped).
+/// finds (for a field whose far score is at most zero, as the product model's; a search
+/// cut short after [`MAX_NODES`] nodes returns the best it reached); the others, no two
+/// within the separation, are the best leaves the search reached, greedily thinned (a
+/// leaf beaten by a kept neighbour is dropped). A leaf scores as the filter weighs its
+/// pose, to the rounding of a point exactly between two corners. Nothing is found for a
+/// point that is not finite, or a search whose tables would pass [`MAX_WINDOW`].
 pub fn best_matches(
     field: &LikelihoodField,
     beams: &[[f64; 2]],
@@ -62,6 +76,13 @@ pub fn best_matches(
     if beams.is_empty() && misses.is_empty() || cells.is_empty() || search.max_matches == 0 {
         return Vec::new();
     }
+    // A miss costs only under a model whose scores are logarithms (the far score is the
+    // lowest, and negative); nav2_amcl's sum of cubes has no cost for it and ignores it.
+    let misses = if field.far_score() <= 0.0 {
+        misses
+    } else {
+        &[]
+    };
     let Some(tables) = Tables::new(field, beams, misses, cells) else {
         return Vec::new();
     };
@@ -98,11 +119,11 @@ struct Tables {
     blocked: Vec<Vec<bool>>,
     /// `any[l][j * size[0] + i]`: whether a candidate lies in the block at `(i, j)`.
     any: Vec<Vec<bool>>,
-    /// Per heading, each beam's offset from a cell to the corner its end point rounds
-    /// to, as an index step in the window.
-    offsets: Vec<Vec<isize>>,
+    /// Per heading, each beam's offset (corners across and up) from a cell to the corner
+    /// its end point rounds to.
+    offsets: Vec<Vec<[i32; 2]>>,
     /// Per heading, the same for each point along each beam that returned nothing.
-    miss_offsets: Vec<Vec<[isize; MISS_SAMPLES]>>,
+    miss_offsets: Vec<Vec<[[i32; 2]; MISS_SAMPLES]>>,
     /// What a miss the map blocks costs: the far score.
     far: f32,
     headings: usize,
@@ -137,18 +158,27 @@ impl Tables {
         let top = (0..LEVELS)
             .find(|&l| 1usize << l >= size[0].max(size[1]))
             .unwrap_or(LEVELS - 1);
-        let reach = beams
-            .iter()
-            .chain(misses.iter().flatten())
-            .map(|b| b[0].hypot(b[1]))
-            .fold(0.0, f64::max);
+        let points = || beams.iter().chain(misses.iter().flatten());
+        if !points().flatten().all(|v| v.is_finite()) {
+            return None;
+        }
+        let reach = points().map(|b| b[0].hypot(b[1])).fold(0.0, f64::max);
+        if reach / res > MAX_REACH {
+            return None;
+        }
         let step = (HEADING_CELLS * res / reach.max(res)).min(0.2);
         let headings = (std::f64::consts::TAU / step).ceil() as usize;
         let step = std::f64::consts::TAU / headings as f64;
-        let r = (reach / res).ceil() as i64 + 2;
-        let window_low = [low[0] - r, low[1] - r];
-        let span = |a: usize| size[a] as i64 + 2 * r + (1i64 << top);
-        let window = [span(0) as usize, span(1) as usize];
+        if headings * (beams.len() + MISS_SAMPLES * misses.len()) > MAX_WINDOW {
+            return None;
+        }
+        // Corners off the table all score the far score and block nothing: the window
+        // stops a block's side past the table, and lookups beyond it clamp to its edge.
+        let (r, block) = ((reach / res).ceil() as i64 + 2, 1i64 << top);
+        let corners = field.corners();
+        let window_low = [0, 1].map(|a| (low[a] - r).max(-block - 1));
+        let window_high = [0, 1].map(|a| (high[a] + 1 + r + block).min(corners[a] as i64 + 1));
+        let window = [0, 1].map(|a| (window_high[a] - window_low[a]) as usize);
         if window[0].saturating_mul(window[1]).saturating_mul(top + 1) > MAX_WINDOW {
             return None;
         }
@@ -208,8 +238,9 @@ impl Tables {
             }
             self.maxima.push(level);
             let below = &self.blocked[l - 1];
-            // Off the window counts as blocked: no leaf's point lies there.
-            let at = |a: usize, b: usize| a >= w || b >= h || below[b * w + a];
+            // Off the window is off the table, or where no leaf's point lies: unblocked
+            // (which can only raise a bound).
+            let at = |a: usize, b: usize| a < w && b < h && below[b * w + a];
             let level = (0..w * h)
                 .map(|k| {
                     let (a, b) = (k % w, k / w);
@@ -244,15 +275,13 @@ impl Tables {
     /// A cell's centre is half a cell past its lower-left corner; the field rounds an end
     /// point to its nearest corner, so the beam's offset in corners is ⌊½ + ½ + d/res⌋.
     fn fill_offsets(&mut self, beams: &[[f64; 2]], misses: &[[[f64; 2]; MISS_SAMPLES]], res: f64) {
-        let w = self.window[0] as isize;
-        let origin = (self.low[1] - self.window_low[1]) as isize * w
-            + (self.low[0] - self.window_low[0]) as isize;
+        let origin = [0, 1].map(|a| (self.low[a] - self.window_low[a]) as i32);
         for k in 0..self.headings {
             let (s, c) = self.heading(k).sin_cos();
             let offset = |[bx, by]: [f64; 2]| {
-                let du = ((c * bx - s * by) / res + 1.0).floor() as isize;
-                let dv = ((s * bx + c * by) / res + 1.0).floor() as isize;
-                origin + dv * w + du
+                let du = ((c * bx - s * by) / res + 1.0).floor() as i32;
+                let dv = ((s * bx + c * by) / res + 1.0).floor() as i32;
+                [origin[0] + du, origin[1] + dv]
             };
             self.offsets
                 .push(beams.iter().map(|&b| offset(b)).collect());
@@ -273,20 +302,29 @@ impl Tables {
         if i >= w || j >= h || !self.any[level][j * w + i] {
             return None;
         }
-        let at = (j * self.window[0] + i) as isize;
+        let [ww, wh] = self.window.map(|v| v as i32 - 1);
+        let (i, j) = (i as i32, j as i32);
+        let at = |[du, dv]: [i32; 2]| {
+            ((j + dv).clamp(0, wh) * (ww + 1) + (i + du).clamp(0, ww)) as usize
+        };
         let table = &self.maxima[level];
-        let hits: f32 = self.offsets[k]
-            .iter()
-            .map(|&o| table[(at + o) as usize])
-            .sum();
+        let hits: f32 = self.offsets[k].iter().map(|&o| table[at(o)]).sum();
+        if self.miss_offsets[k].is_empty() {
+            return Some(hits);
+        }
         // A miss costs a leaf the far score when the map blocks any point along it; a
         // whole block only when one point is blocked from every leaf in it.
         let blocked = &self.blocked[level];
         let seen = self.miss_offsets[k]
             .iter()
-            .filter(|ray| ray.iter().any(|&o| blocked[(at + o) as usize]))
+            .filter(|ray| ray.iter().any(|&o| blocked[at(o)]))
             .count();
-        Some(hits + seen as f32 * self.far)
+        // (Counted only when there is one: a far score of −∞ times none is no number.)
+        Some(if seen == 0 {
+            hits
+        } else {
+            hits + seen as f32 * self.far
+        })
     }
 
     /// Depth first from the best root, the better child first, each branch cut when it
@@ -313,9 +351,14 @@ impl Tables {
         roots.sort_by(|a, b| b.bound.total_cmp(&a.bound));
         let mut stack = Vec::new();
         let mut children = Vec::with_capacity(4);
+        let mut visited = 0usize;
         for root in roots {
             stack.push(root);
             while let Some(n) = stack.pop() {
+                visited += 1;
+                if visited > MAX_NODES {
+                    return;
+                }
                 if n.bound <= kept.threshold() {
                     continue;
                 }
@@ -419,6 +462,7 @@ impl Kept {
             .map(|n| Match {
                 pose: tables.pose(n, field),
                 score: n.bound,
+                heading_step: tables.step,
             })
             .collect()
     }

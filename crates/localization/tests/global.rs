@@ -349,6 +349,21 @@ fn from_nowhere_the_depot_is_found_within_ten_metres_in_95_of_100() {
     assert!(share >= 0.95, "{share}");
 }
 
+/// Ten of the hundred, for CI: before the scan matcher 4 of them were found again within
+/// ten seconds, with it 7.
+#[test]
+fn a_kidnapped_robot_is_mostly_found_again_within_ten_seconds() {
+    let world = depot();
+    let f = field(&world);
+    let share = sweep(
+        "kidnap",
+        0..10,
+        |s| kidnapped(&world, &f, s),
+        |d| d.recovered.is_some_and(|(_, s)| s <= 10.0),
+    );
+    assert!(share >= 0.6, "{share}");
+}
+
 #[test]
 #[ignore = "a hundred drives: run in release"]
 fn a_kidnapped_robot_is_found_again_within_ten_seconds_in_90_of_100() {

@@ -117,6 +117,7 @@ fn exhaustive(
             all.push(Match {
                 pose: tables.pose(&n, field),
                 score,
+                heading_step: tables.step,
             });
         }
     }
@@ -189,4 +190,42 @@ fn a_subset_of_cells_is_searched_alone() {
     assert!(best_matches(&field, &beams, &misses, &[], &SEARCH).is_empty());
     // Misses alone still place the robot somewhere.
     assert!(!best_matches(&field, &[], &misses, &far, &SEARCH).is_empty());
+}
+
+#[test]
+fn a_small_search_by_the_table_s_edge_clamps_its_lookups_and_stays_exact() {
+    // A few cells by the room's corner: blocks of 8 cells, beams of 1.2 m reaching far
+    // off the table, where the window stops and lookups clamp.
+    for seed in [1, 4, 6] {
+        let (_, field, beams, misses, _) = scene(seed);
+        let corner: Vec<usize> = (0..field.free_cells())
+            .filter(|&k| {
+                let ([x, y], _) = field.free_cell(k);
+                x < -0.05 && y < 0.45
+            })
+            .collect();
+        assert!((4..64).contains(&corner.len()), "{}", corner.len());
+        let found = best_matches(&field, &beams, &misses, &corner, &SEARCH);
+        let all = exhaustive(&field, &beams, &misses, &corner);
+        assert_eq!(found[0].score, all[0].score, "seed {seed}");
+        let one = best_matches(&field, &beams, &misses, &corner[..1], &SEARCH);
+        assert_eq!(
+            one[0].score,
+            exhaustive(&field, &beams, &misses, &corner[..1])[0].score
+        );
+    }
+}
+
+#[test]
+fn points_that_are_not_finite_find_nothing() {
+    let (_, field, mut beams, misses, _) = scene(2);
+    let cells: Vec<usize> = (0..field.free_cells()).collect();
+    beams.push([f64::NAN, 1.0]);
+    assert!(best_matches(&field, &beams, &misses, &cells, &SEARCH).is_empty());
+    beams.pop();
+    beams.push([f64::INFINITY, 0.0]);
+    assert!(best_matches(&field, &beams, &misses, &cells, &SEARCH).is_empty());
+    beams.pop();
+    beams.push([1e12, 0.0]);
+    assert!(best_matches(&field, &beams, &misses, &cells, &SEARCH).is_empty());
 }
