@@ -119,11 +119,13 @@ struct Tables {
     blocked: Vec<Vec<bool>>,
     /// `any[l][j * size[0] + i]`: whether a candidate lies in the block at `(i, j)`.
     any: Vec<Vec<bool>>,
-    /// Per heading, each beam's offset (corners across and up) from a cell to the corner
-    /// its end point rounds to.
-    offsets: Vec<Vec<[i32; 2]>>,
+    /// Per heading, each beam's offset from a cell to the corner its end point rounds
+    /// to, as an index step in the window.
+    offsets: Vec<Vec<isize>>,
     /// Per heading, the same for each point along each beam that returned nothing.
-    miss_offsets: Vec<Vec<[[i32; 2]; MISS_SAMPLES]>>,
+    miss_offsets: Vec<Vec<[isize; MISS_SAMPLES]>>,
+    /// Corners across and up on the field's table.
+    corners: [i64; 2],
     /// What a miss the map blocks costs: the far score.
     far: f32,
     headings: usize,
@@ -172,12 +174,14 @@ impl Tables {
         if headings * (beams.len() + MISS_SAMPLES * misses.len()) > MAX_WINDOW {
             return None;
         }
-        // Corners off the table all score the far score and block nothing: the window
-        // stops a block's side past the table, and lookups beyond it clamp to its edge.
+        // Corners off the table all score the far score and block nothing, so an offset
+        // that takes every block off the table is as good as the least that does
+        // ([`Tables::clamp`]), and the window need reach no further than that.
         let (r, block) = ((reach / res).ceil() as i64 + 2, 1i64 << top);
-        let corners = field.corners();
-        let window_low = [0, 1].map(|a| (low[a] - r).max(-block - 1));
-        let window_high = [0, 1].map(|a| (high[a] + 1 + r + block).min(corners[a] as i64 + 1));
+        let corners = field.corners().map(|c| c as i64);
+        let span = |a: usize| size[a] as i64 + 2 * block;
+        let window_low = [0, 1].map(|a| (low[a] - r).max(-span(a)));
+        let window_high = [0, 1].map(|a| (high[a] + 1 + r + block).min(corners[a] + span(a)));
         let window = [0, 1].map(|a| (window_high[a] - window_low[a]) as usize);
         if window[0].saturating_mul(window[1]).saturating_mul(top + 1) > MAX_WINDOW {
             return None;
@@ -192,6 +196,7 @@ impl Tables {
             any: Vec::new(),
             offsets: Vec::new(),
             miss_offsets: Vec::new(),
+            corners,
             far: field.far_score(),
             headings,
             step,
@@ -275,19 +280,34 @@ impl Tables {
     /// A cell's centre is half a cell past its lower-left corner; the field rounds an end
     /// point to its nearest corner, so the beam's offset in corners is ⌊½ + ½ + d/res⌋.
     fn fill_offsets(&mut self, beams: &[[f64; 2]], misses: &[[[f64; 2]; MISS_SAMPLES]], res: f64) {
-        let origin = [0, 1].map(|a| (self.low[a] - self.window_low[a]) as i32);
+        let w = self.window[0] as isize;
+        let origin = (self.low[1] - self.window_low[1]) as isize * w
+            + (self.low[0] - self.window_low[0]) as isize;
+        let range = [0, 1].map(|a| self.offset_range(a));
         for k in 0..self.headings {
             let (s, c) = self.heading(k).sin_cos();
             let offset = |[bx, by]: [f64; 2]| {
-                let du = ((c * bx - s * by) / res + 1.0).floor() as i32;
-                let dv = ((s * bx + c * by) / res + 1.0).floor() as i32;
-                [origin[0] + du, origin[1] + dv]
+                let du =
+                    (((c * bx - s * by) / res + 1.0).floor() as i64).clamp(range[0].0, range[0].1);
+                let dv =
+                    (((s * bx + c * by) / res + 1.0).floor() as i64).clamp(range[1].0, range[1].1);
+                origin + dv as isize * w + du as isize
             };
             self.offsets
                 .push(beams.iter().map(|&b| offset(b)).collect());
             let rays = misses.iter().map(|ray| ray.map(offset)).collect();
             self.miss_offsets.push(rays);
         }
+    }
+
+    /// The offsets along `axis` that can matter: the search's blocks, offset by `d`,
+    /// cover corners `low + d` to `low + d + size + block − 2`, so from
+    /// `−(low + size + 2·block − 1)` down, or from `corners − low` up, every one lies
+    /// wholly off the table, where each maxes at the far score and blocks nothing:
+    /// any offset past those ends is as good as the end.
+    fn offset_range(&self, axis: usize) -> (i64, i64) {
+        let (low, size, block) = (self.low[axis], self.size[axis] as i64, 1i64 << self.top);
+        (-(low + size + 2 * block - 1), self.corners[axis] - low)
     }
 
     fn heading(&self, k: usize) -> f64 {
@@ -302,11 +322,8 @@ impl Tables {
         if i >= w || j >= h || !self.any[level][j * w + i] {
             return None;
         }
-        let [ww, wh] = self.window.map(|v| v as i32 - 1);
-        let (i, j) = (i as i32, j as i32);
-        let at = |[du, dv]: [i32; 2]| {
-            ((j + dv).clamp(0, wh) * (ww + 1) + (i + du).clamp(0, ww)) as usize
-        };
+        let here = (j * self.window[0] + i) as isize;
+        let at = |o: isize| (here + o) as usize;
         let table = &self.maxima[level];
         let hits: f32 = self.offsets[k].iter().map(|&o| table[at(o)]).sum();
         if self.miss_offsets[k].is_empty() {

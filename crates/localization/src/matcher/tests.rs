@@ -208,6 +208,14 @@ fn a_small_search_by_the_table_s_edge_clamps_its_lookups_and_stays_exact() {
         let found = best_matches(&field, &beams, &misses, &corner, &SEARCH);
         let all = exhaustive(&field, &beams, &misses, &corner);
         assert_eq!(found[0].score, all[0].score, "seed {seed}");
+        // A 30 m lidar's misses in a room of 2.4 m: offsets far past the table both ways.
+        let long: Vec<_> = misses
+            .iter()
+            .map(|ray| ray.map(|[x, y]| [25.0 * x, 25.0 * y]))
+            .collect();
+        let found = best_matches(&field, &beams, &long, &corner, &SEARCH);
+        let all = exhaustive(&field, &beams, &long, &corner);
+        assert_eq!(found[0].score, all[0].score, "seed {seed}");
         let one = best_matches(&field, &beams, &misses, &corner[..1], &SEARCH);
         assert_eq!(
             one[0].score,
