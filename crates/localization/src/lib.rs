@@ -7,6 +7,9 @@
 //!   resampling in O(n), augmented-MCL recovery that injects particles where the scan
 //!   fits when the likelihood falls (the kidnapped robot), clusters and the estimate with
 //!   its covariance ([`Estimate`]);
+//! - [`best_matches`]: a correlative scan matcher, branch and bound over the field's
+//!   block maxima: the poses among given free cells where a scan fits best, which a
+//!   lost robot's search starts from and which checks a sure estimate;
 //! - [`Localizer`]: what the robot's loop runs: scans and odometry in, the map → odom
 //!   correction out, updated when the robot has moved `update_min_d` or turned
 //!   `update_min_a`, from an initial pose with its covariance or from none at all
@@ -60,7 +63,7 @@ pub use localizer::{
     CHECK_HINT, CHECK_MARGIN, CHECK_RUNS, GLOBAL_TEMPER, Initial, LOST_KEEP, Localizer,
     SEARCH_CONFIRM, SEARCH_FLOOR, SEARCH_GATE, SEARCH_WIDEN,
 };
-pub use matcher::{MAX_NODES, MAX_WINDOW, Match, MatchSearch, best_matches};
+pub use matcher::{HEADING_CELLS, MAX_NODES, MAX_WINDOW, Match, MatchSearch, best_matches};
 pub use motion::{MotionNoise, Step};
 pub use sampling::Sampling;
 

@@ -43,7 +43,7 @@ pub const MAX_WINDOW: usize = 1 << 24;
 /// two, which halves the search against one, and leaves the best heading at most a
 /// cell's width at that beam from a heading searched (the particles seeded round a match
 /// spread wider than that).
-const HEADING_CELLS: f64 = 2.0;
+pub const HEADING_CELLS: f64 = 2.0;
 
 /// The farthest point a search takes, in cells: past it the offsets' arithmetic would
 /// lose its meaning long before the search its point.

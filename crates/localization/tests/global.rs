@@ -194,20 +194,22 @@ fn drive(world: &World, path: &Path, mut l: Localizer, seed: u64, kidnap: Option
 
 /// Prints what the scan matcher finds near `estimate` for `scan`, against `truth`.
 fn matches(field: &LikelihoodField, scan: &lidar::Scan, truth: Pose, estimate: Pose) {
+    // As the localizer takes them: 60 beams of the 360, evenly spread.
+    let far = LidarConfig::LDS_01.range_max;
     let (mut beams, mut misses) = (Vec::new(), Vec::new());
-    for k in (0..scan.ranges.len()).step_by(6) {
+    for k in (0..scan.ranges.len()).step_by(scan.ranges.len() / 60) {
         let r = f64::from(scan.ranges[k]);
         let (s, c) = scan.bearing(k).sin_cos();
-        if r.is_finite() && r < 3.5 {
+        if r.is_finite() && r < far {
             beams.push([r * c, r * s]);
         } else if r == f64::INFINITY {
             misses.push(std::array::from_fn(|j| {
-                let d = 3.5 * (j + 1) as f64 / 4.0;
+                let d = far * (j + 1) as f64 / localization::MISS_SAMPLES as f64;
                 [d * c, d * s]
             }));
         }
     }
-    let near = field.free_cells_near([estimate.x, estimate.y], 5.0);
+    let near = field.free_cells_near([estimate.x, estimate.y], localization::LOST_RADIUS);
     let search = localization::MatchSearch {
         max_matches: 8,
         margin: 30.0,
