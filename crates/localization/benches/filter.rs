@@ -9,8 +9,8 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use geometry::{GridObstacles, World};
 use lidar::{Lidar, LidarConfig};
 use localization::{
-    Initial, LOST_RADIUS, LikelihoodField, LocalizationConfig, Localizer, MISS_SAMPLES,
-    MatchSearch, ParticleFilter, Sampling, best_matches,
+    Initial, LOST_RADIUS, LikelihoodField, LocalizationConfig, Localizer, MatchSearch,
+    ParticleFilter, Sampling, best_matches, scan_points,
 };
 use model::Pose;
 use nalgebra::{Matrix3, Vector3};
@@ -83,27 +83,9 @@ fn bench(c: &mut Criterion) {
     matcher(c, &field, &scans[0]);
 }
 
-/// 60 beams of `scan`, as the localizer takes them, and its misses.
-fn beams(scan: &lidar::Scan) -> (Vec<[f64; 2]>, Vec<[[f64; 2]; MISS_SAMPLES]>) {
-    let (mut hits, mut misses) = (Vec::new(), Vec::new());
-    let far = LidarConfig::LDS_01.range_max;
-    for k in (0..scan.ranges.len()).step_by(scan.ranges.len() / 60) {
-        let r = f64::from(scan.ranges[k]);
-        let (s, c) = scan.bearing(k).sin_cos();
-        if r.is_finite() && r < far {
-            hits.push([r * c, r * s]);
-        } else if r == f64::INFINITY {
-            misses.push(std::array::from_fn(|j| {
-                let d = far * (j + 1) as f64 / MISS_SAMPLES as f64;
-                [d * c, d * s]
-            }));
-        }
-    }
-    (hits, misses)
-}
-
 fn matcher(c: &mut Criterion, field: &LikelihoodField, scan: &lidar::Scan) {
-    let (hits, misses) = beams(scan);
+    let (mut hits, mut misses) = (Vec::new(), Vec::new());
+    scan_points(scan, &LidarConfig::LDS_01, 60, &mut hits, &mut misses);
     let search = MatchSearch {
         max_matches: 8,
         margin: 30.0,

@@ -436,34 +436,9 @@ impl Localizer {
         }
     }
 
-    /// The beams the filter weighs: `max_beams` of the scan, evenly spread, as end
-    /// points in the robot's frame; no return, too near, too far and lost beams left
-    /// out, as nav2_amcl leaves them.
     fn take_beams(&mut self, scan: &Scan) {
-        self.beams.clear();
-        let n = scan.ranges.len();
-        let step = if self.config.max_beams > 1 && n > 1 {
-            ((n - 1) / (self.config.max_beams - 1)).max(1)
-        } else {
-            n.max(1)
-        };
-        self.misses.clear();
-        let (near, far) = (self.lidar.range_min, self.lidar.range_max);
-        for k in (0..n).step_by(step) {
-            let r = f64::from(scan.ranges[k]);
-            let (s, c) = scan.bearing(k).sin_cos();
-            if r.is_finite() && r >= near && r < far {
-                self.beams.push([r * c, r * s]);
-            } else if r == f64::INFINITY {
-                // Nothing within range along it: the map must not put anything there
-                // (weighed while searching, and by the scan matcher when lost).
-                let at = |j: usize| {
-                    let d = far * (j + 1) as f64 / MISS_SAMPLES as f64;
-                    [d * c, d * s]
-                };
-                self.misses.push(std::array::from_fn(at));
-            }
-        }
+        let (beams, misses) = (&mut self.beams, &mut self.misses);
+        scan_points(scan, &self.lidar, self.config.max_beams, beams, misses);
     }
 
     /// The map pose of a robot at odometry pose `odom`: map → odom ∘ `odom`.
@@ -531,4 +506,40 @@ fn cholesky(covariance: &Matrix3<f64>) -> Option<Matrix3<f64>> {
     // Q √Λ: a factor even when Λ has zeros, where a Cholesky decomposition fails.
     let roots = eigen.eigenvalues.map(|l| l.max(0.0).sqrt());
     Some(eigen.eigenvectors * Matrix3::from_diagonal(&roots))
+}
+
+/// The points a scan gives the filter and the matcher: `max_beams` of its beams, evenly
+/// spread, as end points in the robot's frame (`hits`; no return, too near, too far and
+/// lost beams left out, as nav2_amcl leaves them), and, for each beam that returned
+/// nothing within range, [`MISS_SAMPLES`] points along it out to the range (`misses`):
+/// there the map must not put anything. Both are cleared first.
+pub fn scan_points(
+    scan: &Scan,
+    lidar: &LidarConfig,
+    max_beams: usize,
+    hits: &mut Vec<[f64; 2]>,
+    misses: &mut Vec<[[f64; 2]; MISS_SAMPLES]>,
+) {
+    hits.clear();
+    misses.clear();
+    let n = scan.ranges.len();
+    let step = if max_beams > 1 && n > 1 {
+        ((n - 1) / (max_beams - 1)).max(1)
+    } else {
+        n.max(1)
+    };
+    let (near, far) = (lidar.range_min, lidar.range_max);
+    for k in (0..n).step_by(step) {
+        let r = f64::from(scan.ranges[k]);
+        let (s, c) = scan.bearing(k).sin_cos();
+        if r.is_finite() && r >= near && r < far {
+            hits.push([r * c, r * s]);
+        } else if r == f64::INFINITY {
+            let at = |j: usize| {
+                let d = far * (j + 1) as f64 / MISS_SAMPLES as f64;
+                [d * c, d * s]
+            };
+            misses.push(std::array::from_fn(at));
+        }
+    }
 }

@@ -194,21 +194,9 @@ fn drive(world: &World, path: &Path, mut l: Localizer, seed: u64, kidnap: Option
 
 /// Prints what the scan matcher finds near `estimate` for `scan`, against `truth`.
 fn matches(field: &LikelihoodField, scan: &lidar::Scan, truth: Pose, estimate: Pose) {
-    // As the localizer takes them: 60 beams of the 360, evenly spread.
-    let far = LidarConfig::LDS_01.range_max;
     let (mut beams, mut misses) = (Vec::new(), Vec::new());
-    for k in (0..scan.ranges.len()).step_by(scan.ranges.len() / 60) {
-        let r = f64::from(scan.ranges[k]);
-        let (s, c) = scan.bearing(k).sin_cos();
-        if r.is_finite() && r < far {
-            beams.push([r * c, r * s]);
-        } else if r == f64::INFINITY {
-            misses.push(std::array::from_fn(|j| {
-                let d = far * (j + 1) as f64 / localization::MISS_SAMPLES as f64;
-                [d * c, d * s]
-            }));
-        }
-    }
+    let lds = LidarConfig::LDS_01;
+    localization::scan_points(scan, &lds, 60, &mut beams, &mut misses);
     let near = field.free_cells_near([estimate.x, estimate.y], localization::LOST_RADIUS);
     let search = localization::MatchSearch {
         max_matches: 8,
