@@ -47,7 +47,8 @@ pub const CHECK_MARGIN: f32 = 5.0;
 /// matcher checks a sure estimate.
 pub const CHECK_HINT: f64 = 0.1;
 
-/// Updates running on which the scan must doubt a sure estimate for it to be lost.
+/// Resamplings running (updates, at resample_interval 1) on which the scan must doubt a
+/// sure estimate for it to be lost.
 pub const CHECK_RUNS: usize = 3;
 
 /// The share of the weight a lost cloud keeps among a search's new particles.
@@ -124,11 +125,12 @@ pub struct Localizer {
     searched: usize,
     /// Updates running for which a search's estimate has been `localized`.
     held: usize,
-    /// Updates running on which the scan matcher found a better place than a sure
+    /// Resamplings running on which the scan matcher found a better place than a sure
     /// estimate.
     doubts: usize,
     beams: Vec<[f64; 2]>,
-    /// Points along the beams that returned nothing, while searching.
+    /// Points along the beams that returned nothing: weighed while searching, and by
+    /// the scan matcher.
     misses: Vec<[[f64; 2]; MISS_SAMPLES]>,
 }
 
