@@ -219,41 +219,11 @@ impl Tables {
             }
         }
         let wall = field.wall_score();
-        self.blocked.push(base.iter().map(|&v| v >= wall).collect());
-        self.maxima.push(base);
-        for l in 1..=self.top {
-            let below = &self.maxima[l - 1];
-            let half = 1usize << (l - 1);
-            let at = |a: usize, b: usize| {
-                if a < w && b < h {
-                    below[b * w + a]
-                } else {
-                    f32::NEG_INFINITY
-                }
-            };
-            let mut level = Vec::with_capacity(w * h);
-            for b in 0..h {
-                for a in 0..w {
-                    let m = at(a, b)
-                        .max(at(a + half, b))
-                        .max(at(a, b + half))
-                        .max(at(a + half, b + half));
-                    level.push(m);
-                }
-            }
-            self.maxima.push(level);
-            let below = &self.blocked[l - 1];
-            // Off the window is off the table, or where no leaf's point lies: unblocked
-            // (which can only raise a bound).
-            let at = |a: usize, b: usize| a < w && b < h && below[b * w + a];
-            let level = (0..w * h)
-                .map(|k| {
-                    let (a, b) = (k % w, k / w);
-                    at(a, b) && at(a + half, b) && at(a, b + half) && at(a + half, b + half)
-                })
-                .collect();
-            self.blocked.push(level);
-        }
+        let blocked = base.iter().map(|&v| v >= wall).collect();
+        // Off the window is off the table, or where no leaf's point lies: unblocked
+        // (which can only raise a bound).
+        self.blocked = pyramid(blocked, self.window, self.top, false, |x, y| x && y);
+        self.maxima = pyramid(base, self.window, self.top, f32::NEG_INFINITY, f32::max);
     }
 
     fn fill_any(&mut self, cells: impl Iterator<Item = [i64; 2]>) {
@@ -262,19 +232,7 @@ impl Tables {
         for c in cells {
             base[(c[1] - self.low[1]) as usize * w + (c[0] - self.low[0]) as usize] = true;
         }
-        self.any.push(base);
-        for l in 1..=self.top {
-            let below = &self.any[l - 1];
-            let half = 1usize << (l - 1);
-            let at = |a: usize, b: usize| a < w && b < h && below[b * w + a];
-            let level = (0..w * h)
-                .map(|k| {
-                    let (a, b) = (k % w, k / w);
-                    at(a, b) || at(a + half, b) || at(a, b + half) || at(a + half, b + half)
-                })
-                .collect();
-            self.any.push(level);
-        }
+        self.any = pyramid(base, self.size, self.top, false, |x, y| x || y);
     }
 
     /// A cell's centre is half a cell past its lower-left corner; the field rounds an end
@@ -410,6 +368,40 @@ impl Tables {
         let half = 0.5 * field.resolution();
         Pose::new(x + half, y + half, self.heading(n.heading as usize))
     }
+}
+
+/// Levels 0 to `top` over a grid of `w × h`, `base` its level 0 row by row: level l's
+/// entry at (a, b) joins the entries of level l − 1 at (a, b) and half its block's side
+/// (2^(l−1)) across, up and both, so it covers the block `[a, a + 2^l)` × `[b, b + 2^l)`;
+/// `outside` stands for an entry past the grid.
+fn pyramid<T: Copy>(
+    base: Vec<T>,
+    [w, h]: [usize; 2],
+    top: usize,
+    outside: T,
+    join: impl Fn(T, T) -> T,
+) -> Vec<Vec<T>> {
+    let mut levels = vec![base];
+    for l in 1..=top {
+        let below = &levels[l - 1];
+        let half = 1usize << (l - 1);
+        let at = |a: usize, b: usize| {
+            if a < w && b < h {
+                below[b * w + a]
+            } else {
+                outside
+            }
+        };
+        let mut level = Vec::with_capacity(w * h);
+        for b in 0..h {
+            for a in 0..w {
+                let x = join(at(a, b), at(a + half, b));
+                level.push(join(join(x, at(a, b + half)), at(a + half, b + half)));
+            }
+        }
+        levels.push(level);
+    }
+    levels
 }
 
 /// The matches kept so far, best first, no two within the separation.
