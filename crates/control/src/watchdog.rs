@@ -33,6 +33,9 @@ pub struct WatchdogConfig {
     pub turn_slack: f64,
     /// Difference allowed in proportion to the command.
     pub relative_slack: f64,
+    /// How fast the controller must make good the tracking error a corrected estimate
+    /// opens (m/s); see [`Watchdog::relocated`].
+    pub settle_speed: f64,
 }
 
 impl WatchdogConfig {
@@ -56,6 +59,7 @@ impl WatchdogConfig {
             speed_slack: if report { 0.1 } else { 0.05 },
             turn_slack: if report { 0.6 } else { 0.3 },
             relative_slack: 0.3,
+            settle_speed: 0.05,
         }
     }
 }
@@ -112,6 +116,8 @@ pub struct Watchdog {
     history: VecDeque<(f64, Pose, Command)>,
     /// Which entries each comparison covers, and their sums.
     windows: Windows,
+    /// Tracking error allowed beyond the bound for a corrected estimate (m), as of when.
+    grace: (f64, f64),
 }
 
 /// Below this many entries in the history the sums are recomputed from scratch at every
@@ -146,7 +152,34 @@ impl Watchdog {
             config,
             history: VecDeque::new(),
             windows: Windows::default(),
+            grace: (0.0, f64::NEG_INFINITY),
         }
+    }
+
+    /// The poses it is given moved at `t` without the robot moving: a localizer corrected
+    /// its estimate, `shift` carrying the old map frame into the new (the new map → odom
+    /// ∘ the old's inverse), and `at` is the robot's pose before it. The poses it keeps
+    /// are carried too, so that the jump is not read as motion. A jump of the robot's pose
+    /// up to `expected` (what the estimate's uncertainty allowed) is news about where the
+    /// robot was, not a robot that fails its controller: the tracking bound widens by it,
+    /// and narrows again at [`WatchdogConfig::settle_speed`] while the controller closes
+    /// the gap. A larger jump (a robot found far from where it was thought to be) is
+    /// judged by the bound alone.
+    pub fn relocated(&mut self, t: f64, shift: Pose, at: Pose, expected: f64) {
+        for entry in &mut self.history {
+            entry.1 = shift.compose(entry.1);
+        }
+        let jump = at.distance(&shift.compose(at));
+        if jump.is_finite() && jump <= expected {
+            let left = self.grace_at(t);
+            self.grace = (left + jump, t);
+        }
+    }
+
+    /// The grace left at `t`.
+    fn grace_at(&self, t: f64) -> f64 {
+        let (amount, since) = self.grace;
+        (amount - self.config.settle_speed * (t - since).max(0.0)).max(0.0)
     }
 
     /// Forgets what it has seen: a layer below the controller (a collision monitor) has
@@ -174,11 +207,9 @@ impl Watchdog {
             return None;
         }
         let error = odometry.distance(&reference);
-        if error > c.max_tracking_error {
-            return Some(Fault::TrackingError {
-                error,
-                bound: c.max_tracking_error,
-            });
+        let bound = c.max_tracking_error + self.grace_at(t);
+        if error > bound {
+            return Some(Fault::TrackingError { error, bound });
         }
         // A clock that does not run forward starts the windows afresh.
         if self
@@ -356,223 +387,4 @@ impl Watchdog {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use model::integrate;
-
-    fn config() -> WatchdogConfig {
-        WatchdogConfig::for_controller(&ControllerConfig::KANAYAMA, &Robot::TURTLEBOT3_WAFFLE)
-    }
-
-    #[test]
-    fn a_robot_that_does_what_it_is_told_raises_nothing() {
-        let mut w = Watchdog::new(config());
-        let c = Command::new(0.2, 0.5);
-        let mut pose = Pose::new(0.0, 0.0, 0.0);
-        for k in 0..200 {
-            let t = k as f64 * 0.05;
-            assert_eq!(w.check(t, pose, pose, Phase::Tracking, c), None, "t = {t}");
-            pose = integrate(pose, c, 0.05);
-        }
-    }
-
-    #[test]
-    fn frozen_odometry_is_a_fault_within_the_window() {
-        let mut w = Watchdog::new(config());
-        let c = Command::new(0.2, 0.0);
-        let pose = Pose::new(1.0, 1.0, 0.0);
-        let fault = (0..100).find_map(|k| {
-            let t = k as f64 * 0.05;
-            w.check(t, pose, pose, Phase::Tracking, c).map(|f| (t, f))
-        });
-        let (t, f) = fault.expect("a fault");
-        assert!(t <= 0.7, "{t}");
-        assert!(matches!(f, Fault::NotFollowing { .. }), "{f}");
-    }
-
-    #[test]
-    fn turning_when_told_to_go_straight_is_a_fault() {
-        let mut w = Watchdog::new(config());
-        let told = Command::new(0.2, 0.0);
-        let did = Command::new(0.1, 0.7);
-        let mut pose = Pose::new(0.0, 0.0, 0.0);
-        let mut found = None;
-        for k in 0..100 {
-            let t = k as f64 * 0.05;
-            if let Some(f) = w.check(t, pose, pose, Phase::Tracking, told) {
-                found = Some(f);
-                break;
-            }
-            pose = integrate(pose, did, 0.05);
-        }
-        assert!(
-            matches!(found, Some(Fault::NotFollowing { .. })),
-            "{found:?}"
-        );
-    }
-
-    #[test]
-    fn a_tracking_error_beyond_the_margin_is_a_fault() {
-        let mut w = Watchdog::new(config());
-        let (odom, reference) = (Pose::new(0.0, 0.0, 0.0), Pose::new(0.0, 0.09, 0.0));
-        let f = w.check(0.0, odom, reference, Phase::Tracking, Command::ZERO);
-        assert!(
-            matches!(f, Some(Fault::TrackingError { bound, .. }) if (bound - 0.08).abs() < 1e-12),
-            "{f:?}"
-        );
-        // At the goal the reference is the goal: posture regulation is not tracking.
-        assert_eq!(
-            w.check(0.05, odom, reference, Phase::Posture, Command::ZERO),
-            None
-        );
-    }
-
-    /// The watchdog before its sums slid: every check adds its windows up afresh from
-    /// the whole history. The reference the sliding sums must agree with: its means,
-    /// (commanded, measured), once the history covers window and lag.
-    struct Scan {
-        config: WatchdogConfig,
-        history: VecDeque<(f64, Pose, Command)>,
-    }
-
-    impl Scan {
-        fn check(&mut self, t: f64, odometry: Pose, sent: Command) -> Option<(Command, Command)> {
-            let c = self.config;
-            self.history.push_back((t, odometry, sent));
-            while self
-                .history
-                .front()
-                .is_some_and(|&(t0, _, _)| t - t0 > c.window + c.lag + 1e-9)
-            {
-                self.history.pop_front();
-            }
-            let (t0, _, _) = *self.history.front()?;
-            if t - t0 < c.window + c.lag - 1e-9 {
-                return None;
-            }
-            let inside: Vec<_> = self
-                .history
-                .iter()
-                .filter(|(s, _, _)| *s >= t - c.window - 1e-9 && *s <= t + 1e-9)
-                .collect();
-            let (mut along, mut turned) = (0.0, 0.0);
-            for w in inside.windows(2) {
-                let (a, b) = (w[0].1, w[1].1);
-                let (s, co) = a.theta.sin_cos();
-                along += (b.x - a.x) * co + (b.y - a.y) * s;
-                turned += wrap_angle(b.theta - a.theta);
-            }
-            let duration = inside.last().map_or(0.0, |l| l.0) - inside.first().map_or(0.0, |f| f.0);
-            let measured = if inside.len() >= 2 && duration > 0.0 {
-                Command::new(along / duration, turned / duration)
-            } else {
-                Command::ZERO
-            };
-            let (from, to) = (t - c.window - c.lag, t - c.lag);
-            let sent: Vec<Command> = self
-                .history
-                .iter()
-                .filter(|(s, _, _)| *s >= from - 1e-9 && *s < to - 1e-9)
-                .map(|&(_, _, c)| c)
-                .collect();
-            let n = sent.len().max(1) as f64;
-            let commanded = Command::new(
-                sent.iter().map(|c| c.v).sum::<f64>() / n,
-                sent.iter().map(|c| c.omega).sum::<f64>() / n,
-            );
-            Some((commanded, measured))
-        }
-    }
-
-    /// How far inside its slack each comparison is (negative: a fault).
-    fn margins(c: &WatchdogConfig, commanded: Command, measured: Command) -> (f64, f64) {
-        (
-            c.speed_slack + c.relative_slack * commanded.v.abs() - (measured.v - commanded.v).abs(),
-            c.turn_slack + c.relative_slack * commanded.omega.abs()
-                - (measured.omega - commanded.omega).abs(),
-        )
-    }
-
-    use proptest::prelude::*;
-
-    proptest! {
-        #![proptest_config(ProptestConfig::with_cases(32))]
-        /// At any rate, the sliding sums give the means that adding the windows up afresh
-        /// gives (bit for bit while the history is short, as at 20 Hz; to rounding at
-        /// high rates), and so the same decisions.
-        #[test]
-        fn sliding_sums_are_the_scans(
-            rate in prop_oneof![Just(20.0), Just(400.0), Just(2000.0), 1.0f64..300.0],
-            steps in proptest::collection::vec((-0.3f64..0.3, -2.0f64..2.0, 0.0f64..1.5, 0u8..10), 1..8),
-        ) {
-            let config = WatchdogConfig { max_tracking_error: f64::INFINITY, ..config() };
-            let mut w = Watchdog::new(config);
-            let mut scan = Scan { config, history: VecDeque::new() };
-            let dt = 1.0 / rate;
-            let (mut pose, mut k) = (Pose::new(1.0, 1.0, 0.0), 0u64);
-            let exact = (config.window + config.lag) * rate + 2.0 <= EXACT_UP_TO as f64;
-            // Each drawn step holds a command, of which odometry shows a share, for up to
-            // 0.6 s; now and then the monitor suspends the watchdog.
-            for (v, omega, share, suspend) in steps {
-                let told = Command::new(v, omega);
-                let did = Command::new(v * share, omega * share);
-                if suspend == 0 {
-                    w.suspend();
-                    scan.history.clear();
-                }
-                for _ in 0..((0.6 * rate) as usize).clamp(1, 6000) {
-                    let t = k as f64 * dt;
-                    let got = w.check(t, pose, pose, Phase::Tracking, told);
-                    let want = scan.check(t, pose, told);
-                    pose = integrate(pose, did, dt);
-                    k += 1;
-                    let Some((commanded, measured)) = want else {
-                        prop_assert_eq!(got, None, "t = {}", t);
-                        continue;
-                    };
-                    let (c, m) = (w.commanded(), w.measured());
-                    if exact {
-                        prop_assert_eq!((c, m), (commanded, measured), "t = {}", t);
-                    } else {
-                        for (a, b) in [(c.v, commanded.v), (c.omega, commanded.omega), (m.v, measured.v), (m.omega, measured.omega)] {
-                            prop_assert!((a - b).abs() < 1e-9, "t = {}: {} vs {}", t, a, b);
-                        }
-                    }
-                    let (speed, turn) = margins(&config, commanded, measured);
-                    if speed.abs().min(turn.abs()) > 1e-9 || exact {
-                        prop_assert_eq!(got.is_some(), speed < 0.0 || turn < 0.0, "t = {}", t);
-                    }
-                }
-            }
-        }
-    }
-
-    /// The cost of a check does not grow with the control rate: at 10 kHz a window holds
-    /// 6500 periods, and summing them afresh each period made a check ~100 times dearer
-    /// than at 20 Hz. Timing, so not run by default:
-    /// `cargo test -p control --release -- --ignored check_costs_the_same`.
-    #[test]
-    #[ignore = "timing"]
-    fn check_costs_the_same_at_any_rate() {
-        let per_check = |rate: f64| {
-            let mut w = Watchdog::new(config());
-            let c = Command::new(0.2, 0.3);
-            let mut pose = Pose::new(1.0, 1.0, 0.0);
-            let n = 200_000;
-            let start = std::time::Instant::now();
-            for k in 0..n {
-                let t = k as f64 / rate;
-                std::hint::black_box(w.check(t, pose, pose, Phase::Tracking, c));
-                pose = integrate(pose, c, 1.0 / rate);
-            }
-            start.elapsed().as_secs_f64() / f64::from(n)
-        };
-        let (slow, fast) = (per_check(20.0), per_check(10_000.0));
-        assert!(
-            fast < 4.0 * slow,
-            "{:.2} µs per check at 10 kHz, {:.2} µs at 20 Hz",
-            fast * 1e6,
-            slow * 1e6
-        );
-    }
-}
+mod tests;
