@@ -116,6 +116,27 @@ impl LikelihoodField {
         self.score[j * self.size[0] + i]
     }
 
+    /// The score under which a corner is farther than `radius` and a cell's diagonal
+    /// from everything the map holds (scores fall with distance), if scores still tell
+    /// that far apart; see [`Self::clear_around`].
+    pub(crate) fn clear_beyond(&self, radius: f64) -> Option<f32> {
+        let reach = radius + std::f64::consts::SQRT_2 * self.resolution;
+        (reach < self.model.max_dist).then(|| self.model.score(reach))
+    }
+
+    /// Whether no point within `radius` of (x, y) lies in anything the map holds, as
+    /// [`Self::blocked_at`] judges a point, `below` being [`Self::clear_beyond`]'s score
+    /// for `radius`: the corner nearest (x, y), on the table, scores under it. Distance
+    /// changes no faster than position, and each point rounds to a corner half a
+    /// diagonal away.
+    #[inline]
+    pub(crate) fn clear_around(&self, x: f64, y: f64, below: f32) -> bool {
+        let u = (x - self.origin[0]) * self.inverse + 0.5;
+        let w = (y - self.origin[1]) * self.inverse + 0.5;
+        let on_table = u >= 0.0 && w >= 0.0 && u < self.size[0] as f64 && w < self.size[1] as f64;
+        on_table && self.score_at(x, y) < below
+    }
+
     /// Whether (x, y) lies in (or on) something the map holds, to the table's corner.
     #[inline]
     pub fn blocked_at(&self, x: f64, y: f64) -> bool {

@@ -12,6 +12,7 @@ use model::{Pose, wrap_angle};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
+use crate::misses::{Bands, MISS_SAMPLES};
 use crate::{FieldModel, LikelihoodField, MotionNoise, Normal, Sampling, Step};
 
 /// A pose hypothesis and its weight.
@@ -100,6 +101,8 @@ pub struct ParticleFilter {
     w_fast: f64,
     /// How many particles the last resampling replaced by recovery draws.
     injected: usize,
+    /// The points of the misses being weighed that may be blocked.
+    rays: Bands,
 }
 
 impl ParticleFilter {
@@ -116,6 +119,7 @@ impl ParticleFilter {
             sampling,
             w_slow: 0.0,
             w_fast: 0.0,
+            rays: Bands::default(),
             injected: 0,
         }
     }
@@ -257,8 +261,11 @@ impl ParticleFilter {
         skip: Option<&BeamSkip>,
     ) -> f64 {
         self.score_beams(field, beams, skip);
-        for (score, p) in self.scores.iter_mut().zip(&self.particles) {
-            *score += seen_through(field, p.pose, misses);
+        if field.far_score() <= 0.0 {
+            self.rays.prepare(field, &self.particles, misses);
+            for (i, (score, p)) in self.scores.iter_mut().zip(&self.particles).enumerate() {
+                *score += self.rays.cost(field, i, p.pose);
+            }
         }
         let top = self
             .scores
@@ -482,39 +489,6 @@ impl BeamSkip {
     };
 }
 
-/// Points sampled along a beam that returned nothing.
-pub const MISS_SAMPLES: usize = 4;
-
-/// What the beams that returned nothing cost `pose`: the unexplained reading's score for
-/// each whose ray the map blocks.
-#[inline]
-pub(crate) fn seen_through(
-    field: &LikelihoodField,
-    pose: Pose,
-    misses: &[[[f64; 2]; MISS_SAMPLES]],
-) -> f32 {
-    // Only the product's far score is a cost (a negative logarithm); nav2_amcl's sum of
-    // cubes would count it as a reward.
-    if misses.is_empty() || field.far_score() > 0.0 {
-        return 0.0;
-    }
-    let turn = pose.theta.sin_cos();
-    let blocked = misses
-        .iter()
-        .filter(|ray| {
-            ray.iter().any(|&b| {
-                let (x, y) = placed(pose, turn, b);
-                field.blocked_at(x, y)
-            })
-        })
-        .count();
-    if blocked == 0 {
-        0.0
-    } else {
-        blocked as f32 * field.far_score()
-    }
-}
-
 /// The summed scores of the beams' end points seen from `pose`.
 #[inline]
 pub(crate) fn fit(field: &LikelihoodField, pose: Pose, beams: &[[f64; 2]]) -> f32 {
@@ -531,7 +505,7 @@ pub(crate) fn fit(field: &LikelihoodField, pose: Pose, beams: &[[f64; 2]]) -> f3
 /// A point `[bx, by]` of the robot's frame in the map, the robot at `pose` whose
 /// heading's sine and cosine are `(s, c)` (worked out once per particle, not per beam).
 #[inline]
-fn placed(pose: Pose, (s, c): (f64, f64), [bx, by]: [f64; 2]) -> (f64, f64) {
+pub(crate) fn placed(pose: Pose, (s, c): (f64, f64), [bx, by]: [f64; 2]) -> (f64, f64) {
     (pose.x + c * bx - s * by, pose.y + s * bx + c * by)
 }
 

@@ -47,6 +47,7 @@ mod field;
 mod filter;
 mod localizer;
 mod matcher;
+mod misses;
 mod motion;
 mod sampling;
 
@@ -56,14 +57,14 @@ pub use cluster::{
 };
 pub use field::{LikelihoodField, MAX_CORNERS, SHAPE_RESOLUTION};
 pub use filter::{
-    BeamSkip, LOST_RADIUS, LOST_UNEXPLAINED, MISS_SAMPLES, Particle, ParticleFilter,
-    RECOVERY_THRESHOLD,
+    BeamSkip, LOST_RADIUS, LOST_UNEXPLAINED, Particle, ParticleFilter, RECOVERY_THRESHOLD,
 };
 pub use localizer::{
     CHECK_HINT, CHECK_MARGIN, CHECK_RUNS, GLOBAL_TEMPER, Initial, LOST_KEEP, Localizer,
     SEARCH_CONFIRM, SEARCH_FLOOR, SEARCH_GATE, SEARCH_WIDEN, scan_points,
 };
 pub use matcher::{HEADING_CELLS, MAX_NODES, MAX_WINDOW, Match, MatchSearch, best_matches};
+pub use misses::{MISS_REACH, MISS_SAMPLES};
 pub use motion::{MotionNoise, Step};
 pub use sampling::Sampling;
 

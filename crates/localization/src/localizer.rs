@@ -11,8 +11,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::cluster::{Confidence, Estimate, estimate};
-use crate::filter::{LOST_RADIUS, LOST_UNEXPLAINED, MISS_SAMPLES};
+use crate::filter::{LOST_RADIUS, LOST_UNEXPLAINED};
 use crate::matcher::MAX_WINDOW;
+use crate::misses::{MISS_REACH, MISS_SAMPLES};
 use crate::{
     LikelihoodField, LocalizationConfig, LocalizationError, Particle, ParticleFilter, Step,
 };
@@ -254,9 +255,8 @@ impl Localizer {
         let searching = self.search != Search::Off;
         let temper = if searching { GLOBAL_TEMPER } else { 1.0 };
         let skip = self.config.beam_skip.as_ref();
-        let misses: &[_] = if searching { &self.misses } else { &[] };
         self.filter
-            .correct(&self.field, &self.beams, misses, temper, skip);
+            .correct(&self.field, &self.beams, &self.misses, temper, skip);
         self.since_resample += 1;
         if self.since_resample >= self.config.resample_interval {
             self.resample(odom);
@@ -353,7 +353,7 @@ impl Localizer {
         };
         let best = crate::best_matches(&self.field, &self.beams, &self.misses, &near, &search);
         let own = crate::filter::fit(&self.field, pose, &self.beams)
-            + crate::filter::seen_through(&self.field, pose, &self.misses);
+            + crate::misses::seen_through(&self.field, pose, &self.misses);
         let doubt = best.first().is_some_and(|b| {
             b.pose.distance(&pose) > MATCHES.separation[0] && b.score - own > CHECK_MARGIN
         });
@@ -538,7 +538,7 @@ pub fn scan_points(
             hits.push([r * c, r * s]);
         } else if r == f64::INFINITY {
             let at = |j: usize| {
-                let d = far * (j + 1) as f64 / MISS_SAMPLES as f64;
+                let d = MISS_REACH * far * (j + 1) as f64 / MISS_SAMPLES as f64;
                 [d * c, d * s]
             };
             misses.push(std::array::from_fn(at));
