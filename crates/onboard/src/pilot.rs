@@ -80,6 +80,9 @@ enum Mode {
     Follow,
     Drive(Command),
     Hold,
+    /// Turning in place until the localizer is sure where the robot is, then to the
+    /// path's first heading; since when (s), once the first tick has come.
+    Localize(Option<f64>),
 }
 
 /// How long past its deadline a mission held back by the collision monitor may go on (s).
@@ -87,6 +90,23 @@ const STALL_LIMIT: f64 = 60.0;
 
 /// How long the robot may take to come to rest after a fault (s).
 const FAULT_STOP: f64 = 5.0;
+
+/// A correction of the estimate within this many of its standard deviations (along its
+/// widest axis) is a refinement the watchdog excuses; a larger one means the robot was
+/// not where it was thought to be, and the tracking bound judges it.
+const JUMP_SIGMAS: f64 = 3.0;
+
+/// How fast the robot turns in place to localize from nowhere (rad/s): a scan every
+/// 0.1 rad at the LDS-01's 5 Hz, so the filter (every `update_min_a`) misses none of it.
+const LOCALIZE_TURN: f64 = 0.5;
+
+/// How long it may turn in place to localize before it gives up (s): two and a half
+/// turns at [`LOCALIZE_TURN`]. What the lidar does not tell it from one place in that
+/// time, more turning there will not.
+const LOCALIZE_LIMIT: f64 = 32.0;
+
+/// How near the path's first heading it turns before it sets off, once localized (rad).
+const SET_OFF_HEADING: f64 = 0.05;
 
 /// The robot's loop: controller, watchdog, collision monitor and navigator, between the
 /// body's sensors and its motors. It knows nothing of how the body moves.
@@ -185,7 +205,16 @@ impl<'n> Pilot<'n> {
     /// odometry alone. The monitor still judges every raw return of the lidar; it and
     /// the pilot see them in the same frame, so what it keeps clear of does not depend
     /// on the localizer being right.
+    ///
+    /// A localizer not yet sure where the robot is (a global start) holds the path back:
+    /// the robot turns in place, guarded by the monitor, until the filter is sure, then
+    /// turns to the path's first heading and sets off, the path's clock starting then. If
+    /// it is not sure after [`LOCALIZE_LIMIT`] it gives up where it stands: a robot that
+    /// set off on a guess would drive the path from the wrong place.
     pub fn with_localizer(mut self, localizer: Localizer) -> Self {
+        if !is_sure(&localizer) {
+            self.mode = Mode::Localize(None);
+        }
         self.localizer = Some(localizer);
         self
     }
@@ -231,7 +260,13 @@ impl<'n> Pilot<'n> {
     /// scans are ignored.
     pub fn scan(&mut self, scan: &Scan, odom: Pose) -> bool {
         if let Some(l) = &mut self.localizer {
-            l.observe(odom, scan);
+            let (before, spread) = (l.map_to_odom(), l.spread()[0]);
+            if l.observe(odom, scan)
+                && let Some(w) = &mut self.watchdog
+            {
+                let shift = l.map_to_odom().compose(before.inverse());
+                w.relocated(scan.time, shift, before.compose(odom), JUMP_SIGMAS * spread);
+            }
         }
         let raw = odom;
         let odom = self.on_map(odom);
@@ -251,7 +286,8 @@ impl<'n> Pilot<'n> {
         let Some(navigator) = self.navigator.as_deref_mut() else {
             return false;
         };
-        if self.gave_up.is_some() {
+        // Not localized yet: the navigator would judge the path from a guess.
+        if self.gave_up.is_some() || matches!(self.mode, Mode::Localize(_)) {
             return false;
         }
         let t = scan.time;
@@ -292,12 +328,13 @@ impl<'n> Pilot<'n> {
     pub fn tick(&mut self, odometry: Odometry) -> Tick {
         let Odometry { t, pose, twist } = odometry;
         let pose = self.on_map(pose);
+        self.localize(pose, t);
         let controller = self.controller();
         let mut step = self.decide(&controller, pose, t);
         let at_rest = twist.v.abs() < 1e-3 && twist.omega.abs() < 1e-2;
         match self.mode {
             Mode::Hold => step.done = self.gave_up.is_some() && at_rest,
-            Mode::Drive(_) => step.done = false,
+            Mode::Drive(_) | Mode::Localize(_) => step.done = false,
             Mode::Follow => {}
         }
         let asked = step.command;
@@ -336,6 +373,47 @@ impl<'n> Pilot<'n> {
         }
     }
 
+    /// While localizing: sets off once the localizer is sure and the robot faces the
+    /// path's first heading, or gives up past [`LOCALIZE_LIMIT`].
+    fn localize(&mut self, pose: Pose, t: f64) {
+        let Mode::Localize(since) = self.mode else {
+            return;
+        };
+        let since = since.unwrap_or(t);
+        self.mode = Mode::Localize(Some(since));
+        let sure = self.localizer.as_ref().is_some_and(is_sure);
+        if sure && self.start_heading_error(pose).abs() <= SET_OFF_HEADING {
+            self.mode = Mode::Follow;
+            (self.path_started, self.path_time) = (t, 0.0);
+        } else if t - since > LOCALIZE_LIMIT {
+            let confidence = self
+                .localizer
+                .as_ref()
+                .and_then(Localizer::estimate)
+                .map_or("searching", |e| e.confidence.as_str());
+            let reason = format!(
+                "not localized after turning in place for {LOCALIZE_LIMIT} s (the filter is {confidence}): set the initial pose"
+            );
+            self.gave_up = Some((reason, t));
+            self.mode = Mode::Hold;
+        }
+    }
+
+    /// The turn in place while localizing: on at [`LOCALIZE_TURN`] until sure, then
+    /// towards the path's first heading, slowing as it nears it.
+    fn turn_to_localize(&self, pose: Pose) -> Command {
+        if !self.localizer.as_ref().is_some_and(is_sure) {
+            return Command::new(0.0, LOCALIZE_TURN);
+        }
+        let error = self.start_heading_error(pose);
+        Command::new(0.0, (2.0 * error).clamp(-LOCALIZE_TURN, LOCALIZE_TURN))
+    }
+
+    /// The path's first heading less the robot's.
+    fn start_heading_error(&self, pose: Pose) -> f64 {
+        model::wrap_angle(self.path.start().theta - pose.theta)
+    }
+
     fn controller(&self) -> Controller<'_> {
         Controller::new(
             self.controller,
@@ -353,12 +431,16 @@ impl<'n> Pilot<'n> {
         let tau = if self.monitor.is_some() {
             self.path_time
         } else {
-            t
+            t - self.path_started
         };
         let mut step = controller.step(odom, tau);
         match self.mode {
             Mode::Follow => {}
             Mode::Drive(c) => (step.requested, step.command) = (c, c),
+            Mode::Localize(_) => {
+                let c = self.turn_to_localize(odom);
+                (step.requested, step.command) = (c, c);
+            }
             Mode::Hold => (step.requested, step.command) = (Command::ZERO, Command::ZERO),
         }
         step.command = self.robot.saturate(step.command);
@@ -422,9 +504,16 @@ impl<'n> Pilot<'n> {
         let held = self.monitor.as_ref().is_some_and(Monitor::is_stopped);
         match self.mode {
             _ if replanned => Activity::Replanned,
-            Mode::Drive(_) if !held => Activity::Recovering,
+            Mode::Drive(_) | Mode::Localize(_) if !held => Activity::Recovering,
             Mode::Follow if !held => Activity::Following,
             _ => Activity::Stopped,
         }
     }
+}
+
+/// Whether `localizer` is sure where the robot is.
+fn is_sure(localizer: &Localizer) -> bool {
+    localizer
+        .estimate()
+        .is_some_and(|e| e.confidence == localization::Confidence::Localized)
 }

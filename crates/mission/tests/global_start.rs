@@ -1,0 +1,138 @@
+//! A robot that does not know where it starts (`global = true`): it turns in place until
+//! the localizer is sure, then sets off on the path; where one place does not tell it,
+//! it gives up where it stands rather than drive the path from a guess.
+
+use std::path::Path;
+
+use onboard::Activity;
+use scenario::Scenario;
+
+/// A scenario file on the map `yaml` (in `maps/`) from `start` to `goal`, localizing
+/// from nowhere.
+fn scenario(dir: &Path, yaml: &str, start: [f64; 3], goal: [f64; 3]) -> Scenario {
+    let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../maps");
+    let text = format!(
+        r#"
+name = "global-start"
+[map]
+yaml = "{maps}/{yaml}"
+[robot]
+preset = "turtlebot3-waffle"
+inflation = 0.3
+[start]
+x = {}
+y = {}
+theta = {}
+[goal]
+x = {}
+y = {}
+theta = {}
+[sim]
+monitor = true
+[localization]
+global = true
+"#,
+        start[0],
+        start[1],
+        start[2],
+        goal[0],
+        goal[1],
+        goal[2],
+        maps = maps.display(),
+    );
+    let file = dir.join(format!("{yaml}.toml"));
+    std::fs::write(&file, text).unwrap();
+    Scenario::load(&file).unwrap()
+}
+
+/// The time of the first row at which the robot follows the path, if it ever does.
+fn set_off(rows: &[sim::Row]) -> Option<f64> {
+    rows.iter()
+        .find(|r| r.activity == Activity::Following)
+        .map(|r| r.t)
+}
+
+/// How far the truth strayed from `from` over `rows` (m).
+fn strayed(rows: &[sim::Row], from: model::Pose) -> f64 {
+    rows.iter()
+        .map(|r| r.pose.distance(&from))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn from_nowhere_in_the_depot_it_turns_until_sure_then_drives_the_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let (start, goal) = ([2.225, 2.575, 1.57], [2.3, 6.5, 1.57]);
+    let s = scenario(dir.path(), "depot.yaml", start, goal);
+    let m = mission::run(&s, 1).unwrap();
+    let run = &m.driven.run;
+    let r = &run.summary;
+    let l = r.localization.as_ref().expect("a map and a lidar");
+    eprintln!(
+        "reached {}, gave up {:?}, estimate final {:.3} m ({})",
+        r.reached, r.gave_up, l.error_final, l.confidence
+    );
+    assert!(
+        r.reached && r.gave_up.is_none() && r.fault.is_none(),
+        "{r:?}"
+    );
+    assert!(!r.collided && r.min_clearance > 0.0, "{r:?}");
+    let when = set_off(&run.rows).expect("it set off");
+    eprintln!("set off at {when:.1} s");
+    let (before, after): (Vec<_>, Vec<_>) = run.rows.iter().partition(|r| r.t < when);
+    let first = run.rows[0].pose;
+    // In place until then: turning only (the wheels' lag moves the centre by nothing).
+    let before: Vec<_> = before.into_iter().cloned().collect();
+    assert!(
+        strayed(&before, first) < 0.01,
+        "{}",
+        strayed(&before, first)
+    );
+    let turned = before
+        .iter()
+        .map(|r| r.actual.omega.abs())
+        .fold(0.0, f64::max);
+    assert!(turned > 0.3, "it turned to localize: {turned}");
+    // And it set off facing the path, from where the estimate says it is.
+    let at = after[0];
+    let estimate = at.estimate.expect("it localizes");
+    assert!(
+        estimate.distance(&at.pose) < 0.1,
+        "{estimate:?} {:?}",
+        at.pose
+    );
+    assert!(model::wrap_angle(at.pose.theta - start[2]).abs() < 0.15);
+    assert!(l.error_final < 0.1, "{l:?}");
+}
+
+#[test]
+fn from_nowhere_in_the_symmetric_arena_it_never_drives_the_path_from_a_wrong_guess() {
+    let dir = tempfile::tempdir().unwrap();
+    let (start, goal) = ([-2.0, -0.5, 0.0], [1.8, 1.0, 1.57]);
+    let s = scenario(dir.path(), "turtlebot3_world.yaml", start, goal);
+    for seed in 1..=2 {
+        let m = mission::run(&s, seed).unwrap();
+        let run = &m.driven.run;
+        let r = &run.summary;
+        eprintln!(
+            "seed {seed}: reached {}, gave up {:?}",
+            r.reached, r.gave_up
+        );
+        assert!(!r.collided && r.min_clearance > 0.0, "{r:?}");
+        match set_off(&run.rows) {
+            // It found itself: then from the truth.
+            Some(when) => {
+                let at = run.rows.iter().find(|r| r.t >= when).unwrap();
+                let estimate = at.estimate.expect("it localizes");
+                assert!(estimate.distance(&at.pose) < 0.1, "seed {seed}");
+            }
+            // It did not: it gave up where it stood, saying why.
+            None => {
+                let why = r.gave_up.as_deref().expect("it gave up");
+                assert!(why.contains("not localized"), "{why}");
+                assert!(!r.reached);
+                assert!(strayed(&run.rows, run.rows[0].pose) < 0.01);
+            }
+        }
+    }
+}
