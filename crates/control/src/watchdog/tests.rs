@@ -97,7 +97,8 @@ fn run_with_jump(jump: [f64; 2], expected: Option<f64>, closing: f64) -> Option<
             offset = offset.map(|o| o * scale);
         }
         let seen = Pose::new(reference.x + offset[0], offset[1], 0.0);
-        w.check(t, seen, reference, Phase::Tracking, c).map(|f| (t, f))
+        w.check(t, seen, reference, Phase::Tracking, c)
+            .map(|f| (t, f))
     })
 }
 
