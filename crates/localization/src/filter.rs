@@ -93,6 +93,8 @@ pub struct ParticleFilter {
     scores: Vec<f32>,
     /// Each particle's score of each beam, while skipping beams.
     matrix: Vec<f32>,
+    /// Each particle's heading's sine and cosine, while it is weighed.
+    turns: Vec<(f64, f64)>,
     /// The share of the last scan's beams that too few particles explained.
     unexplained: f64,
     draw: Normal,
@@ -114,6 +116,7 @@ impl ParticleFilter {
             scratch: Vec::new(),
             scores: Vec::new(),
             matrix: Vec::new(),
+            turns: Vec::new(),
             unexplained: 0.0,
             draw: Normal::new(rng),
             sampling,
@@ -260,11 +263,16 @@ impl ParticleFilter {
         temper: f64,
         skip: Option<&BeamSkip>,
     ) -> f64 {
+        // Each heading's sine and cosine once, for the beams and the misses alike.
+        self.turns.clear();
+        self.turns
+            .extend(self.particles.iter().map(|p| p.pose.theta.sin_cos()));
         self.score_beams(field, beams, skip);
         if field.far_score() <= 0.0 {
             self.rays.prepare(field, &self.particles, misses);
-            for (i, (score, p)) in self.scores.iter_mut().zip(&self.particles).enumerate() {
-                *score += self.rays.cost(field, i, p.pose);
+            let each = self.particles.iter().zip(&self.turns);
+            for (i, (score, (p, &turn))) in self.scores.iter_mut().zip(each).enumerate() {
+                *score += self.rays.cost(field, i, p.pose, turn);
             }
         }
         let top = self
@@ -325,14 +333,14 @@ impl ParticleFilter {
         self.scores.clear();
         self.unexplained = 0.0;
         let Some(skip) = skip.filter(|_| !beams.is_empty()) else {
-            self.scores
-                .extend(self.particles.iter().map(|p| fit(field, p.pose, beams)));
+            let each = self.particles.iter().zip(&self.turns);
+            let fits = each.map(|(p, &turn)| fit_turned(field, p.pose, turn, beams));
+            self.scores.extend(fits);
             return;
         };
         let b = beams.len();
         self.matrix.clear();
-        for p in &self.particles {
-            let turn = p.pose.theta.sin_cos();
+        for (p, &turn) in self.particles.iter().zip(&self.turns) {
             self.matrix.extend(beams.iter().map(|&b| {
                 let (x, y) = placed(p.pose, turn, b);
                 field.score_at(x, y)
@@ -492,7 +500,12 @@ impl BeamSkip {
 /// The summed scores of the beams' end points seen from `pose`.
 #[inline]
 pub(crate) fn fit(field: &LikelihoodField, pose: Pose, beams: &[[f64; 2]]) -> f32 {
-    let turn = pose.theta.sin_cos();
+    fit_turned(field, pose, pose.theta.sin_cos(), beams)
+}
+
+/// [`fit`], the sine and cosine of `pose`'s heading given.
+#[inline]
+fn fit_turned(field: &LikelihoodField, pose: Pose, turn: (f64, f64), beams: &[[f64; 2]]) -> f32 {
     beams
         .iter()
         .map(|&b| {

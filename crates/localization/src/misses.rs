@@ -30,7 +30,7 @@ pub(crate) fn seen_through(
 ) -> f32 {
     let mut rays = Rays::default();
     rays.keep_all(misses);
-    rays.cost(field, pose)
+    rays.cost(field, pose, pose.theta.sin_cos())
 }
 
 /// Rays' points in the robot's frame, each ray a run of them.
@@ -87,14 +87,13 @@ impl Rays {
         }
     }
 
-    /// What the rays cost `pose`.
-    pub(crate) fn cost(&self, field: &LikelihoodField, pose: Pose) -> f32 {
+    /// What the rays cost `pose`, whose heading's sine and cosine are `turn`.
+    pub(crate) fn cost(&self, field: &LikelihoodField, pose: Pose, turn: (f64, f64)) -> f32 {
         // Only the product's far score is a cost (a negative logarithm); nav2_amcl's sum
         // of cubes would count it as a reward.
         if self.ends.is_empty() || field.far_score() > 0.0 {
             return 0.0;
         }
-        let turn = pose.theta.sin_cos();
         let mut start = 0;
         let mut blocked = 0usize;
         for &end in &self.ends {
@@ -200,12 +199,19 @@ impl Bands {
         self.used = used;
     }
 
-    /// What the misses cost `pose`, the `i`-th of the particles made ready for.
-    pub(crate) fn cost(&self, field: &LikelihoodField, i: usize, pose: Pose) -> f32 {
+    /// What the misses cost `pose` (heading's sine and cosine `turn`), the `i`-th of the
+    /// particles made ready for.
+    pub(crate) fn cost(
+        &self,
+        field: &LikelihoodField,
+        i: usize,
+        pose: Pose,
+        turn: (f64, f64),
+    ) -> f32 {
         let band = self.of.get(i).map_or(usize::MAX, |&k| k as usize);
         self.bands
             .get(band)
-            .map_or(0.0, |rays| rays.cost(field, pose))
+            .map_or(0.0, |rays| rays.cost(field, pose, turn))
     }
 }
 
@@ -279,10 +285,10 @@ mod tests {
             total += all.points.len() * pruned.bands.len();
             left_out += all.points.len() * pruned.bands.len() - kept;
             for (i, p) in particles.iter().enumerate() {
-                costly += usize::from(all.cost(&field, p.pose) < 0.0);
+                costly += usize::from(all.cost(&field, p.pose, p.pose.theta.sin_cos()) < 0.0);
                 assert_eq!(
-                    pruned.cost(&field, i, p.pose),
-                    all.cost(&field, p.pose),
+                    pruned.cost(&field, i, p.pose, p.pose.theta.sin_cos()),
+                    all.cost(&field, p.pose, p.pose.theta.sin_cos()),
                     "case {case}, pose {:?}",
                     p.pose
                 );
