@@ -14,9 +14,12 @@ use crate::cluster::{Confidence, Estimate, estimate};
 use crate::filter::{LOST_RADIUS, LOST_UNEXPLAINED};
 use crate::matcher::MAX_WINDOW;
 use crate::misses::{MISS_REACH, MISS_SAMPLES};
+
+mod rival;
 use crate::{
     LikelihoodField, LocalizationConfig, LocalizationError, Particle, ParticleFilter, Step,
 };
+pub use rival::Uniqueness;
 
 /// How much a global search flattens the likelihood ([`ParticleFilter::correct`]).
 pub const GLOBAL_TEMPER: f64 = 10.0;

@@ -62,7 +62,9 @@ fn strayed(rows: &[sim::Row], from: model::Pose) -> f64 {
 #[test]
 fn from_nowhere_in_the_depot_it_turns_until_sure_then_drives_the_path() {
     let dir = tempfile::tempdir().unwrap();
-    let (start, goal) = ([2.225, 2.575, 1.57], [2.3, 6.5, 1.57]);
+    // The east end of the depot, where one scan tells the place from every other (the
+    // loading bay does not: a look-alike fits its scan within e¹ and the pilot gives up).
+    let (start, goal) = ([28.33, 3.69, -1.52], [27.58, 2.32, 2.6]);
     let s = scenario(dir.path(), "depot.yaml", start, goal);
     let m = mission::run(&s, 1).unwrap();
     let run = &m.driven.run;
@@ -135,4 +137,87 @@ fn from_nowhere_in_the_symmetric_arena_it_never_drives_the_path_from_a_wrong_gue
             }
         }
     }
+}
+
+/// From a random free pose of the depot (episode `seed`), the pilot turning in place with
+/// a global start, on a body that does what it is told: the estimate's error when it sets
+/// off (none if it gave up).
+fn set_off_error(world: &geometry::World, seed: u64) -> Option<f64> {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let robot = model::Robot::TURTLEBOT3_WAFFLE;
+    let start = loop {
+        let x = world.origin()[0] + rng.random::<f64>() * world.width();
+        let y = world.origin()[1] + rng.random::<f64>() * world.height();
+        let theta = std::f64::consts::PI * (2.0 * rng.random::<f64>() - 1.0);
+        if world.clearance(x, y, robot.inflation) > 0.05 {
+            break model::Pose::new(x, y, theta);
+        }
+    };
+    // A path that only holds: what matters is the moment the pilot sets off on it.
+    let hold = |t| model::PathSample {
+        t,
+        pose: start,
+        command: model::Command::ZERO,
+    };
+    let path = model::Path::new(vec![hold(0.0), hold(1.0)]).unwrap();
+    let lds = lidar::LidarConfig::LDS_01;
+    let config = localization::LocalizationConfig::DEFAULT;
+    let global = localization::Initial::Global;
+    let l = localization::Localizer::new(world, &config, &lds, global, seed).unwrap();
+    let pilot_config = onboard::PilotConfig {
+        reaction: 0.1,
+        ..onboard::PilotConfig::DEFAULT
+    };
+    let controller = control::ControllerConfig::KANAYAMA;
+    let mut pilot = onboard::Pilot::new(robot, controller, path, start, pilot_config, None)
+        .unwrap()
+        .with_localizer(l);
+    let mut scanner = lidar::Lidar::new(lds, seed).unwrap();
+    let (mut truth, mut twist, dt) = (start, model::Command::ZERO, 0.05);
+    for k in 0..800 {
+        let t = f64::from(k) * dt;
+        if k % 4 == 0 {
+            pilot.scan(&scanner.scan(world, truth, t), truth);
+        }
+        let tick = pilot.tick(onboard::Odometry {
+            t,
+            pose: truth,
+            twist,
+        });
+        if tick.activity == Activity::Following {
+            return tick.estimate.map(|e| e.distance(&truth));
+        }
+        if tick.done {
+            return None;
+        }
+        (truth, twist) = (model::integrate(truth, tick.command, dt), tick.command);
+    }
+    None
+}
+
+/// The rule the pilot sets off by, on starts its constants were not chosen on (those were
+/// episodes 0–99 of the same draw): `SEEDS=a..b` for others.
+#[test]
+#[ignore = "a hundred global starts: run in release"]
+fn from_nowhere_the_pilot_never_sets_off_from_a_wrong_place_on_the_depot() {
+    let yaml = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../maps/depot.yaml");
+    let map = geometry::GridObstacles::new(ros_map::load(&yaml).unwrap(), false);
+    let world = geometry::World::on_map(map, vec![]);
+    let seeds = std::env::var("SEEDS")
+        .ok()
+        .and_then(|v| {
+            let (a, b) = v.split_once("..")?;
+            Some(a.parse().ok()?..b.parse().ok()?)
+        })
+        .unwrap_or(100..200);
+    let (mut right, mut wrong, n) = (0, 0, seeds.end - seeds.start);
+    for seed in seeds {
+        let error = set_off_error(&world, seed);
+        eprintln!("start {seed}: set off with the estimate {error:?} m off");
+        right += usize::from(error.is_some_and(|e| e < 0.5));
+        wrong += usize::from(error.is_some_and(|e| e >= 0.5));
+    }
+    eprintln!("set off from the right place in {right} of {n}, from a wrong one in {wrong}");
+    assert_eq!(wrong, 0);
 }

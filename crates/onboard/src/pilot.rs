@@ -5,7 +5,7 @@
 
 use control::{Controller, ControllerConfig, Fault, Phase, Watchdog, WatchdogConfig};
 use lidar::Scan;
-use localization::Localizer;
+use localization::{Localizer, Uniqueness};
 use model::{Command, Path, Pose, Robot};
 use navigation::{Decision, Navigator, Sensing};
 
@@ -81,8 +81,12 @@ enum Mode {
     Drive(Command),
     Hold,
     /// Turning in place until the localizer is sure where the robot is, then to the
-    /// path's first heading; since when (s), once the first tick has come.
-    Localize(Option<f64>),
+    /// path's first heading: since when (s), once the first tick has come, and for how
+    /// many updates running the scan has told the estimate's place from every other.
+    Localize {
+        since: Option<f64>,
+        told: usize,
+    },
 }
 
 /// How long past its deadline a mission held back by the collision monitor may go on (s).
@@ -107,6 +111,16 @@ const LOCALIZE_LIMIT: f64 = 32.0;
 
 /// How near the path's first heading it turns before it sets off, once localized (rad).
 const SET_OFF_HEADING: f64 = 0.05;
+
+/// How much better (a log-likelihood) the scan must fit the estimate's place than any
+/// other on the map before a robot that has only turned in place sets off: its scans,
+/// all from one place, are one piece of evidence, and the filter can be sure of a
+/// look-alike. Measured on 100 global starts on the depot (docs/localization.md): with
+/// no gap one set off from a place 13 m off; with 1, none.
+const TOLD_APART: f32 = 1.0;
+
+/// On how many updates running the scan must tell the place apart.
+const TOLD_RUNS: usize = 3;
 
 /// The robot's loop: controller, watchdog, collision monitor and navigator, between the
 /// body's sensors and its motors. It knows nothing of how the body moves.
@@ -207,13 +221,18 @@ impl<'n> Pilot<'n> {
     /// on the localizer being right.
     ///
     /// A localizer not yet sure where the robot is (a global start) holds the path back:
-    /// the robot turns in place, guarded by the monitor, until the filter is sure, then
-    /// turns to the path's first heading and sets off, the path's clock starting then. If
+    /// the robot turns in place, guarded by the monitor, until the filter is sure and the
+    /// scan fits its place better than any other on the map ([`Localizer::uniqueness`],
+    /// on [`TOLD_RUNS`] updates running), then turns to the path's first heading and sets
+    /// off, the path's clock starting then. If
     /// it is not sure after [`LOCALIZE_LIMIT`] it gives up where it stands: a robot that
     /// set off on a guess would drive the path from the wrong place.
     pub fn with_localizer(mut self, localizer: Localizer) -> Self {
         if !is_sure(&localizer) {
-            self.mode = Mode::Localize(None);
+            self.mode = Mode::Localize {
+                since: None,
+                told: 0,
+            };
         }
         self.localizer = Some(localizer);
         self
@@ -261,11 +280,13 @@ impl<'n> Pilot<'n> {
     pub fn scan(&mut self, scan: &Scan, odom: Pose) -> bool {
         if let Some(l) = &mut self.localizer {
             let (before, spread) = (l.map_to_odom(), l.spread()[0]);
-            if l.observe(odom, scan)
-                && let Some(w) = &mut self.watchdog
-            {
+            let updated = l.observe(odom, scan);
+            if updated && let Some(w) = &mut self.watchdog {
                 let shift = l.map_to_odom().compose(before.inverse());
                 w.relocated(scan.time, shift, before.compose(odom), JUMP_SIGMAS * spread);
+            }
+            if updated && let Mode::Localize { told, .. } = &mut self.mode {
+                *told = if told_apart(l) { *told + 1 } else { 0 };
             }
         }
         let raw = odom;
@@ -287,7 +308,7 @@ impl<'n> Pilot<'n> {
             return false;
         };
         // Not localized yet: the navigator would judge the path from a guess.
-        if self.gave_up.is_some() || matches!(self.mode, Mode::Localize(_)) {
+        if self.gave_up.is_some() || matches!(self.mode, Mode::Localize { .. }) {
             return false;
         }
         let t = scan.time;
@@ -334,7 +355,7 @@ impl<'n> Pilot<'n> {
         let at_rest = twist.v.abs() < 1e-3 && twist.omega.abs() < 1e-2;
         match self.mode {
             Mode::Hold => step.done = self.gave_up.is_some() && at_rest,
-            Mode::Drive(_) | Mode::Localize(_) => step.done = false,
+            Mode::Drive(_) | Mode::Localize { .. } => step.done = false,
             Mode::Follow => {}
         }
         let asked = step.command;
@@ -376,23 +397,26 @@ impl<'n> Pilot<'n> {
     /// While localizing: sets off once the localizer is sure and the robot faces the
     /// path's first heading, or gives up past [`LOCALIZE_LIMIT`].
     fn localize(&mut self, pose: Pose, t: f64) {
-        let Mode::Localize(since) = self.mode else {
+        let Mode::Localize { since, told } = self.mode else {
             return;
         };
         let since = since.unwrap_or(t);
-        self.mode = Mode::Localize(Some(since));
-        let sure = self.localizer.as_ref().is_some_and(is_sure);
-        if sure && self.start_heading_error(pose).abs() <= SET_OFF_HEADING {
+        self.mode = Mode::Localize {
+            since: Some(since),
+            told,
+        };
+        if self.localized() && self.start_heading_error(pose).abs() <= SET_OFF_HEADING {
             self.mode = Mode::Follow;
             (self.path_started, self.path_time) = (t, 0.0);
         } else if t - since > LOCALIZE_LIMIT {
-            let confidence = self
-                .localizer
-                .as_ref()
-                .and_then(Localizer::estimate)
-                .map_or("searching", |e| e.confidence.as_str());
+            let state = match self.localizer.as_ref() {
+                Some(l) if is_sure(l) => "sure of a place its scans do not tell from another",
+                l => l
+                    .and_then(Localizer::estimate)
+                    .map_or("searching", |e| e.confidence.as_str()),
+            };
             let reason = format!(
-                "not localized after turning in place for {LOCALIZE_LIMIT} s (the filter is {confidence}): set the initial pose"
+                "not localized after turning in place for {LOCALIZE_LIMIT} s (the filter is {state}): set the initial pose"
             );
             self.gave_up = Some((reason, t));
             self.mode = Mode::Hold;
@@ -402,11 +426,18 @@ impl<'n> Pilot<'n> {
     /// The turn in place while localizing: on at [`LOCALIZE_TURN`] until sure, then
     /// towards the path's first heading, slowing as it nears it.
     fn turn_to_localize(&self, pose: Pose) -> Command {
-        if !self.localizer.as_ref().is_some_and(is_sure) {
+        if !self.localized() {
             return Command::new(0.0, LOCALIZE_TURN);
         }
         let error = self.start_heading_error(pose);
         Command::new(0.0, (2.0 * error).clamp(-LOCALIZE_TURN, LOCALIZE_TURN))
+    }
+
+    /// Whether, while localizing, the localizer is sure and its scans have told the
+    /// place apart on [`TOLD_RUNS`] updates running.
+    fn localized(&self) -> bool {
+        let told = matches!(self.mode, Mode::Localize { told, .. } if told >= TOLD_RUNS);
+        told && self.localizer.as_ref().is_some_and(is_sure)
     }
 
     /// The path's first heading less the robot's.
@@ -437,7 +468,7 @@ impl<'n> Pilot<'n> {
         match self.mode {
             Mode::Follow => {}
             Mode::Drive(c) => (step.requested, step.command) = (c, c),
-            Mode::Localize(_) => {
+            Mode::Localize { .. } => {
                 let c = self.turn_to_localize(odom);
                 (step.requested, step.command) = (c, c);
             }
@@ -504,11 +535,22 @@ impl<'n> Pilot<'n> {
         let held = self.monitor.as_ref().is_some_and(Monitor::is_stopped);
         match self.mode {
             _ if replanned => Activity::Replanned,
-            Mode::Drive(_) | Mode::Localize(_) if !held => Activity::Recovering,
+            Mode::Drive(_) | Mode::Localize { .. } if !held => Activity::Recovering,
             Mode::Follow if !held => Activity::Following,
             _ => Activity::Stopped,
         }
     }
+}
+
+/// Whether `localizer` is sure where the robot is, and its last scan fits that place by
+/// [`TOLD_APART`] better than any other on the map (or the map is one the matcher cannot
+/// search: then the filter's word stands).
+fn told_apart(localizer: &Localizer) -> bool {
+    is_sure(localizer)
+        && matches!(
+            localizer.uniqueness(TOLD_APART),
+            Uniqueness::Unique | Uniqueness::Unchecked
+        )
 }
 
 /// Whether `localizer` is sure where the robot is.
