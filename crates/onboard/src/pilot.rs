@@ -115,8 +115,9 @@ const SET_OFF_HEADING: f64 = 0.05;
 /// How much better (a log-likelihood) the scan must fit the estimate's place than any
 /// other on the map before a robot that has only turned in place sets off: its scans,
 /// all from one place, are one piece of evidence, and the filter can be sure of a
-/// look-alike. Measured on 100 global starts on the depot (docs/localization.md): with
-/// no gap one set off from a place 13 m off; with 1, none.
+/// look-alike: on 100 global starts on the depot turning in place, it was sure of a
+/// place 9–23 m off in 6. With this gap and [`TOLD_RUNS`] the pilot set off from a wrong
+/// place in none of those 100 nor of the next 100 (docs/localization.md).
 const TOLD_APART: f32 = 1.0;
 
 /// On how many updates running the scan must tell the place apart.
