@@ -38,7 +38,7 @@ mod pursuit;
 mod settings;
 mod watchdog;
 
-pub use controller::{Controller, Phase, Step};
+pub use controller::{Controller, PARK_ENTRY, PARK_RELEASE, Phase, Step};
 pub use io::{IoLinearization, PointB, Target, point_b_velocity};
 pub use kanayama::Kanayama;
 pub use posture::{GoalTolerance, PostureRegulator};

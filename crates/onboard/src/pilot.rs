@@ -150,6 +150,8 @@ pub struct Pilot<'n> {
     period: f64,
     /// The navigator took a new path at the latest scan, not yet reported by a tick.
     replanned: bool,
+    /// Parked at the goal: only the heading is left ([`Controller::parked`]).
+    parked: bool,
     /// Where the robot is on the map, from its lidar and odometry, if it localizes.
     localizer: Option<Localizer>,
 }
@@ -211,6 +213,7 @@ impl<'n> Pilot<'n> {
             scale: 1.0,
             period: 1.0 / config.rate_hz,
             replanned: false,
+            parked: false,
             localizer: None,
         })
     }
@@ -351,6 +354,11 @@ impl<'n> Pilot<'n> {
         let Odometry { t, pose, twist } = odometry;
         let pose = self.on_map(pose);
         self.localize(pose, t);
+        let estimated = self.localizer.is_some();
+        let parked = self
+            .controller()
+            .parked(self.parked, pose, self.clock(t), estimated);
+        self.parked = parked && self.mode == Mode::Follow;
         let controller = self.controller();
         let mut step = self.decide(&controller, pose, t);
         let at_rest = twist.v.abs() < 1e-3 && twist.omega.abs() < 1e-2;
@@ -456,16 +464,25 @@ impl<'n> Pilot<'n> {
         )
     }
 
-    /// The controller's step, or the navigator's recovery or hold, clipped to the wheels.
-    fn decide(&self, controller: &Controller<'_>, odom: Pose, t: f64) -> control::Step {
-        // The path's clock: the mission's, or, under a monitor, slowed as the monitor
-        // slows the robot, so that the reference waits for a robot held back.
-        let tau = if self.monitor.is_some() {
+    /// The path's clock at mission time `t`: the mission's since the path was taken, or,
+    /// under a monitor, slowed as the monitor slows the robot, so that the reference waits
+    /// for a robot held back.
+    fn clock(&self, t: f64) -> f64 {
+        if self.monitor.is_some() {
             self.path_time
         } else {
             t - self.path_started
+        }
+    }
+
+    /// The controller's step, or the navigator's recovery or hold, clipped to the wheels.
+    fn decide(&self, controller: &Controller<'_>, odom: Pose, t: f64) -> control::Step {
+        let tau = self.clock(t);
+        let mut step = if self.parked {
+            controller.step_parked(odom, tau)
+        } else {
+            controller.step(odom, tau)
         };
-        let mut step = controller.step(odom, tau);
         match self.mode {
             Mode::Follow => {}
             Mode::Drive(c) => (step.requested, step.command) = (c, c),
