@@ -38,7 +38,10 @@ mod pilot;
 
 pub use monitor::{Monitor, MonitorConfig, MonitorReport};
 pub use navigation::{Decision, Navigator, Sensing};
-pub use pilot::{Odometry, Pilot, PilotConfig, PilotReport, Tick};
+pub use pilot::{
+    JUMP_SIGMAS, LOCALIZE_LIMIT, LOCALIZE_TURN, Odometry, Pilot, PilotConfig, PilotReport,
+    TOLD_APART, TOLD_RUNS, Tick,
+};
 
 use model::{SettingError, at_least_zero, positive};
 

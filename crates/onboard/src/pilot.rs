@@ -98,16 +98,16 @@ const FAULT_STOP: f64 = 5.0;
 /// A correction of the estimate within this many of its standard deviations (along its
 /// widest axis) is a refinement the watchdog excuses; a larger one means the robot was
 /// not where it was thought to be, and the tracking bound judges it.
-const JUMP_SIGMAS: f64 = 3.0;
+pub const JUMP_SIGMAS: f64 = 3.0;
 
 /// How fast the robot turns in place to localize from nowhere (rad/s): a scan every
 /// 0.1 rad at the LDS-01's 5 Hz, so the filter (every `update_min_a`) misses none of it.
-const LOCALIZE_TURN: f64 = 0.5;
+pub const LOCALIZE_TURN: f64 = 0.5;
 
 /// How long it may turn in place to localize before it gives up (s): two and a half
 /// turns at [`LOCALIZE_TURN`]. What the lidar does not tell it from one place in that
 /// time, more turning there will not.
-const LOCALIZE_LIMIT: f64 = 32.0;
+pub const LOCALIZE_LIMIT: f64 = 32.0;
 
 /// How near the path's first heading it turns before it sets off, once localized (rad).
 const SET_OFF_HEADING: f64 = 0.05;
@@ -118,10 +118,10 @@ const SET_OFF_HEADING: f64 = 0.05;
 /// look-alike: on 100 global starts on the depot turning in place, it was sure of a
 /// place 9–23 m off in 6. With this gap and [`TOLD_RUNS`] the pilot set off from a wrong
 /// place in none of those 100 nor of the next 100 (docs/localization.md).
-const TOLD_APART: f32 = 1.0;
+pub const TOLD_APART: f32 = 1.0;
 
 /// On how many updates running the scan must tell the place apart.
-const TOLD_RUNS: usize = 3;
+pub const TOLD_RUNS: usize = 3;
 
 /// The robot's loop: controller, watchdog, collision monitor and navigator, between the
 /// body's sensors and its motors. It knows nothing of how the body moves.
