@@ -207,17 +207,17 @@ mod tests {
         .unwrap()
     }
 
+    /// Kanayama's controller along `path` to its end, the posture phase `timeout` long.
+    fn kanayama(path: &Path, timeout: f64) -> Controller<'_> {
+        let robot = Robot::TURTLEBOT3_WAFFLE;
+        Controller::new(ControllerConfig::KANAYAMA, robot, path, path.end(), timeout)
+    }
+
     #[test]
     fn tracks_while_the_path_lasts_then_regulates_then_times_out() {
         let path = line();
         let goal = path.end();
-        let c = Controller::new(
-            ControllerConfig::KANAYAMA,
-            Robot::TURTLEBOT3_WAFFLE,
-            &path,
-            goal,
-            2.0,
-        );
+        let c = kanayama(&path, 2.0);
         let far = Pose::new(0.5, 0.3, 1.0);
         let s = c.step(far, 4.99);
         assert_eq!(s.phase, Phase::Tracking);
@@ -238,13 +238,7 @@ mod tests {
     fn an_estimate_parks_within_a_centimetre_and_stays_parked_to_the_release() {
         let path = line();
         let goal = path.end();
-        let c = Controller::new(
-            ControllerConfig::KANAYAMA,
-            Robot::TURTLEBOT3_WAFFLE,
-            &path,
-            goal,
-            30.0,
-        );
+        let c = kanayama(&path, 30.0);
         let at = |d: f64| Pose::new(goal.x + d, goal.y, goal.theta + 1.0);
         let t = path.duration();
         // Odometry never parks; nor does a robot still tracking.
@@ -280,8 +274,7 @@ mod tests {
     fn a_jittering_estimate_at_the_goal_turns_to_the_heading_instead_of_spinning() {
         let path = line();
         let goal = path.end();
-        let robot = Robot::TURTLEBOT3_WAFFLE;
-        let c = Controller::new(ControllerConfig::KANAYAMA, robot, &path, goal, 30.0);
+        let c = kanayama(&path, 30.0);
         let finish = |latch: bool| {
             let mut truth = Pose::new(goal.x, goal.y, goal.theta - 1.0);
             let mut parked = false;
@@ -312,7 +305,7 @@ mod tests {
     fn saturation_keeps_the_curve() {
         let path = line();
         let robot = Robot::TURTLEBOT3_WAFFLE;
-        let c = Controller::new(ControllerConfig::KANAYAMA, robot, &path, path.end(), 2.0);
+        let c = kanayama(&path, 2.0);
         // Far off the path the law asks for more than the wheels give; Scale keeps v/ω.
         let s = c.step(Pose::new(0.0, -0.5, 0.0), 1.0);
         assert!(robot.is_drivable(s.command, 1e-12), "{s:?}");
