@@ -123,8 +123,9 @@ pub fn plan(args: &PlanArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Why a run ended as it did, on stderr: the watchdog's fault, or where the collision
-/// monitor found the way blocked.
+/// Why a run ended as it did, on stderr: the watchdog's fault, the pilot giving up, an
+/// estimate that put the goal where it was not, or where the collision monitor found the
+/// way blocked.
 fn explain(s: &Scenario, r: &sim::Summary) {
     if let Some(fault) = &r.fault {
         note!(
@@ -138,6 +139,17 @@ fn explain(s: &Scenario, r: &sim::Summary) {
             "diffbot: {}: gave up at t = {:.2} s: {why}",
             crate::shown(&s.name),
             r.gave_up_time.unwrap_or(f64::NAN)
+        );
+    } else if let Some(l) = r.localization.as_ref().filter(|l| {
+        // Where the estimate's own error is most of the miss, the robot stopped where it
+        // believed the goal was: that, not an old stop of the monitor, is why.
+        !r.reached && r.fault.is_none() && l.error_final >= 0.5 * r.final_position_error
+    }) {
+        note!(
+            "diffbot: {}: stopped {:.3} m from the goal, where the estimate ({:.3} m off) put it",
+            crate::shown(&s.name),
+            r.final_position_error,
+            l.error_final
         );
     } else if !r.reached
         && let Some(near) = r.monitor.and_then(|m| m.last_stop_near)

@@ -161,18 +161,26 @@ impl Watchdog {
     /// ∘ the old's inverse), and `at` is the robot's pose before it. The poses it keeps
     /// are carried too, so that the jump is not read as motion. A jump of the robot's pose
     /// up to `expected` (what the estimate's uncertainty allowed) is news about where the
-    /// robot was, not a robot that fails its controller: the tracking bound widens by it,
-    /// and narrows again at [`WatchdogConfig::settle_speed`] while the controller closes
-    /// the gap. A larger jump (a robot found far from where it was thought to be) is
-    /// judged by the bound alone.
+    /// robot was, not a robot that fails its controller: the tracking bound widens by it
+    /// (on top of what is left of earlier widenings, to at most `expected` in all), and
+    /// narrows again at [`WatchdogConfig::settle_speed`] while the controller closes the
+    /// gap. A larger jump (a robot found far from where it was thought to be) adds
+    /// nothing: the bound, with what is left of earlier widenings, judges it.
     pub fn relocated(&mut self, t: f64, shift: Pose, at: Pose, expected: f64) {
+        if !shift.is_finite() {
+            // Nothing to carry the poses by: start afresh rather than judge NaN.
+            self.suspend();
+            return;
+        }
         for entry in &mut self.history {
             entry.1 = shift.compose(entry.1);
         }
         let jump = at.distance(&shift.compose(at));
         if jump.is_finite() && jump <= expected {
+            // Corrections in a row add up, but to no more than one the estimate allowed:
+            // a cloud a few centimetres wide does not excuse a metre in small steps.
             let left = self.grace_at(t);
-            self.grace = (left + jump, t);
+            self.grace = ((left + jump).min(expected.max(left)), t);
         }
     }
 

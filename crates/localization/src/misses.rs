@@ -126,7 +126,9 @@ const MAX_BANDS: usize = 512;
 pub(crate) struct Bands {
     bands: Vec<Rays>,
     /// Each particle's band.
-    of: Vec<f64>,
+    of: Vec<u32>,
+    /// Each particle's heading less the first's, while the bands are made.
+    offsets: Vec<f64>,
     /// The length of each miss's points' vectors.
     norms: Vec<[f64; MISS_SAMPLES]>,
     /// Which bands hold a particle.
@@ -149,14 +151,13 @@ impl Bands {
         // Positions measured from the middle of their bounding box, headings from the
         // first's.
         let (mut low, mut high, mut turned) = ([first.x, first.y], [first.x, first.y], 0.0_f64);
-        self.of.clear();
+        self.offsets.clear();
         for p in particles {
             low = [low[0].min(p.pose.x), low[1].min(p.pose.y)];
             high = [high[0].max(p.pose.x), high[1].max(p.pose.y)];
             let off = wrap_angle(p.pose.theta - first.theta);
             turned = turned.max(off.abs());
-            // The offset for now, its band once the bands' width is known.
-            self.of.push(off);
+            self.offsets.push(off);
         }
         let middle = [(low[0] + high[0]) / 2.0, (low[1] + high[1]) / 2.0];
         let apart = particles
@@ -172,14 +173,16 @@ impl Bands {
         let mut used = std::mem::take(&mut self.used);
         used.clear();
         used.resize(n, false);
-        for off in &mut self.of {
+        self.of.clear();
+        for &off in &self.offsets {
             let k = if width > 0.0 {
-                (((*off + turned) / width) as usize).min(n - 1)
+                (((off + turned) / width) as usize).min(n - 1)
             } else {
                 0
             };
             used[k] = true;
-            *off = k as f64;
+            // At most MAX_BANDS.
+            self.of.push(k as u32);
         }
         self.norms.clear();
         let norms = misses.iter().map(|ray| ray.map(|b| b[0].hypot(b[1])));

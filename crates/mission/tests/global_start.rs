@@ -132,6 +132,9 @@ fn from_nowhere_in_the_symmetric_arena_it_never_drives_the_path_from_a_wrong_gue
             None => {
                 let why = r.gave_up.as_deref().expect("it gave up");
                 assert!(why.contains("not localized"), "{why}");
+                let when = r.gave_up_time.unwrap();
+                let limit = onboard::LOCALIZE_LIMIT;
+                assert!(when > limit && when < limit + 1.0, "{when}");
                 assert!(!r.reached);
                 assert!(strayed(&run.rows, run.rows[0].pose) < 0.01);
             }
@@ -220,4 +223,7 @@ fn from_nowhere_the_pilot_never_sets_off_from_a_wrong_place_on_the_depot() {
     }
     eprintln!("set off from the right place in {right} of {n}, from a wrong one in {wrong}");
     assert_eq!(wrong, 0);
+    // And it does set off where one place tells it (38 and 42 of the hundreds measured):
+    // a pilot that never did would never be wrong.
+    assert!(right * 10 >= 3 * n as usize, "{right}");
 }

@@ -283,11 +283,20 @@ impl<'n> Pilot<'n> {
     /// scans are ignored.
     pub fn scan(&mut self, scan: &Scan, odom: Pose) -> bool {
         if let Some(l) = &mut self.localizer {
-            let (before, spread) = (l.map_to_odom(), l.spread()[0]);
+            // Only a sure estimate's correction, on the path, is news the watchdog excuses:
+            // a searching cloud's spread is metres, and the watchdog is not watching
+            // while the robot localizes, recovers or holds.
+            let excused = self.mode == Mode::Follow && is_sure(l);
+            let expected = if excused {
+                JUMP_SIGMAS * l.spread()[0]
+            } else {
+                0.0
+            };
+            let before = l.map_to_odom();
             let updated = l.observe(odom, scan);
             if updated && let Some(w) = &mut self.watchdog {
                 let shift = l.map_to_odom().compose(before.inverse());
-                w.relocated(scan.time, shift, before.compose(odom), JUMP_SIGMAS * spread);
+                w.relocated(scan.time, shift, before.compose(odom), expected);
             }
             if updated && let Mode::Localize { told, .. } = &mut self.mode {
                 *told = if told_apart(l) { *told + 1 } else { 0 };
@@ -414,10 +423,12 @@ impl<'n> Pilot<'n> {
             since: Some(since),
             told,
         };
-        if self.localized() && self.start_heading_error(pose).abs() <= SET_OFF_HEADING {
+        let localized = self.localized();
+        if localized && self.start_heading_error(pose).abs() <= SET_OFF_HEADING {
             self.mode = Mode::Follow;
             (self.path_started, self.path_time) = (t, 0.0);
-        } else if t - since > LOCALIZE_LIMIT {
+        } else if !localized && t - since > LOCALIZE_LIMIT {
+            // Once localized it is only turning to the path's heading: that ends.
             let state = match self.localizer.as_ref() {
                 Some(l) if is_sure(l) => "sure of a place its scans do not tell from another",
                 l => l

@@ -20,29 +20,35 @@ pub enum Uniqueness {
         margin: f32,
     },
     /// Not known: no estimate yet, a field whose scores are not log-likelihoods (nav2's
-    /// sum of cubes), or a map too large for the matcher's tables ([`MAX_WINDOW`]).
+    /// sum of cubes), a map too large for the matcher's tables ([`MAX_WINDOW`]), or a
+    /// gap that is not a number.
     Unchecked,
 }
 
 impl Localizer {
-    /// Whether the last update's scan fits the estimate's place better, by `gap`, than
-    /// every place on the map at least half a metre or half a radian from it. It searches
-    /// the whole map (0.1 s on Nav2's depot): for a decision made once, such as setting off
-    /// after a global start.
+    /// Whether the last update's scan fits the estimate's place better, by `gap` (0 if
+    /// negative), than every other place the scan matcher finds on the map, half a metre
+    /// or half a radian from it or more. The matcher's best is exact; the places after it
+    /// are the best its search met (a search past [`crate::MAX_NODES`] stops early). It
+    /// searches the whole map (0.1 s on Nav2's depot): for a decision made once, such as
+    /// setting off after a global start.
     pub fn uniqueness(&self, gap: f32) -> Uniqueness {
         let Some(e) = &self.estimate else {
             return Uniqueness::Unchecked;
         };
         let field = &self.field;
-        if field.kind() != crate::FieldModel::Product || field.free_cells() > MAX_WINDOW {
+        let searchable =
+            field.kind() == crate::FieldModel::Product && field.free_cells() <= MAX_WINDOW;
+        if !(searchable && gap.is_finite()) {
             return Uniqueness::Unchecked;
         }
+        let gap = gap.max(0.0);
         let all: Vec<usize> = (0..field.free_cells()).collect();
         // The estimate's own place is among the matches, or something fits better: four
         // leave room for it, its rival and their neighbours.
         let search = MatchSearch {
             max_matches: 4,
-            margin: gap.max(0.0) + 1.0,
+            margin: gap + 1.0,
             ..MATCHES
         };
         let found = crate::best_matches(field, &self.beams, &self.misses, &all, &search);
