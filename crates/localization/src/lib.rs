@@ -50,6 +50,8 @@ mod matcher;
 mod misses;
 mod motion;
 mod sampling;
+#[cfg(test)]
+mod test_rooms;
 
 pub use cluster::{
     Confidence, Estimate, HYPOTHESIS_SHARE, Hypothesis, LOCALIZED_HEADING_STD,

@@ -221,23 +221,15 @@ impl Bands {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use geometry::{Cell, GridObstacles, OccupancyGrid, World};
+    use geometry::{GridObstacles, OccupancyGrid, World};
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
     /// A 3 m room of random boxes, off the cells' multiples.
     fn room(rng: &mut ChaCha8Rng) -> LikelihoodField {
         let n = 60;
-        let mut cells = vec![Cell::Free; n * n];
-        for _ in 0..8 {
-            let (i, j) = (rng.random_range(0..n - 4), rng.random_range(0..n - 4));
-            let (a, b) = (rng.random_range(1..5), rng.random_range(1..5));
-            for jj in j..j + b {
-                for ii in i..i + a {
-                    cells[jj * n + ii] = Cell::Occupied;
-                }
-            }
-        }
+        let boxes = crate::test_rooms::random_boxes(rng, 8, [0..n - 4, 0..n - 4]);
+        let cells = crate::test_rooms::cells(n, n, false, &boxes);
         let grid = OccupancyGrid::new(n, n, 0.05, [0.013, -0.021], cells).unwrap();
         let world = World::on_map(GridObstacles::new(grid, false), vec![]);
         let model = crate::SensorModel {

@@ -81,30 +81,15 @@ impl Localizer {
 mod tests {
     use super::*;
     use crate::{Initial, LocalizationConfig};
-    use geometry::{Cell, GridObstacles, OccupancyGrid, World};
+    use geometry::{GridObstacles, OccupancyGrid, World};
     use lidar::{Lidar, LidarConfig};
     use model::Pose;
 
     /// A 4 m × 3 m walled room of 5 cm cells with the boxes `[i, j, width, height]`
     /// (cells) in it.
     fn room(boxes: &[[usize; 4]]) -> World {
-        let (n, m) = (80, 60);
-        let mut cells = vec![Cell::Free; n * m];
-        for j in 0..m {
-            for i in 0..n {
-                if i == 0 || j == 0 || i == n - 1 || j == m - 1 {
-                    cells[j * n + i] = Cell::Occupied;
-                }
-            }
-        }
-        for &[i0, j0, a, b] in boxes {
-            for j in j0..j0 + b {
-                for i in i0..i0 + a {
-                    cells[j * n + i] = Cell::Occupied;
-                }
-            }
-        }
-        let grid = OccupancyGrid::new(n, m, 0.05, [0.0, 0.0], cells).unwrap();
+        let cells = crate::test_rooms::cells(80, 60, true, boxes);
+        let grid = OccupancyGrid::new(80, 60, 0.05, [0.0, 0.0], cells).unwrap();
         World::on_map(GridObstacles::new(grid, false), vec![])
     }
 

@@ -15,23 +15,8 @@ type Misses = Vec<[[f64; 2]; MISS_SAMPLES]>;
 fn scene(seed: u64) -> (World, LikelihoodField, Vec<[f64; 2]>, Misses, Pose) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (w, h, res) = (48, 36, 0.05);
-    let mut cells = vec![Cell::Free; w * h];
-    for j in 0..h {
-        for i in 0..w {
-            if i == 0 || j == 0 || i == w - 1 || j == h - 1 {
-                cells[j * w + i] = Cell::Occupied;
-            }
-        }
-    }
-    for _ in 0..6 {
-        let (i, j) = (rng.random_range(2..w - 6), rng.random_range(2..h - 6));
-        let (a, b) = (rng.random_range(1..5), rng.random_range(1..5));
-        for jj in j..j + b {
-            for ii in i..i + a {
-                cells[jj * w + ii] = Cell::Occupied;
-            }
-        }
-    }
+    let boxes = crate::test_rooms::random_boxes(&mut rng, 6, [2..w - 6, 2..h - 6]);
+    let cells = crate::test_rooms::cells(w, h, true, &boxes);
     let grid = OccupancyGrid::new(w, h, res, [-0.3013, 0.2007], cells.clone()).unwrap();
     let world = World::on_map(GridObstacles::new(grid, false), vec![]);
     let model = crate::SensorModel {
