@@ -503,6 +503,17 @@ pub(crate) fn fit(field: &LikelihoodField, pose: Pose, beams: &[[f64; 2]]) -> f3
     fit_turned(field, pose, pose.theta.sin_cos(), beams)
 }
 
+/// What `pose` scores for a scan's end points `beams` and its `misses`, untempered: what
+/// the filter weighs a particle there by, and what the scan matcher scores a place.
+pub(crate) fn scan_fit(
+    field: &LikelihoodField,
+    pose: Pose,
+    beams: &[[f64; 2]],
+    misses: &[[[f64; 2]; MISS_SAMPLES]],
+) -> f32 {
+    fit(field, pose, beams) + crate::misses::seen_through(field, pose, misses)
+}
+
 /// [`fit`], the sine and cosine of `pose`'s heading given.
 #[inline]
 fn fit_turned(field: &LikelihoodField, pose: Pose, turn: (f64, f64), beams: &[[f64; 2]]) -> f32 {

@@ -133,8 +133,8 @@ pub struct Localizer {
     /// estimate.
     doubts: usize,
     beams: Vec<[f64; 2]>,
-    /// Points along the beams that returned nothing: weighed while searching, and by
-    /// the scan matcher.
+    /// Points along the beams that returned nothing: weighed by the filter and the scan
+    /// matcher alike.
     misses: Vec<[[f64; 2]; MISS_SAMPLES]>,
 }
 
@@ -355,8 +355,7 @@ impl Localizer {
             ..MATCHES
         };
         let best = crate::best_matches(&self.field, &self.beams, &self.misses, &near, &search);
-        let own = crate::filter::fit(&self.field, pose, &self.beams)
-            + crate::misses::seen_through(&self.field, pose, &self.misses);
+        let own = crate::filter::scan_fit(&self.field, pose, &self.beams, &self.misses);
         let doubt = best.first().is_some_and(|b| {
             b.pose.distance(&pose) > MATCHES.separation[0] && b.score - own > CHECK_MARGIN
         });
@@ -434,11 +433,18 @@ impl Localizer {
             self.search = Search::Everywhere;
             self.match_everywhere = true;
         }
-        // A map too large for the matcher's tables is not listed cell by cell either.
-        if std::mem::take(&mut self.match_everywhere) && self.field.free_cells() <= MAX_WINDOW {
-            let all: Vec<usize> = (0..self.field.free_cells()).collect();
+        if std::mem::take(&mut self.match_everywhere)
+            && let Some(all) = self.everywhere()
+        {
             self.seed_matches(&all, self.config.global_particles / 2);
         }
+    }
+
+    /// Every free cell, for the scan matcher to search the whole map; none on a map too
+    /// large for its tables, which is not listed cell by cell either.
+    fn everywhere(&self) -> Option<Vec<usize>> {
+        let n = self.field.free_cells();
+        (n <= MAX_WINDOW).then(|| (0..n).collect())
     }
 
     fn take_beams(&mut self, scan: &Scan) {

@@ -3,7 +3,7 @@
 //! piece of evidence however many updates the filter made of them.
 
 use super::{Localizer, MATCHES};
-use crate::{MAX_WINDOW, Match, MatchSearch};
+use crate::{Match, MatchSearch};
 
 /// What the last update's scan says of the estimate's place against the rest of the map.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,7 +20,7 @@ pub enum Uniqueness {
         margin: f32,
     },
     /// Not known: no estimate yet, a field whose scores are not log-likelihoods (nav2's
-    /// sum of cubes), a map too large for the matcher's tables ([`MAX_WINDOW`]), or a
+    /// sum of cubes), a map too large for the matcher's tables ([`crate::MAX_WINDOW`]), or a
     /// gap that is not a number.
     Unchecked,
 }
@@ -37,13 +37,13 @@ impl Localizer {
             return Uniqueness::Unchecked;
         };
         let field = &self.field;
-        let searchable =
-            field.kind() == crate::FieldModel::Product && field.free_cells() <= MAX_WINDOW;
-        if !(searchable && gap.is_finite()) {
+        if field.kind() != crate::FieldModel::Product || !gap.is_finite() {
             return Uniqueness::Unchecked;
         }
+        let Some(all) = self.everywhere() else {
+            return Uniqueness::Unchecked;
+        };
         let gap = gap.max(0.0);
-        let all: Vec<usize> = (0..field.free_cells()).collect();
         // The estimate's own place is among the matches, or something fits better: four
         // leave room for it, its rival and their neighbours.
         let search = MatchSearch {
@@ -61,10 +61,7 @@ impl Localizer {
         // rival is: the estimate's own continuous pose would fit better by the rounding.
         let own = match found.iter().find(|m| !away(m)) {
             Some(m) => m.score,
-            None => {
-                crate::filter::fit(field, e.pose, &self.beams)
-                    + crate::misses::seen_through(field, e.pose, &self.misses)
-            }
+            None => crate::filter::scan_fit(field, e.pose, &self.beams, &self.misses),
         };
         match found.iter().find(away) {
             Some(&place) if place.score > own - gap => Uniqueness::Rivalled {

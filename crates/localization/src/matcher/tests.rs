@@ -128,8 +128,7 @@ fn the_best_match_is_the_best_of_every_pose_and_scores_as_the_filter_does() {
         assert_eq!(found[0].score, all[0].score, "seed {seed}");
         for m in &found {
             // The filter's own weighing of the pose agrees (to rounding of a sum).
-            let fit = crate::filter::fit(&field, m.pose, &beams)
-                + crate::misses::seen_through(&field, m.pose, &misses);
+            let fit = crate::filter::scan_fit(&field, m.pose, &beams, &misses);
             assert!(
                 (fit - m.score).abs() < 1e-3 * fit.abs().max(1.0),
                 "{fit} {m:?}"
