@@ -126,8 +126,11 @@ fn run(dir: &Dir, args: &[&str], stdout: Stdout) -> (i32, String) {
         .current_dir(dir.0.path())
         .args(args)
         .stderr(Stdio::piped());
+    // The closed pipe's reader goes before the child starts, so the child cannot win a
+    // race to write into the pipe's buffer.
     match stdout {
-        Stdout::Captured | Stdout::ClosedPipe => command.stdout(Stdio::piped()),
+        Stdout::Captured => command.stdout(Stdio::piped()),
+        Stdout::ClosedPipe => command.stdout(std::io::pipe().unwrap().1),
         Stdout::FullDisk => command.stdout(
             std::fs::OpenOptions::new()
                 .write(true)
@@ -135,10 +138,7 @@ fn run(dir: &Dir, args: &[&str], stdout: Stdout) -> (i32, String) {
                 .unwrap(),
         ),
     };
-    let mut child = command.spawn().unwrap();
-    if stdout == Stdout::ClosedPipe {
-        drop(child.stdout.take());
-    }
+    let child = command.spawn().unwrap();
     let out = child.wait_with_output().unwrap();
     (
         out.status.code().unwrap_or(-1),

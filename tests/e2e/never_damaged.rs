@@ -93,16 +93,20 @@ fn a_run_whose_files_would_land_on_its_map_is_refused() {
 }
 
 /// `diffbot args` in `dir` with standard output a pipe whose reader has already gone.
+///
+/// The reader is closed before the child starts: closing it after `spawn` raced the
+/// child, which on a loaded machine could write its few lines into the pipe's buffer
+/// first and exit 0.
 fn into_closed_pipe(dir: &Dir, args: &[&dyn AsRef<std::ffi::OsStr>]) -> Run {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_diffbot"))
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = Command::new(env!("CARGO_BIN_EXE_diffbot"))
         .current_dir(dir.0.path())
         .args(args.iter().map(|a| a.as_ref()))
-        .stdout(Stdio::piped())
+        .stdout(writer)
         .stderr(Stdio::piped())
-        .spawn()
+        .output()
         .unwrap();
-    drop(child.stdout.take());
-    let out = child.wait_with_output().unwrap();
     Run {
         code: out.status.code().unwrap_or(-1),
         stdout: String::new(),
