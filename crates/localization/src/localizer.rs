@@ -136,6 +136,8 @@ pub struct Localizer {
     /// Points along the beams that returned nothing: weighed by the filter and the scan
     /// matcher alike.
     misses: Vec<[[f64; 2]; MISS_SAMPLES]>,
+    /// Earlier updates' points from places apart, for [`Localizer::uniqueness`].
+    views: rival::Views,
 }
 
 impl Localizer {
@@ -194,6 +196,7 @@ impl Localizer {
             doubts: 0,
             beams: Vec::with_capacity(config.max_beams),
             misses: Vec::new(),
+            views: rival::Views::default(),
         };
         localizer.reset(initial, None)?;
         Ok(localizer)
@@ -206,6 +209,7 @@ impl Localizer {
     /// [`LocalizationError::Conflict`] for a covariance that is not symmetric positive
     /// semi-definite, or a pose or deviation that is not finite.
     pub fn reset(&mut self, initial: Initial, odom: Option<Pose>) -> Result<(), LocalizationError> {
+        self.views.clear();
         let (pose, covariance) = match initial {
             Initial::Global => {
                 self.filter
@@ -253,6 +257,10 @@ impl Localizer {
         if let Some(last) = self.last {
             self.filter
                 .predict(&Step::between(last, odom), &self.config.motion);
+        }
+        if let Some(last) = self.last {
+            // The last update's points, before this scan's replace them.
+            self.views.keep(last, &self.beams, &self.misses);
         }
         self.take_beams(scan);
         let searching = self.search != Search::Off;
@@ -318,6 +326,8 @@ impl Localizer {
         // there and goes on to the whole map if that finds nothing.
         let carried = sure && !searching && self.filter.injected() > 0;
         if lost || carried {
+            // Carried off, odometry no longer joins the earlier views to this one.
+            self.views.clear();
             // Where the last estimate is now, moved by odometry since.
             let last = self.pose(odom);
             self.search_near(last);

@@ -1,6 +1,7 @@
 //! A robot that does not know where it starts (`global = true`): it turns in place until
 //! the localizer is sure, then sets off on the path; where one place does not tell it,
-//! it gives up where it stands rather than drive the path from a guess.
+//! it drives to look, guarded by its collision monitor, and once sure comes back along
+//! its track to the path's start; it gives up rather than drive the path from a guess.
 
 use std::path::Path;
 
@@ -133,19 +134,40 @@ fn from_nowhere_in_the_symmetric_arena_it_never_drives_the_path_from_a_wrong_gue
                 let why = r.gave_up.as_deref().expect("it gave up");
                 assert!(why.contains("not localized"), "{why}");
                 let when = r.gave_up_time.unwrap();
-                let limit = onboard::LOCALIZE_LIMIT;
-                assert!(when > limit && when < limit + 1.0, "{when}");
+                assert!(when < onboard::EXPLORE_TIME + 1.0, "{when}");
                 assert!(!r.reached);
-                assert!(strayed(&run.rows, run.rows[0].pose) < 0.01);
+                // It drove to look, within the distance it may.
+                let looked = run
+                    .rows
+                    .windows(2)
+                    .map(|w| w[1].pose.distance(&w[0].pose))
+                    .sum::<f64>();
+                assert!(looked <= onboard::EXPLORE_LIMIT + 0.1, "{looked}");
             }
         }
     }
 }
 
-/// From a random free pose of the depot (episode `seed`), the pilot turning in place with
-/// a global start, on a body that does what it is told: the estimate's error when it sets
-/// off (none if it gave up).
-fn set_off_error(world: &geometry::World, seed: u64) -> Option<f64> {
+/// What a global start from a random free pose came to.
+#[derive(Debug, Clone)]
+struct Start {
+    /// The estimate's error when the pilot set off on its path (m); none if it gave up.
+    error: Option<f64>,
+    /// Metres driven before it set off or gave up.
+    looked: f64,
+    /// The least clearance of the robot's footprint over the whole run (m).
+    clearance: f64,
+    /// How far from the path's start it ended, once it set off (m).
+    home: Option<f64>,
+    /// Why it gave up, if it did.
+    why: Option<String>,
+}
+
+/// From a random free pose of the depot (episode `seed`), the pilot with a global start,
+/// on a body that does what it is told, with the collision monitor (so it drives to look
+/// when turning does not tell it) or without (so it only turns). The path only holds at
+/// the start: after setting off it is a way back to where it started.
+fn global_start(world: &geometry::World, seed: u64, monitor: bool) -> Start {
     use rand::{RngExt, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let robot = model::Robot::TURTLEBOT3_WAFFLE;
@@ -157,7 +179,6 @@ fn set_off_error(world: &geometry::World, seed: u64) -> Option<f64> {
             break model::Pose::new(x, y, theta);
         }
     };
-    // A path that only holds: what matters is the moment the pilot sets off on it.
     let hold = |t| model::PathSample {
         t,
         pose: start,
@@ -170,6 +191,7 @@ fn set_off_error(world: &geometry::World, seed: u64) -> Option<f64> {
     let l = localization::Localizer::new(world, &config, &lds, global, seed).unwrap();
     let pilot_config = onboard::PilotConfig {
         reaction: 0.1,
+        monitor: monitor.then_some(onboard::MonitorConfig::LDS_01),
         ..onboard::PilotConfig::DEFAULT
     };
     let controller = control::ControllerConfig::KANAYAMA;
@@ -178,7 +200,15 @@ fn set_off_error(world: &geometry::World, seed: u64) -> Option<f64> {
         .with_localizer(l);
     let mut scanner = lidar::Lidar::new(lds, seed).unwrap();
     let (mut truth, mut twist, dt) = (start, model::Command::ZERO, 0.05);
-    for k in 0..800 {
+    let mut lag = std::collections::VecDeque::from([model::Command::ZERO; 2]);
+    let mut outcome = Start {
+        error: None,
+        looked: 0.0,
+        clearance: f64::INFINITY,
+        home: None,
+        why: None,
+    };
+    for k in 0..8000 {
         let t = f64::from(k) * dt;
         if k % 4 == 0 {
             pilot.scan(&scanner.scan(world, truth, t), truth);
@@ -188,35 +218,77 @@ fn set_off_error(world: &geometry::World, seed: u64) -> Option<f64> {
             pose: truth,
             twist,
         });
-        if tick.activity == Activity::Following {
-            return tick.estimate.map(|e| e.distance(&truth));
+        if tick.activity == Activity::Following && outcome.error.is_none() {
+            outcome.error = tick.estimate.map(|e| e.distance(&truth));
+            if !monitor {
+                return outcome;
+            }
+        }
+        if std::env::var_os("TRACE").is_some() && outcome.error.is_some() && k % 5 == 0 {
+            eprintln!(
+                "t {t:.2} truth {:.3} {:.3} {:.3} est {:?} cmd {:.3} {:.3} phase {:?} ref {:?} act {:?}",
+                truth.x,
+                truth.y,
+                truth.theta,
+                tick.estimate.map(|e| (e.x, e.y, e.theta)),
+                tick.command.v,
+                tick.command.omega,
+                tick.phase,
+                tick.reference,
+                tick.activity
+            );
         }
         if tick.done {
-            return None;
+            if std::env::var_os("TRACE").is_some() {
+                eprintln!("done at {t:.1}: {:?}", pilot.finish());
+                return outcome;
+            }
+            break;
         }
-        (truth, twist) = (model::integrate(truth, tick.command, dt), tick.command);
+        // The body acts on each command `reaction` (two periods) after it is sent.
+        lag.push_back(tick.command);
+        let acted = lag.pop_front().unwrap_or(model::Command::ZERO);
+        let next = model::integrate(truth, acted, dt);
+        if outcome.error.is_none() {
+            outcome.looked += next.distance(&truth);
+        }
+        (truth, twist) = (next, acted);
+        let clear = world.exact_clearance(truth.x, truth.y, robot.footprint_radius);
+        outcome.clearance = outcome.clearance.min(clear);
     }
-    None
+    outcome.home = outcome.error.map(|_| truth.distance(&start));
+    outcome.why = pilot.finish().gave_up.map(|(why, _)| why);
+    outcome
 }
 
-/// The rule the pilot sets off by, on starts its constants were not chosen on (those were
-/// episodes 0–99 of the same draw): `SEEDS=a..b` for others.
-#[test]
-#[ignore = "a hundred global starts: run in release"]
-fn from_nowhere_the_pilot_never_sets_off_from_a_wrong_place_on_the_depot() {
-    let yaml = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../maps/depot.yaml");
-    let map = geometry::GridObstacles::new(ros_map::load(&yaml).unwrap(), false);
-    let world = geometry::World::on_map(map, vec![]);
-    let seeds = std::env::var("SEEDS")
+/// The episodes `SEEDS=a..b` names, or `default`.
+fn seeds(default: std::ops::Range<u64>) -> std::ops::Range<u64> {
+    std::env::var("SEEDS")
         .ok()
         .and_then(|v| {
             let (a, b) = v.split_once("..")?;
             Some(a.parse().ok()?..b.parse().ok()?)
         })
-        .unwrap_or(100..200);
+        .unwrap_or(default)
+}
+
+fn depot() -> geometry::World {
+    let yaml = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../maps/depot.yaml");
+    let map = geometry::GridObstacles::new(ros_map::load(&yaml).unwrap(), false);
+    geometry::World::on_map(map, vec![])
+}
+
+/// The rule the pilot sets off by, turning in place only (no monitor), on starts its
+/// constants were not chosen on (those were episodes 0–99 of the same draw): `SEEDS=a..b`
+/// for others.
+#[test]
+#[ignore = "a hundred global starts: run in release"]
+fn from_nowhere_the_pilot_never_sets_off_from_a_wrong_place_on_the_depot() {
+    let world = depot();
+    let seeds = seeds(100..200);
     let (mut right, mut wrong, n) = (0, 0, seeds.end - seeds.start);
     for seed in seeds {
-        let error = set_off_error(&world, seed);
+        let error = global_start(&world, seed, false).error;
         eprintln!("start {seed}: set off with the estimate {error:?} m off");
         right += usize::from(error.is_some_and(|e| e < 0.5));
         wrong += usize::from(error.is_some_and(|e| e >= 0.5));
@@ -226,4 +298,42 @@ fn from_nowhere_the_pilot_never_sets_off_from_a_wrong_place_on_the_depot() {
     // And it does set off where one place tells it (38 and 42 of the hundreds measured):
     // a pilot that never did would never be wrong.
     assert!(right * 10 >= 3 * n as usize, "{right}");
+}
+
+/// With the collision monitor the pilot drives to look where turning does not tell it:
+/// never from a wrong place, never into anything, and back where it started.
+#[test]
+#[ignore = "a hundred global starts driving to look: run in release"]
+fn from_nowhere_the_pilot_drives_to_look_and_comes_back_on_the_depot() {
+    let world = depot();
+    let seeds = seeds(100..200);
+    let n = seeds.end - seeds.start;
+    let (mut right, mut wrong, mut within) = (0, 0, 0);
+    let mut least = f64::INFINITY;
+    for seed in seeds {
+        let s = global_start(&world, seed, true);
+        eprintln!(
+            "start {seed}: set off {:?} m off after driving {:.1} m, ended {:?} m from the start, least clearance {:.3} m; {}",
+            s.error,
+            s.looked,
+            s.home,
+            s.clearance,
+            s.why.as_deref().unwrap_or("")
+        );
+        let good = s.error.is_some_and(|e| e < 0.5);
+        right += usize::from(good);
+        wrong += usize::from(s.error.is_some_and(|e| e >= 0.5));
+        within += usize::from(good && s.looked <= onboard::EXPLORE_LIMIT);
+        least = least.min(s.clearance);
+        // Back where it started, to what its estimate and the goal's tolerance allow.
+        if let Some(home) = s.home.filter(|_| good) {
+            assert!(home < 0.3, "start {seed} ended {home} m from its start");
+        }
+    }
+    eprintln!(
+        "set off from the right place in {right} of {n} ({within} within {} m of driving), from a wrong one in {wrong}; least clearance {least:.3} m",
+        onboard::EXPLORE_LIMIT
+    );
+    assert_eq!(wrong, 0);
+    assert!(least > 0.0, "{least}");
 }

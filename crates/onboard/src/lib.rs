@@ -33,14 +33,16 @@
 //! ```
 #![warn(missing_docs)]
 
+mod explore;
 mod monitor;
 mod pilot;
 
+pub use explore::{EXPLORE_LIMIT, EXPLORE_SPEED};
 pub use monitor::{Monitor, MonitorConfig, MonitorReport};
 pub use navigation::{Decision, Navigator, Sensing};
 pub use pilot::{
-    JUMP_SIGMAS, LOCALIZE_LIMIT, LOCALIZE_TURN, Odometry, Pilot, PilotConfig, PilotReport,
-    TOLD_APART, TOLD_RUNS, Tick,
+    EXPLORE_TIME, FIRST_TURN, JUMP_SIGMAS, LOCALIZE_LIMIT, LOCALIZE_TURN, Odometry, Pilot,
+    PilotConfig, PilotReport, TOLD_APART, TOLD_RUNS, Tick,
 };
 
 use model::{SettingError, at_least_zero, positive};

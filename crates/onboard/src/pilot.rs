@@ -5,11 +5,19 @@
 
 use control::{Controller, ControllerConfig, Fault, Phase, Watchdog, WatchdogConfig};
 use lidar::Scan;
-use localization::{Localizer, Uniqueness};
+use localization::Localizer;
 use model::{Command, Path, Pose, Robot};
 use navigation::{Decision, Navigator, Sensing};
 
+use crate::explore::Explorer;
 use crate::{Activity, Monitor, MonitorConfig, MonitorReport, PilotError};
+
+mod localize;
+
+pub use localize::{
+    EXPLORE_TIME, FIRST_TURN, LOCALIZE_LIMIT, LOCALIZE_TURN, TOLD_APART, TOLD_RUNS,
+};
+use localize::{is_sure, told_apart};
 
 /// The pilot's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -100,29 +108,6 @@ const FAULT_STOP: f64 = 5.0;
 /// not where it was thought to be, and the tracking bound judges it.
 pub const JUMP_SIGMAS: f64 = 3.0;
 
-/// How fast the robot turns in place to localize from nowhere (rad/s): a scan every
-/// 0.1 rad at the LDS-01's 5 Hz, so the filter (every `update_min_a`) misses none of it.
-pub const LOCALIZE_TURN: f64 = 0.5;
-
-/// How long it may turn in place to localize before it gives up (s): two and a half
-/// turns at [`LOCALIZE_TURN`]. What the lidar does not tell it from one place in that
-/// time, more turning there will not.
-pub const LOCALIZE_LIMIT: f64 = 32.0;
-
-/// How near the path's first heading it turns before it sets off, once localized (rad).
-const SET_OFF_HEADING: f64 = 0.05;
-
-/// How much better (a log-likelihood) the scan must fit the estimate's place than any
-/// other on the map before a robot that has only turned in place sets off: its scans,
-/// all from one place, are one piece of evidence, and the filter can be sure of a
-/// look-alike: on 100 global starts on the depot turning in place, it was sure of a
-/// place 9–23 m off in 6. With this gap and [`TOLD_RUNS`] the pilot set off from a wrong
-/// place in none of those 100 nor of the next 100 (docs/localization.md).
-pub const TOLD_APART: f32 = 1.0;
-
-/// On how many updates running the scan must tell the place apart.
-pub const TOLD_RUNS: usize = 3;
-
 /// The robot's loop: controller, watchdog, collision monitor and navigator, between the
 /// body's sensors and its motors. It knows nothing of how the body moves.
 pub struct Pilot<'n> {
@@ -154,6 +139,10 @@ pub struct Pilot<'n> {
     parked: bool,
     /// Where the robot is on the map, from its lidar and odometry, if it localizes.
     localizer: Option<Localizer>,
+    /// Driving to look, once a global start's first turn has not localized it.
+    explorer: Option<Explorer>,
+    /// The command while localizing, worked out at the tick.
+    localize_command: Command,
 }
 
 impl std::fmt::Debug for Pilot<'_> {
@@ -215,6 +204,8 @@ impl<'n> Pilot<'n> {
             replanned: false,
             parked: false,
             localizer: None,
+            explorer: None,
+            localize_command: Command::ZERO,
         })
     }
 
@@ -301,6 +292,10 @@ impl<'n> Pilot<'n> {
             if updated && let Mode::Localize { told, .. } = &mut self.mode {
                 *told = if told_apart(l) { *told + 1 } else { 0 };
             }
+            if let Some(e) = &mut self.explorer {
+                let held = self.monitor.as_ref().is_some_and(Monitor::is_stopped);
+                e.observe(scan, odom, held, scan.time);
+            }
         }
         let raw = odom;
         let odom = self.on_map(odom);
@@ -361,8 +356,9 @@ impl<'n> Pilot<'n> {
     /// The command for the control period that starts at `odometry.t`.
     pub fn tick(&mut self, odometry: Odometry) -> Tick {
         let Odometry { t, pose, twist } = odometry;
-        let pose = self.on_map(pose);
-        self.localize(pose, t);
+        let raw = pose;
+        let pose = self.on_map(raw);
+        self.localize(pose, raw, t);
         let estimated = self.localizer.is_some();
         let parked = self
             .controller()
@@ -412,59 +408,6 @@ impl<'n> Pilot<'n> {
         }
     }
 
-    /// While localizing: sets off once the localizer is sure and the robot faces the
-    /// path's first heading, or gives up past [`LOCALIZE_LIMIT`].
-    fn localize(&mut self, pose: Pose, t: f64) {
-        let Mode::Localize { since, told } = self.mode else {
-            return;
-        };
-        let since = since.unwrap_or(t);
-        self.mode = Mode::Localize {
-            since: Some(since),
-            told,
-        };
-        let localized = self.localized();
-        if localized && self.start_heading_error(pose).abs() <= SET_OFF_HEADING {
-            self.mode = Mode::Follow;
-            (self.path_started, self.path_time) = (t, 0.0);
-        } else if !localized && t - since > LOCALIZE_LIMIT {
-            // Once localized it is only turning to the path's heading: that ends.
-            let state = match self.localizer.as_ref() {
-                Some(l) if is_sure(l) => "sure of a place its scans do not tell from another",
-                l => l
-                    .and_then(Localizer::estimate)
-                    .map_or("searching", |e| e.confidence.as_str()),
-            };
-            let reason = format!(
-                "not localized after turning in place for {LOCALIZE_LIMIT} s (the filter is {state}): set the initial pose"
-            );
-            self.gave_up = Some((reason, t));
-            self.mode = Mode::Hold;
-        }
-    }
-
-    /// The turn in place while localizing: on at [`LOCALIZE_TURN`] until sure, then
-    /// towards the path's first heading, slowing as it nears it.
-    fn turn_to_localize(&self, pose: Pose) -> Command {
-        if !self.localized() {
-            return Command::new(0.0, LOCALIZE_TURN);
-        }
-        let error = self.start_heading_error(pose);
-        Command::new(0.0, (2.0 * error).clamp(-LOCALIZE_TURN, LOCALIZE_TURN))
-    }
-
-    /// Whether, while localizing, the localizer is sure and its scans have told the
-    /// place apart on [`TOLD_RUNS`] updates running.
-    fn localized(&self) -> bool {
-        let told = matches!(self.mode, Mode::Localize { told, .. } if told >= TOLD_RUNS);
-        told && self.localizer.as_ref().is_some_and(is_sure)
-    }
-
-    /// The path's first heading less the robot's.
-    fn start_heading_error(&self, pose: Pose) -> f64 {
-        model::wrap_angle(self.path.start().theta - pose.theta)
-    }
-
     fn controller(&self) -> Controller<'_> {
         Controller::new(
             self.controller,
@@ -498,7 +441,7 @@ impl<'n> Pilot<'n> {
             Mode::Follow => {}
             Mode::Drive(c) => (step.requested, step.command) = (c, c),
             Mode::Localize { .. } => {
-                let c = self.turn_to_localize(odom);
+                let c = self.localize_command;
                 (step.requested, step.command) = (c, c);
             }
             Mode::Hold => (step.requested, step.command) = (Command::ZERO, Command::ZERO),
@@ -569,22 +512,4 @@ impl<'n> Pilot<'n> {
             _ => Activity::Stopped,
         }
     }
-}
-
-/// Whether `localizer` is sure where the robot is, and its last scan fits that place by
-/// [`TOLD_APART`] better than any other on the map (or the map is one the matcher cannot
-/// search: then the filter's word stands).
-fn told_apart(localizer: &Localizer) -> bool {
-    is_sure(localizer)
-        && matches!(
-            localizer.uniqueness(TOLD_APART),
-            Uniqueness::Unique | Uniqueness::Unchecked
-        )
-}
-
-/// Whether `localizer` is sure where the robot is.
-fn is_sure(localizer: &Localizer) -> bool {
-    localizer
-        .estimate()
-        .is_some_and(|e| e.confidence == localization::Confidence::Localized)
 }
