@@ -63,7 +63,8 @@ pub use filter::{
 };
 pub use localizer::{
     CHECK_HINT, CHECK_MARGIN, CHECK_RUNS, GLOBAL_TEMPER, Initial, LOST_KEEP, Localizer,
-    SEARCH_CONFIRM, SEARCH_FLOOR, SEARCH_GATE, SEARCH_WIDEN, Uniqueness, scan_points,
+    SEARCH_CONFIRM, SEARCH_FLOOR, SEARCH_GATE, SEARCH_WIDEN, Uniqueness, VIEW_APART, VIEWS_JOINED,
+    scan_points,
 };
 pub use matcher::{HEADING_CELLS, MAX_NODES, MAX_WINDOW, Match, MatchSearch, best_matches};
 pub use misses::{MISS_REACH, MISS_SAMPLES};

@@ -19,7 +19,7 @@ mod rival;
 use crate::{
     LikelihoodField, LocalizationConfig, LocalizationError, Particle, ParticleFilter, Step,
 };
-pub use rival::Uniqueness;
+pub use rival::{Uniqueness, VIEW_APART, VIEWS_JOINED};
 
 /// How much a global search flattens the likelihood ([`ParticleFilter::correct`]).
 pub const GLOBAL_TEMPER: f64 = 10.0;
