@@ -242,6 +242,25 @@ impl Localizer {
         Ok(())
     }
 
+    /// Starts again round `place`, give or take `std` (m, m, rad), the robot at odometry
+    /// pose `odom`: the scans themselves put it there (a rival that fits them far better
+    /// than a sure estimate), so unlike [`Localizer::reset`] the views that odometry
+    /// still joins to this one are kept for [`Localizer::uniqueness`].
+    ///
+    /// # Errors
+    /// [`LocalizationError::Conflict`] for a place or deviation that is not finite.
+    pub fn start_again_at(
+        &mut self,
+        place: Pose,
+        std: [f64; 3],
+        odom: Pose,
+    ) -> Result<(), LocalizationError> {
+        let views = std::mem::take(&mut self.views);
+        let result = self.reset(Initial::Pose { pose: place, std }, Some(odom));
+        self.views = views;
+        result
+    }
+
     /// Makes the next scan update the filter whether or not the robot has moved.
     pub fn force_update(&mut self) {
         self.force = true;

@@ -4,6 +4,9 @@
 //! places. Everything here is in the odometry frame, which does not jump as the
 //! estimate does; the collision monitor guards every leg as it guards any motion.
 
+use std::sync::Arc;
+
+use localization::LikelihoodField;
 use model::{Command, Motion, Pose, wrap_angle};
 
 /// How far a robot that turning in place has not localized may drive looking (m): the
@@ -36,6 +39,45 @@ const MARK: f64 = 0.25;
 /// How long the monitor may hold a leg before another is chosen (s).
 const HELD_LIMIT: f64 = 2.0;
 
+/// How much a leg's end where two rival places would look different counts, against the
+/// metres of new ground (at most [`LEG`]) and the share of returns (weighed 0.5).
+const TELL_APART: f64 = 4.0;
+
+/// Two places the localizer cannot yet tell apart, as where each puts the odometry
+/// frame on the map (map → odom under each), and the map they are judged on.
+#[derive(Debug, Clone)]
+pub(crate) struct Rivals {
+    pub(crate) field: Arc<LikelihoodField>,
+    pub(crate) own: Pose,
+    pub(crate) rival: Pose,
+}
+
+impl Rivals {
+    /// How differently the map lies round `end` (an odometry pose) under the two places:
+    /// the mean difference of the field's scores on rings out to the lidar's reach, as a
+    /// share of a wall's score over nothing's. What the lidar would see there differs as
+    /// much.
+    fn disagreement(&self, end: Pose, reach: f64) -> f64 {
+        let (a, b) = (self.own.compose(end), self.rival.compose(end));
+        let span = f64::from(self.field.model().score(0.0) - self.field.far_score()).max(1e-9);
+        let (mut sum, mut n) = (0.0, 0usize);
+        for ring in 1..=6 {
+            let r = reach * f64::from(ring) / 6.0;
+            for k in 0..16 {
+                let bearing = f64::from(k) * std::f64::consts::TAU / 16.0;
+                let at = |p: Pose| {
+                    let heading = p.theta + bearing;
+                    self.field
+                        .score_at(p.x + r * heading.cos(), p.y + r * heading.sin())
+                };
+                sum += f64::from((at(a) - at(b)).abs());
+                n += 1;
+            }
+        }
+        sum / (n as f64 * span)
+    }
+}
+
 /// A leg being driven: from where, which way and how far.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Leg {
@@ -45,7 +87,7 @@ struct Leg {
 }
 
 /// The explorer's state: the track it drove and the leg it drives.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub(crate) struct Explorer {
     /// Radius of the corridor a leg must have free (m).
     radius: f64,
@@ -60,6 +102,8 @@ pub(crate) struct Explorer {
     driven: f64,
     /// Since when the monitor has held the current leg (s).
     held_since: Option<f64>,
+    /// The places the localizer last could not tell apart, if any.
+    rivals: Option<Rivals>,
 }
 
 impl Explorer {
@@ -74,7 +118,14 @@ impl Explorer {
             leg: None,
             driven: 0.0,
             held_since: None,
+            rivals: None,
         }
+    }
+
+    /// The places the localizer now cannot tell apart (none: it can, or it is not sure):
+    /// legs go where they would look different.
+    pub(crate) fn rivals(&mut self, rivals: Option<Rivals>) {
+        self.rivals = rivals;
     }
 
     /// Metres driven looking, the current leg's included.
@@ -169,9 +220,10 @@ impl Explorer {
     }
 
     /// The next leg from `odom`: of the directions whose corridor is free for at least
-    /// [`MIN_LEG`], the one whose end is farthest from where the robot has been, with
-    /// the most returns around it as the lesser reason and the least turning as the
-    /// least. None when no direction is free.
+    /// [`MIN_LEG`], the one whose end is farthest from where the robot has been, where
+    /// rival places would look most different ([`TELL_APART`]), with the most returns
+    /// around it as the lesser reason and the least turning as the least. None when no
+    /// direction is free.
     fn choose(&self, scan: &lidar::Scan, points: &[[f64; 2]], odom: Pose) -> Option<Leg> {
         let mut best: Option<(f64, Leg)> = None;
         for j in 0..DIRECTIONS {
@@ -191,7 +243,11 @@ impl Explorer {
                 .map(|m| (m[0] - end[0]).hypot(m[1] - end[1]))
                 .fold(f64::INFINITY, f64::min)
                 .min(LEG);
-            let score = novelty + 0.5 * seen_around(scan, turn) - 0.05 * turn.abs();
+            let apart = self.rivals.as_ref().map_or(0.0, |r| {
+                r.disagreement(Pose::new(end[0], end[1], heading), self.range_max)
+            });
+            let score =
+                novelty + 0.5 * seen_around(scan, turn) + TELL_APART * apart - 0.05 * turn.abs();
             if best.is_none_or(|(s, _)| score > s) {
                 let leg = Leg {
                     from: odom,

@@ -42,7 +42,7 @@ pub use monitor::{Monitor, MonitorConfig, MonitorReport};
 pub use navigation::{Decision, Navigator, Sensing};
 pub use pilot::{
     EXPLORE_TIME, FIRST_TURN, JUMP_SIGMAS, LOCALIZE_LIMIT, LOCALIZE_TURN, Odometry, Pilot,
-    PilotConfig, PilotReport, TOLD_APART, TOLD_RUNS, Tick,
+    PilotConfig, PilotReport, RIVAL_WINS, TOLD_APART, TOLD_RUNS, Tick,
 };
 
 use model::{SettingError, at_least_zero, positive};

@@ -9,15 +9,15 @@ use localization::Localizer;
 use model::{Command, Path, Pose, Robot};
 use navigation::{Decision, Navigator, Sensing};
 
-use crate::explore::Explorer;
+use crate::explore::{Explorer, Rivals};
 use crate::{Activity, Monitor, MonitorConfig, MonitorReport, PilotError};
 
 mod localize;
 
 pub use localize::{
-    EXPLORE_TIME, FIRST_TURN, LOCALIZE_LIMIT, LOCALIZE_TURN, TOLD_APART, TOLD_RUNS,
+    EXPLORE_TIME, FIRST_TURN, LOCALIZE_LIMIT, LOCALIZE_TURN, RIVAL_WINS, TOLD_APART, TOLD_RUNS,
 };
-use localize::{is_sure, told_apart};
+use localize::{is_sure, judge_place};
 
 /// The pilot's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -290,7 +290,16 @@ impl<'n> Pilot<'n> {
                 w.relocated(scan.time, shift, before.compose(odom), expected);
             }
             if updated && let Mode::Localize { told, .. } = &mut self.mode {
-                *told = if told_apart(l) { *told + 1 } else { 0 };
+                let looking = self.explorer.is_some();
+                let (told_apart, rival) = judge_place(l, odom, looking);
+                *told = if told_apart { *told + 1 } else { 0 };
+                if let Some(e) = &mut self.explorer {
+                    e.rivals(rival.map(|place| Rivals {
+                        field: l.field().clone(),
+                        own: l.map_to_odom(),
+                        rival: place.compose(odom.inverse()),
+                    }));
+                }
             }
             if let Some(e) = &mut self.explorer {
                 let held = self.monitor.as_ref().is_some_and(Monitor::is_stopped);

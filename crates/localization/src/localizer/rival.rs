@@ -269,6 +269,27 @@ mod tests {
     }
 
     #[test]
+    fn starting_again_round_a_place_keeps_the_views_a_reset_forgets() {
+        let world = room(&[[10, 10, 8, 4], [40, 30, 4, 20]]);
+        let mut l = sure_at(&world, Pose::new(1.025, 2.025, 0.0));
+        let mut lidar = Lidar::new(LidarConfig::LDS_01, 4).unwrap();
+        for k in 1..4 {
+            let truth = Pose::new(1.025 + 0.6 * f64::from(k), 2.025, 0.0);
+            l.force_update();
+            assert!(l.observe(truth, &lidar.scan(&world, truth, f64::from(k))));
+        }
+        let kept = l.views.kept.len();
+        assert!(kept >= 3, "{kept}");
+        let there = Pose::new(2.825, 2.025, 0.0);
+        l.start_again_at(there, [0.05, 0.05, 0.02], there).unwrap();
+        assert_eq!(l.views.kept.len(), kept);
+        assert!(l.pose(there).distance(&there) < 0.1);
+        assert!(l.start_again_at(Pose::new(f64::NAN, 0.0, 0.0), [0.1; 3], there).is_err());
+        l.reset(Initial::Global, None).unwrap();
+        assert!(l.views.kept.is_empty());
+    }
+
+    #[test]
     fn before_any_estimate_nothing_is_known() {
         let world = room(&[]);
         let (lds, config) = (LidarConfig::LDS_01, LocalizationConfig::DEFAULT);

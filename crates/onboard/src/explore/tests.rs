@@ -2,6 +2,7 @@ use super::*;
 use lidar::Scan;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
 
 /// A scan from `from` whose beams (one a degree) return from the given world points'
 /// bearings at their ranges; every other beam returns nothing.
@@ -139,4 +140,64 @@ fn the_way_back_retraces_the_track_to_the_start() {
     }
     assert!(at.distance(&start) < 1e-9);
     assert!(wrap_angle(at.theta - start.theta).abs() < 1e-9);
+}
+
+/// The likelihood field of an 8 m × 4 m walled room of 5 cm cells with one box at its
+/// east end, (6.5–7, 1.5–2.5 m).
+fn room_with_a_box_east() -> Arc<LikelihoodField> {
+    use geometry::{Cell, GridObstacles, OccupancyGrid, World};
+    let (n, m) = (160, 80);
+    let cells = (0..n * m)
+        .map(|k| {
+            let (i, j) = (k % n, k / n);
+            let wall = i == 0 || j == 0 || i == n - 1 || j == m - 1;
+            let boxed = (130..140).contains(&i) && (30..50).contains(&j);
+            if wall || boxed {
+                Cell::Occupied
+            } else {
+                Cell::Free
+            }
+        })
+        .collect();
+    let grid = OccupancyGrid::new(n, m, 0.05, [0.0, 0.0], cells).unwrap();
+    let world = World::on_map(GridObstacles::new(grid, false), vec![]);
+    let model = localization::SensorModel {
+        range_max: 3.5,
+        ..localization::LocalizationConfig::DEFAULT.sensor
+    };
+    Arc::new(LikelihoodField::new(&world, &model).unwrap())
+}
+
+#[test]
+fn rivals_disagree_where_the_map_differs_between_them() {
+    let field = room_with_a_box_east();
+    // The robot is at (4, 2) facing east, or, turned half round, at the same spot
+    // facing west: the room's walls agree, the box does not.
+    let own = Pose::new(4.0, 2.0, 0.0);
+    let rival = Pose::new(4.0, 2.0, std::f64::consts::PI);
+    let same = Rivals {
+        field: field.clone(),
+        own,
+        rival: own,
+    };
+    assert_eq!(same.disagreement(Pose::new(0.0, 0.0, 0.0), 3.5), 0.0);
+    let rivals = Rivals { field, own, rival };
+    // Odometry's origin is where the robot stands. Ahead (towards the box, on the
+    // estimate) they differ more than behind.
+    let ahead = rivals.disagreement(Pose::new(1.5, 0.0, 0.0), 3.5);
+    let behind = rivals.disagreement(Pose::new(-1.5, 0.0, 0.0), 3.5);
+    let beside = rivals.disagreement(Pose::new(0.0, 1.0, 0.0), 3.5);
+    assert!(ahead > 0.0 && behind > 0.0, "{ahead} {behind}");
+    assert!(
+        (ahead - behind).abs() < 1e-9,
+        "a half turn is symmetric: {ahead} {behind}"
+    );
+    assert!(ahead > beside, "{ahead} {beside}");
+    // And a leg chosen in open floor goes where they differ.
+    let from = Pose::new(0.0, 0.0, std::f64::consts::FRAC_PI_2);
+    let mut e = Explorer::new(0.3, 3.5, from);
+    e.rivals(Some(rivals));
+    e.observe(&scan_of(from, &[]), from, false, 0.0);
+    let leg = e.leg.unwrap();
+    assert!(leg.heading.cos().abs() > 0.7, "{}", leg.heading);
 }

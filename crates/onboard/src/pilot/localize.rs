@@ -50,6 +50,16 @@ pub const TOLD_APART: f32 = 1.0;
 /// On how many updates running the scan must tell the place apart.
 pub const TOLD_RUNS: usize = 3;
 
+/// By how much (a log-likelihood) another place must fit the scans better than a sure
+/// estimate for the pilot to take the estimate for wrong and start the filter again
+/// round that place. On 100 depot starts driving to look, wrong sure estimates (10–30 m
+/// off) were beaten by 12 to 200, right ones never (the matcher judges both on its cells).
+pub const RIVAL_WINS: f32 = 5.0;
+
+/// How widely (m, m, rad) the filter starts again round a rival that won: the matcher's
+/// cells and headings, with room.
+const RIVAL_STD: [f64; 3] = [0.1, 0.1, 0.05];
+
 impl Pilot<'_> {
     /// While localizing, at map pose `pose` and odometry pose `raw`: sets off once the
     /// localizer is sure (turning to the path's first heading, or driving back along the
@@ -159,15 +169,36 @@ impl Pilot<'_> {
     }
 }
 
-/// Whether `localizer` is sure where the robot is, and its last scan fits that place by
+/// Whether `localizer` is sure where the robot is, and its scans fit that place by
 /// [`TOLD_APART`] better than any other on the map (or the map is one the matcher cannot
-/// search: then the filter's word stands).
-pub(super) fn told_apart(localizer: &Localizer) -> bool {
-    is_sure(localizer)
-        && matches!(
-            localizer.uniqueness(TOLD_APART),
-            Uniqueness::Unique | Uniqueness::Unchecked
-        )
+/// search: then the filter's word stands). A sure estimate that another place beats by
+/// [`RIVAL_WINS`] is wrong: the localizer starts again round that place, the robot at
+/// odometry pose `odom` (the last update's). So is an `ambiguous` one's heaviest
+/// hypothesis, judged once the robot drives to look (`looking`: its views are from
+/// places apart; before, the check would cost a whole-map search per update of the
+/// first turn). Also the rival's place (the robot's pose there) while one fits nearly
+/// as well as a sure estimate: where to look next.
+pub(super) fn judge_place(
+    localizer: &mut Localizer,
+    odom: Pose,
+    looking: bool,
+) -> (bool, Option<Pose>) {
+    let sure = is_sure(localizer);
+    let ambiguous = localizer
+        .estimate()
+        .is_some_and(|e| matches!(e.confidence, localization::Confidence::Ambiguous { .. }));
+    if !(sure || looking && ambiguous) {
+        return (false, None);
+    }
+    match localizer.uniqueness(TOLD_APART) {
+        Uniqueness::Unique | Uniqueness::Unchecked => (sure, None),
+        Uniqueness::Rivalled { place, margin } if margin > RIVAL_WINS => {
+            // A matcher's place is finite: there is nothing to refuse.
+            let _ = localizer.start_again_at(place.pose, RIVAL_STD, odom);
+            (false, None)
+        }
+        Uniqueness::Rivalled { place, .. } => (false, sure.then_some(place.pose)),
+    }
 }
 
 /// Whether `localizer` is sure where the robot is.
