@@ -1,8 +1,10 @@
 //! Driving to localize: where turning in place has not told the robot where it is, it
-//! drives short straight legs, chosen from its raw scans alone, towards ground it has not
-//! seen from and along what its lidar sees, so that the filter weighs scans from new
-//! places. Everything here is in the odometry frame, which does not jump as the
-//! estimate does; the collision monitor guards every leg as it guards any motion.
+//! drives short straight legs, so that the filter weighs scans from new places. Whether
+//! a leg is free is judged from the raw scans alone, never from the estimate; among the
+//! free ones it prefers ground it has not seen from, what its lidar sees, and where two
+//! rival places on the map would look different. Its track is kept in the odometry
+//! frame, which does not jump as the estimate does; the collision monitor guards every
+//! leg as it guards any motion.
 
 use std::sync::Arc;
 

@@ -5,7 +5,10 @@
 //! collision monitor ([`Monitor`]) limits every command to what the robot can stop from
 //! before anything its lidar sees, and a navigator (`navigation`'s [`Navigator`], such as
 //! its [`navigation::Replanner`] with its local layer, replans, detours and recoveries)
-//! decides at each scan whether to keep the path.
+//! decides at each scan whether to keep the path. With a localizer that does not know
+//! where the robot starts, it turns in place and then drives to look, guarded by the
+//! monitor, until the scans tell the place apart, and comes back along its track to the
+//! path's start ([`Pilot::with_localizer`]).
 //!
 //! It knows no simulator. `sim` is one body that feeds it (truth, plant, sensors, people
 //! walking by); a ROS 2 node is another; the tests drive it with a hand-written one.

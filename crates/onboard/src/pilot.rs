@@ -216,12 +216,16 @@ impl<'n> Pilot<'n> {
     /// on the localizer being right.
     ///
     /// A localizer not yet sure where the robot is (a global start) holds the path back:
-    /// the robot turns in place, guarded by the monitor, until the filter is sure and the
-    /// scan fits its place better than any other on the map ([`Localizer::uniqueness`],
-    /// on [`TOLD_RUNS`] updates running), then turns to the path's first heading and sets
-    /// off, the path's clock starting then. If
-    /// it is not sure after [`LOCALIZE_LIMIT`] it gives up where it stands: a robot that
-    /// set off on a guess would drive the path from the wrong place.
+    /// the robot turns in place until the filter is sure and the scans fit its place
+    /// better than any other on the map ([`Localizer::uniqueness`], on [`TOLD_RUNS`]
+    /// updates running), then turns to the path's first heading and sets off, the path's
+    /// clock starting then. With a monitor, after a whole turn ([`FIRST_TURN`]) it drives
+    /// to look, up to [`crate::EXPLORE_LIMIT`], and once localized drives back along its
+    /// track to the path's start; a sure estimate another place beats by [`RIVAL_WINS`]
+    /// starts the filter again there. It gives up where it stands after
+    /// [`LOCALIZE_LIMIT`] of turning without a monitor, or past the distance or
+    /// [`EXPLORE_TIME`] with one: a robot that set off on a guess would drive the path
+    /// from the wrong place.
     pub fn with_localizer(mut self, localizer: Localizer) -> Self {
         if !is_sure(&localizer) {
             self.mode = Mode::Localize {

@@ -284,7 +284,10 @@ mod tests {
         l.start_again_at(there, [0.05, 0.05, 0.02], there).unwrap();
         assert_eq!(l.views.kept.len(), kept);
         assert!(l.pose(there).distance(&there) < 0.1);
-        assert!(l.start_again_at(Pose::new(f64::NAN, 0.0, 0.0), [0.1; 3], there).is_err());
+        assert!(
+            l.start_again_at(Pose::new(f64::NAN, 0.0, 0.0), [0.1; 3], there)
+                .is_err()
+        );
         l.reset(Initial::Global, None).unwrap();
         assert!(l.views.kept.is_empty());
     }
