@@ -298,6 +298,21 @@ fn depot() -> geometry::World {
     geometry::World::on_map(map, vec![])
 }
 
+#[test]
+fn from_nowhere_where_a_turn_does_not_tell_it_drives_to_look_and_comes_back() {
+    // Start 13 of the sweep below: a whole turn leaves the filter unsure, a few metres
+    // of driving tell it.
+    let s = global_start(&depot(), 13, true);
+    let error = s.error.expect("it set off");
+    assert!(error < 0.1, "{s:?}");
+    assert!(
+        s.looked > 0.5 && s.looked <= onboard::EXPLORE_LIMIT,
+        "{s:?}"
+    );
+    assert!(!s.fault && s.clearance > 0.1, "{s:?}");
+    assert!(s.home.is_some_and(|h| h < 0.1), "{s:?}");
+}
+
 /// The rule the pilot sets off by, turning in place only (no monitor), on starts its
 /// constants were not chosen on (those were episodes 0–99 of the same draw): `SEEDS=a..b`
 /// for others.
