@@ -389,8 +389,10 @@ impl<'n> Pilot<'n> {
         step.command = self.limit(asked, pose, t);
         self.watch(&mut step, asked, pose, t, at_rest);
         // Held back by the monitor for too long: the mission ends where the robot stands.
+        // Looking for where it is has limits of its own, and the path has not begun.
         let deadline = self.path_started + self.path.duration() + self.config.posture_timeout;
-        let stalled = self.monitor.is_some() && t > deadline + STALL_LIMIT;
+        let looking = matches!(self.mode, Mode::Localize { .. });
+        let stalled = self.monitor.is_some() && !looking && t > deadline + STALL_LIMIT;
         let replanned = std::mem::take(&mut self.replanned);
         self.last_command = step.command;
         Tick {
