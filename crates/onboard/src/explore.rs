@@ -181,8 +181,9 @@ impl Explorer {
     }
 
     /// The way back to where the robot stood when it began, along its own track: the
-    /// motions from `odom` through each leg's start in turn, last facing `heading`.
-    /// `to_map` carries odometry poses onto the map, `start` is where the track must end.
+    /// motions from `odom` through each leg's start in turn, last turning to `start`'s
+    /// heading. `to_map` carries odometry poses onto the map; the track ends at `start`
+    /// (on the map), which stands in for where it began.
     pub(crate) fn way_back(&self, odom: Pose, to_map: Pose, start: Pose) -> Vec<Motion> {
         let mut corners: Vec<Pose> = self.corners.iter().map(|c| to_map.compose(*c)).collect();
         if let Some(first) = corners.first_mut() {
