@@ -165,22 +165,29 @@ struct Start {
     why: Option<String>,
 }
 
-/// From a random free pose of the depot (episode `seed`), the pilot with a global start,
-/// on a body that does what it is told, with the collision monitor (so it drives to look
-/// when turning does not tell it) or without (so it only turns). The path only holds at
-/// the start: after setting off it is a way back to where it started.
-fn global_start(world: &geometry::World, seed: u64, monitor: bool) -> Start {
+/// A random free pose of `world`, clear of it by the robot's inflation (episode `seed`).
+fn random_start(world: &geometry::World, seed: u64) -> model::Pose {
     use rand::{RngExt, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let robot = model::Robot::TURTLEBOT3_WAFFLE;
-    let start = loop {
+    let inflation = model::Robot::TURTLEBOT3_WAFFLE.inflation;
+    loop {
         let x = world.origin()[0] + rng.random::<f64>() * world.width();
         let y = world.origin()[1] + rng.random::<f64>() * world.height();
         let theta = std::f64::consts::PI * (2.0 * rng.random::<f64>() - 1.0);
-        if world.clearance(x, y, robot.inflation) > 0.05 {
-            break model::Pose::new(x, y, theta);
+        if world.clearance(x, y, inflation) > 0.05 {
+            return model::Pose::new(x, y, theta);
         }
-    };
+    }
+}
+
+/// A pilot at `start` localizing from nowhere (drawing from `seed`), with the LDS-01
+/// monitor or without one, on a path that only holds there.
+fn pilot_from_nowhere(
+    world: &geometry::World,
+    start: model::Pose,
+    seed: u64,
+    monitor: bool,
+) -> onboard::Pilot<'static> {
     let hold = |t| model::PathSample {
         t,
         pose: start,
@@ -196,11 +203,36 @@ fn global_start(world: &geometry::World, seed: u64, monitor: bool) -> Start {
         monitor: monitor.then_some(onboard::MonitorConfig::LDS_01),
         ..onboard::PilotConfig::DEFAULT
     };
+    let robot = model::Robot::TURTLEBOT3_WAFFLE;
     let controller = control::ControllerConfig::KANAYAMA;
-    let mut pilot = onboard::Pilot::new(robot, controller, path, start, pilot_config, None)
+    onboard::Pilot::new(robot, controller, path, start, pilot_config, None)
         .unwrap()
-        .with_localizer(l);
-    let mut scanner = lidar::Lidar::new(lds, seed).unwrap();
+        .with_localizer(l)
+}
+
+/// With `TRACE` set, every fifth tick after setting off (for finding out why a start
+/// ended where it did).
+fn trace_tick(k: usize, t: f64, truth: model::Pose, tick: &onboard::Tick) {
+    if std::env::var_os("TRACE").is_none() || !k.is_multiple_of(5) {
+        return;
+    }
+    let estimate = tick.estimate.map(|e| (e.x, e.y, e.theta));
+    let c = tick.command;
+    eprintln!(
+        "t {t:.2} truth {:.3} {:.3} {:.3} est {estimate:?} cmd {:.3} {:.3} phase {:?} ref {:?} act {:?}",
+        truth.x, truth.y, truth.theta, c.v, c.omega, tick.phase, tick.reference, tick.activity
+    );
+}
+
+/// From a random free pose of the depot (episode `seed`), the pilot with a global start,
+/// on a body that does what it is told, with the collision monitor (so it drives to look
+/// when turning does not tell it) or without (so it only turns). The path only holds at
+/// the start: after setting off it is a way back to where it started.
+fn global_start(world: &geometry::World, seed: u64, monitor: bool) -> Start {
+    let start = random_start(world, seed);
+    let mut pilot = pilot_from_nowhere(world, start, seed, monitor);
+    let footprint = model::Robot::TURTLEBOT3_WAFFLE.footprint_radius;
+    let mut scanner = lidar::Lidar::new(lidar::LidarConfig::LDS_01, seed).unwrap();
     let (mut truth, mut twist, dt) = (start, model::Command::ZERO, 0.05);
     let mut lag = std::collections::VecDeque::from([model::Command::ZERO; 2]);
     let mut outcome = Start {
@@ -212,7 +244,7 @@ fn global_start(world: &geometry::World, seed: u64, monitor: bool) -> Start {
         why: None,
     };
     for k in 0..8000 {
-        let t = f64::from(k) * dt;
+        let t = k as f64 * dt;
         if k % 4 == 0 {
             pilot.scan(&scanner.scan(world, truth, t), truth);
         }
@@ -227,24 +259,10 @@ fn global_start(world: &geometry::World, seed: u64, monitor: bool) -> Start {
                 return outcome;
             }
         }
-        if std::env::var_os("TRACE").is_some() && outcome.error.is_some() && k % 5 == 0 {
-            eprintln!(
-                "t {t:.2} truth {:.3} {:.3} {:.3} est {:?} cmd {:.3} {:.3} phase {:?} ref {:?} act {:?}",
-                truth.x,
-                truth.y,
-                truth.theta,
-                tick.estimate.map(|e| (e.x, e.y, e.theta)),
-                tick.command.v,
-                tick.command.omega,
-                tick.phase,
-                tick.reference,
-                tick.activity
-            );
+        if outcome.error.is_some() {
+            trace_tick(k, t, truth, &tick);
         }
         if tick.done {
-            if std::env::var_os("TRACE").is_some() {
-                eprintln!("done at {t:.1}: {:?}", pilot);
-            }
             break;
         }
         // The body acts on each command `reaction` (two periods) after it is sent.
@@ -255,7 +273,7 @@ fn global_start(world: &geometry::World, seed: u64, monitor: bool) -> Start {
             outcome.looked += next.distance(&truth);
         }
         (truth, twist) = (next, acted);
-        let clear = world.exact_clearance(truth.x, truth.y, robot.footprint_radius);
+        let clear = world.exact_clearance(truth.x, truth.y, footprint);
         outcome.clearance = outcome.clearance.min(clear);
     }
     if std::env::var_os("TRACE_END").is_some()
