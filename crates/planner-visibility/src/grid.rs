@@ -137,7 +137,7 @@ impl GridDistances {
         if !keep_going() {
             return None;
         }
-        let open = OpenPoints::new(world, radius, cell, nx, ny);
+        let open = OpenPoints::new(world, radius, cell, nx, ny, cost.is_off());
         let mut search = Dijkstra::new(open, nx, ny, cost);
         let origin = world.origin();
         let index = |p: [f64; 2]| {
@@ -176,10 +176,14 @@ struct Dijkstra<'w> {
     queue: Buckets,
     /// Each move's length in [`UNIT`]s, rounded down, in the order of [`MOVES`].
     weights: [u32; 16],
+    /// Each move's length in cells, in the order of [`MOVES`].
+    lengths: [f64; 16],
     /// What clearance costs (off: moves cost their length).
     cost: ClearanceCost,
     /// A directed search's target, in cells from the origin.
     toward: Option<[f64; 2]>,
+    /// Per point, its heuristic plus one once asked (0 before); empty until then.
+    heuristic: Vec<u32>,
 }
 
 /// The most a move's rate may multiply its length, so the bucket ring stays small; the
@@ -188,8 +192,8 @@ const MAX_RATE: f64 = 64.0;
 
 impl<'w> Dijkstra<'w> {
     fn new(open: OpenPoints<'w>, nx: i32, ny: i32, cost: ClearanceCost) -> Self {
-        let weights =
-            MOVES.map(|(di, dj)| (UNIT * f64::from(di * di + dj * dj).sqrt()).floor() as u32);
+        let lengths = MOVES.map(|(di, dj)| f64::from(di * di + dj * dj).sqrt());
+        let weights = lengths.map(|l| (UNIT * l).floor() as u32);
         let longest = weights.iter().max().copied().unwrap_or(0);
         // A directed search's keys also gain at most a move's length of heuristic.
         let span = if cost.is_off() {
@@ -205,8 +209,10 @@ impl<'w> Dijkstra<'w> {
             dist: vec![u32::MAX; (nx * ny) as usize],
             queue: Buckets::spanning(span),
             weights,
+            lengths,
             cost,
             toward: None,
+            heuristic: Vec::new(),
         }
     }
 
@@ -221,7 +227,8 @@ impl<'w> Dijkstra<'w> {
         keep_going: &mut dyn FnMut() -> bool,
     ) -> Option<f64> {
         self.dist[goal] = 0;
-        self.queue.push(self.h(goal), goal);
+        let key = self.h(goal);
+        self.queue.push(key, goal);
         let directed = self.toward.is_some();
         let mut settled = vec![false; if directed { self.dist.len() } else { 0 }];
         let (mut limit, mut popped, mut beyond) = (u32::MAX, 0usize, 0.0);
@@ -261,11 +268,24 @@ impl<'w> Dijkstra<'w> {
 
     /// The heuristic of point `k`: its straight-line distance to the target in
     /// [`UNIT`]s, rounded down; 0 for a search from the goal alone.
-    fn h(&self, k: usize) -> u32 {
-        self.toward.map_or(0, |[tx, ty]| {
+    /// Kept once found: a point is offered a way many times before it settles.
+    fn h(&mut self, k: usize) -> u32 {
+        let Some([tx, ty]) = self.toward else {
+            return 0;
+        };
+        if self.heuristic.is_empty() {
+            // Zeroed memory comes untouched from the system: only the pages of points the
+            // search reaches are ever written.
+            self.heuristic = vec![0; self.dist.len()];
+        }
+        if self.heuristic[k] == 0 {
             let (i, j) = (k as i32 % self.nx, k as i32 / self.nx);
-            (UNIT * (f64::from(i) - tx).hypot(f64::from(j) - ty)) as u32
-        })
+            // hypot's care with overflow is not needed on a grid, and is a libm call.
+            let (dx, dy) = (f64::from(i) - tx, f64::from(j) - ty);
+            let h = (UNIT * (dx * dx + dy * dy).sqrt()) as u32;
+            self.heuristic[k] = h.saturating_add(1);
+        }
+        self.heuristic[k] - 1
     }
 
     /// Move weight `w` between points `k` and `m`, priced by the clearance cost.
@@ -282,25 +302,39 @@ impl<'w> Dijkstra<'w> {
     fn relax(&mut self, k: usize, d: u32) {
         let nx = self.nx;
         let (i, j) = (k as i32 % nx, k as i32 / nx);
-        for (&(di, dj), &w) in MOVES.iter().zip(&self.weights) {
+        let cell = self.open.cell;
+        for (n, &(di, dj)) in MOVES.iter().enumerate() {
+            let w = self.weights[n];
             let (a, b) = (i + di, j + dj);
-            if a < 0 || b < 0 || a >= nx || b >= self.ny || !self.open.open((b * nx + a) as usize) {
+            if a < 0 || b < 0 || a >= nx || b >= self.ny {
                 continue;
             }
-            // A knight's move crosses two cells between its ends; both must be open.
+            let m = (b * nx + a) as usize;
+            // Unpriced, a move that cannot shorten m's way is done with before asking
+            // whether it is open (most moves reach a point already reached).
+            if self.cost.is_off() && d.saturating_add(w) >= self.dist[m] {
+                continue;
+            }
+            if !self.open.open_from(m, k, self.lengths[n] * cell) {
+                continue;
+            }
+            // A knight's move crosses two cells between its ends; both must be open. They
+            // lie one cell and one diagonal from k.
             if di.abs() + dj.abs() == 3 {
                 let c1 = ((j + dj / 2) * nx + i + di / 2) as usize;
                 let c2 = ((j + dj - dj / 2) * nx + i + di - di / 2) as usize;
-                if !self.open.open(c1) || !self.open.open(c2) {
+                if !self.open.open_from(c1, k, std::f64::consts::SQRT_2 * cell)
+                    || !self.open.open_from(c2, k, std::f64::consts::SQRT_2 * cell)
+                {
                     continue;
                 }
             }
-            let m = (b * nx + a) as usize;
             let w = self.priced(w, k, m);
             let through = d.saturating_add(w);
             if through < self.dist[m] {
                 self.dist[m] = through;
-                self.queue.push(through.saturating_add(self.h(m)), m);
+                let key = through.saturating_add(self.h(m));
+                self.queue.push(key, m);
             }
         }
     }
@@ -318,12 +352,41 @@ struct OpenPoints<'w> {
     nx: i32,
     /// Per point: 0 not yet asked, 1 open, 2 blocked.
     state: Vec<u8>,
-    /// Per open point: its disk's clearance, rounded down.
+    /// Per open point: its disk's clearance, rounded down, or (where
+    /// [`OpenPoints::lipschitz`]) a lower bound on it.
     clear: Vec<f32>,
+    /// Whether a neighbour's clearance may stand in for a point's own: only where the
+    /// clearance is an exact distance (no map, whose is a bound), so 1-Lipschitz, and
+    /// only its openness is asked, not its value (no clearance cost).
+    lipschitz: bool,
+    /// The points within [`SHARED`] cells of a point, nearest first: (di, dj, metres).
+    near: Vec<(i32, i32, f64)>,
+}
+
+/// Whether the search should ask the world at every point: only a test's oracle does.
+fn asking_every_point() -> bool {
+    #[cfg(test)]
+    return tests::asking_every_point();
+    #[cfg(not(test))]
+    false
+}
+
+/// How far (in cells) one query's clearance opens the points round it.
+const SHARED: i32 = 8;
+
+/// The offsets within [`SHARED`] cells, nearest first, with their lengths (m).
+fn near(cell: f64) -> Vec<(i32, i32, f64)> {
+    let mut near: Vec<(i32, i32, f64)> = (-SHARED..=SHARED)
+        .flat_map(|dj| (-SHARED..=SHARED).map(move |di| (di, dj)))
+        .filter(|&(di, dj)| (di, dj) != (0, 0) && di * di + dj * dj <= SHARED * SHARED)
+        .map(|(di, dj)| (di, dj, cell * f64::from(di * di + dj * dj).sqrt()))
+        .collect();
+    near.sort_by(|a, b| a.2.total_cmp(&b.2));
+    near
 }
 
 impl<'w> OpenPoints<'w> {
-    fn new(world: &'w World, radius: f64, cell: f64, nx: i32, ny: i32) -> Self {
+    fn new(world: &'w World, radius: f64, cell: f64, nx: i32, ny: i32, only_open: bool) -> Self {
         Self {
             world,
             radius,
@@ -334,7 +397,28 @@ impl<'w> OpenPoints<'w> {
             nx,
             state: vec![0; (nx * ny) as usize],
             clear: vec![0.0; (nx * ny) as usize],
+            lipschitz: only_open && world.map().is_none() && !asking_every_point(),
+            near: near(cell),
         }
+    }
+
+    /// [`OpenPoints::open`] for point `m`, `length` metres from the open point `k`. Where
+    /// the clearance is 1-Lipschitz, `m`'s is at least `k`'s less `length`: when that
+    /// alone keeps it open, the world need not be asked. Among a few shapes in a large
+    /// room that spares most of the queries, each a search of the shapes' index; the
+    /// answer is the one the query would give (bar a micrometre's margin for rounding).
+    #[inline]
+    fn open_from(&mut self, m: usize, k: usize, length: f64) -> bool {
+        // k's clearance is known only once k was asked (the goal's point never is).
+        if self.state[m] == 0 && self.lipschitz && self.state[k] == 1 {
+            let bound = f64::from(self.clear[k]) - length - LIPSCHITZ_MARGIN;
+            if bound > -self.reach {
+                self.state[m] = 1;
+                self.clear[m] = round_down(bound);
+                return true;
+            }
+        }
+        self.open(m)
     }
 
     fn open(&mut self, k: usize) -> bool {
@@ -348,14 +432,34 @@ impl<'w> OpenPoints<'w> {
                 let c = self.world.clearance(x, y, self.radius);
                 let open = c > -self.reach;
                 self.state[k] = if open { 1 } else { 2 };
-                // Rounded down to f32: a clearance kept is never above the truth.
-                let down = c as f32;
-                self.clear[k] = if f64::from(down) > c {
-                    down.next_down()
-                } else {
-                    down
-                };
+                self.clear[k] = round_down(c);
+                if open && self.lipschitz {
+                    self.share(i, j, c);
+                }
                 open
+            }
+        }
+    }
+
+    /// Opens every point near (i, j), whose clearance `c` was just measured, that `c`
+    /// alone keeps open, with its lower bound: one query answers for a disk of points.
+    fn share(&mut self, i: i32, j: i32, c: f64) {
+        let ny = (self.state.len() / self.nx as usize) as i32;
+        for &(di, dj, length) in &self.near {
+            let bound = c - length - LIPSCHITZ_MARGIN;
+            if bound <= -self.reach {
+                break;
+            }
+            let (a, b) = (i + di, j + dj);
+            if a < 0 || b < 0 || a >= self.nx || b >= ny {
+                continue;
+            }
+            let m = (b * self.nx + a) as usize;
+            let bound = round_down(bound);
+            match self.state[m] {
+                0 => (self.state[m], self.clear[m]) = (1, bound),
+                1 => self.clear[m] = self.clear[m].max(bound),
+                _ => {}
             }
         }
     }
@@ -363,6 +467,20 @@ impl<'w> OpenPoints<'w> {
     /// The clearance of a point [`OpenPoints::open`] has asked about.
     fn clearance(&self, k: usize) -> f64 {
         f64::from(self.clear[k])
+    }
+}
+
+/// How much lower than a neighbour's clearance less the way between them a point's is
+/// taken to be (m): far more than the distance queries' rounding.
+const LIPSCHITZ_MARGIN: f64 = 1e-6;
+
+/// `c` rounded down to f32: a clearance kept is never above the truth.
+fn round_down(c: f64) -> f32 {
+    let down = c as f32;
+    if f64::from(down) > c {
+        down.next_down()
+    } else {
+        down
     }
 }
 
@@ -454,3 +572,7 @@ pub fn grid_lower_bound(
     // Start and goal are each within half a diagonal of their grid points.
     Some((d / GRID_STRETCH - std::f64::consts::SQRT_2 * cell).max(straight))
 }
+
+#[cfg(test)]
+#[path = "grid_tests.rs"]
+mod tests;
