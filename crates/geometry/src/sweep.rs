@@ -117,6 +117,57 @@ impl World {
     }
 }
 
+/// How far below zero a sampled clearance must be for [`World::surely_touches`] to call
+/// it contact (m): far more than the distance queries' rounding.
+const SURELY: f64 = 1e-9;
+
+/// How many poses [`World::surely_touches`] samples at most.
+const SAMPLED: usize = 12;
+
+impl World {
+    /// A cheap test that answers `true` only where [`World::motions_contact`] would find a
+    /// contact: a few poses along the chain (its middle, then its quarters, and so on,
+    /// where a chain through an obstacle meets it soonest) overlap something. Sound only
+    /// where the clearance is an exact distance: in a room of shapes it is 1-Lipschitz,
+    /// so conservative advancement cannot step over a pose that overlaps; a map's is a
+    /// bound, which advancement may step over, and there it answers `false` (ask the full
+    /// check). `false` proves nothing.
+    pub fn surely_touches(&self, start: Pose, motions: &[Motion], radius: f64) -> bool {
+        if self.map().is_some() {
+            return false;
+        }
+        let total: f64 = motions.iter().map(|m| m.duration).sum();
+        let length: f64 = motions.iter().map(|m| m.command.v.abs() * m.duration).sum();
+        // No closer than a disk's radius apart: nearer poses overlap the same things.
+        let samples = ((length / radius.max(0.05)) as usize).min(SAMPLED);
+        (1..=samples).any(|k| {
+            let p = pose_at(start, motions, total * halving(k));
+            self.clearance(p.x, p.y, radius) < -SURELY
+        })
+    }
+}
+
+/// The k-th point (k ≥ 1) of the sequence 1/2, 1/4, 3/4, 1/8, 3/8, …: each new point
+/// halves the widest gap left.
+fn halving(k: usize) -> f64 {
+    let level = usize::BITS - 1 - k.leading_zeros();
+    let offset = k - (1 << level);
+    (2 * offset + 1) as f64 / (1u64 << (level + 1)) as f64
+}
+
+/// The pose `t` seconds into the chain driven from `start`.
+fn pose_at(start: Pose, motions: &[Motion], mut t: f64) -> Pose {
+    let mut pose = start;
+    for m in motions {
+        if t <= m.duration {
+            return integrate(pose, m.command, t);
+        }
+        t -= m.duration;
+        pose = m.end(pose);
+    }
+    pose
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -176,5 +227,49 @@ mod tests {
                 prop_assert!(world.clearance(c.pose.x, c.pose.y, 0.2) < crate::CONTACT_EPS);
             }
         }
+
+        /// The cheap test never calls a chain touching that the swept check calls free,
+        /// among shapes of every kind; and it does find chains that run through one.
+        #[test]
+        fn a_chain_surely_touching_is_one_the_swept_check_stops(
+            x in 0.5..7.5f64, y in 0.5..5.5f64, theta in -3.2..3.2f64,
+            legs in prop::collection::vec((0.0..1.0f64, -2.0..2.0f64, 0.0..4.0f64), 1..4),
+            radius in 0.05..0.4f64,
+        ) {
+            let world = World::new(8.0, 6.0, vec![
+                Obstacle::cylinder([2.0, 2.0], 0.5).unwrap(),
+                Obstacle::rectangle([5.0, 4.0], [1.5, 0.3], 0.7).unwrap(),
+                Obstacle::polygon(&[[4.0, 1.0], [6.0, 1.5], [4.5, 2.5]]).unwrap(),
+            ]).unwrap();
+            let motions: Vec<Motion> =
+                legs.iter().map(|&(v, w, d)| Motion::new(Command::new(v, w), d)).collect();
+            let start = Pose::new(x, y, theta);
+            if world.surely_touches(start, &motions, radius) {
+                prop_assert!(world.motions_contact(start, &motions, radius).is_some());
+            }
+        }
+    }
+
+    #[test]
+    fn a_straight_line_through_a_pillar_surely_touches_it_and_one_beside_it_does_not() {
+        let world = World::new(
+            10.0,
+            4.0,
+            vec![Obstacle::cylinder([5.0, 2.0], 0.5).unwrap()],
+        )
+        .unwrap();
+        let drive = [Motion::new(Command::new(1.0, 0.0), 8.0)];
+        assert!(world.surely_touches(Pose::new(1.0, 2.0, 0.0), &drive, 0.2));
+        assert!(!world.surely_touches(Pose::new(1.0, 0.8, 0.0), &drive, 0.2));
+        assert_eq!(
+            world.motions_contact(Pose::new(1.0, 0.8, 0.0), &drive, 0.2),
+            None
+        );
+    }
+
+    #[test]
+    fn each_new_sample_halves_the_widest_gap() {
+        let got: Vec<f64> = (1..=7).map(halving).collect();
+        assert_eq!(got, [0.5, 0.25, 0.75, 0.125, 0.375, 0.625, 0.875]);
     }
 }

@@ -488,7 +488,7 @@ fn round_down(c: f64) -> f32 {
 /// buckets holds every key still to come; push and pop take constant time.
 #[derive(Debug)]
 struct Buckets {
-    ring: Vec<Vec<usize>>,
+    ring: Vec<Vec<u32>>,
     size: u32,
     current: u32,
     len: usize,
@@ -514,7 +514,7 @@ impl Buckets {
         // A key below the one being popped (a directed search's heuristic is rounded
         // down, so keys may fall a little) is popped now rather than a whole ring later.
         let key = key.max(self.current);
-        self.ring[(key % self.size) as usize].push(item);
+        self.ring[(key % self.size) as usize].push(item as u32);
         self.len += 1;
     }
 
@@ -525,7 +525,7 @@ impl Buckets {
         loop {
             if let Some(item) = self.ring[(self.current % self.size) as usize].pop() {
                 self.len -= 1;
-                return Some((self.current, item));
+                return Some((self.current, item as usize));
             }
             self.current += 1;
         }

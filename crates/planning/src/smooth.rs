@@ -169,15 +169,25 @@ fn shortcut_stretch(
                 return None;
             }
             let (pi, pj) = (w.pose[i], w.pose[j]);
+            let stretch = w.cost[j] - w.cost[i];
+            // No curve is shorter than the straight line: where even that is no cheaper,
+            // the Dubins curve need not be found.
+            if (pj.x - pi.x).hypot(pj.y - pi.y) >= stretch - 1e-9 {
+                continue;
+            }
             let Some(d) = Dubins::shortest(pi, pj, ctx.rho) else {
                 continue;
             };
-            let stretch = w.cost[j] - w.cost[i];
             if d.length() >= stretch - 1e-9 {
                 continue;
             }
             let segs: Vec<Motion> = d.motions().collect();
             if !ctx.cost.is_off() && ctx.cost_of(pi, &segs) >= stretch - 1e-9 {
+                continue;
+            }
+            // Most candidates run through something; a few sampled poses find most of
+            // them before the full swept check would (the same verdict, see there).
+            if ctx.world.surely_touches(pi, &segs, ctx.radius) {
                 continue;
             }
             if ctx.world.motions_contact(pi, &segs, ctx.radius).is_none() {
