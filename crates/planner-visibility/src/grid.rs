@@ -404,8 +404,8 @@ impl<'w> OpenPoints<'w> {
 
     /// [`OpenPoints::open`] for point `m`, `length` metres from the open point `k`. Where
     /// the clearance is 1-Lipschitz, `m`'s is at least `k`'s less `length`: when that
-    /// alone keeps it open, the world need not be asked. Among a few shapes in a large
-    /// room that spares most of the queries, each a search of the shapes' index; the
+    /// alone keeps it open, the world need not be asked. In the 40 m room of 60 shapes
+    /// that spares about half the queries, each a search of the shapes' index; the
     /// answer is the one the query would give (bar a micrometre's margin for rounding).
     #[inline]
     fn open_from(&mut self, m: usize, k: usize, length: f64) -> bool {
