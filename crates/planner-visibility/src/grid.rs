@@ -514,7 +514,7 @@ impl Buckets {
         // A key below the one being popped (a directed search's heuristic is rounded
         // down, so keys may fall a little) is popped now rather than a whole ring later.
         let key = key.max(self.current);
-        self.ring[(key % self.size) as usize].push(item as u32);
+        self.ring[(key & (self.size - 1)) as usize].push(item as u32);
         self.len += 1;
     }
 
@@ -523,7 +523,8 @@ impl Buckets {
             return None;
         }
         loop {
-            if let Some(item) = self.ring[(self.current % self.size) as usize].pop() {
+            // The ring's size is a power of two: the mask is the remainder, without a division.
+            if let Some(item) = self.ring[(self.current & (self.size - 1)) as usize].pop() {
                 self.len -= 1;
                 return Some((self.current, item as usize));
             }
