@@ -249,6 +249,14 @@ fn primitives(cfg: &LatticeConfig, rho: f64) -> Vec<Vec<Primitive>> {
                     if dx == 0 && dy == 0 {
                         continue;
                     }
+                    // Ends within 30° of straight ahead: the sideways S-curves are
+                    // compositions of these, and each primitive costs a collision check.
+                    // Judged before any curve is found: most ends are not ahead.
+                    let ahead = model::wrap_angle((dy as f64).atan2(dx as f64) - theta0).abs()
+                        <= std::f64::consts::FRAC_PI_6 + 1e-9;
+                    if !ahead {
+                        continue;
+                    }
                     for dh in -1..=1 {
                         let h1 = (h0 + dh).rem_euclid(n) as u16;
                         let goal = Pose::new(
@@ -261,11 +269,7 @@ fn primitives(cfg: &LatticeConfig, rho: f64) -> Vec<Vec<Primitive>> {
                             continue;
                         };
                         let straight = (goal.x).hypot(goal.y);
-                        // Ends within 30° of straight ahead: the sideways S-curves are
-                        // compositions of these, and each primitive costs a collision check.
-                        let ahead = model::wrap_angle(goal.y.atan2(goal.x) - theta0).abs()
-                            <= std::f64::consts::FRAC_PI_6 + 1e-9;
-                        if ahead && d.length() <= 1.25 * straight {
+                        if d.length() <= 1.25 * straight {
                             let start = Pose::new(0.0, 0.0, theta0);
                             let motions: Vec<Motion> = d.motions().collect();
                             out.push(Primitive {
