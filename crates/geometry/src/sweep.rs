@@ -121,8 +121,9 @@ impl World {
 /// it contact (m): far more than the distance queries' rounding.
 const SURELY: f64 = 1e-9;
 
-/// How many poses [`World::surely_touches`] samples at most.
-const SAMPLED: usize = 12;
+/// How many poses [`World::surely_touches`] samples at most: in the 40 m room of 60
+/// shapes 6 made the smoothed lattice plan 21.2 ms, 12 19.4, 24 18.2, 48 17.5, 96 17.1.
+const SAMPLED: usize = 48;
 
 impl World {
     /// A cheap test that answers `true` only where [`World::motions_contact`] would find a
