@@ -230,7 +230,7 @@ mod tests {
         }
 
         /// The cheap test never calls a chain touching that the swept check calls free,
-        /// among shapes of every kind; and it does find chains that run through one.
+        /// among shapes of every kind (that it finds some is the pillar's test below).
         #[test]
         fn a_chain_surely_touching_is_one_the_swept_check_stops(
             x in 0.5..7.5f64, y in 0.5..5.5f64, theta in -3.2..3.2f64,
