@@ -387,6 +387,7 @@ fn near(cell: f64) -> Vec<(i32, i32, f64)> {
 
 impl<'w> OpenPoints<'w> {
     fn new(world: &'w World, radius: f64, cell: f64, nx: i32, ny: i32, only_open: bool) -> Self {
+        let lipschitz = only_open && world.map().is_none() && !asking_every_point();
         Self {
             world,
             radius,
@@ -397,8 +398,8 @@ impl<'w> OpenPoints<'w> {
             nx,
             state: vec![0; (nx * ny) as usize],
             clear: vec![0.0; (nx * ny) as usize],
-            lipschitz: only_open && world.map().is_none() && !asking_every_point(),
-            near: near(cell),
+            lipschitz,
+            near: if lipschitz { near(cell) } else { Vec::new() },
         }
     }
 
@@ -410,13 +411,13 @@ impl<'w> OpenPoints<'w> {
     #[inline]
     fn open_from(&mut self, m: usize, k: usize, length: f64) -> bool {
         // k's clearance is known only once k was asked (the goal's point never is).
-        if self.state[m] == 0 && self.lipschitz && self.state[k] == 1 {
-            let bound = f64::from(self.clear[k]) - length - LIPSCHITZ_MARGIN;
-            if bound > -self.reach {
-                self.state[m] = 1;
-                self.clear[m] = round_down(bound);
-                return true;
-            }
+        if self.state[m] == 0
+            && self.lipschitz
+            && self.state[k] == 1
+            && let Some(bound) = opened_by(f64::from(self.clear[k]), length, self.reach)
+        {
+            (self.state[m], self.clear[m]) = (1, bound);
+            return true;
         }
         self.open(m)
     }
@@ -446,16 +447,15 @@ impl<'w> OpenPoints<'w> {
     fn share(&mut self, i: i32, j: i32, c: f64) {
         let ny = (self.state.len() / self.nx as usize) as i32;
         for &(di, dj, length) in &self.near {
-            let bound = c - length - LIPSCHITZ_MARGIN;
-            if bound <= -self.reach {
+            // Nearest first: once one is too far, so are the rest.
+            let Some(bound) = opened_by(c, length, self.reach) else {
                 break;
-            }
+            };
             let (a, b) = (i + di, j + dj);
             if a < 0 || b < 0 || a >= self.nx || b >= ny {
                 continue;
             }
             let m = (b * self.nx + a) as usize;
-            let bound = round_down(bound);
             match self.state[m] {
                 0 => (self.state[m], self.clear[m]) = (1, bound),
                 1 => self.clear[m] = self.clear[m].max(bound),
@@ -473,6 +473,13 @@ impl<'w> OpenPoints<'w> {
 /// How much lower than a neighbour's clearance less the way between them a point's is
 /// taken to be (m): far more than the distance queries' rounding.
 const LIPSCHITZ_MARGIN: f64 = 1e-6;
+
+/// The clearance bound of a point `length` metres from one whose clearance is at least
+/// `c`, rounded down, when that bound alone keeps the point open (above `-reach`).
+fn opened_by(c: f64, length: f64, reach: f64) -> Option<f32> {
+    let bound = c - length - LIPSCHITZ_MARGIN;
+    (bound > -reach).then(|| round_down(bound))
+}
 
 /// `c` rounded down to f32: a clearance kept is never above the truth.
 fn round_down(c: f64) -> f32 {
